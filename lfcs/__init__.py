@@ -1,0 +1,24 @@
+"""lfcs: Low Frequency Cross-Section map tooling and EKF line localization.
+
+Implements Mastrogiovanni, Sgorbissa and Zaccaria, "How the location of the
+range sensor affects EKF-based localization": floor plans become oriented
+line maps with covariances and height intervals; scans become ML lines; an
+EKF localizes with the linear ``(rho, alpha)`` model; an audit tells where,
+and at which laser height, the pose is observable.
+"""
+
+__version__ = "0.1.0"
+
+from .errors import (ConfigError, GeometryError, InputError, LfcsError, PluginError,
+                     UnknownComponentError)
+from .features import ObservedLines
+from .linemap import LineMap
+from .plan import Plan
+from .scan import LaserScan
+
+__all__ = [
+    "__version__",
+    "LineMap", "Plan", "LaserScan", "ObservedLines",
+    "LfcsError", "InputError", "ConfigError", "UnknownComponentError", "PluginError",
+    "GeometryError",
+]

@@ -1,0 +1,83 @@
+"""Options and helpers shared by the commands (rasterio ``rio`` style)."""
+
+from __future__ import annotations
+
+import contextlib
+from pathlib import Path
+
+import click
+
+__all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
+           "stderr_console", "progress_bar", "ensure_output_dir"]
+
+
+class CliState:
+    """Per-invocation state: the plugin manager and, lazily, the registries."""
+
+    def __init__(self, pm):
+        self.pm = pm
+        self._registries = None
+
+    @property
+    def registries(self):
+        """All component registries (loaded on first use)."""
+        if self._registries is None:
+            from ..plugins import load_registries
+
+            self._registries = load_registries(self.pm)
+        return self._registries
+
+
+def input_path(name: str = "path", **kwargs):
+    """A file argument; existence is checked by the reader (one-line InputError)."""
+    return click.argument(name, type=click.Path(dir_okay=True, path_type=Path), **kwargs)
+
+
+def output_option(*names, required=True, help="Output file."):
+    """An output file option (``-o/--output`` by default)."""
+    names = names or ("-o", "--output")
+    return click.option(*names, "output", type=click.Path(dir_okay=False, path_type=Path),
+                        required=required, help=help)
+
+
+height_option = click.option(
+    "--height", type=float, default=None, metavar="H",
+    help="Scanning-plane height in metres: keep only the faces that exist at H.")
+
+quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+
+
+def stderr_console():
+    """A rich console on standard error."""
+    from rich.console import Console
+
+    return Console(stderr=True, highlight=False)
+
+
+def ensure_output_dir(path: Path) -> None:
+    """Fail with a clear error (exit 2) when an output's directory does not exist."""
+    from ..errors import InputError
+
+    parent = Path(path).parent
+    if not parent.exists():
+        raise InputError(path, f"output directory {str(parent)!r} does not exist")
+    if Path(path).is_dir():
+        raise InputError(path, "output path is a directory")
+
+
+@contextlib.contextmanager
+def progress_bar(description: str, total: float | None, *, quiet: bool = False):
+    """A rich progress bar on stderr (silent when ``quiet`` or not a terminal).
+
+    Yields a callable ``advance(n=1)``.
+    """
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                               TimeRemainingColumn)
+
+    console = stderr_console()
+    disable = quiet or not console.is_terminal
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeRemainingColumn(), console=console, disable=disable,
+                  transient=True) as progress:
+        task = progress.add_task(description, total=total)
+        yield lambda n=1: progress.advance(task, n)

@@ -1,0 +1,30 @@
+"""``lfcs schema``: write the JSON Schemas of every lfcs file format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..io.atomic import atomic_write_text
+from ..schemas import schema_documents
+
+
+@click.command("schema")
+@click.option("-d", "--dir", "directory", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("schemas"), show_default=True, help="Directory to write into.")
+@click.option("--check", is_flag=True, help="Only check that the files are up to date (exit 1 if not).")
+def command(directory: Path, check: bool):
+    """Write (or check) the JSON Schemas generated from the pydantic models."""
+    docs = schema_documents()
+    if check:
+        stale = [n for n, text in docs.items()
+                 if not (directory / n).exists() or (directory / n).read_text("utf-8") != text]
+        for name in stale:
+            click.echo(f"stale: {directory / name}", err=True)
+        return 1 if stale else 0
+    directory.mkdir(parents=True, exist_ok=True)
+    for name, text in docs.items():
+        atomic_write_text(directory / name, text)
+        click.echo(f"wrote {directory / name}")
+    return 0

@@ -1,0 +1,98 @@
+"""Contracts of the components plugins provide (typing Protocols).
+
+Factories registered through :mod:`lfcs.hookspecs` take their validated
+pydantic parameters and return an object honouring one of these protocols.
+:mod:`lfcs.testing` checks a component against its contract.
+
+All values are SI: metres, radians, seconds.  Components must not mutate
+their inputs and must be deterministic for a given seed parameter.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterator, Protocol, runtime_checkable
+
+import numpy as np
+
+from .features import ObservedLines
+from .linemap import LineMap
+from .plan import Plan
+from .scan import LaserScan, LogEvent
+
+__all__ = [
+    "PlanReader",
+    "LogReader",
+    "ScanFilter",
+    "LineExtractor",
+    "Matcher",
+    "ObservationGate",
+    "MotionModel",
+]
+
+
+@runtime_checkable
+class PlanReader(Protocol):
+    """Reads a floor plan file into a :class:`~lfcs.plan.Plan` (metres).
+
+    ``read`` raises :class:`~lfcs.errors.InputError` naming the file on bad
+    input and never modifies the file.
+    """
+
+    def read(self, path: Path) -> Plan: ...
+
+
+@runtime_checkable
+class LogReader(Protocol):
+    """Streams a log as time-ordered :class:`~lfcs.scan.OdometryEvent` /
+    :class:`~lfcs.scan.ScanEvent` values, never loading the whole file."""
+
+    def read(self, path: Path) -> Iterator[LogEvent]: ...
+
+
+@runtime_checkable
+class ScanFilter(Protocol):
+    """Returns a filtered copy of a scan (invalid beams set to NaN).
+
+    ``motion`` is the sensor's ``(v, omega)`` in m/s and rad/s during the
+    sweep when known (for de-skewing), else ``None``.
+    """
+
+    def apply(self, scan: LaserScan, motion: tuple | None = None) -> LaserScan: ...
+
+
+@runtime_checkable
+class LineExtractor(Protocol):
+    """Extracts oriented lines with ``(rho, alpha)`` covariances from a scan."""
+
+    def extract(self, scan: LaserScan) -> ObservedLines: ...
+
+
+@runtime_checkable
+class Matcher(Protocol):
+    """Associates observed lines with map lines.
+
+    ``prepare`` is called once per map (build spatial indexes there);
+    ``match`` returns ``(obs_index, map_index)`` int arrays of equal length.
+    """
+
+    def prepare(self, linemap: LineMap) -> object: ...
+
+    def match(self, prepared: object, observed: ObservedLines, pose: np.ndarray,
+              pose_cov: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@runtime_checkable
+class ObservationGate(Protocol):
+    """Accepts or rejects an innovation ``nu`` (2,) with covariance ``S`` (2, 2)."""
+
+    def accept(self, innovation: np.ndarray, innovation_cov: np.ndarray) -> bool: ...
+
+
+@runtime_checkable
+class MotionModel(Protocol):
+    """Propagates the pose ``(x, y, theta)`` and its (3, 3) covariance from
+    odometry pose ``odom_from`` to ``odom_to`` (odom frame)."""
+
+    def predict(self, pose: np.ndarray, cov: np.ndarray, odom_from: np.ndarray,
+                odom_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...

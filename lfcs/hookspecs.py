@@ -1,0 +1,80 @@
+"""Hook specifications: every extension point of lfcs, in one module.
+
+Each hook receives a :class:`~lfcs.registry.Registry` (or the CLI group) and
+registers components into it; the built-in components in ``lfcs_builtins``
+use exactly these hooks, found through the ``lfcs`` entry-point group like
+any third-party plugin.  Component contracts are in :mod:`lfcs.components`.
+
+Example
+-------
+>>> from lfcs.hookspecs import hookimpl
+>>> @hookimpl
+... def lfcs_register_extractors(registry):
+...     registry.register("ransac", make_ransac, params=RansacParams)
+"""
+
+from __future__ import annotations
+
+import pluggy
+
+__all__ = ["PROJECT", "hookspec", "hookimpl"]
+
+PROJECT = "lfcs"
+hookspec = pluggy.HookspecMarker(PROJECT)
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+
+@hookspec
+def lfcs_register_plan_readers(registry) -> None:
+    """Register floor-plan readers.
+
+    A reader is a :class:`~lfcs.components.PlanReader`: ``read(path, options)``
+    returns a :class:`~lfcs.plan.Plan` in metres.  Register with
+    ``registry.register(name, factory, params=Model, suffixes=(".dxf",))``.
+    """
+
+
+@hookspec
+def lfcs_register_log_readers(registry) -> None:
+    """Register log readers (CARMEN, bags, ...).
+
+    A reader is a :class:`~lfcs.components.LogReader`: ``read(path)`` yields
+    :class:`~lfcs.scan.OdometryEvent` and :class:`~lfcs.scan.ScanEvent` in
+    time order, streamed.  Register with ``suffixes=`` for auto-detection.
+    """
+
+
+@hookspec
+def lfcs_register_scan_filters(registry) -> None:
+    """Register scan filters (:class:`~lfcs.components.ScanFilter`)."""
+
+
+@hookspec
+def lfcs_register_extractors(registry) -> None:
+    """Register line extractors (:class:`~lfcs.components.LineExtractor`)."""
+
+
+@hookspec
+def lfcs_register_matchers(registry) -> None:
+    """Register data-association matchers (:class:`~lfcs.components.Matcher`)."""
+
+
+@hookspec
+def lfcs_register_gates(registry) -> None:
+    """Register observation gates (:class:`~lfcs.components.ObservationGate`)."""
+
+
+@hookspec
+def lfcs_register_motion_models(registry) -> None:
+    """Register motion models (:class:`~lfcs.components.MotionModel`)."""
+
+
+@hookspec
+def lfcs_register_commands(cli) -> None:
+    """Add commands to the ``lfcs`` CLI.
+
+    Parameters
+    ----------
+    cli : click.Group
+        The root group; call ``cli.add_command(command)``.
+    """

@@ -1,0 +1,1 @@
+"""File boundary: readers and writers (the only core modules touching files)."""

@@ -1,0 +1,1 @@
+"""Built-in plugin: extractors (registered through the lfcs hooks)."""

@@ -1,0 +1,1 @@
+"""Built-in plugin: gates (registered through the lfcs hooks)."""

@@ -1,0 +1,1 @@
+"""Built-in plugin: log readers (registered through the lfcs hooks)."""

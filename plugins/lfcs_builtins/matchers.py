@@ -1,0 +1,1 @@
+"""Built-in plugin: matchers (registered through the lfcs hooks)."""

@@ -1,0 +1,1 @@
+"""Built-in plugin: motion models (registered through the lfcs hooks)."""

@@ -1,0 +1,1 @@
+"""Built-in plugin: plan readers (registered through the lfcs hooks)."""

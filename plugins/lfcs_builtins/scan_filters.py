@@ -1,0 +1,1 @@
+"""Built-in plugin: scan filters (registered through the lfcs hooks)."""

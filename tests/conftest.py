@@ -1,0 +1,62 @@
+"""Shared fixtures: the real-data folder and running the CLI as a user does."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_DATA = Path(os.environ.get("LFCS_SHARED_DATA", ROOT.parent / "shared" / "data"))
+
+
+def shared_file(relative: str) -> Path:
+    """A file of ../shared/data, or skip the test with the reason."""
+    path = SHARED_DATA / relative
+    if not path.exists():
+        pytest.skip(f"real data {relative} not available (../shared/data absent)")
+    return path
+
+
+@pytest.fixture
+def shared():
+    """``shared("dxf/ceco-house.dxf")`` -> Path, skipping when absent."""
+    return shared_file
+
+
+class CliResult:
+    def __init__(self, proc: subprocess.CompletedProcess):
+        self.code = proc.returncode
+        self.out = proc.stdout
+        self.err = proc.stderr
+
+    def __repr__(self):
+        return f"CliResult(code={self.code}, out={self.out[-500:]!r}, err={self.err[-500:]!r})"
+
+
+def run_cli(*args, cwd=None, timeout=300, env=None) -> CliResult:
+    """Run ``lfcs ARGS`` in a subprocess, as a user would."""
+    proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd, timeout=timeout,
+                          env={**os.environ, "COLUMNS": "200", **(env or {})},
+                          stdin=subprocess.DEVNULL)
+    return CliResult(proc)
+
+
+@pytest.fixture
+def cli():
+    """``cli("convert", plan, "-o", out)`` -> CliResult with code/out/err."""
+    return run_cli
+
+
+def assert_user_error(result: CliResult, *needles: str) -> None:
+    """Exit 2, one line on stderr naming what is wrong, no traceback."""
+    assert result.code == 2, result
+    assert "Traceback" not in result.err, result
+    lines = [l for l in result.err.splitlines() if l.strip()]
+    assert len(lines) == 1, result
+    for needle in needles:
+        assert needle in lines[0], (needle, result)
