@@ -17,7 +17,7 @@ import numpy as np
 
 from .features import ObservedLines
 from .linemap import LineMap
-from .plan import Plan
+from .plan import Plan, PlanReadOptions
 from .scan import LaserScan, LogEvent
 
 __all__ = [
@@ -39,7 +39,7 @@ class PlanReader(Protocol):
     input and never modifies the file.
     """
 
-    def read(self, path: Path) -> Plan: ...
+    def read(self, path: Path, options: PlanReadOptions) -> Plan: ...
 
 
 @runtime_checkable

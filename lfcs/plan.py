@@ -11,8 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
-__all__ = ["Plan", "FACES"]
+__all__ = ["Plan", "FACES", "PlanReadOptions"]
 
 #: Values of ``Plan.faces``: side(s) of ``start -> end`` where free space lies;
 #: ``"auto"`` leaves it to orientation from geometry.
@@ -101,3 +102,30 @@ class Plan:
         rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
                                                "layers", "seeds", "source")}
         return Plan(**out, **rest)
+
+
+class PlanReadOptions(BaseModel):
+    """What the user asked of a plan reader (from ``lfcs convert`` options).
+
+    Attributes
+    ----------
+    layers : list of str or None
+        Glob patterns of layers to keep (``None``: all, subject to ``layer_config``).
+    layer_config : object or None
+        A ``lfcs.layers.LayerConfig`` (per-layer include/exclude, heights,
+        transparency, as-built sigma).
+    units : str or None
+        Override of the file's declared unit (``m``, ``cm``, ``mm``, ``in``, ``ft``).
+    sagitta : float
+        Chord tolerance for flattening curves, metres.
+    progress : callable or None
+        ``progress(done, total)`` called while reading (entities).
+    """
+
+    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+
+    layers: list[str] | None = None
+    layer_config: object | None = None
+    units: str | None = None
+    sagitta: float = Field(0.01, gt=0)
+    progress: object | None = None
