@@ -1,0 +1,387 @@
+"""Walking DXF entities into flat arrays of 3-D segments (drawing units).
+
+The walk turns each supported entity of a layout (modelspace or a block
+definition) into straight segments: curves are flattened to chords within a
+tolerance, block references are expanded with their full transform.  Each
+block definition is walked once per tolerance and its segments cached as
+arrays, so an INSERT costs one matrix product however big the block is.
+
+Everything here is in drawing units and in the layout's own coordinates;
+:mod:`lfcs.io.dxf_reader` applies units, layers and heights.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Primitives", "BadEntity", "EntityWalker", "arc_points", "bulge_arcs",
+           "SUPPORTED", "MAX_ARC_STEP"]
+
+#: Entity types turned into segments (INSERT is expanded).
+SUPPORTED = ("LINE", "LWPOLYLINE", "POLYLINE", "ARC", "CIRCLE", "ELLIPSE", "SPLINE", "INSERT")
+
+#: Largest angle a chord of a flattened arc spans, radians (so a quarter arc
+#: has at least 4 chords whatever the tolerance: door swings stay recognizable).
+MAX_ARC_STEP = math.pi / 8
+
+#: Most chords one arc is cut into.
+MAX_ARC_CHORDS = 4096
+
+_Z_UP = (0.0, 0.0, 1.0)
+
+
+class BadEntity(Exception):
+    """An entity with unusable data (non-finite coordinates, broken curve)."""
+
+    def __init__(self, handle: str, dxftype: str, problem: str):
+        self.handle, self.dxftype, self.problem = handle, dxftype, problem
+        super().__init__(f"entity {handle} ({dxftype}): {problem}")
+
+
+@dataclass
+class Primitives:
+    """Segments of one layout, drawing units.
+
+    Attributes
+    ----------
+    start, end : ndarray, shape (N, 3)
+        Segment endpoints.
+    thick : ndarray, shape (N, 3)
+        Extrusion vector times thickness (zeros: no thickness).
+    layer : ndarray of object, shape (N,)
+        Effective layer (``"0"`` still unresolved inside blocks).
+    ent : ndarray of int, shape (N,)
+        Index of the layout entity each segment came from.
+    sub : ndarray of int, shape (N,)
+        Index into ``sub_type`` of the block entity it came from, ``-1`` for
+        the layout's own entities.
+    ent_type, ent_layer, ent_handle : list of str
+        Per layout entity.
+    sub_type : list of str
+        Per block entity (one per instance).
+    skipped : list of tuple
+        ``(dxftype, layer, ent)`` of entities not turned into segments; ``ent``
+        is the layout entity (``-1`` inside nested blocks is kept as is).
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    thick: np.ndarray
+    layer: np.ndarray
+    ent: np.ndarray
+    sub: np.ndarray
+    ent_type: list = field(default_factory=list)
+    ent_layer: list = field(default_factory=list)
+    ent_handle: list = field(default_factory=list)
+    sub_type: list = field(default_factory=list)
+    skipped: list = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return int(self.start.shape[0])
+
+
+def arc_points(center, radius: float, start: float, sweep: float, tol: float) -> np.ndarray:
+    """Chord vertices of a circular arc, exactly on the arc.
+
+    Parameters
+    ----------
+    center : array_like, shape (3,)
+        Centre (its z is the arc's elevation).
+    radius : float
+    start, sweep : float
+        Start angle and signed sweep, radians (positive counter-clockwise).
+    tol : float
+        Largest sagitta (distance chord-arc), same unit as ``radius``.
+
+    Returns
+    -------
+    ndarray, shape (n + 1, 3)
+        ``n`` chords, each spanning at most :data:`MAX_ARC_STEP`.
+    """
+    step = 2.0 * math.acos(1.0 - tol / radius) if tol < radius else math.pi
+    step = min(step, MAX_ARC_STEP)
+    n = min(max(int(math.ceil(abs(sweep) / step - 1e-12)), 1), MAX_ARC_CHORDS)
+    angles = start + sweep * np.linspace(0.0, 1.0, n + 1)
+    pts = np.empty((n + 1, 3))
+    pts[:, 0] = center[0] + radius * np.cos(angles)
+    pts[:, 1] = center[1] + radius * np.sin(angles)
+    pts[:, 2] = center[2]
+    return pts
+
+
+def bulge_arcs(points: np.ndarray, bulges: np.ndarray, tol: float) -> np.ndarray:
+    """Vertices of a polyline whose segments may be bulged (arcs).
+
+    Parameters
+    ----------
+    points : ndarray, shape (M, 3)
+        Vertices in order (close the polyline by repeating the first).
+    bulges : ndarray, shape (M,)
+        Bulge of the segment starting at each vertex: ``tan(theta / 4)``,
+        theta the included angle, positive counter-clockwise.
+    tol : float
+        Sagitta tolerance.
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        Vertices with the bulged segments flattened; the given vertices are
+        kept exactly.
+    """
+    out = [points[:1]]
+    for i in range(len(points) - 1):
+        p0, p1, b = points[i], points[i + 1], bulges[i]
+        chord = p1[:2] - p0[:2]
+        length = math.hypot(chord[0], chord[1])
+        if b == 0.0 or length == 0.0:
+            out.append(points[i + 1:i + 2])
+            continue
+        theta = 4.0 * math.atan(b)
+        radius = length / (2.0 * abs(math.sin(theta / 2.0)))
+        left = np.array([-chord[1], chord[0]]) / length
+        center = (p0[:2] + p1[:2]) / 2.0 + left * (length / 2.0) / math.tan(theta / 2.0)
+        start = math.atan2(p0[1] - center[1], p0[0] - center[0])
+        arc = arc_points((center[0], center[1], p0[2]), radius, start, theta, tol)
+        arc[-1] = p1
+        out.append(arc[1:])
+    return np.concatenate(out)
+
+
+def _ocs_matrix(extrusion) -> np.ndarray | None:
+    """Rows ux, uy, uz of the OCS of ``extrusion`` (``None`` for +z)."""
+    ex = tuple(extrusion)
+    if abs(ex[0]) < 1e-12 and abs(ex[1]) < 1e-12 and ex[2] > 0:
+        return None
+    from ezdxf.math import OCS
+
+    ocs = OCS(extrusion)
+    return np.array([tuple(ocs.ux), tuple(ocs.uy), tuple(ocs.uz)])
+
+
+def _max_scale(matrix: np.ndarray) -> float:
+    return float(np.linalg.norm(matrix[:3, :3], 2))
+
+
+def _quantize(tol: float) -> float:
+    """Largest power of two not above ``tol`` (cache key, keeps the bound)."""
+    return 2.0 ** math.floor(math.log2(tol))
+
+
+def _finite(handle: str, dxftype: str, *values) -> None:
+    if not all(math.isfinite(v) for value in values for v in np.ravel(value)):
+        raise BadEntity(handle, dxftype, "non-finite coordinate (NaN or infinity)")
+
+
+class _Builder:
+    """Accumulates the segments of one layout walk."""
+
+    def __init__(self):
+        self.lines: list = []          # (sx, sy, sz, ex, ey, ez, tx, ty, tz)
+        self.line_layer: list = []
+        self.line_ent: list = []
+        self.chunks: list = []         # Primitives-like tuples of arrays
+        self.out = Primitives(*(np.zeros((0, 3)),) * 3, np.zeros(0, object),
+                              np.zeros(0, int), np.zeros(0, int))
+
+    @property
+    def current(self) -> int:
+        return len(self.out.ent_type) - 1
+
+    def entity(self, dxftype: str, layer: str, handle: str) -> None:
+        self.out.ent_type.append(dxftype)
+        self.out.ent_layer.append(layer)
+        self.out.ent_handle.append(handle)
+
+    def skip(self, dxftype: str, layer: str, nested: bool = False) -> None:
+        self.out.skipped.append((dxftype, layer, self.current, nested))
+
+    def line(self, start, end, thick, layer: str) -> None:
+        self.lines.append((*start, *end, *thick))
+        self.line_layer.append(layer)
+        self.line_ent.append(self.current)
+
+    def polyline(self, vertices: np.ndarray, thick, layer: str) -> None:
+        n = len(vertices) - 1
+        if n < 1:
+            return
+        self.chunks.append((vertices[:-1], vertices[1:], np.tile(thick, (n, 1)),
+                            np.full(n, layer, object), np.full(n, self.current),
+                            np.full(n, -1)))
+
+    def block(self, child: Primitives, matrix: np.ndarray, insert_layer: str) -> None:
+        rot, shift = matrix[:3, :3], matrix[3, :3]
+        layer = child.layer.copy()
+        layer[layer == "0"] = insert_layer
+        base = len(self.out.sub_type)
+        sub = np.where(child.sub < 0, base + child.ent, base + len(child.ent_type) + child.sub)
+        self.out.sub_type.extend(child.ent_type)
+        self.out.sub_type.extend(child.sub_type)
+        for dxftype, lay, _, _ in child.skipped:
+            self.skip(dxftype, insert_layer if lay == "0" else lay, nested=True)
+        if len(child):
+            self.chunks.append((child.start @ rot + shift, child.end @ rot + shift,
+                                child.thick @ rot, layer, np.full(len(child), self.current), sub))
+
+    def finish(self) -> Primitives:
+        out = self.out
+        parts = list(self.chunks)
+        if self.lines:
+            arr = np.array(self.lines, float)
+            parts.insert(0, (arr[:, 0:3], arr[:, 3:6], arr[:, 6:9],
+                             np.array(self.line_layer, object), np.array(self.line_ent, int),
+                             np.full(len(arr), -1)))
+        if parts:
+            out.start, out.end, out.thick, out.layer, out.ent, out.sub = (
+                np.concatenate(col) for col in zip(*parts))
+        bad = ~(np.isfinite(out.start).all(1) & np.isfinite(out.end).all(1)
+                & np.isfinite(out.thick).all(1))
+        if bad.any():
+            k = int(out.ent[np.argmax(bad)])
+            raise BadEntity(out.ent_handle[k], out.ent_type[k],
+                            "non-finite coordinate (NaN or infinity)")
+        return out
+
+
+def _to_wcs(points: np.ndarray, extrusion) -> np.ndarray:
+    rows = _ocs_matrix(extrusion)
+    return points if rows is None else points @ rows
+
+
+def _thickness(entity) -> tuple:
+    thickness = entity.dxf.get("thickness", 0.0) or 0.0
+    if not thickness:
+        return (0.0, 0.0, 0.0)
+    ex = np.array(tuple(entity.dxf.get("extrusion", _Z_UP)), float)
+    return tuple(ex / np.linalg.norm(ex) * thickness)
+
+
+class EntityWalker:
+    """Turns the entities of a DXF document into :class:`Primitives`.
+
+    Parameters
+    ----------
+    doc : ezdxf.document.Drawing
+        The (read-only) document; block definitions are looked up in it.
+    """
+
+    def __init__(self, doc):
+        self.doc = doc
+        self._cache: dict = {}
+        self._active: set = set()
+        self._handlers = {"LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
+                          "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
+                          "ELLIPSE": self._curve, "SPLINE": self._curve, "INSERT": self._insert}
+
+    def walk(self, entities, tol: float, progress=None) -> Primitives:
+        """Segments of ``entities`` with curves flattened within ``tol`` (drawing units).
+
+        Raises
+        ------
+        BadEntity
+            An entity has non-finite or broken geometry, or a block contains itself.
+        """
+        build = _Builder()
+        entities = list(entities)
+        total = len(entities)
+        for k, entity in enumerate(entities):
+            dxftype = entity.dxftype()
+            layer = entity.dxf.layer
+            build.entity(dxftype, layer, entity.dxf.handle or "")
+            handler = self._handlers.get(dxftype)
+            if handler is None:
+                build.skip(dxftype, layer)
+            else:
+                try:
+                    handler(entity, tol, build, layer)
+                except BadEntity:
+                    raise
+                except (ValueError, ArithmeticError, IndexError, TypeError) as exc:
+                    raise BadEntity(entity.dxf.handle or "?", dxftype,
+                                    f"invalid geometry ({exc})") from None
+            if progress is not None and (k % 256 == 255 or k == total - 1):
+                progress(k + 1, total)
+        return build.finish()
+
+    def _line(self, e, tol, build, layer):
+        build.line(tuple(e.dxf.start), tuple(e.dxf.end), _thickness(e), layer)
+
+    def _arc_like(self, e, build, layer, tol, start_deg, sweep_deg):
+        center, radius = tuple(e.dxf.center), e.dxf.radius
+        _finite(e.dxf.handle, e.dxftype(), center, radius, start_deg, sweep_deg)
+        if radius <= 0:
+            return
+        pts = arc_points(center, radius, math.radians(start_deg), math.radians(sweep_deg), tol)
+        build.polyline(_to_wcs(pts, e.dxf.extrusion), _thickness(e), layer)
+
+    def _arc(self, e, tol, build, layer):
+        a0, a1 = e.dxf.start_angle, e.dxf.end_angle
+        _finite(e.dxf.handle, "ARC", a0, a1)
+        sweep = (a1 - a0) % 360.0
+        self._arc_like(e, build, layer, tol, a0, sweep if sweep > 0 else 360.0)
+
+    def _circle(self, e, tol, build, layer):
+        self._arc_like(e, build, layer, tol, 0.0, 360.0)
+
+    def _lwpolyline(self, e, tol, build, layer):
+        values = np.asarray(e.lwpoints.values, float).reshape(-1, 5)
+        elevation = float(e.dxf.elevation)
+        _finite(e.dxf.handle, "LWPOLYLINE", values[:, [0, 1, 4]], elevation)
+        pts = np.column_stack([values[:, :2], np.full(len(values), elevation)])
+        self._vertices(e, pts, values[:, 4], tol, build, layer)
+
+    def _vertices(self, e, pts, bulges, tol, build, layer):
+        if e.closed and len(pts) > 1:
+            pts = np.vstack([pts, pts[:1]])
+            bulges = np.append(bulges, 0.0)
+        verts = bulge_arcs(pts, bulges, tol) if np.any(bulges) else pts
+        build.polyline(_to_wcs(verts, e.dxf.extrusion), _thickness(e), layer)
+
+    def _polyline(self, e, tol, build, layer):
+        if e.is_poly_face_mesh or e.is_polygon_mesh:
+            build.skip("POLYFACE" if e.is_poly_face_mesh else "POLYMESH", layer)
+            return
+        verts = [v for v in e.vertices if not v.is_spline_frame_control_point]
+        pts = np.array([tuple(v.dxf.location) for v in verts], float).reshape(-1, 3)
+        bulges = np.array([v.dxf.bulge for v in verts], float)
+        _finite(e.dxf.handle, "POLYLINE", pts, bulges)
+        if e.is_3d_polyline:
+            build.polyline(np.vstack([pts, pts[:1]]) if e.is_closed else pts, (0.0, 0.0, 0.0), layer)
+            return
+        pts[:, 2] = e.dxf.elevation.z
+        self._vertices(e, pts, bulges, tol, build, layer)
+
+    def _curve(self, e, tol, build, layer):
+        pts = np.array([tuple(v) for v in e.flattening(tol, segments=16)], float).reshape(-1, 3)
+        build.polyline(pts, (0.0, 0.0, 0.0), layer)
+
+    def _insert(self, e, tol, build, layer):
+        if e.block() is None:
+            build.skip("INSERT", layer)
+            return
+        name = e.dxf.name
+        parts = list(e.multi_insert()) if e.mcount > 1 else [e]
+        for part in parts:
+            matrix = np.array(list(part.matrix44().rows()), float)
+            _finite(e.dxf.handle, "INSERT", matrix)
+            scale = _max_scale(matrix)
+            if scale == 0.0:
+                continue
+            build.block(self.block_primitives(name, tol / scale, e.dxf.handle), matrix, layer)
+
+    def block_primitives(self, name: str, tol: float, handle: str = "?") -> Primitives:
+        """The cached segments of block ``name`` (block coordinates)."""
+        key = (name, _quantize(tol))
+        if key in self._cache:
+            return self._cache[key]
+        if name in self._active:
+            raise BadEntity(handle, "INSERT", f"block {name!r} contains itself")
+        self._active.add(name)
+        try:
+            prims = self.walk(self.doc.blocks.get(name), key[1])
+        finally:
+            self._active.discard(name)
+        self._cache[key] = prims
+        return prims

@@ -1,0 +1,235 @@
+"""DXF floor plans to :class:`~lfcs.plan.Plan` (metres), with ezdxf.
+
+Supported entities: LINE, LWPOLYLINE and POLYLINE (bulges become arcs), ARC,
+CIRCLE, ELLIPSE and SPLINE (flattened to chords within ``options.sagitta``
+metres), INSERT (block references, nested, scaled, mirrored, rotated, MINSERT
+arrays, exploded with their full transform).  Everything else (TEXT, MTEXT,
+DIMENSION, HATCH, POINT, ...) is skipped and counted.  Only the modelspace
+is read; the file is opened read-only and never written.
+
+Units: ``$INSUNITS`` unless ``options.units`` overrides it; unitless drawings
+are read as metres.  Heights: an entity with thickness ``t`` at elevation
+``e`` spans ``[e, e + t]``; without thickness, all heights; a layer config
+``z`` overrides both.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..layers import LayerConfig, matches_any
+from ..plan import Plan, PlanReadOptions
+from .dxf_entities import BadEntity, EntityWalker, Primitives
+
+__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units"]
+
+#: Units accepted by ``options.units`` (``--units``), metres per unit.
+UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
+
+#: ``$INSUNITS`` code -> (unit name, metres per unit).
+INSUNITS = {
+    1: ("in", 0.0254), 2: ("ft", 0.3048), 3: ("mi", 1609.344), 4: ("mm", 0.001),
+    5: ("cm", 0.01), 6: ("m", 1.0), 7: ("km", 1000.0), 8: ("uin", 2.54e-8),
+    9: ("mil", 2.54e-5), 10: ("yd", 0.9144), 11: ("angstrom", 1e-10), 12: ("nm", 1e-9),
+    13: ("um", 1e-6), 14: ("dm", 0.1), 15: ("dam", 10.0), 16: ("hm", 100.0),
+    17: ("Gm", 1e9), 21: ("us-ft", 1200.0 / 3937.0),
+}
+
+logging.getLogger("ezdxf").addHandler(logging.NullHandler())
+
+
+def resolve_units(insunits, override, path=None) -> tuple[str, str, float]:
+    """``(unit, source, metres_per_unit)`` from ``$INSUNITS`` and an override.
+
+    Parameters
+    ----------
+    insunits : int or None
+        The header's ``$INSUNITS`` (0 or unknown codes: unitless).
+    override : str or None
+        A key of :data:`UNITS` (``--units``).
+    path : path-like, optional
+        Named in the error.
+
+    Raises
+    ------
+    InputError
+        ``override`` is not a known unit.
+    """
+    if override is not None:
+        if override not in UNITS:
+            raise InputError(path, f"unknown --units {override!r} (choose one of "
+                                   f"{', '.join(UNITS)})")
+        return override, "--units", UNITS[override]
+    if insunits in INSUNITS:
+        name, scale = INSUNITS[insunits]
+        return name, "$INSUNITS", scale
+    return "m", "default", 1.0
+
+
+def _read_document(path: Path):
+    """The ezdxf document of ``path`` or an :class:`InputError`."""
+    import ezdxf
+
+    if not path.exists():
+        raise InputError(path, "no such file")
+    if path.is_dir():
+        raise InputError(path, "is a directory, not a file")
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(64)
+            fh.seek(max(path.stat().st_size - 256, 0))
+            tail = fh.read()
+    except OSError as exc:
+        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
+    if not head.strip():
+        raise InputError(path, "file is empty")
+    try:
+        doc = ezdxf.readfile(path)
+    except ezdxf.DXFStructureError as exc:
+        raise InputError(path, f"not a valid DXF file: {exc}") from None
+    except (OSError, UnicodeDecodeError):
+        raise InputError(path, "not a DXF file (unreadable as ASCII or binary DXF)") from None
+    except Exception as exc:  # ezdxf internals on malformed input: a user error
+        raise InputError(path, f"not a valid DXF file: {type(exc).__name__}: {exc}") from None
+    if b"EOF" not in tail:
+        raise InputError(path, "truncated DXF file (no EOF marker at its end)")
+    return doc
+
+
+def _heights(prims: Primitives, scale: float) -> np.ndarray:
+    """``(N, 2)`` height intervals in metres from elevation and thickness."""
+    zs = np.column_stack([prims.start[:, 2], prims.end[:, 2],
+                          prims.start[:, 2] + prims.thick[:, 2],
+                          prims.end[:, 2] + prims.thick[:, 2]]) * scale
+    z = np.column_stack([zs.min(1), zs.max(1)])
+    z[~np.any(prims.thick != 0.0, axis=1)] = (-np.inf, np.inf)
+    return z
+
+
+def _layer_table(prims: Primitives, options: PlanReadOptions):
+    """Per distinct layer: selected?, z override, transparent, sigma."""
+    config = options.layer_config or LayerConfig()
+    names = sorted(set(prims.layer.tolist()) | set(prims.ent_layer)
+                   | {s[1] for s in prims.skipped}, key=str.lower)
+    table = {}
+    for name, s in config.resolve(names).items():
+        table[name] = (s.include and matches_any(name, options.layers), s.z,
+                       s.transparent, s.sigma)
+    return table
+
+
+def _per_segment(prims: Primitives, table: dict, scale: float):
+    uniq, inverse = np.unique(prims.layer.astype(str), return_inverse=True)
+    rows = [table[name] for name in uniq]
+    keep = np.array([r[0] for r in rows], bool)[inverse]
+    z = _heights(prims, scale)
+    for i, row in enumerate(rows):
+        if row[1] is not None:
+            z[inverse == i] = row[1]
+    transparent = np.array([r[2] for r in rows], bool)[inverse]
+    sigma = np.array([r[3] for r in rows], float).reshape(-1)[inverse] if rows else np.zeros(0)
+    return keep, z, transparent, sigma
+
+
+def _bump(counter: dict, key: str, n: int = 1) -> None:
+    counter[key] = counter.get(key, 0) + n
+
+
+def _counts(prims: Primitives, keep: np.ndarray, table: dict) -> dict:
+    """Reader statistics (see :func:`read_dxf_plan`)."""
+    counts = {"read": {}, "skipped": {}, "excluded": {}, "blocks": {"read": {}, "skipped": {}}}
+    n_ent = len(prims.ent_type)
+    has_seg = np.bincount(prims.ent, minlength=n_ent).astype(bool)
+    has_kept = np.bincount(prims.ent[keep], minlength=n_ent).astype(bool)
+    top_skipped = set()
+    for dxftype, layer, ent, nested in prims.skipped:
+        selected = table[layer][0]
+        if nested:
+            if selected:
+                _bump(counts["blocks"]["skipped"], dxftype)
+        else:
+            top_skipped.add(ent)
+            _bump(counts["skipped" if selected else "excluded"], dxftype)
+    for k, dxftype in enumerate(prims.ent_type):
+        if k in top_skipped:
+            continue
+        selected = has_kept[k] or (not has_seg[k] and table[prims.ent_layer[k]][0])
+        _bump(counts["read" if selected else "excluded"], dxftype)
+    subs = np.unique(prims.sub[keep & (prims.sub >= 0)])
+    for s in subs:
+        _bump(counts["blocks"]["read"], prims.sub_type[s])
+    for group in (counts, counts["blocks"]):
+        for key, value in group.items():
+            if key != "blocks":
+                group[key] = dict(sorted(value.items()))
+    return counts
+
+
+def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
+    """Read the modelspace of a DXF file as a :class:`~lfcs.plan.Plan` in metres.
+
+    Parameters
+    ----------
+    path : path-like
+    options : PlanReadOptions, optional
+        Layer globs, layer config, unit override, sagitta (metres), progress.
+
+    Returns
+    -------
+    Plan
+        Segments ``(N, 2, 2)`` in metres; ``handle`` is the entity handle (the
+        top-level INSERT's for block children), ``layer`` the effective layer
+        (block entities on layer ``"0"`` take their INSERT's), ``faces`` all
+        ``"auto"``.  ``counts`` holds ``read``/``skipped``/``excluded``
+        (modelspace entities by type: turned into segments, unsupported, on
+        deselected layers) and ``blocks`` (``read``/``skipped`` entities inside
+        expanded blocks, per instance).  ``layers`` lists the layers that carry
+        geometry.
+
+    Raises
+    ------
+    InputError
+        Missing, empty, truncated or non-DXF file, non-finite coordinates
+        (naming the entity handle), unknown ``options.units``, or no
+        entities on the selected layers (listing the available ones).
+    """
+    path = Path(path)
+    options = options or PlanReadOptions()
+    if options.units is not None:
+        resolve_units(None, options.units, path)
+    doc = _read_document(path)
+    units, source, scale = resolve_units(doc.header.get("$INSUNITS", 0), options.units, path)
+    try:
+        prims = EntityWalker(doc).walk(doc.modelspace(), options.sagitta / scale,
+                                       options.progress)
+    except BadEntity as exc:
+        raise InputError(path, str(exc)) from None
+    table = _layer_table(prims, options)
+    keep, z, transparent, sigma = _per_segment(prims, table, scale)
+    layers = sorted(set(prims.layer.tolist()), key=str.lower)
+    if not keep.any():
+        listed = ", ".join(layers) or "none"
+        raise InputError(path, f"no entities on the selected layers (available: {listed})")
+    segments = np.stack([prims.start[keep, :2], prims.end[keep, :2]], axis=1) * scale
+    handles = np.asarray(prims.ent_handle, dtype=object)[prims.ent[keep]]
+    return Plan(segments=segments, layer=prims.layer[keep].astype(object), handle=handles,
+                z=z[keep], transparent=transparent[keep],
+                faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
+                units=units, units_source=source, scale=scale,
+                counts=_counts(prims, keep, table), layers=layers, source=str(path))
+
+
+class DxfPlanReader:
+    """DXF floor plans (ezdxf): lines, polylines, arcs, circles, ellipses, splines, blocks."""
+
+    def __init__(self, params=None):
+        self.params = params
+
+    def read(self, path, options: PlanReadOptions | None = None) -> Plan:
+        """See :func:`read_dxf_plan`."""
+        return read_dxf_plan(path, options)
+
