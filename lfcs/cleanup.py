@@ -1,0 +1,270 @@
+"""Clean-up of plan segments before orientation: degenerate, snapped, merged.
+
+:func:`clean_plan` takes a :class:`~lfcs.plan.Plan` and returns a cleaned
+plan plus a :class:`CleanupReport`:
+
+1. drop segments shorter than ``min_length`` (zero-length included);
+2. snap endpoints closer than ``snap_tolerance`` to their cluster's mean
+   (clusters found with a shapely ``STRtree``), then drop what collapsed;
+3. merge collinear segments that overlap or touch and share layer, height
+   band, transparency and faces: segments are grouped by their line
+   parameters (direction angle modulo pi, offset) with tolerances, then by
+   intervals along the line, all with sorted numpy arrays (no Python loop
+   over segments).
+
+Directed faces (``"left"``/``"right"``) are made direction-independent
+before grouping: a segment is turned to the canonical direction of its line
+and its face swapped with it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .plan import Plan
+
+__all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "merge_collinear",
+           "canonical_direction", "DEFAULT_SNAP", "DEFAULT_MIN_LENGTH"]
+
+#: Default endpoint snapping distance, metres.
+DEFAULT_SNAP = 0.005
+#: Default shortest segment kept, metres.
+DEFAULT_MIN_LENGTH = 0.01
+_ANGLE_TOL = 1e-3  # radians: collinear when directions differ less
+_PER_SEG = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
+
+
+@dataclass(frozen=True)
+class CleanupReport:
+    """Segment counts through clean-up.
+
+    Attributes
+    ----------
+    before, after : int
+        Segments in and out.
+    dropped_short : int
+        Zero-length or shorter than ``min_length`` (before and after snapping).
+    snapped_endpoints : int
+        Endpoints moved by snapping.
+    merged : int
+        Segments absorbed into a collinear neighbour.
+    """
+
+    before: int
+    after: int
+    dropped_short: int
+    snapped_endpoints: int
+    merged: int
+
+    def as_dict(self) -> dict:
+        """The counts as a plain dict."""
+        return asdict(self)
+
+
+def _lengths(segments):
+    d = segments[:, 1] - segments[:, 0]
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+def snap_endpoints(segments, tolerance: float):
+    """Move endpoints closer than ``tolerance`` to their cluster's mean.
+
+    Parameters
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+        Metres.
+    tolerance : float
+        Snapping distance, metres (``<= 0`` disables).
+
+    Returns
+    -------
+    snapped : ndarray, shape (N, 2, 2)
+    moved : int
+        Number of endpoints that moved.
+    """
+    import shapely
+
+    pts = segments.reshape(-1, 2)
+    if tolerance <= 0 or len(pts) < 2:
+        return segments.copy(), 0
+    geoms = shapely.points(pts)
+    tree = shapely.STRtree(geoms)
+    left, right = tree.query(geoms, predicate="dwithin", distance=tolerance)
+    labels = np.arange(len(pts))
+    while True:  # min-label propagation = connected components of the pair graph
+        new = labels.copy()
+        np.minimum.at(new, left, labels[right])
+        new = new[new]
+        if np.array_equal(new, labels):
+            break
+        labels = new
+    counts = np.bincount(labels, minlength=len(pts))
+    mean = np.stack([np.bincount(labels, pts[:, k], minlength=len(pts)) for k in (0, 1)], 1)
+    mean = mean / np.maximum(counts, 1)[:, None]
+    snapped = mean[labels]
+    moved = int(np.count_nonzero(np.any(snapped != pts, axis=1)))
+    return snapped.reshape(segments.shape), moved
+
+
+def canonical_direction(segments):
+    """Line direction angle modulo pi and a flip flag per segment.
+
+    Parameters
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+
+    Returns
+    -------
+    theta : ndarray, shape (N,)
+        Direction of the canonical orientation, radians in
+        ``[-tol, pi - tol)`` (``tol`` = 1e-3 rad) so near-horizontal lines
+        do not split across the wrap.
+    flip : ndarray of bool, shape (N,)
+        The segment runs against the canonical direction.
+    """
+    d = segments[:, 1] - segments[:, 0]
+    raw = np.arctan2(d[:, 1], d[:, 0])
+    theta = np.mod(raw, np.pi)
+    theta = np.where(theta >= np.pi - _ANGLE_TOL, theta - np.pi, theta)
+    flip = np.abs(np.mod(raw - theta + np.pi, 2 * np.pi) - np.pi) > np.pi / 2
+    return theta, flip
+
+
+def _canonical(plan: Plan):
+    """Segments turned to their canonical direction, faces swapped with them."""
+    theta, flip = canonical_direction(plan.segments)
+    seg = np.where(flip[:, None, None], plan.segments[:, ::-1], plan.segments)
+    faces = np.asarray(plan.faces, dtype=object).copy()
+    swap = {"left": "right", "right": "left"}
+    faces[flip] = [swap.get(f, f) for f in faces[flip]]
+    return seg, faces, theta
+
+
+def _chain_clusters(keys, values, tol):
+    """Cluster ids of rows sorted by (keys, values): new id where a key changes
+    or consecutive values differ by more than ``tol``."""
+    new = np.ones(len(values), bool)
+    if len(values) > 1:
+        new[1:] = (np.diff(keys) != 0) | (np.diff(values) > tol)
+    return np.cumsum(new) - 1
+
+
+def _attribute_groups(plan: Plan, faces) -> np.ndarray:
+    """Integer id of (layer, z band, transparent, faces) per segment."""
+    table = np.rec.fromarrays([np.asarray(plan.layer, str), plan.z[:, 0], plan.z[:, 1],
+                               plan.transparent, np.asarray(faces, str)])
+    return np.unique(table, return_inverse=True)[1].ravel()
+
+
+def merge_collinear(plan: Plan, *, offset_tol: float = 1e-3, touch_tol: float = 1e-3):
+    """Merge collinear overlapping or touching segments with equal attributes.
+
+    Parameters
+    ----------
+    plan : Plan
+    offset_tol : float
+        Lines whose offsets differ less are the same line, metres.
+    touch_tol : float
+        Gaps along a line up to this are closed, metres.
+
+    Returns
+    -------
+    merged : Plan
+        Canonically directed segments; each merged run keeps the handle and
+        sigma of its longest member.
+    absorbed : int
+        Segments removed by merging.
+    """
+    n = len(plan)
+    if n == 0:
+        return plan, 0
+    seg, faces, theta = _canonical(plan)
+    d = np.stack([np.cos(theta), np.sin(theta)], 1)
+    normal = np.stack([-d[:, 1], d[:, 0]], 1)
+    offset = np.einsum("ij,ij->i", seg[:, 0], normal)
+    group = _attribute_groups(plan, faces)
+    order = np.lexsort((theta, group))
+    line = np.empty(n, int)
+    line[order] = _chain_clusters(group[order], theta[order], _ANGLE_TOL)
+    order = np.lexsort((offset, line))
+    line2 = np.empty(n, int)
+    line2[order] = _chain_clusters(line[order], offset[order], offset_tol)
+    t0 = np.einsum("ij,ij->i", seg[:, 0], d)
+    t1 = np.einsum("ij,ij->i", seg[:, 1], d)
+    run = _interval_runs(line2, t0, t1, touch_tol)
+    return _build_runs(plan, seg, faces, run, t0, t1, theta, offset), n - (int(run.max()) + 1)
+
+
+def _interval_runs(line, t0, t1, tol):
+    """Run id per segment: overlapping/touching intervals of the same line."""
+    order = np.lexsort((t0, line))
+    span = float(np.max(np.abs(np.concatenate([t0, t1])))) * 2 + 10 * tol + 1.0
+    shift = line[order] * span
+    reach = np.maximum.accumulate(t1[order] + shift)
+    new = np.ones(len(order), bool)
+    new[1:] = (line[order][1:] != line[order][:-1]) | (t0[order][1:] + shift[1:] > reach[:-1] + tol)
+    run = np.empty(len(order), int)
+    run[order] = np.cumsum(new) - 1
+    return run
+
+
+def _build_runs(plan, seg, faces, run, t0, t1, theta, offset):
+    """One segment per run along the length-weighted mean line of its members."""
+    k = int(run.max()) + 1
+    length = t1 - t0
+    w = np.bincount(run, length, k)
+    mean_theta = np.bincount(run, theta * length, k) / w
+    mean_offset = np.bincount(run, offset * length, k) / w
+    lo = np.full(k, np.inf)
+    hi = np.full(k, -np.inf)
+    np.minimum.at(lo, run, t0)
+    np.maximum.at(hi, run, t1)
+    d = np.stack([np.cos(mean_theta), np.sin(mean_theta)], 1)
+    nrm = np.stack([-d[:, 1], d[:, 0]], 1)
+    # the along-coordinate of each member is close to the mean line's (tiny angle change)
+    start = nrm * mean_offset[:, None] + d * lo[:, None]
+    end = nrm * mean_offset[:, None] + d * hi[:, None]
+    order = np.lexsort((-length, run))
+    first = order[np.r_[True, run[order][1:] != run[order][:-1]]]  # longest member per run
+    attrs = {name: getattr(plan, name)[first] for name in _PER_SEG[1:]}
+    attrs["faces"] = np.asarray(faces, dtype=object)[first]
+    out = Plan(segments=np.stack([start, end], 1), **attrs,
+               **{k2: getattr(plan, k2) for k2 in ("units", "units_source", "scale", "counts",
+                                                   "layers", "seeds", "source")})
+    return out.select(np.argsort(first, kind="stable"))
+
+
+def clean_plan(plan: Plan, *, snap_tolerance: float = DEFAULT_SNAP,
+               min_length: float = DEFAULT_MIN_LENGTH, offset_tol: float = 1e-3):
+    """Drop degenerate segments, snap endpoints, merge collinear runs.
+
+    Parameters
+    ----------
+    plan : Plan
+        Finite segments in metres.
+    snap_tolerance : float
+        Endpoints closer than this are snapped together, metres.
+    min_length : float
+        Shorter segments are dropped, metres.
+    offset_tol : float
+        Collinearity tolerance across the line and along it (gaps), metres.
+
+    Returns
+    -------
+    cleaned : Plan
+    report : CleanupReport
+    """
+    before = len(plan)
+    keep = _lengths(plan.segments) >= max(min_length, 1e-12)
+    dropped = int((~keep).sum())
+    plan = plan.select(keep)
+    snapped, moved = snap_endpoints(plan.segments, snap_tolerance)
+    plan = plan.select(np.arange(len(plan)))
+    plan.segments = snapped
+    keep = _lengths(plan.segments) >= max(min_length, 1e-12)
+    dropped += int((~keep).sum())
+    plan = plan.select(keep)
+    merged, absorbed = merge_collinear(plan, offset_tol=offset_tol, touch_tol=offset_tol)
+    return merged, CleanupReport(before, len(merged), dropped, moved, absorbed)
