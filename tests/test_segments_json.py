@@ -99,3 +99,21 @@ def test_registered_as_plugin_reader(tmp_path):
     plan = reader.read(write(tmp_path, {"segments": [{"start": [0, 0], "end": [1, 0]}]}),
                        PlanReadOptions())
     assert len(plan) == 1
+
+
+def test_layer_config_sets_heights_glass_sigma_and_exclusions(tmp_path):
+    from lfcs.layers import LayerConfig
+
+    config = LayerConfig.model_validate({"layer": [
+        {"pattern": "wall*", "z": [0, 3], "sigma": 0.05},
+        {"pattern": "glass", "transparent": True},
+        {"pattern": "text", "include": False}]})
+    doc = {"segments": [{"start": [0, 0], "end": [1, 0], "layer": "Walls"},
+                        {"start": [0, 1], "end": [1, 1], "layer": "walls", "z": [0, 1]},
+                        {"start": [0, 2], "end": [1, 2], "layer": "glass"},
+                        {"start": [0, 3], "end": [1, 3], "layer": "text"}]}
+    plan = read_segments_json(write(tmp_path, doc), PlanReadOptions(layer_config=config))
+    assert plan.layer.tolist() == ["Walls", "walls", "glass"]
+    assert plan.z.tolist() == [[0, 3], [0, 1], [-np.inf, np.inf]]
+    assert plan.transparent.tolist() == [False, False, True]
+    assert plan.sigma.tolist() == [0.05, 0.05, 0.02]

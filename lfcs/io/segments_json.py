@@ -18,7 +18,6 @@ for orientation.  Unknown keys are errors naming their JSON path.
 
 from __future__ import annotations
 
-import fnmatch
 from typing import Literal, Optional
 
 import numpy as np
@@ -106,14 +105,29 @@ def plan_from_model(model: SegmentsFileModel, *, units: str | None = None,
         layers=sorted(set(layers.tolist())), seeds=seeds, source=source)
 
 
-def _select_layers(plan: Plan, patterns, path) -> Plan:
-    if not patterns:
-        return plan
-    keep = np.array([any(fnmatch.fnmatchcase(str(l), p) for p in patterns) for l in plan.layer],
+def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
+    """Layer globs and the layer config: exclusions, default heights, glass, sigma.
+
+    A segment's own ``z`` wins over the config's; ``transparent`` is the OR
+    of both.
+    """
+    from ..layers import LayerConfig, matches_any
+
+    config = options.layer_config or LayerConfig()
+    table = config.resolve(plan.layer.tolist())
+    keep = np.array([table[l].include and matches_any(l, options.layers) for l in plan.layer],
                     bool)
     if not keep.any():
-        raise InputError(path, f"no segments on the selected layers {list(patterns)} "
-                               f"(available layers: {', '.join(plan.layers)})")
+        raise InputError(path, f"no segments on the selected layers (available layers: "
+                               f"{', '.join(plan.layers)})")
+    if options.layer_config is not None:
+        unbounded = np.all(np.isinf(plan.z), axis=1)
+        for i, name in enumerate(plan.layer):
+            s = table[name]
+            if s.z is not None and unbounded[i]:
+                plan.z[i] = s.z
+            plan.transparent[i] |= s.transparent
+            plan.sigma[i] = s.sigma
     out = plan.select(keep)
     out.counts = {**plan.counts, "skipped": {**plan.counts.get("skipped", {}),
                                               "other layer": int((~keep).sum())}}
@@ -128,7 +142,8 @@ def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:
     InputError
         Unreadable, not JSON, NaN/inf values, wrong types or missing fields
         (naming the JSON path and value), unknown ``--units``, or no
-        segment on the selected layers.
+        segment on the selected layers (``options.layers`` globs and
+        ``options.layer_config`` exclusions, case-insensitive).
     """
     options = options or PlanReadOptions()
     if options.units is not None and options.units not in UNIT_SCALE:
@@ -140,10 +155,7 @@ def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:
                                f"{type(data).__name__}")
     model = validate_model(SegmentsFileModel, data, path)
     plan = plan_from_model(model, units=options.units, source=str(path))
-    plan = _select_layers(plan, options.layers, path)
-    if options.layer_config is not None:
-        plan = options.layer_config.apply(plan) if hasattr(options.layer_config, "apply") else plan
-    return plan
+    return _apply_layers(plan, options, path)
 
 
 class SegmentsJsonReader:
