@@ -1,0 +1,382 @@
+"""Extended Kalman filter of the planar pose ``(x, y, theta)`` with line updates.
+
+Functional, filterpy style: every function takes arrays and returns new
+arrays (inputs are never modified).
+
+* :func:`predict` -- the Time Update ``x' = f(x)``, ``P' = F P F^T + Q``.
+* :func:`update` -- the Measurement Update in **Joseph form**
+  ``P' = (I - K H) P (I - K H)^T + K R K^T``, which stays symmetric positive
+  (semi)definite for any gain, unlike ``(I - K H) P``.
+* :func:`update_lines` -- the paper's still-pose scheme (Sec. 5): every
+  matched line of one scan corrects the pose, one after the other
+  (``"sequential"``, each line predicted from the pose the previous one
+  left) or all at once (``"batch"``).
+
+The line measurement model is Eq. 7 of the paper expressed by
+:func:`lfcs.geometry.lines_to_frame` at the sensor pose: ``h(x) = (rho -
+s_x cos alpha - s_y sin alpha, alpha - s_theta)`` with the sensor pose
+``s = x (+) offset``; its Jacobian is Eq. 8 (``[n^T, 0; 0, 0, -1]`` for a
+sensor at the robot origin).  The map line's own covariance enters through
+``J Sigma_map J^T`` with ``J = d h / d(rho, alpha)``, so the measurement
+noise of a line is ``R_obs + J Sigma_map J^T``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .geometry import lines_to_frame, lines_to_frame_jacobians, wrap_angle
+
+__all__ = [
+    "predict",
+    "update",
+    "symmetrize",
+    "sensor_pose",
+    "line_predictions",
+    "line_residual",
+    "LineUpdate",
+    "update_lines",
+]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def symmetrize(P):
+    """``(P + P^T) / 2``: removes round-off asymmetry."""
+    P = np.asarray(P, float)
+    return 0.5 * (P + np.swapaxes(P, -1, -2))
+
+
+def predict(x, P, F, Q, fx=None):
+    """Time Update.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        State.
+    P : array_like, shape (n, n)
+        State covariance.
+    F : array_like, shape (n, n)
+        Jacobian of the process model at ``x``.
+    Q : array_like, shape (n, n)
+        Process noise covariance (already mapped to the state space).
+    fx : array_like, shape (n,), optional
+        The propagated mean of a nonlinear model; default the linear ``F x``.
+
+    Returns
+    -------
+    x_pred : ndarray, shape (n,)
+    P_pred : ndarray, shape (n, n)
+        ``F P F^T + Q``, symmetrized.
+    """
+    F = np.asarray(F, float)
+    x_pred = F @ np.asarray(x, float) if fx is None else np.array(fx, float)
+    return x_pred, symmetrize(F @ np.asarray(P, float) @ F.T + np.asarray(Q, float))
+
+
+def update(x, P, z, R, H, residual_fn=None, hx=None):
+    """Measurement Update in Joseph form.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+    P : array_like, shape (n, n)
+    z : array_like, shape (m,)
+        Measurement.
+    R : array_like, shape (m, m)
+        Measurement noise covariance.
+    H : array_like, shape (m, n)
+        Measurement Jacobian at ``x``.
+    residual_fn : callable, optional
+        ``residual_fn(z, hx) -> nu``; default ``z - hx`` (wrap angles here).
+    hx : array_like, shape (m,), optional
+        Predicted measurement; default the linear ``H x``.
+
+    Returns
+    -------
+    x_new : ndarray, shape (n,)
+    P_new : ndarray, shape (n, n)
+    nu : ndarray, shape (m,)
+        Innovation.
+    S : ndarray, shape (m, m)
+        Innovation covariance ``H P H^T + R``.
+    """
+    x, P = np.asarray(x, float), np.asarray(P, float)
+    z, R, H = np.asarray(z, float), np.asarray(R, float), np.asarray(H, float)
+    hx = H @ x if hx is None else np.asarray(hx, float)
+    nu = z - hx if residual_fn is None else np.asarray(residual_fn(z, hx), float)
+    PHt = P @ H.T
+    S = symmetrize(H @ PHt + R)
+    K = np.linalg.solve(S, PHt.T).T          # K = P H^T S^-1 (S symmetric)
+    A = np.eye(x.shape[0]) - K @ H
+    # Joseph form: symmetric PSD whatever K is; equals (I - K H) P for the optimal K.
+    P_new = symmetrize(A @ P @ A.T + K @ R @ K.T)
+    return x + K @ nu, P_new, nu, S
+
+
+def sensor_pose(x, offset=(0.0, 0.0, 0.0)):
+    """Pose of a sensor mounted at ``offset`` on the robot at ``x``.
+
+    Parameters
+    ----------
+    x : array_like, shape (3,)
+        Robot pose in the map, metres and radians.
+    offset : array_like, shape (3,)
+        Sensor pose in the robot frame.
+
+    Returns
+    -------
+    pose : ndarray, shape (3,)
+        ``x (+) offset``.
+    jacobian : ndarray, shape (3, 3)
+        ``d pose / d x``.
+    """
+    px, py, th = (float(v) for v in x)
+    ox, oy, ot = (float(v) for v in offset)
+    c, s = math.cos(th), math.sin(th)
+    pose = np.array([px + c * ox - s * oy, py + s * ox + c * oy, wrap_angle(th + ot)])
+    jac = np.array([[1.0, 0.0, -s * ox - c * oy], [0.0, 1.0, c * ox - s * oy], [0.0, 0.0, 1.0]])
+    return pose, jac
+
+
+def line_predictions(x, map_rho, map_alpha, offset=(0.0, 0.0, 0.0)):
+    """Expected measurements of map lines and their Jacobians (Eqs. 7-8).
+
+    Parameters
+    ----------
+    x : array_like, shape (3,)
+        Robot pose.
+    map_rho, map_alpha : array_like, shape (M,)
+        Map lines, map frame.
+    offset : array_like, shape (3,)
+        Sensor pose on the robot.
+
+    Returns
+    -------
+    h : ndarray, shape (M, 2)
+        ``(rho_f, alpha_f)`` in the sensor frame.
+    H : ndarray, shape (M, 2, 3)
+        ``d h / d x`` (robot pose).
+    J : ndarray, shape (M, 2, 2)
+        ``d h / d (rho, alpha)`` (map line).
+    """
+    pose, jac = sensor_pose(x, offset)
+    rho_f, alpha_f = lines_to_frame(map_rho, map_alpha, pose)
+    H_sensor, J = lines_to_frame_jacobians(np.asarray(map_alpha, float), pose)
+    return np.stack([rho_f, alpha_f], axis=-1), H_sensor @ jac, J
+
+
+def line_residual(z, hz):
+    """Innovation of ``(rho, alpha)`` pairs: difference with the angle wrapped.
+
+    Works on shape (..., 2) and on flat stacks ``(rho_0, alpha_0, rho_1, ...)``.
+    """
+    nu = np.asarray(z, float) - np.asarray(hz, float)
+    flat = nu.reshape(-1, 2).copy()
+    flat[:, 1] = wrap_angle(flat[:, 1])
+    return flat.reshape(nu.shape)
+
+
+class LineUpdate(NamedTuple):
+    """Result of :func:`update_lines`.
+
+    Attributes
+    ----------
+    x : ndarray, shape (3,)
+        Updated pose.
+    P : ndarray, shape (3, 3)
+        Updated covariance.
+    accepted : ndarray of bool, shape (K,)
+        Lines the gate let through (and that updated the pose).
+    d2 : ndarray, shape (K,)
+        Squared Mahalanobis distance of each line's innovation (sequential:
+        against the pose the previous lines left; batch: against the prior).
+    nis : float
+        Normalized innovation squared of all K lines (sum of the sequential
+        ``d2``; the joint quadratic form in batch mode), chi-square with
+        ``2 K`` dof under the model.
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    accepted: np.ndarray
+    d2: np.ndarray
+    nis: float
+
+
+def update_lines(x, P, z, R, map_rho, map_alpha, map_cov=None, *, offset=(0.0, 0.0, 0.0),
+                 mode: str = "sequential", threshold: float = math.inf, accept=None):
+    """Correct the pose with K matched lines of one scan at a still pose.
+
+    Parameters
+    ----------
+    x : array_like, shape (3,)
+    P : array_like, shape (3, 3)
+    z : array_like, shape (K, 2)
+        Observed ``(rho, alpha)`` in the sensor frame.
+    R : array_like, shape (K, 2, 2)
+        Their covariances.
+    map_rho, map_alpha : array_like, shape (K,)
+        The matched map lines (map frame).
+    map_cov : array_like, shape (K, 2, 2), optional
+        Map line covariances (default zero).
+    offset : array_like, shape (3,)
+        Sensor pose on the robot.
+    mode : {"sequential", "batch"}
+    threshold : float
+        Gate on each line's squared Mahalanobis distance (``inf``: no gate).
+    accept : callable, optional
+        ``accept(nu, S) -> bool``, a gate object's test, used instead of
+        ``threshold`` when given.
+
+    Returns
+    -------
+    LineUpdate
+    """
+    z = np.asarray(z, float).reshape(-1, 2)
+    R = np.asarray(R, float).reshape(-1, 2, 2)
+    map_rho = np.asarray(map_rho, float).reshape(-1)
+    map_alpha = np.asarray(map_alpha, float).reshape(-1)
+    map_cov = np.zeros((z.shape[0], 2, 2)) if map_cov is None else np.asarray(map_cov, float)
+    if mode == "sequential":
+        return _sequential(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept)
+    if mode == "batch":
+        return _batch(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept)
+    raise ValueError(f"mode must be 'sequential' or 'batch', not {mode!r}")
+
+
+def _batch(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept):
+    """All lines in one Joseph update; each line gated against the prior."""
+    x, P = np.asarray(x, float), np.asarray(P, float)
+    k = z.shape[0]
+    if k == 0:
+        return LineUpdate(x.copy(), P.copy(), np.zeros(0, bool), np.zeros(0), 0.0)
+    h, H, J = line_predictions(x, map_rho, map_alpha, offset)
+    R_tot = R + J @ map_cov @ np.swapaxes(J, 1, 2)
+    S_each = H @ P @ H.transpose(0, 2, 1) + R_tot
+    nu_each = line_residual(z, h)
+    from .gating import mahalanobis2, mahalanobis2_2x2
+
+    d2 = mahalanobis2_2x2(nu_each, S_each)
+    if accept is None:
+        ok = d2 <= threshold
+    else:
+        ok = np.array([bool(accept(nu_each[i], S_each[i])) for i in range(k)], bool)
+    H_all, R_all = H.reshape(-1, 3), _block_diag(R_tot)
+    nis = float(mahalanobis2(nu_each.reshape(-1), H_all @ P @ H_all.T + R_all))
+    if not ok.any():
+        return LineUpdate(x.copy(), P.copy(), ok, d2, nis)
+    sel = np.repeat(ok, 2)
+    x_new, P_new, _, _ = update(x, P, z.reshape(-1)[sel], R_all[np.ix_(sel, sel)], H_all[sel],
+                                residual_fn=line_residual, hx=h.reshape(-1)[sel])
+    x_new[2] = wrap_angle(x_new[2])
+    return LineUpdate(x_new, P_new, ok, d2, nis)
+
+
+def _block_diag(blocks):
+    """Block-diagonal (2K, 2K) matrix of K (2, 2) blocks."""
+    k = blocks.shape[0]
+    out = np.zeros((2 * k, 2 * k))
+    idx = np.arange(k) * 2
+    for r in range(2):
+        for c in range(2):
+            out[idx + r, idx + c] = blocks[:, r, c]
+    return out
+
+
+def _sequential(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept):
+    """One Joseph update per line, in order, written out for 3 states.
+
+    The model is the same as :func:`update` with :func:`line_predictions`
+    (``tests/test_ekf.py`` checks they agree); scalar arithmetic keeps the
+    per-line cost at a few microseconds.
+    """
+    px, py, pt = (float(v) for v in x)
+    Pm = np.asarray(P, float).tolist()
+    ox, oy, ot = (float(v) for v in offset)
+    k = z.shape[0]
+    accepted = [False] * k
+    d2s = [0.0] * k
+    zl, Rl, rl, al, ml = z.tolist(), R.tolist(), map_rho.tolist(), map_alpha.tolist(), map_cov.tolist()
+    for i in range(k):
+        c, s = math.cos(pt), math.sin(pt)
+        sx, sy = px + c * ox - s * oy, py + s * ox + c * oy
+        ca, sa = math.cos(al[i]), math.sin(al[i])
+        # Eq. 8 at the sensor, chained through the mount: H = [[h0, h1, h2], [0, 0, -1]]
+        h0, h1 = -ca, -sa
+        h2 = -ca * (-s * ox - c * oy) - sa * (c * ox - s * oy)
+        j = sx * sa - sy * ca                                  # d rho_f / d alpha_map
+        (m00, m01), (_, m11) = ml[i]
+        (r00, r01), (_, r11) = Rl[i]
+        # total measurement noise R_obs + J Sigma_map J^T
+        t00 = r00 + m00 + 2.0 * j * m01 + j * j * m11
+        t01 = r01 + m01 + j * m11
+        t11 = r11 + m11
+        (p00, p01, p02), (_, p11, p12), (_, _, p22) = Pm
+        # rows of H P: a = h^T P, b = -P[2]
+        a0, a1, a2 = h0 * p00 + h1 * p01 + h2 * p02, h0 * p01 + h1 * p11 + h2 * p12, \
+            h0 * p02 + h1 * p12 + h2 * p22
+        s00 = a0 * h0 + a1 * h1 + a2 * h2 + t00
+        s01 = -a2 + t01
+        s11 = p22 + t11
+        det = s00 * s11 - s01 * s01
+        nu0 = zl[i][0] - (rl[i] - sx * ca - sy * sa)
+        nu1 = (zl[i][1] - (al[i] - pt - ot) + math.pi) % _TWO_PI - math.pi
+        d2 = (s11 * nu0 * nu0 - 2.0 * s01 * nu0 * nu1 + s00 * nu1 * nu1) / det if det > 0 else math.inf
+        d2s[i] = d2
+        if accept is None:
+            if not d2 <= threshold:
+                continue
+        elif not accept(np.array([nu0, nu1]), np.array([[s00, s01], [s01, s11]])):
+            continue
+        accepted[i] = True
+        # K = P H^T S^-1 ; the columns of P H^T are a and b
+        inv = 1.0 / det
+        K0 = ((a0 * s11 + p02 * s01) * inv, (a1 * s11 + p12 * s01) * inv,
+              (a2 * s11 + p22 * s01) * inv)
+        K1 = ((-p02 * s00 - a0 * s01) * inv, (-p12 * s00 - a1 * s01) * inv,
+              (-p22 * s00 - a2 * s01) * inv)
+        px += K0[0] * nu0 + K1[0] * nu1
+        py += K0[1] * nu0 + K1[1] * nu1
+        pt = (pt + K0[2] * nu0 + K1[2] * nu1 + math.pi) % _TWO_PI - math.pi
+        Pm = _joseph3(Pm, K0, K1, (h0, h1, h2), (t00, t01, t11))
+    return LineUpdate(np.array([px, py, pt]), np.array(Pm), np.array(accepted, bool),
+                      np.array(d2s), float(sum(d2s)))
+
+
+def _joseph3(Pm, K0, K1, h, t):
+    """``(I - K H) P (I - K H)^T + K T K^T`` for 3 states, ``H = [h; 0 0 -1]``.
+
+    Joseph form written out (``A = I - K H``, then ``A P A^T``) so that the
+    result is symmetric positive semidefinite for any gain ``K``.
+    """
+    h0, h1, h2 = h
+    t00, t01, t11 = t
+    k00, k10, k20 = K0
+    k01, k11, k21 = K1
+    # rows of A = I - K0 h^T + K1 e_theta^T
+    a00, a01, a02 = 1.0 - k00 * h0, -k00 * h1, -k00 * h2 + k01
+    a10, a11, a12 = -k10 * h0, 1.0 - k10 * h1, -k10 * h2 + k11
+    a20, a21, a22 = -k20 * h0, -k20 * h1, 1.0 - k20 * h2 + k21
+    (p00, p01, p02), (_, p11, p12), (_, _, p22) = Pm
+    # B = A P (rows)
+    b00, b01, b02 = (a00 * p00 + a01 * p01 + a02 * p02, a00 * p01 + a01 * p11 + a02 * p12,
+                     a00 * p02 + a01 * p12 + a02 * p22)
+    b10, b11, b12 = (a10 * p00 + a11 * p01 + a12 * p02, a10 * p01 + a11 * p11 + a12 * p12,
+                     a10 * p02 + a11 * p12 + a12 * p22)
+    b20, b21, b22 = (a20 * p00 + a21 * p01 + a22 * p02, a20 * p01 + a21 * p11 + a22 * p12,
+                     a20 * p02 + a21 * p12 + a22 * p22)
+    # K T, rows r: (t00 k_r0 + t01 k_r1, t01 k_r0 + t11 k_r1)
+    u0, v0 = t00 * k00 + t01 * k01, t01 * k00 + t11 * k01
+    u1, v1 = t00 * k10 + t01 * k11, t01 * k10 + t11 * k11
+    u2, v2 = t00 * k20 + t01 * k21, t01 * k20 + t11 * k21
+    q00 = b00 * a00 + b01 * a01 + b02 * a02 + u0 * k00 + v0 * k01
+    q01 = b00 * a10 + b01 * a11 + b02 * a12 + u0 * k10 + v0 * k11
+    q02 = b00 * a20 + b01 * a21 + b02 * a22 + u0 * k20 + v0 * k21
+    q11 = b10 * a10 + b11 * a11 + b12 * a12 + u1 * k10 + v1 * k11
+    q12 = b10 * a20 + b11 * a21 + b12 * a22 + u1 * k20 + v1 * k21
+    q22 = b20 * a20 + b21 * a21 + b22 * a22 + u2 * k20 + v2 * k21
+    return [[q00, q01, q02], [q01, q11, q12], [q02, q12, q22]]
