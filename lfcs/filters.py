@@ -1,0 +1,258 @@
+"""Pure scan filters: range gating, isolated-outlier removal, de-skewing.
+
+Every function takes a :class:`~lfcs.scan.LaserScan` (or its arrays) and
+returns a new scan whose rejected beams are ``NaN``; the input is never
+modified.  The built-in ``scan_filters`` plugin wraps them as components
+(``range-gate``, ``outlier``, ``deskew``).
+
+De-skewing (ego-motion compensation)
+------------------------------------
+A rotating-mirror laser takes beam ``i`` at ``stamp + i * time_increment``.
+While the robot moves with a constant sensor twist ``(v, omega)`` (m/s along
+the sensor's x axis, rad/s) the sensor pose at beam time ``t`` relative to
+the pose at the reference time is the arc
+
+``theta(t) = omega t``, ``x(t) = v sin(omega t) / omega``,
+``y(t) = v (1 - cos(omega t)) / omega``
+
+(``x = v t``, ``y = 0`` when ``omega = 0``).  Each beam's point is moved into
+the reference frame, and the scan is resampled on its own bearing grid by
+intersecting each grid ray with the chord between the two consecutive moved
+points that bracket it -- exact for straight walls.  Chords across a
+depth jump (see :func:`deskew`) are not interpolated (the nearer endpoint's
+range is used when it lies within half a beam step, else ``NaN``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scan import LaserScan
+
+__all__ = [
+    "range_gate",
+    "median_outliers",
+    "isolated_outliers",
+    "sweep_poses",
+    "deskew",
+]
+
+
+def _with_rejected(scan: LaserScan, rejected: np.ndarray) -> LaserScan:
+    ranges = np.where(rejected, np.nan, scan.ranges)
+    return scan.with_ranges(ranges)
+
+
+def range_gate(scan: LaserScan, min_range: float = 0.0, max_range: float = np.inf) -> LaserScan:
+    """Reject beams that are invalid or outside ``[min_range, max_range]``.
+
+    Parameters
+    ----------
+    scan : LaserScan
+    min_range, max_range : float
+        Gate in metres, intersected with the scan's own
+        ``[range_min, range_max]``.
+
+    Returns
+    -------
+    LaserScan
+        A copy with rejected beams (also zero, NaN and inf ranges) set to NaN.
+    """
+    with np.errstate(invalid="ignore"):
+        keep = scan.valid() & (scan.ranges >= min_range) & (scan.ranges <= max_range)
+    return _with_rejected(scan, ~keep)
+
+
+def _padded_windows(values: np.ndarray, half_width: int) -> np.ndarray:
+    padded = np.pad(values, half_width, constant_values=np.nan)
+    return np.lib.stride_tricks.sliding_window_view(padded, 2 * half_width + 1)
+
+
+def median_outliers(scan: LaserScan, half_width: int = 2, max_deviation: float = 0.3,
+                    relative: float = 0.05) -> LaserScan:
+    """Reject beams far from the median range of their neighbourhood.
+
+    Parameters
+    ----------
+    scan : LaserScan
+    half_width : int
+        The window is ``2 * half_width + 1`` beams (invalid beams ignored).
+    max_deviation : float
+        Allowed ``|r - median|``, metres ...
+    relative : float
+        ... plus this fraction of the median range.
+
+    Returns
+    -------
+    LaserScan
+        A copy with outliers and invalid beams set to NaN.  A beam whose
+        window holds no other valid beam is kept when valid (no evidence).
+    """
+    valid = scan.valid()
+    r = np.where(valid, scan.ranges, np.nan)
+    windows = _padded_windows(r, int(half_width))
+    with np.errstate(all="ignore"), _quiet_nanmedian():
+        median = np.nanmedian(windows, axis=1)
+    allowed = max_deviation + relative * np.abs(median)
+    with np.errstate(invalid="ignore"):
+        outlier = np.abs(r - median) > allowed
+    return _with_rejected(scan, ~valid | outlier)
+
+
+class _quiet_nanmedian:
+    """Silence numpy's "All-NaN slice" warning inside a block."""
+
+    def __enter__(self):
+        import warnings
+
+        self._ctx = warnings.catch_warnings()
+        self._ctx.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+
+    def __exit__(self, *exc):
+        return self._ctx.__exit__(*exc)
+
+
+def isolated_outliers(scan: LaserScan, max_distance: float = 0.1, spacing_factor: float = 3.0,
+                      half_width: int = 1, min_neighbours: int = 1) -> LaserScan:
+    """Reject points with too few close neighbours among the adjacent beams.
+
+    A neighbour ``j`` (``0 < |i - j| <= half_width``) is close when the
+    Euclidean distance between the points is at most
+    ``max_distance + spacing_factor * r_i * |angle_increment| * |i - j|``
+    metres (the second term follows the beam spacing at range ``r_i``).
+
+    Parameters
+    ----------
+    scan : LaserScan
+    max_distance : float
+        Metres.
+    spacing_factor : float
+        Multiple of the beam spacing allowed on top of ``max_distance``.
+    half_width : int
+        Beams on each side that count as neighbours.
+    min_neighbours : int
+        Close neighbours a point needs to be kept.
+
+    Returns
+    -------
+    LaserScan
+        A copy with isolated and invalid beams set to NaN.
+    """
+    valid = scan.valid()
+    r = np.where(valid, scan.ranges, np.nan)
+    b = scan.bearings
+    x, y = r * np.cos(b), r * np.sin(b)
+    close = np.zeros(len(scan), dtype=np.int64)
+    step = abs(scan.angle_increment)
+    for k in range(1, int(half_width) + 1):
+        d = np.hypot(x[k:] - x[:-k], y[k:] - y[:-k])
+        with np.errstate(invalid="ignore"):
+            ok_fwd = d <= max_distance + spacing_factor * r[:-k] * step * k
+            ok_bwd = d <= max_distance + spacing_factor * r[k:] * step * k
+        close[:-k] += ok_fwd
+        close[k:] += ok_bwd
+    return _with_rejected(scan, ~valid | (close < min_neighbours))
+
+
+def sweep_poses(times, v: float, omega: float) -> np.ndarray:
+    """Sensor poses along a constant-twist arc, relative to ``t = 0``.
+
+    Parameters
+    ----------
+    times : array_like, shape (n,)
+        Seconds from the reference time.
+    v, omega : float
+        Forward speed (m/s) and turn rate (rad/s) of the sensor.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+        ``(x, y, theta)`` in metres and radians (theta not wrapped).
+    """
+    t = np.asarray(times, float)
+    theta = omega * t
+    if abs(omega) < 1e-12:
+        return np.stack([v * t, np.zeros_like(t), theta], axis=-1)
+    return np.stack([v * np.sin(theta) / omega, v * (1.0 - np.cos(theta)) / omega, theta], -1)
+
+
+def _moved_points(scan: LaserScan, v: float, omega: float, reference: float):
+    """Beam points in the reference frame and their unwrapped bearings."""
+    n = len(scan)
+    times = scan.time_increment * np.arange(n) - reference
+    pose = sweep_poses(times, v, omega)
+    r = np.where(scan.valid(), scan.ranges, np.nan)
+    heading = scan.bearings + pose[:, 2]
+    px = pose[:, 0] + r * np.cos(heading)
+    py = pose[:, 1] + r * np.sin(heading)
+    # bearing of the moved point, continuous with the beam's own bearing
+    along = r + pose[:, 0] * np.cos(heading) + pose[:, 1] * np.sin(heading)
+    across = -pose[:, 0] * np.sin(heading) + pose[:, 1] * np.cos(heading)
+    bearing = heading + np.arctan2(across, along)
+    return px, py, bearing
+
+
+def _resample(scan: LaserScan, px, py, bearing, max_gap: float, gap_ratio: float) -> np.ndarray:
+    """Ranges on the scan's bearing grid from moved points (see module doc)."""
+    sign = 1.0 if scan.angle_increment >= 0 else -1.0
+    grid = sign * scan.bearings
+    out = np.full(len(scan), np.nan)
+    idx = np.flatnonzero(np.isfinite(px) & np.isfinite(py))
+    if idx.size == 0:
+        return out
+    key, x, y = sign * bearing[idx], px[idx], py[idx]
+    keys = np.maximum.accumulate(key)  # searchsorted needs a sorted array
+    a = np.clip(np.searchsorted(keys, grid, side="right") - 1, 0, max(idx.size - 2, 0))
+    b = np.minimum(a + 1, idx.size - 1)
+    ra, rb = np.hypot(x[a], y[a]), np.hypot(x[b], y[b])
+    ux, uy = np.cos(scan.bearings), np.sin(scan.bearings)
+    dx, dy = x[b] - x[a], y[b] - y[a]
+    with np.errstate(all="ignore"):
+        s = -(ux * y[a] - uy * x[a]) / (ux * dy - uy * dx)
+        chord = ux * (x[a] + s * dx) + uy * (y[a] + s * dy)
+    allowed = max_gap + gap_ratio * np.minimum(ra, rb)
+    pair = (idx[b] - idx[a] == 1) & (key[b] > key[a]) & (np.abs(ra - rb) <= allowed)
+    smooth = pair & (s >= -1e-9) & (s <= 1 + 1e-9) & (key[a] <= grid) & (grid <= key[b])
+    gap_a, gap_b = np.abs(key[a] - grid), np.abs(key[b] - grid)
+    nearest = np.where(gap_a <= gap_b, ra, rb)
+    close = np.minimum(gap_a, gap_b) <= 0.5 * abs(scan.angle_increment)
+    out[close] = nearest[close]
+    out[smooth] = chord[smooth]
+    out[~(out > 0)] = np.nan
+    return out
+
+
+def deskew(scan: LaserScan, v: float, omega: float, *, reference: str = "first",
+           max_gap: float = 0.3, gap_ratio: float = 0.25) -> LaserScan:
+    """Compensate the sensor's motion during the sweep (see module doc).
+
+    Parameters
+    ----------
+    scan : LaserScan
+        ``time_increment`` must be known (a scan with 0 is returned as is).
+    v, omega : float
+        Sensor forward speed (m/s) and turn rate (rad/s) during the sweep.
+    reference : {"first", "middle", "last"}
+        Beam whose acquisition pose the output is expressed in; ``"first"``
+        is the scan's ``stamp``.  The output's ``stamp`` is that beam's time.
+    max_gap, gap_ratio : float
+        Two consecutive beams whose ranges differ by more than
+        ``max_gap + gap_ratio * min(r_a, r_b)`` metres are a depth jump: no
+        chord is interpolated across it.
+
+    Returns
+    -------
+    LaserScan
+        Same bearing grid, ``time_increment`` 0 (an instantaneous scan).
+    """
+    if scan.time_increment == 0.0 or (v == 0.0 and omega == 0.0) or len(scan) < 2:
+        return scan
+    index = {"first": 0.0, "middle": 0.5 * (len(scan) - 1), "last": float(len(scan) - 1)}
+    if reference not in index:
+        raise ValueError(f"reference must be first, middle or last, not {reference!r}")
+    ref_time = index[reference] * scan.time_increment
+    px, py, bearing = _moved_points(scan, float(v), float(omega), ref_time)
+    ranges = _resample(scan, px, py, bearing, max_gap, gap_ratio)
+    return LaserScan(ranges, scan.angle_min, scan.angle_increment, scan.range_min,
+                     scan.range_max, scan.stamp + ref_time, 0.0)

@@ -1,0 +1,87 @@
+"""Built-in plugin: log readers ``ros1-bag``, ``ros2-bag`` and ``jsonl``.
+
+Readers are :class:`~lfcs.components.LogReader`: ``read(path)`` streams
+time-ordered :class:`~lfcs.scan.OdometryEvent` / :class:`~lfcs.scan.ScanEvent`.
+After a read, ``reader.skipped`` counts the events dropped under
+``on_backwards = "skip"``.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from lfcs.hookspecs import hookimpl
+
+__all__ = ["BagReaderParams", "JsonlReaderParams", "BagReader", "JsonlReader"]
+
+
+class BagReaderParams(BaseModel):
+    """Parameters of ``ros1-bag`` / ``ros2-bag``."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    scan_topic: str | None = Field(None, description="sensor_msgs/LaserScan topic "
+                                   "(default: the only one, or /scan)")
+    odom_topic: str | None = Field(None, description="nav_msgs/Odometry topic "
+                                   "(default: the only one, or /odom; none: scans only)")
+    on_backwards: Literal["error", "skip"] = Field(
+        "error", description="a timestamp going backwards: error, or skip and count")
+
+
+class JsonlReaderParams(BaseModel):
+    """Parameters of ``jsonl``."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    on_backwards: Literal["error", "skip"] = Field(
+        "error", description="a timestamp going backwards: error, or skip and count")
+
+
+class BagReader:
+    """Scans and odometry of a ROS 1 or ROS 2 bag (through ``rosbags``)."""
+
+    def __init__(self, params: BagReaderParams):
+        self.params = params
+        self.skipped = 0
+
+    def read(self, path):
+        from lfcs.io.jsonl_log import TimeOrder
+        from lfcs.io.rosbag import read_bag
+
+        p = self.params
+        order = TimeOrder(path, p.on_backwards)
+        try:
+            yield from read_bag(path, p.scan_topic, p.odom_topic, order=order)
+        finally:
+            self.skipped = order.skipped
+
+
+class JsonlReader:
+    """Events of an lfcs JSON-lines log (``.jsonl``, ``.jsonl.gz``)."""
+
+    def __init__(self, params: JsonlReaderParams):
+        self.params = params
+        self.skipped = 0
+
+    def read(self, path):
+        from lfcs.io.jsonl_log import TimeOrder, read_jsonl_log
+
+        order = TimeOrder(path, self.params.on_backwards)
+        try:
+            yield from read_jsonl_log(path, order=order)
+        finally:
+            self.skipped = order.skipped
+
+
+@hookimpl
+def lfcs_register_log_readers(registry):
+    registry.register("ros1-bag", BagReader, params=BagReaderParams, suffixes=(".bag",),
+                      description="ROS 1 bags: sensor_msgs/LaserScan + nav_msgs/Odometry")
+    registry.register("ros2-bag", BagReader, params=BagReaderParams,
+                      suffixes=(".db3", ".mcap", "metadata.yaml"),
+                      description="ROS 2 bags (directory with metadata.yaml, .db3, .mcap)")
+    registry.register("jsonl", JsonlReader, params=JsonlReaderParams,
+                      suffixes=(".jsonl", ".jsonl.gz"),
+                      description="lfcs JSON-lines logs (odom and scan records)")
