@@ -90,7 +90,9 @@ def _read_document(path: Path):
     try:
         doc = ezdxf.readfile(path)
     except ezdxf.DXFStructureError as exc:
-        raise InputError(path, f"not a valid DXF file: {exc}") from None
+        reason = str(exc).removeprefix("DXFStructureError: ")
+        kind = "truncated DXF file" if reason.startswith("missing") else "not a valid DXF file"
+        raise InputError(path, f"{kind}: {reason}") from None
     except (OSError, UnicodeDecodeError):
         raise InputError(path, "not a DXF file (unreadable as ASCII or binary DXF)") from None
     except Exception as exc:  # ezdxf internals on malformed input: a user error

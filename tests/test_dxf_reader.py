@@ -1,0 +1,416 @@
+"""DXF import: known answers on synthetic drawings, real plans, bad input."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+
+import numpy as np
+import pytest
+from dxf_builders import double_wall, nested_blocks, new_doc, room, save
+
+from lfcs.errors import InputError
+from lfcs.io.dxf_reader import read_dxf_plan, resolve_units
+from lfcs.layers import LayerConfig
+from lfcs.plan import PlanReadOptions
+
+EXACT = 1e-9
+
+
+def read(path, **options):
+    return read_dxf_plan(path, PlanReadOptions(**options))
+
+
+def segment_set(segments, ndigits=9):
+    """Undirected segments as a sorted list of rounded tuples (order-free compare)."""
+    out = []
+    for a, b in np.asarray(segments).reshape(-1, 2, 2):
+        pair = sorted([tuple(np.round(a, ndigits) + 0.0), tuple(np.round(b, ndigits) + 0.0)])
+        out.append(tuple(pair))
+    return sorted(out)
+
+
+def max_sagitta(vertices, center, radius):
+    """Largest distance between a chord midpoint and the circle."""
+    mids = (vertices[:-1] + vertices[1:]) / 2
+    return float(np.max(radius - np.hypot(*(mids - center).T)))
+
+
+# --- straight geometry ---------------------------------------------------------------
+
+def test_room_of_lines_exact(tmp_path):
+    doc = new_doc()
+    corners = room(doc, 4.0, 3.0, origin=(1.5, -2.0))
+    plan = read(save(doc, tmp_path))
+    expected = np.array([[a, b] for a, b in zip(corners, corners[1:] + corners[:1])])
+    assert np.abs(plan.segments - expected).max() <= EXACT
+    assert list(plan.layer) == ["walls"] * 4
+    assert all(plan.handle) and len(set(plan.handle)) == 4
+    assert np.all(plan.z == [-np.inf, np.inf])
+    assert list(plan.faces) == ["auto"] * 4 and np.all(plan.sigma == 0.02)
+    assert not plan.transparent.any()
+    assert (plan.units, plan.units_source, plan.scale) == ("m", "$INSUNITS", 1.0)
+    assert plan.counts["read"] == {"LINE": 4} and plan.layers == ["walls"]
+
+
+def test_double_and_single_line_walls(tmp_path):
+    doc = new_doc()
+    double_wall(doc, 5.0, 0.2)
+    doc.modelspace().add_line((0, 3), (5, 3), dxfattribs={"layer": "partition"})
+    plan = read(save(doc, tmp_path))
+    assert segment_set(plan.segments) == segment_set(
+        [[(0, 0), (5, 0)], [(0, 0.2), (5, 0.2)], [(0, 0), (0, 0.2)], [(5, 0), (5, 0.2)],
+         [(0, 3), (5, 3)]])
+    assert sorted(set(plan.layer)) == ["partition", "walls"]
+
+
+def test_thickness_and_elevation_give_heights(tmp_path):
+    doc = new_doc()
+    msp = doc.modelspace()
+    msp.add_line((0, 0, 0.5), (4, 0, 0.5), dxfattribs={"thickness": 2.5})
+    msp.add_line((0, 1, 1.0), (4, 1, 1.0), dxfattribs={"thickness": -0.25})
+    msp.add_line((0, 2, 7.0), (4, 2, 7.0))
+    plan = read(save(doc, tmp_path))
+    assert np.allclose(plan.z[0], [0.5, 3.0], atol=EXACT)
+    assert np.allclose(plan.z[1], [0.75, 1.0], atol=EXACT)
+    assert np.all(plan.z[2] == [-np.inf, np.inf])
+
+
+def test_layer_config_height_overrides_thickness(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_line((0, 0), (4, 0), dxfattribs={"thickness": 2.5, "layer": "Desk"})
+    config = LayerConfig.model_validate({"layer": [{"pattern": "desk*", "z": [0, 0.75],
+                                                    "sigma": 0.05, "transparent": True}]})
+    plan = read(save(doc, tmp_path), layer_config=config)
+    assert list(plan.z[0]) == [0.0, 0.75]
+    assert plan.sigma[0] == 0.05 and plan.transparent[0]
+
+
+# --- blocks ---------------------------------------------------------------------------
+
+def test_nested_mirrored_rotated_scaled_blocks(tmp_path):
+    doc = new_doc()
+    insert, expected = nested_blocks(doc)
+    plan = read(save(doc, tmp_path))
+    assert np.abs(plan.segments - expected).max() <= EXACT
+    assert list(plan.layer) == ["doors", "fixed"]  # layer "0" takes the INSERT's layer
+    assert list(plan.handle) == [insert.dxf.handle] * 2
+    assert plan.counts["read"] == {"INSERT": 1}
+    assert plan.counts["blocks"]["read"] == {"LINE": 2}
+
+
+def test_minsert_array(tmp_path):
+    doc = new_doc()
+    blk = doc.blocks.new("POST")
+    blk.add_line((0, 0), (0.5, 0))
+    doc.modelspace().add_blockref("POST", (1, 2), dxfattribs={
+        "column_count": 3, "row_count": 2, "column_spacing": 2.0, "row_spacing": 3.0,
+        "rotation": 90.0})
+    plan = read(save(doc, tmp_path))
+    # the array grid is rotated with the block: columns along +y, rows along -x
+    expected = []
+    for row in range(2):
+        for col in range(3):
+            base = np.array([1.0, 2.0]) + col * 2.0 * np.array([0, 1]) + row * 3.0 * np.array([-1, 0])
+            expected.append([base, base + [0, 0.5]])
+    assert segment_set(plan.segments) == segment_set(expected)
+
+
+def test_block_base_point_and_thickness_scaled(tmp_path):
+    doc = new_doc()
+    blk = doc.blocks.new("COL", base_point=(1, 1))
+    blk.add_line((1, 1), (2, 1), dxfattribs={"thickness": 1.0})
+    doc.modelspace().add_blockref("COL", (5, 5), dxfattribs={"zscale": 2.0})
+    plan = read(save(doc, tmp_path))
+    assert np.abs(plan.segments[0] - [[5, 5], [6, 5]]).max() <= EXACT
+    assert np.allclose(plan.z[0], [0.0, 2.0])
+
+
+def test_self_referencing_block_is_an_input_error(tmp_path):
+    doc = new_doc()
+    blk = doc.blocks.new("LOOP")
+    blk.add_line((0, 0), (1, 0))
+    blk.add_blockref("LOOP", (1, 0))
+    doc.modelspace().add_blockref("LOOP", (0, 0))
+    path = save(doc, tmp_path)
+    with pytest.raises(InputError, match="contains itself"):
+        read(path)
+
+
+# --- curves ---------------------------------------------------------------------------
+
+def test_bulged_lwpolyline(tmp_path):
+    doc = new_doc()
+    # (0,0) -> (2,0) with bulge 1: a counter-clockwise half circle, centre (1,0), below
+    doc.modelspace().add_lwpolyline([(0, 0, 0, 0, 1.0), (2, 0, 0, 0, 0), (2, 2, 0, 0, 0)],
+                                    format="xyseb")
+    plan = read(save(doc, tmp_path))
+    seg = plan.segments
+    assert np.abs(seg[0, 0] - [0, 0]).max() <= EXACT
+    assert np.abs(seg[-1] - [[2, 0], [2, 2]]).max() <= EXACT
+    arc = np.vstack([seg[:-1, 0], seg[-2, 1]])
+    assert np.abs(arc[-1] - [2, 0]).max() <= EXACT
+    assert np.abs(np.hypot(*(arc - [1, 0]).T) - 1.0).max() <= EXACT
+    assert arc[1:-1, 1].max() < 0
+    assert 0 < max_sagitta(arc, [1, 0], 1.0) <= 0.01
+    assert np.all(np.diff(np.unwrap(np.arctan2(arc[:, 1], arc[:, 0] - 1))) > 0)  # ccw
+
+
+def test_circle_column_within_sagitta(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_circle((5, 5), 0.15, dxfattribs={"layer": "Columns"})
+    plan = read(save(doc, tmp_path), sagitta=0.001)
+    verts = np.vstack([plan.segments[:, 0], plan.segments[-1:, 1]])
+    assert np.abs(verts[0] - verts[-1]).max() <= EXACT  # closed
+    assert np.abs(np.hypot(*(verts - 5).T) - 0.15).max() <= EXACT
+    assert max_sagitta(verts, [5, 5], 0.15) <= 0.001
+    assert np.all(plan.segments[1:, 0] == plan.segments[:-1, 1])  # chained
+    assert plan.counts["read"] == {"CIRCLE": 1}
+
+
+def test_arc_with_flipped_extrusion(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_arc((1, 0), 0.5, 0, 90, dxfattribs={"extrusion": (0, 0, -1)})
+    plan = read(save(doc, tmp_path))
+    verts = np.vstack([plan.segments[:, 0], plan.segments[-1:, 1]])
+    # OCS x is WCS -x: centre (-1, 0), from OCS (1.5, 0) = WCS (-1.5, 0) to (-1, 0.5)
+    assert np.abs(verts[0] - [-1.5, 0]).max() <= EXACT
+    assert np.abs(verts[-1] - [-1, 0.5]).max() <= EXACT
+    assert np.abs(np.hypot(*(verts - [-1, 0]).T) - 0.5).max() <= EXACT
+
+
+def _dense_distance_to_polyline(samples, segments):
+    a, b = segments[:, 0], segments[:, 1]
+    ab = b - a
+    t = np.clip(np.einsum("kij,ij->ki", samples[:, None] - a, ab) / np.einsum("ij,ij->i", ab, ab),
+                0, 1)
+    closest = a + t[..., None] * ab
+    return np.min(np.linalg.norm(samples[:, None] - closest, axis=2), axis=1)
+
+
+def test_spline_wall_within_sagitta(tmp_path):
+    doc = new_doc()
+    fit = [(0, 0), (3, 1), (6, -1), (9, 0.5)]
+    spline = doc.modelspace().add_spline(fit)
+    samples = np.array([tuple(p)[:2] for p in spline.construction_tool().points(
+        np.linspace(0, spline.construction_tool().max_t, 2000))])
+    plan = read(save(doc, tmp_path), sagitta=0.01)
+    assert np.abs(plan.segments[0, 0] - samples[0]).max() <= 1e-9
+    assert np.abs(plan.segments[-1, 1] - samples[-1]).max() <= 1e-9
+    assert _dense_distance_to_polyline(samples, plan.segments).max() <= 0.01
+    assert len(plan) >= 10
+
+
+def test_ellipse_within_sagitta(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_ellipse((1, 2), major_axis=(2, 0), ratio=0.5)
+    plan = read(save(doc, tmp_path), sagitta=0.005)
+    verts = plan.segments[:, 0] - [1, 2]
+    assert np.abs((verts[:, 0] / 2) ** 2 + verts[:, 1] ** 2 - 1).max() <= 1e-9
+    t = np.linspace(0, 2 * np.pi, 4000)
+    samples = np.column_stack([1 + 2 * np.cos(t), 2 + np.sin(t)])
+    assert _dense_distance_to_polyline(samples, plan.segments).max() <= 0.005
+
+
+# --- units ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("insunits, unit, scale", [(4, "mm", 0.001), (5, "cm", 0.01),
+                                                   (1, "in", 0.0254), (2, "ft", 0.3048)])
+def test_insunits_scale_to_metres(tmp_path, insunits, unit, scale):
+    doc = new_doc(insunits)
+    doc.modelspace().add_line((100, 200), (1100, 200))
+    plan = read(save(doc, tmp_path))
+    assert (plan.units, plan.units_source, plan.scale) == (unit, "$INSUNITS", scale)
+    assert np.abs(plan.segments[0] - np.array([[100, 200], [1100, 200]]) * scale).max() <= EXACT
+
+
+def test_units_override_and_unitless_default(tmp_path):
+    doc = new_doc(0)
+    doc.modelspace().add_line((0, 0), (250, 0))
+    path = save(doc, tmp_path)
+    plan = read(path)
+    assert (plan.units, plan.units_source, plan.scale) == ("m", "default", 1.0)
+    plan = read(path, units="cm")
+    assert (plan.units, plan.units_source) == ("cm", "--units")
+    assert abs(plan.segments[0, 1, 0] - 2.5) <= EXACT
+
+
+def test_sagitta_is_in_metres_whatever_the_unit(tmp_path):
+    plans = []
+    for insunits, radius in ((6, 0.9), (4, 900.0)):
+        doc = new_doc(insunits)
+        doc.modelspace().add_arc((0, 0), radius, 0, 90)
+        plans.append(read(save(doc, tmp_path, f"u{insunits}.dxf"), sagitta=0.001))
+    assert len(plans[0]) == len(plans[1]) > 4
+    assert np.abs(plans[0].segments - plans[1].segments).max() <= EXACT
+
+
+def test_unknown_units_is_an_input_error(tmp_path):
+    doc = new_doc()
+    room(doc)
+    path = save(doc, tmp_path)
+    with pytest.raises(InputError, match="unknown --units 'yd'") as err:
+        read(path, units="yd")
+    assert err.value.path == str(path)
+    assert resolve_units(99, None) == ("m", "default", 1.0)
+
+
+# --- layers and counts ----------------------------------------------------------------
+
+def _layered(tmp_path):
+    doc = new_doc()
+    room(doc, layer="Wall High")
+    room(doc, 1, 1, layer="wall low", origin=(10, 10))
+    room(doc, 0.5, 0.5, layer="Furniture", origin=(1, 1))
+    msp = doc.modelspace()
+    msp.add_text("Kitchen", dxfattribs={"layer": "names"})
+    msp.add_mtext("note", dxfattribs={"layer": "names"})
+    msp.add_point((1, 1), dxfattribs={"layer": "Furniture"})
+    hatch = msp.add_hatch(dxfattribs={"layer": "Furniture"})
+    hatch.paths.add_polyline_path([(0, 0), (1, 0), (1, 1)])
+    return save(doc, tmp_path)
+
+
+def test_layer_globs_case_insensitive(tmp_path):
+    path = _layered(tmp_path)
+    plan = read(path, layers=["WALL*"])
+    assert sorted(set(plan.layer)) == ["Wall High", "wall low"] and len(plan) == 8
+    assert plan.counts["read"] == {"LINE": 8}
+    assert plan.counts["excluded"] == {"HATCH": 1, "LINE": 4, "MTEXT": 1, "POINT": 1, "TEXT": 1}
+    assert plan.layers == ["Furniture", "Wall High", "wall low"]
+
+
+def test_skipped_entities_counted(tmp_path):
+    plan = read(_layered(tmp_path))
+    assert plan.counts["read"] == {"LINE": 12}
+    assert plan.counts["skipped"] == {"HATCH": 1, "MTEXT": 1, "POINT": 1, "TEXT": 1}
+
+
+def test_layer_config_include_and_first_match(tmp_path):
+    config = LayerConfig.model_validate({
+        "defaults": {"include": False},
+        "layer": [{"pattern": "wall low", "include": False},
+                  {"pattern": "wall*", "include": True, "z": [0, 3]}]})
+    plan = read(_layered(tmp_path), layer_config=config)
+    assert set(plan.layer) == {"Wall High"}
+    assert np.all(plan.z == [0, 3])
+
+
+def test_no_entities_on_selected_layers_lists_available(tmp_path):
+    path = _layered(tmp_path)
+    with pytest.raises(InputError, match=r"no entities on the selected layers "
+                                         r"\(available: Furniture, Wall High, wall low\)"):
+        read(path, layers=["doors*"])
+
+
+def test_progress_reports_completion(tmp_path):
+    calls = []
+    read(_layered(tmp_path), progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1][0] == calls[-1][1] == 16
+
+
+def test_registry_dispatches_dxf_suffix(tmp_path):
+    from lfcs.components import PlanReader
+    from lfcs.plugins import load_registries
+
+    spec = load_registries().plan_readers.for_suffix(tmp_path / "PLAN.DXF")
+    assert spec.name == "dxf"
+    reader = spec.factory(spec.params())
+    assert isinstance(reader, PlanReader)
+    doc = new_doc()
+    room(doc)
+    assert len(reader.read(save(doc, tmp_path), PlanReadOptions())) == 4
+
+
+# --- bad input ------------------------------------------------------------------------
+
+def _valid_dxf_bytes(tmp_path):
+    doc = new_doc()
+    room(doc)
+    return save(doc, tmp_path, "good.dxf").read_bytes()
+
+
+@pytest.mark.parametrize("make, needle", [
+    (lambda good: good[: len(good) // 2], "truncated DXF file|not a valid DXF file"),
+    (lambda good: good[: good.rindex(b"EOF")], "truncated"),
+    (lambda good: good[: good.rindex(b"ENDSEC")], "truncated"),
+    (lambda good: bytes(range(256)) * 40, "not a DXF file"),
+    (lambda good: b"", "file is empty"),
+    (lambda good: b"\n  \n", "file is empty"),
+    (lambda good: b"hello\nworld\n", "not a DXF file"),
+])
+def test_bad_files_are_input_errors(tmp_path, make, needle):
+    path = tmp_path / "bad.dxf"
+    path.write_bytes(make(_valid_dxf_bytes(tmp_path)))
+    with pytest.raises(InputError, match=needle) as err:
+        read(path)
+    assert err.value.path == str(path)
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        read(tmp_path / "nope.dxf")
+    with pytest.raises(InputError, match="is a directory"):
+        read(tmp_path)
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_non_finite_coordinates_name_the_entity(tmp_path, value):
+    doc = new_doc()
+    room(doc)
+    line = doc.modelspace().add_line((0, 0), (123.456, 1))
+    text = save(doc, tmp_path).read_text().replace("123.456", value)
+    path = tmp_path / "nonfinite.dxf"
+    path.write_text(text)
+    with pytest.raises(InputError, match=f"entity {line.dxf.handle} \\(LINE\\): non-finite"):
+        read(path)
+
+
+def test_non_finite_circle_radius(tmp_path):
+    doc = new_doc()
+    circle = doc.modelspace().add_circle((0, 0), 0.123456)
+    path = tmp_path / "c.dxf"
+    path.write_text(save(doc, tmp_path).read_text().replace("0.123456", "nan"))
+    with pytest.raises(InputError, match=f"entity {circle.dxf.handle} \\(CIRCLE\\)"):
+        read(path)
+
+
+# --- real plans -----------------------------------------------------------------------
+
+REAL = {  # file: (min, max segments, extents in metres from the data README, tolerance)
+    "dxf/ceco-house.dxf": (1500, 20000, (43.1, 32.6), 0.5),
+    "dxf/barcelona-pavilion.dxf": (1500, 20000, (52.0, 22.75), 1.0),
+    "dxf/hal9k-hackerspace.dxf": (100, 1000, (23.8, 7.4), 0.8),
+}
+
+
+@pytest.mark.parametrize("rel", sorted(REAL))
+def test_real_plans(shared, rel):
+    path = shared(rel)
+    before = hashlib.sha256(path.read_bytes()).hexdigest()
+    lo, hi, extents, tol = REAL[rel]
+    plan = read(path)
+    assert lo <= len(plan) <= hi
+    size = plan.segments.reshape(-1, 2).max(0) - plan.segments.reshape(-1, 2).min(0)
+    assert np.all(np.abs(size - extents) <= tol), size
+    assert np.isfinite(plan.segments).all()
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == before  # input untouched
+
+
+def test_ceco_house_counts_and_layers(shared):
+    plan = read(shared("dxf/ceco-house.dxf"))
+    assert plan.counts["read"] == {"ARC": 9, "CIRCLE": 18, "INSERT": 29, "LINE": 628,
+                                   "LWPOLYLINE": 1}
+    assert plan.counts["skipped"] == {"DIMENSION": 6, "HATCH": 4, "MTEXT": 12, "POINT": 4}
+    assert {"wall high", "wall low", "doorswindows"} <= set(plan.layers)
+    walls = read(shared("dxf/ceco-house.dxf"), layers=["wall*"])
+    assert set(walls.layer) == {"wall high", "wall low"}
+    assert sum(walls.counts["read"].values()) == 193  # entities on 'wall high'/'wall low'
+    assert set(walls.counts["read"]) <= {"LINE", "ARC"}
+
+
+def test_hal9k_declares_centimetres(shared):
+    plan = read(shared("dxf/hal9k-hackerspace.dxf"))
+    assert (plan.units, plan.units_source, plan.scale) == ("cm", "$INSUNITS", 0.01)
+    assert plan.counts["read"] == {"ARC": 15, "LINE": 80, "LWPOLYLINE": 3}
+    assert math.isclose(plan.segments[..., 0].max(), 23.82, abs_tol=1e-9)
