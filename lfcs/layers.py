@@ -84,10 +84,12 @@ class LayerRule(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     pattern: str = Field(..., min_length=1, description="Glob on the layer name, case-insensitive.")
-    include: bool | None = None
-    z: tuple[float, float] | None = None
-    transparent: bool | None = None
-    sigma: float | None = Field(None, gt=0, allow_inf_nan=False)
+    include: bool | None = Field(None, description="Read entities on matching layers.")
+    z: tuple[float, float] | None = Field(None, description="Height interval [z_min, z_max], "
+                                                            "metres.")
+    transparent: bool | None = Field(None, description="Matching layers are glass.")
+    sigma: float | None = Field(None, gt=0, allow_inf_nan=False,
+                                description="As-built endpoint standard deviation, metres.")
 
     @field_validator("z")
     @classmethod

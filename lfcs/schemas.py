@@ -16,6 +16,7 @@ SCHEMAS = {
     "lfcs-map.v1.schema.json": "lfcs.io.mapjson:MapFileModel",
     "lfcs-log-record.v1.schema.json": "lfcs.io.jsonl_log:LogRecordModel",
     "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
+    "lfcs-layers.v1.schema.json": "lfcs.layers:LayerConfig",
 }
 
 
