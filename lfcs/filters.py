@@ -244,10 +244,12 @@ def deskew(scan: LaserScan, v: float, omega: float, *, reference: str = "first",
     Returns
     -------
     LaserScan
-        Same bearing grid, ``time_increment`` 0 (an instantaneous scan).
+        Same bearing grid, invalid beams NaN, ``time_increment`` 0 (an
+        instantaneous scan); without motion or ``time_increment`` only the
+        invalid beams are set to NaN.
     """
     if scan.time_increment == 0.0 or (v == 0.0 and omega == 0.0) or len(scan) < 2:
-        return scan
+        return _with_rejected(scan, ~scan.valid())
     index = {"first": 0.0, "middle": 0.5 * (len(scan) - 1), "last": float(len(scan) - 1)}
     if reference not in index:
         raise ValueError(f"reference must be first, middle or last, not {reference!r}")

@@ -9,6 +9,7 @@ from lfcs.hookspecs import hookimpl
 #: Modules of :mod:`lfcs.cli` that define a ``command``.
 COMMAND_MODULES = (
     "schema",
+    "plugins",
 )
 
 

@@ -93,8 +93,8 @@ class OutlierFilter:
 class Deskew:
     """De-skews a scan with the sensor's ``(v, omega)`` during the sweep.
 
-    Without ``motion`` or without ``time_increment`` the scan is returned
-    unchanged.
+    Without ``motion`` or without ``time_increment`` only invalid beams are
+    set to NaN.
     """
 
     def __init__(self, params: DeskewParams):
@@ -103,9 +103,7 @@ class Deskew:
     def apply(self, scan, motion=None):
         from lfcs.filters import deskew
 
-        if motion is None:
-            return scan
-        v, omega = (float(m) for m in motion)
+        v, omega = (0.0, 0.0) if motion is None else (float(m) for m in motion)
         return deskew(scan, v, omega, reference=self.params.reference,
                       max_gap=self.params.max_gap, gap_ratio=self.params.gap_ratio)
 

@@ -1,0 +1,102 @@
+"""``lfcs plugins``: list each plugin, its distribution and what it provides.
+
+Plugins are the ``lfcs`` entry points of every installed distribution (the
+built-ins included).  Blocked ones (``--block NAME`` here, ``lfcs --block
+NAME``, or ``LFCS_BLOCK_PLUGINS=a,b``) are listed and marked blocked.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+
+import click
+
+from ..errors import PluginError
+
+__all__ = ["command", "plugin_table"]
+
+#: Extension points in display order: (registry attribute, label).
+KINDS = (("plan_readers", "plan readers"), ("log_readers", "log readers"),
+         ("scan_filters", "scan filters"), ("extractors", "extractors"),
+         ("matchers", "matchers"), ("gates", "gates"), ("motion_models", "motion models"))
+
+
+def _entry_point_dists() -> dict[str, str]:
+    """Entry-point name -> ``"distribution version"`` for the ``lfcs`` group."""
+    out = {}
+    for dist in importlib.metadata.distributions():
+        for ep in dist.entry_points:
+            if ep.group == "lfcs" and ep.name not in out:
+                out[ep.name] = f"{dist.metadata['Name']} {dist.version}"
+    return out
+
+
+def _commands_by_plugin(pm) -> dict[str, list[str]]:
+    """Plugin name -> names of the CLI commands its hook adds (on a scratch group)."""
+    out = {}
+    for impl in pm.hook.lfcs_register_commands.get_hookimpls():
+        scratch = click.Group("scratch")
+        try:
+            impl.function(cli=scratch)
+        except Exception as exc:
+            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r}") from exc
+        out[impl.plugin_name] = sorted(scratch.commands)
+    return out
+
+
+def plugin_table(pm) -> list[dict]:
+    """One row per plugin: name, distribution, blocked, provides {kind: [names]}.
+
+    Parameters
+    ----------
+    pm : pluggy.PluginManager
+        From :func:`lfcs.plugins.get_plugin_manager`.
+    """
+    from ..plugins import load_registries, plugin_versions
+
+    try:
+        registries = load_registries(pm)
+    except PluginError as exc:
+        raise PluginError(exc.plugin, f"{exc.args[0].split(': ', 1)[-1]} "
+                                      f"(block it with --block {exc.plugin})") from exc
+    versions, dists = plugin_versions(pm), _entry_point_dists()
+    commands = _commands_by_plugin(pm)
+    rows = []
+    for name, plugin in sorted(pm.list_name_plugin(), key=lambda item: item[0]):
+        provides = {}
+        for attr, label in KINDS:
+            names = [s.name for s in getattr(registries, attr) if s.plugin == name]
+            if names:
+                provides[label] = sorted(names)
+        if commands.get(name):
+            provides["commands"] = commands[name]
+        rows.append({"plugin": name, "distribution": versions.get(name) or dists.get(name, ""),
+                     "blocked": plugin is None, "provides": provides})
+    return rows
+
+
+def _format(rows) -> str:
+    width = max([len("plugin")] + [len(r["plugin"]) for r in rows])
+    dwidth = max([len("distribution")] + [len(r["distribution"]) for r in rows])
+    lines = [f"{'plugin':<{width}}  {'distribution':<{dwidth}}  provides"]
+    for r in rows:
+        what = "; ".join(f"{k}: {', '.join(v)}" for k, v in r["provides"].items())
+        what = "blocked" if r["blocked"] else (what or "nothing")
+        lines.append(f"{r['plugin']:<{width}}  {r['distribution']:<{dwidth}}  {what}".rstrip())
+    return "\n".join(lines)
+
+
+@click.command("plugins")
+@click.option("--block", "block", multiple=True, metavar="NAME",
+              help="Do not load this plugin (repeatable; also LFCS_BLOCK_PLUGINS=a,b).")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+@click.pass_obj
+def command(state, block, as_json):
+    """List the installed plugins, their distributions and what they provide."""
+    from ..plugins import get_plugin_manager
+
+    pm = get_plugin_manager(block=block) if block else state.pm
+    rows = plugin_table(pm)
+    click.echo(json.dumps(rows, indent=2) if as_json else _format(rows))
+    return 0
