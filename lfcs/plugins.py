@@ -70,10 +70,21 @@ def get_plugin_manager(block=(), extra_plugins=()) -> pluggy.PluginManager:
     try:
         pm.load_setuptools_entrypoints(hookspecs.PROJECT)
     except Exception as exc:  # a broken third-party plugin must not crash lfcs silently
-        raise PluginError("?", f"failed to load: {exc}") from exc
+        raise PluginError(_first_unloaded(pm), f"failed to load: {exc!r}") from exc
     for plugin in extra_plugins:
         pm.register(plugin)
     return pm
+
+
+def _first_unloaded(pm) -> str:
+    """The entry point pluggy was loading when it failed (same order as pluggy)."""
+    import importlib.metadata
+
+    for dist in importlib.metadata.distributions():
+        for ep in dist.entry_points:
+            if ep.group == hookspecs.PROJECT and not (pm.get_plugin(ep.name) or pm.is_blocked(ep.name)):
+                return ep.name
+    return "?"
 
 
 def load_registries(pm: pluggy.PluginManager | None = None, **kwargs) -> Registries:

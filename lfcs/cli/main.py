@@ -26,11 +26,14 @@ def build_cli(block=()) -> click.Group:
 
     @click.group(context_settings={"help_option_names": ["-h", "--help"]})
     @click.version_option(__version__, prog_name="lfcs")
+    @click.option("--block", "blocked", multiple=True, metavar="NAME",
+                  help="Do not load this plugin's components (repeatable; also "
+                       "LFCS_BLOCK_PLUGINS=a,b).")
     @click.pass_context
-    def cli(ctx):
+    def cli(ctx, blocked):
         """lfcs: floor plans to oriented line maps, EKF line localization and
         observability audits for robots with a 2D laser (LFCS)."""
-        ctx.obj = CliState(pm)
+        ctx.obj = CliState(get_plugin_manager(block=(*block, *blocked)) if blocked else pm)
 
     pm.hook.lfcs_register_commands(cli=cli)
     return cli

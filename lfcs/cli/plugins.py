@@ -96,7 +96,11 @@ def command(state, block, as_json):
     """List the installed plugins, their distributions and what they provide."""
     from ..plugins import get_plugin_manager
 
-    pm = get_plugin_manager(block=block) if block else state.pm
+    if block:  # on top of those blocked by ``lfcs --block`` / the environment
+        already = [name for name, plugin in state.pm.list_name_plugin() if plugin is None]
+        pm = get_plugin_manager(block=(*already, *block))
+    else:
+        pm = state.pm
     rows = plugin_table(pm)
     click.echo(json.dumps(rows, indent=2) if as_json else _format(rows))
     return 0
