@@ -12,7 +12,7 @@ import sys
 import click
 
 from .. import __version__
-from ..errors import LfcsError
+from ..errors import LfcsError, PluginError
 from .options import CliState
 
 __all__ = ["build_cli", "main"]
@@ -35,7 +35,11 @@ def build_cli(block=()) -> click.Group:
         observability audits for robots with a 2D laser (LFCS)."""
         ctx.obj = CliState(get_plugin_manager(block=(*block, *blocked)) if blocked else pm)
 
-    pm.hook.lfcs_register_commands(cli=cli)
+    for impl in reversed(pm.hook.lfcs_register_commands.get_hookimpls()):
+        try:
+            impl.function(cli=cli)
+        except Exception as exc:  # name the plugin, no traceback
+            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r}") from exc
     return cli
 
 
