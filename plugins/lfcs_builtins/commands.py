@@ -9,6 +9,8 @@ from lfcs.hookspecs import hookimpl
 #: Modules of :mod:`lfcs.cli` that define a ``command``.
 COMMAND_MODULES = (
     "schema",
+    "unevenness",
+    "paper",
     "plugins",
 )
 

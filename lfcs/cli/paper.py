@@ -1,0 +1,81 @@
+"""``lfcs paper``: recompute results of the paper.
+
+``lfcs paper correcting-power`` recomputes Tables 2 and 3 of §6.2 (the ratio
+``R_{j/j1,j2}``, see ``docs/correcting-power.md``) and prints them beside the
+paper's values with the deviations.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..io.atomic import atomic_write_text
+from ..io.jsonfile import dump_json
+from .options import ensure_output_dir, quiet_option
+
+
+@click.group("paper")
+def command():
+    """Recompute the paper's tables."""
+
+
+def _recompute(samples: int, fractions: int, formulation: str, measure: str):
+    import numpy as np
+
+    from ..correcting_power import TableSampling, correcting_power_table
+    from ..paper_tables import PAPER_TABLES, TABLE_ROWS
+
+    sampling = TableSampling(rho1=samples, lateral=samples, fraction=fractions)
+    out = {}
+    for name in ("table2", "table3"):
+        columns = list(PAPER_TABLES[name]["columns"])
+        values = correcting_power_table(columns, TABLE_ROWS, sampling=sampling,
+                                        formulation=formulation, measure=measure)
+        paper = np.array(PAPER_TABLES[name]["values"])
+        out[name] = {"rows": [int(r) if float(r).is_integer() else r for r in TABLE_ROWS],
+                     "columns": columns,
+                     "values": np.round(values, 4).tolist(),
+                     "paper": paper.tolist(),
+                     "max_abs_deviation": round(float(np.abs(values - paper).max()), 4)}
+    return out
+
+
+def _echo_table(name: str, table: dict) -> None:
+    cols = table["columns"]
+    click.echo(f"{name}: recomputed (paper) [deviation]; rows = line length, columns = rho_max-rho_min")
+    click.echo("eps  " + "".join(f"{c:>20}" for c in cols))
+    for r, vals, refs in zip(table["rows"], table["values"], table["paper"]):
+        cells = "".join(f"{f'{v:.2f} ({p:.2f}) [{v - p:+.2f}]':>20}" for v, p in zip(vals, refs))
+        click.echo(f"{f'{r} m':<5}{cells}")
+    click.echo(f"max |deviation| = {table['max_abs_deviation']:.3f}\n")
+
+
+@command.command("correcting-power")
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="Output JSON with both tables and the paper's values.")
+@click.option("--samples", type=click.IntRange(min=2), default=11, show_default=True,
+              help="Values of rho_j1 and of sigma_j per cell (uniform, end points included).")
+@click.option("--fractions", type=click.IntRange(min=2), default=7, show_default=True,
+              help="Values of n1/n in [0.2, 0.8] per cell.")
+@click.option("--formulation", type=click.Choice(["centre", "origin"]), default="centre",
+              show_default=True, help="Line covariance: paper's Eq. 16 at the line centre, "
+                                      "or the exact one at the sensor origin.")
+@click.option("--measure", type=click.Choice(["det", "area"]), default="det", show_default=True,
+              help="det R_j / det R_j1,j2, or its square root (ellipse area ratio).")
+@quiet_option
+def correcting_power(json_out, samples, fractions, formulation, measure, quiet):
+    """Recompute Tables 2 and 3 (R_j/j1,j2, §6.2) beside the paper's values."""
+    ensure_output_dir(json_out)
+    tables = _recompute(samples, fractions, formulation, measure)
+    doc = {"setup": {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": 0.026,
+                     "sigma_bearing_deg": 0.125, "formulation": formulation, "measure": measure,
+                     "samples": samples, "fractions": fractions,
+                     "lateral_range_m": [-5.0, 5.0], "fraction_range": [0.2, 0.8]},
+           **tables}
+    atomic_write_text(json_out, dump_json(doc))
+    if not quiet:
+        for name, table in tables.items():
+            _echo_table(name, table)
+    return 0

@@ -1,0 +1,176 @@
+"""``lfcs unevenness``: the unevenness index U and roughness indicators of laser scans over time.
+
+Each SCANS file (any registered log reader, chosen by suffix or ``--reader``)
+is one candidate scanning height.  Per scan: ``U, P, C, Ra, Rq, Rt, Ry, HSC``
+(:mod:`lfcs.unevenness`); per file: their mean and variance over time
+(streaming).  With several files: the ranking of the heights (lowest mean U,
+ties by lower variance) and the unevenness ratios Upsilon (Eq. 3).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ..errors import InputError
+from ..io.atomic import atomic_outputs, atomic_write_text
+from ..io.jsonfile import dump_json
+from .options import CliState, ensure_output_dir, progress_bar, quiet_option
+
+
+def _reader_for(state: CliState, path: Path, name: str | None):
+    registry = state.registries.log_readers
+    spec = registry.get(name) if name else registry.for_suffix(path)
+    if spec is None:
+        known = sorted({s for spec in registry for s in spec.suffixes})
+        raise InputError(path, f"no log reader for this file name (known suffixes: "
+                               f"{', '.join(known)}); choose one with --reader")
+    return spec.name, registry.create(spec.name)
+
+
+def _num(value):
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def _scan_rows(path: Path, reader, options: dict, quiet: bool):
+    """Indicators of every scan of one file: times (T,), rows (T, 8)."""
+    from ..scan import ScanEvent
+    from ..unevenness import laser_scan_profile, scan_indicators
+
+    times, rows = [], []
+    with progress_bar(f"unevenness {path.name}", None, quiet=quiet) as advance:
+        for event in reader.read(path):
+            if not isinstance(event, ScanEvent):
+                continue
+            rows.append(scan_indicators(*laser_scan_profile(event.scan), **options))
+            times.append(event.t)
+            advance()
+    if not rows:
+        raise InputError(path, "contains no laser scans")
+    return np.asarray(times), np.vstack(rows)
+
+
+def _summary(rows):
+    from ..unevenness import INDICATORS, RunningStats
+
+    stats = RunningStats(len(INDICATORS)).update(rows)
+    var = stats.variance()
+    return {name: {"mean": _num(stats.mean[k]) if stats.count[k] else None,
+                   "variance": _num(var[k]), "std": _num(math.sqrt(var[k])) if np.isfinite(var[k])
+                   else None, "count": int(stats.count[k])}
+            for k, name in enumerate(INDICATORS)}
+
+
+def _input_record(path, reader_name, height, times, rows, summary):
+    from ..unevenness import INDICATORS
+
+    scans = [{"t": float(t), **{name: _num(v) for name, v in zip(INDICATORS, row)}}
+             for t, row in zip(times, rows)]
+    return {"path": str(path), "reader": reader_name, "height": height,
+            "summary": summary, "scans": scans}
+
+
+def _comparison(records):
+    """Ranking and Upsilon between inputs (only with two or more)."""
+    from ..unevenness import rank_heights, unevenness_ratio
+
+    labels = [r["height"] if r["height"] is not None else r["path"] for r in records]
+    mean = lambda r, k: r["summary"][k]["mean"] if r["summary"][k]["mean"] is not None else math.nan
+    ranked = rank_heights([(lab, mean(r, "U"), r["summary"]["U"]["variance"] or math.nan)
+                           for lab, r in zip(labels, records)])
+    upsilon = [[_num(unevenness_ratio(mean(a, "P"), mean(a, "C"), mean(b, "P"), mean(b, "C")))
+                for b in records] for a in records]
+    return {"ranking": [{"height": s.height, "rank": s.rank, "mean_U": _num(s.mean),
+                         "variance_U": _num(s.variance)} for s in ranked],
+            "upsilon": {"labels": labels, "values": upsilon,
+                        "definition": "mean P_i / mean P_j (Eq. 3, equal chords)"}}
+
+
+def _plot(png: Path, records):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for r in records:
+        t = np.array([s["t"] for s in r["scans"]])
+        u = np.array([np.nan if s["U"] is None else s["U"] for s in r["scans"]])
+        label = r["height"] if r["height"] is not None else Path(r["path"]).name
+        s = r["summary"]["U"]
+        ax.plot(t - t[0], u, lw=0.8, label=f"{label}: mean {s['mean']:.3g}, var {s['variance']:.3g}"
+                if s["mean"] is not None and s["variance"] is not None else str(label))
+    ax.set_xlabel("time since first scan [s]")
+    ax.set_ylabel("unevenness U = P/C")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_outputs(png) as (tmp,):
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+
+
+def _echo_summary(records):
+    head = f"{'input':<40} {'scans':>6} {'mean U':>9} {'var U':>11} {'mean Rq [m]':>12}"
+    click.echo(head)
+    for r in records:
+        s = r["summary"]
+        fmt = lambda v, f: format(v, f) if v is not None else "n/a"
+        name = str(r["height"]) if r["height"] is not None else Path(r["path"]).name
+        click.echo(f"{name[:40]:<40} {len(r['scans']):>6} {fmt(s['U']['mean'], '9.4f')} "
+                   f"{fmt(s['U']['variance'], '11.4g')} {fmt(s['Rq']['mean'], '12.4f')}")
+
+
+@click.command("unevenness")
+@click.argument("scans", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="Output JSON: per-scan indicators and their time statistics.")
+@click.option("--png", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Plot of U over time.")
+@click.option("--window", type=click.IntRange(min=2), default=None, metavar="N",
+              help="Compute on disjoint windows of N beams (mean over windows).")
+@click.option("--heights", default=None, metavar="H1,H2,...",
+              help="Scanning height (metres) of each SCANS file, for the ranking.")
+@click.option("--invalid", type=click.Choice(["bridge", "break"]), default="bridge",
+              show_default=True, help="Invalid beams: join their neighbours, or break P there.")
+@click.option("--reader", default=None, help="Log reader name (default: by file suffix).")
+@quiet_option
+@click.pass_obj
+def command(state: CliState, scans, json_out, png, window, heights, invalid, reader, quiet):
+    """U = P/C (paper §3) and roughness indicators of SCANS, per scan and over time."""
+    ensure_output_dir(json_out)
+    if png is not None:
+        ensure_output_dir(png)
+    height_values = _parse_heights(heights, len(scans))
+    options = {"window": window, "invalid": invalid}
+    records = []
+    for path, height in zip(scans, height_values):
+        name, log_reader = _reader_for(state, path, reader)
+        times, rows = _scan_rows(path, log_reader, options, quiet)
+        records.append(_input_record(path, name, height, times, rows, _summary(rows)))
+    doc = {"window": window, "invalid": invalid, "inputs": records}
+    if len(records) > 1:
+        doc.update(_comparison(records))
+    if png is not None:
+        _plot(png, records)
+    atomic_write_text(json_out, dump_json(doc))
+    if not quiet:
+        _echo_summary(records)
+    return 0
+
+
+def _parse_heights(text, count):
+    if text is None:
+        return [None] * count
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise click.BadParameter(f"{text!r} is not a comma-separated list of metres",
+                                 param_hint="--heights") from None
+    if len(values) != count:
+        raise click.BadParameter(f"{len(values)} heights for {count} SCANS files",
+                                 param_hint="--heights")
+    return values
