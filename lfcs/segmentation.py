@@ -1,0 +1,336 @@
+"""Compiled split-and-merge kernel (numba): the inner loops of :mod:`lfcs.extract`.
+
+One call per scan does, without leaving compiled code:
+
+1. **range gating** -- beams outside ``[lo, hi]`` (NaN, inf, 0, too near or
+   too far) are dropped;
+2. **continuity** -- consecutive points are in one run when their distance is
+   at most ``gap + slope * k * min(r0, r1)`` (``k`` beams apart; the adaptive
+   break-point rule of Borges & Aldon with ``slope = |dphi| / sin(lambda)``);
+3. **isolated-outlier removal** -- a point cut from both neighbours is
+   dropped and the continuity of its neighbours re-tested;
+4. **seam** -- on a 360 deg scan the runs are rotated to start at a break,
+   so a wall crossing the start/end bearing is one run; a scan without any
+   break is a closed loop whose last and first lines are adjacent;
+5. **split** -- iterative end-point fit: a run is split at the point farthest
+   from the chord of its end points while that distance exceeds the
+   threshold (an explicit stack, not recursion);
+6. **fit** -- weighted ML fit of each line, the same estimator as
+   :func:`lfcs.linefit.fit_lines` (TLS start, Fisher-scoring steps on the
+   concentrated likelihood) and the covariance of
+   :func:`lfcs.noise.line_covariances` (Eqs. 12-18); ``tests/test_extract.py``
+   checks both against those reference implementations;
+7. **merge** -- the adjacent pair (same run, or across the seam of a loop)
+   with the smallest ``chi^2 = e^T (R_i + R_j)^-1 e`` below the gate,
+   ``e = (rho_i - rho_j, wrap(alpha_i - alpha_j))``, is merged and refitted,
+   until no pair passes;
+8. **length filter** on the extreme points projected on the line.
+
+The numeric duplication of steps 6-7 with the numpy references is the price
+of speed (a pure numpy pipeline costs ~1 ms per 180-beam scan).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["extract_kernel", "PARAM_FIELDS"]
+
+#: Order of the float64 parameter vector of :func:`extract_kernel`.
+PARAM_FIELDS = ("lo", "hi", "gap", "gap_slope", "remove_isolated", "full_circle", "split",
+                "min_points", "min_length", "merge_gate", "sigma_range", "sigma_bearing",
+                "iterations")
+
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def _wrap(a):
+    return (a + math.pi) % _TWO_PI - math.pi
+
+
+@njit(cache=True)
+def _gate(ranges, lo, hi):
+    beams = np.empty(ranges.shape[0], np.int64)
+    m = 0
+    for i in range(ranges.shape[0]):
+        r = ranges[i]
+        if r >= lo and r <= hi:  # False for NaN
+            beams[m] = i
+            m += 1
+    return beams[:m]
+
+
+@njit(cache=True)
+def _continuity(ranges, cos_t, sin_t, beams, gap, slope, wrap):
+    """``cont[j]``: points ``j`` and ``j+1`` (``m-1`` and ``0`` when ``wrap``) in one run."""
+    m, n = beams.shape[0], ranges.shape[0]
+    cont = np.zeros(m, np.bool_)
+    for j in range(m):
+        k = j + 1
+        if k == m:
+            if not wrap or m < 2:
+                break
+            k = 0
+        i0, i1 = beams[j], beams[k]
+        steps = i1 - i0 if k > j else i1 + n - i0
+        r0, r1 = ranges[i0], ranges[i1]
+        dx = r1 * cos_t[i1] - r0 * cos_t[i0]
+        dy = r1 * sin_t[i1] - r0 * sin_t[i0]
+        thr = gap + slope * steps * min(r0, r1)
+        cont[j] = dx * dx + dy * dy <= thr * thr
+    return cont
+
+
+@njit(cache=True)
+def _drop_isolated(beams, cont, wrap):
+    m = beams.shape[0]
+    keep = np.ones(m, np.bool_)
+    for j in range(m):
+        left = cont[j - 1] if (j > 0 or wrap) else False
+        keep[j] = left or cont[j]
+    return beams[keep]
+
+
+@njit(cache=True)
+def _farthest(px, py, a, b, from_point):
+    """Interior point of ``[a, b)`` farthest from the chord (from point ``a`` if asked
+    or if the chord is degenerate)."""
+    dx, dy = px[b - 1] - px[a], py[b - 1] - py[a]
+    norm = 0.0 if from_point else math.sqrt(dx * dx + dy * dy)
+    best, k = -1.0, -1
+    for j in range(a + 1, b - 1):
+        ex, ey = px[j] - px[a], py[j] - py[a]
+        d = abs(ex * dy - ey * dx) / norm if norm > 1e-9 else math.sqrt(ex * ex + ey * ey)
+        if d > best:
+            best, k = d, j
+    return k, best
+
+
+@njit(cache=True)
+def _split(px, py, cont, circular, thr, min_points):
+    """Lines ``(a, b, run)`` of the iterative end-point fit, in scan order."""
+    m = px.shape[0]
+    la, lb, ls = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
+    sa, sb, ss = np.empty(m + 1, np.int64), np.empty(m + 1, np.int64), np.empty(m + 1, np.int64)
+    run_start = np.empty(m + 1, np.int64)
+    nrun = 0
+    run_start[0] = 0
+    for j in range(m):  # run boundaries
+        if not cont[j] and j + 1 < m:
+            nrun += 1
+            run_start[nrun] = j + 1
+    nrun += 1
+    run_start[nrun] = m
+    top = 0
+    for r in range(nrun - 1, -1, -1):
+        sa[top], sb[top], ss[top] = run_start[r], run_start[r + 1], r
+        top += 1
+    k_out, loop = 0, circular
+    while top > 0:
+        top -= 1
+        a, b, run = sa[top], sb[top], ss[top]
+        if b - a < min_points and not loop:
+            continue
+        k, dist = _farthest(px, py, a, b, loop)
+        if k >= 0 and (dist > thr or loop):
+            # the farthest point (a corner) joins neither part; a merge restores it
+            sa[top], sb[top], ss[top] = k + 1, b, run
+            sa[top + 1], sb[top + 1], ss[top + 1] = a, k, run
+            top += 2
+        elif b - a >= min_points:
+            la[k_out], lb[k_out], ls[k_out] = a, b, run
+            k_out += 1
+        loop = False
+    return la[:k_out], lb[:k_out], ls[:k_out]
+
+
+@njit(cache=True)
+def _fit(px, py, q11, q12, q22, a, b, iterations):
+    """ML line of points ``[a, b)`` (indices modulo m): ``(rho, alpha, Rrr, Rra, Raa)``."""
+    m = px.shape[0]
+    x0, y0 = px[a % m], py[a % m]
+    sw = sx = sy = sxx = syy = sxy = 0.0
+    for j in range(a, b):
+        i = j % m
+        x, y = px[i] - x0, py[i] - y0
+        sw += 1.0
+        sx += x
+        sy += y
+        sxx += x * x
+        syy += y * y
+        sxy += x * y
+    mx, my = sx / sw, sy / sw
+    alpha = 0.5 * math.atan2(-2.0 * (sxy / sw - mx * my), (syy / sw - my * my) - (sxx / sw - mx * mx))
+    rho_rel = 0.0
+    for _ in range(max(iterations, 1)):
+        c, s = math.cos(alpha), math.sin(alpha)
+        sw = swu = swv = swuv = swvv = sg = sgu = sguu = 0.0
+        for j in range(a, b):
+            i = j % m
+            x, y = px[i] - x0, py[i] - y0
+            q = q11[i] * c * c + 2.0 * q12[i] * c * s + q22[i] * s * s
+            dq = 2.0 * ((q22[i] - q11[i]) * c * s + q12[i] * (c * c - s * s))
+            pu, pv = x * c + y * s, y * c - x * s
+            w = 1.0 / q
+            g = w * w * dq
+            sw += w
+            swu += w * pu
+            swv += w * pv
+            swuv += w * pu * pv
+            swvv += w * pv * pv
+            sg += g
+            sgu += g * pu
+            sguu += g * pu * pu
+        rho = swu / sw
+        grad = 2.0 * (swuv - rho * swv) - (sguu - 2.0 * rho * sgu + rho * rho * sg)
+        info = 2.0 * (swvv - swv * swv / sw)
+        step = -grad / info if info > 0 else 0.0
+        step = min(max(step, -0.5), 0.5)
+        alpha += step
+        rho_rel = math.cos(step) * rho + math.sin(step) * swv / sw
+    rho = rho_rel + x0 * math.cos(alpha) + y0 * math.sin(alpha)
+    if rho < 0:
+        rho, alpha = -rho, alpha + math.pi
+    alpha = _wrap(alpha)
+    c, s = math.cos(alpha), math.sin(alpha)
+    A = B = C = 0.0
+    for j in range(a, b):  # Eqs. 14-18 at the sensor origin (= noise.line_covariances)
+        i = j % m
+        w = 1.0 / (q11[i] * c * c + 2.0 * q12[i] * c * s + q22[i] * s * s)
+        sc = -px[i] * s + py[i] * c
+        A += w
+        B += w * sc
+        C += w * sc * sc
+    det = A * C - B * B
+    if det > 1e-12 * max(A * C, 1e-300):
+        return rho, alpha, C / det, B / det, A / det
+    return rho, alpha, math.inf, 0.0, math.inf
+
+
+@njit(cache=True)
+def _chi2(rho, alpha, cov, i, j):
+    e0, e1 = rho[i] - rho[j], _wrap(alpha[i] - alpha[j])
+    s00, s01, s11 = cov[i, 0] + cov[j, 0], cov[i, 1] + cov[j, 1], cov[i, 2] + cov[j, 2]
+    det = s00 * s11 - s01 * s01
+    if not det > 0:
+        return math.inf
+    return (s11 * e0 * e0 - 2.0 * s01 * e0 * e1 + s00 * e1 * e1) / det
+
+
+@njit(cache=True)
+def _merge(px, py, q11, q12, q22, la, lb, ls, circular, gate, iterations):
+    """Fit every line, then merge adjacent pairs by the chi-square test."""
+    K, m = la.shape[0], px.shape[0]
+    rho, alpha, cov = np.empty(K), np.empty(K), np.empty((K, 3))
+    for k in range(K):
+        rho[k], alpha[k], cov[k, 0], cov[k, 1], cov[k, 2] = _fit(px, py, q11, q12, q22,
+                                                                  la[k], lb[k], iterations)
+    while K >= 2:
+        best, best_chi = -1, gate
+        for i in range(K - 1):
+            if ls[i] == ls[i + 1]:
+                chi = _chi2(rho, alpha, cov, i, i + 1)
+                if chi <= best_chi:
+                    best, best_chi = i, chi
+        if circular and _chi2(rho, alpha, cov, K - 1, 0) <= best_chi:
+            best = K - 1
+        if best < 0:
+            break
+        if best == K - 1:  # across the seam of a loop: the merged line ends past m
+            a, b, drop, keep = la[K - 1], lb[0] + m, 0, K - 1
+        else:
+            a, b, drop, keep = la[best], lb[best + 1], best + 1, best
+        la[keep], lb[keep] = a, b
+        rho[keep], alpha[keep], cov[keep, 0], cov[keep, 1], cov[keep, 2] = _fit(
+            px, py, q11, q12, q22, a, b, iterations)
+        for k in range(drop, K - 1):
+            la[k], lb[k], ls[k], rho[k], alpha[k] = la[k + 1], lb[k + 1], ls[k + 1], rho[k + 1], alpha[k + 1]
+            cov[k, :] = cov[k + 1, :]
+        K -= 1
+    return la[:K], lb[:K], rho[:K], alpha[:K], cov[:K]
+
+
+@njit(cache=True)
+def _points(ranges, cos_t, sin_t, beams, sigma_range, sigma_bearing):
+    m = beams.shape[0]
+    px, py = np.empty(m), np.empty(m)
+    q11, q12, q22 = np.empty(m), np.empty(m), np.empty(m)
+    vd = sigma_range * sigma_range
+    for j in range(m):
+        i = beams[j]
+        r, c, s = ranges[i], cos_t[i], sin_t[i]
+        vt = (r * sigma_bearing) ** 2
+        px[j], py[j] = r * c, r * s
+        q11[j] = vd * c * c + vt * s * s  # Eq. 12
+        q22[j] = vd * s * s + vt * c * c
+        q12[j] = (vd - vt) * c * s
+    return px, py, q11, q12, q22
+
+
+@njit(cache=True)
+def _seam(beams, cont):
+    """Rotate a 360 deg scan's points to start after a break; ``circular`` if none."""
+    m = beams.shape[0]
+    if m < 2 or not cont[m - 1]:
+        cont[m - 1] = False
+        return beams, cont, False
+    for j in range(m):
+        if not cont[j]:
+            order = np.concatenate((np.arange(j + 1, m), np.arange(0, j + 1)))
+            return beams[order], cont[order], False
+    return beams, cont, True
+
+
+@njit(cache=True)
+def extract_kernel(ranges, cos_t, sin_t, params):
+    """Split-and-merge of one scan; see the module docstring.
+
+    Parameters
+    ----------
+    ranges, cos_t, sin_t : ndarray, shape (n,)
+        Ranges (metres) and the cosine/sine of each beam's bearing.
+    params : ndarray, shape (13,)
+        Values in the order of :data:`PARAM_FIELDS`.
+
+    Returns
+    -------
+    ndarray, shape (K, 10)
+        Per line ``rho, alpha, R_rr, R_ra, R_aa, n_points, start_x, start_y,
+        end_x, end_y`` (metres, radians).
+    """
+    wrap = params[5] > 0
+    beams = _gate(ranges, params[0], params[1])
+    cont = _continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
+    if params[4] > 0 and beams.shape[0] > 0:
+        beams = _drop_isolated(beams, cont, wrap)
+        cont = _continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
+    circular = False
+    if beams.shape[0] > 0:
+        beams, cont, circular = _seam(beams, cont) if wrap else (beams, cont, False)
+    px, py, q11, q12, q22 = _points(ranges, cos_t, sin_t, beams, params[10], params[11])
+    min_points, iterations = int(params[7]), int(params[12])
+    la, lb, ls = _split(px, py, cont, circular and beams.shape[0] >= 2 * min_points,
+                        params[6], min_points)
+    la, lb, rho, alpha, cov = _merge(px, py, q11, q12, q22, la, lb, ls, circular, params[9],
+                                     iterations)
+    m, K = px.shape[0], la.shape[0]
+    out = np.empty((K, 10))
+    kept = 0
+    for k in range(K):
+        c, s = math.cos(alpha[k]), math.sin(alpha[k])
+        i, j = la[k] % m, (lb[k] - 1) % m
+        off_i, off_j = px[i] * c + py[i] * s - rho[k], px[j] * c + py[j] * s - rho[k]
+        sx, sy = px[i] - off_i * c, py[i] - off_i * s
+        ex, ey = px[j] - off_j * c, py[j] - off_j * s
+        if (ex - sx) ** 2 + (ey - sy) ** 2 < params[8] * params[8]:
+            continue
+        out[kept, 0], out[kept, 1] = rho[k], alpha[k]
+        out[kept, 2], out[kept, 3], out[kept, 4] = cov[k, 0], cov[k, 1], cov[k, 2]
+        out[kept, 5] = lb[k] - la[k]
+        out[kept, 6], out[kept, 7], out[kept, 8], out[kept, 9] = sx, sy, ex, ey
+        kept += 1
+    return out[:kept]
