@@ -111,7 +111,8 @@ def test_minsert_array(tmp_path):
     expected = []
     for row in range(2):
         for col in range(3):
-            base = np.array([1.0, 2.0]) + col * 2.0 * np.array([0, 1]) + row * 3.0 * np.array([-1, 0])
+            base = np.array([1.0, 2.0]) + col * 2.0 * np.array([0, 1])
+            base += row * 3.0 * np.array([-1, 0])
             expected.append([base, base + [0, 0.5]])
     assert segment_set(plan.segments) == segment_set(expected)
 

@@ -348,7 +348,8 @@ class EntityWalker:
         bulges = np.array([v.dxf.bulge for v in verts], float)
         _finite(e.dxf.handle, "POLYLINE", pts, bulges)
         if e.is_3d_polyline:
-            build.polyline(np.vstack([pts, pts[:1]]) if e.is_closed else pts, (0.0, 0.0, 0.0), layer)
+            closed = np.vstack([pts, pts[:1]]) if e.is_closed else pts
+            build.polyline(closed, (0.0, 0.0, 0.0), layer)
             return
         pts[:, 2] = e.dxf.elevation.z
         self._vertices(e, pts, bulges, tol, build, layer)
