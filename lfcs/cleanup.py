@@ -3,9 +3,12 @@
 :func:`clean_plan` takes a :class:`~lfcs.plan.Plan` and returns a cleaned
 plan plus a :class:`CleanupReport`:
 
-1. drop segments shorter than ``min_length`` (zero-length included);
-2. snap endpoints closer than ``snap_tolerance`` to their cluster's mean
-   (clusters found with a shapely ``STRtree``), then drop what collapsed;
+1. snap endpoints closer than ``snap_tolerance`` to their cluster's mean
+   (clusters on half-shifted grids, numpy only); a segment shorter than
+   ``min_length`` has its two endpoints joined too, so it collapses to a
+   point and its neighbours stay connected (a curve flattened into short
+   chords keeps its closed outline);
+2. drop the segments now shorter than ``min_length`` (zero-length included);
 3. merge collinear segments that overlap or touch and share layer, height
    band, transparency and faces: segments are grouped by their line
    parameters (direction angle modulo pi, offset) with tolerances, then by
@@ -68,8 +71,42 @@ def _lengths(segments):
     return np.hypot(d[:, 0], d[:, 1])
 
 
-def snap_endpoints(segments, tolerance: float):
-    """Move endpoints closer than ``tolerance`` to their cluster's mean.
+def _components(n, pairs_a, pairs_b):
+    """Connected-component labels (smallest member) of ``n`` nodes and edges."""
+    labels = np.arange(n)
+    if not len(pairs_a):
+        return labels
+    while True:  # min-label propagation with pointer jumping
+        new = labels.copy()
+        np.minimum.at(new, pairs_a, labels[pairs_b])
+        np.minimum.at(new, pairs_b, labels[pairs_a])
+        new = new[new]
+        if np.array_equal(new, labels):
+            return labels
+        labels = new
+
+
+def _grid_pairs(pts, cell):
+    """Index pairs of points sharing a cell of any of four half-shifted grids."""
+    a, b = [], []
+    for shift in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
+        key = np.floor(pts / cell + np.asarray(shift)).astype(np.int64)
+        _, inverse = np.unique(key, axis=0, return_inverse=True)
+        inverse = inverse.ravel()
+        order = np.argsort(inverse, kind="stable")
+        same = inverse[order][1:] == inverse[order][:-1]
+        a.append(order[:-1][same])
+        b.append(order[1:][same])
+    return np.concatenate(a), np.concatenate(b)
+
+
+def snap_endpoints(segments, tolerance: float, collapse=None):
+    """Move near-coincident endpoints to their cluster's mean.
+
+    Endpoints are clustered on four half-shifted grids of cell ``tolerance``:
+    two endpoints closer than ``tolerance / 2`` in x and y always join one
+    cluster, endpoints more than ``tolerance * sqrt(2)`` apart never do
+    directly (clusters chain).
 
     Parameters
     ----------
@@ -77,6 +114,9 @@ def snap_endpoints(segments, tolerance: float):
         Metres.
     tolerance : float
         Snapping distance, metres (``<= 0`` disables).
+    collapse : ndarray of bool, shape (N,), optional
+        Segments whose two endpoints are joined too (short segments collapse
+        to a point and their neighbours stay connected).
 
     Returns
     -------
@@ -84,26 +124,18 @@ def snap_endpoints(segments, tolerance: float):
     moved : int
         Number of endpoints that moved.
     """
-    import shapely
-
     pts = segments.reshape(-1, 2)
     if tolerance <= 0 or len(pts) < 2:
         return segments.copy(), 0
-    geoms = shapely.points(pts)
-    tree = shapely.STRtree(geoms)
-    left, right = tree.query(geoms, predicate="dwithin", distance=tolerance)
-    labels = np.arange(len(pts))
-    while True:  # min-label propagation = connected components of the pair graph
-        new = labels.copy()
-        np.minimum.at(new, left, labels[right])
-        new = new[new]
-        if np.array_equal(new, labels):
-            break
-        labels = new
+    a, b = _grid_pairs(pts, tolerance)
+    if collapse is not None and np.any(collapse):
+        k = np.flatnonzero(collapse)
+        a, b = np.concatenate([a, 2 * k]), np.concatenate([b, 2 * k + 1])
+    labels = _components(len(pts), a, b)
     counts = np.bincount(labels, minlength=len(pts))
     mean = np.stack([np.bincount(labels, pts[:, k], minlength=len(pts)) for k in (0, 1)], 1)
-    mean = mean / np.maximum(counts, 1)[:, None]
-    snapped = mean[labels]
+    snapped = (mean / np.maximum(counts, 1)[:, None])[labels]
+    snapped[counts[labels] == 1] = pts[counts[labels] == 1]
     moved = int(np.count_nonzero(np.any(snapped != pts, axis=1)))
     return snapped.reshape(segments.shape), moved
 
@@ -153,9 +185,12 @@ def _chain_clusters(keys, values, tol):
 
 def _attribute_groups(plan: Plan, faces) -> np.ndarray:
     """Integer id of (layer, z band, transparent, faces) per segment."""
-    table = np.rec.fromarrays([np.asarray(plan.layer, str), plan.z[:, 0], plan.z[:, 1],
-                               plan.transparent, np.asarray(faces, str)])
-    return np.unique(table, return_inverse=True)[1].ravel()
+    group = np.zeros(len(plan), np.int64)
+    for column in (np.asarray(plan.layer, str), plan.z[:, 0], plan.z[:, 1],
+                   np.asarray(plan.transparent, bool), np.asarray(faces, str)):
+        names, inverse = np.unique(column, return_inverse=True)
+        group = group * len(names) + inverse.ravel()
+    return np.unique(group, return_inverse=True)[1].ravel()
 
 
 def merge_collinear(plan: Plan, *, offset_tol: float = 1e-3, touch_tol: float = 1e-3):
@@ -257,14 +292,12 @@ def clean_plan(plan: Plan, *, snap_tolerance: float = DEFAULT_SNAP,
     report : CleanupReport
     """
     before = len(plan)
-    keep = _lengths(plan.segments) >= max(min_length, 1e-12)
-    dropped = int((~keep).sum())
-    plan = plan.select(keep)
-    snapped, moved = snap_endpoints(plan.segments, snap_tolerance)
+    short = _lengths(plan.segments) < min_length
+    snapped, moved = snap_endpoints(plan.segments, snap_tolerance, collapse=short)
     plan = plan.select(np.arange(len(plan)))
     plan.segments = snapped
-    keep = _lengths(plan.segments) >= max(min_length, 1e-12)
-    dropped += int((~keep).sum())
+    keep = (_lengths(plan.segments) >= max(min_length, 1e-12))
+    dropped = int((~keep).sum())
     plan = plan.select(keep)
     merged, absorbed = merge_collinear(plan, offset_tol=offset_tol, touch_tol=offset_tol)
     return merged, CleanupReport(before, len(merged), dropped, moved, absorbed)

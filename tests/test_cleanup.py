@@ -53,9 +53,17 @@ def test_snap_near_coincident_endpoints_to_their_mean():
 
 
 def test_snapping_chains_transitively():
-    seg = np.array([[[0, 0], [1, 0]], [[1.004, 0], [1.004, 1]], [[1.008, 1e-9], [2, 1]]])
+    seg = np.array([[[0, 0], [1, 0]], [[1.002, 0], [1.002, 1]], [[1.004, 1e-9], [2, 1]]])
     snapped, moved = snap_endpoints(seg, 0.005)
     assert np.allclose(snapped[0, 1], snapped[2, 0]) and moved == 3
+
+
+def test_short_segment_collapses_and_keeps_neighbours_connected():
+    seg = [[[0, 0], [1, 0]], [[1, 0], [1.006, 0.003]], [[1.006, 0.003], [2, 1]]]
+    out, rep = clean_plan(Plan.from_segments(seg), snap_tolerance=0.001, min_length=0.01)
+    assert rep.dropped_short == 1 and len(out) == 2
+    ends = {tuple(np.round(p, 9)) for p in out.segments.reshape(-1, 2)}
+    assert len(ends) == 3  # the two kept segments share the collapsed point
 
 
 def test_canonical_direction_flips_and_wraps():

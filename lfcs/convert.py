@@ -1,0 +1,127 @@
+"""Plan -> LineMap: clean-up, orientation and covariances, as a pure function.
+
+:func:`plan_to_linemap` is what ``lfcs convert`` does after a plan reader
+has produced a :class:`~lfcs.plan.Plan`: it checks the coordinates, cleans
+the segments (:mod:`lfcs.cleanup`), orients every face
+(:mod:`lfcs.orientation`) and gives each face the covariance of its
+``(rho, alpha)`` from the as-built sigma of its segment
+(:mod:`lfcs.map_covariance`).  It touches no file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, clean_plan
+from .errors import InputError
+from .linemap import LineMap
+from .map_covariance import face_covariances
+from .orientation import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS,
+                          OrientationReport, orient_plan)
+from .plan import Plan
+
+__all__ = ["ConversionReport", "plan_to_linemap", "check_finite"]
+
+
+@dataclass(frozen=True)
+class ConversionReport:
+    """What a conversion did.
+
+    Attributes
+    ----------
+    counts : dict
+        The reader's counts (entities read per type, skipped, ...).
+    units, units_source : str
+        Source unit and where it came from.
+    scale : float
+        Metres per source unit.
+    cleanup : CleanupReport
+    orientation : OrientationReport
+    lines : int
+        Map lines written.
+    extents : tuple of float
+        ``(xmin, ymin, xmax, ymax)`` of the map, metres.
+    layers : dict
+        Layer -> map lines.
+    """
+
+    counts: dict
+    units: str
+    units_source: str
+    scale: float
+    cleanup: CleanupReport
+    orientation: OrientationReport
+    lines: int
+    extents: tuple
+    layers: dict = field(default_factory=dict)
+
+
+def check_finite(plan: Plan) -> None:
+    """Raise :class:`InputError` when a segment has a NaN or infinite coordinate."""
+    bad = ~np.all(np.isfinite(plan.segments.reshape(len(plan), 4)), axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        handle = str(plan.handle[i]) if len(plan.handle) else ""
+        where = f"entity {handle}" if handle else f"segment {i}"
+        raise InputError(plan.source or None, f"{int(bad.sum())} segment(s) with NaN or infinite "
+                                              f"coordinates (first: {where})")
+    if not np.all(np.isfinite(plan.sigma)) or np.any(plan.sigma < 0):
+        raise InputError(plan.source or None, "as-built sigma must be finite and >= 0")
+
+
+def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_SNAP,
+                    min_length: float = DEFAULT_MIN_LENGTH,
+                    max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
+                    max_solid_area: float = DEFAULT_MAX_SOLID_AREA):
+    """Convert a plan (metres) into an oriented line map.
+
+    Parameters
+    ----------
+    plan : Plan
+    seeds : array_like, shape (S, 2), optional
+        Free-space seed points (metres), in addition to ``plan.seeds``.
+    snap_tolerance : float
+        Endpoint snapping distance, metres.
+    min_length : float
+        Shortest segment kept, metres.
+    max_wall_thickness, max_solid_area : float
+        Solid-region limits of the orientation rule (metres, square metres).
+
+    Returns
+    -------
+    linemap : LineMap
+        One line per face; a wall drawn as a single line gives two
+        (``two_sided``).  ``meta`` records source, units and rule counts.
+    report : ConversionReport
+
+    Raises
+    ------
+    InputError
+        NaN/inf coordinates, an empty plan, or nothing left after clean-up.
+    """
+    check_finite(plan)
+    source = plan.source or None
+    if not len(plan):
+        raise InputError(source, "the plan has no segments to convert")
+    cleaned, cleanup = clean_plan(plan, snap_tolerance=snap_tolerance, min_length=min_length)
+    if not len(cleaned):
+        raise InputError(source, f"no segment is longer than {min_length} m after clean-up "
+                                 f"(wrong units?)")
+    faces, orientation = orient_plan(cleaned, seeds, max_wall_thickness=max_wall_thickness,
+                                     max_solid_area=max_solid_area,
+                                     node_tolerance=snap_tolerance)
+    p = faces.parent
+    linemap = LineMap.from_faces(
+        faces.start, faces.end, faces.normal,
+        covariance=face_covariances(faces.start, faces.end, faces.normal, cleaned.sigma[p]),
+        z=faces.z, layer=cleaned.layer[p], handle=cleaned.handle[p],
+        transparent=cleaned.transparent[p], two_sided=faces.two_sided,
+        meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
+              "scale": float(plan.scale), "rules": dict(orientation.faces)})
+    layers, per_layer = np.unique(linemap.layer.astype(str), return_counts=True)
+    report = ConversionReport(plan.counts, plan.units, plan.units_source, float(plan.scale),
+                              cleanup, orientation, len(linemap), tuple(linemap.extents()),
+                              dict(zip(layers.tolist(), per_layer.tolist())))
+    return linemap, report

@@ -1,0 +1,469 @@
+"""Orientation of plan segments: which side of each wall line is free space.
+
+A face's normal points away from the solid it bounds.  The rule, applied to
+the segments whose ``faces`` is ``"auto"``:
+
+1. **Regions.**  The outlines are noded and polygonized (shapely) into the
+   faces of the planar arrangement.  A region is **solid** when it is *thin*
+   (its largest inscribed circle is at most ``max_wall_thickness`` across:
+   a wall drawn as a double line, a glass pane) or *small* (area at most
+   ``max_solid_area``: a column circle, a desk).  Every other region, and
+   everything outside all regions (the exterior), is **free**: the interior
+   of a room is a closed polygon but it is wide, so it is free.  A region
+   holding a free-space **seed** point is free whatever its shape.
+2. **Pieces.**  Each segment is split where other segments cross or touch
+   it, and each piece is probed a millimetre to each side:
+
+   * solid on one side, free on the other: one face towards the free side
+     (rule ``"solid-boundary"``, or ``"seed"`` when the free side is free
+     only because of a seed);
+   * free on both sides: a wall drawn as a single line, two-sided: both
+     faces, ``two_sided`` (rule ``"two-sided"``);
+   * solid on both sides (a line inside a wall's poche): no face
+     (counted as ``inside_solid``).
+3. **Heights.**  Regions depend on which segments exist at a height (a desk
+   against a wall hides that wall face below 0.75 m only), so the rule runs
+   once per height band in which the set of segments is constant and the
+   results are joined: a face's ``z`` is the union of the bands where it was
+   found, and consecutive pieces with the same result are re-joined.
+
+Segments with ``faces`` ``"left"``/``"right"``/``"both"`` keep the given
+orientation (rule ``"given"``).  Every face is returned with free space on
+the left of ``start -> end`` (``normal`` is the left normal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cleanup import snap_endpoints
+from .geometry import segment_normals
+from .plan import Plan
+
+__all__ = ["Faces", "OrientationReport", "RULES", "orient_plan", "split_segments",
+           "classify_regions", "height_bands", "DEFAULT_MAX_WALL_THICKNESS",
+           "DEFAULT_MAX_SOLID_AREA"]
+
+#: Default largest inscribed-circle diameter of a solid region, metres.
+DEFAULT_MAX_WALL_THICKNESS = 0.8
+#: Default largest area of a small solid (column, desk), square metres.
+DEFAULT_MAX_SOLID_AREA = 1.5
+#: Names of the orientation rules, in report order.
+RULES = ("given", "solid-boundary", "seed", "two-sided")
+_FREE, _SEEDED, _THIN, _SMALL = 0, 1, 2, 3
+_NONE, _LEFT, _RIGHT, _BOTH = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class Faces:
+    """Oriented faces, free space on the left of ``start -> end``.
+
+    Attributes
+    ----------
+    start, end, normal : ndarray, shape (F, 2)
+        Metres; ``normal`` is the unit left normal (towards free space).
+    parent : ndarray of int, shape (F,)
+        Index of the plan segment each face comes from.
+    z : ndarray, shape (F, 2)
+        Height interval, metres.
+    two_sided : ndarray of bool, shape (F,)
+    rule : ndarray of str, shape (F,)
+        One of :data:`RULES`.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    normal: np.ndarray
+    parent: np.ndarray
+    z: np.ndarray
+    two_sided: np.ndarray
+    rule: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.parent.shape[0])
+
+
+@dataclass(frozen=True)
+class OrientationReport:
+    """How the faces were oriented.
+
+    Attributes
+    ----------
+    faces : dict
+        Rule name -> number of faces.
+    lengths : dict
+        Rule name -> total face length, metres.
+    inside_solid : int
+        Segment pieces with solid on both sides (no face).
+    regions : dict
+        Region kind (``free``, ``seeded``, ``thin``, ``small``) -> count,
+        summed over height bands.
+    bands : int
+        Height bands oriented separately.
+    """
+
+    faces: dict
+    lengths: dict
+    inside_solid: int
+    regions: dict = field(default_factory=dict)
+    bands: int = 0
+
+    def share(self, *rules: str) -> float:
+        """Fraction of face length oriented by ``rules`` (0 when no faces)."""
+        total = sum(self.lengths.values())
+        return sum(self.lengths.get(r, 0.0) for r in rules) / total if total else 0.0
+
+
+def _candidate_pairs(seg, tolerance):
+    """Index pairs (i != j) of segments whose bounding boxes, grown by
+    ``tolerance``, overlap (shapely STRtree on boxes)."""
+    import shapely
+
+    lo = seg.min(axis=1) - tolerance
+    hi = seg.max(axis=1) + tolerance
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    i, j = shapely.STRtree(boxes).query(boxes)
+    keep = i != j
+    return i[keep], j[keep]
+
+
+def split_segments(segments, tolerance: float = 0.005):
+    """Split segments where others cross or touch them (within ``tolerance``).
+
+    Parameters
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+        Metres, non-degenerate.
+    tolerance : float
+        Distance within which an endpoint touching a segment splits it, metres.
+
+    Returns
+    -------
+    pieces : ndarray, shape (M, 2, 2)
+        In order of parent, then along it; endpoints closer than
+        ``tolerance`` are made identical, so the pieces are noded exactly.
+    parent : ndarray of int, shape (M,)
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    i, j = _candidate_pairs(seg, tolerance)
+    p, r = seg[i, 0], seg[i, 1] - seg[i, 0]
+    q, s = seg[j, 0], seg[j, 1] - seg[j, 0]
+    length = np.hypot(r[:, 0], r[:, 1])
+    cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+    qp = q - p
+    crossing = np.abs(cross) > 1e-9 * length * np.hypot(s[:, 0], s[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
+        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
+        eps_j = tolerance / np.hypot(s[:, 0], s[:, 1])
+        eps_i = tolerance / length
+    hit = crossing & (u >= -eps_j) & (u <= 1 + eps_j) & (t >= -eps_i) & (t <= 1 + eps_i)
+    cuts_seg, cuts_t = [i[hit]], [t[hit]]
+    for end in (q, q + s):  # endpoints of the other segment lying on this one
+        rel = end - p
+        along = (rel[:, 0] * r[:, 0] + rel[:, 1] * r[:, 1]) / length ** 2
+        off = np.abs(rel[:, 0] * r[:, 1] - rel[:, 1] * r[:, 0]) / length
+        on = off <= tolerance
+        cuts_seg.append(i[on])
+        cuts_t.append(along[on])
+    pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
+    pieces, _ = snap_endpoints(pieces, 2 * tolerance)
+    d = pieces[:, 1] - pieces[:, 0]
+    keep = np.any(d != 0, axis=1)
+    return pieces[keep], parent[keep]
+
+
+def _cut(seg, cut_seg, cut_t, tolerance):
+    """Pieces between sorted cut parameters; cuts within ``tolerance`` of an
+    end or of the previous cut are dropped."""
+    n = len(seg)
+    length = np.hypot(*(seg[:, 1] - seg[:, 0]).T)
+    margin = tolerance / length[cut_seg]
+    inner = (cut_t > margin) & (cut_t < 1 - margin)
+    all_seg = np.concatenate([np.arange(n), np.arange(n), cut_seg[inner]])
+    all_t = np.concatenate([np.zeros(n), np.ones(n), cut_t[inner]])
+    order = np.lexsort((all_t, all_seg))
+    all_seg, all_t = all_seg[order], all_t[order]
+    gap = np.r_[np.inf, np.diff(all_t) * length[all_seg[1:]]]
+    new_seg = np.r_[True, all_seg[1:] != all_seg[:-1]]
+    keep = new_seg | (gap > tolerance) | (all_t == 1.0)
+    all_seg, all_t = all_seg[keep], all_t[keep]
+    piece = all_seg[1:] == all_seg[:-1]
+    lo, hi, parent = all_t[:-1][piece], all_t[1:][piece], all_seg[1:][piece]
+    d = seg[parent, 1] - seg[parent, 0]
+    pieces = np.stack([seg[parent, 0] + lo[:, None] * d, seg[parent, 0] + hi[:, None] * d], 1)
+    return pieces, parent
+
+
+def classify_regions(regions, seeds, *, max_wall_thickness=DEFAULT_MAX_WALL_THICKNESS,
+                     max_solid_area=DEFAULT_MAX_SOLID_AREA):
+    """Kind of each polygon region: free, seeded (free by a seed), thin or small solid.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+    seeds : ndarray, shape (S, 2)
+        Free-space points, metres.
+    max_wall_thickness : float
+        Regions whose largest inscribed circle is at most this wide are thin
+        solids, metres.
+    max_solid_area : float
+        Regions of at most this area are small solids, square metres.
+
+    Returns
+    -------
+    ndarray of int, shape (R,)
+        0 free, 1 seeded, 2 thin solid, 3 small solid.
+    """
+    import shapely
+
+    area = shapely.area(regions)
+    kind = np.where(area <= max_solid_area, _SMALL, _FREE)
+    # the inscribed diameter is at least 2 A / P: only narrow candidates need erosion
+    candidate = (kind == _FREE) & (2 * area / np.maximum(shapely.length(regions), 1e-300)
+                                   <= max_wall_thickness)
+    if candidate.any():
+        eroded = shapely.buffer(regions[candidate], -0.5 * max_wall_thickness, quad_segs=2)
+        kind[np.flatnonzero(candidate)[shapely.is_empty(eroded)]] = _THIN
+    holder = locate_points(regions, seeds)
+    seeded = np.unique(holder[holder >= 0])
+    kind[seeded[kind[seeded] != _FREE]] = _SEEDED
+    return kind
+
+
+def _regions(pieces):
+    """Polygon regions of exactly noded pieces, shape (R,) of shapely Polygons."""
+    import shapely
+
+    if not len(pieces):
+        return np.zeros(0, dtype=object)
+    return np.asarray(shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces))),
+                      dtype=object)
+
+
+def locate_points(regions, points):
+    """Index of the region holding each point, ``-1`` outside all.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+        Disjoint polygons.
+    points : ndarray, shape (P, 2)
+        Metres.
+
+    Returns
+    -------
+    ndarray of int, shape (P,)
+    """
+    import shapely
+
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.full(len(points), -1)
+    if not len(regions) or not len(points):
+        return out
+    order = np.argsort(points[:, 0], kind="stable")
+    xs = points[order, 0]
+    shapely.prepare(regions)
+    for r, (x0, y0, x1, y1) in enumerate(shapely.bounds(regions)):
+        lo, hi = np.searchsorted(xs, [x0, x1], side="left")[0], np.searchsorted(xs, x1, "right")
+        cand = order[lo:hi]
+        cand = cand[(points[cand, 1] >= y0) & (points[cand, 1] <= y1)]
+        if len(cand):
+            inside = shapely.contains_xy(regions[r], points[cand, 0], points[cand, 1])
+            out[cand[inside]] = r
+    return out
+
+
+def _side_kinds(pieces, regions, kinds, probe):
+    """Region kind just left and right of each piece's midpoint (exterior: free)."""
+    mid = pieces.mean(axis=1)
+    d = pieces[:, 1] - pieces[:, 0]
+    length = np.hypot(d[:, 0], d[:, 1])
+    left = np.stack([-d[:, 1], d[:, 0]], 1) / length[:, None]
+    step = np.minimum(probe, 0.25 * length)[:, None]
+    where = locate_points(regions, np.concatenate([mid + step * left, mid - step * left]))
+    side = np.where(where >= 0, np.asarray(kinds)[np.maximum(where, 0)] if len(kinds) else 0,
+                    _FREE)
+    return side[: len(pieces)], side[len(pieces):]
+
+
+def _piece_results(left_kind, right_kind):
+    """State (none/left/right/both) and rule code per piece."""
+    lf, rf = left_kind <= _SEEDED, right_kind <= _SEEDED
+    state = np.where(lf & rf, _BOTH, np.where(lf, _LEFT, np.where(rf, _RIGHT, _NONE)))
+    seeded = np.where(lf, left_kind, right_kind) == _SEEDED
+    rule = np.where(state == _BOTH, 3, np.where(seeded, 2, 1))
+    return state, np.where(state == _NONE, 0, rule)
+
+
+def height_bands(z):
+    """Height bands in which the set of existing segments is constant.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N, 2)
+        Height intervals, metres (``+-inf`` unbounded).
+
+    Returns
+    -------
+    list of (lo, hi, active)
+        Band limits (metres) and the bool mask (N,) of segments existing in
+        the whole band; bands with no segment are left out.
+    """
+    z = np.asarray(z, float).reshape(-1, 2)
+    cuts = np.unique(z[np.isfinite(z)])
+    edges = np.concatenate([[-np.inf], cuts, [np.inf]])
+    bands = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        active = (z[:, 0] <= lo) & (z[:, 1] >= hi)
+        if bands and bands[-1][1] == lo and np.array_equal(bands[-1][2], active):
+            bands[-1] = (bands[-1][0], hi, active)
+        elif active.any():
+            bands.append((lo, hi, active))
+    return bands
+
+
+def _orient_bands(seg, z, auto, group, seeds, params):
+    """Per band and region group: (band, piece, state, rule) of every active auto piece."""
+    all_pieces, all_parent = split_segments(seg, params["node_tolerance"])
+    mine_all = auto[all_parent]
+    pieces, parent = all_pieces[mine_all], all_parent[mine_all]
+    bands = height_bands(z)
+    rows, region_counts = [], np.zeros(4, int)
+    for b, (_, _, active) in enumerate(bands):
+        for g in np.unique(group[active & auto]):
+            members = active & (group == g)
+            mine = members[parent]
+            regions = _regions(all_pieces[members[all_parent]])
+            kinds = classify_regions(regions, seeds,
+                                     max_wall_thickness=params["max_wall_thickness"],
+                                     max_solid_area=params["max_solid_area"])
+            region_counts += np.bincount(kinds, minlength=4)
+            left, right = _side_kinds(pieces[mine], regions, kinds, params["probe"])
+            state, rule = _piece_results(left, right)
+            idx = np.flatnonzero(mine)
+            rows.append(np.column_stack([np.full(len(idx), b), idx, state, rule]))
+    rows = np.concatenate(rows) if rows else np.zeros((0, 4), int)
+    return pieces, parent, bands, rows, region_counts
+
+
+def _join(pieces, parent, bands, rows):
+    """Join results over consecutive bands, then consecutive pieces of a segment.
+
+    Returns (start, end, parent, zlo, zhi, state, rule) per joined run.
+    """
+    band, piece, key = rows[:, 0], rows[:, 1], rows[:, 2] * 4 + rows[:, 3]
+    order = np.lexsort((band, piece))
+    band, piece, key = band[order], piece[order], key[order]
+    new = np.r_[True, (piece[1:] != piece[:-1]) | (key[1:] != key[:-1])
+                | (band[1:] != band[:-1] + 1)]
+    run = np.cumsum(new) - 1
+    first, last = np.flatnonzero(new), np.r_[np.flatnonzero(new)[1:] - 1, len(new) - 1]
+    lo = np.array([b[0] for b in bands])[band[first]]
+    hi = np.array([b[1] for b in bands])[band[last]]
+    rp, rk = piece[first], key[first]
+    order = np.lexsort((rp, rk, hi, lo, parent[rp]))
+    rp, rk, lo, hi = rp[order], rk[order], lo[order], hi[order]
+    new = np.r_[True, (parent[rp][1:] != parent[rp][:-1]) | (rk[1:] != rk[:-1])
+                | (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1]) | (rp[1:] != rp[:-1] + 1)]
+    first = np.flatnonzero(new)
+    last = np.r_[first[1:] - 1, len(new) - 1]
+    del run
+    return (pieces[rp[first], 0], pieces[rp[last], 1], parent[rp[first]], lo[first],
+            hi[first], rk[first] // 4, rk[first] % 4)
+
+
+def _faces_from_runs(start, end, parent, zlo, zhi, state, rule):
+    """Expand runs into faces with free space on the left."""
+    names = np.array(["", "solid-boundary", "seed", "two-sided"], dtype=object)
+    keep = state != _NONE
+    start, end, parent, zlo, zhi, state, rule = (a[keep] for a in
+                                                 (start, end, parent, zlo, zhi, state, rule))
+    both = state == _BOTH
+    left = (state == _LEFT) | both
+    right = (state == _RIGHT) | both
+    s = np.concatenate([start[left], end[right]])
+    e = np.concatenate([end[left], start[right]])
+    z = np.column_stack([np.concatenate([zlo[left], zlo[right]]),
+                         np.concatenate([zhi[left], zhi[right]])])
+    return (s, e, np.concatenate([parent[left], parent[right]]), z,
+            np.concatenate([both[left], both[right]]),
+            names[np.concatenate([rule[left], rule[right]])])
+
+
+def _given_faces(plan, given):
+    faces = np.asarray(plan.faces, dtype=object)
+    left = given & ((faces == "left") | (faces == "both"))
+    right = given & ((faces == "right") | (faces == "both"))
+    seg = plan.segments
+    idx = np.concatenate([np.flatnonzero(left), np.flatnonzero(right)])
+    s = np.concatenate([seg[left, 0], seg[right, 1]])
+    e = np.concatenate([seg[left, 1], seg[right, 0]])
+    both = (faces == "both")[idx]
+    return s, e, idx, plan.z[idx], both, np.full(len(idx), "given", dtype=object)
+
+
+def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
+                max_solid_area: float = DEFAULT_MAX_SOLID_AREA, node_tolerance: float = 0.005,
+                probe: float = 1e-3, scope: str = "layer"):
+    """Oriented faces of a (cleaned) plan; see the module docstring for the rule.
+
+    Parameters
+    ----------
+    plan : Plan
+        Non-degenerate segments in metres.
+    seeds : array_like, shape (S, 2), optional
+        Free-space points, metres, added to ``plan.seeds``.
+    max_wall_thickness : float
+        Thin-solid limit (inscribed diameter), metres.
+    max_solid_area : float
+        Small-solid limit, square metres.
+    node_tolerance : float
+        An endpoint this close to a segment splits it, metres.
+    probe : float
+        Distance of the side probes from a piece, metres.
+    scope : {"layer", "all"}
+        Polygonize each layer's outlines on their own (default: clutter on
+        other layers, such as a floor-tile grid, cannot turn a room into
+        solid cells) or all layers together (a wall's poche may then be
+        closed by a window drawn on another layer, and furniture against a
+        wall hides that face at the furniture's heights).
+
+    Returns
+    -------
+    faces : Faces
+    report : OrientationReport
+    """
+    if scope not in ("layer", "all"):
+        raise ValueError(f"scope must be 'layer' or 'all', not {scope!r}")
+    seeds = np.concatenate([np.asarray(plan.seeds, float).reshape(-1, 2),
+                            np.asarray(seeds if seeds is not None else [], float).reshape(-1, 2)])
+    auto = np.asarray(plan.faces, dtype=object) == "auto"
+    parts = [_given_faces(plan, ~auto)]
+    inside, regions, n_bands = 0, np.zeros(4, int), 0
+    if auto.any():
+        params = {"max_wall_thickness": max_wall_thickness, "max_solid_area": max_solid_area,
+                  "node_tolerance": node_tolerance, "probe": probe}
+        group = (np.unique(np.asarray(plan.layer, str), return_inverse=True)[1].ravel()
+                 if scope == "layer" else np.zeros(len(plan), int))
+        pieces, parent, bands, rows, regions = _orient_bands(plan.segments, plan.z, auto,
+                                                             group, seeds, params)
+        n_bands = len(bands)
+        runs = _join(pieces, parent, bands, rows)
+        inside = int(np.count_nonzero(runs[5] == _NONE))
+        parts.append(_faces_from_runs(*runs))
+    s, e, parent, z, two, rule = (np.concatenate(x) for x in zip(*parts))
+    s, e = s.reshape(-1, 2), e.reshape(-1, 2)
+    faces = Faces(s, e, segment_normals(s, e) if len(s) else np.zeros((0, 2)),
+                  parent.astype(int), z.reshape(-1, 2), two.astype(bool), rule.astype(str))
+    return faces, _report(faces, inside, regions, n_bands)
+
+
+def _report(faces, inside, regions, n_bands):
+    length = np.hypot(*(faces.end - faces.start).T) if len(faces) else np.zeros(0)
+    counts = {r: int(np.count_nonzero(faces.rule == r)) for r in RULES}
+    lengths = {r: float(length[faces.rule == r].sum()) for r in RULES}
+    kinds = dict(zip(("free", "seeded", "thin", "small"), (int(v) for v in regions)))
+    return OrientationReport(counts, lengths, inside, kinds, n_bands)
