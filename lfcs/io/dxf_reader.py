@@ -23,12 +23,11 @@ import numpy as np
 from ..errors import InputError
 from ..layers import LayerConfig, matches_any
 from ..plan import Plan, PlanReadOptions
+from ..plausibility import UNITS  # units accepted by --units, metres per unit
 from .dxf_entities import BadEntity, EntityWalker, Primitives
 
 __all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units"]
 
-#: Units accepted by ``options.units`` (``--units``), metres per unit.
-UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
 
 #: ``$INSUNITS`` code -> (unit name, metres per unit).
 INSUNITS = {
