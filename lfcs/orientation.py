@@ -102,6 +102,8 @@ class OrientationReport:
         summed over height bands.
     bands : int
         Height bands oriented separately.
+    one_sided_length : float
+        Length of the faces that are not ``two_sided``, metres.
     """
 
     faces: dict
@@ -109,6 +111,13 @@ class OrientationReport:
     inside_solid: int
     regions: dict = field(default_factory=dict)
     bands: int = 0
+    one_sided_length: float = 0.0
+
+    @property
+    def one_sided_share(self) -> float:
+        """Fraction of face length with a definite free side (not two-sided)."""
+        total = sum(self.lengths.values())
+        return self.one_sided_length / total if total else 0.0
 
     def share(self, *rules: str) -> float:
         """Fraction of face length oriented by ``rules`` (0 when no faces)."""
@@ -466,4 +475,5 @@ def _report(faces, inside, regions, n_bands):
     counts = {r: int(np.count_nonzero(faces.rule == r)) for r in RULES}
     lengths = {r: float(length[faces.rule == r].sum()) for r in RULES}
     kinds = dict(zip(("free", "seeded", "thin", "small"), (int(v) for v in regions)))
-    return OrientationReport(counts, lengths, inside, kinds, n_bands)
+    one_sided = float(length[~faces.two_sided].sum())
+    return OrientationReport(counts, lengths, inside, kinds, n_bands, one_sided)

@@ -49,7 +49,7 @@ def test_layer_globs_select_and_count_skipped(tmp_path):
                         {"start": [0, 1], "end": [1, 1], "layer": "desk"}]}
     p = write(tmp_path, doc)
     plan = read_segments_json(p, PlanReadOptions(layers=["wall*"]))
-    assert plan.layer.tolist() == ["wall-a"] and plan.counts["skipped"] == {"other layer": 1}
+    assert plan.layer.tolist() == ["wall-a"] and plan.counts["excluded"] == {"segment": 1}
     with pytest.raises(InputError, match=r"available layers: desk, wall-a"):
         read_segments_json(p, PlanReadOptions(layers=["glass"]))
 

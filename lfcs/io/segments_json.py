@@ -129,8 +129,8 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
             plan.transparent[i] |= s.transparent
             plan.sigma[i] = s.sigma
     out = plan.select(keep)
-    out.counts = {**plan.counts, "skipped": {**plan.counts.get("skipped", {}),
-                                              "other layer": int((~keep).sum())}}
+    if not keep.all():
+        out.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
     return out
 
 

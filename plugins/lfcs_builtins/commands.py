@@ -9,9 +9,11 @@ from lfcs.hookspecs import hookimpl
 #: Modules of :mod:`lfcs.cli` that define a ``command``.
 COMMAND_MODULES = (
     "schema",
+    "extract",
     "unevenness",
     "paper",
     "plugins",
+    "convert",
 )
 
 
