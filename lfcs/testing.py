@@ -377,7 +377,8 @@ def check_motion_model(component) -> dict:
     cases = [((1.0, 2.0, 3.1), (1.0, 2.0, 3.1), (4.0, -1.0, 0.2)),
              ((0.0, 0.0, 0.0), (0.5, 0.1, 0.3), (0.0, 0.0, 0.0)),
              ((0.0, 0.0, 3.0), (0.0, 0.0, -3.0), (2.0, 2.0, -1.0)),
-             ((2.0, 1.0, -0.5), (1.5, 1.0, -0.5), (2.0, 1.0, -0.5))]
+             ((2.0, 1.0, -0.5), (1.5, 1.0, -0.5), (2.0, 1.0, -0.5)),
+             ((0.0, 0.0, 0.0), (1.0, 0.0, 0.5), (0.0, 0.0, 3.0))]  # crosses +pi
     for i, case in enumerate(cases):
         odom_from, odom_to, pose = (np.asarray(c, float) for c in case)
         inputs = [a.copy() for a in (pose, cov, odom_from, odom_to)]
