@@ -27,6 +27,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from .geometry import lines_to_frame, lines_to_frame_jacobians, wrap_angle
 
@@ -39,6 +40,7 @@ __all__ = [
     "line_residual",
     "LineUpdate",
     "update_lines",
+    "update_indexed",
 ]
 
 _TWO_PI = 2.0 * math.pi
@@ -288,95 +290,123 @@ def _block_diag(blocks):
 
 
 def _sequential(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept):
-    """One Joseph update per line, in order, written out for 3 states.
+    """One Joseph update per line, in order (compiled kernel, or generic with ``accept``)."""
+    if accept is not None:
+        return _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept)
+    idx = np.arange(z.shape[0])
+    return update_indexed(x, P, z[:, 0], z[:, 1], R, idx, map_rho, map_alpha, map_cov, idx,
+                          offset=offset, threshold=threshold)
 
-    The model is the same as :func:`update` with :func:`line_predictions`
-    (``tests/test_ekf.py`` checks they agree); scalar arithmetic keeps the
-    per-line cost at a few microseconds.
-    """
-    px, py, pt = (float(v) for v in x)
-    Pm = np.asarray(P, float).tolist()
-    ox, oy, ot = (float(v) for v in offset)
+
+def _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept):
+    """The sequential scheme with :func:`update`, asking ``accept(nu, S)`` per line."""
+    x, P = np.array(x, float), np.array(P, float)
     k = z.shape[0]
-    accepted = [False] * k
-    d2s = [0.0] * k
-    zl, Rl, rl, al, ml = z.tolist(), R.tolist(), map_rho.tolist(), map_alpha.tolist(), map_cov.tolist()
+    accepted, d2 = np.zeros(k, bool), np.zeros(k)
     for i in range(k):
+        h, H, J = line_predictions(x, map_rho[i:i + 1], map_alpha[i:i + 1], offset)
+        R_tot = R[i] + J[0] @ map_cov[i] @ J[0].T
+        nu = line_residual(z[i], h[0])
+        S = H[0] @ P @ H[0].T + R_tot
+        d2[i] = float(nu @ np.linalg.solve(S, nu))
+        if not accept(nu, S):
+            continue
+        accepted[i] = True
+        x, P, _, _ = update(x, P, z[i], R_tot, H[0], residual_fn=line_residual, hx=h[0])
+        x[2] = wrap_angle(x[2])
+    return LineUpdate(x, P, accepted, d2, float(d2.sum()))
+
+
+def update_indexed(x, P, obs_rho, obs_alpha, obs_cov, obs_index, map_rho, map_alpha, map_cov,
+                   map_index, *, offset=(0.0, 0.0, 0.0), threshold: float = math.inf):
+    """Sequential line updates of matched pairs, without copying the matched rows.
+
+    Pair ``m`` is observed line ``obs_index[m]`` (arrays ``obs_*``, sensor
+    frame) with map line ``map_index[m]`` (arrays ``map_*``, map frame).
+    Same result as ``update_lines(..., mode="sequential", threshold=...)`` on
+    the gathered rows; the arithmetic runs in a compiled kernel
+    (``tests/test_ekf.py`` checks it against :func:`update`).
+
+    Returns
+    -------
+    LineUpdate
+    """
+    ox, oy, ot = offset
+    xs, Ps, acc, d2, nis = _sequential_kernel(np.asarray(x, float), np.asarray(P, float),
+                                              obs_rho, obs_alpha, obs_cov, obs_index, map_rho,
+                                              map_alpha, map_cov, map_index, float(ox),
+                                              float(oy), float(ot), float(threshold))
+    return LineUpdate(xs, Ps, acc, d2, nis)
+
+
+@njit(cache=True)
+def _sequential_kernel(x, P, o_rho, o_alpha, o_cov, oi, m_rho, m_alpha, m_cov, mi,
+                       ox, oy, ot, thr):
+    """Scalar form of :func:`update` with :func:`line_predictions` for 3 states."""
+    px, py, pt = x[0], x[1], x[2]
+    p00, p01, p02, p11, p12, p22 = P[0, 0], P[0, 1], P[0, 2], P[1, 1], P[1, 2], P[2, 2]
+    k_n = oi.shape[0]
+    accepted = np.zeros(k_n, np.bool_)
+    d2s = np.zeros(k_n)
+    for q in range(k_n):
+        i, m = oi[q], mi[q]
         c, s = math.cos(pt), math.sin(pt)
         sx, sy = px + c * ox - s * oy, py + s * ox + c * oy
-        ca, sa = math.cos(al[i]), math.sin(al[i])
+        ca, sa = math.cos(m_alpha[m]), math.sin(m_alpha[m])
         # Eq. 8 at the sensor, chained through the mount: H = [[h0, h1, h2], [0, 0, -1]]
         h0, h1 = -ca, -sa
         h2 = -ca * (-s * ox - c * oy) - sa * (c * ox - s * oy)
         j = sx * sa - sy * ca                                  # d rho_f / d alpha_map
-        (m00, m01), (_, m11) = ml[i]
-        (r00, r01), (_, r11) = Rl[i]
-        # total measurement noise R_obs + J Sigma_map J^T
-        t00 = r00 + m00 + 2.0 * j * m01 + j * j * m11
-        t01 = r01 + m01 + j * m11
-        t11 = r11 + m11
-        (p00, p01, p02), (_, p11, p12), (_, _, p22) = Pm
-        # rows of H P: a = h^T P, b = -P[2]
-        a0, a1, a2 = h0 * p00 + h1 * p01 + h2 * p02, h0 * p01 + h1 * p11 + h2 * p12, \
-            h0 * p02 + h1 * p12 + h2 * p22
+        # total measurement noise T = R_obs + J Sigma_map J^T
+        t00 = o_cov[i, 0, 0] + m_cov[m, 0, 0] + 2.0 * j * m_cov[m, 0, 1] + j * j * m_cov[m, 1, 1]
+        t01 = o_cov[i, 0, 1] + m_cov[m, 0, 1] + j * m_cov[m, 1, 1]
+        t11 = o_cov[i, 1, 1] + m_cov[m, 1, 1]
+        # rows of H P: a = h^T P and b = -P[2]
+        a0 = h0 * p00 + h1 * p01 + h2 * p02
+        a1 = h0 * p01 + h1 * p11 + h2 * p12
+        a2 = h0 * p02 + h1 * p12 + h2 * p22
         s00 = a0 * h0 + a1 * h1 + a2 * h2 + t00
         s01 = -a2 + t01
         s11 = p22 + t11
         det = s00 * s11 - s01 * s01
-        nu0 = zl[i][0] - (rl[i] - sx * ca - sy * sa)
-        nu1 = (zl[i][1] - (al[i] - pt - ot) + math.pi) % _TWO_PI - math.pi
-        d2 = (s11 * nu0 * nu0 - 2.0 * s01 * nu0 * nu1 + s00 * nu1 * nu1) / det if det > 0 else math.inf
-        d2s[i] = d2
-        if accept is None:
-            if not d2 <= threshold:
-                continue
-        elif not accept(np.array([nu0, nu1]), np.array([[s00, s01], [s01, s11]])):
+        nu0 = o_rho[i] - (m_rho[m] - sx * ca - sy * sa)
+        nu1 = (o_alpha[i] - (m_alpha[m] - pt - ot) + math.pi) % (2 * math.pi) - math.pi
+        d2 = (s11 * nu0 * nu0 - 2.0 * s01 * nu0 * nu1 + s00 * nu1 * nu1) / det if det > 0 else np.inf
+        d2s[q] = d2
+        if not d2 <= thr:
             continue
-        accepted[i] = True
-        # K = P H^T S^-1 ; the columns of P H^T are a and b
-        inv = 1.0 / det
-        K0 = ((a0 * s11 + p02 * s01) * inv, (a1 * s11 + p12 * s01) * inv,
-              (a2 * s11 + p22 * s01) * inv)
-        K1 = ((-p02 * s00 - a0 * s01) * inv, (-p12 * s00 - a1 * s01) * inv,
-              (-p22 * s00 - a2 * s01) * inv)
-        px += K0[0] * nu0 + K1[0] * nu1
-        py += K0[1] * nu0 + K1[1] * nu1
-        pt = (pt + K0[2] * nu0 + K1[2] * nu1 + math.pi) % _TWO_PI - math.pi
-        Pm = _joseph3(Pm, K0, K1, (h0, h1, h2), (t00, t01, t11))
-    return LineUpdate(np.array([px, py, pt]), np.array(Pm), np.array(accepted, bool),
-                      np.array(d2s), float(sum(d2s)))
-
-
-def _joseph3(Pm, K0, K1, h, t):
-    """``(I - K H) P (I - K H)^T + K T K^T`` for 3 states, ``H = [h; 0 0 -1]``.
-
-    Joseph form written out (``A = I - K H``, then ``A P A^T``) so that the
-    result is symmetric positive semidefinite for any gain ``K``.
-    """
-    h0, h1, h2 = h
-    t00, t01, t11 = t
-    k00, k10, k20 = K0
-    k01, k11, k21 = K1
-    # rows of A = I - K0 h^T + K1 e_theta^T
-    a00, a01, a02 = 1.0 - k00 * h0, -k00 * h1, -k00 * h2 + k01
-    a10, a11, a12 = -k10 * h0, 1.0 - k10 * h1, -k10 * h2 + k11
-    a20, a21, a22 = -k20 * h0, -k20 * h1, 1.0 - k20 * h2 + k21
-    (p00, p01, p02), (_, p11, p12), (_, _, p22) = Pm
-    # B = A P (rows)
-    b00, b01, b02 = (a00 * p00 + a01 * p01 + a02 * p02, a00 * p01 + a01 * p11 + a02 * p12,
-                     a00 * p02 + a01 * p12 + a02 * p22)
-    b10, b11, b12 = (a10 * p00 + a11 * p01 + a12 * p02, a10 * p01 + a11 * p11 + a12 * p12,
-                     a10 * p02 + a11 * p12 + a12 * p22)
-    b20, b21, b22 = (a20 * p00 + a21 * p01 + a22 * p02, a20 * p01 + a21 * p11 + a22 * p12,
-                     a20 * p02 + a21 * p12 + a22 * p22)
-    # K T, rows r: (t00 k_r0 + t01 k_r1, t01 k_r0 + t11 k_r1)
-    u0, v0 = t00 * k00 + t01 * k01, t01 * k00 + t11 * k01
-    u1, v1 = t00 * k10 + t01 * k11, t01 * k10 + t11 * k11
-    u2, v2 = t00 * k20 + t01 * k21, t01 * k20 + t11 * k21
-    q00 = b00 * a00 + b01 * a01 + b02 * a02 + u0 * k00 + v0 * k01
-    q01 = b00 * a10 + b01 * a11 + b02 * a12 + u0 * k10 + v0 * k11
-    q02 = b00 * a20 + b01 * a21 + b02 * a22 + u0 * k20 + v0 * k21
-    q11 = b10 * a10 + b11 * a11 + b12 * a12 + u1 * k10 + v1 * k11
-    q12 = b10 * a20 + b11 * a21 + b12 * a22 + u1 * k20 + v1 * k21
-    q22 = b20 * a20 + b21 * a21 + b22 * a22 + u2 * k20 + v2 * k21
-    return [[q00, q01, q02], [q01, q11, q12], [q02, q12, q22]]
+        accepted[q] = True
+        # K = P H^T S^-1; the columns of P H^T are a and -P[:, 2]
+        k00, k10, k20 = ((a0 * s11 + p02 * s01) / det, (a1 * s11 + p12 * s01) / det,
+                         (a2 * s11 + p22 * s01) / det)
+        k01, k11, k21 = ((-p02 * s00 - a0 * s01) / det, (-p12 * s00 - a1 * s01) / det,
+                         (-p22 * s00 - a2 * s01) / det)
+        px += k00 * nu0 + k01 * nu1
+        py += k10 * nu0 + k11 * nu1
+        pt = (pt + k20 * nu0 + k21 * nu1 + math.pi) % (2 * math.pi) - math.pi
+        # Joseph form (I - K H) P (I - K H)^T + K T K^T, A = I - K0 h^T + K1 e_theta^T:
+        # symmetric PSD for any gain
+        a00, a01, a02 = 1.0 - k00 * h0, -k00 * h1, -k00 * h2 + k01
+        a10, a11, a12 = -k10 * h0, 1.0 - k10 * h1, -k10 * h2 + k11
+        a20, a21, a22 = -k20 * h0, -k20 * h1, 1.0 - k20 * h2 + k21
+        b00 = a00 * p00 + a01 * p01 + a02 * p02
+        b01 = a00 * p01 + a01 * p11 + a02 * p12
+        b02 = a00 * p02 + a01 * p12 + a02 * p22
+        b10 = a10 * p00 + a11 * p01 + a12 * p02
+        b11 = a10 * p01 + a11 * p11 + a12 * p12
+        b12 = a10 * p02 + a11 * p12 + a12 * p22
+        b20 = a20 * p00 + a21 * p01 + a22 * p02
+        b21 = a20 * p01 + a21 * p11 + a22 * p12
+        b22 = a20 * p02 + a21 * p12 + a22 * p22
+        u0, v0 = t00 * k00 + t01 * k01, t01 * k00 + t11 * k01
+        u1, v1 = t00 * k10 + t01 * k11, t01 * k10 + t11 * k11
+        u2, v2 = t00 * k20 + t01 * k21, t01 * k20 + t11 * k21
+        p00 = b00 * a00 + b01 * a01 + b02 * a02 + u0 * k00 + v0 * k01
+        p01 = b00 * a10 + b01 * a11 + b02 * a12 + u0 * k10 + v0 * k11
+        p02 = b00 * a20 + b01 * a21 + b02 * a22 + u0 * k20 + v0 * k21
+        p11 = b10 * a10 + b11 * a11 + b12 * a12 + u1 * k10 + v1 * k11
+        p12 = b10 * a20 + b11 * a21 + b12 * a22 + u1 * k20 + v1 * k21
+        p22 = b20 * a20 + b21 * a21 + b22 * a22 + u2 * k20 + v2 * k21
+    x_new = np.array([px, py, pt])
+    P_new = np.array([[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]])
+    return x_new, P_new, accepted, d2s, d2s.sum()

@@ -14,8 +14,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
-__all__ = ["chi2_cdf", "chi2_quantile", "chi2_interval", "mahalanobis2", "mahalanobis2_2x2"]
+__all__ = ["chi2_cdf", "chi2_quantile", "chi2_interval", "mahalanobis2", "mahalanobis2_2x2",
+           "Chi2GateParams", "Chi2Gate"]
 
 
 def _lower_gamma_series(a: float, x: float) -> float:
@@ -171,3 +173,30 @@ def mahalanobis2(nu, S):
         sol = np.linalg.solve(S, nu[..., None])[..., 0]
         out = np.einsum("...i,...i->...", nu, sol)
     return float(out) if np.ndim(out) == 0 else out
+
+
+class Chi2GateParams(BaseModel):
+    """Parameters of the ``chi2`` observation gate."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    probability: float = Field(0.99, gt=0, lt=1,
+                               description="probability that a correct line passes")
+    dof: int = Field(2, ge=1, description="degrees of freedom of the innovation")
+
+
+class Chi2Gate:
+    """The ``chi2`` :class:`~lfcs.components.ObservationGate`.
+
+    Accepts an innovation when ``nu^T S^-1 nu <= threshold`` with
+    ``threshold = chi2_quantile(probability, dof)``; the pipeline compares
+    the distance with :attr:`threshold` directly (no array creation).
+    """
+
+    def __init__(self, params: Chi2GateParams | None = None):
+        self.params = params or Chi2GateParams()
+        self.threshold = chi2_quantile(self.params.probability, self.params.dof)
+
+    def accept(self, innovation, innovation_cov) -> bool:
+        """Whether the innovation ``(m,)`` with covariance ``(m, m)`` passes."""
+        return bool(mahalanobis2(innovation, innovation_cov) <= self.threshold)

@@ -65,3 +65,20 @@ def test_jacobians_match_finite_differences():
 def test_params_forbid_unknown_keys():
     with pytest.raises(Exception):
         DiffDriveParams(alpha5=1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(poses, poses, poses, st.booleans())
+def test_compiled_prediction_equals_the_reference_functions(est, a, b, still):
+    from lfcs.motion import motion_noise
+
+    b = a if still else b
+    params = DiffDriveParams(alpha1=0.1, alpha2=0.01, alpha3=0.02, alpha4=0.003)
+    P = np.diag([0.1, 0.2, 0.05]) + 0.01
+    pose, cov = DiffDriveModel(params).predict(est, P, a, b)
+    motion = relative_motion(a, b, params.min_translation)
+    G, V = motion_jacobians(est, motion)
+    np.testing.assert_allclose(pose[:2], apply_motion(est, motion)[:2], atol=1e-9)
+    assert math.remainder(pose[2] - apply_motion(est, motion)[2], 2 * math.pi) == pytest.approx(0, abs=1e-9)
+    np.testing.assert_allclose(cov, G @ P @ G.T + V @ motion_noise(motion, params) @ V.T,
+                               atol=1e-9)
