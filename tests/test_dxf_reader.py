@@ -415,3 +415,84 @@ def test_hal9k_declares_centimetres(shared):
     assert (plan.units, plan.units_source, plan.scale) == ("cm", "$INSUNITS", 0.01)
     assert plan.counts["read"] == {"ARC": 15, "LINE": 80, "LWPOLYLINE": 3}
     assert math.isclose(plan.segments[..., 0].max(), 23.82, abs_tol=1e-9)
+
+
+# --- more entity kinds ----------------------------------------------------------------
+
+def test_polyline_2d_with_bulge_and_3d_polyline(tmp_path):
+    doc = new_doc()
+    msp = doc.modelspace()
+    poly2d = msp.add_polyline2d([(0, 0), (2, 0), (2, 2)], dxfattribs={"layer": "p2"})
+    poly2d.vertices[0].dxf.bulge = -1.0  # clockwise half circle above the chord
+    poly2d.close(True)
+    msp.add_polyline3d([(5, 5, 0), (6, 5, 1), (6, 6, 2)], dxfattribs={"layer": "p3"})
+    plan = read(save(doc, tmp_path))
+    p2 = plan.segments[plan.layer == "p2"]
+    arc = np.vstack([p2[:-2, 0], p2[-3:-2, 1]])
+    assert np.abs(np.hypot(*(arc - [1, 0]).T) - 1).max() <= EXACT
+    assert arc[1:-1, 1].min() > 0  # clockwise from (0,0) to (2,0) passes above
+    assert np.abs(p2[-2:] - [[[2, 0], [2, 2]], [[2, 2], [0, 0]]]).max() <= EXACT  # closed
+    p3 = plan.segments[plan.layer == "p3"]
+    assert np.abs(p3 - [[[5, 5], [6, 5]], [[6, 5], [6, 6]]]).max() <= EXACT
+    assert plan.counts["read"] == {"POLYLINE": 2}
+
+
+def test_closed_lwpolyline_with_elevation_and_thickness(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True, dxfattribs={
+        "elevation": 0.25, "thickness": 2.0})
+    plan = read(save(doc, tmp_path))
+    assert np.abs(plan.segments - [[[0, 0], [1, 0]], [[1, 0], [1, 1]], [[1, 1], [0, 0]]]).max() \
+        <= EXACT
+    assert np.allclose(plan.z, [0.25, 2.25])
+
+
+def test_insert_with_flipped_extrusion_mirrors(tmp_path):
+    doc = new_doc()
+    blk = doc.blocks.new("B")
+    blk.add_line((0, 0), (1, 0))
+    doc.modelspace().add_blockref("B", (2, 3), dxfattribs={"extrusion": (0, 0, -1)})
+    plan = read(save(doc, tmp_path))
+    # OCS (x, y) is WCS (-x, y): block (0,0)->(1,0) at OCS (2,3) lands at (-2,3)->(-3,3)
+    assert np.abs(plan.segments[0] - [[-2, 3], [-3, 3]]).max() <= EXACT
+
+
+def test_block_matches_ezdxf_explode(tmp_path):
+    """The cached block expansion agrees with ezdxf's own virtual entities."""
+    doc = new_doc()
+    insert, _ = nested_blocks(doc)
+    plan = read(save(doc, tmp_path))
+    lines = []
+    stack = [insert]
+    while stack:
+        for child in stack.pop().virtual_entities():
+            if child.dxftype() == "INSERT":
+                stack.append(child)
+            else:
+                lines.append([tuple(child.dxf.start)[:2], tuple(child.dxf.end)[:2]])
+    assert segment_set(plan.segments) == segment_set(lines)
+
+
+def test_partial_ellipse_and_zero_radius_circle(tmp_path):
+    doc = new_doc()
+    msp = doc.modelspace()
+    msp.add_ellipse((0, 0), major_axis=(0, 3), ratio=0.5, start_param=0, end_param=math.pi / 2)
+    msp.add_circle((9, 9), 0.0)
+    plan = read(save(doc, tmp_path))
+    assert np.abs(plan.segments[0, 0] - [0, 3]).max() <= 1e-9   # param 0: the major axis end
+    assert np.abs(plan.segments[-1, 1] - [-1.5, 0]).max() <= 1e-9
+    # the empty circle is read but gives no segment
+    assert plan.counts["read"] == {"CIRCLE": 1, "ELLIPSE": 1}
+
+
+def test_reading_prints_nothing(tmp_path):
+    import subprocess
+    import sys
+
+    doc = new_doc()
+    room(doc)
+    path = save(doc, tmp_path)
+    code = ("import sys; from lfcs.io.dxf_reader import read_dxf_plan; "
+            f"read_dxf_plan(sys.argv[1])")
+    proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout == "" and proc.stderr == ""

@@ -32,6 +32,9 @@ MAX_ARC_CHORDS = 4096
 
 _Z_UP = (0.0, 0.0, 1.0)
 
+#: VERTEX flag of a spline frame control point (not on the drawn curve).
+_SPLINE_FRAME_VERTEX = 16
+
 
 class BadEntity(Exception):
     """An entity with unusable data (non-finite coordinates, broken curve)."""
@@ -330,10 +333,10 @@ class EntityWalker:
         elevation = float(e.dxf.elevation)
         _finite(e.dxf.handle, "LWPOLYLINE", values[:, [0, 1, 4]], elevation)
         pts = np.column_stack([values[:, :2], np.full(len(values), elevation)])
-        self._vertices(e, pts, values[:, 4], tol, build, layer)
+        self._vertices(e, pts, values[:, 4], e.closed, tol, build, layer)
 
-    def _vertices(self, e, pts, bulges, tol, build, layer):
-        if e.closed and len(pts) > 1:
+    def _vertices(self, e, pts, bulges, closed, tol, build, layer):
+        if closed and len(pts) > 1:
             pts = np.vstack([pts, pts[:1]])
             bulges = np.append(bulges, 0.0)
         verts = bulge_arcs(pts, bulges, tol) if np.any(bulges) else pts
@@ -343,7 +346,7 @@ class EntityWalker:
         if e.is_poly_face_mesh or e.is_polygon_mesh:
             build.skip("POLYFACE" if e.is_poly_face_mesh else "POLYMESH", layer)
             return
-        verts = [v for v in e.vertices if not v.is_spline_frame_control_point]
+        verts = [v for v in e.vertices if not v.dxf.flags & _SPLINE_FRAME_VERTEX]
         pts = np.array([tuple(v.dxf.location) for v in verts], float).reshape(-1, 3)
         bulges = np.array([v.dxf.bulge for v in verts], float)
         _finite(e.dxf.handle, "POLYLINE", pts, bulges)
@@ -352,7 +355,7 @@ class EntityWalker:
             build.polyline(closed, (0.0, 0.0, 0.0), layer)
             return
         pts[:, 2] = e.dxf.elevation.z
-        self._vertices(e, pts, bulges, tol, build, layer)
+        self._vertices(e, pts, bulges, e.is_closed, tol, build, layer)
 
     def _curve(self, e, tol, build, layer):
         pts = np.array([tuple(v) for v in e.flattening(tol, segments=16)], float).reshape(-1, 3)
