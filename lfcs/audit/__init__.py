@@ -1,0 +1,109 @@
+"""Observability audit of a line map by geometry (paper 4.3 and 5).
+
+Where in the building can an EKF with line features correct all of x, y and
+theta, at a given laser height?  :func:`audit` answers per cell of the free
+space: exact visibility (:mod:`.visibility`), the lines a scan would extract
+and their covariances (:mod:`.observability`, Eqs. 11-18), the information
+and expected one-scan posterior, the geometric test of 4.3 and a class.
+:mod:`.report` turns the result into the JSON report and zones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..linemap import LineMap
+from .freespace import FreeSpace, free_space, grid_cells
+from .observability import CLASSES, AuditOptions, HeadingResults
+from .parallel import audit_cells
+from .report import audit_report, cell_summary
+from .sensor import SensorModel
+
+__all__ = ["AuditResult", "audit", "AuditOptions", "SensorModel", "CLASSES"]
+
+
+@dataclass(frozen=True)
+class AuditResult:
+    """One audited height.
+
+    Attributes
+    ----------
+    cells : ndarray, shape (C, 2)
+        Cell centres, metres.
+    results : HeadingResults
+        Per (cell, heading).
+    per_cell : dict
+        :func:`lfcs.audit.report.cell_summary` of ``results``.
+    linemap : LineMap
+        The faces at the audited height.
+    free : FreeSpace or None
+        The free space the cells came from (``None`` when cells were given).
+    sensor : SensorModel
+    options : AuditOptions
+    resolution : float
+        Metres.
+    """
+
+    cells: np.ndarray
+    results: HeadingResults
+    per_cell: dict
+    linemap: LineMap
+    free: FreeSpace | None
+    sensor: SensorModel
+    options: AuditOptions
+    resolution: float
+
+    @property
+    def klass(self) -> np.ndarray:
+        """Class code of each cell (:data:`CLASSES`), shape (C,)."""
+        return self.per_cell["klass"]
+
+    def report(self, *, map_info: dict | None = None, worst: int = 10) -> dict:
+        """The JSON-ready report (see :func:`lfcs.audit.report.audit_report`)."""
+        meta = {"map": {"lines_at_height": len(self.linemap), **(map_info or {})},
+                "sensor": self.sensor.model_dump(mode="json"),
+                "options": self.options.model_dump(mode="json"),
+                "resolution": self.resolution,
+                "free_space": self.free.source if self.free is not None else "cells"}
+        return audit_report(self.cells, self.results, meta=meta, worst=worst)
+
+
+def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
+          options: AuditOptions = AuditOptions(), *, resolution: float = 0.25, cells=None,
+          polygon=None, seeds=None, clearance: float = 0.1, door_gap: float = 1.2,
+          jobs: int = 1, progress=None) -> AuditResult:
+    """Audit the observability of the pose over a map's free space.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The whole map; faces are filtered with ``linemap.at_height(sensor.height)``.
+    sensor : SensorModel
+    options : AuditOptions
+    resolution : float
+        Cell pitch, metres.
+    cells : array_like, shape (C, 2), optional
+        Audit these positions instead of the free space.
+    polygon, seeds, clearance, door_gap
+        See :func:`lfcs.audit.freespace.free_space`.
+    jobs : int
+        Local worker processes.
+    progress : callable, optional
+        ``progress(n_cells_done)``.
+
+    Returns
+    -------
+    AuditResult
+    """
+    plane = linemap.at_height(sensor.height)
+    free = None
+    if cells is None:
+        free = free_space(plane, clearance=clearance, door_gap=door_gap, polygon=polygon,
+                          seeds=seeds)
+        cells = grid_cells(free.geometry, resolution)
+    cells = np.asarray(cells, float).reshape(-1, 2)
+    results = audit_cells(plane, cells, sensor, options, jobs=jobs, progress=progress)
+    return AuditResult(cells, results, cell_summary(results), plane, free, sensor, options,
+                       float(resolution))

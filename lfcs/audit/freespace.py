@@ -1,0 +1,180 @@
+"""The audited cells: the building's free space at the scanning height.
+
+Free space is found from the map with shapely:
+
+1. **Solids** (wall bodies, pillars, furniture outlines) are the faces of the
+   planar arrangement of all lines (:func:`shapely.polygonize` of the noded
+   lines) that lie on the *back* side of the faces around them: a point just
+   behind the middle of each one-sided face votes "solid" for the polygon it
+   falls in, a point just in front votes "free".  Faces of walls drawn as one
+   line (``two_sided``) only vote "free": both their sides are free.
+2. **Enclosure** ("inside the outer walls"): door and window gaps are closed
+   by dilating the lines by ``door_gap / 2``; the holes of that dilation,
+   dilated back, are the enclosed spaces.  Those holding more "free" than
+   "solid" votes are kept.  With none found (an open pavilion), the convex
+   hull of the map is used, and :attr:`FreeSpace.source` says so.
+3. ``free = enclosed - solids - lines.buffer(clearance)``.
+
+Instead of the enclosure the caller may give a polygon or seed points (the
+enclosed spaces containing a seed).  Cells are the centres of a square grid
+of pitch ``resolution`` aligned on multiples of it (so translating the map
+by whole cells translates the cells).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from ..linemap import LineMap
+
+__all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
+
+_VOTE_OFFSET = 1e-3  # metres
+
+
+@dataclass(frozen=True)
+class FreeSpace:
+    """Free space of a scanning plane.
+
+    Attributes
+    ----------
+    geometry : shapely.Geometry
+        (Multi)polygon, metres.
+    source : str
+        ``"enclosed"``, ``"seeds"``, ``"polygon"`` or ``"convex-hull"``.
+    solids : shapely.Geometry
+        The union of solid polygons removed from it.
+    """
+
+    geometry: object
+    source: str
+    solids: object
+
+
+def _lines(linemap: LineMap):
+    return shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
+
+
+def _votes(polygons, linemap: LineMap) -> np.ndarray:
+    """Free minus solid votes of the face midpoints' neighbours, per polygon."""
+    mid = 0.5 * (linemap.start + linemap.end)
+    free_pts = mid + _VOTE_OFFSET * linemap.normal
+    solid_pts = (mid - _VOTE_OFFSET * linemap.normal)[~linemap.two_sided]
+    votes = np.zeros(len(polygons))
+    if not len(polygons):
+        return votes
+    tree = shapely.STRtree(polygons)
+    for pts, sign in ((free_pts, 1.0), (solid_pts, -1.0)):
+        if len(pts):
+            _, poly = tree.query(shapely.points(pts), predicate="within")
+            np.add.at(votes, poly, sign)
+    return votes
+
+
+def solid_polygons(linemap: LineMap):
+    """Polygons of the arrangement lying behind their faces (wall bodies, pillars).
+
+    Parameters
+    ----------
+    linemap : LineMap
+
+    Returns
+    -------
+    ndarray of shapely.Polygon
+    """
+    if not len(linemap):
+        return np.array([], dtype=object)
+    noded = shapely.union_all(_lines(linemap))
+    polygons = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
+    return polygons[_votes(polygons, linemap) < 0]
+
+
+def _enclosed(linemap: LineMap, door_gap: float, seeds):
+    """Enclosed spaces (door gaps closed), filtered by votes or seeds."""
+    walls = shapely.buffer(shapely.union_all(_lines(linemap)), door_gap / 2.0, quad_segs=4)
+    holes = [shapely.Polygon(ring) for part in shapely.get_parts(walls)
+             for ring in part.interiors]
+    if not holes:
+        return []
+    spaces = shapely.buffer(np.array(holes, dtype=object), door_gap / 2.0, quad_segs=4)
+    if seeds is not None:
+        pts = shapely.points(np.asarray(seeds, float).reshape(-1, 2))
+        keep = np.array([shapely.intersects(h, pts).any() for h in spaces], bool)
+    else:
+        keep = _votes(spaces, linemap) > 0
+    return list(spaces[keep])
+
+
+def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.2,
+               polygon=None, seeds=None) -> FreeSpace:
+    """The free space of ``linemap``'s scanning plane.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        Faces at the audited height (``at_height`` applied).
+    clearance : float
+        Cells closer than this to any face are dropped, metres.
+    door_gap : float
+        Widest opening in the outer walls still closed for the enclosure, metres.
+    polygon : shapely.Geometry or array_like, shape (K, 2), optional
+        The region to audit instead of the enclosure.
+    seeds : array_like, shape (S, 2), optional
+        Points in the spaces to audit.
+
+    Returns
+    -------
+    FreeSpace
+    """
+    solids = shapely.union_all(solid_polygons(linemap))
+    if polygon is not None:
+        region, source = _as_polygon(polygon), "polygon"
+    else:
+        parts = _enclosed(linemap, door_gap, seeds) if len(linemap) else []
+        source = "seeds" if seeds is not None else "enclosed"
+        if parts:
+            region = shapely.union_all(parts)
+        else:
+            region = shapely.convex_hull(shapely.union_all(_lines(linemap)))
+            source = "convex-hull"
+    if len(linemap):
+        region = shapely.difference(region, solids)
+        region = shapely.difference(region, shapely.buffer(shapely.union_all(_lines(linemap)),
+                                                           clearance, quad_segs=4))
+    return FreeSpace(region, source, solids)
+
+
+def _as_polygon(polygon):
+    if isinstance(polygon, shapely.Geometry):
+        return polygon
+    return shapely.Polygon(np.asarray(polygon, float).reshape(-1, 2))
+
+
+def grid_cells(region, resolution: float) -> np.ndarray:
+    """Centres of the grid cells (pitch ``resolution``) inside ``region``.
+
+    Parameters
+    ----------
+    region : shapely.Geometry
+    resolution : float
+        Metres.
+
+    Returns
+    -------
+    ndarray, shape (C, 2)
+        Sorted by y then x, metres.
+    """
+    if region is None or shapely.is_empty(region):
+        return np.zeros((0, 2))
+    xmin, ymin, xmax, ymax = shapely.bounds(region)
+    i0, j0 = np.floor(xmin / resolution), np.floor(ymin / resolution)
+    xs = (np.arange(i0, np.ceil(xmax / resolution)) + 0.5) * resolution
+    ys = (np.arange(j0, np.ceil(ymax / resolution)) + 0.5) * resolution
+    xx, yy = np.meshgrid(xs, ys)
+    x, y = xx.ravel(), yy.ravel()
+    shapely.prepare(region)
+    inside = shapely.contains_xy(region, x, y)
+    return np.stack([x[inside], y[inside]], axis=1)

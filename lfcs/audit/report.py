@@ -1,0 +1,211 @@
+"""The audit report as plain data: summary, worst cells, per-cell arrays, zones.
+
+Pure functions of the audit's arrays (no files, no terminal).  Each cell is
+reported at its **worst heading** (lowest class, then smallest eigenvalue);
+``mean_min_eigenvalue`` and ``observable_headings`` give the mean over
+headings.  The heatmap quantity ``min_eigenvalue`` is the smallest eigenvalue
+of the one-scan information matrix of ``(x, y, theta)``; the **weak
+direction** is the major axis of the expected posterior position covariance
+(degrees in ``[0, 180)``, map frame), ``weak_std`` its standard deviation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from .observability import CLASSES, HeadingResults
+
+__all__ = ["REPORT_SCHEMA_ID", "cell_summary", "summarize", "zones_geojson", "compare_heights",
+           "audit_report"]
+
+REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:1"
+
+
+def cell_summary(results: HeadingResults) -> dict:
+    """Per-cell values at the worst heading, and means over headings.
+
+    Parameters
+    ----------
+    results : HeadingResults
+        Shapes (C, H, ...).
+
+    Returns
+    -------
+    dict of ndarray, each of leading shape (C,)
+        ``klass``, ``heading``, ``eigenvalues`` (C, 3), ``min_eigenvalue``,
+        ``mean_min_eigenvalue``, ``weak_direction`` (radians, NaN when blind),
+        ``weak_std`` (metres), ``std`` (C, 3), ``n_lines``, ``spread``,
+        ``rank``, ``observable_headings``.
+    """
+    eig = np.linalg.eigvalsh(results.information)          # (C, H, 3)
+    lam = np.maximum(eig[..., 0], 0.0)
+    worst_class = results.klass.min(axis=1, keepdims=True)
+    masked = np.where(results.klass == worst_class, lam, np.inf)
+    h = np.argmin(masked, axis=1) if lam.size else np.zeros(0, int)
+    rows = np.arange(results.klass.shape[0])
+    post = results.posterior[rows, h]
+    w, v = np.linalg.eigh(post[:, :2, :2])
+    major = v[:, :, 1]
+    direction = np.mod(np.arctan2(major[:, 1], major[:, 0]), np.pi)
+    klass = results.klass[rows, h]
+    return {
+        "klass": klass, "heading": h, "eigenvalues": np.maximum(eig[rows, h], 0.0),
+        "min_eigenvalue": lam[rows, h], "mean_min_eigenvalue": lam.mean(axis=1),
+        "weak_direction": np.where(klass == 0, np.nan, direction),
+        "weak_std": np.sqrt(np.maximum(w[:, 1], 0.0)),
+        "std": np.sqrt(np.maximum(np.diagonal(post, axis1=1, axis2=2), 0.0)),
+        "n_lines": results.n_lines[rows, h], "spread": results.spread[rows, h],
+        "rank": results.rank[rows, h],
+        "observable_headings": (results.klass == 2).mean(axis=1),
+    }
+
+
+def _num(x, digits: int = 6):
+    x = float(x)
+    return None if not math.isfinite(x) else float(f"{x:.{digits}g}")
+
+
+def _list(values, digits: int = 6):
+    return [_num(v, digits) for v in np.asarray(values, float).ravel()]
+
+
+def summarize(cells, per_cell: dict, *, worst: int = 10) -> dict:
+    """Summary numbers and the worst cells.
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+    per_cell : dict
+        From :func:`cell_summary`.
+    worst : int
+        How many worst cells to list (smallest ``min_eigenvalue``).
+
+    Returns
+    -------
+    dict
+        ``{"summary": {...}, "worst_cells": [...]}``.
+    """
+    klass = per_cell["klass"]
+    n = int(klass.size)
+    frac = {name: (float(np.mean(klass == code)) if n else 0.0)
+            for code, name in enumerate(CLASSES)}
+    lam = per_cell["min_eigenvalue"]
+    summary = {
+        "cells": n,
+        "observable_fraction": frac["observable"],
+        "degenerate_fraction": frac["degenerate"],
+        "blind_fraction": frac["blind"],
+        "median_min_eigenvalue": _num(np.median(lam)) if n else None,
+        "median_weak_std": _num(np.median(per_cell["weak_std"])) if n else None,
+        "mean_lines": _num(np.mean(per_cell["n_lines"])) if n else None,
+    }
+    order = np.lexsort((lam, klass))[:worst]
+    worst_cells = [{
+        "x": _num(cells[i, 0]), "y": _num(cells[i, 1]), "class": CLASSES[klass[i]],
+        "min_eigenvalue": _num(lam[i]), "weak_direction_deg": _num(
+            np.degrees(per_cell["weak_direction"][i])), "weak_std": _num(per_cell["weak_std"][i]),
+        "n_lines": int(per_cell["n_lines"][i])} for i in order]
+    return {"summary": summary, "worst_cells": worst_cells}
+
+
+def zones_geojson(cells, klass, resolution: float, *, properties: dict | None = None) -> dict:
+    """Degenerate and blind zones as a GeoJSON FeatureCollection (union of cell squares).
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+    klass : ndarray of int, shape (C,)
+    resolution : float
+        Cell side, metres.
+    properties : dict, optional
+        Added to every feature.
+
+    Returns
+    -------
+    dict
+        One feature per class ``degenerate`` and ``blind`` (possibly empty
+        geometry), coordinates in metres of the map frame.
+    """
+    features = []
+    half = resolution / 2.0
+    for code in (1, 0):
+        pts = np.asarray(cells, float)[np.asarray(klass) == code]
+        boxes = shapely.box(pts[:, 0] - half, pts[:, 1] - half, pts[:, 0] + half, pts[:, 1] + half)
+        zone = shapely.union_all(boxes, grid_size=resolution / 1000.0)
+        features.append({"type": "Feature",
+                         "properties": {"class": CLASSES[code], "cells": int(len(pts)),
+                                        "area_m2": _num(len(pts) * resolution**2),
+                                        **(properties or {})},
+                         "geometry": shapely.geometry.mapping(zone) if len(pts)
+                         else {"type": "MultiPolygon", "coordinates": []}})
+    return {"type": "FeatureCollection", "features": features}
+
+
+def compare_heights(summaries: dict) -> dict:
+    """Which scanning height is best.
+
+    Parameters
+    ----------
+    summaries : dict
+        ``height -> summary`` (from :func:`summarize`).
+
+    Returns
+    -------
+    dict
+        ``best_height``, ``reason`` and the per-height numbers, best first.
+        Best: highest observable fraction, then lowest blind fraction, then
+        largest median smallest eigenvalue.
+    """
+    def key(item):
+        h, s = item
+        return (-s["observable_fraction"], s["blind_fraction"],
+                -(s["median_min_eigenvalue"] or 0.0), h)
+
+    ranked = sorted(summaries.items(), key=key)
+    best_h, best = ranked[0]
+    reason = (f"height {best_h:g} m: {100 * best['observable_fraction']:.1f}% of "
+              f"{best['cells']} cells observable")
+    if len(ranked) > 1:
+        h2, s2 = ranked[1]
+        reason += f" (next: {h2:g} m with {100 * s2['observable_fraction']:.1f}%)"
+    return {"best_height": best_h, "reason": reason,
+            "heights": [{"height": h, **{k: s[k] for k in (
+                "cells", "observable_fraction", "degenerate_fraction", "blind_fraction",
+                "median_min_eigenvalue")}} for h, s in ranked]}
+
+
+def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10) -> dict:
+    """The full JSON-ready report of one height.
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+    results : HeadingResults
+    meta : dict
+        ``map``, ``sensor``, ``options``, ``resolution``, ``free_space`` entries.
+    worst : int
+
+    Returns
+    -------
+    dict
+    """
+    per_cell = cell_summary(results)
+    head = summarize(cells, per_cell, worst=worst)
+    head["summary"]["height"] = meta["sensor"]["height"]
+    arrays = {
+        "x": _list(cells[:, 0]), "y": _list(cells[:, 1]),
+        "class": [CLASSES[k] for k in per_cell["klass"]],
+        "min_eigenvalue": _list(per_cell["min_eigenvalue"], 4),
+        "mean_min_eigenvalue": _list(per_cell["mean_min_eigenvalue"], 4),
+        "weak_direction_deg": _list(np.degrees(per_cell["weak_direction"]), 4),
+        "weak_std": _list(per_cell["weak_std"], 4),
+        "std_x": _list(per_cell["std"][:, 0], 4), "std_y": _list(per_cell["std"][:, 1], 4),
+        "std_theta": _list(per_cell["std"][:, 2], 4),
+        "n_lines": [int(v) for v in per_cell["n_lines"]],
+        "observable_headings": _list(per_cell["observable_headings"], 4),
+    }
+    return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 1, **meta,
+            **head, "comparison": None, "per_cell": arrays}

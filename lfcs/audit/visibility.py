@@ -1,0 +1,408 @@
+"""Exact visibility of map lines from audit cells: an angular sweep with occlusion.
+
+For a cell (sensor position) and the faces of the scanning plane, the visible
+part of each face is found *exactly in angle*:
+
+1. **Occluders** are the opaque faces (``LineMap.at_height`` is applied by the
+   caller).  Transparent faces (glass) are seen through and do **not return**
+   the beam: they neither occlude nor count as seen.  Faces are split where
+   they cross each other (noding), so that within an elementary angular
+   interval the depth order of the faces does not change.
+2. Every occluder is clipped to the sensor's range disk and turned into an
+   angular interval; intervals crossing the bearing ``+-pi`` are split.
+3. The sorted interval endpoints cut the circle into **elementary intervals**;
+   in each one the set of faces crossing the rays is constant and, the faces
+   not crossing inside it, so is their depth order: the nearest face at the
+   interval's middle ray is the nearest on the whole interval.
+4. A face is **seen** where it is the nearest and the cell lies on its free
+   side (``rho_f > 0`` of :func:`lfcs.geometry.lines_to_frame`, here computed
+   for many cells at once with :func:`lfcs.geometry.signed_distance`).
+   With ``occlusion="all"`` the back sides of faces occlude too (a wall is
+   opaque from both sides) -- except faces marked ``two_sided``, whose twin
+   face on the same segment occludes in their place; ``"front"`` lets only
+   front faces occlude, which is exact for maps whose solids are closed
+   outlines and about twice as fast.
+5. Consecutive elementary intervals won by the same map line are merged into
+   one **visible portion** (also across ``+-pi``).
+
+Cells are processed in spatial blocks that share one candidate set: the
+pieces within ``max_range`` of the block's bounding box (a shapely STRtree
+query), so that each block is one set of dense numpy arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from ..geometry import angle_diff, signed_distance
+from ..linemap import LineMap
+
+__all__ = ["Pieces", "VisiblePortions", "occluder_pieces", "cell_blocks", "block_portions",
+           "visible_portions", "OCCLUSION"]
+
+#: Policies of which faces occlude.
+OCCLUSION = ("all", "front")
+
+_FACE_EPS = 1e-9     # metres: a cell this close to a face's line sees neither side
+_SPLIT_EPS = 1e-9    # segment parameter: splits closer to an end are ignored
+_FRONT_BIAS = 1e-9   # relative depth bias: a front face wins a tie with a back face
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """Opaque faces split at their mutual crossings.
+
+    Attributes
+    ----------
+    start, end : ndarray, shape (M, 2)
+        Piece endpoints, metres.
+    parent : ndarray of int, shape (M,)
+        Index of the map line each piece belongs to.
+    rho, alpha : ndarray, shape (M,)
+        The parent's oriented line, metres and radians.
+    twinned : ndarray of bool, shape (M,)
+        The parent is one face of a wall drawn as a single line
+        (``LineMap.two_sided``): its back side is the twin's front side, so
+        it never needs to occlude from behind.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    parent: np.ndarray
+    rho: np.ndarray
+    alpha: np.ndarray
+    twinned: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.parent.shape[0])
+
+    def take(self, index) -> "Pieces":
+        """The pieces at ``index``."""
+        return Pieces(self.start[index], self.end[index], self.parent[index],
+                      self.rho[index], self.alpha[index], self.twinned[index])
+
+
+@dataclass(frozen=True)
+class VisiblePortions:
+    """The visible portions of map lines from each cell.
+
+    Bearings are in the map-aligned frame at the cell, radians;
+    ``phi_start`` is in ``[-pi, pi)`` and ``phi_end`` in
+    ``(phi_start, phi_start + pi)`` (it may exceed ``pi``).
+
+    Attributes
+    ----------
+    cell, line : ndarray of int, shape (P,)
+        Cell index and map line index of each portion.
+    phi_start, phi_end : ndarray, shape (P,)
+        Angular extent, radians.
+    rho_f : ndarray, shape (P,)
+        Distance from the cell to the line (``> 0``), metres.
+    alpha : ndarray, shape (P,)
+        Map-frame angle of the line, radians.
+    """
+
+    cell: np.ndarray
+    line: np.ndarray
+    phi_start: np.ndarray
+    phi_end: np.ndarray
+    rho_f: np.ndarray
+    alpha: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.cell.shape[0])
+
+    def endpoints(self, cells):
+        """Map-frame endpoints of each portion, two arrays of shape (P, 2), metres."""
+        origin = np.asarray(cells, float)[self.cell]
+        out = []
+        for phi in (self.phi_start, self.phi_end):
+            depth = self.rho_f / np.cos(phi - self.alpha)
+            out.append(origin + depth[:, None] * np.stack([np.cos(phi), np.sin(phi)], -1))
+        return out[0], out[1]
+
+    def take(self, index) -> "VisiblePortions":
+        """The portions at ``index``."""
+        return VisiblePortions(*(getattr(self, k)[index] for k in _PORTION_FIELDS))
+
+    @classmethod
+    def concatenate(cls, parts) -> "VisiblePortions":
+        """Join portions of several blocks (cell indices already global)."""
+        parts = list(parts)
+        if not parts:
+            return cls(*(np.zeros(0, int if k in ("cell", "line") else float)
+                         for k in _PORTION_FIELDS))
+        return cls(*(np.concatenate([getattr(p, k) for p in parts]) for k in _PORTION_FIELDS))
+
+
+_PORTION_FIELDS = ("cell", "line", "phi_start", "phi_end", "rho_f", "alpha")
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _split_parameters(start, end):
+    """Parameters in (0, 1) where each segment meets another one: (index, t)."""
+    geoms = shapely.linestrings(np.stack([start, end], axis=1))
+    i, j = shapely.STRtree(geoms).query(geoms, predicate="intersects")
+    keep = i != j
+    i, j = i[keep], j[keep]
+    p, r = start[i], end[i] - start[i]
+    q, s = start[j], end[j] - start[j]
+    rxs, qp = _cross(r, s), q - p
+    crossing = np.abs(rxs) > 1e-12 * np.hypot(*r.T) * np.hypot(*s.T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_cross = np.where(crossing, _cross(qp, s) / rxs, np.nan)
+    rr = np.einsum("ij,ij->i", r, r)
+    t_q0 = np.einsum("ij,ij->i", qp, r) / rr
+    t_q1 = np.einsum("ij,ij->i", qp + s, r) / rr
+    idx = np.concatenate([i, i[~crossing], i[~crossing]])
+    t = np.concatenate([t_cross, t_q0[~crossing], t_q1[~crossing]])
+    ok = (t > _SPLIT_EPS) & (t < 1 - _SPLIT_EPS)
+    return idx[ok], t[ok]
+
+
+def occluder_pieces(linemap: LineMap) -> Pieces:
+    """The opaque faces of ``linemap`` split at their crossings (noding).
+
+    Parameters
+    ----------
+    linemap : LineMap
+        Faces of one scanning plane (apply ``at_height`` first).
+
+    Returns
+    -------
+    Pieces
+    """
+    opaque = np.flatnonzero(~linemap.transparent)
+    start, end = linemap.start[opaque], linemap.end[opaque]
+    if opaque.size == 0:
+        return Pieces(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, int),
+                      np.zeros(0), np.zeros(0), np.zeros(0, bool))
+    idx, t = _split_parameters(start, end)
+    n = opaque.size
+    idx = np.concatenate([np.arange(n), np.arange(n), idx])
+    t = np.concatenate([np.zeros(n), np.ones(n), t])
+    order = np.lexsort((t, idx))
+    idx, t = idx[order], t[order]
+    same = (idx[1:] == idx[:-1]) & (t[1:] - t[:-1] > _SPLIT_EPS)
+    a, b = np.flatnonzero(same), np.flatnonzero(same) + 1
+    seg = idx[a]
+    d = end[seg] - start[seg]
+    p0 = np.where(t[a, None] == 0.0, start[seg], start[seg] + t[a, None] * d)
+    p1 = np.where(t[b, None] == 1.0, end[seg], start[seg] + t[b, None] * d)
+    parent = opaque[seg]
+    return Pieces(p0, p1, parent, linemap.rho[parent], linemap.alpha[parent],
+                  linemap.two_sided[parent])
+
+
+def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int = 128):
+    """Group cells into spatial blocks with their candidate pieces.
+
+    Parameters
+    ----------
+    cells : array_like, shape (C, 2)
+        Sensor positions, metres.
+    pieces : Pieces
+    max_range : float
+        Metres.
+    cells_per_block : int
+        Target block size (square tiles of about that many cells).
+
+    Returns
+    -------
+    list of (cell_index, piece_index)
+        Integer arrays; every cell is in exactly one block.
+    """
+    cells = np.asarray(cells, float).reshape(-1, 2)
+    if cells.shape[0] == 0:
+        return []
+    lo, hi = cells.min(axis=0), cells.max(axis=0)
+    area = max(float(np.prod(np.maximum(hi - lo, 1e-9))), 1e-9)
+    pitch = np.sqrt(area / cells.shape[0])
+    tile = max(pitch * np.sqrt(cells_per_block), 1e-6)
+    key = np.floor((cells - lo) / tile).astype(np.int64)
+    _, block_of = np.unique(key[:, 0] * (key[:, 1].max() + 1) + key[:, 1], return_inverse=True)
+    order = np.argsort(block_of, kind="stable")
+    bounds = np.searchsorted(block_of[order], np.arange(block_of.max() + 2))
+    members = [order[bounds[b]:bounds[b + 1]] for b in range(len(bounds) - 1)]
+    members = [m for m in members if m.size]
+    boxes = shapely.box(*np.array([np.r_[cells[m].min(0), cells[m].max(0)] for m in members]).T)
+    geoms = shapely.linestrings(np.stack([pieces.start, pieces.end], axis=1))
+    b_idx, p_idx = shapely.STRtree(geoms).query(shapely.buffer(boxes, max_range, quad_segs=4),
+                                                predicate="intersects")
+    split = np.searchsorted(b_idx, np.arange(len(members) + 1))
+    return [(members[b], np.sort(p_idx[split[b]:split[b + 1]])) for b in range(len(members))]
+
+
+def _angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bool):
+    """Per cell and piece: clipped angular interval and the piece's distance."""
+    rho_f = signed_distance(cells[:, None, :], pieces.rho[None, :], pieces.alpha[None, :])
+    front = rho_f > _FACE_EPS
+    usable = front | ((rho_f < -_FACE_EPS) & occlude_back & ~pieces.twinned[None, :])
+    r0 = pieces.start[None] - cells[:, None]
+    d = (pieces.end - pieces.start)[None]
+    a = np.einsum("ijk,ijk->ij", d, d)
+    b = np.einsum("ijk,ijk->ij", r0, d)
+    disc = b * b - a * (np.einsum("ijk,ijk->ij", r0, r0) - max_range**2)
+    sq = np.sqrt(np.maximum(disc, 0.0))
+    t0 = np.clip((-b - sq) / a, 0.0, 1.0)
+    t1 = np.clip((-b + sq) / a, 0.0, 1.0)
+    q0, q1 = r0 + t0[..., None] * d, r0 + t1[..., None] * d
+    th0, th1 = np.arctan2(q0[..., 1], q0[..., 0]), np.arctan2(q1[..., 1], q1[..., 0])
+    span = angle_diff(th1, th0)
+    lo = np.where(span >= 0, th0, th1)
+    span = np.abs(span)
+    usable &= (disc > 0) & (t1 > t0) & (span > 1e-12)
+    return lo, lo + span, usable, front, rho_f
+
+
+def _sorted_events(lo, hi, usable):
+    """Slots (split at +-pi), sorted events and each slot's start/end rank."""
+    wrap = hi > np.pi
+    starts = np.concatenate([lo, np.full_like(lo, -np.pi)], axis=1)
+    ends = np.concatenate([np.minimum(hi, np.pi), hi - 2 * np.pi], axis=1)
+    valid = np.concatenate([usable, usable & wrap], axis=1)
+    starts = np.where(valid, starts, np.inf)
+    ends = np.where(valid, ends, np.inf)
+    events = np.concatenate([starts, ends], axis=1)
+    order = np.argsort(events, axis=1)
+    sorted_events = np.take_along_axis(events, order, axis=1)
+    rank = np.empty_like(order)
+    np.put_along_axis(rank, order, np.broadcast_to(np.arange(order.shape[1]), order.shape), axis=1)
+    n_slots = starts.shape[1]
+    count = np.where(valid, rank[:, n_slots:] - rank[:, :n_slots], 0).clip(min=0)
+    return sorted_events, rank[:, :n_slots], count
+
+
+def _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, alpha):
+    """Winner piece (column) of each (cell, elementary interval), -1 if none.
+
+    Pairs (elementary interval, covering piece) are enumerated flat; each
+    pair's depth is the distance along the interval's middle ray to the
+    piece's line; a scatter-min keeps the nearest.
+    """
+    n_cells, n_ev = sorted_events.shape
+    n_pieces = rho_f.shape[1]
+    left, right = sorted_events[:, :-1], sorted_events[:, 1:]
+    with np.errstate(invalid="ignore"):
+        width_ok = (right > left) & np.isfinite(right)
+        mid = np.where(width_ok, 0.5 * (left + right), 0.0)
+    width_ok = np.concatenate([width_ok, np.zeros((n_cells, 1), bool)], axis=1).ravel()
+    mid = np.concatenate([mid, np.zeros((n_cells, 1))], axis=1).ravel()
+    cos_mid, sin_mid = np.cos(mid), np.sin(mid)
+    flat = count.ravel()
+    has = np.flatnonzero(flat)
+    flat = flat[has]
+    cell = has // count.shape[1]
+    column = cell * n_pieces + has % count.shape[1] % n_pieces
+    base = cell * n_ev + first_rank.ravel()[has] - (np.cumsum(flat) - flat)
+    group = np.arange(int(flat.sum())) + np.repeat(base, flat)
+    column = np.repeat(column, flat)
+    piece = column % n_pieces
+    scaled = (rho_f * np.where(front, 1.0, 1.0 + _FRONT_BIAS)).ravel()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        depth = scaled[column] / (cos_mid[group] * np.cos(alpha)[piece]
+                                  + sin_mid[group] * np.sin(alpha)[piece])
+    ok = width_ok[group] & np.isfinite(depth)
+    group, piece, depth = group[ok], piece[ok], depth[ok]
+    nearest = np.full(n_cells * n_ev, np.inf)
+    np.minimum.at(nearest, group, depth)
+    winner = np.full(n_cells * n_ev, -1)
+    is_min = depth == nearest[group]
+    winner[group[is_min]] = piece[is_min]
+    return winner
+
+
+def _merge_intervals(cell, parent, left, right):
+    """Merge runs of contiguous intervals of one line; also across +-pi."""
+    new = np.ones(cell.size, bool)
+    new[1:] = (cell[1:] != cell[:-1]) | (parent[1:] != parent[:-1]) | (left[1:] != right[:-1])
+    first = np.flatnonzero(new)
+    last = np.r_[first[1:], cell.size] - 1
+    cell, parent, start, end = cell[first], parent[first], left[first], right[last]
+    if cell.size:
+        head = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
+        tail = np.r_[head[1:], cell.size] - 1
+        join = ((head != tail) & (start[head] == -np.pi) & (end[tail] == np.pi)
+                & (parent[head] == parent[tail]))
+        end[tail[join]] = end[head[join]] + 2 * np.pi
+        keep = np.ones(cell.size, bool)
+        keep[head[join]] = False
+        return cell[keep], parent[keep], start[keep], end[keep], first[keep]
+    return cell, parent, start, end, first
+
+
+def block_portions(cells, pieces: Pieces, max_range: float, *,
+                   occlusion: str = "all") -> VisiblePortions:
+    """Visible portions from cells that share a candidate set of pieces.
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+        Metres.
+    pieces : Pieces
+        Candidates (every piece that can be within range of a cell).
+    max_range : float
+        Metres.
+    occlusion : {"all", "front"}
+        Whether back sides of faces occlude (see module notes).
+
+    Returns
+    -------
+    VisiblePortions
+        ``cell`` indexes ``cells``.
+    """
+    if occlusion not in OCCLUSION:
+        raise ValueError(f"occlusion must be one of {OCCLUSION}, not {occlusion!r}")
+    cells = np.asarray(cells, float).reshape(-1, 2)
+    if len(pieces) == 0 or cells.shape[0] == 0:
+        return VisiblePortions.concatenate([])
+    lo, hi, usable, front, rho_f = _angular_intervals(cells, pieces, max_range,
+                                                      occlusion == "all")
+    sorted_events, first_rank, count = _sorted_events(lo, hi, usable)
+    winner = _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, pieces.alpha)
+    group = np.flatnonzero(winner >= 0)
+    n_ev = sorted_events.shape[1]
+    cell, interval, piece = group // n_ev, group % n_ev, winner[group]
+    seen = front[cell, piece]
+    cell, interval, piece = cell[seen], interval[seen], piece[seen]
+    left, right = sorted_events[cell, interval], sorted_events[cell, interval + 1]
+    cell, parent, start, end, first = _merge_intervals(cell, pieces.parent[piece], left, right)
+    piece = piece[first]
+    return VisiblePortions(cell, parent, start, end, rho_f[cell, piece], pieces.alpha[piece])
+
+
+def visible_portions(linemap: LineMap, cells, max_range: float, *, occlusion: str = "all",
+                     cells_per_block: int = 128) -> VisiblePortions:
+    """Exact visible portions of ``linemap``'s faces from every cell.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The faces of the scanning plane (``linemap.at_height(h)``).
+    cells : array_like, shape (C, 2)
+        Sensor positions, metres.
+    max_range : float
+        Sensor range, metres.
+    occlusion : {"all", "front"}
+    cells_per_block : int
+
+    Returns
+    -------
+    VisiblePortions
+        Sorted by cell; ``line`` indexes ``linemap``.
+    """
+    cells = np.asarray(cells, float).reshape(-1, 2)
+    pieces = occluder_pieces(linemap)
+    parts = []
+    for members, cand in cell_blocks(cells, pieces, max_range, cells_per_block=cells_per_block):
+        part = block_portions(cells[members], pieces.take(cand), max_range, occlusion=occlusion)
+        parts.append(VisiblePortions(members[part.cell], *(getattr(part, k)
+                                                            for k in _PORTION_FIELDS[1:])))
+    out = VisiblePortions.concatenate(parts)
+    return out.take(np.argsort(out.cell, kind="stable"))
