@@ -8,12 +8,48 @@ paper's values with the deviations.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 import click
+from pydantic import BaseModel, ConfigDict, Field
 
 from ..io.atomic import atomic_write_text
 from ..io.jsonfile import dump_json
 from .options import ensure_output_dir, quiet_option
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class RecomputedTable(_Strict):
+    """One table: rows = line lengths (m), columns = ``"rho_max-rho_min"`` labels as printed."""
+
+    rows: list[float]
+    columns: list[str]
+    values: list[list[float]] = Field(description="recomputed mean R_j/j1,j2 per cell")
+    paper: list[list[float]] = Field(description="the values printed in the paper")
+    max_abs_deviation: float = Field(ge=0)
+
+
+class CorrectingPowerSetup(_Strict):
+    scan: str
+    sigma_range_m: float
+    sigma_bearing_deg: float
+    formulation: Literal["centre", "origin"]
+    measure: Literal["det", "area"]
+    samples: int = Field(ge=2)
+    fractions: int = Field(ge=2)
+    lateral_range_m: list[float]
+    fraction_range: list[float]
+
+
+class CorrectingPowerReport(_Strict):
+    """The JSON written by ``lfcs paper correcting-power``."""
+
+    setup: CorrectingPowerSetup
+    table2: RecomputedTable
+    table3: RecomputedTable
 
 
 @click.group("paper")
@@ -74,6 +110,7 @@ def correcting_power(json_out, samples, fractions, formulation, measure, quiet):
                      "samples": samples, "fractions": fractions,
                      "lateral_range_m": [-5.0, 5.0], "fraction_range": [0.2, 0.8]},
            **tables}
+    CorrectingPowerReport.model_validate(doc)  # the published schema is what we write
     atomic_write_text(json_out, dump_json(doc))
     if not quiet:
         for name, table in tables.items():

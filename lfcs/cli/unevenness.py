@@ -11,14 +11,78 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Literal, Optional, Union
 
 import click
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
 from ..errors import InputError
 from ..io.atomic import atomic_outputs, atomic_write_text
 from ..io.jsonfile import dump_json
 from .options import CliState, ensure_output_dir, progress_bar, quiet_option
+
+Num = Optional[float]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class IndicatorSummary(_Strict):
+    """Time statistics of one indicator (population variance); ``null`` when undefined."""
+
+    mean: Num
+    variance: Num
+    std: Num
+    count: int = Field(ge=0, description="scans where the indicator is defined")
+
+
+class ScanIndicators(_Strict):
+    """One scan: time (s), U, P and C (m), Ra, Rq, Rt, Ry (m) and HSC (count)."""
+
+    t: float
+    U: Num
+    P: Num
+    C: Num
+    Ra: Num
+    Rq: Num
+    Rt: Num
+    Ry: Num
+    HSC: Num
+
+
+class UnevennessInput(_Strict):
+    """One SCANS file (one candidate height)."""
+
+    path: str
+    reader: str
+    height: Num = Field(description="scanning height, metres, when given")
+    summary: dict[Literal["U", "P", "C", "Ra", "Rq", "Rt", "Ry", "HSC"], IndicatorSummary]
+    scans: list[ScanIndicators]
+
+
+class HeightRankEntry(_Strict):
+    height: Union[float, str]
+    rank: int = Field(ge=1)
+    mean_U: Num
+    variance_U: Num
+
+
+class UpsilonTable(_Strict):
+    labels: list[Union[float, str]]
+    values: list[list[Num]]
+    definition: str
+
+
+class UnevennessReport(_Strict):
+    """The JSON written by ``lfcs unevenness``."""
+
+    window: Optional[int] = Field(description="beams per window, null for whole scans")
+    invalid: Literal["bridge", "break"]
+    inputs: list[UnevennessInput]
+    ranking: Optional[list[HeightRankEntry]] = None
+    upsilon: Optional[UpsilonTable] = None
 
 
 def _reader_for(state: CliState, path: Path, name: str | None):
@@ -79,7 +143,11 @@ def _comparison(records):
     from ..unevenness import rank_heights, unevenness_ratio
 
     labels = [r["height"] if r["height"] is not None else r["path"] for r in records]
-    mean = lambda r, k: r["summary"][k]["mean"] if r["summary"][k]["mean"] is not None else math.nan
+
+    def mean(record, key):
+        value = record["summary"][key]["mean"]
+        return math.nan if value is None else value
+
     ranked = rank_heights([(lab, mean(r, "U"), r["summary"]["U"]["variance"] or math.nan)
                            for lab, r in zip(labels, records)])
     upsilon = [[_num(unevenness_ratio(mean(a, "P"), mean(a, "C"), mean(b, "P"), mean(b, "C")))
@@ -116,9 +184,11 @@ def _plot(png: Path, records):
 def _echo_summary(records):
     head = f"{'input':<40} {'scans':>6} {'mean U':>9} {'var U':>11} {'mean Rq [m]':>12}"
     click.echo(head)
+    def fmt(value, spec):
+        return "n/a" if value is None else format(value, spec)
+
     for r in records:
         s = r["summary"]
-        fmt = lambda v, f: format(v, f) if v is not None else "n/a"
         name = str(r["height"]) if r["height"] is not None else Path(r["path"]).name
         click.echo(f"{name[:40]:<40} {len(r['scans']):>6} {fmt(s['U']['mean'], '9.4f')} "
                    f"{fmt(s['U']['variance'], '11.4g')} {fmt(s['Rq']['mean'], '12.4f')}")
@@ -154,6 +224,7 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
     doc = {"window": window, "invalid": invalid, "inputs": records}
     if len(records) > 1:
         doc.update(_comparison(records))
+    UnevennessReport.model_validate(doc)  # the published schema is what we write
     if png is not None:
         _plot(png, records)
     atomic_write_text(json_out, dump_json(doc))
