@@ -16,7 +16,7 @@ from ..errors import InputError
 from .options import (CliState, ensure_output_dir, height_option, input_path, output_option,
                       progress_bar, quiet_option, stderr_console)
 
-__all__ = ["command", "parse_seed", "read_plan"]
+__all__ = ["command", "parse_seed", "read_plan", "plan_reader"]
 
 
 def parse_seed(text: str):
@@ -33,7 +33,7 @@ def parse_seed(text: str):
     return x, y
 
 
-def _reader(state: CliState, path: Path, name: str | None):
+def plan_reader(state: CliState, path: Path, name: str | None):
     registry = state.registries.plan_readers
     spec = registry.get(name) if name else registry.for_suffix(path)
     if spec is None:
@@ -51,7 +51,7 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
     patterns = [p for item in layers for p in item.split(",") if p] or None
     config = read_layer_config(layer_config) if layer_config is not None else None
-    plan_reader = _reader(state, path, reader)
+    reader_obj = plan_reader(state, path, reader)
     with progress_bar(f"reading {path.name}", None, quiet=quiet) as advance:
         seen = [0]
 
@@ -61,7 +61,7 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
                                   progress=progress)
-        return plan_reader.read(path, options)
+        return reader_obj.read(path, options)
 
 
 def _counts_line(counts: dict, key: str) -> str:
@@ -130,9 +130,12 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
         if not len(linemap):
             raise InputError(plan, f"no map line exists at height {height:g} m")
     write_map(linemap, output)
-    if not quiet:
-        console = stderr_console()
-        console.print(f"lfcs convert: {plan} -> {output}", markup=False)
-        for line in _summary_lines(source, report, linemap, units_report, height):
-            console.print("  " + line, markup=False, soft_wrap=True)
+    console = stderr_console()
+    lines = _summary_lines(source, report, linemap, units_report, height)
+    if quiet:  # warnings are shown even when quiet
+        lines = [line for line in lines if line.startswith("warning")]
+    else:
+        console.print(f"lfcs convert: {plan} -> {output}", markup=False, soft_wrap=True)
+    for line in lines:
+        console.print("  " + line, markup=False, soft_wrap=True)
     return 0

@@ -14,6 +14,9 @@ COMMAND_MODULES = (
     "paper",
     "plugins",
     "convert",
+    "render",
+    "validate",
+    "export_grid",
 )
 
 

@@ -1,0 +1,78 @@
+"""``lfcs validate FILE``: check a native map, a segments JSON plan, a layer config or a plan.
+
+Prints ``OK: FILE: <kind>, <one-line summary>`` and exits 0, or prints the
+one-line error and exits 2.  The kind is told by the content (JSON with
+``lines`` -> map, with ``segments`` -> segments plan, with ``layer`` or
+``defaults`` -> layer config; TOML/YAML -> layer config) or, for other
+suffixes, by the plan reader registered for it (DXF...).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+from .options import CliState, input_path
+
+__all__ = ["command", "detect_kind"]
+
+
+def detect_kind(path: Path) -> str:
+    """``"map"``, ``"segments"``, ``"layers"`` or ``"plan"`` (by suffix, then content)."""
+    from ..io.jsonfile import load_json
+
+    suffix = path.suffix.lower()
+    if suffix in (".toml", ".yaml", ".yml"):
+        return "layers"
+    if suffix != ".json":
+        return "plan"
+    data = load_json(path)
+    if isinstance(data, dict):
+        if "lines" in data or data.get("format") == "lfcs-map":
+            return "map"
+        if "segments" in data:
+            return "segments"
+        if "layer" in data or "defaults" in data:
+            return "layers"
+    raise InputError(path, "not an lfcs file: expected a JSON object with 'lines' (map), "
+                           "'segments' (segments plan) or 'layer'/'defaults' (layer config)")
+
+
+def _summary(state: CliState, path: Path, kind: str) -> str:
+    if kind == "map":
+        from ..io.mapjson import read_map
+
+        m = read_map(path)
+        x0, y0, x1, y1 = m.extents()
+        layers = sorted(set(m.layer.tolist()))
+        ext = f", extents {x1 - x0:.2f} x {y1 - y0:.2f} m" if len(m) else ""
+        return (f"lfcs map, {len(m)} lines ({int(m.two_sided.sum())} two-sided, "
+                f"{int(m.transparent.sum())} transparent), layers {', '.join(layers) or 'none'}{ext}")
+    if kind == "layers":
+        from ..layers import read_layer_config
+
+        cfg = read_layer_config(path)
+        return f"layer config, {len(cfg.rules)} rule(s): " + ", ".join(
+            r.pattern for r in cfg.rules) if cfg.rules else "layer config, defaults only"
+    from ..plan import PlanReadOptions
+    from .convert import plan_reader
+
+    plan = plan_reader(state, path, "segments-json" if kind == "segments" else None).read(
+        path, PlanReadOptions())
+    pts = plan.segments.reshape(-1, 2)
+    size = pts.max(0) - pts.min(0)
+    what = "segments plan" if kind == "segments" else "plan"
+    return (f"{what}, {len(plan)} segments on {len(set(plan.layer.tolist()))} layer(s), "
+            f"units {plan.units} (from {plan.units_source}), extents {size[0]:.2f} x {size[1]:.2f} m")
+
+
+@click.command("validate")
+@input_path("path", metavar="FILE")
+@click.pass_obj
+def command(state: CliState, path: Path):
+    """Check FILE (map, segments JSON, layer config or plan); OK + summary or the error."""
+    summary = _summary(state, path, detect_kind(path))
+    click.echo(f"OK: {path}: {summary}")
+    return 0
