@@ -100,19 +100,31 @@ def _num(value):
     return value if math.isfinite(value) else None
 
 
-def _scan_rows(path: Path, reader, options: dict, quiet: bool):
-    """Indicators of every scan of one file: times (T,), rows (T, 8)."""
+def _scan_rows(path: Path, reader, options: dict, quiet: bool, chunk: int = 256):
+    """Indicators of every scan of one file: times (T,), rows (T, 8), batched by beam count."""
     from ..scan import ScanEvent
     from ..unevenness import laser_scan_profile, scan_indicators
 
-    times, rows = [], []
+    times, rows, points, valid = [], [], [], []
+
+    def flush():
+        if points:
+            rows.append(scan_indicators(np.stack(points), np.stack(valid), **options))
+            points.clear()
+            valid.clear()
+
     with progress_bar(f"unevenness {path.name}", None, quiet=quiet) as advance:
         for event in reader.read(path):
             if not isinstance(event, ScanEvent):
                 continue
-            rows.append(scan_indicators(*laser_scan_profile(event.scan), **options))
+            p, v = laser_scan_profile(event.scan)
+            if len(points) >= chunk or (points and len(v) != len(valid[0])):
+                flush()
+            points.append(p)
+            valid.append(v)
             times.append(event.t)
             advance()
+        flush()
     if not rows:
         raise InputError(path, "contains no laser scans")
     return np.asarray(times), np.vstack(rows)
