@@ -332,7 +332,9 @@ def _valid_dxf_bytes(tmp_path):
 
 
 @pytest.mark.parametrize("make, needle", [
-    (lambda good: good[: len(good) // 2], "truncated DXF file|not a valid DXF file"),
+    (lambda good: good[: len(good) // 2], "truncated DXF file"),
+    (lambda good: good[: len(good) // 3 + 1], "truncated DXF file"),
+    (lambda good: good.replace(b"\n  8\n", b"\n  x\n", 1), "not a valid DXF file"),
     (lambda good: good[: good.rindex(b"EOF")], "truncated"),
     (lambda good: good[: good.rindex(b"ENDSEC")], "truncated"),
     (lambda good: bytes(range(256)) * 40, "not a DXF file"),
@@ -346,6 +348,15 @@ def test_bad_files_are_input_errors(tmp_path, make, needle):
     with pytest.raises(InputError, match=needle) as err:
         read(path)
     assert err.value.path == str(path)
+
+
+def test_drawing_without_geometry(tmp_path):
+    doc = new_doc()
+    doc.modelspace().add_text("nothing here")
+    doc.modelspace().add_point((1, 1))
+    with pytest.raises(InputError, match=r"no line geometry in the modelspace "
+                                         r"\(skipped: POINT 1, TEXT 1\)"):
+        read(save(doc, tmp_path))
 
 
 def test_missing_file_and_directory(tmp_path):

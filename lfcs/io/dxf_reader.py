@@ -90,7 +90,8 @@ def _read_document(path: Path):
         doc = ezdxf.readfile(path)
     except ezdxf.DXFStructureError as exc:
         reason = str(exc).removeprefix("DXFStructureError: ")
-        kind = "truncated DXF file" if reason.startswith("missing") else "not a valid DXF file"
+        cut = reason.startswith("missing") or b"EOF" not in tail
+        kind = "truncated DXF file" if cut else "not a valid DXF file"
         raise InputError(path, f"{kind}: {reason}") from None
     except (OSError, UnicodeDecodeError):
         raise InputError(path, "not a DXF file (unreadable as ASCII or binary DXF)") from None
@@ -209,6 +210,10 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
                                        options.progress)
     except BadEntity as exc:
         raise InputError(path, str(exc)) from None
+    if not len(prims):
+        kinds = sorted({s[0] for s in prims.skipped})
+        listed = ", ".join(f"{k} {sum(s[0] == k for s in prims.skipped)}" for k in kinds)
+        raise InputError(path, f"no line geometry in the modelspace (skipped: {listed or 'none'})")
     table = _layer_table(prims, options)
     keep, z, transparent, sigma = _per_segment(prims, table, scale)
     layers = sorted(set(prims.layer.tolist()), key=str.lower)
