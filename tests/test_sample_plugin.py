@@ -150,7 +150,8 @@ def test_unknown_when_blocked_names_the_alternatives(venv_python, simulated_run,
 
 
 def test_plugin_own_tests_pass_in_the_venv(venv_python):
+    copy = venv_python.parents[2] / "lfcs-ransac"  # the copy it was built from
     proc = _run(venv_python, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
-                str(PLUGIN_SRC / "tests"), cwd=PLUGIN_SRC)
+                copy / "tests", cwd=copy)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     assert " passed" in proc.stdout and "failed" not in proc.stdout
