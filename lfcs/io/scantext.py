@@ -81,19 +81,24 @@ def parse_scan_line(line: str) -> tuple[float, LaserScan]:
     stamp, angle_min, angle_increment, range_min, range_max = head
     if range_min < 0 or range_max <= range_min:
         raise ValueError(f"bad range interval [{range_min}, {range_max}]")
+    ranges = _parse_ranges(fields[_HEADER:])
+    return stamp, LaserScan(ranges, angle_min, angle_increment, range_min, range_max, stamp)
+
+
+def _parse_ranges(texts) -> np.ndarray:
+    """Finite, non-negative ranges (metres); ``ValueError`` names the first bad one."""
     try:
-        ranges = np.array(fields[_HEADER:], dtype=float)
+        ranges = np.array(texts, dtype=float)
     except ValueError:
-        bad = next(v for v in fields[_HEADER:] if not _is_float(v))
+        bad = next(v for v in texts if not _is_float(v))
         raise ValueError(f"range {bad!r} is not a number") from None
     if not np.all(np.isfinite(ranges)):
         k = int(np.flatnonzero(~np.isfinite(ranges))[0])
-        raise ValueError(f"range {k} is {fields[_HEADER + k]!r}: the format writes "
-                         "non-finite ranges as 0")
+        raise ValueError(f"range {k} is {texts[k]!r}: the format writes non-finite ranges as 0")
     if np.any(ranges < 0):
         k = int(np.flatnonzero(ranges < 0)[0])
         raise ValueError(f"range {k} is negative ({ranges[k]})")
-    return stamp, LaserScan(ranges, angle_min, angle_increment, range_min, range_max, stamp)
+    return ranges
 
 
 def _is_float(text: str) -> bool:
