@@ -1,7 +1,7 @@
 """Benchmark of the split-and-merge extractor: microseconds per scan, one core.
 
 Run ``taskset -c 0 python benchmarks/bench_extract.py`` (``--stride N`` to
-time a subset of the intel log).  Prints µs/scan on the intel log's 180-beam
+time a subset of the intel log).  Prints CPU µs/scan on the intel log's 180-beam
 scans (``../shared/data/logs/intel.clf.gz``, every scan, parsing excluded) and
 on synthetic 360- and 1,080-beam scans of a furnished room, against the
 targets of issue 3 (170 µs and 430 µs, a C++ split-and-merge's figures), and
@@ -51,13 +51,13 @@ def synthetic_room(n_beams: int, seed: int = 0) -> list[LaserScan]:
 
 
 def time_per_scan(scans, params, repeat: int = 3) -> float:
-    """Best-of-``repeat`` mean microseconds per scan."""
+    """Best-of-``repeat`` mean CPU microseconds per scan (this process only)."""
     best = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()  # CPU time: robust to other processes on a shared machine
         for scan in scans:
             extract_lines(scan, params)
-        best = min(best, (time.perf_counter() - t0) / len(scans))
+        best = min(best, (time.process_time() - t0) / len(scans))
     return best * 1e6
 
 

@@ -47,7 +47,10 @@ class SplitMergeParams(BaseModel):
         Smallest incidence angle ``lambda`` still joined: the break distance
         grows by ``r * |dphi| / sin(lambda)`` per beam (Borges & Aldon).
     split_distance : float
-        Split a run while a point lies farther than this from the chord, metres.
+        Split a run while a point lies farther than this from the chord, metres...
+    split_sigmas : float
+        ...and farther than this many standard deviations of its own noise
+        across the chord (Eq. 12), so noise alone rarely splits a wall.
     min_points : int
         Fewest points of a line.
     min_length : float
@@ -70,6 +73,8 @@ class SplitMergeParams(BaseModel):
     gap_incidence_deg: float = Field(10.0, gt=0, lt=90,
                                      description="smallest joined incidence angle, degrees")
     split_distance: float = Field(0.06, gt=0, description="split threshold, metres")
+    split_sigmas: float = Field(4.0, ge=0, description="split only beyond this many standard "
+                                "deviations of the farthest point across the chord")
     min_points: int = Field(6, ge=3, description="fewest points per line")
     min_length: float = Field(0.25, ge=0, description="shortest line, metres")
     merge_probability: float = Field(0.99, gt=0, lt=1,
@@ -121,6 +126,7 @@ def _kernel_params(params: SplitMergeParams, n: int, angle_increment: float,
         "sigma_range": params.noise.sigma_range,
         "sigma_bearing": params.noise.sigma_bearing,
         "iterations": float(params.fit_iterations),
+        "split_sigmas": params.split_sigmas,
     }
     from .segmentation import PARAM_FIELDS
 

@@ -13,8 +13,11 @@ One call per scan does, without leaving compiled code:
    so a wall crossing the start/end bearing is one run; a scan without any
    break is a closed loop whose last and first lines are adjacent;
 5. **split** -- iterative end-point fit: a run is split at the point farthest
-   from the chord of its end points while that distance exceeds the
-   threshold (an explicit stack, not recursion);
+   from the chord of its end points while that distance exceeds both the
+   threshold and ``split_sigmas`` deviations of that point's own noise (an
+   explicit stack, not recursion); the split point joins neither part, and
+   end points farther than that from the part's fitted line are trimmed
+   (corners that a chord split left behind);
 6. **fit** -- weighted ML fit of each line, the same estimator as
    :func:`lfcs.linefit.fit_lines` (TLS start, Fisher-scoring steps on the
    concentrated likelihood) and the covariance of
@@ -24,7 +27,9 @@ One call per scan does, without leaving compiled code:
    with the smallest ``chi^2 = e^T (R_i + R_j)^-1 e`` below the gate,
    ``e = (rho_i - rho_j, wrap(alpha_i - alpha_j))``, is merged and refitted,
    until no pair passes;
-8. **length filter** on the extreme points projected on the line.
+8. **length filter** on the extreme points projected on the line; lines that
+   only short (dropped) pieces kept apart are then offered to the merge again
+   (the points of the dropped piece join the merged line).
 
 The numeric duplication of steps 6-7 with the numpy references is the price
 of speed (a pure numpy pipeline costs ~1 ms per 180-beam scan).
@@ -42,7 +47,7 @@ __all__ = ["extract_kernel", "PARAM_FIELDS"]
 #: Order of the float64 parameter vector of :func:`extract_kernel`.
 PARAM_FIELDS = ("lo", "hi", "gap", "gap_slope", "remove_isolated", "full_circle", "split",
                 "min_points", "min_length", "merge_gate", "sigma_range", "sigma_bearing",
-                "iterations")
+                "iterations", "split_sigmas")
 
 _TWO_PI = 2.0 * math.pi
 
@@ -111,8 +116,23 @@ def _farthest(px, py, a, b, from_point):
 
 
 @njit(cache=True)
-def _split(px, py, cont, circular, thr, min_points):
-    """Lines ``(a, b, run)`` of the iterative end-point fit, in scan order."""
+def _split_floor(px, py, q11, q12, q22, a, b, k, n_sigma):
+    """``n_sigma`` standard deviations of point ``k`` across the chord of ``[a, b)``."""
+    dx, dy = px[b - 1] - px[a], py[b - 1] - py[a]
+    norm2 = dx * dx + dy * dy
+    if not norm2 > 0:
+        return 0.0
+    var = (q11[k] * dy * dy - 2.0 * q12[k] * dx * dy + q22[k] * dx * dx) / norm2
+    return n_sigma * math.sqrt(max(var, 0.0))
+
+
+@njit(cache=True)
+def _split(px, py, q11, q12, q22, cont, circular, thr, n_sigma, min_points):
+    """Lines ``(a, b, run)`` of the iterative end-point fit, in scan order.
+
+    A run splits at its farthest point ``k`` when the distance exceeds both
+    ``thr`` and ``n_sigma`` standard deviations of ``k`` across the chord.
+    """
     m = px.shape[0]
     la, lb, ls = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
     sa, sb, ss = np.empty(m + 1, np.int64), np.empty(m + 1, np.int64), np.empty(m + 1, np.int64)
@@ -136,7 +156,8 @@ def _split(px, py, cont, circular, thr, min_points):
         if b - a < min_points and not loop:
             continue
         k, dist = _farthest(px, py, a, b, loop)
-        if k >= 0 and (dist > thr or loop):
+        if k >= 0 and (loop or (dist > thr and dist > _split_floor(px, py, q11, q12, q22,
+                                                                     a, b, k, n_sigma))):
             # the farthest point (a corner) joins neither part; a merge restores it
             sa[top], sb[top], ss[top] = k + 1, b, run
             sa[top + 1], sb[top + 1], ss[top + 1] = a, k, run
@@ -212,6 +233,27 @@ def _fit(px, py, q11, q12, q22, a, b, iterations):
 
 
 @njit(cache=True)
+def _off_line(px, py, q11, q12, q22, i, rho, alpha, thr, n_sigma):
+    """Whether point ``i`` lies beyond ``thr`` and ``n_sigma`` deviations from a line."""
+    c, s = math.cos(alpha), math.sin(alpha)
+    dist = abs(px[i] * c + py[i] * s - rho)
+    q = q11[i] * c * c + 2.0 * q12[i] * c * s + q22[i] * s * s
+    return dist > thr and dist > n_sigma * math.sqrt(max(q, 0.0))
+
+
+@njit(cache=True)
+def _trim(px, py, q11, q12, q22, a, b, rho, alpha, thr, n_sigma, min_points):
+    """Drop end points off the fitted line (corner points a chord split left behind)."""
+    m = px.shape[0]
+    while b - a > min_points and _off_line(px, py, q11, q12, q22, a % m, rho, alpha, thr, n_sigma):
+        a += 1
+    while b - a > min_points and _off_line(px, py, q11, q12, q22, (b - 1) % m, rho, alpha, thr,
+                                           n_sigma):
+        b -= 1
+    return a, b
+
+
+@njit(cache=True)
 def _chi2(rho, alpha, cov, i, j):
     e0, e1 = rho[i] - rho[j], _wrap(alpha[i] - alpha[j])
     s00, s01, s11 = cov[i, 0] + cov[j, 0], cov[i, 1] + cov[j, 1], cov[i, 2] + cov[j, 2]
@@ -222,13 +264,9 @@ def _chi2(rho, alpha, cov, i, j):
 
 
 @njit(cache=True)
-def _merge(px, py, q11, q12, q22, la, lb, ls, circular, gate, iterations):
-    """Fit every line, then merge adjacent pairs by the chi-square test."""
-    K, m = la.shape[0], px.shape[0]
-    rho, alpha, cov = np.empty(K), np.empty(K), np.empty((K, 3))
-    for k in range(K):
-        rho[k], alpha[k], cov[k, 0], cov[k, 1], cov[k, 2] = _fit(px, py, q11, q12, q22,
-                                                                  la[k], lb[k], iterations)
+def _merge(px, py, q11, q12, q22, la, lb, ls, rho, alpha, cov, K, circular, gate, iterations):
+    """Merge adjacent pairs (in place) by the chi-square test; returns the new count."""
+    m = px.shape[0]
     while K >= 2:
         best, best_chi = -1, gate
         for i in range(K - 1):
@@ -248,10 +286,38 @@ def _merge(px, py, q11, q12, q22, la, lb, ls, circular, gate, iterations):
         rho[keep], alpha[keep], cov[keep, 0], cov[keep, 1], cov[keep, 2] = _fit(
             px, py, q11, q12, q22, a, b, iterations)
         for k in range(drop, K - 1):
-            la[k], lb[k], ls[k], rho[k], alpha[k] = la[k + 1], lb[k + 1], ls[k + 1], rho[k + 1], alpha[k + 1]
-            cov[k, :] = cov[k + 1, :]
+            _move(la, lb, ls, rho, alpha, cov, k + 1, k)
         K -= 1
-    return la[:K], lb[:K], rho[:K], alpha[:K], cov[:K]
+    return K
+
+
+@njit(cache=True)
+def _move(la, lb, ls, rho, alpha, cov, src, dst):
+    la[dst], lb[dst], ls[dst], rho[dst], alpha[dst] = la[src], lb[src], ls[src], rho[src], alpha[src]
+    cov[dst, 0], cov[dst, 1], cov[dst, 2] = cov[src, 0], cov[src, 1], cov[src, 2]
+
+
+@njit(cache=True)
+def _ends(px, py, la, lb, rho, alpha, k):
+    """First and last supporting points of line ``k`` projected on it."""
+    m = px.shape[0]
+    c, s = math.cos(alpha[k]), math.sin(alpha[k])
+    i, j = la[k] % m, (lb[k] - 1) % m
+    off_i, off_j = px[i] * c + py[i] * s - rho[k], px[j] * c + py[j] * s - rho[k]
+    return px[i] - off_i * c, py[i] - off_i * s, px[j] - off_j * c, py[j] - off_j * s
+
+
+@njit(cache=True)
+def _drop_short(px, py, la, lb, ls, rho, alpha, cov, K, min_length):
+    """Remove (in place) lines shorter than ``min_length`` or without a finite covariance."""
+    kept = 0
+    for k in range(K):
+        sx, sy, ex, ey = _ends(px, py, la, lb, rho, alpha, k)
+        if (ex - sx) ** 2 + (ey - sy) ** 2 >= min_length * min_length and (
+                cov[k, 0] < math.inf and cov[k, 2] < math.inf):
+            _move(la, lb, ls, rho, alpha, cov, k, kept)
+            kept += 1
+    return kept
 
 
 @njit(cache=True)
@@ -293,7 +359,7 @@ def extract_kernel(ranges, cos_t, sin_t, params):
     ----------
     ranges, cos_t, sin_t : ndarray, shape (n,)
         Ranges (metres) and the cosine/sine of each beam's bearing.
-    params : ndarray, shape (13,)
+    params : ndarray, shape (14,)
         Values in the order of :data:`PARAM_FIELDS`.
 
     Returns
@@ -313,24 +379,29 @@ def extract_kernel(ranges, cos_t, sin_t, params):
         beams, cont, circular = _seam(beams, cont) if wrap else (beams, cont, False)
     px, py, q11, q12, q22 = _points(ranges, cos_t, sin_t, beams, params[10], params[11])
     min_points, iterations = int(params[7]), int(params[12])
-    la, lb, ls = _split(px, py, cont, circular and beams.shape[0] >= 2 * min_points,
-                        params[6], min_points)
-    la, lb, rho, alpha, cov = _merge(px, py, q11, q12, q22, la, lb, ls, circular, params[9],
-                                     iterations)
-    m, K = px.shape[0], la.shape[0]
-    out = np.empty((K, 10))
-    kept = 0
+    la, lb, ls = _split(px, py, q11, q12, q22, cont, circular and beams.shape[0] >= 2 * min_points,
+                        params[6], params[13], min_points)
+    K = la.shape[0]
+    rho, alpha, cov = np.empty(K), np.empty(K), np.empty((K, 3))
     for k in range(K):
-        c, s = math.cos(alpha[k]), math.sin(alpha[k])
-        i, j = la[k] % m, (lb[k] - 1) % m
-        off_i, off_j = px[i] * c + py[i] * s - rho[k], px[j] * c + py[j] * s - rho[k]
-        sx, sy = px[i] - off_i * c, py[i] - off_i * s
-        ex, ey = px[j] - off_j * c, py[j] - off_j * s
-        if (ex - sx) ** 2 + (ey - sy) ** 2 < params[8] * params[8]:
-            continue
-        out[kept, 0], out[kept, 1] = rho[k], alpha[k]
-        out[kept, 2], out[kept, 3], out[kept, 4] = cov[k, 0], cov[k, 1], cov[k, 2]
-        out[kept, 5] = lb[k] - la[k]
-        out[kept, 6], out[kept, 7], out[kept, 8], out[kept, 9] = sx, sy, ex, ey
-        kept += 1
-    return out[:kept]
+        rho[k], alpha[k], cov[k, 0], cov[k, 1], cov[k, 2] = _fit(px, py, q11, q12, q22,
+                                                                  la[k], lb[k], iterations)
+        a, b = _trim(px, py, q11, q12, q22, la[k], lb[k], rho[k], alpha[k], params[6],
+                     params[13], min_points)
+        if a != la[k] or b != lb[k]:
+            la[k], lb[k] = a, b
+            rho[k], alpha[k], cov[k, 0], cov[k, 1], cov[k, 2] = _fit(px, py, q11, q12, q22,
+                                                                      a, b, iterations)
+    args = (px, py, q11, q12, q22, la, lb, ls, rho, alpha, cov)
+    K = _merge(*args, K, circular, params[9], iterations)
+    short = _drop_short(px, py, la, lb, ls, rho, alpha, cov, K, params[8])
+    if short < K:  # lines that only short pieces kept apart may merge now
+        K = _merge(*args, short, circular, params[9], iterations)
+        K = _drop_short(px, py, la, lb, ls, rho, alpha, cov, K, params[8])
+    out = np.empty((K, 10))
+    for k in range(K):
+        out[k, 0], out[k, 1] = rho[k], alpha[k]
+        out[k, 2], out[k, 3], out[k, 4] = cov[k, 0], cov[k, 1], cov[k, 2]
+        out[k, 5] = lb[k] - la[k]
+        out[k, 6], out[k, 7], out[k, 8], out[k, 9] = _ends(px, py, la, lb, rho, alpha, k)
+    return out

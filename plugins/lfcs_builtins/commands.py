@@ -17,6 +17,7 @@ COMMAND_MODULES = (
     "render",
     "validate",
     "export_grid",
+    "run",
 )
 
 

@@ -1,0 +1,146 @@
+"""``lfcs extract``: lines with ``(rho, alpha)`` covariances from every scan of a log.
+
+The log reader is chosen by the file suffix (``--reader`` to force one); the
+extractor by name (``--extractor``, default ``split-and-merge``).  The JSON
+(:mod:`lfcs.io.lines_json`) is streamed to a temporary file and renamed on
+success; ``--png DIR`` pictures (points, lines, magnified 2-sigma ellipses)
+are rendered in memory and written only when the whole log was read.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ..errors import InputError
+from .options import CliState, ensure_output_dir, progress_bar, quiet_option
+
+
+def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None):
+    registry = state.registries.log_readers
+    spec = registry.get(name) if name else registry.for_suffix(path)
+    if spec is None:
+        known = sorted({s for spec in registry for s in spec.suffixes})
+        raise InputError(path, f"no log reader for this file name (known suffixes: "
+                               f"{', '.join(known)}); choose one with --reader")
+    params = {}
+    if fov_deg is not None:
+        if "fov_deg" not in spec.params.model_fields:
+            raise click.BadParameter(f"the {spec.name!r} reader has no field of view",
+                                     param_hint="--fov")
+        params["fov_deg"] = fov_deg
+    return registry.create(spec.name, params)
+
+
+def _midpoint_covariances(lines):
+    """2x2 covariance of each segment's midpoint across and along (from ``(rho, alpha)``)."""
+    mid = 0.5 * (lines.start + lines.end)
+    u = np.stack([np.cos(lines.alpha), np.sin(lines.alpha)], 1)
+    v = np.stack([-u[:, 1], u[:, 0]], 1)
+    s = np.einsum("ij,ij->i", mid, v)
+    J = np.stack([u, lines.rho[:, None] * v - s[:, None] * u], axis=2)  # (K, 2, 2)
+    return mid, J @ lines.covariance @ np.transpose(J, (0, 2, 1))
+
+
+def _render(scan, lines, t: float, index: int) -> bytes:
+    """PNG bytes of one scan: points, lines and magnified 2-sigma midpoint ellipses."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Ellipse
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    pts = scan.points()
+    ax.plot(pts[:, 0], pts[:, 1], ".", ms=2, color="0.55", label="scan points")
+    ax.plot([0], [0], "k^", ms=6)
+    extent = float(np.ptp(pts, axis=0).max()) if len(pts) > 1 else 1.0
+    gain = 1.0
+    if len(lines):
+        mid, cov = _midpoint_covariances(lines)
+        evals, evecs = np.linalg.eigh(cov)
+        largest = 2.0 * math.sqrt(max(float(evals.max()), 1e-18))
+        gain = 10.0 ** max(0, math.ceil(math.log10(0.02 * max(extent, 1e-3) / largest)))
+        for k in range(len(lines)):
+            ax.plot(*np.stack([lines.start[k], lines.end[k]], 1), "-", lw=2)
+            w, h = 2 * 2.0 * gain * np.sqrt(np.maximum(evals[k], 0))
+            angle = math.degrees(math.atan2(evecs[k, 1, 1], evecs[k, 0, 1]))
+            ax.add_patch(Ellipse(mid[k], h, w, angle=angle, fill=False, color="crimson", lw=1))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (sensor frame)")
+    ax.set_ylabel("y [m]")
+    ax.set_title(f"scan {index} at t = {t:.3f} s: {len(lines)} lines; "
+                 f"2σ ellipses ×{gain:g}", fontsize=9)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _write_pictures(directory: Path, pictures) -> None:
+    from ..io.atomic import atomic_write_bytes
+
+    directory.mkdir(exist_ok=True)
+    for name, data in pictures:
+        atomic_write_bytes(directory / name, data)
+
+
+@click.command("extract")
+@click.argument("scans", type=click.Path(path_type=Path))
+@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="Output JSON: the lines of every scan.")
+@click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Directory for pictures of some scans.")
+@click.option("--png-count", type=click.IntRange(min=0), default=10, show_default=True,
+              help="How many pictures --png writes.")
+@click.option("--png-every", type=click.IntRange(min=1), default=100, show_default=True,
+              help="Picture every N-th scan (from the first).")
+@click.option("--extractor", default="split-and-merge", show_default=True,
+              help="Registered line extractor.")
+@click.option("--reader", default=None, help="Log reader name (default: by file suffix).")
+@click.option("--fov", "fov_deg", type=float, default=None, metavar="DEG",
+              help="Field of view of CARMEN FLASER scans, degrees (default 180).")
+@click.option("--limit", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Only the first N scans.")
+@quiet_option
+@click.pass_obj
+def command(state: CliState, scans, json_out, png_dir, png_count, png_every, extractor,
+            reader, fov_deg, limit, quiet):
+    """Extract lines with (rho, alpha) covariances from every scan of SCANS."""
+    from ..io.lines_json import LinesJsonWriter
+    from ..scan import ScanEvent
+
+    ensure_output_dir(json_out)
+    if png_dir is not None and not png_dir.parent.exists():
+        raise InputError(png_dir, f"output directory {str(png_dir.parent)!r} does not exist")
+    log_reader = _reader(state, scans, reader, fov_deg)
+    line_extractor = state.registries.extractors.create(extractor)
+    pictures, n_lines, elapsed = [], 0, 0.0
+    with LinesJsonWriter(json_out) as out, progress_bar("extract", limit, quiet=quiet) as advance:
+        for event in log_reader.read(scans):
+            if not isinstance(event, ScanEvent):
+                continue
+            t0 = time.perf_counter()
+            lines = line_extractor.extract(event.scan)
+            elapsed += time.perf_counter() - t0
+            if png_dir is not None and len(pictures) < png_count and out.count % png_every == 0:
+                pictures.append((f"scan-{out.count:06d}.png",
+                                 _render(event.scan, lines, event.t, out.count)))
+            out.write(event.t, lines)
+            n_lines += len(lines)
+            advance()
+            if limit is not None and out.count >= limit:
+                break
+        if out.count == 0:
+            raise InputError(scans, "contains no laser scans")
+    if png_dir is not None:
+        _write_pictures(png_dir, pictures)
+    if not quiet:
+        click.echo(f"{out.count} scans, {n_lines} lines ({n_lines / out.count:.2f} per scan), "
+                   f"{1e6 * elapsed / out.count:.0f} µs/scan -> {json_out}")
+    return 0
