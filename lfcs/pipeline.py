@@ -10,7 +10,8 @@ one :class:`ScanRecord` per scan, following the paper's scheme (Sec. 5):
    the latest odometry message);
 2. the scan is filtered, lines are extracted and matched to the map at the
    predicted sensor pose, and every matched line updates the pose at that
-   still pose -- one after the other (``"sequential"``) or together
+   still pose -- one after the other (``"sequential"``, the most precise
+   line first: smallest determinant of its covariance) or together
    (``"batch"``) -- each passing the observation gate first;
 3. the lost-track monitor judges the scan's NIS.
 
@@ -301,6 +302,12 @@ class Pipeline:
             return pose, P, 0, 0, 0.0
         gate = self.gate[3]
         threshold = getattr(gate, "threshold", None)
+        if len(oi) > 1 and self.update_mode == "sequential":
+            # most precise line first (smallest det of its covariance): a short, poorly
+            # fitted line then cannot pull the estimate before the long ones are in
+            C = observed.covariance[oi]
+            order = np.argsort(C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] ** 2, kind="stable")
+            oi, mi = oi[order], mi[order]
         if threshold is not None and self.update_mode == "sequential":
             # a chi-square gate: the compiled kernel compares distances directly
             up = update_indexed(pose, P, observed.rho, observed.alpha, observed.covariance, oi,
