@@ -14,7 +14,9 @@ Eq. 16 *literally*, i.e. expressed at its own centre ``sigma`` (Eq. 18),
 and the ratio is ``det R_j / det R_{j1,j2}`` (the product of the
 eigenvalue ratios).  The exact covariance at the sensor origin
 (:func:`lfcs.noise.line_covariances`) is available as
-``formulation="origin"``; it does not reproduce the tables.
+``formulation="origin"``; it does not reproduce the tables.  The ratio
+depends on the noise only through ``sigma_d / sigma_phi``; the printed
+tables are matched best near 33 m instead of the stated 11.9 m (see the docs).
 
 All lengths metres, angles radians.
 """

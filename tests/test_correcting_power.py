@@ -145,3 +145,28 @@ def test_table_sampling_changes_little():
     coarse = correcting_power_table(cols, sampling=TableSampling(5, 5, 5))
     fine = correcting_power_table(cols, sampling=TableSampling(15, 21, 13))
     assert np.abs(coarse - fine).max() < 0.05
+
+
+def test_effective_noise_ratio_fits_every_cell():
+    # The tables depend on the noise only through sigma_d / sigma_phi.  The stated
+    # 26 mm / 0.125 deg (11.9 m) meets the acceptance bands; a ratio near 33 m
+    # (e.g. sigma_phi = 0.125 deg / 2.75) brings *every* cell within 0.07 (see docs).
+    from lfcs.correcting_power import ScanGeometry
+    from lfcs.noise import PolarNoise
+
+    def max_dev(scan):
+        return max(np.abs(correcting_power_table(PAPER_TABLES[n]["columns"], scan=scan)
+                          - np.array(PAPER_TABLES[n]["values"])).max()
+                   for n in ("table2", "table3"))
+
+    def geometry(sigma_range, sigma_bearing):
+        return ScanGeometry(PAPER_SCAN.angle_min, PAPER_SCAN.angle_increment, PAPER_SCAN.count,
+                            PolarNoise(sigma_range=sigma_range, sigma_bearing=sigma_bearing))
+
+    stated = PAPER_SCAN.noise.sigma_bearing
+    assert max_dev(PAPER_SCAN) > 0.2  # long lines close to the robot, Table 2
+    assert max_dev(geometry(0.026, stated / 2.75)) < 0.07
+    # only the ratio matters
+    np.testing.assert_allclose(
+        correcting_power_table(("6-4",), scan=geometry(0.026, stated / 2.75)),
+        correcting_power_table(("6-4",), scan=geometry(0.026 * 2.75, stated)), rtol=1e-9)

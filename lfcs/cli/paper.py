@@ -57,18 +57,25 @@ def command():
     """Recompute the paper's tables."""
 
 
-def _recompute(samples: int, fractions: int, formulation: str, measure: str):
+def _recompute(setup: dict):
     import numpy as np
 
-    from ..correcting_power import TableSampling, correcting_power_table
+    from ..correcting_power import PAPER_SCAN, ScanGeometry, TableSampling, correcting_power_table
+    from ..noise import PolarNoise
     from ..paper_tables import PAPER_TABLES, TABLE_ROWS
 
-    sampling = TableSampling(rho1=samples, lateral=samples, fraction=fractions)
+    sampling = TableSampling(rho1=setup["samples"], lateral=setup["samples"],
+                             fraction=setup["fractions"])
+    noise = PolarNoise(sigma_range=setup["sigma_range_m"],
+                       sigma_bearing=float(np.deg2rad(setup["sigma_bearing_deg"])))
+    scan = ScanGeometry(PAPER_SCAN.angle_min, PAPER_SCAN.angle_increment, PAPER_SCAN.count,
+                        noise)
     out = {}
     for name in ("table2", "table3"):
         columns = list(PAPER_TABLES[name]["columns"])
-        values = correcting_power_table(columns, TABLE_ROWS, sampling=sampling,
-                                        formulation=formulation, measure=measure)
+        values = correcting_power_table(columns, TABLE_ROWS, sampling=sampling, scan=scan,
+                                        formulation=setup["formulation"],
+                                        measure=setup["measure"])
         paper = np.array(PAPER_TABLES[name]["values"])
         out[name] = {"rows": [int(r) if float(r).is_integer() else r for r in TABLE_ROWS],
                      "columns": columns,
@@ -100,16 +107,21 @@ def _echo_table(name: str, table: dict) -> None:
                                       "or the exact one at the sensor origin.")
 @click.option("--measure", type=click.Choice(["det", "area"]), default="det", show_default=True,
               help="det R_j / det R_j1,j2, or its square root (ellipse area ratio).")
+@click.option("--sigma-range", type=click.FloatRange(min=0, min_open=True), default=0.026,
+              show_default=True, help="Range noise std, metres (paper: 26 mm).")
+@click.option("--sigma-bearing", type=click.FloatRange(min=0, min_open=True), default=0.125,
+              show_default=True, help="Bearing noise std, degrees (paper: 0.125).")
 @quiet_option
-def correcting_power(json_out, samples, fractions, formulation, measure, quiet):
+def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,
+                     sigma_bearing, quiet):
     """Recompute Tables 2 and 3 (R_j/j1,j2, §6.2) beside the paper's values."""
     ensure_output_dir(json_out)
-    tables = _recompute(samples, fractions, formulation, measure)
-    doc = {"setup": {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": 0.026,
-                     "sigma_bearing_deg": 0.125, "formulation": formulation, "measure": measure,
-                     "samples": samples, "fractions": fractions,
-                     "lateral_range_m": [-5.0, 5.0], "fraction_range": [0.2, 0.8]},
-           **tables}
+    setup = {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": sigma_range,
+             "sigma_bearing_deg": sigma_bearing, "formulation": formulation, "measure": measure,
+             "samples": samples, "fractions": fractions,
+             "lateral_range_m": [-5.0, 5.0], "fraction_range": [0.2, 0.8]}
+    tables = _recompute(setup)
+    doc = {"setup": setup, **tables}
     CorrectingPowerReport.model_validate(doc)  # the published schema is what we write
     atomic_write_text(json_out, dump_json(doc))
     if not quiet:
