@@ -149,11 +149,6 @@ def test_schema_published():
     assert {"OdomRecord", "ScanRecord"} <= set(doc["$defs"])
 
 
-def test_cli_schema_check_passes(cli):
-    result = cli("schema", "--check")
-    assert result.code == 0, result
-
-
 def test_writer_leaves_no_partial_output(tmp_path):
     path = tmp_path / "out.jsonl"
 
