@@ -37,6 +37,30 @@ class ComponentConfig(_Strict):
                                    description="validated by the component's own model")
 
 
+class ExtractorConfig(ComponentConfig):
+    """The line extractor."""
+
+    name: str = Field("split-and-merge", description="registered extractor name")
+
+
+class MatcherConfig(ComponentConfig):
+    """The data-association matcher."""
+
+    name: str = Field("mahalanobis-nn", description="registered matcher name")
+
+
+class GateConfig(ComponentConfig):
+    """The observation gate applied before each line update."""
+
+    name: str = Field("chi2", description="registered gate name")
+
+
+class MotionConfig(ComponentConfig):
+    """The odometry motion model."""
+
+    name: str = Field("diff-drive", description="registered motion model name")
+
+
 class LogConfig(_Strict):
     """How the log is read."""
 
@@ -86,10 +110,10 @@ class PipelineConfig(_Strict):
     filters: list[ComponentConfig] = Field(
         default_factory=lambda: [ComponentConfig(name="range-gate")],
         description="scan filters, applied in order")
-    extractor: ComponentConfig = Field(default_factory=lambda: ComponentConfig(name="split-and-merge"))
-    matcher: ComponentConfig = Field(default_factory=lambda: ComponentConfig(name="mahalanobis-nn"))
-    gate: ComponentConfig = Field(default_factory=lambda: ComponentConfig(name="chi2"))
-    motion: ComponentConfig = Field(default_factory=lambda: ComponentConfig(name="diff-drive"))
+    extractor: ExtractorConfig = Field(default_factory=ExtractorConfig)
+    matcher: MatcherConfig = Field(default_factory=MatcherConfig)
+    gate: GateConfig = Field(default_factory=GateConfig)
+    motion: MotionConfig = Field(default_factory=MotionConfig)
     ekf: EkfConfig = Field(default_factory=EkfConfig)
     sensor: SensorConfig = Field(default_factory=SensorConfig)
     monitor: MonitorParams = Field(default_factory=MonitorParams)

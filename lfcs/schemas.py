@@ -18,6 +18,7 @@ SCHEMAS = {
     "lfcs-log-record.v1.schema.json": "lfcs.io.jsonl_log:LogRecordModel",
     "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
     "lfcs-layers.v1.schema.json": "lfcs.layers:LayerConfig",
+    "lfcs-pipeline.v1.schema.json": "lfcs.config:PipelineConfig",
     "lfcs-unevenness.v1.schema.json": "lfcs.cli.unevenness:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.cli.paper:CorrectingPowerReport",
 }

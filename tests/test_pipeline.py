@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lfcs import simulate as sm
-from lfcs.config import ComponentConfig, PipelineConfig, build_components
+from lfcs.config import PipelineConfig, build_components
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
 from lfcs.motion import DiffDriveParams
@@ -27,7 +27,7 @@ def registries():
 
 
 def make_pipeline(registries, linemap=ROOM, **cfg):
-    config = PipelineConfig(filters=[], motion=ComponentConfig(name="diff-drive", params=MOTION),
+    config = PipelineConfig(filters=[], motion={"params": MOTION},
                             **cfg)
     return Pipeline.from_config(linemap, config, registries)
 
