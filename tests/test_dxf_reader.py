@@ -7,9 +7,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from dxf_builders import double_wall, nested_blocks, new_doc, room, save
 
 from lfcs.errors import InputError
+from lfcs.io.dxf_entities import MAX_ARC_STEP, arc_points, bulge_arcs
 from lfcs.io.dxf_reader import read_dxf_plan, resolve_units
 from lfcs.layers import LayerConfig
 from lfcs.plan import PlanReadOptions
@@ -507,3 +510,33 @@ def test_reading_prints_nothing(tmp_path):
             f"read_dxf_plan(sys.argv[1])")
     proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout == "" and proc.stderr == ""
+
+
+# --- flattening properties ------------------------------------------------------------
+
+
+
+@settings(max_examples=80, deadline=None)
+@given(radius=st.floats(1e-3, 1e4), start=st.floats(-7, 7),
+       sweep=st.floats(-2 * math.pi, 2 * math.pi), tol=st.floats(1e-4, 1.0))
+def test_arc_points_on_arc_within_sagitta(radius, start, sweep, tol):
+    pts = arc_points((1.0, -2.0, 0.5), radius, start, sweep, tol)
+    assert np.abs(np.hypot(pts[:, 0] - 1, pts[:, 1] + 2) - radius).max() <= 1e-9 * max(radius, 1)
+    assert np.all(pts[:, 2] == 0.5)
+    end = [1 + radius * math.cos(start + sweep), -2 + radius * math.sin(start + sweep)]
+    assert np.abs(pts[-1, :2] - end).max() <= 1e-9 * max(radius, 1)
+    step = abs(sweep) / (len(pts) - 1)
+    assert step <= MAX_ARC_STEP + 1e-12
+    if len(pts) - 1 < 4096:
+        assert radius * (1 - math.cos(step / 2)) <= tol * (1 + 1e-9)
+
+
+@settings(max_examples=80, deadline=None)
+@given(pts=st.lists(st.tuples(st.floats(-100, 100), st.floats(-100, 100)), min_size=2, max_size=6),
+       bulges=st.lists(st.floats(-3, 3), min_size=6, max_size=6))
+def test_bulge_arcs_keep_the_vertices(pts, bulges):
+    verts = np.array([(x, y, 0.0) for x, y in pts])
+    out = bulge_arcs(verts, np.array(bulges[:len(verts)]), 0.01)
+    kept = [np.flatnonzero(np.all(out == v, axis=1)) for v in verts]
+    assert all(len(k) for k in kept)
+    assert np.all(out[0] == verts[0]) and np.all(out[-1] == verts[-1])

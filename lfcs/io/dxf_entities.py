@@ -139,7 +139,7 @@ def bulge_arcs(points: np.ndarray, bulges: np.ndarray, tol: float) -> np.ndarray
         p0, p1, b = points[i], points[i + 1], bulges[i]
         chord = p1[:2] - p0[:2]
         length = math.hypot(chord[0], chord[1])
-        if b == 0.0 or length == 0.0:
+        if abs(b) < 1e-9 or length == 0.0:  # sagitta b * length / 2: a straight segment
             out.append(points[i + 1:i + 2])
             continue
         theta = 4.0 * math.atan(b)
