@@ -99,6 +99,7 @@ def test_ros2_bag_round_trip(tmp_path, storage):
     assert odoms[4].twist == pytest.approx((0.3, 0.1))
     storage_file = next(p for p in bag.iterdir() if p.suffix in (".db3", ".mcap"))
     assert len(list(read_bag(storage_file))) == 10  # the storage file names its bag
+    assert len(list(read_bag(bag / "metadata.yaml"))) == 10  # and so does its metadata
 
 
 def test_ros1_bag_written_and_read(tmp_path):
@@ -156,5 +157,15 @@ def test_truncated_real_bag(tmp_path):
 def test_intel_bag_every_scan_and_odometry():
     intel = shared_file("bags/intel.bag")
     reader = load_registries().log_readers.create("ros1-bag")
-    counts = check_log_reader(reader, intel)
-    assert counts == {"scans": 13631, "odometry": 26915}  # data README: 13631 scans
+    counts, last, beams = {ScanEvent: 0, OdometryEvent: 0}, -math.inf, set()
+    for event in reader.read(intel):
+        counts[type(event)] += 1
+        assert event.t >= last
+        last = event.t
+        if isinstance(event, ScanEvent):
+            beams.add(len(event.scan))
+        else:
+            assert -math.pi <= event.pose[2] < math.pi
+    # the data README: 13631 scans of 180 beams; odometry at twice the scan rate
+    assert counts == {ScanEvent: 13631, OdometryEvent: 26915} and beams == {180}
+    assert reader.skipped == 0
