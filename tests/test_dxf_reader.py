@@ -540,3 +540,39 @@ def test_bulge_arcs_keep_the_vertices(pts, bulges):
     kept = [np.flatnonzero(np.all(out == v, axis=1)) for v in verts]
     assert all(len(k) for k in kept)
     assert np.all(out[0] == verts[0]) and np.all(out[-1] == verts[-1])
+
+
+# --- formats --------------------------------------------------------------------------
+
+def test_r12_and_binary_dxf(tmp_path):
+    import ezdxf
+
+    doc = ezdxf.new("R12")  # R12 has no $INSUNITS: unitless, hence --units mm
+    room(doc, 4000, 3000)
+    blk = doc.blocks.new("B")
+    blk.add_line((0, 0), (1000, 0))
+    doc.modelspace().add_blockref("B", (500, 500), dxfattribs={"rotation": 90})
+    ascii_path = tmp_path / "r12.dxf"
+    doc.saveas(ascii_path)
+    binary_path = tmp_path / "r12-binary.dxf"
+    doc.saveas(binary_path, fmt="bin")
+    assert read(ascii_path).units_source == "default"
+    plans = [read(ascii_path, units="mm"), read(binary_path, units="mm")]
+    for plan in plans:
+        assert len(plan) == 5 and plan.units == "mm"
+        assert np.abs(plan.segments[-1] - [[0.5, 0.5], [0.5, 1.5]]).max() <= EXACT
+    assert np.array_equal(plans[0].segments, plans[1].segments)
+
+
+def test_paperspace_is_not_read(tmp_path):
+    doc = new_doc()
+    room(doc)
+    doc.paperspace().add_line((0, 0), (100, 100))
+    assert len(read(save(doc, tmp_path))) == 4
+
+
+def test_layer_config_as_mapping(tmp_path):
+    doc = new_doc()
+    room(doc, layer="walls")
+    plan = read(save(doc, tmp_path), layer_config={"layer": [{"pattern": "w*", "sigma": 0.04}]})
+    assert np.all(plan.sigma == 0.04)

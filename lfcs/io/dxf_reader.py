@@ -115,6 +115,8 @@ def _heights(prims: Primitives, scale: float) -> np.ndarray:
 def _layer_table(prims: Primitives, options: PlanReadOptions):
     """Per distinct layer: selected?, z override, transparent, sigma."""
     config = options.layer_config or LayerConfig()
+    if isinstance(config, dict):
+        config = LayerConfig.model_validate(config)
     names = sorted(set(prims.layer.tolist()) | set(prims.ent_layer)
                    | {s[1] for s in prims.skipped}, key=str.lower)
     table = {}
