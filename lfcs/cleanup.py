@@ -263,6 +263,8 @@ def _build_runs(plan, seg, faces, run, t0, t1, theta, offset):
     end = nrm * mean_offset[:, None] + d * hi[:, None]
     order = np.lexsort((-length, run))
     first = order[np.r_[True, run[order][1:] != run[order][:-1]]]  # longest member per run
+    alone = np.bincount(run, minlength=k) == 1
+    start[alone], end[alone] = seg[first[alone], 0], seg[first[alone], 1]  # exactly as drawn
     attrs = {name: getattr(plan, name)[first] for name in _PER_SEG[1:]}
     attrs["faces"] = np.asarray(faces, dtype=object)[first]
     out = Plan(segments=np.stack([start, end], 1), **attrs,

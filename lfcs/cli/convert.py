@@ -69,6 +69,13 @@ def _counts_line(counts: dict, key: str) -> str:
     return ", ".join(f"{k} {v}" for k, v in items.items()) or "none"
 
 
+def _per_layer(linemap) -> dict:
+    import numpy as np
+
+    names, counts = np.unique(linemap.layer.astype(str), return_counts=True)
+    return dict(zip(names.tolist(), counts.tolist()))
+
+
 def _summary_lines(plan, report, linemap, units_report, height):
     c, o = report.cleanup, report.orientation
     x0, y0, x1, y1 = linemap.extents() if len(linemap) else report.extents
@@ -86,7 +93,7 @@ def _summary_lines(plan, report, linemap, units_report, height):
         + f" faces; {o.inside_solid} pieces inside solids; "
         f"{100 * o.one_sided_share:.0f}% of face length one-sided",
         f"lines     {len(linemap)} out" + (f" at height {height:g} m" if height is not None else "")
-        + " (by layer: " + ", ".join(f"{k}: {v}" for k, v in report.layers.items()) + ")",
+        + " (by layer: " + ", ".join(f"{k}: {v}" for k, v in _per_layer(linemap).items()) + ")",
         f"extents   x {x0:.2f}..{x1:.2f} m, y {y0:.2f}..{y1:.2f} m "
         f"({x1 - x0:.2f} x {y1 - y0:.2f} m)",
     ]
