@@ -221,7 +221,7 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     path = Path(path)
     count = 0
     with atomic_write(path, "wb") as raw:
-        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) if path.suffix == ".gz" else raw
+        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if path.suffix == ".gz" else raw
         for event in events:
             line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
             stream.write(line.encode("utf-8") + b"\n")
