@@ -254,7 +254,8 @@ def _to_wcs(points: np.ndarray, extrusion) -> np.ndarray:
 
 
 def _thickness(entity) -> tuple:
-    thickness = entity.dxf.get("thickness", 0.0) or 0.0
+    # attributes set in the file live in the namespace's __dict__ (cheaper than dxf.get)
+    thickness = vars(entity.dxf).get("thickness", 0.0) or 0.0
     if not thickness:
         return (0.0, 0.0, 0.0)
     ex = np.array(tuple(entity.dxf.get("extrusion", _Z_UP)), float)

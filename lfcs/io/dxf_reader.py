@@ -16,6 +16,7 @@ are read as metres.  Heights: an entity with thickness ``t`` at elevation
 from __future__ import annotations
 
 import logging
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -139,38 +140,32 @@ def _per_segment(prims: Primitives, table: dict, scale: float):
     return keep, z, transparent, sigma
 
 
-def _bump(counter: dict, key: str, n: int = 1) -> None:
-    counter[key] = counter.get(key, 0) + n
+def _tally(kinds) -> dict:
+    """``{kind: count}`` sorted by kind."""
+    return dict(sorted(Counter(kinds).items()))
 
 
 def _counts(prims: Primitives, keep: np.ndarray, table: dict) -> dict:
     """Reader statistics (see :func:`read_dxf_plan`)."""
-    counts = {"read": {}, "skipped": {}, "excluded": {}, "blocks": {"read": {}, "skipped": {}}}
     n_ent = len(prims.ent_type)
+    ent_type = np.array(prims.ent_type, dtype=object)
+    layer_ok = np.array([table[name][0] for name in prims.ent_layer], bool).reshape(-1)
     has_seg = np.bincount(prims.ent, minlength=n_ent).astype(bool)
     has_kept = np.bincount(prims.ent[keep], minlength=n_ent).astype(bool)
-    top_skipped = set()
-    for dxftype, layer, ent, nested in prims.skipped:
-        selected = table[layer][0]
-        if nested:
-            if selected:
-                _bump(counts["blocks"]["skipped"], dxftype)
-        else:
-            top_skipped.add(ent)
-            _bump(counts["skipped" if selected else "excluded"], dxftype)
-    for k, dxftype in enumerate(prims.ent_type):
-        if k in top_skipped:
-            continue
-        selected = has_kept[k] or (not has_seg[k] and table[prims.ent_layer[k]][0])
-        _bump(counts["read" if selected else "excluded"], dxftype)
+    top = [(t, table[lay][0], k) for t, lay, k, nested in prims.skipped if not nested]
+    top_skipped = np.zeros(n_ent, bool)
+    top_skipped[[k for _, _, k in top]] = True
+    read = ~top_skipped & (has_kept | (~has_seg & layer_ok))
     subs = np.unique(prims.sub[keep & (prims.sub >= 0)])
-    for s in subs:
-        _bump(counts["blocks"]["read"], prims.sub_type[s])
-    for group in (counts, counts["blocks"]):
-        for key, value in group.items():
-            if key != "blocks":
-                group[key] = dict(sorted(value.items()))
-    return counts
+    excluded = [t for t, ok, _ in top if not ok] + list(ent_type[~top_skipped & ~read])
+    return {
+        "read": _tally(ent_type[read]),
+        "skipped": _tally(t for t, ok, _ in top if ok),
+        "excluded": _tally(excluded),
+        "blocks": {"read": _tally(prims.sub_type[s] for s in subs),
+                   "skipped": _tally(t for t, lay, _, nested in prims.skipped
+                                     if nested and table[lay][0])},
+    }
 
 
 def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
