@@ -576,3 +576,22 @@ def test_layer_config_as_mapping(tmp_path):
     room(doc, layer="walls")
     plan = read(save(doc, tmp_path), layer_config={"layer": [{"pattern": "w*", "sigma": 0.04}]})
     assert np.all(plan.sigma == 0.04)
+
+
+def test_degenerate_spline_is_skipped_and_counted(tmp_path):
+    doc = new_doc()
+    room(doc)
+    spline = doc.modelspace().add_spline(dxfattribs={"degree": 3})
+    spline.control_points = [(0, 0, 0), (1, 1, 0)]  # too few for degree 3
+    plan = read(save(doc, tmp_path))
+    assert len(plan) == 4
+    assert plan.counts["skipped"] == {"SPLINE (invalid)": 1}
+
+
+def test_non_finite_spline_is_an_input_error(tmp_path):
+    doc = new_doc()
+    spline = doc.modelspace().add_spline([(0, 0), (1, 1), (2, 0.5), (3, 0.123456)])
+    path = tmp_path / "s.dxf"
+    path.write_text(save(doc, tmp_path).read_text().replace("0.123456", "nan"))
+    with pytest.raises(InputError, match=f"entity {spline.dxf.handle} \\(SPLINE\\): non-finite"):
+        read(path)

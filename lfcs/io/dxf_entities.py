@@ -12,6 +12,7 @@ Everything here is in drawing units and in the layout's own coordinates;
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass, field
 
@@ -31,6 +32,8 @@ MAX_ARC_STEP = math.pi / 8
 MAX_ARC_CHORDS = 4096
 
 _Z_UP = (0.0, 0.0, 1.0)
+
+_log = logging.getLogger(__name__)
 
 #: VERTEX flag of a spline frame control point (not on the drawn curve).
 _SPLINE_FRAME_VERTEX = 16
@@ -359,8 +362,20 @@ class EntityWalker:
         self._vertices(e, pts, bulges, e.is_closed, tol, build, layer)
 
     def _curve(self, e, tol, build, layer):
-        pts = np.array([tuple(v) for v in e.flattening(tol, segments=16)], float).reshape(-1, 3)
-        build.polyline(pts, (0.0, 0.0, 0.0), layer)
+        dxftype = e.dxftype()
+        if dxftype == "SPLINE":
+            _finite(e.dxf.handle, dxftype, [tuple(p) for p in e.control_points],
+                    [tuple(p) for p in e.fit_points], list(e.knots), list(e.weights))
+        else:
+            _finite(e.dxf.handle, dxftype, tuple(e.dxf.center), tuple(e.dxf.major_axis),
+                    e.dxf.ratio, e.dxf.start_param, e.dxf.end_param)
+        try:
+            pts = [tuple(v) for v in e.flattening(tol, segments=16)]
+        except (ValueError, ArithmeticError, IndexError) as exc:  # degenerate curve data
+            build.skip(f"{dxftype} (invalid)", layer)
+            _log.debug("skipping %s %s: %s", dxftype, e.dxf.handle, exc)
+            return
+        build.polyline(np.array(pts, float).reshape(-1, 3), (0.0, 0.0, 0.0), layer)
 
     def _insert(self, e, tol, build, layer):
         if e.block() is None:
