@@ -48,9 +48,9 @@ def _build_venv(where: Path) -> Path:
 
 
 @pytest.fixture(scope="module")
-def venv_python(tmp_path_factory, worker_id) -> Path:
+def venv_python(tmp_path_factory) -> Path:
     """The venv's python; built once per session even with several xdist workers."""
-    if worker_id == "master":
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
         return _build_venv(tmp_path_factory.mktemp("sample-plugin"))
     shared = tmp_path_factory.getbasetemp().parent / "sample-plugin"
     shared.mkdir(exist_ok=True)
