@@ -20,7 +20,12 @@ the segments whose ``faces`` is ``"auto"``:
    * free on both sides: a wall drawn as a single line, two-sided: both
      faces, ``two_sided`` (rule ``"two-sided"``);
    * solid on both sides (a line inside a wall's poche): no face
-     (counted as ``inside_solid``).
+     (counted as ``inside_solid``);
+   * a two-sided piece with a parallel two-sided partner closer than
+     ``max_pair_gap`` that overlaps most of it is one line of a double-line
+     wall whose ends are not closed: one face, away from the partner (rule
+     ``"parallel-pair"``); a piece with partners on both sides (the middle
+     line of a wall drawn with three lines) gives none.
 3. **Heights.**  Regions depend on which segments exist at a height (a desk
    against a wall hides that wall face below 0.75 m only), so the rule runs
    once per height band in which the set of segments is constant and the
@@ -43,15 +48,17 @@ from .geometry import segment_normals
 from .plan import Plan
 
 __all__ = ["Faces", "OrientationReport", "RULES", "orient_plan", "split_segments",
-           "classify_regions", "height_bands", "DEFAULT_MAX_WALL_THICKNESS",
-           "DEFAULT_MAX_SOLID_AREA"]
+           "classify_regions", "height_bands", "locate_points", "DEFAULT_MAX_WALL_THICKNESS",
+           "DEFAULT_MAX_SOLID_AREA", "DEFAULT_MAX_PAIR_GAP"]
 
 #: Default largest inscribed-circle diameter of a solid region, metres.
 DEFAULT_MAX_WALL_THICKNESS = 0.8
 #: Default largest area of a small solid (column, desk), square metres.
 DEFAULT_MAX_SOLID_AREA = 1.5
+#: Default largest gap of an unclosed double line taken as a wall, metres.
+DEFAULT_MAX_PAIR_GAP = 0.6
 #: Names of the orientation rules, in report order.
-RULES = ("given", "solid-boundary", "seed", "two-sided")
+RULES = ("given", "solid-boundary", "seed", "parallel-pair", "two-sided")
 _FREE, _SEEDED, _THIN, _SMALL = 0, 1, 2, 3
 _NONE, _LEFT, _RIGHT, _BOTH = 0, 1, 2, 3
 
@@ -307,6 +314,40 @@ def _piece_results(left_kind, right_kind):
     return state, np.where(state == _NONE, 0, rule)
 
 
+def _parallel_pairs(pieces, state, rule, max_gap, min_overlap=0.5, max_angle=0.035):
+    """Unclosed double lines: two-sided pieces at least ``max_gap / 2`` long with
+    a parallel two-sided partner closer than ``max_gap`` (metres) overlapping
+    at least ``min_overlap`` of their length bound a thin solid on the
+    partner's side (rule code 4)."""
+    length = np.hypot(*(pieces[:, 1] - pieces[:, 0]).T)
+    both = np.flatnonzero((state == _BOTH) & (length >= 0.5 * max_gap))  # walls: longer than thick
+    if len(both) < 2 or max_gap <= 0:
+        return state, rule
+    cand = pieces[both]
+    i, j = _candidate_pairs(cand, max_gap)
+    p, d = cand[i, 0], cand[i, 1] - cand[i, 0]
+    length = np.hypot(d[:, 0], d[:, 1])
+    u = d / length[:, None]
+    e = cand[j, 1] - cand[j, 0]
+    sin = np.abs(u[:, 0] * e[:, 1] - u[:, 1] * e[:, 0]) / np.hypot(e[:, 0], e[:, 1])
+    off = np.einsum("ij,ij->i", cand[j].mean(axis=1) - p, np.stack([-u[:, 1], u[:, 0]], 1))
+    ta = np.einsum("ij,ij->i", cand[j, 0] - p, u)
+    tb = np.einsum("ij,ij->i", cand[j, 1] - p, u)
+    overlap = np.minimum(np.maximum(ta, tb), length) - np.maximum(np.minimum(ta, tb), 0.0)
+    pair = ((sin <= np.sin(max_angle)) & (np.abs(off) <= max_gap) & (np.abs(off) > 1e-6)
+            & (overlap >= min_overlap * length))
+    left = np.zeros(len(both), bool)
+    right = np.zeros(len(both), bool)
+    left[i[pair & (off > 0)]] = True
+    right[i[pair & (off < 0)]] = True
+    state, rule = state.copy(), rule.copy()
+    new = np.where(left & right, _NONE, np.where(left, _RIGHT, np.where(right, _LEFT, _BOTH)))
+    changed = new != _BOTH
+    state[both[changed]] = new[changed]
+    rule[both[changed]] = np.where(new[changed] == _NONE, 0, 4)
+    return state, rule
+
+
 def height_bands(z):
     """Height bands in which the set of existing segments is constant.
 
@@ -352,6 +393,7 @@ def _orient_bands(seg, z, auto, group, seeds, params):
             region_counts += np.bincount(kinds, minlength=4)
             left, right = _side_kinds(pieces[mine], regions, kinds, params["probe"])
             state, rule = _piece_results(left, right)
+            state, rule = _parallel_pairs(pieces[mine], state, rule, params["max_pair_gap"])
             idx = np.flatnonzero(mine)
             rows.append(np.column_stack([np.full(len(idx), b), idx, state, rule]))
     rows = np.concatenate(rows) if rows else np.zeros((0, 4), int)
@@ -363,7 +405,7 @@ def _join(pieces, parent, bands, rows):
 
     Returns (start, end, parent, zlo, zhi, state, rule) per joined run.
     """
-    band, piece, key = rows[:, 0], rows[:, 1], rows[:, 2] * 4 + rows[:, 3]
+    band, piece, key = rows[:, 0], rows[:, 1], rows[:, 2] * 8 + rows[:, 3]
     order = np.lexsort((band, piece))
     band, piece, key = band[order], piece[order], key[order]
     new = np.r_[True, (piece[1:] != piece[:-1]) | (key[1:] != key[:-1])
@@ -381,12 +423,12 @@ def _join(pieces, parent, bands, rows):
     last = np.r_[first[1:] - 1, len(new) - 1]
     del run
     return (pieces[rp[first], 0], pieces[rp[last], 1], parent[rp[first]], lo[first],
-            hi[first], rk[first] // 4, rk[first] % 4)
+            hi[first], rk[first] // 8, rk[first] % 8)
 
 
 def _faces_from_runs(start, end, parent, zlo, zhi, state, rule):
     """Expand runs into faces with free space on the left."""
-    names = np.array(["", "solid-boundary", "seed", "two-sided"], dtype=object)
+    names = np.array(["", "solid-boundary", "seed", "two-sided", "parallel-pair"], dtype=object)
     keep = state != _NONE
     start, end, parent, zlo, zhi, state, rule = (a[keep] for a in
                                                  (start, end, parent, zlo, zhi, state, rule))
@@ -416,7 +458,8 @@ def _given_faces(plan, given):
 
 def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
                 max_solid_area: float = DEFAULT_MAX_SOLID_AREA, node_tolerance: float = 0.005,
-                probe: float = 1e-3, scope: str = "layer"):
+                probe: float = 1e-3, scope: str = "layer",
+                max_pair_gap: float = DEFAULT_MAX_PAIR_GAP):
     """Oriented faces of a (cleaned) plan; see the module docstring for the rule.
 
     Parameters
@@ -433,6 +476,9 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
         An endpoint this close to a segment splits it, metres.
     probe : float
         Distance of the side probes from a piece, metres.
+    max_pair_gap : float
+        Two-sided pieces with a parallel two-sided partner closer than this
+        (an unclosed double-line wall) face away from it, metres (0: off).
     scope : {"layer", "all"}
         Polygonize each layer's outlines on their own (default: clutter on
         other layers, such as a floor-tile grid, cannot turn a room into
@@ -454,6 +500,7 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
     inside, regions, n_bands = 0, np.zeros(4, int), 0
     if auto.any():
         params = {"max_wall_thickness": max_wall_thickness, "max_solid_area": max_solid_area,
+                  "max_pair_gap": max_pair_gap,
                   "node_tolerance": node_tolerance, "probe": probe}
         group = (np.unique(np.asarray(plan.layer, str), return_inverse=True)[1].ravel()
                  if scope == "layer" else np.zeros(len(plan), int))

@@ -134,3 +134,19 @@ def test_height_bands():
 def test_bad_scope():
     with pytest.raises(ValueError, match="scope"):
         orient_plan(Plan.from_segments(ring(0, 0, 1, 1)), scope="room")
+
+
+def test_unclosed_double_line_wall_faces_away_from_its_partner():
+    seg = [[[0, 0], [5, 0]], [[5, 0.2], [0, 0.2]]]
+    faces, rep = orient_plan(Plan.from_segments(seg))
+    assert len(faces) == 2 and rep.faces["parallel-pair"] == 2 and not faces.two_sided.any()
+    by_parent = {int(p): n.tolist() for p, n in zip(faces.parent, faces.normal)}
+    assert by_parent == {0: [0, -1], 1: [0, 1]}
+    three = seg + [[[0, 0.1], [5, 0.1]]]
+    faces, rep = orient_plan(Plan.from_segments(three))
+    assert sorted(faces.parent.tolist()) == [0, 1] and rep.inside_solid == 1
+    wide = [[[0, 0], [5, 0]], [[5, 2.0], [0, 2.0]]]  # a corridor, not a wall
+    faces, _ = orient_plan(Plan.from_segments(wide))
+    assert len(faces) == 4 and faces.two_sided.all()
+    off, _ = orient_plan(Plan.from_segments(seg), max_pair_gap=0)
+    assert len(off) == 4
