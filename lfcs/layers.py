@@ -22,7 +22,10 @@ plan reader does with the entities on matching layers::
 
 Rules are tried in order and the first whose glob ``pattern`` matches the
 layer name (case-insensitive, :func:`fnmatch.fnmatchcase` on lower-cased
-names) wins; settings a rule leaves out come from ``defaults``.  Heights are
+names) wins.  A matching rule includes its layers unless it says
+``include = false``; the ``z``, ``transparent`` and ``sigma`` it leaves out
+come from ``defaults``, and ``defaults.include`` decides for layers no rule
+matches.  Heights are
 metres, ``sigma`` is the as-built endpoint standard deviation in metres.
 """
 
@@ -84,7 +87,8 @@ class LayerRule(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     pattern: str = Field(..., min_length=1, description="Glob on the layer name, case-insensitive.")
-    include: bool | None = Field(None, description="Read entities on matching layers.")
+    include: bool = Field(True, description="Read entities on matching layers (a matching "
+                                            "rule includes unless it says false).")
     z: tuple[float, float] | None = Field(None, description="Height interval [z_min, z_max], "
                                                             "metres.")
     transparent: bool | None = Field(None, description="Matching layers are glass.")
@@ -140,7 +144,7 @@ class LayerConfig(BaseModel):
         for index, rule in enumerate(self.rules):
             if rule.matches(layer):
                 return LayerSettings(
-                    include=base.include if rule.include is None else rule.include,
+                    include=rule.include,
                     z=base.z if rule.z is None else rule.z,
                     transparent=base.transparent if rule.transparent is None else rule.transparent,
                     sigma=base.sigma if rule.sigma is None else rule.sigma,

@@ -53,6 +53,13 @@ def test_toml_rules_first_match_wins_and_defaults_fill_in(tmp_path):
     assert config.settings("furniture") == LayerSettings(True, None, False, 0.03, None)
 
 
+def test_rules_include_when_defaults_exclude(tmp_path):
+    config = read_layer_config(write(tmp_path, "l.toml", '[defaults]\ninclude = false\n'
+                                     '[[layer]]\npattern = "wall*"\nz = [0.0, 3.0]\n'))
+    assert config.settings("wall high").include is True
+    assert config.settings("furniture").include is False
+
+
 def test_resolve_lists_each_layer_once(tmp_path):
     config = read_layer_config(write(tmp_path, "layers.toml", EXAMPLE))
     resolved = config.resolve(["a", "wall", "a"])
