@@ -1,16 +1,19 @@
 """Weighted maximum-likelihood fit of oriented lines to scan points (§5).
 
 Each point ``q_l`` (Eq. 11) has the covariance ``Q_l`` of Eq. 12; across a
-line of angle ``alpha`` its variance is ``Q^R_l(alpha)`` (Eq. 14).  The
-maximum-likelihood line minimises ``sum (q_l . u(alpha) - rho)^2 / Q^R_l``
-(Pfister et al.): for fixed weights ``w_l = 1 / Q^R_l`` this is a weighted
-total-least-squares problem with the closed form
+line of angle ``alpha`` its variance is ``Q^R_l(alpha) = u^T Q_l u`` (Eq. 14).
+With the points' positions along the line profiled out, the
+maximum-likelihood line minimises
 
-``alpha = atan2(-2 S_xy, S_yy - S_xx) / 2``,  ``rho = xbar cos(alpha) + ybar sin(alpha)``
+``J(rho, alpha) = sum (q_l . u(alpha) - rho)^2 / Q^R_l(alpha)``
 
-(``S`` the weighted scatter about the weighted centroid ``(xbar, ybar)``),
-and since the weights depend on ``alpha`` the fit is iterated.  The
-covariance of the result is :func:`lfcs.noise.line_covariances` (Eqs. 13-18).
+(Pfister et al.).  For a fixed ``alpha`` the best ``rho`` is the weighted
+mean of ``q_l . u``; ``alpha`` starts from the unweighted total-least-squares
+angle and takes Fisher-scoring steps with the exact gradient, which keeps
+the weights' own dependence on ``alpha`` (re-solving a weighted TLS problem
+with frozen weights is biased when ``Q`` correlates along- and across-line
+errors, as range noise at oblique incidence does).  The covariance of the
+result is :func:`lfcs.noise.line_covariances` (Eqs. 13-18).
 
 Every line of a scan is fitted at once: points are concatenated and line
 ``k`` owns ``points[offsets[k]:offsets[k+1]]``; sums use ``np.add.reduceat``.
@@ -82,12 +85,11 @@ def fit_lines(points, point_covs, offsets, *, iterations: int = 2, alpha0=None):
     offsets : array_like of int, shape (K + 1,)
         Line ``k`` owns points ``offsets[k]:offsets[k+1]`` (at least 2 each).
     iterations : int
-        Re-weightings: weights ``1/Q^R(alpha)`` are recomputed from the
-        previous angle this many times (0: unweighted total least squares,
-        unless ``alpha0`` is given).
+        Fisher-scoring steps on the ML criterion (at least 1; one step from
+        the TLS start already converges to well below the noise).
     alpha0 : array_like, shape (K,), optional
-        Initial angles (only modulo pi matters) for the first weights; when
-        given, the unweighted initial fit is skipped.
+        Initial angles (only modulo pi matters) instead of the unweighted
+        total-least-squares ones.
 
     Returns
     -------

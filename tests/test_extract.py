@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 from pydantic import ValidationError
 
 from conftest import shared_file
@@ -197,3 +198,26 @@ def test_every_tenth_intel_scan_extracts():
         points.extend(lines.n_points)
     assert len(counts) == 1364
     assert 3.0 < np.mean(counts) < 10.0 and min(points) >= 6, (np.mean(counts), np.mean(points))
+
+
+@settings(max_examples=25, deadline=None)
+@given(shift=st.integers(0, 719), door=st.booleans())
+def test_rotating_a_360_scan_rotates_its_lines(shift, door):
+    """Rolling a 360 deg scan by k beams is the scene turned by -k steps: same lines, alpha - k dphi.
+
+    Equal to 1e-4: exact ties of the farthest point (a chord parallel to a wall)
+    break differently after rotation, and a corner point within the split
+    distance of a wall may then join it.
+    """
+    walls = [[-2.3, -1.7, 3.1, -1.7], [3.1, -1.7, 3.1, 2.6], [3.1, 2.6, -2.3, 2.6],
+             [-2.3, 2.6, -2.3, -1.7]]  # no corner on a beam: no ties in the farthest point
+    if door:
+        walls[1:2] = [[3.1, -1.7, 3.1, -0.2], [3.1, 0.4, 3.1, 2.6], [8.0, -3.0, 8.0, 3.0]]
+    scan = LaserScan(cast(walls, -np.pi, np.pi / 360, 720), -np.pi, np.pi / 360)
+    base = extract_lines(scan, EXACT)
+    rolled = extract_lines(scan.with_ranges(np.roll(scan.ranges, -shift)), EXACT)
+    assert len(rolled) == len(base)
+    turned = angle_diff(base.alpha, shift * scan.angle_increment)
+    for rho, alpha in zip(rolled.rho, rolled.alpha):
+        match = np.abs(angle_diff(turned, alpha)) < 1e-4
+        assert match.any() and np.min(np.abs(base.rho[match] - rho)) < 1e-4
