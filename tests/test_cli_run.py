@@ -1,0 +1,171 @@
+"""``lfcs run`` through the CLI: outputs, summaries, bad input, real logs."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import assert_user_error, run_cli, shared_file
+from lfcs import simulate as sm
+from lfcs.io.jsonl_log import write_jsonl_log
+from lfcs.io.mapjson import write_map
+from lfcs.io.trajectory import TRAJECTORY_COLUMNS, read_trajectory
+from lfcs.linemap import LineMap
+
+
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory):
+    """A simulated room run: map JSON, JSON-lines log and the truth at each scan."""
+    d = tmp_path_factory.mktemp("sim")
+    rng = np.random.default_rng(11)
+    room = sm.room_map()
+    path = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6)], step=0.05)
+    odo = sm.drifting_odometry(path, rng=rng)
+    events, truth = sm.simulate_log(room, path, odo, rng=rng, scan_every=3)
+    write_map(room, d / "room.json")
+    write_jsonl_log(d / "run.jsonl", events)
+    write_map(LineMap.empty(), d / "empty.json")
+    return d, truth, events
+
+
+def test_run_writes_trajectory_png_and_summary(sim, tmp_path):
+    d, truth, events = sim
+    out, png = tmp_path / "traj.csv", tmp_path / "traj.png"
+    res = run_cli("run", "--map", d / "room.json", "--log", d / "run.jsonl", "--out", out,
+                  "--png", png, "--initial-pose", f"{truth[0][0] + 0.2},{truth[0][1] - 0.2},0.05")
+    assert res.code == 0, res
+    header = out.read_text().splitlines()[0].split(",")
+    assert tuple(header) == TRAJECTORY_COLUMNS and header[:4] == ["t", "x", "y", "theta"]
+    traj = read_trajectory(out)
+    assert len(traj["t"]) == len(truth)
+    err = np.hypot(traj["x"] - truth[:, 0], traj["y"] - truth[:, 1])
+    assert err[5:].max() < 0.05 and traj["n_matched"].mean() >= 2 and not traj["lost"].any()
+    assert (traj["cov_xx"] > 0).all() and (traj["cov_tt"] > 0).all()
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    n_odom = sum(1 for e in events if type(e).__name__ == "OdometryEvent")
+    assert f"scans read: {len(truth)}, odometry messages read: {n_odom}" in res.out
+    assert "mean matched lines:" in res.out and "lost scans: 0" in res.out
+
+
+def test_height_keeps_only_the_faces_at_that_height(sim, tmp_path):
+    d, truth, _ = sim
+    out = tmp_path / "t.csv"
+    # every face of the simulated room spans all heights: -h has the same result
+    res = run_cli("run", "--map", d / "room.json", "--log", d / "run.jsonl", "--out", out,
+                  "--height", "1.8", "-q")
+    assert res.code == 0 and res.out == "", res
+    assert read_trajectory(out)["n_matched"].sum() > 0
+
+
+@pytest.mark.parametrize("config, needles", [
+    ("[extractor]\nname = 'split-and-marge'\n", ("unknown extractor", "did you mean 'split-and-merge'?")),
+    ("[matcher.params]\nprobability = 'high'\n", ("matcher.params.probability",)),
+    ("[ekf]\nupdate = 'parallel'\n", ("ekf.update",)),
+    ("[[filters]]\nname = 'outliers'\n", ("unknown scan filter", "did you mean 'outlier'?")),
+    ("[ekf\n", ("invalid TOML",))])
+def test_bad_configs_are_one_line_errors(sim, tmp_path, config, needles):
+    d, _, _ = sim
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(config)
+    out = tmp_path / "t.csv"
+    res = run_cli("run", "--map", d / "room.json", "--log", d / "run.jsonl", "--out", out,
+                  "--config", cfg)
+    assert_user_error(res, str(cfg), *needles)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, needles", [
+    (("--initial-pose", "1,2"), ("--initial-pose", "X,Y,THETA")),
+    (("--log", "nope.clf"), ("nope.clf", "no such file")),
+    (("--out", "no/such/dir/t.csv"), ("does not exist",))])
+def test_bad_options(sim, tmp_path, args, needles):
+    d, _, _ = sim
+    base = {"--map": str(d / "room.json"), "--log": str(d / "run.jsonl"),
+            "--out": str(tmp_path / "t.csv")}
+    base.update(dict(zip(args[::2], args[1::2])))
+    res = run_cli("run", *[v for kv in base.items() for v in kv], cwd=tmp_path)
+    assert_user_error(res, *needles)
+
+
+def carmen(lines):
+    return "\n".join(lines) + "\n"
+
+
+FLASER = "FLASER 4 1.0 1.1 1.2 1.3 {x} 0.0 0.0 {x} 0.0 0.0 {t} host {t}"
+ODOM = "ODOM {x} 0.0 0.0 0.1 0.0 0.0 {t} host {t}"
+
+
+def test_truncated_log_line_names_the_file(sim, tmp_path):
+    d, _, _ = sim
+    log = tmp_path / "cut.clf"
+    log.write_text(carmen([ODOM.format(x=0.0, t=1.0), FLASER.format(x=0.0, t=1.1),
+                           "FLASER 4 1.0 1.1"]))
+    res = run_cli("run", "--map", d / "empty.json", "--log", log, "--out", tmp_path / "t.csv")
+    assert_user_error(res, "cut.clf")
+    assert not (tmp_path / "t.csv").exists()
+
+
+def test_timestamps_going_backwards_skip_and_count_or_fail(sim, tmp_path):
+    d, _, _ = sim
+    log = tmp_path / "back.clf"
+    log.write_text(carmen([ODOM.format(x=0.0, t=1.0), FLASER.format(x=0.0, t=1.1),
+                           ODOM.format(x=0.1, t=0.5), FLASER.format(x=0.1, t=1.3)]))
+    res = run_cli("run", "--map", d / "empty.json", "--log", log, "--out", tmp_path / "t.csv")
+    assert res.code == 0, res
+    assert "1 event(s) going back in time" in res.out
+    cfg = tmp_path / "strict.toml"
+    cfg.write_text("[log]\non_time_backwards = 'error'\n")
+    res = run_cli("run", "--map", d / "empty.json", "--log", log, "--out", tmp_path / "u.csv",
+                  "--config", cfg)
+    assert_user_error(res, "back.clf", "timestamps go backwards")
+
+
+class _Raising:
+    def apply(self, scan, motion=None):
+        raise ZeroDivisionError("division by zero in my filter")
+
+
+class BadPlugin:
+    """A third-party plugin whose scan filter crashes."""
+
+    from lfcs.hookspecs import hookimpl
+
+    @staticmethod
+    @hookimpl
+    def lfcs_register_scan_filters(registry):
+        registry.register("crashy", lambda params: _Raising())
+
+
+def test_a_plugin_that_raises_is_named_without_traceback(sim, tmp_path, monkeypatch, capsys):
+    import lfcs.plugins
+    from lfcs.cli.main import main
+
+    d, _, _ = sim
+    original = lfcs.plugins.get_plugin_manager
+    monkeypatch.setattr(lfcs.plugins, "get_plugin_manager",
+                        lambda block=(), extra_plugins=(): original(block, (BadPlugin,)))
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[[filters]]\nname = 'crashy'\n")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "--map", str(d / "room.json"), "--log", str(d / "run.jsonl"),
+              "--out", str(tmp_path / "t.csv"), "--config", str(cfg), "-q"])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert "scan filter 'crashy' raised ZeroDivisionError" in err
+    assert not (tmp_path / "t.csv").exists()
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("log, scans, odometry", [
+    ("logs/intel.clf.gz", 13631, 26915),
+    ("logs/aces.clf.gz", 7374, 7375),
+    ("bags/intel.bag", 13631, 26915)])
+def test_real_logs_read_every_scan_and_odometry_message(sim, tmp_path, log, scans, odometry):
+    d, _, _ = sim
+    path = shared_file(log)
+    out = tmp_path / "t.csv"
+    res = run_cli("run", "--map", d / "empty.json", "--log", path, "--out", out)
+    assert res.code == 0, res
+    assert f"scans read: {scans}, odometry messages read: {odometry}" in res.out
+    assert len(out.read_text().splitlines()) == scans + 1
