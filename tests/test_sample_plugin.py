@@ -4,19 +4,19 @@ One virtual environment per test session (``--system-site-packages``, so it
 sees lfcs and its dependencies; no network: ``--no-deps --no-build-isolation``)
 is shared by every xdist worker through a lock file.  The plugin is then
 found through its entry point, listed by ``lfcs plugins``, used by name from a
-TOML pipeline config on a simulated JSON-lines log, and its own tests (which
-call the conformance kit) pass in that environment.
+TOML pipeline config by ``lfcs run`` on a simulated JSON-lines log, and its own
+tests (which call the conformance kit) pass in that environment.
 """
 
 from __future__ import annotations
 
 import fcntl
 import json
+import math
 import os
 import shutil
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -82,28 +82,6 @@ def test_installed_plugin_can_be_blocked(venv_python):
     assert "lfcs-ransac 0.1.0" in line and line.endswith("blocked")
 
 
-RUN_SCRIPT = textwrap.dedent("""
-    import json, sys
-    from lfcs.config import load_config
-    from lfcs.io.mapjson import read_map
-    from lfcs.pipeline import Pipeline
-    from lfcs.plugins import load_registries
-
-    config_path, map_path, log_path = sys.argv[1:4]
-    registries = load_registries()
-    config = load_config(config_path)
-    pipeline = Pipeline.from_config(read_map(map_path), config, registries, source=config_path)
-    extractor = pipeline.extractor[3]
-    reader = registries.log_readers.create("jsonl")
-    records = list(pipeline.run(reader.read(log_path)))
-    print(json.dumps({"extractor": type(extractor).__module__, "seed": extractor.params.seed,
-                      "plugin": pipeline.extractor[0], "scans": len(records),
-                      "extracted": sum(r.n_extracted for r in records),
-                      "matched": sum(r.n_matched for r in records),
-                      "last": [records[-1].x, records[-1].y, records[-1].theta]}))
-""")
-
-
 @pytest.fixture(scope="module")
 def simulated_run(tmp_path_factory):
     """A room map, a short drive's JSON-lines log and the true final pose."""
@@ -123,30 +101,37 @@ def simulated_run(tmp_path_factory):
     return where, n_scans, truth[-1]
 
 
-def test_used_by_name_from_a_pipeline_config(venv_python, simulated_run, tmp_path):
+def test_lfcs_run_with_the_plugin_named_in_the_config(venv_python, simulated_run, tmp_path):
     where, n_scans, final = simulated_run
-    config = tmp_path / "pipeline.toml"
-    config.write_text('[extractor]\nname = "ransac"\nparams = { seed = 4, threshold = 0.04 }\n')
-    script = tmp_path / "run.py"
-    script.write_text(RUN_SCRIPT)
-    proc = _run(venv_python, script, config, where / "room.json", where / "run.jsonl")
+    config = tmp_path / "ransac.toml"
+    config.write_text('[extractor]\nname = "ransac"\nparams = { seed = 2 }\n')
+    out = tmp_path / "traj.csv"
+    proc = _run(venv_python, "-m", "lfcs.cli.main", "run", "--map", where / "room.json",
+                "--log", where / "run.jsonl", "--config", config, "--out", out, "-q")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    out = json.loads(proc.stdout)
-    assert out["extractor"] == "lfcs_ransac" and out["plugin"] == "ransac" and out["seed"] == 4
-    assert out["scans"] == n_scans and out["extracted"] >= 2 * n_scans and out["matched"] > n_scans
-    assert np.hypot(out["last"][0] - final[0], out["last"][1] - final[1]) < 0.3
+    header, *rows = [line.split(",") for line in out.read_text().splitlines()]
+    assert header[:4] == ["t", "x", "y", "theta"] and len(rows) == n_scans
+    col = {name: i for i, name in enumerate(header)}
+    assert sum(int(r[col["n_extracted"]]) for r in rows) >= 2 * n_scans
+    last = rows[-1]
+    assert math.hypot(float(last[1]) - final[0], float(last[2]) - final[1]) < 0.3
+    # the same config in the main environment, where lfcs-ransac is not installed
+    missing = run_cli("run", "--map", where / "room.json", "--log", where / "run.jsonl",
+                      "--config", config, "--out", tmp_path / "other.csv", "-q")
+    assert missing.code == 2 and "unknown extractor 'ransac'" in missing.err
+    assert not (tmp_path / "other.csv").exists()
 
 
-def test_unknown_when_blocked_names_the_alternatives(venv_python, simulated_run, tmp_path):
+def test_blocked_plugin_is_an_unknown_component(venv_python, simulated_run, tmp_path):
     where, _, _ = simulated_run
     config = tmp_path / "pipeline.toml"
     config.write_text('[extractor]\nname = "ransac"\n')
-    script = tmp_path / "run.py"
-    script.write_text(RUN_SCRIPT)
-    proc = _run(venv_python, script, config, where / "room.json", where / "run.jsonl",
+    proc = _run(venv_python, "-m", "lfcs.cli.main", "run", "--map", where / "room.json",
+                "--log", where / "run.jsonl", "--config", config, "--out", tmp_path / "t.csv",
                 env={"LFCS_BLOCK_PLUGINS": "ransac"})
-    assert proc.returncode != 0
-    assert "unknown extractor 'ransac'" in proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "unknown extractor 'ransac' (available: " in lines[0] and "pipeline.toml" in lines[0]
 
 
 def test_plugin_own_tests_pass_in_the_venv(venv_python):
