@@ -166,7 +166,8 @@ def make_log_reader(config: PipelineConfig, registries, log_path, source=None):
     regs = registries.log_readers
     name = config.log.reader
     if name is None:
-        spec = regs.for_suffix(Path(log_path))
+        log = Path(log_path)  # a ROS 2 bag is a directory: detect it by its metadata.yaml
+        spec = regs.for_suffix(log / "metadata.yaml" if log.is_dir() else log)
         if spec is None:
             listed = ", ".join(f"{s.name} ({' '.join(s.suffixes) or 'no suffix'})" for s in regs)
             raise InputError(log_path, f"no log reader for this file suffix; set [log] reader "

@@ -169,3 +169,17 @@ def test_intel_bag_every_scan_and_odometry():
     # the data README: 13631 scans of 180 beams; odometry at twice the scan rate
     assert counts == {ScanEvent: 13631, OdometryEvent: 26915} and beams == {180}
     assert reader.skipped == 0
+
+
+def test_lfcs_run_reads_a_ros2_bag_directory(tmp_path):
+    from lfcs.io.mapjson import write_map
+    from lfcs.simulate import room_map
+
+    from conftest import run_cli
+
+    write_map(room_map(), tmp_path / "room.json")
+    bag = write_bag(tmp_path / "bagdir")
+    result = run_cli("run", "--map", tmp_path / "room.json", "--log", bag,
+                     "--out", tmp_path / "t.csv")
+    assert result.code == 0, result
+    assert "scans read: 5, odometry messages read: 5" in result.err + result.out

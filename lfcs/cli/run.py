@@ -57,7 +57,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     if height is not None:
         linemap = linemap.at_height(height)
     regs = state.registries
-    if not log_path.is_file():
+    if not (log_path.is_file() or (log_path / "metadata.yaml").is_file()):  # ROS 2 bag dir
         raise InputError(log_path, "no such file" if not log_path.exists() else "not a file")
     reader_name, reader = make_log_reader(config, regs, log_path, source=config_path)
     reader_plugin = regs.log_readers.get(reader_name).plugin or reader_name
