@@ -62,6 +62,9 @@ def test_layer_globs_select_and_count_skipped(tmp_path):
     ({"segments": [{"start": [0, 0], "end": [1, 1], "z": [3, 1]}]}, ["z_min 3"]),
     ({"units": "furlong", "segments": [{"start": [0, 0], "end": [1, 1]}]}, ["units", "furlong"]),
     ({"segments": []}, ["segments"]),
+    ({"segments": [{"start": [0, "1"], "end": [1, 1]}]}, ["segments[0].start[1]", "'1'"]),
+    ({"segments": [{"start": [0, True], "end": [1, 1]}]}, ["segments[0].start[1]", "True"]),
+    ({"segments": [{"start": [0, 0], "end": [1, 1], "transparent": 1}]}, ["transparent"]),
     ([1, 2], ["expected a JSON object"]),
     ('{"segments": [{"start": [0, 1e999], "end": [1, 1]}]}', ["segments[0].start[1]", "inf"]),
 ])

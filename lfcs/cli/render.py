@@ -50,6 +50,7 @@ def _draw(linemap, output, fmt, color_by, normals, dpi, map_path, height):
     from ..io.atomic import atomic_outputs
     from ..render import draw_map
 
+    matplotlib.rcParams["svg.hashsalt"] = "lfcs"  # reproducible SVG element ids
     fig, ax = plt.subplots(figsize=(10, 7))
     art = draw_map(ax, linemap, color_by=color_by, normals=normals)
     if art.legend:

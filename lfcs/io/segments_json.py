@@ -18,10 +18,10 @@ for orientation.  Unknown keys are errors naming their JSON path.
 
 from __future__ import annotations
 
-from typing import Literal, Optional
+from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool, model_validator
 
 from ..errors import InputError
 from ..plan import Plan, PlanReadOptions
@@ -34,7 +34,9 @@ __all__ = ["UNIT_SCALE", "SEGMENTS_SCHEMA_ID", "SegmentModel", "SegmentsFileMode
 UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254, "ft": 0.3048}
 SEGMENTS_SCHEMA_ID = "urn:lfcs:schema:segments:1"
 
-Vec2 = tuple[float, float]
+#: A number (JSON int or float; not a string or boolean).
+Number = Annotated[float, Strict()]
+Vec2 = tuple[Number, Number]
 Unit = Literal["m", "cm", "mm", "in", "ft"]
 
 
@@ -48,9 +50,9 @@ class SegmentModel(BaseModel):
     faces: Literal["left", "right", "both"] = Field(
         "both", description="side(s) of start->end where free space lies")
     layer: str = Field("0", description="layer name")
-    z: tuple[Optional[float], Optional[float]] = Field(
+    z: tuple[Optional[Number], Optional[Number]] = Field(
         (None, None), description="height interval [z_min, z_max]; null = unbounded")
-    transparent: bool = Field(False, description="glass: a laser may see through it")
+    transparent: StrictBool = Field(False, description="glass: a laser may see through it")
 
     @model_validator(mode="after")
     def _z_ordered(self):

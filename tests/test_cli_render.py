@@ -1,0 +1,45 @@
+import pytest
+
+from conftest import ROOT, assert_user_error, run_cli
+
+SEGMENTS = ROOT / "maps" / "office-segments.json"
+
+
+@pytest.fixture(scope="module")
+def map_file(tmp_path_factory):
+    out = tmp_path_factory.mktemp("render") / "map.json"
+    assert run_cli("convert", SEGMENTS, "--layers", "walls,furniture", "-o", out, "-q").code == 0
+    return out
+
+
+def test_png_and_svg(map_file, tmp_path):
+    png, svg = tmp_path / "m.png", tmp_path / "m.svg"
+    assert run_cli("render", map_file, "-o", png).code == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    result = run_cli("render", map_file, "-o", svg, "--color-by", "height", "--height", "0.5")
+    assert result.code == 0, result
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "<svg" in text and "at 0.5 m" in text
+
+
+def test_svg_is_reproducible(map_file, tmp_path):
+    a, b = tmp_path / "a.svg", tmp_path / "b.svg"
+    run_cli("render", map_file, "-o", a)
+    run_cli("render", map_file, "-o", b)
+    assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["-o", "{tmp}/m.gif"], ["unknown picture format '.gif'"]),
+    (["-o", "{tmp}/m.png", "--height", "5"], ["no map line exists at height 5 m"]),
+])
+def test_bad_requests_leave_no_picture(map_file, tmp_path, args, needles):
+    args = [a.format(tmp=tmp_path) for a in args]
+    assert_user_error(run_cli("render", map_file, *args), *needles)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_not_a_map(tmp_path):
+    out = tmp_path / "m.png"
+    assert_user_error(run_cli("render", SEGMENTS, "-o", out), str(SEGMENTS), "schema")
+    assert not out.exists()

@@ -1,0 +1,36 @@
+import pytest
+
+from conftest import ROOT, assert_user_error, run_cli
+
+MAPS = ROOT / "maps"
+
+
+def test_ok_lines(tmp_path):
+    out = tmp_path / "map.json"
+    assert run_cli("convert", MAPS / "office-segments.json", "-o", out, "-q").code == 0
+    cases = {out: "lfcs map, 11 lines", MAPS / "office-segments.json": "segments plan, 8 segments",
+             MAPS / "office-layers.toml": "layer config, 6 rule(s)",
+             MAPS / "office.dxf": "plan, "}
+    for path, needle in cases.items():
+        result = run_cli("validate", path)
+        assert result.code == 0, result
+        lines = result.out.splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"OK: {path}: ") and needle in lines[0]
+
+
+@pytest.mark.parametrize("name, text, needles", [
+    ("bad.json", '{"segments": [{"start": [0, 0], "end": [1, true]}]}', ["segments[0].end[1]"]),
+    ("bad.json", '{"lines": [{"start": [0, 0]}]}', ["lines[0].end"]),
+    ("bad.json", '{"colour": 1}', ["not an lfcs file"]),
+    ("bad.toml", '[[layer]]\npattern = "w"\nz = [3, 1]\n', ["z_min 3"]),
+    ("bad.toml", "[[layer]\n", ["invalid TOML"]),
+    ("bad.json", "", ["empty"]),
+])
+def test_errors_are_one_line(tmp_path, name, text, needles):
+    path = tmp_path / name
+    path.write_text(text)
+    assert_user_error(run_cli("validate", path), str(path), *needles)
+
+
+def test_missing_file(tmp_path):
+    assert_user_error(run_cli("validate", tmp_path / "nope.json"), "no such file")
