@@ -50,15 +50,20 @@ def synthetic_room(n_beams: int, seed: int = 0) -> list[LaserScan]:
     return scans
 
 
-def time_per_scan(scans, params, repeat: int = 3) -> float:
-    """Best-of-``repeat`` mean CPU microseconds per scan (this process only)."""
-    best = np.inf
+def time_per_scan(scans, params, repeat: int = 3) -> tuple[float, float]:
+    """Best-of-``repeat`` mean CPU and wall-clock microseconds per scan.
+
+    CPU time (this process only) is robust to other processes on a shared
+    machine; wall-clock time includes the time the process waited for the core.
+    """
+    cpu = wall = np.inf
     for _ in range(repeat):
-        t0 = time.process_time()  # CPU time: robust to other processes on a shared machine
+        c0, w0 = time.process_time(), time.perf_counter()
         for scan in scans:
             extract_lines(scan, params)
-        best = min(best, (time.process_time() - t0) / len(scans))
-    return best * 1e6
+        cpu = min(cpu, (time.process_time() - c0) / len(scans))
+        wall = min(wall, (time.perf_counter() - w0) / len(scans))
+    return cpu * 1e6, wall * 1e6
 
 
 def main() -> None:
@@ -71,12 +76,13 @@ def main() -> None:
         t0 = time.perf_counter()
         scans = [e.scan for e in iter_carmen(INTEL) if isinstance(e, ScanEvent)][::args.stride]
         parse = time.perf_counter() - t0
-        us = time_per_scan(scans, params)
+        us, wall = time_per_scan(scans, params)
         lines = [extract_lines(s, params) for s in scans]
         per_scan = np.array([len(l) for l in lines])
         per_line = np.concatenate([l.n_points for l in lines])
         print(f"intel.clf.gz: {len(scans)} scans x {len(scans[0])} beams (parsed in {parse:.1f} s)")
-        print(f"  extraction: {us:7.1f} us/scan   (target <= 170 us; ratio {us / 170:.2f})")
+        print(f"  extraction: {us:7.1f} us/scan CPU, {wall:.1f} wall "
+              f"(target <= 170 us; CPU ratio {us / 170:.2f})")
         print(f"  lines/scan: mean {per_scan.mean():.2f}, median {np.median(per_scan):.0f}, "
               f"min {per_scan.min()}, max {per_scan.max()}; total {per_scan.sum()} lines")
         print(f"  points/line: mean {per_line.mean():.1f}, median {np.median(per_line):.0f}, "
@@ -85,11 +91,11 @@ def main() -> None:
         print(f"intel log not found at {INTEL}: skipped")
     for n, target in ((360, 430.0), (1080, None)):
         scans = synthetic_room(n)
-        us = time_per_scan(scans, params)
+        us, wall = time_per_scan(scans, params)
         per_scan = np.mean([len(extract_lines(s, params)) for s in scans])
-        extra = f"(target <= {target:.0f} us; ratio {us / target:.2f})" if target else ""
-        print(f"synthetic {n}-beam 360 deg room: {us:7.1f} us/scan {extra}  "
-              f"lines/scan {per_scan:.2f}")
+        extra = f"(target <= {target:.0f} us; CPU ratio {us / target:.2f})" if target else ""
+        print(f"synthetic {n}-beam 360 deg room: {us:7.1f} us/scan CPU, {wall:.1f} wall "
+              f"{extra}  lines/scan {per_scan:.2f}")
 
 
 if __name__ == "__main__":
