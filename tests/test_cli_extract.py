@@ -92,6 +92,8 @@ def test_bad_options(tmp_path):
     other.write_text("x")
     assert_user_error(run_cli("extract", other, "--json", tmp_path / "o.json"),
                       "no log reader")
+    usage = run_cli("extract", log, "--json", tmp_path / "o.json", "--png", log)
+    assert usage.code == 2 and "is a file" in usage.err and "Traceback" not in usage.err
     empty = tmp_path / "empty.clf"
     empty.write_text("# nothing\n")
     assert_user_error(run_cli("extract", empty, "--json", tmp_path / "o.json"), "no laser scans")

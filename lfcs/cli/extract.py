@@ -127,7 +127,8 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
                 continue
             t0 = time.perf_counter()
             lines = line_extractor.extract(event.scan)
-            elapsed += time.perf_counter() - t0
+            if out.count:  # the first call may compile the extractor: not timed
+                elapsed += time.perf_counter() - t0
             if png_dir is not None and len(pictures) < png_count and out.count % png_every == 0:
                 pictures.append((f"scan-{out.count:06d}.png",
                                  _render(event.scan, lines, event.t, out.count)))
@@ -141,6 +142,7 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
     if png_dir is not None:
         _write_pictures(png_dir, pictures)
     if not quiet:
-        click.echo(f"{out.count} scans, {n_lines} lines ({n_lines / out.count:.2f} per scan), "
-                   f"{1e6 * elapsed / out.count:.0f} µs/scan -> {json_out}")
+        timing = f", {1e6 * elapsed / (out.count - 1):.0f} µs/scan" if out.count > 1 else ""
+        click.echo(f"{out.count} scans, {n_lines} lines ({n_lines / out.count:.2f} per scan)"
+                   f"{timing} -> {json_out}")
     return 0
