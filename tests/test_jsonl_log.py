@@ -136,9 +136,35 @@ def test_reader_plugin_conforms_and_counts_skips(tmp_path):
     reader = registry.create("jsonl")
     assert check_log_reader(reader, path) == {"scans": 1, "odometry": 2}
     records = [{"type": "odom", "t": t, "pose": [0, 0, 0]} for t in (0.0, 1.0, 0.5)]
+    back = write_lines(tmp_path / "b.jsonl", records)
     skipping = registry.create("jsonl", {"on_backwards": "skip"})
-    assert len(list(skipping.read(write_lines(tmp_path / "b.jsonl", records)))) == 2
+    assert len(list(skipping.read(back))) == 2
     assert skipping.skipped == 1
+    passing = registry.create("jsonl")  # default: the consumer (lfcs run) decides
+    assert [e.t for e in passing.read(back)] == [0.0, 1.0, 0.5]
+    assert passing.backwards == 1 and passing.skipped == 0
+    with pytest.raises(InputError, match="goes backwards"):
+        list(registry.create("jsonl", {"on_backwards": "error"}).read(back))
+
+
+def test_lfcs_run_skips_and_counts_backwards_records(tmp_path, cli):
+    from lfcs.io.mapjson import write_map
+    from lfcs.simulate import room_map
+
+    scan = LaserScan(np.full(181, 3.0), -math.pi / 2, math.pi / 180, 0.0, 30.0)
+    events = [OdometryEvent(0.0, (2.0, 2.0, 0.0)), ScanEvent(0.5, scan),
+              OdometryEvent(0.3, (2.0, 2.0, 0.0)), ScanEvent(1.0, scan)]
+    write_jsonl_log(tmp_path / "log.jsonl", events)
+    write_map(room_map(), tmp_path / "room.json")
+    result = cli("run", "--map", tmp_path / "room.json", "--log", tmp_path / "log.jsonl",
+                 "--out", tmp_path / "t.csv")
+    assert result.code == 0, result
+    assert "1 event(s) going back in time" in result.err + result.out
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"type": "odom", "t": 0, "pose": [0, 0, 0]}\n{"type": "odom", "t": 1, "pose": [0, 0')
+    failed = cli("run", "--map", tmp_path / "room.json", "--log", bad, "--out", tmp_path / "u.csv")
+    assert failed.code == 2 and "line 2: invalid JSON" in failed.err and "Traceback" not in failed.err
+    assert not (tmp_path / "u.csv").exists()
 
 
 def test_schema_published():

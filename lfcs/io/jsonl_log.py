@@ -15,7 +15,8 @@ ignored.  :class:`LogRecordModel` is the published schema
 
 Records must come in time order: a record whose ``t`` is earlier than the
 previous one is an :class:`~lfcs.errors.InputError` naming the line, or,
-with ``on_backwards="skip"``, skipped and counted.
+with ``on_backwards="skip"``, skipped and counted, or with ``"pass"`` passed
+on to the consumer (counted).
 """
 
 from __future__ import annotations
@@ -86,22 +87,27 @@ class TimeOrder:
     ----------
     path : str or Path
         The log (named in errors).
-    on_backwards : {"error", "skip"}
-        Raise :class:`InputError`, or drop the event and count it in
-        :attr:`skipped`.
+    on_backwards : {"error", "skip", "pass"}
+        Raise :class:`InputError`, drop the event and count it in
+        :attr:`skipped`, or pass it on (the consumer decides, e.g. the
+        pipeline's ``[log] on_time_backwards``; counted in :attr:`backwards`).
     """
 
     def __init__(self, path, on_backwards: str = "error"):
-        if on_backwards not in ("error", "skip"):
-            raise ValueError(f"on_backwards must be 'error' or 'skip', not {on_backwards!r}")
+        if on_backwards not in ("error", "skip", "pass"):
+            raise ValueError(f"on_backwards must be 'error', 'skip' or 'pass', not {on_backwards!r}")
         self.path, self.policy = path, on_backwards
         self.last = -math.inf
         self.skipped = 0
+        self.backwards = 0
 
     def accept(self, t: float, where: str) -> bool:
         """True when ``t`` keeps the order; ``where`` names the record in errors."""
         if t >= self.last:
             self.last = t
+            return True
+        self.backwards += 1
+        if self.policy == "pass":
             return True
         if self.policy == "skip":
             self.skipped += 1
@@ -158,8 +164,9 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
     ----------
     path : str or Path
         ``.jsonl`` or gzipped ``.jsonl.gz``.
-    on_backwards : {"error", "skip"}
-        Policy for a record earlier than the previous one (see module doc).
+    on_backwards : {"error", "skip", "pass"}
+        Policy for a record earlier than the previous one (see
+        :class:`TimeOrder`).
     order : TimeOrder, optional
         Pass one to read :attr:`TimeOrder.skipped` afterwards.
 

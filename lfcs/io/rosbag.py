@@ -146,8 +146,9 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
     scan_topic, odom_topic : str, optional
         Topics to read (default: autodetected by message type).  A bag
         without odometry yields scans only.
-    on_backwards : {"error", "skip"}
-        Policy for a header stamp earlier than the previous event's.
+    on_backwards : {"error", "skip", "pass"}
+        Policy for a header stamp earlier than the previous event's (see
+        :class:`lfcs.io.jsonl_log.TimeOrder`).
     order : TimeOrder, optional
         Pass one to read the count of skipped events afterwards.
 

@@ -3,7 +3,9 @@
 Readers are :class:`~lfcs.components.LogReader`: ``read(path)`` streams
 time-ordered :class:`~lfcs.scan.OdometryEvent` / :class:`~lfcs.scan.ScanEvent`.
 After a read, ``reader.skipped`` counts the events dropped under
-``on_backwards = "skip"``.
+``on_backwards = "skip"`` and ``reader.backwards`` those found going back in
+time.  The default ``"pass"`` leaves the policy to the consumer: ``lfcs run``
+skips and counts them (``[log] on_time_backwards``).
 """
 
 from __future__ import annotations
@@ -26,8 +28,9 @@ class BagReaderParams(BaseModel):
                                    "(default: the only one, or /scan)")
     odom_topic: str | None = Field(None, description="nav_msgs/Odometry topic "
                                    "(default: the only one, or /odom; none: scans only)")
-    on_backwards: Literal["error", "skip"] = Field(
-        "error", description="a timestamp going backwards: error, or skip and count")
+    on_backwards: Literal["pass", "error", "skip"] = Field(
+        "pass", description="a timestamp going backwards: pass it on (lfcs run then applies "
+        "[log] on_time_backwards), error, or skip and count")
 
 
 class JsonlReaderParams(BaseModel):
@@ -35,8 +38,9 @@ class JsonlReaderParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    on_backwards: Literal["error", "skip"] = Field(
-        "error", description="a timestamp going backwards: error, or skip and count")
+    on_backwards: Literal["pass", "error", "skip"] = Field(
+        "pass", description="a timestamp going backwards: pass it on (lfcs run then applies "
+        "[log] on_time_backwards), error, or skip and count")
 
 
 class BagReader:
@@ -44,7 +48,7 @@ class BagReader:
 
     def __init__(self, params: BagReaderParams):
         self.params = params
-        self.skipped = 0
+        self.skipped = self.backwards = 0
 
     def read(self, path):
         from lfcs.io.jsonl_log import TimeOrder
@@ -55,7 +59,7 @@ class BagReader:
         try:
             yield from read_bag(path, p.scan_topic, p.odom_topic, order=order)
         finally:
-            self.skipped = order.skipped
+            self.skipped, self.backwards = order.skipped, order.backwards
 
 
 class JsonlReader:
@@ -63,7 +67,7 @@ class JsonlReader:
 
     def __init__(self, params: JsonlReaderParams):
         self.params = params
-        self.skipped = 0
+        self.skipped = self.backwards = 0
 
     def read(self, path):
         from lfcs.io.jsonl_log import TimeOrder, read_jsonl_log
@@ -72,7 +76,7 @@ class JsonlReader:
         try:
             yield from read_jsonl_log(path, order=order)
         finally:
-            self.skipped = order.skipped
+            self.skipped, self.backwards = order.skipped, order.backwards
 
 
 @hookimpl
