@@ -96,13 +96,16 @@ def fake_distribution(site, name, module_source, version="9.9"):
 
 
 def test_cli_lists_plugins_distributions_and_provides():
-    result = run_cli("plugins")
+    result = run_cli("plugins", "--verbose")
     assert result.code == 0, result
-    rows = {line.split()[0]: line for line in result.out.splitlines()[1:]}
+    table, _, details = result.out.partition("\n\n")
+    rows = {line.split()[0]: line for line in table.splitlines()[1:]}
     assert "lfcs 0.1.0" in rows["lfcs-scan-filters"]
     assert "scan filters: deskew, outlier, range-gate" in rows["lfcs-scan-filters"]
     assert "log readers: jsonl, ros1-bag, ros2-bag" in rows["lfcs-bag-readers"]
     assert "plugins" in rows["lfcs-commands"] and "commands:" in rows["lfcs-commands"]
+    assert "  ros1-bag (lfcs-bag-readers) [.bag]: ROS 1 bags" in details
+    assert "      min_range = 0.0  shortest kept range, metres" in details
 
 
 def test_cli_json_and_blocking(tmp_path):

@@ -14,7 +14,7 @@ import click
 
 from ..errors import PluginError
 
-__all__ = ["command", "plugin_table"]
+__all__ = ["command", "plugin_table", "component_details"]
 
 #: Extension points in display order: (registry attribute, label).
 KINDS = (("plan_readers", "plan readers"), ("log_readers", "log readers"),
@@ -87,12 +87,40 @@ def _format(rows) -> str:
     return "\n".join(lines)
 
 
+def _default(field) -> str:
+    from pydantic_core import PydanticUndefined
+
+    if field.default is PydanticUndefined and field.default_factory is None:
+        return "(required)"
+    value = field.default_factory() if field.default_factory is not None else field.default
+    return repr(value)
+
+
+def component_details(registries) -> str:
+    """Each component with its description and parameters (name = default: description)."""
+    lines = []
+    for attr, label in KINDS:
+        specs = sorted(getattr(registries, attr), key=lambda s: s.name)
+        if not specs:
+            continue
+        lines.append(f"\n{label}:")
+        for spec in specs:
+            suffixes = f" [{' '.join(spec.suffixes)}]" if spec.suffixes else ""
+            lines.append(f"  {spec.name} ({spec.plugin}){suffixes}: {spec.description}".rstrip(": "))
+            for key, field in spec.params.model_fields.items():
+                doc = f"  {field.description}" if field.description else ""
+                lines.append(f"      {key} = {_default(field)}{doc}")
+    return "\n".join(lines)
+
+
 @click.command("plugins")
 @click.option("--block", "block", multiple=True, metavar="NAME",
               help="Do not load this plugin (repeatable; also LFCS_BLOCK_PLUGINS=a,b).")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON instead of a table.")
+@click.option("-v", "--verbose", is_flag=True,
+              help="Also list every component with its description and parameters.")
 @click.pass_obj
-def command(state, block, as_json):
+def command(state, block, as_json, verbose):
     """List the installed plugins, their distributions and what they provide."""
     from ..plugins import get_plugin_manager
 
@@ -103,4 +131,8 @@ def command(state, block, as_json):
         pm = state.pm
     rows = plugin_table(pm)
     click.echo(json.dumps(rows, indent=2) if as_json else _format(rows))
+    if verbose and not as_json:
+        from ..plugins import load_registries
+
+        click.echo(component_details(load_registries(pm)))
     return 0
