@@ -18,16 +18,17 @@ from lfcs.testing import check_scan_filter
 INC = math.pi / 180
 
 
-def wall_scan_while_moving(v, omega, dt, wall_x=2.0, n=181, range_max=30.0):
+def wall_scan_while_moving(v, omega, dt, wall_x=2.0, n=181, range_max=30.0, inc=INC):
     """Exact ranges to the wall x = wall_x (reference frame of beam 0) while the
-    sensor follows the constant-twist arc during the sweep."""
-    bearings = -math.pi / 2 + INC * np.arange(n)
+    sensor follows the constant-twist arc during the sweep (``inc < 0``: clockwise)."""
+    angle_min = -math.copysign(math.pi / 2, inc)
+    bearings = angle_min + inc * np.arange(n)
     pose = sweep_poses(dt * np.arange(n), v, omega)
     heading = pose[:, 2] + bearings
     with np.errstate(divide="ignore", invalid="ignore"):
         r = (wall_x - pose[:, 0]) / np.cos(heading)
     r = np.where((r > 0) & (r < range_max), r, np.nan)
-    return LaserScan(r, -math.pi / 2, INC, 0.01, range_max, 7.0, dt)
+    return LaserScan(r, angle_min, inc, 0.01, range_max, 7.0, dt)
 
 
 def wall_x_of(scan):
@@ -53,8 +54,9 @@ def test_deskew_recovers_straight_wall_while_rotating():
     assert fixed.time_increment == 0.0 and fixed.stamp == scan.stamp
 
 
-def test_deskew_rotating_and_driving_recovers_wall():
-    scan = wall_scan_while_moving(v=0.8, omega=-0.7, dt=2e-3)
+@pytest.mark.parametrize("inc", [INC, -INC])
+def test_deskew_rotating_and_driving_recovers_wall(inc):
+    scan = wall_scan_while_moving(v=0.8, omega=-0.7, dt=2e-3, inc=inc)
     fixed = deskew(scan, 0.8, -0.7)
     x = wall_x_of(fixed)
     interior = np.isfinite(x) & (fixed.ranges < 20.0)
