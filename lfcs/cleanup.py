@@ -90,11 +90,12 @@ def _grid_pairs(pts, cell):
     """Index pairs of points sharing a cell of any of four half-shifted grids."""
     a, b = [], []
     for shift in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
-        key = np.floor(pts / cell + np.asarray(shift)).astype(np.int64)
-        _, inverse = np.unique(key, axis=0, return_inverse=True)
-        inverse = inverse.ravel()
-        order = np.argsort(inverse, kind="stable")
-        same = inverse[order][1:] == inverse[order][:-1]
+        cells = np.floor(pts / cell + np.asarray(shift))
+        rank_x = np.unique(cells[:, 0], return_inverse=True)[1].ravel()
+        rank_y = np.unique(cells[:, 1], return_inverse=True)[1].ravel()
+        key = rank_x.astype(np.int64) * (int(rank_y.max()) + 1) + rank_y
+        order = np.argsort(key, kind="stable")
+        same = key[order][1:] == key[order][:-1]
         a.append(order[:-1][same])
         b.append(order[1:][same])
     return np.concatenate(a), np.concatenate(b)

@@ -12,7 +12,9 @@ the segments whose ``faces`` is ``"auto"``:
    of a room is a closed polygon but it is wide, so it is free.  A region
    holding a free-space **seed** point is free whatever its shape.
 2. **Pieces.**  Each segment is split where other segments cross or touch
-   it, and each piece is probed a millimetre to each side:
+   it; a piece on the ring of a region has that region on one side (the
+   ring's orientation says which), a piece on no ring (a dangling line)
+   lies inside one region (point in polygon of its midpoint):
 
    * solid on one side, free on the other: one face towards the free side
      (rule ``"solid-boundary"``, or ``"seed"`` when the free side is free
@@ -281,10 +283,12 @@ def locate_points(regions, points):
         return out
     order = np.argsort(points[:, 0], kind="stable")
     xs = points[order, 0]
-    shapely.prepare(regions)
-    for r, (x0, y0, x1, y1) in enumerate(shapely.bounds(regions)):
-        lo, hi = np.searchsorted(xs, [x0, x1], side="left")[0], np.searchsorted(xs, x1, "right")
-        cand = order[lo:hi]
+    bounds = shapely.bounds(regions)
+    first = np.searchsorted(xs, bounds[:, 0], "left")
+    last = np.searchsorted(xs, bounds[:, 2], "right")
+    for r in np.flatnonzero(last > first):  # only regions with points in their x range
+        x0, y0, x1, y1 = bounds[r]
+        cand = order[first[r]:last[r]]
         cand = cand[(points[cand, 1] >= y0) & (points[cand, 1] <= y1)]
         if len(cand):
             inside = shapely.contains_xy(regions[r], points[cand, 0], points[cand, 1])
@@ -292,17 +296,80 @@ def locate_points(regions, points):
     return out
 
 
-def _side_kinds(pieces, regions, kinds, probe):
-    """Region kind just left and right of each piece's midpoint (exterior: free)."""
-    mid = pieces.mean(axis=1)
-    d = pieces[:, 1] - pieces[:, 0]
-    length = np.hypot(d[:, 0], d[:, 1])
-    left = np.stack([-d[:, 1], d[:, 0]], 1) / length[:, None]
-    step = np.minimum(probe, 0.25 * length)[:, None]
-    where = locate_points(regions, np.concatenate([mid + step * left, mid - step * left]))
-    side = np.where(where >= 0, np.asarray(kinds)[np.maximum(where, 0)] if len(kinds) else 0,
-                    _FREE)
-    return side[: len(pieces)], side[len(pieces):]
+def _vertex_ids(points):
+    """Integer id per point, equal exactly when the coordinates are equal."""
+    rank_x = np.unique(points[:, 0], return_inverse=True)[1].ravel().astype(np.int64)
+    rank_y = np.unique(points[:, 1], return_inverse=True)[1].ravel()
+    return rank_x * (int(rank_y.max()) + 1) + rank_y
+
+
+def _ring_edges(regions):
+    """Edges ``(a, b)`` of every ring of the regions and the region on their left.
+
+    Returns a (E, 2), b (E, 2), region_left (E,) and region_right (E,), -1 where
+    the ring's region is on the other side.
+    """
+    import shapely
+
+    n_holes = shapely.get_num_interior_rings(regions)
+    owner_hole = np.repeat(np.arange(len(regions)), n_holes)
+    k = np.arange(n_holes.sum()) - np.repeat(np.cumsum(n_holes) - n_holes, n_holes)
+    rings = np.concatenate([shapely.get_exterior_ring(regions),
+                            shapely.get_interior_ring(regions[owner_hole], k)])
+    owner = np.concatenate([np.arange(len(regions)), owner_hole])
+    inside_left = shapely.is_ccw(rings) != np.r_[np.zeros(len(regions), bool),
+                                                np.ones(len(owner_hole), bool)]
+    coords, ring = shapely.get_coordinates(rings, return_index=True)
+    same = ring[1:] == ring[:-1]
+    er = ring[1:][same]
+    return (coords[:-1][same], coords[1:][same], np.where(inside_left[er], owner[er], -1),
+            np.where(inside_left[er], -1, owner[er]))
+
+
+def _region_sides(pieces, regions):
+    """Region (``-1``: exterior) left and right of each piece.
+
+    A piece on a region's ring takes the sides from the ring (its orientation
+    tells which side the region is on); a piece on no ring (a dangling line)
+    lies inside one region, found by its midpoint.
+    """
+    n = len(pieces)
+    left, right = np.full(n, -1), np.full(n, -1)
+    on_ring = np.zeros(n, bool)
+    if len(regions):
+        a, b, reg_l, reg_r = _ring_edges(regions)
+        ids = _vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))
+        p, q, ea, eb = np.split(ids, np.cumsum([n, n, len(a)]))
+        span = int(ids.max()) + 1
+        edge_key = np.minimum(ea, eb) * span + np.maximum(ea, eb)
+        flip = ea > eb  # ring edge against the canonical (low id -> high id) direction
+        can_l, can_r = np.where(flip, reg_r, reg_l), np.where(flip, reg_l, reg_r)
+        order = np.argsort(edge_key, kind="stable")
+        keys = edge_key[order]
+        piece_key = np.minimum(p, q) * span + np.maximum(p, q)
+        lo = np.searchsorted(keys, piece_key, "left")
+        hi = np.searchsorted(keys, piece_key, "right")
+        on_ring = hi > lo
+        for k in (0, 1):  # an edge is on at most two rings
+            hit = lo + k < hi
+            e = order[lo[hit] + k]
+            pl, pr = can_l[e], can_r[e]
+            rev = p[hit] > q[hit]
+            pl, pr = np.where(rev, pr, pl), np.where(rev, pl, pr)
+            left[hit] = np.where(pl >= 0, pl, left[hit])
+            right[hit] = np.where(pr >= 0, pr, right[hit])
+    dangling = np.flatnonzero(~on_ring)
+    where = locate_points(regions, pieces[dangling].mean(axis=1))
+    left[dangling] = right[dangling] = where
+    return left, right
+
+
+def _side_kinds(pieces, regions, kinds):
+    """Region kind left and right of each piece (exterior: free)."""
+    kinds = np.asarray(kinds, int)
+    left, right = _region_sides(pieces, regions)
+    as_kind = lambda r: np.where(r >= 0, kinds[np.maximum(r, 0)] if len(kinds) else _FREE, _FREE)
+    return as_kind(left), as_kind(right)
 
 
 def _piece_results(left_kind, right_kind):
@@ -391,7 +458,7 @@ def _orient_bands(seg, z, auto, group, seeds, params):
                                      max_wall_thickness=params["max_wall_thickness"],
                                      max_solid_area=params["max_solid_area"])
             region_counts += np.bincount(kinds, minlength=4)
-            left, right = _side_kinds(pieces[mine], regions, kinds, params["probe"])
+            left, right = _side_kinds(pieces[mine], regions, kinds)
             state, rule = _piece_results(left, right)
             state, rule = _parallel_pairs(pieces[mine], state, rule, params["max_pair_gap"])
             idx = np.flatnonzero(mine)
@@ -458,7 +525,7 @@ def _given_faces(plan, given):
 
 def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
                 max_solid_area: float = DEFAULT_MAX_SOLID_AREA, node_tolerance: float = 0.005,
-                probe: float = 1e-3, scope: str = "layer",
+                scope: str = "layer",
                 max_pair_gap: float = DEFAULT_MAX_PAIR_GAP):
     """Oriented faces of a (cleaned) plan; see the module docstring for the rule.
 
@@ -474,8 +541,6 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
         Small-solid limit, square metres.
     node_tolerance : float
         An endpoint this close to a segment splits it, metres.
-    probe : float
-        Distance of the side probes from a piece, metres.
     max_pair_gap : float
         Two-sided pieces with a parallel two-sided partner closer than this
         (an unclosed double-line wall) face away from it, metres (0: off).
@@ -501,7 +566,7 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
     if auto.any():
         params = {"max_wall_thickness": max_wall_thickness, "max_solid_area": max_solid_area,
                   "max_pair_gap": max_pair_gap,
-                  "node_tolerance": node_tolerance, "probe": probe}
+                  "node_tolerance": node_tolerance}
         group = (np.unique(np.asarray(plan.layer, str), return_inverse=True)[1].ravel()
                  if scope == "layer" else np.zeros(len(plan), int))
         pieces, parent, bands, rows, regions = _orient_bands(plan.segments, plan.z, auto,
