@@ -41,6 +41,7 @@ __all__ = [
     "LineUpdate",
     "update_lines",
     "update_indexed",
+    "line_table",
 ]
 
 _TWO_PI = 2.0 * math.pi
@@ -294,8 +295,9 @@ def _sequential(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, acce
     if accept is not None:
         return _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept)
     idx = np.arange(z.shape[0])
-    return update_indexed(x, P, z[:, 0], z[:, 1], R, idx, map_rho, map_alpha, map_cov, idx,
-                          offset=offset, threshold=threshold)
+    return update_indexed(x, P, np.ascontiguousarray(z[:, 0]), np.ascontiguousarray(z[:, 1]), R,
+                          idx, line_table(map_rho, map_alpha, map_cov), idx, offset=offset,
+                          threshold=threshold)
 
 
 def _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept):
@@ -317,50 +319,73 @@ def _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept)
     return LineUpdate(x, P, accepted, d2, float(d2.sum()))
 
 
-def update_indexed(x, P, obs_rho, obs_alpha, obs_cov, obs_index, map_rho, map_alpha, map_cov,
-                   map_index, *, offset=(0.0, 0.0, 0.0), threshold: float = math.inf):
+def line_table(map_rho, map_alpha, map_cov=None):
+    """Map lines packed for :func:`update_indexed`: ``(M, 5)`` rows
+    ``rho, alpha, Sigma_rr, Sigma_ra, Sigma_aa``."""
+    rho = np.asarray(map_rho, float).reshape(-1)
+    cov = np.zeros((rho.shape[0], 2, 2)) if map_cov is None else np.asarray(map_cov, float)
+    return np.ascontiguousarray(np.column_stack([rho, np.asarray(map_alpha, float).reshape(-1),
+                                                 cov[:, 0, 0], cov[:, 0, 1], cov[:, 1, 1]]))
+
+
+def update_indexed(x, P, obs_rho, obs_alpha, obs_cov, obs_index, map_table, map_index, *,
+                   offset=(0.0, 0.0, 0.0), threshold: float = math.inf,
+                   precise_first: bool = False):
     """Sequential line updates of matched pairs, without copying the matched rows.
 
     Pair ``m`` is observed line ``obs_index[m]`` (arrays ``obs_*``, sensor
-    frame) with map line ``map_index[m]`` (arrays ``map_*``, map frame).
-    Same result as ``update_lines(..., mode="sequential", threshold=...)`` on
-    the gathered rows; the arithmetic runs in a compiled kernel
-    (``tests/test_ekf.py`` checks it against :func:`update`).
+    frame) with map line ``map_index[m]`` (rows of ``map_table`` from
+    :func:`line_table`, map frame).  Same result as ``update_lines(...,
+    mode="sequential", threshold=...)`` on the gathered rows; the arithmetic
+    runs in a compiled kernel (``tests/test_ekf.py`` checks it against
+    :func:`update`).  ``precise_first`` processes the pairs by increasing
+    ``det`` of the observed covariance (the results stay in pair order).
 
     Returns
     -------
     LineUpdate
     """
-    ox, oy, ot = offset
+    settings = np.empty(5)
+    settings[:3] = offset
+    settings[3] = threshold
+    settings[4] = 1.0 if precise_first else 0.0
     xs, Ps, acc, d2, nis = _sequential_kernel(np.asarray(x, float), np.asarray(P, float),
-                                              obs_rho, obs_alpha, obs_cov, obs_index, map_rho,
-                                              map_alpha, map_cov, map_index, float(ox),
-                                              float(oy), float(ot), float(threshold))
+                                              obs_rho, obs_alpha, obs_cov, obs_index, map_table,
+                                              map_index, settings)
     return LineUpdate(xs, Ps, acc, d2, nis)
 
 
 @njit(cache=True)
-def _sequential_kernel(x, P, o_rho, o_alpha, o_cov, oi, m_rho, m_alpha, m_cov, mi,
-                       ox, oy, ot, thr):
+def _sequential_kernel(x, P, o_rho, o_alpha, o_cov, oi, table, mi, settings):
     """Scalar form of :func:`update` with :func:`line_predictions` for 3 states."""
+    ox, oy, ot, thr = settings[0], settings[1], settings[2], settings[3]
     px, py, pt = x[0], x[1], x[2]
     p00, p01, p02, p11, p12, p22 = P[0, 0], P[0, 1], P[0, 2], P[1, 1], P[1, 2], P[2, 2]
     k_n = oi.shape[0]
     accepted = np.zeros(k_n, np.bool_)
     d2s = np.zeros(k_n)
-    for q in range(k_n):
+    order = np.arange(k_n)
+    if settings[4] > 0 and k_n > 1:
+        dets = np.empty(k_n)
+        for q in range(k_n):
+            i = oi[q]
+            dets[q] = o_cov[i, 0, 0] * o_cov[i, 1, 1] - o_cov[i, 0, 1] * o_cov[i, 1, 0]
+        order = np.argsort(dets, kind="mergesort")
+    for q in order:
         i, m = oi[q], mi[q]
         c, s = math.cos(pt), math.sin(pt)
         sx, sy = px + c * ox - s * oy, py + s * ox + c * oy
-        ca, sa = math.cos(m_alpha[m]), math.sin(m_alpha[m])
+        m_rho, m_alpha = table[m, 0], table[m, 1]
+        m00, m01, m11 = table[m, 2], table[m, 3], table[m, 4]
+        ca, sa = math.cos(m_alpha), math.sin(m_alpha)
         # Eq. 8 at the sensor, chained through the mount: H = [[h0, h1, h2], [0, 0, -1]]
         h0, h1 = -ca, -sa
         h2 = -ca * (-s * ox - c * oy) - sa * (c * ox - s * oy)
         j = sx * sa - sy * ca                                  # d rho_f / d alpha_map
         # total measurement noise T = R_obs + J Sigma_map J^T
-        t00 = o_cov[i, 0, 0] + m_cov[m, 0, 0] + 2.0 * j * m_cov[m, 0, 1] + j * j * m_cov[m, 1, 1]
-        t01 = o_cov[i, 0, 1] + m_cov[m, 0, 1] + j * m_cov[m, 1, 1]
-        t11 = o_cov[i, 1, 1] + m_cov[m, 1, 1]
+        t00 = o_cov[i, 0, 0] + m00 + 2.0 * j * m01 + j * j * m11
+        t01 = o_cov[i, 0, 1] + m01 + j * m11
+        t11 = o_cov[i, 1, 1] + m11
         # rows of H P: a = h^T P and b = -P[2]
         a0 = h0 * p00 + h1 * p01 + h2 * p02
         a1 = h0 * p01 + h1 * p11 + h2 * p12
@@ -369,8 +394,8 @@ def _sequential_kernel(x, P, o_rho, o_alpha, o_cov, oi, m_rho, m_alpha, m_cov, m
         s01 = -a2 + t01
         s11 = p22 + t11
         det = s00 * s11 - s01 * s01
-        nu0 = o_rho[i] - (m_rho[m] - sx * ca - sy * sa)
-        nu1 = (o_alpha[i] - (m_alpha[m] - pt - ot) + math.pi) % (2 * math.pi) - math.pi
+        nu0 = o_rho[i] - (m_rho - sx * ca - sy * sa)
+        nu1 = (o_alpha[i] - (m_alpha - pt - ot) + math.pi) % (2 * math.pi) - math.pi
         d2 = (s11 * nu0 * nu0 - 2.0 * s01 * nu0 * nu1 + s00 * nu1 * nu1) / det if det > 0 else np.inf
         d2s[q] = d2
         if not d2 <= thr:

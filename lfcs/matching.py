@@ -148,9 +148,6 @@ class PreparedMap:
         return int(self.table.shape[0])
 
 
-_NO_GRID = (False, 0.0, 0.0, 1.0, 0, 0, np.zeros(1, np.intp), np.zeros(0, np.intp))
-
-
 def prepare_map(linemap: LineMap, index: str = "grid", cell: float | None = None) -> PreparedMap:
     """Precompute what matching needs from ``linemap``."""
     c, s = np.cos(linemap.alpha), np.sin(linemap.alpha)
@@ -162,12 +159,16 @@ def prepare_map(linemap: LineMap, index: str = "grid", cell: float | None = None
                              cov[:, 0, 0], cov[:, 0, 1], cov[:, 1, 1], np.zeros(len(c))])
     axes = np.stack([np.concatenate([c, -s]), np.concatenate([s, c])])
     grid = SegmentGrid.build(linemap.start, linemap.end, cell) if index == "grid" else None
-    columns = tuple(np.ascontiguousarray(table[:, i]) for i in range(7)) + (
-        np.ascontiguousarray(c), np.ascontiguousarray(s))
-    columns += _NO_GRID if grid is None else (True, float(grid.origin[0]), float(grid.origin[1]),
-                                              grid.cell, grid.shape[1], grid.shape[0],
-                                              grid.offsets, grid.items)
-    return PreparedMap(table, axes, grid, columns)
+    # kernel arguments: the map table with cos/sin, grid geometry, grid lists
+    kernel_map = np.ascontiguousarray(np.column_stack([table[:, :7], c, s]))
+    if grid is None:
+        geometry = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+        lists = (np.zeros(1, np.intp), np.zeros(0, np.intp))
+    else:
+        geometry = np.array([1.0, grid.origin[0], grid.origin[1], grid.cell, grid.shape[1],
+                             grid.shape[0]])
+        lists = (grid.offsets.astype(np.intp), grid.items.astype(np.intp))
+    return PreparedMap(table, axes, grid, (kernel_map, geometry, *lists))
 
 
 def pair_scores(pm: PreparedMap, cand, observed: ObservedLines, pose, pose_cov,
@@ -268,11 +269,12 @@ class MahalanobisMatcher:
             empty = np.zeros(0, np.intp)
             return empty, empty
         p = self.params
+        state = np.empty(15)
+        state[:3] = pose[0], pose[1], pose[2]
+        state[3:12] = np.asarray(pose_cov, float).reshape(9)
+        state[12:] = p.overlap_tolerance, p.max_distance, self.threshold
         return _match_kernel(*prepared.columns, observed.rho, observed.alpha,
-                             observed.covariance, observed.start, observed.end,
-                             float(pose[0]), float(pose[1]), float(pose[2]),
-                             np.asarray(pose_cov, float), p.overlap_tolerance, p.max_distance,
-                             self.threshold)
+                             observed.covariance, observed.start, observed.end, state)
 
     def match_numpy(self, prepared: PreparedMap, observed: ObservedLines, pose, pose_cov):
         """Reference implementation of :meth:`match` with numpy (same result)."""
@@ -292,13 +294,18 @@ class MahalanobisMatcher:
 
 
 @njit(cache=True)
-def _match_kernel(rho, a_lo, a_hi, alpha, c_rr, c_ra, c_aa, cos_a, sin_a,
-                  use_grid, gx0, gy0, cell, nx, ny, offsets, items,
-                  o_rho, o_alpha, o_cov, o_start, o_end, x, y, th, P, tol, max_d, thr):
+def _match_kernel(kmap, geometry, offsets, items, o_rho, o_alpha, o_cov, o_start, o_end, state):
     """``(obs_index, map_index)``: best map line per observed line, checks of :func:`pair_scores`.
 
     Ties go to the lowest map index, as ``argmin`` over sorted candidates does.
     """
+    rho, a_lo, a_hi, alpha = kmap[:, 0], kmap[:, 1], kmap[:, 2], kmap[:, 3]
+    c_rr, c_ra, c_aa, cos_a, sin_a = kmap[:, 4], kmap[:, 5], kmap[:, 6], kmap[:, 7], kmap[:, 8]
+    use_grid, gx0, gy0, cell = geometry[0] > 0, geometry[1], geometry[2], geometry[3]
+    nx, ny = int(geometry[4]), int(geometry[5])
+    x, y, th = state[0], state[1], state[2]
+    P = state[3:12].reshape(3, 3)
+    tol, max_d, thr = state[12], state[13], state[14]
     k_n = o_rho.shape[0]
     m_n = rho.shape[0]
     c, s = math.cos(th), math.sin(th)

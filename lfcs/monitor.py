@@ -16,8 +16,6 @@ neither count nor reset.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 from pydantic import BaseModel, ConfigDict, Field
 
 from .gating import chi2_quantile
@@ -36,11 +34,6 @@ class MonitorParams(BaseModel):
     min_extracted: int = Field(2, ge=1, description="lines needed for a scan to be judged")
 
 
-@lru_cache(maxsize=256)
-def _nis_gate(probability: float, dof: int) -> float:
-    return chi2_quantile(probability, dof)
-
-
 class LostTrackMonitor:
     """Counts suspect scans in a row; see the module docstring.
 
@@ -53,10 +46,14 @@ class LostTrackMonitor:
         self.params = params or MonitorParams()
         self.streak = 0
         self.lost = False
+        self._gates = {}
 
     def gate(self, n_matched: int) -> float:
         """NIS bound for a scan with ``n_matched`` lines (2 dof each)."""
-        return _nis_gate(self.params.probability, 2 * n_matched)
+        bound = self._gates.get(n_matched)
+        if bound is None:
+            bound = self._gates[n_matched] = chi2_quantile(self.params.probability, 2 * n_matched)
+        return bound
 
     def update(self, nis: float, n_extracted: int, n_matched: int) -> bool:
         """Account for one scan; returns whether the track is lost now."""

@@ -40,7 +40,7 @@ from typing import Iterable, Iterator, NamedTuple
 
 import numpy as np
 
-from .ekf import sensor_pose, update_indexed, update_lines
+from .ekf import line_table, sensor_pose, update_indexed, update_lines
 from .errors import InputError, LfcsError, PluginError
 from .features import ObservedLines
 from .linemap import LineMap
@@ -173,6 +173,7 @@ class Pipeline:
         self._map_rho = np.asarray(linemap.rho, float)
         self._map_alpha = np.asarray(linemap.alpha, float)
         self._map_cov = np.asarray(linemap.covariance, float)
+        self._map_table = line_table(self._map_rho, self._map_alpha, self._map_cov)
         self.stats = RunStats()
 
     @classmethod
@@ -204,8 +205,8 @@ class Pipeline:
         P = np.diag([0.25, 0.25, 0.07]) if initial_cov is None else np.array(initial_cov, float)
         odom_ref = None         # odometry pose the estimate was last propagated to
         last_odom = None        # latest odometry pose
-        velocity = None         # (v, omega) from the last two odometry messages
-        prev = None             # (t, pose) of the previous odometry message
+        last_odom_t = None
+        prev = None             # (t, pose) of the odometry message before the latest
         last_t = -math.inf
         for ev in events:
             t = float(ev.t)
@@ -218,10 +219,9 @@ class Pipeline:
             last_t = t
             if isinstance(ev, OdometryEvent):
                 st.odometry += 1
-                last_odom = ev.pose
-                if prev is not None and t > prev[0]:
-                    velocity = _velocity(prev, t, ev.pose)
-                prev = (t, ev.pose)
+                if last_odom is not None and t > last_odom_t:
+                    prev = (last_odom_t, last_odom)
+                last_odom, last_odom_t = ev.pose, t
                 if pose is None:
                     pose, odom_ref = np.array(ev.pose, float), ev.pose
                 continue
@@ -238,6 +238,9 @@ class Pipeline:
                 if odom_ref is not None and odom_now is not odom_ref:
                     pose, P = self._predict(pose, P, odom_ref, odom_now, t)
                 odom_ref = odom_now
+            # (v, omega) for de-skewing, from the last two odometry messages
+            velocity = (_velocity(prev, last_odom_t, last_odom)
+                        if self.filters and prev is not None else None)
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             yield record
 
@@ -252,7 +255,7 @@ class Pipeline:
     def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor):
         """Filter, extract, match, gate and update for one scan."""
         st = self.stats
-        st.nan_beams += int(np.isnan(scan.ranges).sum())
+        st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
         for comp in self.filters:
             try:
                 scan = comp[3].apply(scan, velocity)
@@ -302,18 +305,19 @@ class Pipeline:
             return pose, P, 0, 0, 0.0
         gate = self.gate[3]
         threshold = getattr(gate, "threshold", None)
-        if len(oi) > 1 and self.update_mode == "sequential":
-            # most precise line first (smallest det of its covariance): a short, poorly
-            # fitted line then cannot pull the estimate before the long ones are in
-            C = observed.covariance[oi]
-            order = np.argsort(C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] ** 2, kind="stable")
-            oi, mi = oi[order], mi[order]
-        if threshold is not None and self.update_mode == "sequential":
-            # a chi-square gate: the compiled kernel compares distances directly
+        sequential = self.update_mode == "sequential"
+        if threshold is not None and sequential:
+            # a chi-square gate: the compiled kernel compares distances directly; the most
+            # precise line goes first (smallest det of its covariance) so a short, poorly
+            # fitted line cannot pull the estimate before the long ones are in
             up = update_indexed(pose, P, observed.rho, observed.alpha, observed.covariance, oi,
-                                self._map_rho, self._map_alpha, self._map_cov, mi,
-                                offset=self.offset, threshold=threshold)
+                                self._map_table, mi, offset=self.offset, threshold=threshold,
+                                precise_first=True)
         else:
+            if sequential and len(oi) > 1:          # same order for any other gate
+                C = observed.covariance[oi]
+                order = np.argsort(C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] ** 2, kind="stable")
+                oi, mi = oi[order], mi[order]
             z = np.stack([observed.rho[oi], observed.alpha[oi]], axis=1)
             args = (pose, P, z, observed.covariance[oi], self._map_rho[mi],
                     self._map_alpha[mi], self._map_cov[mi])

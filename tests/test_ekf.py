@@ -139,3 +139,19 @@ def test_sensor_offset_jacobian_matches_finite_differences():
 def test_unknown_mode():
     with pytest.raises(ValueError, match="sequential"):
         ekf.update_lines([0, 0, 0], np.eye(3), [[1, 0]], [np.eye(2)], [1], [0], mode="nope")
+
+
+def test_precise_first_order_only_changes_the_processing_order():
+    rng = np.random.default_rng(9)
+    P = _spd(rng)
+    mr, ma = np.array([5.0, 4.0, 3.0]), np.array([0.0, math.pi / 2, -2.5])
+    z = np.column_stack([mr - 0.05, ma - 0.01])
+    R = np.array([np.diag([1e-2, 1e-3]), np.diag([1e-4, 1e-5]), np.diag([1e-3, 1e-4])])
+    idx = np.arange(3)
+    table = ekf.line_table(mr, ma)
+    first = ekf.update_indexed([0, 0, 0], P, z[:, 0].copy(), z[:, 1].copy(), R, idx, table, idx,
+                               precise_first=True)
+    order = [1, 2, 0]
+    ref = ekf.update_lines([0, 0, 0], P, z[order], R[order], mr[order], ma[order])
+    np.testing.assert_allclose(first.x, ref.x, atol=1e-12)
+    np.testing.assert_allclose(first.d2[order], ref.d2, atol=1e-9)
