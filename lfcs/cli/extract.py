@@ -3,8 +3,9 @@
 The log reader is chosen by the file suffix (``--reader`` to force one); the
 extractor by name (``--extractor``, default ``split-and-merge``).  The JSON
 (:mod:`lfcs.io.lines_json`) is streamed to a temporary file and renamed on
-success; ``--png DIR`` pictures (points, lines, magnified 2-sigma ellipses)
-are rendered in memory and written only when the whole log was read.
+success; ``--png DIR`` pictures (points, lines with their magnified 2-sigma
+bands, and the 2-sigma ellipses of each line's ``(rho, alpha)``) are rendered
+in memory and written only when the whole log was read.
 """
 
 from __future__ import annotations
@@ -37,45 +38,60 @@ def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None
     return registry.create(spec.name, params)
 
 
-def _midpoint_covariances(lines):
-    """2x2 covariance of each segment's midpoint across and along (from ``(rho, alpha)``)."""
-    mid = 0.5 * (lines.start + lines.end)
-    u = np.stack([np.cos(lines.alpha), np.sin(lines.alpha)], 1)
-    v = np.stack([-u[:, 1], u[:, 0]], 1)
-    s = np.einsum("ij,ij->i", mid, v)
-    J = np.stack([u, lines.rho[:, None] * v - s[:, None] * u], axis=2)  # (K, 2, 2)
-    return mid, J @ lines.covariance @ np.transpose(J, (0, 2, 1))
+def _band(lines, k, gain, samples=24):
+    """Polygon (m, 2) of the 2-sigma band of line ``k`` along its segment, widened ``gain`` x."""
+    u = np.array([np.cos(lines.alpha[k]), np.sin(lines.alpha[k])])
+    v = np.array([-u[1], u[0]])
+    s = np.linspace(lines.start[k] @ v, lines.end[k] @ v, samples)
+    R = lines.covariance[k]
+    half = 2.0 * gain * np.sqrt(np.maximum(R[0, 0] - 2 * s * R[0, 1] + s * s * R[1, 1], 0))
+    centre = lines.rho[k] * u + s[:, None] * v  # across-line offset d(rho) - s d(alpha)
+    return np.vstack([centre + half[:, None] * u, (centre - half[:, None] * u)[::-1]])
+
+
+def _ellipse(R, sigmas=2.0, samples=64):
+    """Points (samples, 2) of the ``sigmas`` ellipse of a 2x2 covariance, centred at 0."""
+    evals, evecs = np.linalg.eigh(R)
+    t = np.linspace(0, 2 * np.pi, samples)
+    circle = np.stack([np.cos(t), np.sin(t)], 1) * sigmas * np.sqrt(np.maximum(evals, 0))
+    return circle @ evecs.T
 
 
 def _render(scan, lines, t: float, index: int) -> bytes:
-    """PNG bytes of one scan: points, lines and magnified 2-sigma midpoint ellipses."""
+    """PNG bytes of one scan: points and lines with their 2-sigma bands (left), the 2-sigma
+    ellipses of ``(rho, alpha)`` in mm and mrad (right)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Ellipse
 
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, (ax, ax_cov) = plt.subplots(1, 2, figsize=(10, 5), width_ratios=(3, 2))
     pts = scan.points()
-    ax.plot(pts[:, 0], pts[:, 1], ".", ms=2, color="0.55", label="scan points")
+    ax.plot(pts[:, 0], pts[:, 1], ".", ms=2, color="0.55")
     ax.plot([0], [0], "k^", ms=6)
     extent = float(np.ptp(pts, axis=0).max()) if len(pts) > 1 else 1.0
     gain = 1.0
     if len(lines):
-        mid, cov = _midpoint_covariances(lines)
-        evals, evecs = np.linalg.eigh(cov)
-        largest = 2.0 * math.sqrt(max(float(evals.max()), 1e-18))
-        gain = 10.0 ** max(0, math.ceil(math.log10(0.02 * max(extent, 1e-3) / largest)))
-        for k in range(len(lines)):
-            ax.plot(*np.stack([lines.start[k], lines.end[k]], 1), "-", lw=2)
-            w, h = 2 * 2.0 * gain * np.sqrt(np.maximum(evals[k], 0))
-            angle = math.degrees(math.atan2(evecs[k, 1, 1], evecs[k, 0, 1]))
-            ax.add_patch(Ellipse(mid[k], h, w, angle=angle, fill=False, color="crimson", lw=1))
+        typical = float(np.median([np.ptp(_band(lines, k, 1.0, 3)[[1, 4], :], axis=0).max()
+                                   for k in range(len(lines))]))  # 2σ width at the midpoint
+        gain = 10.0 ** max(0, math.ceil(math.log10(0.01 * max(extent, 1e-3) / max(typical, 1e-9))))
+    for k in range(len(lines)):
+        color = f"C{(0, 1, 2, 3, 4, 5, 6, 8, 9)[k % 9]}"  # not C7: the points' grey
+        ax.plot(*np.stack([lines.start[k], lines.end[k]], 1), "-", lw=1.5, color=color)
+        ax.fill(*_band(lines, k, gain).T, color=color, alpha=0.3, lw=0)
+        ellipse = _ellipse(lines.covariance[k]) * [1e3, 1e3]
+        ax_cov.plot(ellipse[:, 0], ellipse[:, 1], color=color, lw=1)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m] (sensor frame)")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"scan {index} at t = {t:.3f} s: {len(lines)} lines; "
-                 f"2σ ellipses ×{gain:g}", fontsize=9)
+    ax.set_title(f"scan {index}, t = {t:.3f} s: {len(lines)} lines (2σ bands ×{gain:g})",
+                 fontsize=9)
+    ax_cov.set_xlabel("ρ error [mm]")
+    ax_cov.set_ylabel("α error [mrad]")
+    ax_cov.set_title("2σ ellipses of (ρ, α)", fontsize=9)
+    ax_cov.axhline(0, color="0.8", lw=0.5)
+    ax_cov.axvline(0, color="0.8", lw=0.5)
+    fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
