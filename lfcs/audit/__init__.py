@@ -21,7 +21,8 @@ from .parallel import audit_cells
 from .report import audit_report, cell_summary
 from .sensor import SensorModel
 
-__all__ = ["AuditResult", "audit", "AuditOptions", "SensorModel", "CLASSES"]
+__all__ = ["AuditResult", "audit", "AuditOptions", "SensorModel", "CLASSES", "free_space",
+           "grid_cells"]
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,7 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
     free = None
     if cells is None:
         free = free_space(plane, clearance=clearance, door_gap=door_gap, polygon=polygon,
-                          seeds=seeds)
+                          seeds=seeds, outline=linemap)
         cells = grid_cells(free.geometry, resolution)
     cells = np.asarray(cells, float).reshape(-1, 2)
     results = audit_cells(plane, cells, sensor, options, jobs=jobs, progress=progress)

@@ -8,7 +8,8 @@ Free space is found from the map with shapely:
    behind the middle of each one-sided face votes "solid" for the polygon it
    falls in, a point just in front votes "free".  Faces of walls drawn as one
    line (``two_sided``) only vote "free": both their sides are free.
-2. **Enclosure** ("inside the outer walls"): door and window gaps are closed
+2. **Enclosure** ("inside the outer walls", from the faces at every height
+   so that it is one region for all heights): door and window gaps are closed
    by dilating the lines by ``door_gap / 2``; the holes of that dilation,
    dilated back, are the enclosed spaces.  Those holding more "free" than
    "solid" votes are kept.  With none found (an open pavilion), the convex
@@ -109,7 +110,7 @@ def _enclosed(linemap: LineMap, door_gap: float, seeds):
 
 
 def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.2,
-               polygon=None, seeds=None) -> FreeSpace:
+               polygon=None, seeds=None, outline: LineMap | None = None) -> FreeSpace:
     """The free space of ``linemap``'s scanning plane.
 
     Parameters
@@ -124,6 +125,10 @@ def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.
         The region to audit instead of the enclosure.
     seeds : array_like, shape (S, 2), optional
         Points in the spaces to audit.
+    outline : LineMap, optional
+        The faces that bound the building for the enclosure (default
+        ``linemap``); pass the map at every height so that the audited
+        region is the same at every scanning height.
 
     Returns
     -------
@@ -133,12 +138,13 @@ def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.
     if polygon is not None:
         region, source = _as_polygon(polygon), "polygon"
     else:
-        parts = _enclosed(linemap, door_gap, seeds) if len(linemap) else []
+        outline = linemap if outline is None else outline
+        parts = _enclosed(outline, door_gap, seeds) if len(outline) else []
         source = "seeds" if seeds is not None else "enclosed"
         if parts:
             region = shapely.union_all(parts)
         else:
-            region = shapely.convex_hull(shapely.union_all(_lines(linemap)))
+            region = shapely.convex_hull(shapely.union_all(_lines(outline)))
             source = "convex-hull"
     if len(linemap):
         region = shapely.difference(region, solids)

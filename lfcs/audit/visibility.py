@@ -200,6 +200,14 @@ def occluder_pieces(linemap: LineMap) -> Pieces:
                   linemap.two_sided[parent])
 
 
+def _pitch(cells) -> float:
+    """Grid pitch of the cells: the smallest gap between distinct x or y values, metres."""
+    gaps = [np.diff(np.unique(cells[:, k])) for k in (0, 1)]
+    gaps = np.concatenate(gaps)
+    gaps = gaps[gaps > 1e-9]
+    return float(gaps.min()) if gaps.size else 1.0
+
+
 def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int = 128):
     """Group cells into spatial blocks with their candidate pieces.
 
@@ -221,10 +229,8 @@ def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int
     cells = np.asarray(cells, float).reshape(-1, 2)
     if cells.shape[0] == 0:
         return []
-    lo, hi = cells.min(axis=0), cells.max(axis=0)
-    area = max(float(np.prod(np.maximum(hi - lo, 1e-9))), 1e-9)
-    pitch = np.sqrt(area / cells.shape[0])
-    tile = max(pitch * np.sqrt(cells_per_block), 1e-6)
+    lo = cells.min(axis=0)
+    tile = max(_pitch(cells) * np.sqrt(cells_per_block), 1e-6)
     key = np.floor((cells - lo) / tile).astype(np.int64)
     _, block_of = np.unique(key[:, 0] * (key[:, 1].max() + 1) + key[:, 1], return_inverse=True)
     order = np.argsort(block_of, kind="stable")

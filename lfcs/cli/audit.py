@@ -1,0 +1,216 @@
+"""``lfcs audit``: where in the building is the pose observable, at which laser height?
+
+MAP is a native line map (``lfcs-map`` JSON) or a floor plan read by the
+plan reader registered for its suffix and converted with
+:func:`lfcs.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
+optionally the GeoJSON zones and the heatmap PNG, all atomically.  Exit 1
+when ``--require-observable F`` is not met, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+from .options import (CliState, ensure_output_dir, height_option, input_path, progress_bar,
+                      quiet_option, stderr_console)
+
+__all__ = ["command", "load_audit_map"]
+
+
+class _FloatList(click.Option):
+    """An option taking one or more numbers: ``--compare-heights 0.3 2.0``."""
+
+    def add_to_parser(self, parser, ctx):
+        super().add_to_parser(parser, ctx)
+        for name in self.opts:
+            opt = parser._long_opt.get(name) or parser._short_opt.get(name)
+            original = opt.process
+
+            def process(value, state, original=original):
+                values = [value]
+                while state.rargs and _is_number(state.rargs[0]):
+                    values.append(state.rargs.pop(0))
+                original(" ".join(values), state)
+
+            opt.process = process
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _heights(text: str | None):
+    if text is None:
+        return None
+    values = [float(v) for v in text.split()]
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(None, f"--compare-heights {text!r}: heights must be finite")
+    return sorted(set(values))
+
+
+def _is_native_map(path: Path) -> bool:
+    from ..io.jsonfile import load_json
+
+    if path.suffix.lower() != ".json":
+        return False
+    data = load_json(path)
+    return isinstance(data, dict) and (data.get("format") == "lfcs-map"
+                                       or "lines" in data and "segments" not in data)
+
+
+def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
+                   quiet=True):
+    """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file."""
+    if not path.exists():
+        raise InputError(path, "no such file")
+    if path.is_dir():
+        raise InputError(path, "is a directory, expected a map or plan file")
+    if reader is None and _is_native_map(path):
+        from ..io.mapjson import read_map
+
+        return read_map(path)
+    from ..convert import plan_to_linemap
+    from .convert import read_plan
+
+    plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
+    linemap, _ = plan_to_linemap(plan, seeds=list(seeds) or None)
+    return linemap.with_meta(source=str(path))
+
+
+def _check_outputs(paths):
+    for p in paths:
+        if p is not None:
+            ensure_output_dir(p)
+
+
+def _run_height(linemap, sensor, options, resolution, seeds, door_gap, jobs, quiet, path):
+    from ..audit import audit, free_space, grid_cells
+
+    plane = linemap.at_height(sensor.height)
+    if not len(plane):
+        raise InputError(path, f"no map line exists at height {sensor.height:g} m")
+    free = free_space(plane, seeds=list(seeds) or None, door_gap=door_gap, outline=linemap)
+    cells = grid_cells(free.geometry, resolution)
+    if not len(cells):
+        raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
+                               f"and height {sensor.height:g} m")
+    with progress_bar(f"audit at {sensor.height:g} m", len(cells), quiet=quiet) as advance:
+        result = audit(linemap, sensor, options, resolution=resolution, cells=cells, jobs=jobs,
+                       progress=advance)
+    return replace(result, free=free), free
+
+
+@click.command("audit")
+@input_path("map_path", metavar="MAP")
+@height_option
+@click.option("--resolution", type=click.FloatRange(min=0.01), default=0.25, show_default=True,
+              metavar="R", help="Cell pitch, metres.")
+@click.option("--max-range", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
+              metavar="R", help="Sensor maximum range, metres.")
+@click.option("--fov", type=click.FloatRange(min=1, max=360), default=360.0, show_default=True,
+              metavar="DEG", help="Field of view, degrees.")
+@click.option("--beam-step", type=click.FloatRange(min=0.05, max=10), default=0.5,
+              show_default=True, metavar="DEG", help="Angular resolution of the beams, degrees.")
+@click.option("--headings", type=click.IntRange(1, 360), default=None, metavar="N",
+              help="Headings tested (default 1 for 360 deg, else 8).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, metavar="REPORT.json", help="JSON report to write.")
+@click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, metavar="HEATMAP.png", help="Heatmap of the smallest eigenvalue.")
+@click.option("--geojson", "geojson_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, metavar="ZONES.geojson", help="Degenerate and blind zones.")
+@click.option("--require-observable", type=click.FloatRange(0, 1), default=None, metavar="F",
+              help="Exit 1 when the observable fraction is below F.")
+@click.option("--compare-heights", cls=_FloatList, default=None, metavar="H1 H2 ...",
+              help="Audit several heights; the report is of the best one.")
+@click.option("--min-angle", type=click.FloatRange(0.1, 90), default=15.0, show_default=True,
+              metavar="DEG", help="Least angle between two lines for observability.")
+@click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              metavar="FILE", help="Layer config for plans (heights, glass).")
+@click.option("--seed", "seeds", multiple=True, metavar="X,Y",
+              help="Free-space point (metres) selecting the spaces to audit; repeatable.")
+@click.option("--door-gap", type=click.FloatRange(min=0.0), default=1.2, show_default=True,
+              metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
+@click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
+@click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Local worker processes.")
+@quiet_option
+@click.pass_obj
+def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
+            json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
+            layer_config, seeds, door_gap, reader, jobs, quiet):
+    """Audit where the pose is observable from the map's lines (paper 4.3, 5)."""
+    from pydantic import ValidationError
+
+    from ..audit import AuditOptions, SensorModel
+    from ..registry import format_validation_error
+    from .convert import parse_seed
+
+    _check_outputs([json_path, png_path, geojson_path])
+    heights = _heights(compare_heights) or [2.0 if height is None else height]
+    seed_points = [parse_seed(s) for s in seeds]
+    try:
+        sensors = [SensorModel(height=h, max_range=max_range, fov_deg=fov,
+                               resolution_deg=beam_step,
+                               headings=None if fov >= 360 else headings) for h in heights]
+    except ValidationError as exc:
+        raise InputError(None, format_validation_error(exc)) from None
+    options = AuditOptions(min_angle_deg=min_angle)
+    linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
+                             seeds=seed_points, quiet=quiet)
+    runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap, jobs,
+                                  quiet, map_path) for s in sensors}
+    return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
+                  quiet, len(linemap))
+
+
+def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines):
+    from ..audit.report import compare_heights, zones_geojson
+    from ..io.audit_outputs import write_geojson, write_heatmap, write_report
+
+    info = {"source": str(map_path), "lines": n_lines}
+    reports = {h: r.report(map_info=info) for h, (r, _) in runs.items()}
+    comparison = compare_heights({h: rep["summary"] for h, rep in reports.items()})
+    best = comparison["best_height"]
+    report = reports[best]
+    if len(runs) > 1:
+        report["comparison"] = comparison
+    result = runs[best][0]
+    write_report(report, json_path)
+    if geojson_path is not None:
+        write_geojson(zones_geojson(result.cells, result.klass, result.resolution,
+                                    properties={"height": best}), geojson_path)
+    if png_path is not None:
+        write_heatmap(png_path, result.cells, result.per_cell["min_eigenvalue"],
+                      result.per_cell["weak_direction"], result.klass, result.resolution,
+                      result.linemap, title=f"{map_path.name} at {best:g} m")
+    summary = report["summary"]
+    if not quiet:
+        _print_summary(reports, comparison if len(runs) > 1 else None, json_path)
+    if require is not None and summary["observable_fraction"] < require:
+        click.echo(f"lfcs audit: observable fraction {summary['observable_fraction']:.3f} "
+                   f"is below the required {require:g}", err=True)
+        return 1
+    return 0
+
+
+def _print_summary(reports, comparison, json_path):
+    console = stderr_console()
+    for h, rep in reports.items():
+        s = rep["summary"]
+        console.print(f"lfcs audit: height {h:g} m: {s['cells']} cells, observable "
+                      f"{100 * s['observable_fraction']:.1f}%, degenerate "
+                      f"{100 * s['degenerate_fraction']:.1f}%, blind "
+                      f"{100 * s['blind_fraction']:.1f}%", markup=False, soft_wrap=True)
+    if comparison is not None:
+        console.print(f"lfcs audit: best {comparison['reason']}", markup=False, soft_wrap=True)
+    console.print(f"lfcs audit: wrote {json_path}", markup=False)
