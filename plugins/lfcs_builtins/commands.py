@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "validate",
     "export_grid",
     "run",
+    "audit",
 )
 
 
