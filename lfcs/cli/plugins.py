@@ -106,7 +106,8 @@ def component_details(registries) -> str:
         lines.append(f"\n{label}:")
         for spec in specs:
             suffixes = f" [{' '.join(spec.suffixes)}]" if spec.suffixes else ""
-            lines.append(f"  {spec.name} ({spec.plugin}){suffixes}: {spec.description}".rstrip(": "))
+            head = f"  {spec.name} ({spec.plugin}){suffixes}: {spec.description}"
+            lines.append(head.rstrip(": "))
             for key, field in spec.params.model_fields.items():
                 doc = f"  {field.description}" if field.description else ""
                 lines.append(f"      {key} = {_default(field)}{doc}")

@@ -95,7 +95,8 @@ class TimeOrder:
 
     def __init__(self, path, on_backwards: str = "error"):
         if on_backwards not in ("error", "skip", "pass"):
-            raise ValueError(f"on_backwards must be 'error', 'skip' or 'pass', not {on_backwards!r}")
+            raise ValueError("on_backwards must be 'error', 'skip' or 'pass', "
+                             f"not {on_backwards!r}")
         self.path, self.policy = path, on_backwards
         self.last = -math.inf
         self.skipped = 0
@@ -228,7 +229,8 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     path = Path(path)
     count = 0
     with atomic_write(path, "wb") as raw:
-        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if path.suffix == ".gz" else raw
+        gz = path.suffix == ".gz"
+        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if gz else raw
         for event in events:
             line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
             stream.write(line.encode("utf-8") + b"\n")

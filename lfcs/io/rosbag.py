@@ -132,7 +132,8 @@ def _odom_event(msg, t: float) -> OdometryEvent:
     yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
     yaw = wrap_angle(yaw) if yaw >= math.pi else yaw  # atan2 may return +pi
     tw = msg.twist.twist
-    return OdometryEvent(t, (float(p.x), float(p.y), yaw), (float(tw.linear.x), float(tw.angular.z)))
+    twist = (float(tw.linear.x), float(tw.angular.z))
+    return OdometryEvent(t, (float(p.x), float(p.y), yaw), twist)
 
 
 def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None, *,

@@ -93,7 +93,8 @@ def _check_spd(component, covs, what: str):
         return
     asym = np.abs(covs - np.swapaxes(covs, -1, -2)).max()
     scale = max(np.abs(covs).max(), 1e-300)
-    _check(component, asym <= 1e-9 * scale, f"{what}: covariance not symmetric (|C - C^T| = {asym:.3g})")
+    _check(component, asym <= 1e-9 * scale,
+           f"{what}: covariance not symmetric (|C - C^T| = {asym:.3g})")
     eig = np.linalg.eigvalsh(0.5 * (covs + np.swapaxes(covs, -1, -2)))
     _check(component, np.all(eig > 0), f"{what}: covariance not positive definite "
                                        f"(smallest eigenvalue {eig.min():.3g})")
@@ -102,8 +103,8 @@ def _check_spd(component, covs, what: str):
 def _check_angle(component, angle, what: str):
     angle = np.asarray(angle, float)
     _check(component, np.all(np.isfinite(angle)), f"{what}: not finite")
-    _check(component, np.all((angle >= -math.pi) & (angle < math.pi)),
-           f"{what}: angle outside [-pi, pi) (got {angle[(angle < -math.pi) | (angle >= math.pi)][:3]})")
+    outside = angle[(angle < -math.pi) | (angle >= math.pi)]
+    _check(component, outside.size == 0, f"{what}: angle outside [-pi, pi) (got {outside[:3]})")
 
 
 def _fingerprint(path: Path) -> str:

@@ -26,10 +26,12 @@ def _check_event(component, event, previous_t: float, index: int) -> float:
     _check(component, isinstance(event, (OdometryEvent, ScanEvent)),
            f"{where}: {type(event).__name__} is not an OdometryEvent or ScanEvent")
     _check(component, math.isfinite(event.t), f"{where}: time not finite")
-    _check(component, event.t >= previous_t, f"{where}: time {event.t} goes backwards ({previous_t})")
+    _check(component, event.t >= previous_t,
+           f"{where}: time {event.t} goes backwards ({previous_t})")
     if isinstance(event, OdometryEvent):
         pose = np.asarray(event.pose, float)
-        _check(component, pose.shape == (3,) and np.all(np.isfinite(pose)), f"{where}: pose not 3 finite values")
+        _check(component, pose.shape == (3,) and np.all(np.isfinite(pose)),
+               f"{where}: pose not 3 finite values")
         _check_angle(component, pose[2:], f"{where}: odometry theta")
     else:
         _check(component, isinstance(event.scan, LaserScan), f"{where}: scan is not a LaserScan")
@@ -53,7 +55,8 @@ def check_log_reader(reader, path, *, compare_first: int = 200) -> dict:
     path = Path(path)
     before = _fingerprint(path)
     stream = reader.read(path)
-    _check(reader, iter(stream) is stream, "read() must return an iterator (stream), not a collection")
+    _check(reader, iter(stream) is stream,
+           "read() must return an iterator (stream), not a collection")
     counts, last, first = {"scans": 0, "odometry": 0}, -math.inf, []
     for i, event in enumerate(stream):
         last = _check_event(reader, event, last, i)
@@ -77,7 +80,8 @@ def check_log_reader(reader, path, *, compare_first: int = 200) -> dict:
 
 
 def _check_plan(component, plan, where: str):
-    _check(component, isinstance(plan, Plan), f"{where}: read() returned {type(plan).__name__}, not Plan")
+    _check(component, isinstance(plan, Plan),
+           f"{where}: read() returned {type(plan).__name__}, not Plan")
     seg = np.asarray(plan.segments)
     n = seg.shape[0]
     _check(component, seg.shape == (n, 2, 2) and np.all(np.isfinite(seg)),
@@ -106,7 +110,8 @@ def check_plan_reader(reader, path, options: PlanReadOptions | None = None) -> d
     _check_plan(reader, plan, str(path))
     _check(reader, _fingerprint(path) == before, f"{path}: read() modified the plan file")
     again = reader.read(path, options)
-    _check(reader, np.array_equal(plan.segments, again.segments), "two reads differ (not deterministic)")
+    _check(reader, np.array_equal(plan.segments, again.segments),
+           "two reads differ (not deterministic)")
     try:
         reader.read(path.parent / f"{path.name}.does-not-exist", options)
     except InputError:

@@ -7,7 +7,8 @@ import numpy as np
 from ..features import ObservedLines
 from ..geometry import angle_diff
 from ..scan import LaserScan
-from ._base import _check, _check_angle, _check_spd, _copy_scan, _same_scan, _scan_list, synthetic_scans
+from ._base import (_check, _check_angle, _check_spd, _copy_scan, _same_scan, _scan_list,
+                    synthetic_scans)
 
 __all__ = ["check_line_extractor", "check_scan_filter"]
 
@@ -24,7 +25,8 @@ def _check_observed(component, lines, scan: LaserScan, name: str):
     _check_spd(component, lines.covariance, f"{name}: (rho, alpha)")
     _check(component, np.all(lines.n_points >= 2), f"{name}: a line with fewer than 2 points")
     _check(component, lines.n_points.sum() <= n_valid + k,
-           f"{name}: lines use {lines.n_points.sum()} points but the scan has {n_valid} valid beams")
+           f"{name}: lines use {lines.n_points.sum()} points but the scan has {n_valid} "
+           "valid beams")
     for end in ("start", "end"):
         pts = getattr(lines, end)
         _check(component, np.all(np.isfinite(pts)), f"{name}: {end} not finite")
@@ -34,8 +36,8 @@ def _check_observed(component, lines, scan: LaserScan, name: str):
 
 
 def _same_lines(a: ObservedLines, b: ObservedLines) -> bool:
-    return len(a) == len(b) and all(np.array_equal(getattr(a, f), getattr(b, f))
-                                    for f in ("rho", "alpha", "covariance", "n_points", "start", "end"))
+    fields = ("rho", "alpha", "covariance", "n_points", "start", "end")
+    return len(a) == len(b) and all(np.array_equal(getattr(a, f), getattr(b, f)) for f in fields)
 
 
 def check_line_extractor(component, scans=None, *, expect_wall: bool = True) -> dict:
@@ -70,9 +72,11 @@ def check_line_extractor(component, scans=None, *, expect_wall: bool = True) -> 
     if scans is None and expect_wall:
         lines = component.extract(synthetic_scans()["single-wall"])
         hit = (np.abs(lines.rho - 2.0) < 0.05) & (np.abs(angle_diff(lines.alpha, 0.0)) < 0.05)
-        _check(component, np.any(hit), "single-wall: the wall at rho = 2 m, alpha = 0 was not found")
+        _check(component, np.any(hit),
+               "single-wall: the wall at rho = 2 m, alpha = 0 was not found")
     if scans is None:
-        _check(component, counts["no-returns"] == 0, "no-returns: lines from a scan without returns")
+        _check(component, counts["no-returns"] == 0,
+               "no-returns: lines from a scan without returns")
     return counts
 
 
@@ -105,7 +109,8 @@ def check_scan_filter(component, scans=None, motion=(0.5, 0.4)) -> dict:
             _check(component, np.all(np.isnan(r) | (np.isfinite(r) & (r > 0))),
                    f"{label}: rejected beams must be NaN (found 0, inf or negative ranges)")
             again = component.apply(scan, m) if m is not None else component.apply(scan)
-            _check(component, _same_scan(out, again), f"{label}: two calls differ (not deterministic)")
+            _check(component, _same_scan(out, again),
+                   f"{label}: two calls differ (not deterministic)")
             if m is None:
                 rejected[name] = int(np.count_nonzero(np.isnan(r)))
     return rejected

@@ -41,7 +41,8 @@ class RansacParams(BaseModel):
     threshold: float = Field(0.03, gt=0, description="inlier distance, metres")
     min_points: int = Field(6, ge=2, description="points a line needs")
     min_length: float = Field(0.3, ge=0, description="shortest line, metres")
-    max_gap: float = Field(0.4, gt=0, description="largest gap between neighbouring inliers, metres")
+    max_gap: float = Field(0.4, gt=0,
+                           description="largest gap between neighbouring inliers, metres")
     max_lines: int = Field(30, ge=1, description="lines per scan at most")
     sigma_range: float = Field(0.026, gt=0, description="range noise std, metres")
     sigma_bearing: float = Field(float(np.deg2rad(0.125)), ge=0,
