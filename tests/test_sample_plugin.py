@@ -11,6 +11,7 @@ tests (which call the conformance kit) pass in that environment.
 from __future__ import annotations
 
 import fcntl
+import importlib.util
 import json
 import math
 import os
@@ -25,6 +26,8 @@ import pytest
 from conftest import ROOT, run_cli
 
 PLUGIN_SRC = ROOT / "plugins" / "lfcs-ransac"
+#: A developer may have installed the plugin in the main environment too.
+MAIN_HAS_PLUGIN = importlib.util.find_spec("lfcs_ransac") is not None
 
 
 def _run(python, *args, cwd=None, env=None, timeout=240):
@@ -42,7 +45,7 @@ def _build_venv(where: Path) -> Path:
                                                                    "__pycache__"))
     python = venv / "bin" / "python"
     proc = _run(python, "-m", "pip", "install", "--no-deps", "--no-build-isolation",
-                "--no-index", "-q", str(src))
+                "--no-index", "--ignore-installed", "-q", str(src))
     assert proc.returncode == 0, proc.stderr[-3000:]
     return python
 
@@ -72,8 +75,8 @@ def test_installed_plugin_is_listed_with_its_distribution(venv_python):
     table = _run(venv_python, "-m", "lfcs.cli.main", "plugins")
     line = next(l for l in table.stdout.splitlines() if l.startswith("ransac "))
     assert "lfcs-ransac 0.1.0" in line and "extractors: ransac" in line
-    # the main environment does not have it: the venv's install is what provides it
-    assert "ransac" not in {r["plugin"] for r in json.loads(run_cli("plugins", "--json").out)}
+    if not MAIN_HAS_PLUGIN:  # the venv's install is what provides it
+        assert "ransac" not in {r["plugin"] for r in json.loads(run_cli("plugins", "--json").out)}
 
 
 def test_installed_plugin_can_be_blocked(venv_python):
@@ -115,6 +118,8 @@ def test_lfcs_run_with_the_plugin_named_in_the_config(venv_python, simulated_run
     assert sum(int(r[col["n_extracted"]]) for r in rows) >= 2 * n_scans
     last = rows[-1]
     assert math.hypot(float(last[1]) - final[0], float(last[2]) - final[1]) < 0.3
+    if MAIN_HAS_PLUGIN:
+        return
     # the same config in the main environment, where lfcs-ransac is not installed
     missing = run_cli("run", "--map", where / "room.json", "--log", where / "run.jsonl",
                       "--config", config, "--out", tmp_path / "other.csv", "-q")
