@@ -315,3 +315,17 @@ def test_synthetic_scans_are_seeded():
     a, b = kit.synthetic_scans(3), kit.synthetic_scans(3)
     assert all(np.array_equal(a[k].ranges, b[k].ranges, equal_nan=True) for k in a)
     assert not np.array_equal(a["room"].ranges, kit.synthetic_scans(4)["room"].ranges)
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", _builtin("extractors"))
+def test_builtin_extractors_pass_on_real_scans(name):
+    from itertools import islice
+
+    from lfcs.io.rosbag import read_bag
+
+    events = read_bag(shared_file("bags/intel.bag"))
+    scans = [e.scan for e in islice((e for e in events if isinstance(e, ScanEvent)), 60)]
+    events.close()
+    counts = kit.check_line_extractor(REGISTRIES.extractors.create(name), scans)
+    assert len(counts) == 60 and sum(counts.values()) > 60  # Intel's corridors have lines
