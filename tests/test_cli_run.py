@@ -25,6 +25,10 @@ def sim(tmp_path_factory):
     write_map(room, d / "room.json")
     write_jsonl_log(d / "run.jsonl", events)
     write_map(LineMap.empty(), d / "empty.json")
+    # the same room whose pillar is only 1 m tall
+    z = np.tile([-np.inf, np.inf], (len(room), 1))
+    z[4:] = (0.0, 1.0)
+    write_map(LineMap.from_faces(room.start, room.end, room.normal, z=z), d / "room_z.json")
     return d, truth, events
 
 
@@ -49,12 +53,15 @@ def test_run_writes_trajectory_png_and_summary(sim, tmp_path):
 
 def test_height_keeps_only_the_faces_at_that_height(sim, tmp_path):
     d, truth, _ = sim
-    out = tmp_path / "t.csv"
-    # every face of the simulated room spans all heights: -h has the same result
-    res = run_cli("run", "--map", d / "room.json", "--log", d / "run.jsonl", "--out", out,
-                  "--height", "1.8", "-q")
-    assert res.code == 0 and res.out == "", res
-    assert read_trajectory(out)["n_matched"].sum() > 0
+    matched = {}
+    for h in ("0.5", "1.8"):
+        out = tmp_path / f"t{h}.csv"
+        res = run_cli("run", "--map", d / "room_z.json", "--log", d / "run.jsonl", "--out", out,
+                      "--height", h, "-q", "--initial-pose", ",".join(map(str, truth[0])))
+        assert res.code == 0 and res.out == "", res
+        matched[h] = read_trajectory(out)["n_matched"]
+    # above the pillar's top its faces are not in the map: the pillar's lines stay unmatched
+    assert matched["1.8"].sum() < matched["0.5"].sum() and matched["1.8"].min() >= 1
 
 
 @pytest.mark.parametrize("config, needles", [
