@@ -91,11 +91,14 @@ def _grid_pairs(pts, cell):
     a, b = [], []
     for shift in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
         cells = np.floor(pts / cell + np.asarray(shift))
-        rank_x = np.unique(cells[:, 0], return_inverse=True)[1].ravel()
-        rank_y = np.unique(cells[:, 1], return_inverse=True)[1].ravel()
-        key = rank_x.astype(np.int64) * (int(rank_y.max()) + 1) + rank_y
-        order = np.argsort(key, kind="stable")
-        same = key[order][1:] == key[order][:-1]
+        cells -= cells.min(axis=0)
+        if (cells.max(axis=0) + 1).prod() < 2.0 ** 62:
+            key = (cells[:, 0] * (cells[:, 1].max() + 1) + cells[:, 1]).astype(np.int64)
+            order = np.argsort(key, kind="stable")
+            same = key[order][1:] == key[order][:-1]
+        else:  # a huge extent: sort on both cell coordinates
+            order = np.lexsort((cells[:, 1], cells[:, 0]))
+            same = np.all(cells[order][1:] == cells[order][:-1], axis=1)
         a.append(order[:-1][same])
         b.append(order[1:][same])
     return np.concatenate(a), np.concatenate(b)
@@ -169,9 +172,9 @@ def _canonical(plan: Plan):
     """Segments turned to their canonical direction, faces swapped with them."""
     theta, flip = canonical_direction(plan.segments)
     seg = np.where(flip[:, None, None], plan.segments[:, ::-1], plan.segments)
-    faces = np.asarray(plan.faces, dtype=object).copy()
-    swap = {"left": "right", "right": "left"}
-    faces[flip] = [swap.get(f, f) for f in faces[flip]]
+    faces = np.asarray(plan.faces, dtype=object)
+    left, right = faces == "left", faces == "right"
+    faces = np.where(flip & left, "right", np.where(flip & right, "left", faces)).astype(object)
     return seg, faces, theta
 
 

@@ -257,7 +257,15 @@ def _regions(pieces):
 
     if not len(pieces):
         return np.zeros(0, dtype=object)
-    return np.asarray(shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces))),
+    ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
+    alive = np.ones(len(pieces), bool)
+    for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
+        degree = np.bincount(ids[alive].ravel(), minlength=int(ids.max()) + 1)
+        dead = alive & (degree[ids].min(axis=1) <= 1)
+        if not dead.any():
+            break
+        alive &= ~dead
+    return np.asarray(shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces[alive]))),
                       dtype=object)
 
 
@@ -298,9 +306,14 @@ def locate_points(regions, points):
 
 def _vertex_ids(points):
     """Integer id per point, equal exactly when the coordinates are equal."""
-    rank_x = np.unique(points[:, 0], return_inverse=True)[1].ravel().astype(np.int64)
-    rank_y = np.unique(points[:, 1], return_inverse=True)[1].ravel()
-    return rank_x * (int(rank_y.max()) + 1) + rank_y
+    if not len(points):
+        return np.zeros(0, np.int64)
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    sorted_pts = points[order]
+    new = np.r_[True, np.any(sorted_pts[1:] != sorted_pts[:-1], axis=1)]
+    ids = np.empty(len(points), np.int64)
+    ids[order] = np.cumsum(new) - 1
+    return ids
 
 
 def _ring_edges(regions):
