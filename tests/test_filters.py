@@ -157,3 +157,28 @@ def test_deskew_component_uses_motion(scan_filters):
     ok = np.isfinite(fixed.ranges) & (fixed.ranges < 20.0)
     np.testing.assert_allclose(wall_x_of(fixed)[ok], 2.0, atol=1e-9)
     np.testing.assert_array_equal(comp.apply(scan).ranges, scan.ranges)  # no motion known
+
+
+@settings(max_examples=60, deadline=None)
+@given(rho=st.floats(0.5, 5.0), alpha=st.floats(-math.pi, math.pi), v=st.floats(-1.5, 1.5),
+       omega=st.floats(-2.0, 2.0), step_deg=st.floats(0.25, 1.0), fov=st.floats(0.2, 1.0),
+       angle_min=st.floats(-math.pi, math.pi), clockwise=st.booleans())
+def test_deskew_any_wall_any_twist(rho, alpha, v, omega, step_deg, fov, angle_min, clockwise):
+    """Any straight wall, any constant twist, either scan direction: every beam inside a
+    run of valid beams lies back on the wall (away from grazing incidence)."""
+    inc = math.radians(step_deg) * (-1 if clockwise else 1)
+    n = max(int(fov * 360 / step_deg), 3)
+    dt = 0.02 / n
+    heading = sweep_poses(dt * np.arange(n), v, omega)
+    u = np.array([math.cos(alpha), math.sin(alpha)])
+    h = heading[:, 2] + angle_min + inc * np.arange(n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = (rho - heading[:, :2] @ u) / (np.cos(h) * u[0] + np.sin(h) * u[1])
+    scan = LaserScan(np.where((r > 0) & (r < 30), r, np.nan), angle_min, inc, 0.0, 30.0, 0.0, dt)
+    fixed = deskew(scan, v, omega)
+    ok = fixed.valid()
+    points = np.zeros((n, 2))
+    points[ok] = fixed.points()
+    interior = ok & np.r_[False, ok[:-1]] & np.r_[ok[1:], False]
+    interior &= np.nan_to_num(fixed.ranges, nan=np.inf) < 2.5 * rho
+    np.testing.assert_allclose(points[interior] @ u, rho, atol=1e-7)
