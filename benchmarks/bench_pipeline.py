@@ -119,22 +119,36 @@ def time_front_end(regs, events):
 
 
 def time_matched_overhead(regs, repeats):
-    """Per-scan cost of prediction + matching + updates when lines do match.
+    """Per-scan cost of matching + sequential updates when lines do match.
 
-    A simulated room run (:mod:`lfcs.simulate`, several matched lines per
-    scan); the front end (filters + extraction) is timed alone and subtracted.
+    A simulated room run (:mod:`lfcs.simulate`): lines are extracted once,
+    then only ``matcher.match`` and ``ekf.update_indexed`` are timed, at the
+    true poses with a typical covariance.
     """
     from lfcs import simulate as sm
+    from lfcs.ekf import line_table, update_indexed
     from lfcs.scan import ScanEvent
 
     rng = np.random.default_rng(0)
     room = sm.room_map()
     path = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6), (2, 6), (2, 2)], step=0.05)
     events, truth = sm.simulate_log(room, path, sm.drifting_odometry(path, rng=rng), rng=rng)
-    t_all, st = time_run(regs, room, events, truth[0], repeats)
-    t_front = min(time_front_end(regs, events) for _ in range(repeats))
-    n = sum(1 for e in events if isinstance(e, ScanEvent))
-    return n, st.mean_matched, 1e6 * (t_all - t_front) / n
+    extractor = regs.extractors.create("split-and-merge")
+    matcher = regs.matchers.create("mahalanobis-nn")
+    prepared, table = matcher.prepare(room), line_table(room.rho, room.alpha, room.covariance)
+    observed = [extractor.extract(e.scan) for e in events if isinstance(e, ScanEvent)]
+    P = np.diag([1e-3, 1e-3, 1e-4])
+    best, matched = np.inf, 0
+    for _ in range(repeats):
+        matched = 0
+        t0 = time.perf_counter()
+        for obs, pose in zip(observed, truth):
+            oi, mi = matcher.match(prepared, obs, pose, P)
+            update_indexed(pose, P, obs.rho, obs.alpha, obs.covariance, oi, table, mi,
+                           threshold=9.21, precise_first=True)
+            matched += len(oi)
+        best = min(best, time.perf_counter() - t0)
+    return len(observed), matched / len(observed), 1e6 * best / len(observed)
 
 
 def main(argv=None):
@@ -167,8 +181,8 @@ def main(argv=None):
           f"matching, updates and bookkeeping: {1e6 * (t_small - t_front) / n_scans:.1f} us/scan "
           f"(100 lines), {1e6 * (t_big - t_front) / n_scans:.1f} us/scan (10,000 lines)")
     n_sim, matched, overhead = time_matched_overhead(regs, args.repeats)
-    print(f"simulated room, {n_sim} scans, {matched:.2f} matched lines/scan: prediction + "
-          f"matching + updates + bookkeeping {overhead:.1f} us/scan")
+    print(f"simulated room, {n_sim} scans, {matched:.2f} matched lines/scan: matching + "
+          f"sequential updates {overhead:.1f} us/scan")
     print(f"target >= 3000 scans/s with 100 lines: "
           f"{'met' if n_scans / t_small >= 3000 else 'NOT met'}")
     return 0

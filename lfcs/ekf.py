@@ -29,6 +29,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .gating import mahalanobis2, mahalanobis2_2x2
 from .geometry import lines_to_frame, lines_to_frame_jacobians, wrap_angle
 
 __all__ = [
@@ -261,8 +262,6 @@ def _batch(x, P, z, R, map_rho, map_alpha, map_cov, offset, threshold, accept):
     R_tot = R + J @ map_cov @ np.swapaxes(J, 1, 2)
     S_each = H @ P @ H.transpose(0, 2, 1) + R_tot
     nu_each = line_residual(z, h)
-    from .gating import mahalanobis2, mahalanobis2_2x2
-
     d2 = mahalanobis2_2x2(nu_each, S_each)
     if accept is None:
         ok = d2 <= threshold
