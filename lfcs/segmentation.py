@@ -16,8 +16,9 @@ One call per scan does, without leaving compiled code:
    from the chord of its end points while that distance exceeds both the
    threshold and ``split_sigmas`` deviations of that point's own noise (an
    explicit stack, not recursion); the split point joins neither part, and
-   end points farther than that from the part's fitted line are trimmed
-   (corners that a chord split left behind);
+   up to two end points per side farther than ``split_sigmas`` deviations
+   from the part's fitted line are trimmed (corner points of the
+   neighbouring wall that a chord split left behind);
 6. **fit** -- weighted ML fit of each line, the same estimator as
    :func:`lfcs.linefit.fit_lines` (TLS start, Fisher-scoring steps on the
    concentrated likelihood) and the covariance of
@@ -234,22 +235,28 @@ def _fit(px, py, q11, q12, q22, a, b, iterations):
 
 @njit(cache=True)
 def _off_line(px, py, q11, q12, q22, i, rho, alpha, thr, n_sigma):
-    """Whether point ``i`` lies beyond ``thr`` and ``n_sigma`` deviations from a line."""
+    """Whether point ``i`` lies beyond ``n_sigma`` deviations of its noise from a line
+    (beyond ``thr`` when ``n_sigma`` is 0)."""
     c, s = math.cos(alpha), math.sin(alpha)
     dist = abs(px[i] * c + py[i] * s - rho)
+    if n_sigma <= 0:
+        return dist > thr
     q = q11[i] * c * c + 2.0 * q12[i] * c * s + q22[i] * s * s
-    return dist > thr and dist > n_sigma * math.sqrt(max(q, 0.0))
+    return dist > n_sigma * math.sqrt(max(q, 0.0))
 
 
 @njit(cache=True)
 def _trim(px, py, q11, q12, q22, a, b, rho, alpha, thr, n_sigma, min_points):
-    """Drop end points off the fitted line (corner points a chord split left behind)."""
+    """Drop up to 2 end points per side that are off the fitted line (the points of the
+    neighbouring wall that a chord split leaves at a corner)."""
     m = px.shape[0]
-    while b - a > min_points and _off_line(px, py, q11, q12, q22, a % m, rho, alpha, thr, n_sigma):
-        a += 1
-    while b - a > min_points and _off_line(px, py, q11, q12, q22, (b - 1) % m, rho, alpha, thr,
-                                           n_sigma):
-        b -= 1
+    for _ in range(2):
+        if b - a > min_points and _off_line(px, py, q11, q12, q22, a % m, rho, alpha, thr,
+                                            n_sigma):
+            a += 1
+        if b - a > min_points and _off_line(px, py, q11, q12, q22, (b - 1) % m, rho, alpha,
+                                            thr, n_sigma):
+            b -= 1
     return a, b
 
 

@@ -205,9 +205,9 @@ def test_every_tenth_intel_scan_extracts():
 def test_rotating_a_360_scan_rotates_its_lines(shift, door):
     """Rolling a 360 deg scan by k beams is the scene turned by -k steps: same lines, alpha - k dphi.
 
-    Equal to 1e-4: exact ties of the farthest point (a chord parallel to a wall)
-    break differently after rotation, and a corner point within the split
-    distance of a wall may then join it.
+    Equal to 1e-5 (all 720 shifts: 3.4e-6): exact ties of the farthest point
+    (a chord parallel to a wall) break differently after rotation, and a
+    corner point within the noise of a wall may then join it.
     """
     walls = [[-2.3, -1.7, 3.1, -1.7], [3.1, -1.7, 3.1, 2.6], [3.1, 2.6, -2.3, 2.6],
              [-2.3, 2.6, -2.3, -1.7]]  # no corner on a beam: no ties in the farthest point
@@ -219,5 +219,5 @@ def test_rotating_a_360_scan_rotates_its_lines(shift, door):
     assert len(rolled) == len(base)
     turned = angle_diff(base.alpha, shift * scan.angle_increment)
     for rho, alpha in zip(rolled.rho, rolled.alpha):
-        match = np.abs(angle_diff(turned, alpha)) < 1e-4
-        assert match.any() and np.min(np.abs(base.rho[match] - rho)) < 1e-4
+        match = np.abs(angle_diff(turned, alpha)) < 1e-5
+        assert match.any() and np.min(np.abs(base.rho[match] - rho)) < 1e-5
