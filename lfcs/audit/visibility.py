@@ -49,6 +49,7 @@ OCCLUSION = ("all", "front")
 _FACE_EPS = 1e-9     # metres: a cell this close to a face's line sees neither side
 _SPLIT_EPS = 1e-9    # segment parameter: splits closer to an end are ignored
 _FRONT_BIAS = 1e-9   # relative depth bias: a front face wins a tie with a back face
+_ANGLE_EPS = 1e-10   # radians: narrower elementary intervals are rounding slivers
 
 
 @dataclass(frozen=True)
@@ -296,7 +297,7 @@ def _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, alpha)
     n_pieces = rho_f.shape[1]
     left, right = sorted_events[:, :-1], sorted_events[:, 1:]
     with np.errstate(invalid="ignore"):
-        width_ok = (right > left) & np.isfinite(right)
+        width_ok = (right - left > _ANGLE_EPS) & np.isfinite(right)
         mid = np.where(width_ok, 0.5 * (left + right), 0.0)
     width_ok = np.concatenate([width_ok, np.zeros((n_cells, 1), bool)], axis=1).ravel()
     mid = np.concatenate([mid, np.zeros((n_cells, 1))], axis=1).ravel()
@@ -326,15 +327,19 @@ def _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, alpha)
 
 def _merge_intervals(cell, parent, left, right):
     """Merge runs of contiguous intervals of one line; also across +-pi."""
+    if cell.size == 0:
+        return cell, parent, left, right, np.zeros(0, np.int64)
     new = np.ones(cell.size, bool)
-    new[1:] = (cell[1:] != cell[:-1]) | (parent[1:] != parent[:-1]) | (left[1:] != right[:-1])
+    new[1:] = ((cell[1:] != cell[:-1]) | (parent[1:] != parent[:-1])
+               | (left[1:] - right[:-1] > _ANGLE_EPS))
     first = np.flatnonzero(new)
     last = np.r_[first[1:], cell.size] - 1
     cell, parent, start, end = cell[first], parent[first], left[first], right[last]
     if cell.size:
         head = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
         tail = np.r_[head[1:], cell.size] - 1
-        join = ((head != tail) & (start[head] == -np.pi) & (end[tail] == np.pi)
+        join = ((head != tail) & (start[head] <= -np.pi + _ANGLE_EPS)
+                & (end[tail] >= np.pi - _ANGLE_EPS)
                 & (parent[head] == parent[tail]))
         end[tail[join]] = end[head[join]] + 2 * np.pi
         keep = np.ones(cell.size, bool)
