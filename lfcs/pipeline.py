@@ -246,11 +246,18 @@ class Pipeline:
 
     def _predict(self, pose, P, odom_from, odom_to, t):
         try:
-            return self.motion[3].predict(pose, P, odom_from, odom_to)
+            new_pose, new_P = self.motion[3].predict(pose, P, odom_from, odom_to)
         except LfcsError:
             raise
         except Exception as exc:
             raise _plugin_error(self.motion[:3], exc, t) from exc
+        if not (math.isfinite(new_pose[0]) and math.isfinite(new_pose[1])
+                and math.isfinite(new_pose[2])):
+            plugin, name, kind = self.motion[:3]
+            raise PluginError(plugin, f"{kind} {name!r} returned a non-finite pose "
+                                      f"{tuple(new_pose)} (scan at t={t:.6f} s; odometry "
+                                      f"{tuple(odom_from)} -> {tuple(odom_to)})")
+        return new_pose, new_P
 
     def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor):
         """Filter, extract, match, gate and update for one scan."""

@@ -1,6 +1,5 @@
 """``lfcs run`` through the CLI: outputs, summaries, bad input, real logs."""
 
-import sys
 
 import numpy as np
 import pytest

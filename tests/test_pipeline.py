@@ -12,7 +12,7 @@ from lfcs.gating import chi2_quantile
 from lfcs.motion import DiffDriveParams
 from lfcs.pipeline import Pipeline, guarded_events
 from lfcs.plugins import load_registries
-from lfcs.scan import LaserScan, OdometryEvent, ScanEvent
+from lfcs.scan import OdometryEvent, ScanEvent
 
 ROOM = sm.room_map()
 PATH = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6), (2, 6)], step=0.05)
