@@ -43,6 +43,15 @@ def _with_rejected(scan: LaserScan, rejected: np.ndarray) -> LaserScan:
     return scan.with_ranges(ranges)
 
 
+def _usable(scan: LaserScan, min_range: float = 0.0, max_range: float = np.inf) -> np.ndarray:
+    """``scan.valid()`` intersected with ``[min_range, max_range]`` (NaN compares False)."""
+    r = scan.ranges
+    lo, hi = max(min_range, scan.range_min), min(max_range, scan.range_max)
+    keep = (r > 0) & (r >= lo)
+    keep &= (r <= hi) if hi < np.inf else (r < np.inf)
+    return keep
+
+
 def range_gate(scan: LaserScan, min_range: float = 0.0, max_range: float = np.inf) -> LaserScan:
     """Reject beams that are invalid or outside ``[min_range, max_range]``.
 
@@ -58,14 +67,15 @@ def range_gate(scan: LaserScan, min_range: float = 0.0, max_range: float = np.in
     LaserScan
         A copy with rejected beams (also zero, NaN and inf ranges) set to NaN.
     """
-    with np.errstate(invalid="ignore"):
-        keep = scan.valid() & (scan.ranges >= min_range) & (scan.ranges <= max_range)
-    return _with_rejected(scan, ~keep)
+    keep = _usable(scan, min_range, max_range)
+    return scan.with_ranges(np.where(keep, scan.ranges, np.nan))
 
 
-def _padded_windows(values: np.ndarray, half_width: int) -> np.ndarray:
-    padded = np.pad(values, half_width, constant_values=np.nan)
-    return np.lib.stride_tricks.sliding_window_view(padded, 2 * half_width + 1)
+def _padded_windows(values: np.ndarray, half_width: int, fill) -> np.ndarray:
+    """Rows ``values[i - half_width : i + half_width + 1]`` (``fill`` past the ends)."""
+    edge = np.full(half_width, fill, dtype=values.dtype)
+    padded = np.concatenate([edge, values, edge])
+    return padded[np.arange(values.size)[:, None] + np.arange(2 * half_width + 1)]
 
 
 def median_outliers(scan: LaserScan, half_width: int = 2, max_deviation: float = 0.3,
@@ -88,29 +98,16 @@ def median_outliers(scan: LaserScan, half_width: int = 2, max_deviation: float =
         A copy with outliers and invalid beams set to NaN.  A beam whose
         window holds no other valid beam is kept when valid (no evidence).
     """
-    valid = scan.valid()
-    r = np.where(valid, scan.ranges, np.nan)
-    windows = _padded_windows(r, int(half_width))
-    with np.errstate(all="ignore"), _quiet_nanmedian():
-        median = np.nanmedian(windows, axis=1)
-    allowed = max_deviation + relative * np.abs(median)
-    with np.errstate(invalid="ignore"):
-        outlier = np.abs(r - median) > allowed
-    return _with_rejected(scan, ~valid | outlier)
-
-
-class _quiet_nanmedian:
-    """Silence numpy's "All-NaN slice" warning inside a block."""
-
-    def __enter__(self):
-        import warnings
-
-        self._ctx = warnings.catch_warnings()
-        self._ctx.__enter__()
-        warnings.simplefilter("ignore", RuntimeWarning)
-
-    def __exit__(self, *exc):
-        return self._ctx.__exit__(*exc)
+    valid = _usable(scan)
+    hw = int(half_width)
+    r = np.where(valid, scan.ranges, np.inf)  # invalid beams sort last in each window
+    windows = np.sort(_padded_windows(r, hw, np.inf), axis=1)
+    count = _padded_windows(valid, hw, False).sum(axis=1)
+    rows = np.arange(r.size)
+    count = np.maximum(count, 1)
+    median = 0.5 * (windows[rows, (count - 1) // 2] + windows[rows, count // 2])
+    outlier = np.abs(scan.ranges - median) > max_deviation + relative * median
+    return scan.with_ranges(np.where(valid & ~outlier, scan.ranges, np.nan))
 
 
 def isolated_outliers(scan: LaserScan, max_distance: float = 0.1, spacing_factor: float = 3.0,
@@ -139,7 +136,7 @@ def isolated_outliers(scan: LaserScan, max_distance: float = 0.1, spacing_factor
     LaserScan
         A copy with isolated and invalid beams set to NaN.
     """
-    valid = scan.valid()
+    valid = _usable(scan)
     r = np.where(valid, scan.ranges, np.nan)
     b = scan.bearings
     x, y = r * np.cos(b), r * np.sin(b)
@@ -147,9 +144,8 @@ def isolated_outliers(scan: LaserScan, max_distance: float = 0.1, spacing_factor
     step = abs(scan.angle_increment)
     for k in range(1, int(half_width) + 1):
         d = np.hypot(x[k:] - x[:-k], y[k:] - y[:-k])
-        with np.errstate(invalid="ignore"):
-            ok_fwd = d <= max_distance + spacing_factor * r[:-k] * step * k
-            ok_bwd = d <= max_distance + spacing_factor * r[k:] * step * k
+        ok_fwd = d <= max_distance + spacing_factor * r[:-k] * step * k
+        ok_bwd = d <= max_distance + spacing_factor * r[k:] * step * k
         close[:-k] += ok_fwd
         close[k:] += ok_bwd
     return _with_rejected(scan, ~valid | (close < min_neighbours))
@@ -177,47 +173,46 @@ def sweep_poses(times, v: float, omega: float) -> np.ndarray:
     return np.stack([v * np.sin(theta) / omega, v * (1.0 - np.cos(theta)) / omega, theta], -1)
 
 
-def _moved_points(scan: LaserScan, v: float, omega: float, reference: float):
-    """Beam points in the reference frame and their unwrapped bearings."""
-    n = len(scan)
-    times = scan.time_increment * np.arange(n) - reference
-    pose = sweep_poses(times, v, omega)
-    r = np.where(scan.valid(), scan.ranges, np.nan)
-    heading = scan.bearings + pose[:, 2]
-    px = pose[:, 0] + r * np.cos(heading)
-    py = pose[:, 1] + r * np.sin(heading)
-    # bearing of the moved point, continuous with the beam's own bearing
-    along = r + pose[:, 0] * np.cos(heading) + pose[:, 1] * np.sin(heading)
-    across = -pose[:, 0] * np.sin(heading) + pose[:, 1] * np.cos(heading)
-    bearing = heading + np.arctan2(across, along)
-    return px, py, bearing
+def _moved_points(scan: LaserScan, bearings, v: float, omega: float, reference: float):
+    """Indices of the valid beams, their points in the reference frame and the
+    points' bearings (unwrapped, continuous with the beams' own)."""
+    idx = np.flatnonzero(_usable(scan))
+    pose = sweep_poses(scan.time_increment * idx - reference, v, omega)
+    r = scan.ranges[idx]
+    heading = bearings[idx] + pose[:, 2]
+    c, s = np.cos(heading), np.sin(heading)
+    px, py = pose[:, 0] + r * c, pose[:, 1] + r * s
+    along = r + pose[:, 0] * c + pose[:, 1] * s
+    across = pose[:, 1] * c - pose[:, 0] * s
+    return idx, px, py, heading + np.arctan2(across, along)
 
 
-def _resample(scan: LaserScan, px, py, bearing, max_gap: float, gap_ratio: float) -> np.ndarray:
+def _resample(scan: LaserScan, bearings, idx, x, y, bearing, max_gap: float,
+              gap_ratio: float) -> np.ndarray:
     """Ranges on the scan's bearing grid from moved points (see module doc)."""
     sign = 1.0 if scan.angle_increment >= 0 else -1.0
-    grid = sign * scan.bearings
+    grid = sign * bearings
     out = np.full(len(scan), np.nan)
-    idx = np.flatnonzero(np.isfinite(px) & np.isfinite(py))
     if idx.size == 0:
         return out
-    key, x, y = sign * bearing[idx], px[idx], py[idx]
+    key = sign * bearing
     keys = np.maximum.accumulate(key)  # searchsorted needs a sorted array
     a = np.clip(np.searchsorted(keys, grid, side="right") - 1, 0, max(idx.size - 2, 0))
     b = np.minimum(a + 1, idx.size - 1)
-    ra, rb = np.hypot(x[a], y[a]), np.hypot(x[b], y[b])
-    ux, uy = np.cos(scan.bearings), np.sin(scan.bearings)
-    dx, dy = x[b] - x[a], y[b] - y[a]
-    with np.errstate(all="ignore"):
-        s = -(ux * y[a] - uy * x[a]) / (ux * dy - uy * dx)
-        chord = ux * (x[a] + s * dx) + uy * (y[a] + s * dy)
-    allowed = max_gap + gap_ratio * np.minimum(ra, rb)
-    pair = (idx[b] - idx[a] == 1) & (key[b] > key[a]) & (np.abs(ra - rb) <= allowed)
-    smooth = pair & (s >= -1e-9) & (s <= 1 + 1e-9) & (key[a] <= grid) & (grid <= key[b])
-    gap_a, gap_b = np.abs(key[a] - grid), np.abs(key[b] - grid)
-    nearest = np.where(gap_a <= gap_b, ra, rb)
+    dist = np.hypot(x, y)
+    ra, rb = dist[a], dist[b]
+    ux, uy = np.cos(bearings), np.sin(bearings)
+    xa, ya, dx, dy = x[a], y[a], x[b] - x[a], y[b] - y[a]
+    den = ux * dy - uy * dx
+    s = np.divide(uy * xa - ux * ya, den, out=np.full(den.shape, np.nan), where=den != 0)
+    chord = ux * (xa + s * dx) + uy * (ya + s * dy)
+    ka, kb = key[a], key[b]
+    continuous = np.abs(ra - rb) <= max_gap + gap_ratio * np.minimum(ra, rb)
+    pair = (idx[b] - idx[a] == 1) & (kb > ka) & continuous
+    smooth = pair & (s >= -1e-9) & (s <= 1 + 1e-9) & (ka <= grid) & (grid <= kb)
+    gap_a, gap_b = np.abs(ka - grid), np.abs(kb - grid)
     close = np.minimum(gap_a, gap_b) <= 0.5 * abs(scan.angle_increment)
-    out[close] = nearest[close]
+    out[close] = np.where(gap_a <= gap_b, ra, rb)[close]
     out[smooth] = chord[smooth]
     out[~(out > 0)] = np.nan
     return out
@@ -249,12 +244,13 @@ def deskew(scan: LaserScan, v: float, omega: float, *, reference: str = "first",
         invalid beams are set to NaN.
     """
     if scan.time_increment == 0.0 or (v == 0.0 and omega == 0.0) or len(scan) < 2:
-        return _with_rejected(scan, ~scan.valid())
+        return range_gate(scan)
     index = {"first": 0.0, "middle": 0.5 * (len(scan) - 1), "last": float(len(scan) - 1)}
     if reference not in index:
         raise ValueError(f"reference must be first, middle or last, not {reference!r}")
     ref_time = index[reference] * scan.time_increment
-    px, py, bearing = _moved_points(scan, float(v), float(omega), ref_time)
-    ranges = _resample(scan, px, py, bearing, max_gap, gap_ratio)
+    bearings = scan.bearings
+    moved = _moved_points(scan, bearings, float(v), float(omega), ref_time)
+    ranges = _resample(scan, bearings, *moved, max_gap, gap_ratio)
     return LaserScan(ranges, scan.angle_min, scan.angle_increment, scan.range_min,
                      scan.range_max, scan.stamp + ref_time, 0.0)
