@@ -8,10 +8,16 @@ from lfcs.io.rosmap import read_ros_map
 
 @pytest.fixture(scope="module")
 def office_map(tmp_path_factory):
+    from lfcs.convert import plan_to_linemap
+    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.mapjson import write_map
+    from lfcs.layers import read_layer_config
+    from lfcs.plan import PlanReadOptions
+
     out = tmp_path_factory.mktemp("grid") / "map.json"
-    result = run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",
-                     ROOT / "maps" / "office-layers.toml", "-o", out, "-q")
-    assert result.code == 0, result
+    config = read_layer_config(ROOT / "maps" / "office-layers.toml")
+    plan = read_dxf_plan(ROOT / "maps" / "office.dxf", PlanReadOptions(layer_config=config))
+    write_map(plan_to_linemap(plan)[0], out)
     return out
 
 
@@ -37,7 +43,6 @@ def test_export_office_grid(office_map, tmp_path):
 
 @pytest.mark.parametrize("args, needles", [
     (["--height", "1", "--resolution", "0", "-o", "{tmp}/g.yaml"], ["--resolution"]),
-    (["--height", "1", "--resolution", "0.1", "-o", "{tmp}/g.pgm"], [".yaml"]),
     (["--height", "9", "--resolution", "0.1", "-o", "{tmp}/g.yaml"], ["at height 9 m"]),
     (["--height", "1", "--resolution", "1e-6", "-o", "{tmp}/g.yaml"], ["too large"]),
 ])

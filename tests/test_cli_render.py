@@ -7,8 +7,14 @@ SEGMENTS = ROOT / "maps" / "office-segments.json"
 
 @pytest.fixture(scope="module")
 def map_file(tmp_path_factory):
+    from lfcs.convert import plan_to_linemap
+    from lfcs.io.mapjson import write_map
+    from lfcs.io.segments_json import read_segments_json
+    from lfcs.plan import PlanReadOptions
+
     out = tmp_path_factory.mktemp("render") / "map.json"
-    assert run_cli("convert", SEGMENTS, "--layers", "walls,furniture", "-o", out, "-q").code == 0
+    plan = read_segments_json(SEGMENTS, PlanReadOptions(layers=["walls", "furniture"]))
+    write_map(plan_to_linemap(plan)[0], out)
     return out
 
 
@@ -23,9 +29,12 @@ def test_png_and_svg(map_file, tmp_path):
 
 
 def test_svg_is_reproducible(map_file, tmp_path):
+    from lfcs.cli.render import _draw
+    from lfcs.io.mapjson import read_map
+
     a, b = tmp_path / "a.svg", tmp_path / "b.svg"
-    run_cli("render", map_file, "-o", a)
-    run_cli("render", map_file, "-o", b)
+    for out in (a, b):
+        _draw(read_map(map_file), out, "svg", "layer", True, 100, map_file, None)
     assert a.read_bytes() == b.read_bytes()
 
 

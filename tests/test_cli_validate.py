@@ -6,8 +6,12 @@ MAPS = ROOT / "maps"
 
 
 def test_ok_lines(tmp_path):
+    from lfcs.convert import plan_to_linemap
+    from lfcs.io.mapjson import write_map
+    from lfcs.io.segments_json import read_segments_json
+
     out = tmp_path / "map.json"
-    assert run_cli("convert", MAPS / "office-segments.json", "-o", out, "-q").code == 0
+    write_map(plan_to_linemap(read_segments_json(MAPS / "office-segments.json"))[0], out)
     cases = {out: "lfcs map, 11 lines", MAPS / "office-segments.json": "segments plan, 8 segments",
              MAPS / "office-layers.toml": "layer config, 6 rule(s)",
              MAPS / "office.dxf": "plan, "}

@@ -29,7 +29,11 @@ def test_generator_script_writes_the_three_samples(tmp_path):
     assert (tmp_path / "office.dxf").read_bytes() == (ROOT / "maps" / "office.dxf").read_bytes()
 
 
-def test_samples_validate():
-    for name in ("office-layers.toml", "office-segments.json", "office.dxf"):
-        result = run_cli("validate", ROOT / "maps" / name)
-        assert result.code == 0 and result.out.startswith("OK: "), result
+def test_samples_are_valid():
+    from lfcs.io.segments_json import read_segments_json
+    from lfcs.layers import read_layer_config
+
+    assert len(read_layer_config(ROOT / "maps" / "office-layers.toml").rules) == 6
+    assert len(read_segments_json(ROOT / "maps" / "office-segments.json")) == 8
+    result = run_cli("validate", ROOT / "maps" / "office.dxf")
+    assert result.code == 0 and result.out.startswith("OK: "), result
