@@ -213,3 +213,12 @@ def test_real_plans(tmp_path, name):
     one_sided = float(np.sum(m.lengths[~m.two_sided]) / np.sum(m.lengths))
     assert rules["solid-boundary"] > 0 and 0.0 < one_sided < 1.0
     assert f"{100 * one_sided:.0f}% of face length one-sided" in result.err
+
+
+def test_real_plan_with_a_wrong_unit_warns_and_names_the_likely_unit(tmp_path):
+    plan = shared_file("dxf/hal9k-hackerspace.dxf")  # drawn in cm
+    out = tmp_path / "m.json"
+    result = run_cli("convert", plan, "--units", "m", "-o", out, "-q")
+    assert result.code == 0, result
+    warnings = [l for l in result.err.splitlines() if "warning" in l]
+    assert warnings and any("'cm'" in l or " cm" in l for l in warnings), result.err

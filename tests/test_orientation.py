@@ -150,3 +150,30 @@ def test_unclosed_double_line_wall_faces_away_from_its_partner():
     assert len(faces) == 4 and faces.two_sided.all()
     off, _ = orient_plan(Plan.from_segments(seg), max_pair_gap=0)
     assert len(off) == 4
+
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.05, 0.5), st.floats(3.0, 20.0), st.floats(-np.pi, np.pi),
+       st.floats(-50, 50), st.floats(-50, 50))
+def test_any_thin_wall_faces_outwards(width, length, angle, x, y):
+    c, s = np.cos(angle), np.sin(angle)
+    local = np.array(ring(0, 0, length, width), float)
+    seg = local @ np.array([[c, s], [-s, c]]) + [x, y]
+    faces, rep = orient_plan(Plan.from_segments(seg))
+    centre = np.array([x, y]) + np.array([[c, s], [-s, c]]).T @ [length / 2, width / 2]
+    assert len(faces) == 4 and not faces.two_sided.any()
+    assert normals_outward(faces, centre).all()
+    assert np.allclose(faces.normal, left_normal(faces))
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(2.0, 15.0), st.floats(2.0, 15.0), st.floats(-20, 20), st.floats(-20, 20))
+def test_any_single_line_room_gives_both_faces_of_each_wall(w, h, x, y):
+    faces, rep = orient_plan(Plan.from_segments(ring(x, y, x + w, y + h)))
+    assert len(faces) == 8 and faces.two_sided.all()
+    out = normals_outward(faces, (x + w / 2, y + h / 2))
+    assert out.sum() == 4 and np.isclose(rep.lengths["two-sided"], 4 * (w + h))
