@@ -9,15 +9,15 @@ Free space is found from the map with shapely:
    falls in, a point just in front votes "free".  Faces of walls drawn as one
    line (``two_sided``) only vote "free": both their sides are free.
 2. **Enclosure** ("inside the outer walls", from the faces at every height
-   so that it is one region for all heights): door and window gaps are closed
-   by dilating the lines by ``door_gap / 2``; the holes of that dilation,
-   dilated back, are the enclosed spaces.  Those holding more "free" than
-   "solid" votes are kept.  With none found (an open pavilion), the convex
-   hull of the map is used, and :attr:`FreeSpace.source` says so.
+   so that it is one region for all heights): the lines dilated by
+   ``door_gap / 2`` (which closes door and window gaps up to ``door_gap``),
+   with their holes filled, eroded back by as much.  When nothing is enclosed
+   (an open pavilion) the convex hull of the map is used, and
+   :attr:`FreeSpace.source` says so.
 3. ``free = enclosed - solids - lines.buffer(clearance)``.
 
-Instead of the enclosure the caller may give a polygon or seed points (the
-enclosed spaces containing a seed).  Cells are the centres of a square grid
+Instead of the enclosure the caller may give a polygon; seed points keep the
+connected parts of the free space that contain one.  Cells are the centres of a square grid
 of pitch ``resolution`` aligned on multiples of it (so translating the map
 by whole cells translates the cells).
 """
@@ -93,20 +93,21 @@ def solid_polygons(linemap: LineMap):
     return polygons[_votes(polygons, linemap) < 0]
 
 
-def _enclosed(linemap: LineMap, door_gap: float, seeds):
-    """Enclosed spaces (door gaps closed), filtered by votes or seeds."""
-    walls = shapely.buffer(shapely.union_all(_lines(linemap)), door_gap / 2.0, quad_segs=4)
-    holes = [shapely.Polygon(ring) for part in shapely.get_parts(walls)
-             for ring in part.interiors]
-    if not holes:
-        return []
-    spaces = shapely.buffer(np.array(holes, dtype=object), door_gap / 2.0, quad_segs=4)
-    if seeds is not None:
-        pts = shapely.points(np.asarray(seeds, float).reshape(-1, 2))
-        keep = np.array([shapely.intersects(h, pts).any() for h in spaces], bool)
-    else:
-        keep = _votes(spaces, linemap) > 0
-    return list(spaces[keep])
+def _enclosed(linemap: LineMap, door_gap: float):
+    """The inside of the outer walls: the filled closing of the lines (or None)."""
+    r = door_gap / 2.0
+    walls = shapely.buffer(shapely.union_all(_lines(linemap)), r, quad_segs=4)
+    filled = shapely.union_all([shapely.Polygon(part.exterior)
+                                for part in shapely.get_parts(walls)])
+    inside = shapely.buffer(filled, -r, join_style="mitre")
+    return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
+
+
+def _containing(region, seeds):
+    """The connected parts of ``region`` that contain a seed point."""
+    pts = shapely.points(np.asarray(seeds, float).reshape(-1, 2))
+    parts = [p for p in shapely.get_parts(region) if shapely.intersects(p, pts).any()]
+    return shapely.union_all(parts) if parts else shapely.Polygon()
 
 
 def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.2,
@@ -135,21 +136,21 @@ def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.
     FreeSpace
     """
     solids = shapely.union_all(solid_polygons(linemap))
+    outline = linemap if outline is None else outline
     if polygon is not None:
         region, source = _as_polygon(polygon), "polygon"
     else:
-        outline = linemap if outline is None else outline
-        parts = _enclosed(outline, door_gap, seeds) if len(outline) else []
-        source = "seeds" if seeds is not None else "enclosed"
-        if parts:
-            region = shapely.union_all(parts)
-        else:
+        region = _enclosed(outline, door_gap) if len(outline) else None
+        source = "enclosed"
+        if region is None:
             region = shapely.convex_hull(shapely.union_all(_lines(outline)))
             source = "convex-hull"
     if len(linemap):
         region = shapely.difference(region, solids)
         region = shapely.difference(region, shapely.buffer(shapely.union_all(_lines(linemap)),
                                                            clearance, quad_segs=4))
+    if seeds is not None and polygon is None:
+        region, source = _containing(region, seeds), "seeds"
     return FreeSpace(region, source, solids)
 
 

@@ -1,0 +1,97 @@
+"""Free space: inside the outer walls, outside wall bodies and solids; polygon and seeds."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from lfcs.audit.freespace import free_space, grid_cells, solid_polygons
+from lfcs.linemap import LineMap
+
+
+def polygon(vertices, inward=True):
+    v = np.asarray(vertices, float)
+    e = np.roll(v, -1, axis=0)
+    d = e - v
+    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.hypot(d[:, 0], d[:, 1])[:, None]
+    return v, e, n if inward else -n
+
+
+def faces(*parts, **kw):
+    return LineMap.from_faces(np.concatenate([p[0] for p in parts]),
+                              np.concatenate([p[1] for p in parts]),
+                              np.concatenate([p[2] for p in parts]), **kw)
+
+
+def rect(x0, y0, x1, y1, inward=True):
+    return polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], inward)
+
+
+def test_room_with_pillar_cells_inside_room_outside_pillar():
+    m = faces(rect(0, 0, 6, 4), rect(2, 1, 3, 2, inward=False))
+    free = free_space(m, clearance=0.1)
+    assert free.source == "enclosed"
+    cells = grid_cells(free.geometry, 0.25)
+    x, y = cells.T
+    assert ((x > 0) & (x < 6) & (y > 0) & (y < 4)).all()
+    assert not ((x > 2) & (x < 3) & (y > 1) & (y < 2)).any()
+    # every cell is at least the clearance away from every face
+    lines = shapely.linestrings(np.stack([m.start, m.end], 1))
+    assert shapely.distance(shapely.points(cells)[:, None], lines[None]).min() >= 0.1 - 1e-9
+    # cell centres are 0.125 m from the integer-aligned faces: only the pillar's 16 go
+    assert len(cells) == 24 * 16 - 4 * 4
+    assert len(solid_polygons(m)) == 1
+
+
+def test_thick_outer_wall_body_is_not_free():
+    outer = rect(-0.3, -0.3, 5.3, 5.3, inward=False)     # outer face of the wall body
+    inner = rect(0, 0, 5, 5)                              # inner face
+    free = free_space(faces(outer, inner))
+    cells = grid_cells(free.geometry, 0.1)
+    assert free.source == "enclosed"
+    assert ((cells > 0) & (cells < 5)).all()
+
+
+def test_a_door_gap_narrower_than_door_gap_is_closed():
+    # room [0,4]^2 with a 0.9 m door in its bottom wall, opening onto nothing
+    starts = np.array([[0, 0], [2.45, 0], [4, 0], [4, 4], [0, 4]], float)
+    ends = np.array([[1.55, 0], [4, 0], [4, 4], [0, 4], [0, 0]], float)
+    normals = np.array([[0, 1], [0, 1], [-1, 0], [0, -1], [1, 0]], float)
+    m = LineMap.from_faces(starts, ends, normals)
+    closed = free_space(m, door_gap=1.2)
+    assert closed.source == "enclosed"
+    assert grid_cells(closed.geometry, 0.25)[:, 1].min() > 0
+    opened = free_space(m, door_gap=0.5)
+    assert opened.source == "convex-hull"
+
+
+def test_partition_drawn_as_one_line_leaves_both_sides_free_and_seeds_select():
+    part = (np.array([[3.0, 0.0], [3.0, 4.0]]), np.array([[3.0, 4.0], [3.0, 0.0]]),
+            np.array([[-1.0, 0.0], [1.0, 0.0]]))
+    m = faces(rect(0, 0, 6, 4), part, two_sided=[False] * 4 + [True] * 2)
+    both = grid_cells(free_space(m).geometry, 0.5)
+    assert (both[:, 0] < 3).any() and (both[:, 0] > 3).any()
+    left = free_space(m, seeds=[(1.0, 1.0)])
+    assert left.source == "seeds"
+    cells = grid_cells(left.geometry, 0.5)
+    assert len(cells) and (cells[:, 0] < 3).all()
+
+
+def test_user_polygon_and_convex_hull_fallback():
+    wall = LineMap.from_faces([[0.0, 0.0], [10.0, 0.0]], [[10.0, 0.0], [10.0, 5.0]],
+                              [[0.0, 1.0], [-1.0, 0.0]])
+    hull = free_space(wall)
+    assert hull.source == "convex-hull"
+    region = free_space(wall, polygon=[(1, 1), (3, 1), (3, 3), (1, 3)])
+    assert region.source == "polygon"
+    cells = grid_cells(region.geometry, 0.5)
+    assert len(cells) == 16
+    np.testing.assert_allclose(cells.min(axis=0), [1.25, 1.25])
+
+
+def test_grid_is_aligned_so_translation_by_whole_cells_translates_cells():
+    m = faces(rect(0.1, 0.2, 4.1, 3.2))
+    shifted = faces(rect(0.1 + 1.5, 0.2 - 2.0, 4.1 + 1.5, 3.2 - 2.0))
+    a = grid_cells(free_space(m).geometry, 0.25)
+    b = grid_cells(free_space(shifted).geometry, 0.25)
+    np.testing.assert_allclose(np.sort(a + (1.5, -2.0), axis=0), np.sort(b, axis=0), atol=1e-9)
