@@ -14,6 +14,7 @@ __all__ = ["SCHEMAS", "schema_documents"]
 #: file name -> "module:Model" of each published schema.
 SCHEMAS = {
     "lfcs-map.v1.schema.json": "lfcs.io.mapjson:MapFileModel",
+    "lfcs-audit-report.v1.schema.json": "lfcs.io.audit_outputs:AuditReportModel",
     "lfcs-lines.v1.schema.json": "lfcs.io.lines_json:LinesFileModel",
     "lfcs-log-record.v1.schema.json": "lfcs.io.jsonl_log:LogRecordModel",
     "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
