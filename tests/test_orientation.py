@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from lfcs.orientation import classify_regions, height_bands, orient_plan, split_segments
+from lfcs.orientation import height_bands, orient_plan
 from lfcs.plan import Plan
 
 
@@ -103,24 +103,6 @@ def test_desk_against_wall_hides_wall_face_only_at_desk_height():
     assert spans == [(0.0, 2.0, 0.0, 3.0), (2.0, 3.6, 0.75, 3.0), (3.6, 10.0, 0.0, 3.0)]
     faces_layer, _ = orient_plan(plan)  # per-layer regions: the wall face is kept whole
     assert np.count_nonzero(faces_layer.parent == 2) == 1
-
-
-def test_split_segments_at_crossings_and_near_touches():
-    seg = np.array([[[0, 0], [4, 0]], [[2, -1], [2, 1]], [[3, 0.003], [3, 2]]], float)
-    pieces, parent = split_segments(seg, 0.005)
-    assert parent.tolist() == [0, 0, 0, 1, 1, 2]
-    assert np.allclose(pieces[parent == 0][:, :, 0], [[0, 2], [2, 3], [3, 4]], atol=3e-3)
-    # the near-touching end is snapped onto the cut point: noded exactly
-    assert np.array_equal(pieces[5, 0], pieces[1, 1])
-
-
-def test_classify_regions_thin_small_free_and_seed():
-    import shapely
-
-    regions = np.array([shapely.box(0, 0, 10, 0.3), shapely.box(0, 0, 1, 1),
-                        shapely.box(0, 0, 5, 4), shapely.box(20, 0, 21, 1)], dtype=object)
-    kinds = classify_regions(regions, [[20.5, 0.5]])
-    assert kinds.tolist() == [2, 3, 0, 1]
 
 
 def test_height_bands():

@@ -1,0 +1,273 @@
+"""Regions of a plan's outlines: noding, polygonizing, locating points (pure).
+
+The geometric machinery of :mod:`lfcs.orientation`:
+
+* :func:`split_segments` splits segments where others cross or touch them
+  and makes the pieces' shared endpoints identical (exact noding);
+* :func:`polygon_regions` polygonizes exactly noded pieces (shapely) into the
+  faces of the planar arrangement;
+* :func:`classify_regions` tells free regions from thin and small solids;
+* :func:`region_sides` gives the region on each side of each piece, from
+  the rings the piece lies on (a dangling piece: the region holding it);
+* :func:`locate_points` finds the region holding each point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .cleanup import snap_endpoints
+
+__all__ = ["split_segments", "candidate_pairs", "polygon_regions", "classify_regions", "region_sides",
+           "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
+           "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
+
+#: Default largest inscribed-circle diameter of a solid region, metres.
+DEFAULT_MAX_WALL_THICKNESS = 0.8
+#: Default largest area of a small solid (column, desk), square metres.
+DEFAULT_MAX_SOLID_AREA = 1.5
+#: Region kinds: free, free because of a seed, thin solid, small solid.
+FREE, SEEDED, THIN, SMALL = 0, 1, 2, 3
+
+
+def candidate_pairs(seg, tolerance):
+    """Index pairs (i != j) of segments whose bounding boxes, grown by
+    ``tolerance``, overlap (shapely STRtree on boxes)."""
+    import shapely
+
+    lo = seg.min(axis=1) - tolerance
+    hi = seg.max(axis=1) + tolerance
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    i, j = shapely.STRtree(boxes).query(boxes)
+    keep = i != j
+    return i[keep], j[keep]
+
+
+def split_segments(segments, tolerance: float = 0.005):
+    """Split segments where others cross or touch them (within ``tolerance``).
+
+    Parameters
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+        Metres, non-degenerate.
+    tolerance : float
+        Distance within which an endpoint touching a segment splits it, metres.
+
+    Returns
+    -------
+    pieces : ndarray, shape (M, 2, 2)
+        In order of parent, then along it; endpoints closer than
+        ``tolerance`` are made identical, so the pieces are noded exactly.
+    parent : ndarray of int, shape (M,)
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    i, j = candidate_pairs(seg, tolerance)
+    p, r = seg[i, 0], seg[i, 1] - seg[i, 0]
+    q, s = seg[j, 0], seg[j, 1] - seg[j, 0]
+    length = np.hypot(r[:, 0], r[:, 1])
+    cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+    qp = q - p
+    crossing = np.abs(cross) > 1e-9 * length * np.hypot(s[:, 0], s[:, 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
+        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
+        eps_j = tolerance / np.hypot(s[:, 0], s[:, 1])
+        eps_i = tolerance / length
+    hit = crossing & (u >= -eps_j) & (u <= 1 + eps_j) & (t >= -eps_i) & (t <= 1 + eps_i)
+    cuts_seg, cuts_t = [i[hit]], [t[hit]]
+    for end in (q, q + s):  # endpoints of the other segment lying on this one
+        rel = end - p
+        along = (rel[:, 0] * r[:, 0] + rel[:, 1] * r[:, 1]) / length ** 2
+        off = np.abs(rel[:, 0] * r[:, 1] - rel[:, 1] * r[:, 0]) / length
+        on = off <= tolerance
+        cuts_seg.append(i[on])
+        cuts_t.append(along[on])
+    pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
+    pieces, _ = snap_endpoints(pieces, 2 * tolerance)
+    d = pieces[:, 1] - pieces[:, 0]
+    keep = np.any(d != 0, axis=1)
+    return pieces[keep], parent[keep]
+
+
+def _cut(seg, cut_seg, cut_t, tolerance):
+    """Pieces between sorted cut parameters; cuts within ``tolerance`` of an
+    end or of the previous cut are dropped."""
+    n = len(seg)
+    length = np.hypot(*(seg[:, 1] - seg[:, 0]).T)
+    margin = tolerance / length[cut_seg]
+    inner = (cut_t > margin) & (cut_t < 1 - margin)
+    all_seg = np.concatenate([np.arange(n), np.arange(n), cut_seg[inner]])
+    all_t = np.concatenate([np.zeros(n), np.ones(n), cut_t[inner]])
+    order = np.lexsort((all_t, all_seg))
+    all_seg, all_t = all_seg[order], all_t[order]
+    gap = np.r_[np.inf, np.diff(all_t) * length[all_seg[1:]]]
+    new_seg = np.r_[True, all_seg[1:] != all_seg[:-1]]
+    keep = new_seg | (gap > tolerance) | (all_t == 1.0)
+    all_seg, all_t = all_seg[keep], all_t[keep]
+    piece = all_seg[1:] == all_seg[:-1]
+    lo, hi, parent = all_t[:-1][piece], all_t[1:][piece], all_seg[1:][piece]
+    d = seg[parent, 1] - seg[parent, 0]
+    pieces = np.stack([seg[parent, 0] + lo[:, None] * d, seg[parent, 0] + hi[:, None] * d], 1)
+    return pieces, parent
+
+
+def classify_regions(regions, seeds, *, max_wall_thickness=DEFAULT_MAX_WALL_THICKNESS,
+                     max_solid_area=DEFAULT_MAX_SOLID_AREA):
+    """Kind of each polygon region: free, seeded (free by a seed), thin or small solid.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+    seeds : ndarray, shape (S, 2)
+        Free-space points, metres.
+    max_wall_thickness : float
+        Regions whose largest inscribed circle is at most this wide are thin
+        solids, metres.
+    max_solid_area : float
+        Regions of at most this area are small solids, square metres.
+
+    Returns
+    -------
+    ndarray of int, shape (R,)
+        0 free, 1 seeded, 2 thin solid, 3 small solid.
+    """
+    import shapely
+
+    area = shapely.area(regions)
+    kind = np.where(area <= max_solid_area, SMALL, FREE)
+    # the inscribed diameter is at least 2 A / P: only narrow candidates need erosion
+    candidate = (kind == FREE) & (2 * area / np.maximum(shapely.length(regions), 1e-300)
+                                   <= max_wall_thickness)
+    if candidate.any():
+        eroded = shapely.buffer(regions[candidate], -0.5 * max_wall_thickness, quad_segs=2)
+        kind[np.flatnonzero(candidate)[shapely.is_empty(eroded)]] = THIN
+    holder = locate_points(regions, seeds)
+    seeded = np.unique(holder[holder >= 0])
+    kind[seeded[kind[seeded] != FREE]] = SEEDED
+    return kind
+
+
+def polygon_regions(pieces):
+    """Polygon regions of exactly noded pieces, shape (R,) of shapely Polygons."""
+    import shapely
+
+    if not len(pieces):
+        return np.zeros(0, dtype=object)
+    ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
+    alive = np.ones(len(pieces), bool)
+    for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
+        degree = np.bincount(ids[alive].ravel(), minlength=int(ids.max()) + 1)
+        dead = alive & (degree[ids].min(axis=1) <= 1)
+        if not dead.any():
+            break
+        alive &= ~dead
+    return np.asarray(shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces[alive]))),
+                      dtype=object)
+
+
+def locate_points(regions, points):
+    """Index of the region holding each point, ``-1`` outside all.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+        Disjoint polygons.
+    points : ndarray, shape (P, 2)
+        Metres.
+
+    Returns
+    -------
+    ndarray of int, shape (P,)
+    """
+    import shapely
+
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.full(len(points), -1)
+    if not len(regions) or not len(points):
+        return out
+    order = np.argsort(points[:, 0], kind="stable")
+    xs = points[order, 0]
+    bounds = shapely.bounds(regions)
+    first = np.searchsorted(xs, bounds[:, 0], "left")
+    last = np.searchsorted(xs, bounds[:, 2], "right")
+    for r in np.flatnonzero(last > first):  # only regions with points in their x range
+        x0, y0, x1, y1 = bounds[r]
+        cand = order[first[r]:last[r]]
+        cand = cand[(points[cand, 1] >= y0) & (points[cand, 1] <= y1)]
+        if len(cand):
+            inside = shapely.contains_xy(regions[r], points[cand, 0], points[cand, 1])
+            out[cand[inside]] = r
+    return out
+
+
+def _vertex_ids(points):
+    """Integer id per point, equal exactly when the coordinates are equal."""
+    if not len(points):
+        return np.zeros(0, np.int64)
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    sorted_pts = points[order]
+    new = np.r_[True, np.any(sorted_pts[1:] != sorted_pts[:-1], axis=1)]
+    ids = np.empty(len(points), np.int64)
+    ids[order] = np.cumsum(new) - 1
+    return ids
+
+
+def _ring_edges(regions):
+    """Edges ``(a, b)`` of every ring of the regions and the region on their left.
+
+    Returns a (E, 2), b (E, 2), region_left (E,) and region_right (E,), -1 where
+    the ring's region is on the other side.
+    """
+    import shapely
+
+    n_holes = shapely.get_num_interior_rings(regions)
+    owner_hole = np.repeat(np.arange(len(regions)), n_holes)
+    k = np.arange(n_holes.sum()) - np.repeat(np.cumsum(n_holes) - n_holes, n_holes)
+    rings = np.concatenate([shapely.get_exterior_ring(regions),
+                            shapely.get_interior_ring(regions[owner_hole], k)])
+    owner = np.concatenate([np.arange(len(regions)), owner_hole])
+    inside_left = shapely.is_ccw(rings) != np.r_[np.zeros(len(regions), bool),
+                                                np.ones(len(owner_hole), bool)]
+    coords, ring = shapely.get_coordinates(rings, return_index=True)
+    same = ring[1:] == ring[:-1]
+    er = ring[1:][same]
+    return (coords[:-1][same], coords[1:][same], np.where(inside_left[er], owner[er], -1),
+            np.where(inside_left[er], -1, owner[er]))
+
+
+def region_sides(pieces, regions):
+    """Region (``-1``: exterior) left and right of each piece.
+
+    A piece on a region's ring takes the sides from the ring (its orientation
+    tells which side the region is on); a piece on no ring (a dangling line)
+    lies inside one region, found by its midpoint.
+    """
+    n = len(pieces)
+    left, right = np.full(n, -1), np.full(n, -1)
+    on_ring = np.zeros(n, bool)
+    if len(regions):
+        a, b, reg_l, reg_r = _ring_edges(regions)
+        ids = _vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))
+        p, q, ea, eb = np.split(ids, np.cumsum([n, n, len(a)]))
+        span = int(ids.max()) + 1
+        edge_key = np.minimum(ea, eb) * span + np.maximum(ea, eb)
+        flip = ea > eb  # ring edge against the canonical (low id -> high id) direction
+        can_l, can_r = np.where(flip, reg_r, reg_l), np.where(flip, reg_l, reg_r)
+        order = np.argsort(edge_key, kind="stable")
+        keys = edge_key[order]
+        piece_key = np.minimum(p, q) * span + np.maximum(p, q)
+        lo = np.searchsorted(keys, piece_key, "left")
+        hi = np.searchsorted(keys, piece_key, "right")
+        on_ring = hi > lo
+        for k in (0, 1):  # an edge is on at most two rings
+            hit = lo + k < hi
+            e = order[lo[hit] + k]
+            pl, pr = can_l[e], can_r[e]
+            rev = p[hit] > q[hit]
+            pl, pr = np.where(rev, pr, pl), np.where(rev, pl, pr)
+            left[hit] = np.where(pl >= 0, pl, left[hit])
+            right[hit] = np.where(pr >= 0, pr, right[hit])
+    dangling = np.flatnonzero(~on_ring)
+    where = locate_points(regions, pieces[dangling].mean(axis=1))
+    left[dangling] = right[dangling] = where
+    return left, right

@@ -1,0 +1,33 @@
+import numpy as np
+import shapely
+
+from lfcs.regions import (FREE, SEEDED, SMALL, THIN, classify_regions, locate_points,
+                          polygon_regions, region_sides, split_segments)
+
+
+def test_split_segments_at_crossings_and_near_touches():
+    seg = np.array([[[0, 0], [4, 0]], [[2, -1], [2, 1]], [[3, 0.003], [3, 2]]], float)
+    pieces, parent = split_segments(seg, 0.005)
+    assert parent.tolist() == [0, 0, 0, 1, 1, 2]
+    assert np.allclose(pieces[parent == 0][:, :, 0], [[0, 2], [2, 3], [3, 4]], atol=3e-3)
+    # the near-touching end is snapped onto the cut point: noded exactly
+    assert np.array_equal(pieces[5, 0], pieces[1, 1])
+
+
+def test_classify_regions_thin_small_free_and_seed():
+    regions = np.array([shapely.box(0, 0, 10, 0.3), shapely.box(0, 0, 1, 1),
+                        shapely.box(0, 0, 5, 4), shapely.box(20, 0, 21, 1)], dtype=object)
+    kinds = classify_regions(regions, [[20.5, 0.5]])
+    assert kinds.tolist() == [2, 3, 0, 1]
+
+
+def test_regions_sides_and_dangling_pieces():
+    room = np.array([[[0, 0], [4, 0]], [[4, 0], [4, 3]], [[4, 3], [0, 3]], [[0, 3], [0, 0]],
+                     [[1, 1], [2, 1]]], float)
+    regions = polygon_regions(room)
+    assert len(regions) == 1 and np.isclose(regions[0].area, 12.0)
+    left, right = region_sides(room, regions)
+    # counter-clockwise ring: the room is on the left of every wall; the dangling line inside
+    assert left.tolist() == [0, 0, 0, 0, 0] and right.tolist() == [-1, -1, -1, -1, 0]
+    assert locate_points(regions, [[2, 2], [5, 5]]).tolist() == [0, -1]
+    assert (FREE, SEEDED, THIN, SMALL) == (0, 1, 2, 3)
