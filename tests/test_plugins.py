@@ -165,4 +165,8 @@ def test_cli_plugin_raising_in_commands_hook_is_named(tmp_path):
         def lfcs_register_commands(cli):
             raise ValueError("bad command")
         """)
-    assert_user_error(run_cli("--help", env=env), "plugin 'badcli'", "lfcs_register_commands")
+    assert_user_error(run_cli("--help", env=env), "plugin 'badcli'", "lfcs_register_commands",
+                      "--block badcli")
+    result = run_cli("--block", "badcli", "plugins", env=env)  # the hint works
+    assert result.code == 0, result
+    assert next(l for l in result.out.splitlines() if l.startswith("badcli ")).endswith("blocked")

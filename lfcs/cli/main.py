@@ -33,21 +33,37 @@ def build_cli(block=()) -> click.Group:
     def cli(ctx, blocked):
         """lfcs: floor plans to oriented line maps, EKF line localization and
         observability audits for robots with a 2D laser (LFCS)."""
-        ctx.obj = CliState(get_plugin_manager(block=(*block, *blocked)) if blocked else pm)
+        extra = set(blocked) - set(block)  # main() already built pm without them
+        ctx.obj = CliState(get_plugin_manager(block=(*block, *extra)) if extra else pm)
 
     for impl in reversed(pm.hook.lfcs_register_commands.get_hookimpls()):
         try:
             impl.function(cli=cli)
         except Exception as exc:  # name the plugin, no traceback
-            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r}") from exc
+            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r} "
+                                                f"(block it with --block {impl.plugin_name})") from exc
     return cli
+
+
+def _root_blocks(args) -> list[str]:
+    """The ``--block NAME`` values given before the command (they also drop its commands)."""
+    names, i = [], 0
+    while i < len(args) and args[i].startswith("-"):
+        if args[i] == "--block" and i + 1 < len(args):
+            names.append(args[i + 1])
+            i += 1
+        elif args[i].startswith("--block="):
+            names.append(args[i].partition("=")[2])
+        i += 1
+    return names
 
 
 def main(argv=None) -> None:
     """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails."""
     try:
-        cli = build_cli()
-        code = cli.main(args=argv, prog_name="lfcs", standalone_mode=False)
+        args = sys.argv[1:] if argv is None else list(argv)
+        cli = build_cli(block=_root_blocks(args))
+        code = cli.main(args=args, prog_name="lfcs", standalone_mode=False)
     except click.exceptions.Exit as exc:
         code = exc.exit_code
     except click.ClickException as exc:
