@@ -193,13 +193,20 @@ def height_bands(z):
     -------
     list of (lo, hi, active)
         Band limits (metres) and the bool mask (N,) of segments existing in
-        the whole band; bands with no segment are left out.
+        the whole band, in increasing height; a segment of zero height
+        ``[h, h]`` gets the band ``(h, h)``; bands with no segment are left out.
     """
     z = np.asarray(z, float).reshape(-1, 2)
     cuts = np.unique(z[np.isfinite(z)])
+    flat = set(z[z[:, 0] == z[:, 1], 0].tolist())  # zero-height segments: a band [h, h]
     edges = np.concatenate([[-np.inf], cuts, [np.inf]])
-    bands = []
+    spans = []
     for lo, hi in zip(edges[:-1], edges[1:]):
+        if lo in flat:
+            spans.append((lo, lo))
+        spans.append((lo, hi))
+    bands = []
+    for lo, hi in spans:
         active = (z[:, 0] <= lo) & (z[:, 1] >= hi)
         if bands and bands[-1][1] == lo and np.array_equal(bands[-1][2], active):
             bands[-1] = (bands[-1][0], hi, active)
@@ -238,6 +245,9 @@ def _join(pieces, parent, bands, rows):
 
     Returns (start, end, parent, zlo, zhi, state, rule) per joined run.
     """
+    if not len(rows):
+        empty = np.zeros(0, int)
+        return (np.zeros((0, 2)), np.zeros((0, 2)), empty, np.zeros(0), np.zeros(0), empty, empty)
     band, piece, key = rows[:, 0], rows[:, 1], rows[:, 2] * 8 + rows[:, 3]
     order = np.lexsort((band, piece))
     band, piece, key = band[order], piece[order], key[order]

@@ -159,3 +159,14 @@ def test_any_single_line_room_gives_both_faces_of_each_wall(w, h, x, y):
     assert len(faces) == 8 and faces.two_sided.all()
     out = normals_outward(faces, (x + w / 2, y + h / 2))
     assert out.sum() == 4 and np.isclose(rep.lengths["two-sided"], 4 * (w + h))
+
+
+def test_zero_height_segments_keep_their_faces():
+    plan = Plan.from_segments([[[0, 0], [1, 0]], [[0, 1], [1, 1]]], z=[[1, 1], [0, 2]])
+    faces, rep = orient_plan(plan)
+    assert sorted(map(tuple, faces.z.tolist())) == [(0, 2), (0, 2), (1, 1), (1, 1)]
+    faces, _ = orient_plan(Plan.from_segments([[[0, 0], [1, 0]]], z=[[1, 1]]))
+    assert len(faces) == 2 and faces.z.tolist() == [[1, 1], [1, 1]]
+    bands = height_bands(np.array([[1, 1], [0, 2]], float))
+    assert [(lo, hi) for lo, hi, _ in bands] == [(0, 1), (1, 1), (1, 2)]
+    assert [a.tolist() for _, _, a in bands] == [[False, True], [True, True], [False, True]]
