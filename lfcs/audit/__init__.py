@@ -73,14 +73,17 @@ class AuditResult:
 
 def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
           options: AuditOptions = AuditOptions(), *, resolution: float = 0.25, cells=None,
-          polygon=None, seeds=None, clearance: float = 0.1, door_gap: float = 1.2,
+          polygon=None, seeds=None, clearance: float = 0.25, door_gap: float = 1.2,
           jobs: int = 1, progress=None) -> AuditResult:
     """Audit the observability of the pose over a map's free space.
 
     Parameters
     ----------
     linemap : LineMap
-        The whole map; faces are filtered with ``linemap.at_height(sensor.height)``.
+        The whole map.  The cells are where the robot can stand: the free space
+        of the faces at *every* height (a low wall is no place for a robot even
+        if the laser passes over it); the visible lines are those of
+        ``linemap.at_height(sensor.height)``.
     sensor : SensorModel
     options : AuditOptions
     resolution : float
@@ -101,8 +104,8 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
     plane = linemap.at_height(sensor.height)
     free = None
     if cells is None:
-        free = free_space(plane, clearance=clearance, door_gap=door_gap, polygon=polygon,
-                          seeds=seeds, outline=linemap)
+        free = free_space(linemap, clearance=clearance, door_gap=door_gap, polygon=polygon,
+                          seeds=seeds)
         cells = grid_cells(free.geometry, resolution)
     cells = np.asarray(cells, float).reshape(-1, 2)
     results = audit_cells(plane, cells, sensor, options, jobs=jobs, progress=progress)

@@ -1,6 +1,9 @@
-"""The audited cells: the building's free space at the scanning height.
+"""The audited cells: the building's free space, where the robot can stand.
 
-Free space is found from the map with shapely:
+:func:`lfcs.audit.audit` passes the faces of every height, so the cells are
+the same for every scanning height (a low wall or a table is no place for the
+robot even where the laser passes over it); pass ``linemap.at_height(h)`` for
+the free space of one plane.  Free space is found from the map with shapely:
 
 1. **Solids** (wall bodies, pillars, furniture outlines) are the faces of the
    planar arrangement of all lines (:func:`shapely.polygonize` of the noded
@@ -110,7 +113,7 @@ def _containing(region, seeds):
     return shapely.union_all(parts) if parts else shapely.Polygon()
 
 
-def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.2,
+def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1.2,
                polygon=None, seeds=None, outline: LineMap | None = None) -> FreeSpace:
     """The free space of ``linemap``'s scanning plane.
 
@@ -119,7 +122,7 @@ def free_space(linemap: LineMap, *, clearance: float = 0.1, door_gap: float = 1.
     linemap : LineMap
         Faces at the audited height (``at_height`` applied).
     clearance : float
-        Cells closer than this to any face are dropped, metres.
+        Robot radius: cells closer than this to any face are dropped, metres.
     door_gap : float
         Widest opening in the outer walls still closed for the enclosure, metres.
     polygon : shapely.Geometry or array_like, shape (K, 2), optional

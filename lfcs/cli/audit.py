@@ -3,7 +3,9 @@
 MAP is a native line map (``lfcs-map`` JSON) or a floor plan read by the
 plan reader registered for its suffix and converted with
 :func:`lfcs.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
-optionally the GeoJSON zones and the heatmap PNG, all atomically.  Exit 1
+optionally the GeoJSON zones and the heatmap PNG (with ``--compare-heights``,
+``HEATMAP.png`` is the best height and ``HEATMAP.<h>m.png`` each other one),
+all atomically.  Exit 1
 when ``--require-observable F`` is not met, 2 on bad input.
 """
 
@@ -92,13 +94,15 @@ def _check_outputs(paths):
             ensure_output_dir(p)
 
 
-def _run_height(linemap, sensor, options, resolution, seeds, door_gap, jobs, quiet, path):
+def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
+                path):
     from ..audit import audit, free_space, grid_cells
 
     plane = linemap.at_height(sensor.height)
     if not len(plane):
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
-    free = free_space(plane, seeds=list(seeds) or None, door_gap=door_gap, outline=linemap)
+    free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
+                      clearance=clearance)
     cells = grid_cells(free.geometry, resolution)
     if not len(cells):
         raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
@@ -140,6 +144,8 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, jobs, qui
               help="Free-space point (metres) selecting the spaces to audit; repeatable.")
 @click.option("--door-gap", type=click.FloatRange(min=0.0), default=1.2, show_default=True,
               metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
+@click.option("--clearance", type=click.FloatRange(min=0.0), default=0.25, show_default=True,
+              metavar="M", help="Robot radius: cells nearer a face are not audited, metres.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
               help="Local worker processes.")
@@ -147,7 +153,7 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, jobs, qui
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
-            layer_config, seeds, door_gap, reader, jobs, quiet):
+            layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5)."""
     from pydantic import ValidationError
 
@@ -167,8 +173,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     options = AuditOptions(min_angle_deg=min_angle)
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
                              seeds=seed_points, quiet=quiet)
-    runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap, jobs,
-                                  quiet, map_path) for s in sensors}
+    runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
+                                  clearance, jobs, quiet, map_path) for s in sensors}
     return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
                   quiet, len(linemap))
 
@@ -190,9 +196,15 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
         write_geojson(zones_geojson(result.cells, result.klass, result.resolution,
                                     properties={"height": best}), geojson_path)
     if png_path is not None:
-        write_heatmap(png_path, result.cells, result.per_cell["min_eigenvalue"],
-                      result.per_cell["weak_direction"], result.klass, result.resolution,
-                      result.linemap, title=f"{map_path.name} at {best:g} m")
+        for h, (r, _) in runs.items():
+            target = png_path if h == best else png_path.with_name(
+                f"{png_path.stem}.{h:g}m{png_path.suffix}")
+            s = reports[h]["summary"]
+            write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
+                          r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
+                          title=f"{map_path.name} at {h:g} m: {100 * s['observable_fraction']:.1f}%"
+                                f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
+                                f"{100 * s['blind_fraction']:.1f}% blind")
     summary = report["summary"]
     if not quiet:
         _print_summary(reports, comparison if len(runs) > 1 else None, json_path)

@@ -172,6 +172,7 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
 
     cells = np.asarray(cells, float).reshape(-1, 2)
     fig, ax = plt.subplots(figsize=(10, 7), dpi=120)
+    extent = None
     try:
         if len(cells):
             image, extent = _cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)),
@@ -188,8 +189,12 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
             from ..render import draw_map
 
             draw_map(ax, linemap, normals=False)
+            if extent is not None:
+                x0, y0, x1, y1 = linemap.extents()
+                pad = 2 * resolution
+                ax.set_xlim(min(x0, extent[0]) - pad, max(x1, extent[1]) + pad)
+                ax.set_ylim(min(y0, extent[2]) - pad, max(y1, extent[3]) + pad)
         ax.set_aspect("equal")
-        ax.autoscale_view()
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_title(title)
