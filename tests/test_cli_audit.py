@@ -57,12 +57,16 @@ def test_require_observable_sets_the_exit_status(cli, corridor_map, tmp_path):
 def test_compare_heights_picks_the_best(cli, corridor_map, tmp_path):
     out = tmp_path / "r.json"
     res = cli("audit", corridor_map, "--compare-heights", "0.3", "2.0", "--resolution", "0.5",
-              "--max-range", "8", "--json", out, "--jobs", "2")
+              "--max-range", "8", "--json", out, "--jobs", "2", "--geojson", tmp_path / "z.geojson",
+              "--png", tmp_path / "h.png")
     assert res.code == 0, res
     report = json.loads(out.read_text())
     cmp = report["comparison"]
     assert cmp["best_height"] == 0.3 and report["summary"]["height"] == 0.3
     assert [r["height"] for r in cmp["heights"]] == [0.3, 2.0]
+    zones = json.loads((tmp_path / "z.geojson").read_text())
+    assert sorted({f["properties"]["height"] for f in zones["features"]}) == [0.3, 2.0]
+    assert (tmp_path / "h.png").exists() and (tmp_path / "h.2m.png").exists()
 
 
 def test_narrow_fov_headings(cli, corridor_map, tmp_path):

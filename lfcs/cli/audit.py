@@ -193,8 +193,9 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     result = runs[best][0]
     write_report(report, json_path)
     if geojson_path is not None:
-        write_geojson(zones_geojson(result.cells, result.klass, result.resolution,
-                                    properties={"height": best}), geojson_path)
+        features = [f for h, (r, _) in runs.items() for f in zones_geojson(
+            r.cells, r.klass, r.resolution, properties={"height": h})["features"]]
+        write_geojson({"type": "FeatureCollection", "features": features}, geojson_path)
     if png_path is not None:
         for h, (r, _) in runs.items():
             target = png_path if h == best else png_path.with_name(
