@@ -205,10 +205,9 @@ def test_parallel_jobs_give_the_same_results():
     room = polygon([(0, 0), (12, 0), (12, 3), (6, 3), (6, 9), (0, 9)])
     g = np.arange(0.25, 12, 0.5)
     cells = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
-    cells = cells[(cells[:, 1] < 3) | (cells[:, 0] < 6)]
+    cells = cells[((cells[:, 1] < 3) | (cells[:, 0] < 6)) & (cells[:, 1] < 9)]
     one = audit_cells(room, cells, SENSOR, cells_per_block=16)
     two = audit_cells(room, cells, SENSOR, jobs=2, cells_per_block=16)
     np.testing.assert_array_equal(one.information, two.information)
     np.testing.assert_array_equal(one.klass, two.klass)
-    # the L-shaped room's long arms are degenerate far from the corner only with range < arm
-    assert (one.klass == OBSERVABLE).all()
+    assert (one.klass == OBSERVABLE).all()        # an L-shaped room, 10 m range
