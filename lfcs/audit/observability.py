@@ -141,14 +141,22 @@ def _window_sums(portions: VisiblePortions, sensor: SensorModel, owner, lo, hi):
     if total == 0:
         return (np.zeros(count.size),) * 3
     offsets = np.concatenate([[0], np.cumsum(count)])
-    beam_owner = np.repeat(owner, count)
     k = np.arange(total) - np.repeat(offsets[:-1] - lo, count)
-    bearing = -np.pi + k * sensor.step
-    ranges = portions.rho_f[beam_owner] / np.cos(bearing - portions.alpha[beam_owner])
-    points = np.empty((total, 2))
-    points[:, 0], points[:, 1] = ranges * np.cos(bearing), ranges * np.sin(bearing)
+    bearing, points, ranges = _beam_points(portions, sensor, owner, count, k)
     covs = point_covariances(ranges, bearing, sensor.noise)
     return line_information(points, covs, portions.alpha[owner], offsets)
+
+
+def _beam_points(portions: VisiblePortions, sensor: SensorModel, owner, count, k):
+    """Bearings, points and ranges of grid beams ``k`` on the lines of ``owner`` (repeated)."""
+    grid = -np.pi + np.arange(2 * sensor.beams_per_turn + 2) * sensor.step
+    cos_b, sin_b = np.cos(grid)[k], np.sin(grid)[k]
+    alpha = portions.alpha[owner]
+    cos_a, sin_a = np.repeat(np.cos(alpha), count), np.repeat(np.sin(alpha), count)
+    ranges = np.repeat(portions.rho_f[owner], count) / (cos_b * cos_a + sin_b * sin_a)
+    points = np.empty((k.size, 2))
+    points[:, 0], points[:, 1] = ranges * cos_b, ranges * sin_b
+    return grid[k], points, ranges
 
 
 def _prefix_window_sums(portions: VisiblePortions, sensor: SensorModel, k0, k1, owner, lo, hi):
@@ -159,12 +167,10 @@ def _prefix_window_sums(portions: VisiblePortions, sensor: SensorModel, k0, k1, 
     """
     count = k1 - k0
     offset = np.cumsum(count) - count
-    beam_owner = np.repeat(np.arange(len(portions)), count)
+    every = np.arange(len(portions))
+    beam_owner = np.repeat(every, count)
     k = np.arange(int(count.sum())) - offset[beam_owner] + k0[beam_owner]
-    bearing = -np.pi + k * sensor.step
-    ranges = portions.rho_f[beam_owner] / np.cos(bearing - portions.alpha[beam_owner])
-    points = np.empty((k.size, 2))
-    points[:, 0], points[:, 1] = ranges * np.cos(bearing), ranges * np.sin(bearing)
+    bearing, points, ranges = _beam_points(portions, sensor, every, count, k)
     covs = point_covariances(ranges, bearing, sensor.noise)
     terms = line_information(points, covs, portions.alpha[beam_owner], np.arange(k.size + 1))
     prefix = [np.concatenate([[0.0], np.cumsum(t)]) for t in terms]

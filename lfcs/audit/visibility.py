@@ -251,16 +251,17 @@ def _angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bo
     rho_f = signed_distance(cells[:, None, :], pieces.rho[None, :], pieces.alpha[None, :])
     front = rho_f > _FACE_EPS
     usable = front | ((rho_f < -_FACE_EPS) & occlude_back & ~pieces.twinned[None, :])
-    r0 = pieces.start[None] - cells[:, None]
-    d = (pieces.end - pieces.start)[None]
-    a = np.einsum("ijk,ijk->ij", d, d)
-    b = np.einsum("ijk,ijk->ij", r0, d)
-    disc = b * b - a * (np.einsum("ijk,ijk->ij", r0, r0) - max_range**2)
+    rx = pieces.start[None, :, 0] - cells[:, None, 0]
+    ry = pieces.start[None, :, 1] - cells[:, None, 1]
+    dx, dy = (pieces.end - pieces.start).T
+    a = dx * dx + dy * dy
+    b = rx * dx + ry * dy
+    disc = b * b - a * (rx * rx + ry * ry - max_range**2)
     sq = np.sqrt(np.maximum(disc, 0.0))
     t0 = np.clip((-b - sq) / a, 0.0, 1.0)
     t1 = np.clip((-b + sq) / a, 0.0, 1.0)
-    q0, q1 = r0 + t0[..., None] * d, r0 + t1[..., None] * d
-    th0, th1 = np.arctan2(q0[..., 1], q0[..., 0]), np.arctan2(q1[..., 1], q1[..., 0])
+    th0 = np.arctan2(ry + t0 * dy, rx + t0 * dx)
+    th1 = np.arctan2(ry + t1 * dy, rx + t1 * dx)
     span = angle_diff(th1, th0)
     lo = np.where(span >= 0, th0, th1)
     span = np.abs(span)

@@ -144,6 +144,21 @@ def _ticks(cells, direction, resolution, max_ticks: int = 2500):
     return np.stack([pts - half, pts + half], axis=1)
 
 
+def _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass, resolution, floor,
+                line_collection):
+    """The eigenvalue image and the weak-direction ticks; returns the image extent."""
+    image, extent = _cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)), resolution)
+    shown = ax.imshow(image, origin="lower", extent=extent, cmap="magma",
+                      interpolation="nearest")
+    fig.colorbar(shown, ax=ax, label="log10 smallest eigenvalue of the information")
+    degenerate = np.where(np.asarray(klass) == 1, weak_direction, np.nan)
+    ticks = _ticks(cells, degenerate, resolution)
+    if len(ticks):
+        ax.add_collection(line_collection(ticks, colors="cyan", linewidths=0.8,
+                                          label="weak direction (degenerate)"))
+    return extent
+
+
 def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution: float,
                   linemap=None, *, title: str = "", floor: float = 1.0) -> None:
     """Heatmap PNG of log10 of the smallest information eigenvalue, map on top.
@@ -175,16 +190,8 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
     extent = None
     try:
         if len(cells):
-            image, extent = _cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)),
-                                        resolution)
-            shown = ax.imshow(image, origin="lower", extent=extent, cmap="magma",
-                              interpolation="nearest")
-            fig.colorbar(shown, ax=ax, label="log10 smallest eigenvalue of the information")
-            degenerate = np.where(np.asarray(klass) == 1, weak_direction, np.nan)
-            ticks = _ticks(cells, degenerate, resolution)
-            if len(ticks):
-                ax.add_collection(LineCollection(ticks, colors="cyan", linewidths=0.8,
-                                                 label="weak direction (degenerate)"))
+            extent = _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
+                                 resolution, floor, LineCollection)
         if linemap is not None and len(linemap):
             from ..render import draw_map
 
