@@ -212,3 +212,15 @@ def test_twin_faces_of_a_single_line_wall(occlusion):
     right = portions_by_line(m, (3.0, 2.0), occlusion=occlusion)
     assert 4 in left and 5 not in left and 1 not in left
     assert 5 in right and 4 not in right and 3 not in right
+
+
+def test_rho_f_is_lines_to_frame_rho_of_the_cell():
+    from lfcs.geometry import lines_to_frame
+
+    m = faces(ROOM, PILLAR)
+    cells = np.array([[1.0, 1.0], [3.0, 3.0], [0.5, 3.5]])
+    v = visible_portions(m, cells, 20.0)
+    for c, line, rho_f in zip(v.cell, v.line, v.rho_f):
+        expected, _ = lines_to_frame(m.rho[[line]], m.alpha[[line]], (*cells[c], 0.3))
+        assert rho_f == pytest.approx(expected[0], abs=1e-12)
+        assert expected[0] > 0      # only faces turned to the cell are seen
