@@ -137,3 +137,14 @@ def test_real_plans_through_reader_and_conversion():
             counts[h] = len(r.linemap)
         # furniture and low walls exist only in the low plane (hal9k has no heights)
         assert counts[0.3] >= counts[2.0], name
+
+
+def test_segments_json_plan_goes_through_reader_and_conversion(cli, tmp_path):
+    plan = ROOT / "maps" / "office-segments.json"
+    if not plan.exists():
+        pytest.skip("maps/office-segments.json not generated")
+    out = tmp_path / "office.json"
+    res = cli("audit", plan, "--resolution", "0.5", "--json", out, "-q", "--seed", "2,2")
+    assert res.code == 0, res
+    report = json.loads(out.read_text())
+    assert report["free_space"] == "seeds" and report["summary"]["cells"] > 20
