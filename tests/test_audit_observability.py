@@ -211,3 +211,27 @@ def test_parallel_jobs_give_the_same_results():
     np.testing.assert_array_equal(one.information, two.information)
     np.testing.assert_array_equal(one.klass, two.klass)
     assert (one.klass == OBSERVABLE).all()        # an L-shaped room, 10 m range
+
+
+@pytest.mark.parametrize("with_map", [False, True])
+def test_posterior_is_sequential_kalman_updates_with_the_audited_lines(with_map):
+    """The one-scan posterior equals E's sequential EKF updates (``lfcs.ekf.update_lines``)
+    with the audit's own lines and covariances, with and without map covariances."""
+    from lfcs.ekf import update_lines
+    from lfcs.simulate import room_map
+
+    room = room_map(10.0, 8.0, sigma_rho=0.01 if with_map else 0.0,
+                    sigma_alpha=0.002 if with_map else 0.0)
+    options = AuditOptions(map_covariance=with_map)
+    cell = np.array([[3.0, 2.5]])
+    v = visible_portions(room, cell, SENSOR.max_range)
+    obs = portion_observations(v, SENSOR, options.min_points)
+    pose = np.array([3.0, 2.5, 0.0])
+    z = np.stack([v.rho_f[obs.portion], obs.alpha], -1)          # noiseless, heading 0
+    ekf = update_lines(pose, options.prior(), z, obs.covariances(), room.rho[obs.line],
+                       room.alpha[obs.line], room.covariance[obs.line])
+    predicted = audit(room, SENSOR, options, cells=cell).results.posterior[0, 0]
+    np.testing.assert_allclose(predicted, ekf.P, rtol=1e-6, atol=1e-12)
+    if with_map:   # the map's uncertainty makes the posterior larger than the sensor alone
+        alone = audit(room, SENSOR, cells=cell).results.posterior[0, 0]
+        assert np.trace(predicted) > 1.5 * np.trace(alone)

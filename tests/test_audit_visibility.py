@@ -123,8 +123,8 @@ def ray_nearest(linemap, cell, bearings):
         u = (p[..., 0] * d[..., 1] - p[..., 1] * d[..., 0]) / den
     hit = (np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1)
     t = np.where(hit, t, np.inf)
-    k = t.argmin(axis=1)
     rho_f = opaque.rho - cell @ np.stack([np.cos(opaque.alpha), np.sin(opaque.alpha)])
+    k = (t * np.where(rho_f > 0, 1.0, 1.0 + 1e-9)).argmin(axis=1)   # a front face wins a tie
     return np.where(np.isfinite(t.min(axis=1)), k, -1), t.min(axis=1), rho_f
 
 

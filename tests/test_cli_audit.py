@@ -72,10 +72,11 @@ def test_compare_heights_picks_the_best(cli, corridor_map, tmp_path):
 def test_narrow_fov_headings(cli, corridor_map, tmp_path):
     out = tmp_path / "r.json"
     res = cli("audit", corridor_map, "--fov", "180", "--headings", "4", "--resolution", "1.0",
-              "--json", out, "-q")
+              "--json", out, "-q", "--map-covariance")
     assert res.code == 0, res
     report = json.loads(out.read_text())
     assert report["sensor"]["headings"] == 4 and report["sensor"]["fov_deg"] == 180
+    assert report["options"]["map_covariance"] is True
 
 
 def test_bad_inputs_are_one_line_errors(cli, corridor_map, tmp_path):

@@ -62,6 +62,11 @@ class AuditOptions(BaseModel):
         Prior standard deviations of ``(x, y, theta)``: metres, metres, radians.
     occlusion : {"all", "front"}
         See :mod:`lfcs.audit.visibility`.
+    map_covariance : bool
+        Add each map line's own ``(rho, alpha)`` covariance
+        (``LineMap.covariance``, through ``J_line`` of
+        :func:`lfcs.geometry.lines_to_frame_jacobians`) to the sensor's, as
+        the EKF's innovation covariance does.  Off: the sensor alone.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -71,6 +76,7 @@ class AuditOptions(BaseModel):
     prior_std: tuple[float, float, float] = Field(
         (0.5, 0.5, float(np.deg2rad(10.0))), description="prior std of x, y (m), theta (rad)")
     occlusion: str = Field("all", pattern="^(all|front)$")
+    map_covariance: bool = Field(False, description="add the map lines' covariance to R")
 
     def prior(self) -> np.ndarray:
         """The prior covariance ``P0``, shape (3, 3)."""
@@ -83,7 +89,8 @@ class Observations:
 
     Attributes
     ----------
-    cell, heading, portion : ndarray of int, shape (M,)
+    cell, heading, portion, line : ndarray of int, shape (M,)
+        ``line`` indexes the map.
     alpha : ndarray, shape (M,)
         Map-frame line angle, radians.
     A, B, C : ndarray, shape (M,)
@@ -94,6 +101,7 @@ class Observations:
     cell: np.ndarray
     heading: np.ndarray
     portion: np.ndarray
+    line: np.ndarray
     alpha: np.ndarray
     A: np.ndarray
     B: np.ndarray
@@ -203,7 +211,8 @@ def portion_observations(portions: VisiblePortions, sensor: SensorModel,
         A, B, C = _window_sums(portions, sensor, p, lo, hi)
     else:
         A, B, C = _prefix_window_sums(portions, sensor, k0, k1, p, lo, hi)
-    return Observations(portions.cell[p], h, p, portions.alpha[p], A, B, C, hi - lo)
+    return Observations(portions.cell[p], h, p, portions.line[p], portions.alpha[p], A, B, C,
+                        hi - lo)
 
 
 def direction_spread(group, alpha, n_groups: int) -> np.ndarray:
@@ -311,13 +320,28 @@ class HeadingResults:
     klass: np.ndarray
 
 
-def _accumulate(obs: Observations, n_groups: int, n_headings: int):
+def _with_map_covariance(obs: Observations, cells, map_covariance):
+    """Information of each line with ``J_line Sigma_map J_line^T`` added to its R.
+
+    ``J_line = [[1, x sin a - y cos a], [0, 1]]`` at the cell (as
+    :func:`lfcs.geometry.lines_to_frame_jacobians`, batched over cells).
+    """
+    xy = np.asarray(cells, float)[obs.cell]
+    J = np.zeros((obs.A.size, 2, 2))
+    J[:, 0, 0] = J[:, 1, 1] = 1.0
+    J[:, 0, 1] = xy[:, 0] * np.sin(obs.alpha) - xy[:, 1] * np.cos(obs.alpha)
+    R = obs.covariances() + J @ np.asarray(map_covariance, float)[obs.line] @ J.transpose(0, 2, 1)
+    return np.linalg.inv(R)
+
+
+def _accumulate(obs: Observations, n_groups: int, n_headings: int, W=None):
     """Information and H-row Gram matrices summed per (cell, heading)."""
     group = obs.cell * n_headings + obs.heading
     H, _ = lines_to_frame_jacobians(obs.alpha, (0.0, 0.0, 0.0))
-    W = np.empty(obs.A.shape + (2, 2))
-    W[:, 0, 0], W[:, 1, 1] = obs.A, obs.C
-    W[:, 0, 1] = W[:, 1, 0] = -obs.B
+    if W is None:
+        W = np.empty(obs.A.shape + (2, 2))
+        W[:, 0, 0], W[:, 1, 1] = obs.A, obs.C
+        W[:, 0, 1] = W[:, 1, 0] = -obs.B
     info_rows = np.einsum("mki,mkl,mlj->mij", H, W, H).reshape(-1, 9)
     gram_rows = np.einsum("mki,mkj->mij", H, H).reshape(-1, 9)
     info = np.stack([np.bincount(group, info_rows[:, j], n_groups) for j in range(9)], -1)
@@ -326,7 +350,8 @@ def _accumulate(obs: Observations, n_groups: int, n_headings: int):
 
 
 def heading_results(obs: Observations, n_cells: int, n_headings: int,
-                    options: AuditOptions = AuditOptions()) -> HeadingResults:
+                    options: AuditOptions = AuditOptions(), *, cells=None,
+                    map_covariance=None) -> HeadingResults:
     """Information, posterior, geometric test and class of every (cell, heading).
 
     Parameters
@@ -334,13 +359,20 @@ def heading_results(obs: Observations, n_cells: int, n_headings: int,
     obs : Observations
     n_cells, n_headings : int
     options : AuditOptions
+    cells : ndarray, shape (n_cells, 2), optional
+        Cell positions, metres (needed with ``map_covariance``).
+    map_covariance : ndarray, shape (N, 2, 2), optional
+        The map's line covariances, used when ``options.map_covariance``.
 
     Returns
     -------
     HeadingResults
     """
     n_groups = n_cells * n_headings
-    info, gram, group = _accumulate(obs, n_groups, n_headings)
+    W = None
+    if options.map_covariance and map_covariance is not None and obs.A.size:
+        W = _with_map_covariance(obs, cells, map_covariance)
+    info, gram, group = _accumulate(obs, n_groups, n_headings, W)
     n_lines = np.bincount(group, minlength=n_groups)
     spread = direction_spread(group, obs.alpha, n_groups)
     rank = observability_rank(gram)

@@ -22,7 +22,8 @@ __all__ = ["audit_cells", "run_block", "concatenate_results"]
 _FIELDS = ("information", "posterior", "n_lines", "spread", "rank", "klass")
 
 
-def run_block(cells, pieces: Pieces, sensor: SensorModel, options: AuditOptions) -> HeadingResults:
+def run_block(cells, pieces: Pieces, sensor: SensorModel, options: AuditOptions,
+              map_covariance=None) -> HeadingResults:
     """Visibility, extracted lines and per-heading results of one block of cells.
 
     Parameters
@@ -33,6 +34,8 @@ def run_block(cells, pieces: Pieces, sensor: SensorModel, options: AuditOptions)
         Candidate occluders of the block.
     sensor : SensorModel
     options : AuditOptions
+    map_covariance : ndarray, shape (N, 2, 2), optional
+        ``LineMap.covariance`` (used when ``options.map_covariance``).
 
     Returns
     -------
@@ -41,7 +44,8 @@ def run_block(cells, pieces: Pieces, sensor: SensorModel, options: AuditOptions)
     """
     portions = block_portions(cells, pieces, sensor.max_range, occlusion=options.occlusion)
     obs = portion_observations(portions, sensor, options.min_points)
-    return heading_results(obs, len(cells), sensor.n_headings, options)
+    return heading_results(obs, len(cells), sensor.n_headings, options, cells=cells,
+                           map_covariance=map_covariance)
 
 
 def concatenate_results(parts) -> HeadingResults:
@@ -51,8 +55,8 @@ def concatenate_results(parts) -> HeadingResults:
 
 
 def _run_chunk(args):
-    chunk, sensor, options = args
-    return [run_block(cells, pieces, sensor, options) for cells, pieces in chunk]
+    chunk, sensor, options, map_cov = args
+    return [run_block(cells, pieces, sensor, options, map_cov) for cells, pieces in chunk]
 
 
 def _chunks(tasks, jobs: int):
@@ -89,12 +93,14 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     blocks = cell_blocks(cells, pieces, sensor.max_range, cells_per_block=cells_per_block)
     tasks = [(cells[m], pieces.take(c)) for m, c in blocks]
     chunks = _chunks(tasks, max(1, jobs))
+    map_cov = linemap.covariance if options.map_covariance else None
     if jobs <= 1:
-        outputs = (_run_chunk((chunk, sensor, options)) for chunk in chunks)
+        outputs = (_run_chunk((chunk, sensor, options, map_cov)) for chunk in chunks)
         parts = _collect(outputs, chunks, progress)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            outputs = pool.map(_run_chunk, [(chunk, sensor, options) for chunk in chunks])
+            outputs = pool.map(_run_chunk, [(chunk, sensor, options, map_cov)
+                                            for chunk in chunks])
             parts = _collect(outputs, chunks, progress)
     if not parts:
         return _empty(sensor.n_headings)

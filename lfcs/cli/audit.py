@@ -138,6 +138,8 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               help="Audit several heights; the report is of the best one.")
 @click.option("--min-angle", type=click.FloatRange(0.1, 90), default=15.0, show_default=True,
               metavar="DEG", help="Least angle between two lines for observability.")
+@click.option("--map-covariance", is_flag=True,
+              help="Add the map lines' own covariance to the sensor's (as the EKF does).")
 @click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--seed", "seeds", multiple=True, metavar="X,Y",
@@ -153,7 +155,7 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
-            layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
+            map_covariance, layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5)."""
     from pydantic import ValidationError
 
@@ -170,7 +172,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
                                headings=None if fov >= 360 else headings) for h in heights]
     except ValidationError as exc:
         raise InputError(None, format_validation_error(exc)) from None
-    options = AuditOptions(min_angle_deg=min_angle)
+    options = AuditOptions(min_angle_deg=min_angle, map_covariance=map_covariance)
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
                              seeds=seed_points, quiet=quiet)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
