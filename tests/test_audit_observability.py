@@ -109,7 +109,7 @@ def test_eq9_rank_two_for_parallel_lines_three_otherwise():
     assert observability_rank(np.zeros((3, 3))) == 0
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=50, deadline=None, derandomize=True)
 @given(st.lists(st.lists(st.floats(-10, 10), min_size=1, max_size=6), min_size=1, max_size=5))
 def test_direction_spread_is_the_largest_pairwise_angle(groups):
     group = np.concatenate([np.full(len(g), i) for i, g in enumerate(groups)])
@@ -121,7 +121,7 @@ def test_direction_spread_is_the_largest_pairwise_angle(groups):
         assert got[i] == pytest.approx(diff.max(), abs=1e-9)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=10, deadline=None, derandomize=True)
 @given(st.floats(-np.pi, np.pi), st.floats(-30, 30), st.floats(-30, 30))
 def test_rigid_motion_rotates_the_information(angle, tx, ty):
     room = polygon([(0, 0), (6, 0), (6, 4), (3, 6), (0, 4)])

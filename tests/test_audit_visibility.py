@@ -131,7 +131,7 @@ def ray_nearest(linemap, cell, bearings):
 segment = st.tuples(*(st.floats(-5, 5, allow_nan=False) for _ in range(4)))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(st.lists(segment, min_size=1, max_size=12), st.floats(-4, 4), st.floats(-4, 4),
        st.booleans())
 def test_visible_portions_agree_with_brute_force_rays(segs, cx, cy, flip):
@@ -166,7 +166,7 @@ def test_visible_portions_agree_with_brute_force_rays(segs, cx, cy, flip):
     assert np.mean(~same) < 0.01
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=20, deadline=None, derandomize=True)
 @given(st.floats(-np.pi, np.pi), st.floats(-20, 20), st.floats(-20, 20))
 def test_rigid_motion_moves_the_portions(angle, tx, ty):
     m = faces(ROOM, PILLAR)
