@@ -107,8 +107,8 @@ def real_plan(name: str, jobs: int, fov: float):
     linemap, _ = plan_to_linemap(plan)
     for h in (0.3, 2.0):
         sensor = SensorModel(height=h, fov_deg=fov)
-        res, wall, cpu = timed(lambda: audit(linemap, sensor, resolution=0.25, door_gap=2.5,
-                                             jobs=jobs))
+        res, wall, cpu = timed(lambda s=sensor: audit(linemap, s, resolution=0.25, door_gap=2.5,
+                                                      jobs=jobs))
         t = cpu if jobs == 1 else wall
         s = res.report()["summary"]
         print(f"{name} at {h:g} m: {len(res.linemap)} lines, {s['cells']} cells at 0.25 m "

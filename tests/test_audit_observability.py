@@ -162,10 +162,10 @@ def _simulated_posterior(linemap, pose, prior, rng):
         run[run == run[-1]] = 0                   # the run crossing the scan's start and end
     order = np.argsort(run, kind="stable")
     run, owner, pts, d, phi = run[order], owner[order], pts[order], d[order], phi[order]
-    ids, first, counts = np.unique(run, return_index=True, return_counts=True)
+    _, counts = np.unique(run, return_counts=True)
     keep = np.repeat(counts >= 2, counts)
     run, owner, pts, d, phi = run[keep], owner[keep], pts[keep], d[keep], phi[keep]
-    ids, first, counts = np.unique(run, return_index=True, return_counts=True)
+    _, first, counts = np.unique(run, return_index=True, return_counts=True)
     lines = owner[first]
     offsets = np.concatenate([[0], np.cumsum(counts)])
     rho, alpha, R = fit_lines(pts, point_covariances(d, phi, SENSOR.noise), offsets)

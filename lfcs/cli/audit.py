@@ -192,7 +192,6 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     report = reports[best]
     if len(runs) > 1:
         report["comparison"] = comparison
-    result = runs[best][0]
     write_report(report, json_path)
     if geojson_path is not None:
         features = [f for h, (r, _) in runs.items() for f in zones_geojson(
