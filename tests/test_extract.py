@@ -205,9 +205,11 @@ def test_every_tenth_intel_scan_extracts():
 def test_rotating_a_360_scan_rotates_its_lines(shift, door):
     """Rolling a 360 deg scan by k beams is the scene turned by -k steps: same lines, alpha - k dphi.
 
-    Equal to 1e-5 (all 720 shifts: 3.4e-6): exact ties of the farthest point
-    (a chord parallel to a wall) break differently after rotation, and a
-    corner point within the noise of a wall may then join it.
+    Equal to 1e-4: exact ties of the farthest point (a chord parallel to a
+    wall) break differently after rotation, and a corner point within the
+    split threshold of a wall (4 sigma = 4 mm here) may then join it, which
+    moves a line of >= 130 points by up to ~4e-5 (measured: 3e-5 m and 2e-5 rad
+    at shifts 74, 75, 441 and 442 of 720).
     """
     walls = [[-2.3, -1.7, 3.1, -1.7], [3.1, -1.7, 3.1, 2.6], [3.1, 2.6, -2.3, 2.6],
              [-2.3, 2.6, -2.3, -1.7]]  # no corner on a beam: no ties in the farthest point
@@ -219,5 +221,5 @@ def test_rotating_a_360_scan_rotates_its_lines(shift, door):
     assert len(rolled) == len(base)
     turned = angle_diff(base.alpha, shift * scan.angle_increment)
     for rho, alpha in zip(rolled.rho, rolled.alpha):
-        match = np.abs(angle_diff(turned, alpha)) < 1e-5
-        assert match.any() and np.min(np.abs(base.rho[match] - rho)) < 1e-5
+        match = np.abs(angle_diff(turned, alpha)) < 1e-4
+        assert match.any() and np.min(np.abs(base.rho[match] - rho)) < 1e-4
