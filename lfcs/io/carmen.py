@@ -26,7 +26,6 @@ scan).  Only one line is held in memory at a time.
 
 from __future__ import annotations
 
-import gzip
 import math
 import zlib
 from collections import Counter
@@ -37,42 +36,24 @@ import numpy as np
 
 from ..errors import InputError
 from ..scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
+from .textfile import is_number, open_text
 
 __all__ = ["CarmenReader", "iter_carmen"]
 
 _SILENT = ("PARAM", "NEFF", "SYNC")
 
 
-def _open_text(path: Path):
-    try:
-        with open(path, "rb") as raw:
-            magic = raw.read(2)
-    except FileNotFoundError:
-        raise InputError(path, "no such file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a directory, not a file") from None
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
-    if magic == b"\x1f\x8b":
-        return gzip.open(path, "rt", encoding="ascii", errors="replace")
-    return open(path, "rt", encoding="ascii", errors="replace")
 
 
 def _floats(fields, what: str, line_no: int, path) -> np.ndarray:
     try:
         values = np.array(fields, dtype=float)
     except ValueError:
-        bad = next(f for f in fields if not _is_number(f))
+        bad = next(f for f in fields if not is_number(f))
         raise InputError(path, f"line {line_no}: {what}: {bad!r} is not a number") from None
     return values
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 class CarmenReader:
@@ -101,7 +82,7 @@ class CarmenReader:
         """Stream the events of ``path``; see the module docstring."""
         path = Path(path)
         self.counts = Counter()
-        handle = _open_text(path)
+        handle = open_text(path, encoding="ascii", errors="replace")
         line_no = 0
         try:
             with handle:
@@ -180,7 +161,7 @@ class CarmenReader:
         head = _floats(fields[2:7], "laser geometry", line_no, path)
         ranges = self._ranges(fields[9:9 + n], line_no, path)
         tail = _floats(fields[base:base + 12], "pose/timestamp", line_no, path)
-        start, _fov, resolution, max_range = head[0], head[1], head[2], head[3]
+        start, resolution, max_range = head[0], head[2], head[3]  # head[1] is the FOV
         scan = LaserScan(ranges, float(start), float(resolution), 0.0,
                          float(max_range) if max_range > 0 else np.inf, float(tail[11]))
         return ScanEvent(float(tail[11]), scan, tuple(float(v) for v in tail[3:6]), line_no)

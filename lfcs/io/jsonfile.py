@@ -13,8 +13,9 @@ from pydantic import BaseModel, ValidationError
 
 from ..errors import InputError
 from ..registry import format_validation_error
+from .textfile import read_bytes
 
-__all__ = ["load_json", "load_structured", "validate_model", "dump_json"]
+__all__ = ["read_text", "load_json", "loads_json", "load_structured", "validate_model", "dump_json"]
 
 
 def _no_constants(name):
@@ -24,14 +25,7 @@ def _no_constants(name):
 def read_text(path) -> str:
     """File text as UTF-8, or :class:`InputError`."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise InputError(path, "no such file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a directory, not a file") from None
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
+    data = read_bytes(path)
     if not data.strip():
         raise InputError(path, "file is empty")
     try:
@@ -40,11 +34,16 @@ def read_text(path) -> str:
         raise InputError(path, f"not UTF-8 text (byte {exc.start}); binary file?") from None
 
 
+def loads_json(text: str):
+    """Parse JSON text strictly (``NaN``/``Infinity`` literals are ``ValueError``)."""
+    return json.loads(text, parse_constant=_no_constants)
+
+
 def load_json(path):
     """Parse a JSON file strictly."""
     text = read_text(path)
     try:
-        return json.loads(text, parse_constant=_no_constants)
+        return loads_json(text)
     except ValueError as exc:
         msg = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc)
         where = f" at line {exc.lineno} column {exc.colno}" if isinstance(exc, json.JSONDecodeError) else ""

@@ -1,6 +1,6 @@
 """The lfcs JSON-lines log: one odometry or scan record per line.
 
-Format (UTF-8, optionally gzipped when the name ends ``.gz``)::
+Format (UTF-8, optionally gzipped: detected by its magic bytes)::
 
     {"type": "odom", "t": 12.5, "pose": [x, y, theta]}
     {"type": "scan", "t": 12.52, "angle_min": -1.5708, "angle_increment": 0.01745,
@@ -22,7 +22,6 @@ on to the consumer (counted).
 from __future__ import annotations
 
 import gzip
-import io
 import json
 import math
 from pathlib import Path
@@ -35,6 +34,8 @@ from ..errors import InputError
 from ..registry import format_validation_error
 from ..scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
 from .atomic import atomic_write
+from .jsonfile import loads_json
+from .textfile import open_text
 
 __all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "TimeOrder", "read_jsonl_log",
            "write_jsonl_log", "event_record"]
@@ -117,21 +118,8 @@ class TimeOrder:
                                     f"(previous {self.last!r})")
 
 
-def _no_constants(name):
-    raise ValueError(f"{name} is not valid JSON")
 
 
-def _open_text(path: Path):
-    try:
-        raw = open(path, "rb")
-    except FileNotFoundError:
-        raise InputError(path, "no such file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a directory, not a file") from None
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
-    stream = gzip.GzipFile(fileobj=raw) if str(path).lower().endswith(".gz") else raw
-    return raw, io.TextIOWrapper(stream, encoding="utf-8", newline=None)
 
 
 def _event(record, lineno: int) -> LogEvent:
@@ -147,7 +135,7 @@ def _event(record, lineno: int) -> LogEvent:
 
 def _parse_line(path, line: str, lineno: int):
     try:
-        data = json.loads(line, parse_constant=_no_constants)
+        data = loads_json(line)
     except ValueError as exc:
         msg = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc)
         raise InputError(path, f"line {lineno}: invalid JSON ({msg}); truncated line?") from None
@@ -179,8 +167,7 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
     """
     path = Path(path)
     order = order or TimeOrder(path, on_backwards)
-    raw, text = _open_text(path)
-    with raw, text:
+    with open_text(path) as text:
         lineno = 0
         try:
             for lineno, line in enumerate(text, start=1):

@@ -15,7 +15,6 @@ naming the file and the line; a truncated gzip stream likewise.
 from __future__ import annotations
 
 import gzip
-import io
 import math
 import zlib
 from pathlib import Path
@@ -25,6 +24,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..scan import LaserScan, ScanEvent
+from .textfile import is_number, open_text
 
 __all__ = ["SUFFIXES", "ScanTextReader", "read_scans_text", "parse_scan_line"]
 
@@ -32,18 +32,6 @@ SUFFIXES = (".scans.txt", ".scans.txt.gz")
 _HEADER = 6
 
 
-def _open_text(path: Path):
-    try:
-        raw = open(path, "rb")
-    except FileNotFoundError:
-        raise InputError(path, "no such file") from None
-    except IsADirectoryError:
-        raise InputError(path, "is a directory, not a scans file") from None
-    except OSError as exc:
-        raise InputError(path, f"cannot open: {exc.strerror or exc}") from None
-    magic = raw.peek(2)[:2] if hasattr(raw, "peek") else b""
-    stream = gzip.GzipFile(fileobj=raw, mode="rb") if magic == b"\x1f\x8b" else raw
-    return io.TextIOWrapper(stream, encoding="utf-8", newline=None)
 
 
 def parse_scan_line(line: str) -> tuple[float, LaserScan]:
@@ -90,7 +78,7 @@ def _parse_ranges(texts) -> np.ndarray:
     try:
         ranges = np.array(texts, dtype=float)
     except ValueError:
-        bad = next(v for v in texts if not _is_float(v))
+        bad = next(v for v in texts if not is_number(v))
         raise ValueError(f"range {bad!r} is not a number") from None
     if not np.all(np.isfinite(ranges)):
         k = int(np.flatnonzero(~np.isfinite(ranges))[0])
@@ -101,12 +89,6 @@ def _parse_ranges(texts) -> np.ndarray:
     return ranges
 
 
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def read_scans_text(path) -> Iterator[ScanEvent]:
@@ -130,7 +112,7 @@ def read_scans_text(path) -> Iterator[ScanEvent]:
     previous = -math.inf
     lineno = 0
     try:
-        with _open_text(path) as fh:
+        with open_text(path) as fh:
             for lineno, line in enumerate(fh, start=1):
                 text = line.strip()
                 if not text or text.startswith("#"):
