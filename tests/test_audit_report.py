@@ -50,6 +50,12 @@ def test_report_validates_and_is_strict_json(result):
     back = json.loads(text)
     assert len(back["per_cell"]["x"]) == back["summary"]["cells"]
     assert set(back["per_cell"]["class"]) <= {"observable", "degenerate", "blind"}
+    assert back["summary"]["lines_at_height"] == 4
+    eig = np.array(back["per_cell"]["eigenvalues"])
+    assert (np.diff(eig, axis=1) >= 0).all()
+    degenerate = np.array(back["per_cell"]["class"]) == "degenerate"
+    vec = np.abs(np.array(back["per_cell"]["weakest_eigenvector"])[degenerate])
+    np.testing.assert_allclose(vec[:, 0], 1.0, atol=1e-3)      # along the corridor axis
 
 
 def test_zones_are_unions_of_cell_squares(result):

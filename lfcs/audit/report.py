@@ -35,7 +35,8 @@ def cell_summary(results: HeadingResults) -> dict:
     Returns
     -------
     dict of ndarray, each of leading shape (C,)
-        ``klass``, ``heading``, ``eigenvalues`` (C, 3), ``min_eigenvalue``,
+        ``klass``, ``heading``, ``eigenvalues`` (C, 3, ascending),
+        ``weakest_eigenvector`` (C, 3: x, y, theta), ``min_eigenvalue``,
         ``mean_min_eigenvalue``, ``weak_direction`` (radians, NaN when blind),
         ``weak_std`` (metres), ``std`` (C, 3), ``n_lines``, ``spread``,
         ``rank``, ``observable_headings``.
@@ -51,8 +52,10 @@ def cell_summary(results: HeadingResults) -> dict:
     major = v[:, :, 1]
     direction = np.mod(np.arctan2(major[:, 1], major[:, 0]), np.pi)
     klass = results.klass[rows, h]
+    _, vectors = np.linalg.eigh(results.information[rows, h])
     return {
         "klass": klass, "heading": h, "eigenvalues": np.maximum(eig[rows, h], 0.0),
+        "weakest_eigenvector": vectors[:, :, 0],
         "min_eigenvalue": lam[rows, h], "mean_min_eigenvalue": lam.mean(axis=1),
         "weak_direction": np.where(klass == 0, np.nan, direction),
         "weak_std": np.sqrt(np.maximum(w[:, 1], 0.0)),
@@ -174,7 +177,7 @@ def compare_heights(summaries: dict) -> dict:
     return {"best_height": best_h, "reason": reason,
             "heights": [{"height": h, **{k: s[k] for k in (
                 "cells", "observable_fraction", "degenerate_fraction", "blind_fraction",
-                "median_min_eigenvalue")}} for h, s in ranked]}
+                "median_min_eigenvalue", "lines_at_height") if k in s}} for h, s in ranked]}
 
 
 def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10) -> dict:
@@ -195,6 +198,7 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10)
     per_cell = cell_summary(results)
     head = summarize(cells, per_cell, worst=worst)
     head["summary"]["height"] = meta["sensor"]["height"]
+    head["summary"]["lines_at_height"] = int(meta["map"].get("lines_at_height", 0))
     arrays = {
         "x": _list(cells[:, 0]), "y": _list(cells[:, 1]),
         "class": [CLASSES[k] for k in per_cell["klass"]],
@@ -205,6 +209,8 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10)
         "std_x": _list(per_cell["std"][:, 0], 4), "std_y": _list(per_cell["std"][:, 1], 4),
         "std_theta": _list(per_cell["std"][:, 2], 4),
         "n_lines": [int(v) for v in per_cell["n_lines"]],
+        "eigenvalues": [_list(row, 4) for row in per_cell["eigenvalues"]],
+        "weakest_eigenvector": [_list(row, 4) for row in per_cell["weakest_eigenvector"]],
         "observable_headings": _list(per_cell["observable_headings"], 4),
     }
     return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 1, **meta,

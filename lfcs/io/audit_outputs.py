@@ -40,6 +40,7 @@ class SummaryModel(_Strict):
     median_weak_std: Num = Field(None, description="median posterior std along the weak direction, m")
     mean_lines: Num = Field(None, description="mean lines extracted per scan")
     height: float = Field(description="scanning-plane height, metres")
+    lines_at_height: int = Field(0, ge=0, description="map faces in the scanning plane")
 
 
 class WorstCellModel(_Strict):
@@ -69,6 +70,8 @@ class PerCellModel(_Strict):
     std_theta: list[Num]
     n_lines: list[int]
     observable_headings: list[Num]
+    eigenvalues: list[list[Num]] = Field(description="information eigenvalues, ascending")
+    weakest_eigenvector: list[list[Num]] = Field(description="(x, y, theta) of the smallest")
 
 
 class HeightRowModel(_Strict):
@@ -80,6 +83,7 @@ class HeightRowModel(_Strict):
     degenerate_fraction: float
     blind_fraction: float
     median_min_eigenvalue: Num
+    lines_at_height: int = 0
 
 
 class ComparisonModel(_Strict):
