@@ -156,7 +156,12 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
             map_covariance, layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
-    """Audit where the pose is observable from the map's lines (paper 4.3, 5)."""
+    """Audit where the pose is observable from the map's lines (paper 4.3, 5).
+
+    MAP is a native line map or a floor plan (converted on the fly).  The
+    scanning plane is at --height (default 2.0 m) or at each of
+    --compare-heights.  Exit 1 when --require-observable is not met.
+    """
     from pydantic import ValidationError
 
     from ..audit import AuditOptions, SensorModel
