@@ -7,7 +7,8 @@ range-adaptive gap, iterative split at the point farthest from the chord,
 minimum points, chi-square merge of adjacent collinear lines (also across the
 start/end seam of a 360 deg scan), final weighted ML fit with the
 covariance of Eqs. 12-18, and a minimum length.  The inner loops run in the
-compiled kernel of :mod:`lfcs.segmentation` (imported on first use).
+compiled kernel of :mod:`lfcs.kernels.segmentation` (imported, with numba, on
+first use).
 
 Example
 -------
@@ -99,6 +100,14 @@ def is_full_circle(n_beams: int, angle_increment: float) -> bool:
 _COV_COLUMNS = np.array([2, 3, 3, 4])
 
 
+@functools.cache
+def _segmentation():
+    """The kernel module :mod:`lfcs.kernels.segmentation`, imported (with numba) on first use."""
+    from .kernels import segmentation
+
+    return segmentation
+
+
 @functools.lru_cache(maxsize=32)
 def _beam_trig(n: int, angle_min: float, angle_increment: float):
     bearings = angle_min + angle_increment * np.arange(n)
@@ -128,9 +137,7 @@ def _kernel_params(params: SplitMergeParams, n: int, angle_increment: float,
         "iterations": float(params.fit_iterations),
         "split_sigmas": params.split_sigmas,
     }
-    from .segmentation import PARAM_FIELDS
-
-    out = np.array([values[k] for k in PARAM_FIELDS], dtype=np.float64)
+    out = np.array([values[k] for k in _segmentation().PARAM_FIELDS], dtype=np.float64)
     out.setflags(write=False)
     return out
 
@@ -151,8 +158,6 @@ def extract_lines(scan: LaserScan, params: SplitMergeParams | None = None) -> Ob
         In scan order; ``start``/``end`` are the first and last supporting
         points projected on the line.
     """
-    from .segmentation import extract_kernel
-
     params = SplitMergeParams() if params is None else params
     n = len(scan)
     if n < 2:
@@ -160,7 +165,7 @@ def extract_lines(scan: LaserScan, params: SplitMergeParams | None = None) -> Ob
     cos_t, sin_t = _beam_trig(n, float(scan.angle_min), float(scan.angle_increment))
     kp = _kernel_params(params, n, float(scan.angle_increment), float(scan.range_min),
                         float(scan.range_max))
-    out = extract_kernel(scan.ranges, cos_t, sin_t, kp)
+    out = _segmentation().extract_kernel(scan.ranges, cos_t, sin_t, kp)
     return ObservedLines(out[:, 0], out[:, 1], out[:, _COV_COLUMNS], out[:, 5], out[:, 6:8],
                          out[:, 8:10])
 

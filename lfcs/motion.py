@@ -25,10 +25,10 @@ reversing robot does not turn by pi twice.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
-from numba import njit
 from pydantic import BaseModel, ConfigDict, Field
 
 from .geometry import angle_diff, wrap_angle
@@ -123,9 +123,10 @@ class DiffDriveModel:
     def predict(self, pose, cov, odom_from, odom_to):
         """Propagate ``pose`` (3,) and ``cov`` (3, 3) by the odometry motion.
 
-        Runs the compiled :func:`_predict_kernel` (the same arithmetic as
-        :func:`relative_motion`, :func:`apply_motion`, :func:`motion_noise` and
-        :func:`motion_jacobians`; ``tests/test_motion.py`` compares them).
+        Runs the compiled :func:`lfcs.kernels.motion.predict_kernel` (the
+        same arithmetic as :func:`relative_motion`, :func:`apply_motion`,
+        :func:`motion_noise` and :func:`motion_jacobians`;
+        ``tests/test_motion.py`` compares them).
 
         Returns
         -------
@@ -135,41 +136,15 @@ class DiffDriveModel:
         """
         a1, a2, a3, a4 = self._alphas
         o0, o1 = odom_from, odom_to
-        return _predict_kernel(float(pose[0]), float(pose[1]), float(pose[2]),
-                               np.asarray(cov, float), float(o0[0]), float(o0[1]), float(o0[2]),
-                               float(o1[0]), float(o1[1]), float(o1[2]), a1, a2, a3, a4,
-                               self.params.min_translation)
+        return _predict_kernel()(float(pose[0]), float(pose[1]), float(pose[2]),
+                                 np.asarray(cov, float), float(o0[0]), float(o0[1]),
+                                 float(o0[2]), float(o1[0]), float(o1[1]), float(o1[2]),
+                                 a1, a2, a3, a4, self.params.min_translation)
 
 
-@njit(cache=True)
-def _wrap(a):
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+@functools.cache
+def _predict_kernel():
+    """:func:`lfcs.kernels.motion.predict_kernel`, imported (with numba) on first use."""
+    from .kernels.motion import predict_kernel
 
-
-@njit(cache=True)
-def _predict_kernel(x, y, th, P, fx, fy, ft, tx, ty, tt, a1, a2, a3, a4, min_trans):
-    """Compiled odometry prediction; see :class:`DiffDriveModel`."""
-    dx, dy = tx - fx, ty - fy
-    trans = math.hypot(dx, dy)
-    dtheta = _wrap(tt - ft)
-    if trans < min_trans:
-        rot1, trans, rot2 = 0.0, 0.0, dtheta
-    else:
-        rot1 = _wrap(math.atan2(dy, dx) - ft)
-        if abs(rot1) > 0.5 * math.pi:           # driving backwards
-            rot1, trans = _wrap(rot1 + math.pi), -trans
-        rot2 = _wrap(dtheta - rot1)
-    heading = th + rot1
-    c, s = math.cos(heading), math.sin(heading)
-    t2 = trans * trans
-    m = np.array([a1 * rot1 * rot1 + a2 * t2, a3 * t2 + a4 * (rot1 * rot1 + rot2 * rot2),
-                  a1 * rot2 * rot2 + a2 * t2])
-    G = np.array([[1.0, 0.0, -trans * s], [0.0, 1.0, trans * c], [0.0, 0.0, 1.0]])
-    V = np.array([[-trans * s, c, 0.0], [trans * c, s, 0.0], [1.0, 0.0, 1.0]])
-    Pn = G @ P @ G.T
-    for r in range(3):
-        for q in range(3):
-            Pn[r, q] += V[r, 0] * m[0] * V[q, 0] + V[r, 1] * m[1] * V[q, 1] + V[r, 2] * m[2] * V[q, 2]
-    Pn = 0.5 * (Pn + Pn.T)
-    pose = np.array([x + trans * c, y + trans * s, _wrap(heading + rot2)])
-    return pose, Pn
+    return predict_kernel

@@ -43,20 +43,14 @@ import math
 import numpy as np
 from numba import njit
 
+from .angles import wrap_angle
+
 __all__ = ["extract_kernel", "PARAM_FIELDS"]
 
 #: Order of the float64 parameter vector of :func:`extract_kernel`.
 PARAM_FIELDS = ("lo", "hi", "gap", "gap_slope", "remove_isolated", "full_circle", "split",
                 "min_points", "min_length", "merge_gate", "sigma_range", "sigma_bearing",
                 "iterations", "split_sigmas")
-
-_TWO_PI = 2.0 * math.pi
-
-
-@njit(cache=True)
-def _wrap(a):
-    return (a + math.pi) % _TWO_PI - math.pi
-
 
 @njit(cache=True)
 def _gate(ranges, lo, hi):
@@ -217,7 +211,7 @@ def _fit(px, py, q11, q12, q22, a, b, iterations):
     rho = rho_rel + x0 * math.cos(alpha) + y0 * math.sin(alpha)
     if rho < 0:
         rho, alpha = -rho, alpha + math.pi
-    alpha = _wrap(alpha)
+    alpha = wrap_angle(alpha)
     c, s = math.cos(alpha), math.sin(alpha)
     A = B = C = 0.0
     for j in range(a, b):  # Eqs. 14-18 at the sensor origin (= noise.line_covariances)
@@ -262,7 +256,7 @@ def _trim(px, py, q11, q12, q22, a, b, rho, alpha, thr, n_sigma, min_points):
 
 @njit(cache=True)
 def _chi2(rho, alpha, cov, i, j):
-    e0, e1 = rho[i] - rho[j], _wrap(alpha[i] - alpha[j])
+    e0, e1 = rho[i] - rho[j], wrap_angle(alpha[i] - alpha[j])
     s00, s01, s11 = cov[i, 0] + cov[j, 0], cov[i, 1] + cov[j, 1], cov[i, 2] + cov[j, 2]
     det = s00 * s11 - s01 * s01
     if not det > 0:
