@@ -43,6 +43,7 @@ import numpy as np
 from .ekf import line_table, sensor_pose, update_indexed, update_lines
 from .errors import InputError, LfcsError, PluginError
 from .features import ObservedLines
+from .geometry import angle_diff
 from .linemap import LineMap
 from .monitor import LostTrackMonitor, MonitorParams
 from .scan import LaserScan, OdometryEvent, ScanEvent
@@ -346,5 +347,5 @@ def _velocity(prev, t, pose):
     dt = t - t0
     c, s = math.cos(p0[2]), math.sin(p0[2])
     v = ((pose[0] - p0[0]) * c + (pose[1] - p0[1]) * s) / dt      # signed: reversing < 0
-    dth = (pose[2] - p0[2] + math.pi) % (2 * math.pi) - math.pi
+    dth = angle_diff(pose[2], p0[2])
     return (v, dth / dt)

@@ -25,6 +25,8 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
+from .geometry import angle_diff
+
 __all__ = ["UNITS", "RANGES", "UnitReport", "check_units", "parallel_gaps", "flattened_arcs",
            "door_swing_radii", "wall_thickness"]
 
@@ -171,7 +173,7 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
     length = _lengths(seg)
     heading = np.arctan2(*(seg[:, 1] - seg[:, 0]).T[::-1])
     scale = np.maximum(length[1:], length[:-1])
-    turn = (heading[1:] - heading[:-1] + np.pi) % (2 * np.pi) - np.pi
+    turn = angle_diff(heading[1:], heading[:-1])
     link = (np.all(np.abs(seg[1:, 0] - seg[:-1, 1]) <= rel * scale[:, None], axis=1)
             & (np.abs(length[1:] - length[:-1]) <= rel * scale)
             & (np.abs(turn) > 1e-9) & (np.abs(turn) <= max_step))

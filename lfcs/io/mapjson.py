@@ -22,6 +22,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..errors import InputError
+from ..geometry import angle_diff
 from ..linemap import LineMap
 from .atomic import atomic_write_text
 from .jsonfile import dump_json, load_json, validate_model
@@ -61,8 +62,7 @@ class MapLineModel(BaseModel):
             raise ValueError(f"normal {list(self.normal)} is not a unit vector")
         if math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]) == 0.0:
             raise ValueError("zero-length segment")
-        if abs(math.atan2(-ny, -nx) - self.alpha) > _TOL and abs(
-                abs(math.atan2(-ny, -nx) - self.alpha) - 2 * math.pi) > _TOL:
+        if abs(angle_diff(math.atan2(-ny, -nx), self.alpha)) > _TOL:
             raise ValueError(f"alpha {self.alpha} does not match normal {list(self.normal)}")
         rho = -(self.start[0] * nx + self.start[1] * ny)
         if abs(rho - self.rho) > _TOL * max(1.0, abs(rho)):
