@@ -3,8 +3,9 @@
 :func:`clean_plan` takes a :class:`~lfcs.plan.Plan` and returns a cleaned
 plan plus a :class:`CleanupReport`:
 
-1. snap endpoints closer than ``snap_tolerance`` to their cluster's mean
-   (clusters on half-shifted grids, numpy only); a segment shorter than
+1. snap endpoints at most ``snap_tolerance`` apart to their cluster's mean
+   (exact duplicates merged by one lexsort, the distinct points paired on
+   one hashed grid, numpy only); a segment shorter than
    ``min_length`` has its two endpoints joined too, so it collapses to a
    point and its neighbours stay connected (a curve flattened into short
    chords keeps its closed outline);
@@ -28,7 +29,8 @@ import numpy as np
 
 from .plan import Plan
 
-__all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "merge_collinear",
+__all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "near_pairs", "vertex_ids",
+           "merge_collinear",
            "canonical_direction", "DEFAULT_SNAP", "DEFAULT_MIN_LENGTH"]
 
 #: Default endpoint snapping distance, metres.
@@ -86,22 +88,98 @@ def _components(n, pairs_a, pairs_b):
         labels = new
 
 
-def _grid_pairs(pts, cell):
-    """Index pairs of points sharing a cell of any of four half-shifted grids."""
-    a, b = [], []
-    for shift in ((0.0, 0.0), (0.5, 0.0), (0.0, 0.5), (0.5, 0.5)):
-        cells = np.floor(pts / cell + np.asarray(shift))
-        cells -= cells.min(axis=0)
-        if (cells.max(axis=0) + 1).prod() < 2.0 ** 62:
-            key = (cells[:, 0] * (cells[:, 1].max() + 1) + cells[:, 1]).astype(np.int64)
-            order = np.argsort(key, kind="stable")
-            same = key[order][1:] == key[order][:-1]
-        else:  # a huge extent: sort on both cell coordinates
-            order = np.lexsort((cells[:, 1], cells[:, 0]))
-            same = np.all(cells[order][1:] == cells[order][:-1], axis=1)
-        a.append(order[:-1][same])
-        b.append(order[1:][same])
-    return np.concatenate(a), np.concatenate(b)
+def vertex_ids(points):
+    """Id per point, equal exactly when the coordinates are equal (one lexsort).
+
+    Parameters
+    ----------
+    points : ndarray, shape (P, 2)
+
+    Returns
+    -------
+    ids : ndarray of int, shape (P,)
+        Ids ``0 .. U-1`` in lexicographic order of the coordinates.
+    unique : ndarray, shape (U, 2)
+        The distinct points, ``unique[ids] == points``.
+    """
+    points = np.asarray(points, float).reshape(-1, 2)
+    if not len(points):
+        return np.zeros(0, np.int64), np.zeros((0, 2))
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    ordered = points[order]
+    new = np.ones(len(points), bool)
+    new[1:] = (ordered[1:, 0] != ordered[:-1, 0]) | (ordered[1:, 1] != ordered[:-1, 1])
+    ids = np.empty(len(points), np.int64)
+    ids[order] = np.cumsum(new) - 1
+    return ids, ordered[new]
+
+
+# half of the 3 x 3 cell stencil: every pair of neighbouring cells once
+_STENCIL = ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1))
+
+
+def near_pairs(points, radius: float):
+    """Index pairs ``(i, j)``, ``i != j``, of points at most ``radius`` apart.
+
+    One hashed grid of cell ``radius`` (one sort): a pair lies in the same
+    or in neighbouring cells, found by binary search of the neighbour
+    cells' keys.  Each unordered pair is returned once.
+
+    Parameters
+    ----------
+    points : ndarray, shape (P, 2)
+        Metres.
+    radius : float
+        Largest Euclidean distance of a pair, metres (``> 0``).
+
+    Returns
+    -------
+    i, j : ndarray of int, shape (K,)
+    """
+    points = np.asarray(points, float).reshape(-1, 2)
+    n = len(points)
+    if n < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    x, y = points[:, 0], points[:, 1]
+    x0, y0 = x.min(), y.min()
+    span = max(x.max() - x0, y.max() - y0)
+    cell = max(float(radius), float(span) / 2.0 ** 30)  # cell keys fit in int64
+    cx = np.floor((x - x0) / cell).astype(np.int64)
+    cy = np.floor((y - y0) / cell).astype(np.int64)
+    width = int(cy.max()) + 3  # room for the -1 .. +1 row offsets
+    key = cx * width + cy + 1
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    rank = np.empty(n, np.int64)
+    rank[order] = np.arange(n)
+    pairs_i, pairs_j = [], []
+    for dx, dy in _STENCIL:
+        target = key + dx * width + dy
+        first = rank + 1 if (dx, dy) == (0, 0) else np.searchsorted(sorted_key, target, "left")
+        last = np.searchsorted(sorted_key, target, "right")
+        count = np.maximum(last - first, 0)
+        total = int(count.sum())
+        if not total:
+            continue
+        i = np.repeat(np.arange(n), count)
+        start = np.repeat(first - (np.cumsum(count) - count), count)
+        pairs_i.append(i)
+        pairs_j.append(order[start + np.arange(total)])
+    if not pairs_i:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    i, j = np.concatenate(pairs_i), np.concatenate(pairs_j)
+    near = (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 <= float(radius) ** 2
+    return i[near], j[near]
+
+
+def _share_half_shifted_cell(p, q, cell):
+    """Whether points ``p[k]`` and ``q[k]`` share a cell of one of the four
+    grids of cell ``cell`` shifted by half a cell in x and/or y."""
+    same = []
+    for k in (0, 1):  # the four grids are the products of the per-axis shifts
+        a, b = p[:, k] / cell, q[:, k] / cell
+        same.append((np.floor(a) == np.floor(b)) | (np.floor(a + 0.5) == np.floor(b + 0.5)))
+    return same[0] & same[1]
 
 
 def snap_endpoints(segments, tolerance: float, collapse=None):
@@ -110,7 +188,11 @@ def snap_endpoints(segments, tolerance: float, collapse=None):
     Endpoints are clustered on four half-shifted grids of cell ``tolerance``:
     two endpoints closer than ``tolerance / 2`` in x and y always join one
     cluster, endpoints more than ``tolerance * sqrt(2)`` apart never do
-    directly (clusters chain).
+    directly (clusters chain).  Exactly equal endpoints are merged first
+    (one lexsort), the candidate pairs of distinct points come from one
+    hashed grid (:func:`near_pairs`) and are kept when they share a cell of
+    one of the four grids.  A cluster of one distinct point is left exactly
+    as drawn.
 
     Parameters
     ----------
@@ -128,20 +210,29 @@ def snap_endpoints(segments, tolerance: float, collapse=None):
     moved : int
         Number of endpoints that moved.
     """
-    pts = segments.reshape(-1, 2)
+    pts = np.asarray(segments, float).reshape(-1, 2)
     if tolerance <= 0 or len(pts) < 2:
-        return segments.copy(), 0
-    a, b = _grid_pairs(pts, tolerance)
+        return np.array(segments, float, copy=True), 0
+    ids, unique = vertex_ids(pts)
+    a, b = near_pairs(unique, tolerance * np.sqrt(2.0) * (1 + 1e-9))  # candidates
+    same = _share_half_shifted_cell(unique[a], unique[b], tolerance)
+    a, b = a[same], b[same]
     if collapse is not None and np.any(collapse):
         k = np.flatnonzero(collapse)
-        a, b = np.concatenate([a, 2 * k]), np.concatenate([b, 2 * k + 1])
-    labels = _components(len(pts), a, b)
-    counts = np.bincount(labels, minlength=len(pts))
-    mean = np.stack([np.bincount(labels, pts[:, k], minlength=len(pts)) for k in (0, 1)], 1)
-    snapped = (mean / np.maximum(counts, 1)[:, None])[labels]
-    snapped[counts[labels] == 1] = pts[counts[labels] == 1]
-    moved = int(np.count_nonzero(np.any(snapped != pts, axis=1)))
-    return snapped.reshape(segments.shape), moved
+        a, b = np.concatenate([a, ids[2 * k]]), np.concatenate([b, ids[2 * k + 1]])
+    if not len(a):
+        return pts.reshape(np.shape(segments)).copy(), 0
+    labels = _components(len(unique), a, b)
+    grouped = np.bincount(labels, minlength=len(unique)) > 1  # distinct points per cluster
+    labels = labels[ids]
+    counts = np.bincount(labels, minlength=len(unique))
+    mean = np.stack([np.bincount(labels, pts[:, k], minlength=len(unique)) for k in (0, 1)], 1)
+    mean /= np.maximum(counts, 1)[:, None]
+    snapped = pts.copy()
+    move = grouped[labels]
+    snapped[move] = mean[labels[move]]
+    moved = int(np.count_nonzero((snapped[:, 0] != pts[:, 0]) | (snapped[:, 1] != pts[:, 1])))
+    return snapped.reshape(np.shape(segments)), moved
 
 
 def canonical_direction(segments):

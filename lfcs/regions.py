@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cleanup import snap_endpoints
+from .cleanup import snap_endpoints, vertex_ids
 
 __all__ = ["split_segments", "candidate_pairs", "polygon_regions", "classify_regions", "region_sides",
            "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
@@ -35,9 +35,9 @@ def candidate_pairs(seg, tolerance):
     ``tolerance``, overlap (shapely STRtree on boxes)."""
     import shapely
 
-    lo = seg.min(axis=1) - tolerance
-    hi = seg.max(axis=1) + tolerance
-    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    lo = np.minimum(seg[:, 0], seg[:, 1]) - tolerance
+    hi = np.maximum(seg[:, 0], seg[:, 1]) + tolerance
+    boxes = shapely.linestrings(np.stack([lo, hi], 1))  # a box's diagonal: its envelope
     i, j = shapely.STRtree(boxes).query(boxes)
     keep = i != j
     return i[keep], j[keep]
@@ -84,8 +84,7 @@ def split_segments(segments, tolerance: float = 0.005):
         cuts_t.append(along[on])
     pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
     pieces, _ = snap_endpoints(pieces, 2 * tolerance)
-    d = pieces[:, 1] - pieces[:, 0]
-    keep = np.any(d != 0, axis=1)
+    keep = (pieces[:, 1, 0] != pieces[:, 0, 0]) | (pieces[:, 1, 1] != pieces[:, 0, 1])
     return pieces[keep], parent[keep]
 
 
@@ -157,7 +156,7 @@ def polygon_regions(pieces):
     alive = np.ones(len(pieces), bool)
     for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
         degree = np.bincount(ids[alive].ravel(), minlength=int(ids.max()) + 1)
-        dead = alive & (degree[ids].min(axis=1) <= 1)
+        dead = alive & ((degree[ids[:, 0]] <= 1) | (degree[ids[:, 1]] <= 1))
         if not dead.any():
             break
         alive &= ~dead
@@ -185,31 +184,15 @@ def locate_points(regions, points):
     out = np.full(len(points), -1)
     if not len(regions) or not len(points):
         return out
-    order = np.argsort(points[:, 0], kind="stable")
-    xs = points[order, 0]
-    bounds = shapely.bounds(regions)
-    first = np.searchsorted(xs, bounds[:, 0], "left")
-    last = np.searchsorted(xs, bounds[:, 2], "right")
-    for r in np.flatnonzero(last > first):  # only regions with points in their x range
-        x0, y0, x1, y1 = bounds[r]
-        cand = order[first[r]:last[r]]
-        cand = cand[(points[cand, 1] >= y0) & (points[cand, 1] <= y1)]
-        if len(cand):
-            inside = shapely.contains_xy(regions[r], points[cand, 0], points[cand, 1])
-            out[cand[inside]] = r
+    # one bulk query: the tree prunes by envelope, "within" excludes boundaries
+    point, region = shapely.STRtree(regions).query(shapely.points(points), predicate="within")
+    out[point] = region
     return out
 
 
 def _vertex_ids(points):
     """Integer id per point, equal exactly when the coordinates are equal."""
-    if not len(points):
-        return np.zeros(0, np.int64)
-    order = np.lexsort((points[:, 1], points[:, 0]))
-    sorted_pts = points[order]
-    new = np.r_[True, np.any(sorted_pts[1:] != sorted_pts[:-1], axis=1)]
-    ids = np.empty(len(points), np.int64)
-    ids[order] = np.cumsum(new) - 1
-    return ids
+    return vertex_ids(points)[0]
 
 
 def _ring_edges(regions):

@@ -2,7 +2,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.cleanup import canonical_direction, clean_plan, merge_collinear, snap_endpoints
+from lfcs.cleanup import (canonical_direction, clean_plan, merge_collinear, near_pairs,
+                          snap_endpoints, vertex_ids)
 from lfcs.plan import Plan
 
 
@@ -92,3 +93,35 @@ def test_merging_collinear_pieces_preserves_covered_interval(pieces):
     lo, hi = np.sort(out.segments[:, :, 0].min(1)), out.segments[:, :, 0].max(1)
     order = np.argsort(out.segments[:, :, 0].min(1))
     assert np.all(lo[1:] > hi[order][:-1] + 1e-3 - 1e-9)
+
+
+def test_vertex_ids_equal_exactly_when_coordinates_are_equal():
+    pts = np.array([[1.0, 2.0], [0.0, 0.0], [1.0, 2.0], [1.0, 2.0 + 1e-12], [0.0, 0.0]])
+    ids, unique = vertex_ids(pts)
+    assert ids.tolist() == [1, 0, 1, 2, 0]
+    assert np.array_equal(unique[ids], pts)
+
+
+def test_near_pairs_known_answer():
+    pts = np.array([[0, 0], [0.003, 0.004], [0.0, 0.0051], [1, 1], [1.005, 1.0]], float)
+    i, j = near_pairs(pts, 0.005)
+    assert sorted(map(tuple, np.sort(np.column_stack([i, j]), axis=1).tolist())) == [(0, 1), (1, 2), (3, 4)]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.integers(-30, 30), st.integers(-30, 30)), min_size=0, max_size=40),
+       st.sampled_from([0.001, 0.003, 0.01]))
+def test_near_pairs_equal_brute_force(cells, radius):
+    pts = np.array(cells, float).reshape(-1, 2) * 0.0017
+    i, j = near_pairs(pts, radius)
+    found = {tuple(sorted(p)) for p in zip(i.tolist(), j.tolist())}
+    assert len(found) == len(i)  # each unordered pair once
+    d = np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))
+    brute = {(a, b) for a in range(len(pts)) for b in range(a + 1, len(pts)) if d[a, b] <= radius}
+    assert found == brute
+
+
+def test_snapping_leaves_exact_duplicates_untouched():
+    seg = np.array([[[0.1, 0.7], [1, 0]], [[0.1, 0.7], [0.1, 2]], [[0.1, 0.7], [3, 3]]])
+    snapped, moved = snap_endpoints(seg, 0.005)
+    assert moved == 0 and np.array_equal(snapped, seg)

@@ -31,3 +31,14 @@ def test_regions_sides_and_dangling_pieces():
     assert left.tolist() == [0, 0, 0, 0, 0] and right.tolist() == [-1, -1, -1, -1, 0]
     assert locate_points(regions, [[2, 2], [5, 5]]).tolist() == [0, -1]
     assert (FREE, SEEDED, THIN, SMALL) == (0, 1, 2, 3)
+
+
+def test_locate_points_holes_boundaries_and_outside():
+    import shapely
+
+    ring = shapely.Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (3, 1), (3, 3), (1, 3)]])
+    hole = shapely.box(1, 1, 3, 3)
+    regions = np.array([ring, hole], dtype=object)
+    pts = [[0.5, 0.5], [2, 2], [5, 5], [0, 2], [3.5, 2]]
+    assert locate_points(regions, pts).tolist() == [0, 1, -1, -1, 0]
+    assert locate_points(regions[:0], pts).tolist() == [-1] * 5
