@@ -30,8 +30,8 @@ import numpy as np
 from .plan import Plan
 
 __all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "near_pairs", "vertex_ids",
-           "merge_collinear",
-           "canonical_direction", "DEFAULT_SNAP", "DEFAULT_MIN_LENGTH"]
+           "category_codes", "merge_collinear", "canonical_direction", "DEFAULT_SNAP",
+           "DEFAULT_MIN_LENGTH"]
 
 #: Default endpoint snapping distance, metres.
 DEFAULT_SNAP = 0.005
@@ -89,7 +89,7 @@ def _components(n, pairs_a, pairs_b):
 
 
 def vertex_ids(points):
-    """Id per point, equal exactly when the coordinates are equal (one lexsort).
+    """Id per point, equal exactly when the coordinates are equal (one sort).
 
     Parameters
     ----------
@@ -102,10 +102,11 @@ def vertex_ids(points):
     unique : ndarray, shape (U, 2)
         The distinct points, ``unique[ids] == points``.
     """
-    points = np.asarray(points, float).reshape(-1, 2)
+    points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
     if not len(points):
         return np.zeros(0, np.int64), np.zeros((0, 2))
-    order = np.lexsort((points[:, 1], points[:, 0]))
+    # complex numbers sort by real, then imaginary part: a lexsort in one pass
+    order = np.argsort(points.view(np.complex128).ravel(), kind="stable")
     ordered = points[order]
     new = np.ones(len(points), bool)
     new[1:] = (ordered[1:, 0] != ordered[:-1, 0]) | (ordered[1:, 1] != ordered[:-1, 1])
@@ -150,20 +151,18 @@ def near_pairs(points, radius: float):
     key = cx * width + cy + 1
     order = np.argsort(key, kind="stable")
     sorted_key = key[order]
-    rank = np.empty(n, np.int64)
-    rank[order] = np.arange(n)
     pairs_i, pairs_j = [], []
-    for dx, dy in _STENCIL:
-        target = key + dx * width + dy
-        first = rank + 1 if (dx, dy) == (0, 0) else np.searchsorted(sorted_key, target, "left")
+    for dx, dy in _STENCIL:  # positions in key order; sorted needles search fast
+        target = sorted_key + (dx * width + dy)
+        first = (np.arange(1, n + 1) if (dx, dy) == (0, 0)
+                 else np.searchsorted(sorted_key, target, "left"))
         last = np.searchsorted(sorted_key, target, "right")
         count = np.maximum(last - first, 0)
         total = int(count.sum())
         if not total:
             continue
-        i = np.repeat(np.arange(n), count)
+        pairs_i.append(np.repeat(order, count))
         start = np.repeat(first - (np.cumsum(count) - count), count)
-        pairs_i.append(i)
         pairs_j.append(order[start + np.arange(total)])
     if not pairs_i:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
@@ -278,13 +277,40 @@ def _chain_clusters(keys, values, tol):
     return np.cumsum(new) - 1
 
 
+def category_codes(values):
+    """Integer code per value, equal exactly when the values are equal.
+
+    A hash table over the values (no sort, no conversion of object arrays
+    to fixed-width strings).
+
+    Parameters
+    ----------
+    values : array_like, shape (N,)
+        Hashable values (layer names, face kinds, ...).
+
+    Returns
+    -------
+    codes : ndarray of int, shape (N,)
+        ``0 .. K-1`` in order of first appearance.
+    k : int
+        Number of distinct values.
+    """
+    table: dict = {}
+    items = np.asarray(values, dtype=object).ravel().tolist()
+    codes = np.fromiter((table.setdefault(v, len(table)) for v in items), np.int64, len(items))
+    return codes, len(table)
+
+
 def _attribute_groups(plan: Plan, faces) -> np.ndarray:
     """Integer id of (layer, z band, transparent, faces) per segment."""
     group = np.zeros(len(plan), np.int64)
-    for column in (np.asarray(plan.layer, str), plan.z[:, 0], plan.z[:, 1],
-                   np.asarray(plan.transparent, bool), np.asarray(faces, str)):
+    columns = [category_codes(plan.layer), category_codes(faces)]
+    for column in (plan.z[:, 0], plan.z[:, 1]):
         names, inverse = np.unique(column, return_inverse=True)
-        group = group * len(names) + inverse.ravel()
+        columns.append((inverse.ravel(), len(names)))
+    columns.append((np.asarray(plan.transparent, bool).astype(np.int64), 2))
+    for codes, k in columns:
+        group = group * k + codes
     return np.unique(group, return_inverse=True)[1].ravel()
 
 

@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .cleanup import category_codes
 from .geometry import segment_normals
 from .plan import Plan
 from .regions import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS, FREE as _FREE,
@@ -343,8 +344,7 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
         params = {"max_wall_thickness": max_wall_thickness, "max_solid_area": max_solid_area,
                   "max_pair_gap": max_pair_gap,
                   "node_tolerance": node_tolerance}
-        group = (np.unique(np.asarray(plan.layer, str), return_inverse=True)[1].ravel()
-                 if scope == "layer" else np.zeros(len(plan), int))
+        group = category_codes(plan.layer)[0] if scope == "layer" else np.zeros(len(plan), int)
         pieces, parent, bands, rows, regions = _orient_bands(plan.segments, plan.z, auto,
                                                              group, seeds, params)
         n_bands = len(bands)

@@ -2,7 +2,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.cleanup import (canonical_direction, clean_plan, merge_collinear, near_pairs,
+from lfcs.cleanup import (canonical_direction, category_codes, clean_plan, merge_collinear,
+                          near_pairs,
                           snap_endpoints, vertex_ids)
 from lfcs.plan import Plan
 
@@ -125,3 +126,10 @@ def test_snapping_leaves_exact_duplicates_untouched():
     seg = np.array([[[0.1, 0.7], [1, 0]], [[0.1, 0.7], [0.1, 2]], [[0.1, 0.7], [3, 3]]])
     snapped, moved = snap_endpoints(seg, 0.005)
     assert moved == 0 and np.array_equal(snapped, seg)
+
+
+def test_category_codes_by_first_appearance():
+    codes, k = category_codes(np.array(["wall", "desk", "wall", "glass", "desk"], dtype=object))
+    assert codes.tolist() == [0, 1, 0, 2, 1] and k == 3
+    codes, k = category_codes([])
+    assert codes.tolist() == [] and k == 0
