@@ -62,6 +62,13 @@ def _lines(linemap: LineMap):
     return shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
 
 
+def _dilated(linemap: LineMap, radius: float):
+    """Union of the lines' buffers (buffering each line first is far faster in GEOS)."""
+    if radius <= 0:
+        return shapely.union_all(_lines(linemap))
+    return shapely.union_all(shapely.buffer(_lines(linemap), radius, quad_segs=4))
+
+
 def _votes(polygons, linemap: LineMap) -> np.ndarray:
     """Free minus solid votes of the face midpoints' neighbours, per polygon."""
     mid = 0.5 * (linemap.start + linemap.end)
@@ -99,7 +106,7 @@ def solid_polygons(linemap: LineMap):
 def _enclosed(linemap: LineMap, door_gap: float):
     """The inside of the outer walls: the filled closing of the lines (or None)."""
     r = door_gap / 2.0
-    walls = shapely.buffer(shapely.union_all(_lines(linemap)), r, quad_segs=4)
+    walls = _dilated(linemap, r)
     filled = shapely.union_all([shapely.Polygon(part.exterior)
                                 for part in shapely.get_parts(walls)])
     inside = shapely.buffer(filled, -r, join_style="mitre")
@@ -150,8 +157,7 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1
             source = "convex-hull"
     if len(linemap):
         region = shapely.difference(region, solids)
-        region = shapely.difference(region, shapely.buffer(shapely.union_all(_lines(linemap)),
-                                                           clearance, quad_segs=4))
+        region = shapely.difference(region, _dilated(linemap, clearance))
     if seeds is not None and polygon is None:
         region, source = _containing(region, seeds), "seeds"
     return FreeSpace(region, source, solids)
