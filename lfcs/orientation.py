@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cleanup import category_codes
+from .cleanup import category_codes, vertex_ids
 from .geometry import segment_normals
 from .plan import Plan
 from .regions import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS, FREE as _FREE,
@@ -219,6 +219,7 @@ def height_bands(z):
 def _orient_bands(seg, z, auto, group, seeds, params):
     """Per band and region group: (band, piece, state, rule) of every active auto piece."""
     all_pieces, all_parent = split_segments(seg, params["node_tolerance"])
+    all_ids = vertex_ids(all_pieces.reshape(-1, 2))[0].reshape(-1, 2)
     mine_all = auto[all_parent]
     pieces, parent = all_pieces[mine_all], all_parent[mine_all]
     bands = height_bands(z)
@@ -227,7 +228,8 @@ def _orient_bands(seg, z, auto, group, seeds, params):
         for g in np.unique(group[active & auto]):
             members = active & (group == g)
             mine = members[parent]
-            regions = polygon_regions(all_pieces[members[all_parent]])
+            sel = members[all_parent]
+            regions = polygon_regions(all_pieces[sel], all_ids[sel])
             kinds = classify_regions(regions, seeds,
                                      max_wall_thickness=params["max_wall_thickness"],
                                      max_solid_area=params["max_solid_area"])

@@ -18,7 +18,8 @@ import numpy as np
 
 from .cleanup import snap_endpoints, vertex_ids
 
-__all__ = ["split_segments", "candidate_pairs", "polygon_regions", "classify_regions", "region_sides",
+__all__ = ["split_segments", "candidate_pairs", "polygon_regions", "classify_regions",
+           "region_sides",
            "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
 
@@ -146,13 +147,18 @@ def classify_regions(regions, seeds, *, max_wall_thickness=DEFAULT_MAX_WALL_THIC
     return kind
 
 
-def polygon_regions(pieces):
-    """Polygon regions of exactly noded pieces, shape (R,) of shapely Polygons."""
+def polygon_regions(pieces, ids=None):
+    """Polygon regions of exactly noded pieces, shape (R,) of shapely Polygons.
+
+    ``ids`` (M, 2), optional: vertex ids of the piece ends (equal exactly
+    when the points are equal), computed when not given.
+    """
     import shapely
 
     if not len(pieces):
         return np.zeros(0, dtype=object)
-    ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
+    if ids is None:
+        ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
     alive = np.ones(len(pieces), bool)
     for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
         degree = np.bincount(ids[alive].ravel(), minlength=int(ids.max()) + 1)
@@ -184,9 +190,11 @@ def locate_points(regions, points):
     out = np.full(len(points), -1)
     if not len(regions) or not len(points):
         return out
-    # one bulk query: the tree prunes by envelope, "within" excludes boundaries
-    point, region = shapely.STRtree(regions).query(shapely.points(points), predicate="within")
-    out[point] = region
+    # one bulk envelope query, then one vectorized point-in-polygon test of the
+    # candidate pairs (boundaries and holes are outside)
+    point, region = shapely.STRtree(regions).query(shapely.points(points))
+    inside = shapely.contains_xy(regions[region], points[point, 0], points[point, 1])
+    out[point[inside]] = region[inside]
     return out
 
 
