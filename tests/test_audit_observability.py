@@ -235,3 +235,30 @@ def test_posterior_is_sequential_kalman_updates_with_the_audited_lines(with_map)
     if with_map:   # the map's uncertainty makes the posterior larger than the sensor alone
         alone = audit(room, SENSOR, cells=cell).results.posterior[0, 0]
         assert np.trace(predicted) > 1.5 * np.trace(alone)
+
+
+def test_heading_windows_by_prefix_sums_equal_direct_sums():
+    from lfcs.audit.observability import _prefix_window_sums, _window_sums
+
+    room = polygon([(0, 0), (9, 0), (9, 5), (4, 7), (0, 5)])
+    sensor = SensorModel(height=1.0, fov_deg=200, headings=5)
+    v = visible_portions(room, np.array([[2.0, 2.0], [6.5, 1.5]]), sensor.max_range)
+    obs = portion_observations(v, sensor, 2)
+    k0 = np.ceil((v.phi_start + np.pi) / sensor.step).astype(np.int64)
+    k1 = np.ceil((v.phi_end + np.pi) / sensor.step).astype(np.int64)
+    lo = np.zeros(obs.portion.size, np.int64)
+    hi = np.zeros(obs.portion.size, np.int64)
+    # rebuild each observation's window from its beam count and portion
+    win = sensor.windows()
+    n = sensor.beams_per_turn
+    for i, (p, h) in enumerate(zip(obs.portion, obs.heading)):
+        for m in range(-1, 3):
+            a, b = max(k0[p], win[h, 0] + m * n), min(k1[p], win[h, 1] + m * n)
+            if b - a == obs.n_beams[i] and b > a:
+                lo[i], hi[i] = a, b
+    direct = _window_sums(v, sensor, obs.portion, lo, hi)
+    prefix = _prefix_window_sums(v, sensor, k0, k1, obs.portion, lo, hi)
+    for d, q, got in zip(direct, prefix, (obs.A, obs.B, obs.C)):
+        np.testing.assert_allclose(q, d, rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(got, d, rtol=1e-9, atol=1e-6)
+    assert len(set(obs.heading)) > 1

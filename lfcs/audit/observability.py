@@ -170,21 +170,25 @@ def _beam_points(portions: VisiblePortions, sensor: SensorModel, owner, count, k
 def _prefix_window_sums(portions: VisiblePortions, sensor: SensorModel, k0, k1, owner, lo, hi):
     """As :func:`_window_sums`, but each beam is generated once (many headings).
 
-    Per-beam terms come from :func:`lfcs.noise.line_information` with one
-    beam per "line"; windows are differences of their prefix sums.
+    The window ends cut each portion's beams into pieces; one
+    :func:`lfcs.noise.line_information` call sums every piece and a window is
+    a difference of the pieces' prefix sums.
     """
     count = k1 - k0
     offset = np.cumsum(count) - count
+    total = int(count.sum())
     every = np.arange(len(portions))
     beam_owner = np.repeat(every, count)
-    k = np.arange(int(count.sum())) - offset[beam_owner] + k0[beam_owner]
+    k = np.arange(total) - offset[beam_owner] + k0[beam_owner]
     bearing, points, ranges = _beam_points(portions, sensor, every, count, k)
     covs = point_covariances(ranges, bearing, sensor.noise)
-    terms = line_information(points, covs, portions.alpha[beam_owner], np.arange(k.size + 1))
-    prefix = [np.concatenate([[0.0], np.cumsum(t)]) for t in terms]
     a = offset[owner] + lo - k0[owner]
     b = offset[owner] + hi - k0[owner]
-    return tuple(t[b] - t[a] for t in prefix)
+    cuts = np.unique(np.concatenate([[0, total], offset, a, b]))
+    terms = line_information(points, covs, portions.alpha[beam_owner[cuts[:-1]]], cuts)
+    prefix = [np.concatenate([[0.0], np.cumsum(t)]) for t in terms]
+    ia, ib = np.searchsorted(cuts, a), np.searchsorted(cuts, b)
+    return tuple(t[ib] - t[ia] for t in prefix)
 
 
 def portion_observations(portions: VisiblePortions, sensor: SensorModel,
@@ -342,8 +346,12 @@ def _accumulate(obs: Observations, n_groups: int, n_headings: int, W=None):
         W = np.empty(obs.A.shape + (2, 2))
         W[:, 0, 0], W[:, 1, 1] = obs.A, obs.C
         W[:, 0, 1] = W[:, 1, 0] = -obs.B
-    info_rows = np.einsum("mki,mkl,mlj->mij", H, W, H).reshape(-1, 9)
-    gram_rows = np.einsum("mki,mkj->mij", H, H).reshape(-1, 9)
+    h0, h1 = H[:, 0, :], H[:, 1, :]
+    outer = lambda u, v: (u[:, :, None] * v[:, None, :]).reshape(-1, 9)  # noqa: E731
+    cross = outer(h0, h1) + outer(h1, h0)
+    info_rows = (W[:, 0, 0, None] * outer(h0, h0) + W[:, 0, 1, None] * cross
+                 + W[:, 1, 1, None] * outer(h1, h1))                      # H^T W H
+    gram_rows = outer(h0, h0) + outer(h1, h1)
     info = np.stack([np.bincount(group, info_rows[:, j], n_groups) for j in range(9)], -1)
     gram = np.stack([np.bincount(group, gram_rows[:, j], n_groups) for j in range(9)], -1)
     return info.reshape(-1, 3, 3), gram.reshape(-1, 3, 3), group
