@@ -75,6 +75,8 @@ def wrap_angle(angle):
         Same shape, wrapped.
     """
     wrapped = np.mod(np.asarray(angle, dtype=float) + np.pi, TWO_PI) - np.pi
+    # just below -pi the mod rounds to 2 pi and gives +pi: keep the interval half-open
+    wrapped = np.where(wrapped >= np.pi, wrapped - TWO_PI, wrapped)
     return wrapped if wrapped.ndim else float(wrapped)
 
 

@@ -13,6 +13,8 @@ def test_wrap_angle_range_and_scalar():
     assert np.all(a >= -np.pi) and np.all(a < np.pi)
     assert isinstance(g.wrap_angle(4.0), float)
     assert g.wrap_angle(np.pi) == pytest.approx(-np.pi)
+    below = np.nextafter(-np.pi, -np.inf)  # the mod rounds to 2 pi here
+    assert -np.pi <= g.wrap_angle(below) < np.pi
 
 
 def test_segment_known_answer_wall_north_of_origin():

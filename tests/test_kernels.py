@@ -45,7 +45,7 @@ def test_compiled_wrap_equals_geometry_on_many_values():
     expected = wrap_angle(values)
     got = _compiled(values)
     np.testing.assert_array_equal(got, expected)      # bit for bit: same arithmetic
-    assert np.all(got >= -np.pi) and np.all(got <= np.pi)
+    assert np.all(got >= -np.pi) and np.all(got < np.pi)  # half-open, also just below -pi
 
 
 @settings(max_examples=300, deadline=None)

@@ -13,7 +13,8 @@ poses = st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-3.1, 3.1))
 @settings(max_examples=80, deadline=None)
 @given(poses, poses)
 def test_relative_motion_reproduces_the_odometry(a, b):
-    motion = relative_motion(a, b)
+    # min_translation=0: below the default 0.1 mm a motion is taken as a pure rotation
+    motion = relative_motion(a, b, min_translation=0.0)
     out = apply_motion(a, motion)
     np.testing.assert_allclose(out[:2], b[:2], atol=1e-9)
     assert math.remainder(out[2] - b[2], 2 * math.pi) == pytest.approx(0, abs=1e-9)

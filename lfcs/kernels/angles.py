@@ -32,4 +32,7 @@ def wrap_angle(angle):
         ``(angle + pi) mod 2 pi - pi``, the value of
         :func:`lfcs.geometry.wrap_angle`.
     """
-    return (angle + math.pi) % _TWO_PI - math.pi
+    wrapped = (angle + math.pi) % _TWO_PI - math.pi
+    if wrapped >= math.pi:  # just below -pi the mod rounds to 2 pi (see lfcs.geometry)
+        wrapped -= _TWO_PI
+    return wrapped
