@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..geometry import lines_to_frame_jacobians
+from ..geometry import angle_diff, lines_to_frame_jacobians
 from ..noise import line_information, point_covariances
 from .sensor import SensorModel
 from .visibility import VisiblePortions
@@ -248,7 +248,7 @@ def direction_spread(group, alpha, n_groups: int) -> np.ndarray:
     far = np.zeros(g.size)
     for cand in (pos, pos - 1):
         j = start + np.mod(cand - start, size)
-        gap = np.abs(np.mod(t[j] - t + np.pi, 2 * np.pi) - np.pi)
+        gap = np.abs(angle_diff(t[j], t))
         far = np.maximum(far, gap)
     np.maximum.at(spread, g, far / 2.0)
     return spread
