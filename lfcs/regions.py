@@ -63,26 +63,26 @@ def split_segments(segments, tolerance: float = 0.005):
     """
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
     i, j = candidate_pairs(seg, tolerance)
+    i, j = i[i < j], j[i < j]  # each unordered pair once: a crossing cuts both
     p, r = seg[i, 0], seg[i, 1] - seg[i, 0]
     q, s = seg[j, 0], seg[j, 1] - seg[j, 0]
-    length = np.hypot(r[:, 0], r[:, 1])
+    len_r, len_s = np.hypot(r[:, 0], r[:, 1]), np.hypot(s[:, 0], s[:, 1])
     cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
     qp = q - p
-    crossing = np.abs(cross) > 1e-9 * length * np.hypot(s[:, 0], s[:, 1])
+    crossing = np.abs(cross) > 1e-9 * len_r * len_s
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
         u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
-        eps_j = tolerance / np.hypot(s[:, 0], s[:, 1])
-        eps_i = tolerance / length
+        eps_j, eps_i = tolerance / len_s, tolerance / len_r
     hit = crossing & (u >= -eps_j) & (u <= 1 + eps_j) & (t >= -eps_i) & (t <= 1 + eps_i)
-    cuts_seg, cuts_t = [i[hit]], [t[hit]]
-    for end in (q, q + s):  # endpoints of the other segment lying on this one
-        rel = end - p
-        along = (rel[:, 0] * r[:, 0] + rel[:, 1] * r[:, 1]) / length ** 2
-        off = np.abs(rel[:, 0] * r[:, 1] - rel[:, 1] * r[:, 0]) / length
-        on = off <= tolerance
-        cuts_seg.append(i[on])
-        cuts_t.append(along[on])
+    cuts_seg, cuts_t = [i[hit], j[hit]], [t[hit], u[hit]]
+    for (a, base, d, n), ends in (((i, p, r, len_r), (q, q + s)), ((j, q, s, len_s), (p, p + r))):
+        for end in ends:  # endpoints of the pair's other segment lying on segment a
+            rel = end - base
+            along = (rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1]) / n ** 2
+            on = np.abs(rel[:, 0] * d[:, 1] - rel[:, 1] * d[:, 0]) / n <= tolerance
+            cuts_seg.append(a[on])
+            cuts_t.append(along[on])
     pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
     pieces, _ = snap_endpoints(pieces, 2 * tolerance)
     keep = (pieces[:, 1, 0] != pieces[:, 0, 0]) | (pieces[:, 1, 1] != pieces[:, 0, 1])
