@@ -78,5 +78,10 @@ def face_covariances(start, end, normal, sigma=DEFAULT_SIGMA):
     """
     jac = endpoint_jacobians(start, end, normal)
     var = np.broadcast_to(np.asarray(sigma, float) ** 2, (len(jac),))
-    cov = var[:, None, None] * np.einsum("nik,njk->nij", jac, jac)
-    return 0.5 * (cov + np.swapaxes(cov, 1, 2))
+    j_rho, j_alpha = jac[:, 0], jac[:, 1]
+    # var * J J^T entry by entry (two-operand row dots: no batched tiny matmul)
+    cov = np.empty((len(jac), 2, 2))
+    cov[:, 0, 0] = var * np.einsum("nk,nk->n", j_rho, j_rho)
+    cov[:, 0, 1] = cov[:, 1, 0] = var * np.einsum("nk,nk->n", j_rho, j_alpha)
+    cov[:, 1, 1] = var * np.einsum("nk,nk->n", j_alpha, j_alpha)
+    return cov
