@@ -14,6 +14,13 @@ Writes, next to this script:
     furniture 0-0.75 m, glass 0-3 m and transparent, text excluded.
 ``office-segments.json``
     A small plan in the segments JSON format, with given faces.
+``office-walk.jsonl.gz``
+    A simulated 5 Hz log (JSON lines) of a robot walking the corridor and into
+    a room of ``office.dxf``: drifting odometry (3 % scale error, 0.02 rad/m
+    heading drift) and 181-beam, 180 deg scans at the 2 m scanning height with
+    the paper's noise (26 mm, 0.125 deg), ranges rounded to millimetres.
+``office-walk-truth.csv``
+    The true robot pose ``t,x,y,theta`` at every scan of that log.
 
 ``tests/test_maps_generate.py`` checks that the committed files are exactly
 what this script writes.
@@ -175,10 +182,63 @@ def office_segments() -> str:
     return json.dumps(doc, indent=2) + "\n"
 
 
+#: Waypoints of the simulated walk (metres): along the corridor, back, into the south-west room.
+WALK = ((1.2, 6.0), (18.5, 6.0), (4.45, 6.0), (4.45, 2.5), (8.5, 2.0))
+WALK_HEIGHT = 2.0                  # scanning-plane height of the simulated laser (m)
+
+
+def _office_linemap(dxf: bytes):
+    """``office.dxf`` converted with its layer config, as ``lfcs convert`` does."""
+    import tempfile
+
+    from lfcs.convert import plan_to_linemap
+    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.layers import read_layer_config
+    from lfcs.plan import PlanReadOptions
+
+    with tempfile.TemporaryDirectory() as tmp:
+        plan_path, layers_path = Path(tmp) / "office.dxf", Path(tmp) / "layers.toml"
+        plan_path.write_bytes(dxf)
+        layers_path.write_text(OFFICE_LAYERS, encoding="utf-8")
+        options = PlanReadOptions(layer_config=read_layer_config(layers_path))
+        linemap, _ = plan_to_linemap(read_dxf_plan(plan_path, options))
+    return linemap
+
+
+def office_walk(dxf: bytes) -> tuple[bytes, bytes]:
+    """The simulated log (gzipped JSON lines) and its ground truth CSV."""
+    import tempfile
+
+    import numpy as np
+
+    from lfcs.io.jsonl_log import write_jsonl_log
+    from lfcs.scan import ScanEvent
+    from lfcs.simulate import drifting_odometry, simulate_log, waypoint_trajectory
+
+    rng = np.random.default_rng(20261213)
+    truth = waypoint_trajectory(WALK, step=0.05, turn_step=0.1)
+    odom = drifting_odometry(truth, rng=rng)
+    events, scan_truth = simulate_log(_office_linemap(dxf), truth, odom, dt=0.1, scan_every=2,
+                                      rng=rng, height=WALK_HEIGHT, range_max=20.0)
+    events = [ScanEvent(e.t, e.scan.with_ranges(np.round(e.scan.ranges, 3)), e.odom_pose)
+              if isinstance(e, ScanEvent) else e for e in events]
+    times = [e.t for e in events if isinstance(e, ScanEvent)]
+    rows = "".join(f"{t!r},{float(x)!r},{float(y)!r},{float(th)!r}\n"
+                   for t, (x, y, th) in zip(times, scan_truth))
+    with tempfile.TemporaryDirectory() as tmp:
+        log_path = Path(tmp) / "walk.jsonl.gz"
+        write_jsonl_log(log_path, events)
+        log = log_path.read_bytes()
+    return log, ("t,x,y,theta\n" + rows).encode("ascii")
+
+
 def outputs() -> dict[str, bytes]:
     """File name -> content of every generated sample."""
-    return {"office.dxf": office_dxf(), "office-layers.toml": OFFICE_LAYERS.encode("utf-8"),
-            "office-segments.json": office_segments().encode("utf-8")}
+    dxf = office_dxf()
+    log, truth = office_walk(dxf)
+    return {"office.dxf": dxf, "office-layers.toml": OFFICE_LAYERS.encode("utf-8"),
+            "office-segments.json": office_segments().encode("utf-8"),
+            "office-walk.jsonl.gz": log, "office-walk-truth.csv": truth}
 
 
 def main(directory: Path = HERE) -> int:

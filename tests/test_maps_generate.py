@@ -17,7 +17,7 @@ def test_committed_samples_are_what_the_generator_writes():
         assert path.read_bytes() == data, f"{path} is stale: run python maps/generate.py"
 
 
-def test_generator_script_writes_the_three_samples(tmp_path):
+def test_generator_script_writes_the_samples(tmp_path):
     import subprocess
     import sys
 
@@ -25,7 +25,8 @@ def test_generator_script_writes_the_three_samples(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "office-layers.toml", "office-segments.json", "office.dxf"]
+        "office-layers.toml", "office-segments.json", "office-walk-truth.csv",
+        "office-walk.jsonl.gz", "office.dxf"]
     assert (tmp_path / "office.dxf").read_bytes() == (ROOT / "maps" / "office.dxf").read_bytes()
 
 
@@ -37,3 +38,32 @@ def test_samples_are_valid():
     assert len(read_segments_json(ROOT / "maps" / "office-segments.json")) == 8
     result = run_cli("validate", ROOT / "maps" / "office.dxf")
     assert result.code == 0 and result.out.startswith("OK: "), result
+
+
+def test_localizing_the_sample_walk_beats_odometry(tmp_path):
+    """The README tour: convert the office, run the EKF on the simulated walk at 2 m."""
+    import numpy as np
+
+    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.scan import OdometryEvent, ScanEvent
+
+    m = tmp_path / "office.json"
+    assert run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",
+                   ROOT / "maps" / "office-layers.toml", "-o", m, "-q").code == 0
+    traj = tmp_path / "walk.csv"
+    r = run_cli("run", "--map", m, "--log", ROOT / "maps" / "office-walk.jsonl.gz",
+                "--height", "2.0", "--out", traj)
+    assert r.code == 0, r
+    est = np.genfromtxt(traj, delimiter=",", names=True)
+    truth = np.genfromtxt(ROOT / "maps" / "office-walk-truth.csv", delimiter=",", names=True)
+    assert len(est) == len(truth) == 420
+    err = np.hypot(est["x"] - truth["x"], est["y"] - truth["y"])
+    odom, last = [], None
+    for event in read_jsonl_log(ROOT / "maps" / "office-walk.jsonl.gz"):
+        if isinstance(event, OdometryEvent):
+            last = event.pose
+        elif isinstance(event, ScanEvent):
+            odom.append(last[:2])
+    odom_err = np.hypot(*(np.array(odom) - np.column_stack([truth["x"], truth["y"]])).T)
+    assert err.mean() < 0.03 and err.max() < 0.1, (err.mean(), err.max())
+    assert err.mean() < 0.2 * odom_err.mean(), (err.mean(), odom_err.mean())

@@ -112,12 +112,12 @@ def _draw(png_path, linemap, track, every: int = 25):
                 ax.plot([s[0], e[0]], [s[1], e[1]], color="0.3", lw=1)
         if track:
             xy = np.array([(x, y) for x, y, _ in track])
-            ax.plot(xy[:, 0], xy[:, 1], color="tab:red", lw=1, label="EKF trajectory")
+            ax.plot(xy[:, 0], xy[:, 1], color="black", lw=1.2, label="EKF trajectory")
             for x, y, cov in track[::every]:
                 vals, vecs = np.linalg.eigh(cov)
                 ang = math.degrees(math.atan2(vecs[1, 1], vecs[0, 1]))
                 w, h = 6 * np.sqrt(np.maximum(vals[::-1], 0))
-                ax.add_patch(Ellipse((x, y), w, h, angle=ang, fill=False, color="tab:blue", lw=0.6))
+                ax.add_patch(Ellipse((x, y), w, h, angle=ang, fill=False, color="tab:purple", lw=0.6))
             ax.legend(loc="upper right")
         ax.set_aspect("equal")
         ax.autoscale()
