@@ -94,3 +94,15 @@ def test_summarize_empty():
                                        "weak_std": np.zeros(0), "n_lines": np.zeros(0, int),
                                        "weak_direction": np.zeros(0)})
     assert out["summary"]["cells"] == 0 and out["worst_cells"] == []
+
+
+def test_compare_heights_prefers_the_simpler_plane_when_both_are_observable():
+    base = {"cells": 100, "observable_fraction": 1.0, "degenerate_fraction": 0.0,
+            "blind_fraction": 0.0}
+    summaries = {0.3: {**base, "mean_lines": 14.0, "median_min_eigenvalue": 5e5},
+                 2.0: {**base, "observable_fraction": 0.995, "mean_lines": 5.0,
+                       "median_min_eigenvalue": 2e5}}
+    cmp = compare_heights(summaries)
+    assert cmp["best_height"] == 2.0 and "simpler cross-section" in cmp["reason"]
+    # outside the tolerance observability wins
+    assert compare_heights(summaries, tolerance=0.001)["best_height"] == 0.3

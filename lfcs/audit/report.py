@@ -147,24 +147,34 @@ def zones_geojson(cells, klass, resolution: float, *, properties: dict | None = 
     return {"type": "FeatureCollection", "features": features}
 
 
-def compare_heights(summaries: dict) -> dict:
-    """Which scanning height is best.
+def compare_heights(summaries: dict, *, tolerance: float = 0.01) -> dict:
+    """Which scanning height is best: the paper's LFCS choice, made from the plan.
 
     Parameters
     ----------
     summaries : dict
         ``height -> summary`` (from :func:`summarize`).
+    tolerance : float
+        Observable fractions within ``tolerance`` of the highest count as equal.
 
     Returns
     -------
     dict
         ``best_height``, ``reason`` and the per-height numbers, best first.
-        Best: highest observable fraction, then lowest blind fraction, then
-        largest median smallest eigenvalue.
+        Best: the highest observable fraction; among heights within
+        ``tolerance`` of it, the **simplest cross-section** (fewest lines per
+        scan: fewer, longer features, the LFCS of §3 -- the plan cannot show
+        clutter or people, so the plane meeting less of the building is the
+        safer one once the pose is observable), then the lowest blind
+        fraction, then the largest median smallest eigenvalue.
     """
+    top = max(s["observable_fraction"] for s in summaries.values())
+
     def key(item):
         h, s = item
-        return (-s["observable_fraction"], s["blind_fraction"],
+        tied = s["observable_fraction"] >= top - tolerance
+        return (not tied, -s["observable_fraction"] if not tied else 0.0,
+                s.get("mean_lines", 0.0) if tied else 0.0, s["blind_fraction"],
                 -(s["median_min_eigenvalue"] or 0.0), h)
 
     ranked = sorted(summaries.items(), key=key)
@@ -174,6 +184,9 @@ def compare_heights(summaries: dict) -> dict:
     if len(ranked) > 1:
         h2, s2 = ranked[1]
         reason += f" (next: {h2:g} m with {100 * s2['observable_fraction']:.1f}%)"
+        if s2["observable_fraction"] >= top - tolerance:
+            reason += (f"; as observable, with the simpler cross-section: "
+                       f"{best.get('mean_lines', 0):.1f} vs {s2.get('mean_lines', 0):.1f} lines per scan")
     return {"best_height": best_h, "reason": reason,
             "heights": [{"height": h, **{k: s[k] for k in (
                 "cells", "observable_fraction", "degenerate_fraction", "blind_fraction",
