@@ -190,12 +190,41 @@ def locate_points(regions, points):
     out = np.full(len(points), -1)
     if not len(regions) or not len(points):
         return out
-    # one bulk envelope query, then one vectorized point-in-polygon test of the
-    # candidate pairs (boundaries and holes are outside)
-    point, region = shapely.STRtree(regions).query(shapely.points(points))
+    point, region = _bounds_candidates(regions, points)
+    shapely.prepare(regions)  # one point-in-polygon test of all pairs; holes, boundaries: outside
     inside = shapely.contains_xy(regions[region], points[point, 0], points[point, 1])
     out[point[inside]] = region[inside]
     return out
+
+
+#: Most (point, region) pairs per point and region from the x-slab search
+#: before :func:`_bounds_candidates` switches to an STRtree query.
+_MAX_SLAB_PAIRS = 8
+
+
+def _bounds_candidates(regions, points):
+    """(point, region) index pairs with the point in the region's bounds.
+
+    Points sorted by x and one binary search per region give each region's
+    x-slab (no point geometries); when the slabs hold more than
+    ``_MAX_SLAB_PAIRS`` pairs per point and region (long regions over many
+    points) an STRtree query on point geometries is used instead.
+    """
+    import shapely
+
+    order = np.argsort(points[:, 0], kind="stable")
+    xs = points[order, 0]
+    bounds = shapely.bounds(regions)
+    first = np.searchsorted(xs, bounds[:, 0], "left")
+    count = np.maximum(np.searchsorted(xs, bounds[:, 2], "right") - first, 0)
+    total = int(count.sum())
+    if total > _MAX_SLAB_PAIRS * (len(points) + len(regions)):
+        return shapely.STRtree(regions).query(shapely.points(points))
+    region = np.repeat(np.arange(len(regions)), count)
+    point = order[np.repeat(first - (np.cumsum(count) - count), count) + np.arange(total)]
+    y = points[point, 1]
+    near = (y >= bounds[region, 1]) & (y <= bounds[region, 3])
+    return point[near], region[near]
 
 
 def _vertex_ids(points):

@@ -42,3 +42,20 @@ def test_locate_points_holes_boundaries_and_outside():
     pts = [[0.5, 0.5], [2, 2], [5, 5], [0, 2], [3.5, 2]]
     assert locate_points(regions, pts).tolist() == [0, 1, -1, -1, 0]
     assert locate_points(regions[:0], pts).tolist() == [-1] * 5
+
+
+def test_locate_points_slab_search_and_tree_query_agree(monkeypatch):
+    import lfcs.regions as regions_module
+
+    rng = np.random.default_rng(3)
+    centres = rng.uniform(0, 20, (40, 2))
+    discs = shapely.buffer(shapely.points(centres), 1.0, quad_segs=4)
+    regions = np.array(shapely.get_parts(shapely.union_all(discs)), dtype=object)
+    pts = rng.uniform(-1, 21, (500, 2))
+    brute = np.full(len(pts), -1)
+    for r, poly in enumerate(regions):
+        brute[shapely.contains_xy(poly, pts[:, 0], pts[:, 1])] = r
+    assert np.array_equal(locate_points(regions, pts), brute)
+    monkeypatch.setattr(regions_module, "_MAX_SLAB_PAIRS", 0)  # force the STRtree path
+    assert np.array_equal(locate_points(regions, pts), brute)
+    assert (brute >= 0).any() and (brute < 0).any()
