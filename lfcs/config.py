@@ -11,7 +11,6 @@ example with every default is ``maps/pipeline.toml``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -164,13 +163,5 @@ def build_components(config: PipelineConfig, registries, source=None) -> Compone
 def make_log_reader(config: PipelineConfig, registries, log_path, source=None):
     """The log reader named in ``[log]``, or the one registered for the log's suffix."""
     regs = registries.log_readers
-    name = config.log.reader
-    if name is None:
-        log = Path(log_path)  # a ROS 2 bag is a directory: detect it by its metadata.yaml
-        spec = regs.for_suffix(log / "metadata.yaml" if log.is_dir() else log)
-        if spec is None:
-            listed = ", ".join(f"{s.name} ({' '.join(s.suffixes) or 'no suffix'})" for s in regs)
-            raise InputError(log_path, f"no log reader for this file suffix; set [log] reader "
-                                       f"in the config (available: {listed or 'none'})")
-        name = spec.name
+    name = config.log.reader or regs.for_file(log_path, hint="set [log] reader in the config").name
     return name, regs.create(name, config.log.params, source=source, where="log.params")

@@ -8,11 +8,12 @@ config loader validates each component's parameters against it
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from .errors import ConfigError, PluginError, UnknownComponentError
+from .errors import ConfigError, InputError, PluginError, UnknownComponentError
 
 __all__ = ["NoParams", "ComponentSpec", "Registry", "format_validation_error"]
 
@@ -116,6 +117,23 @@ class Registry:
         lower = str(path).lower()
         matches = [s for s in self._specs.values() if any(lower.endswith(x) for x in s.suffixes)]
         return max(matches, key=lambda s: max(len(x) for x in s.suffixes), default=None)
+
+    def for_file(self, path, name: str | None = None, *, hint: str = "") -> ComponentSpec:
+        """The component for ``path``: ``name`` if given, else by suffix.
+
+        A directory is matched by its ``metadata.yaml`` (a ROS 2 bag).  No
+        match is an :class:`InputError` naming the file and the known suffixes
+        (``hint`` says how to choose one).
+        """
+        if name:
+            return self.get(name)
+        target = Path(path)
+        spec = self.for_suffix(target / "metadata.yaml" if target.is_dir() else target)
+        if spec is None:
+            known = ", ".join(sorted({s for spec in self for s in spec.suffixes})) or "none"
+            raise InputError(path, f"no {self.kind} for this file name (known suffixes: "
+                                   f"{known}){'; ' + hint if hint else ''}")
+        return spec
 
     def parse_params(self, name: str, params: dict | None = None, *, source=None,
                      where: str = "") -> BaseModel:

@@ -79,7 +79,7 @@ def test_log_reader_by_suffix_or_name(tmp_path, registries):
     cfg = PipelineConfig()
     assert make_log_reader(cfg, registries, "x/intel.clf.gz")[0] == "carmen"
     assert make_log_reader(cfg, registries, "x/intel.bag")[0] in registries.log_readers.names()
-    with pytest.raises(InputError, match="no log reader for this file suffix"):
+    with pytest.raises(InputError, match="no log reader for this file name"):
         make_log_reader(cfg, registries, tmp_path / "log.weird")
     named = PipelineConfig.model_validate({"log": {"reader": "jsonl"}})
     assert make_log_reader(named, registries, tmp_path / "log.weird")[0] == "jsonl"

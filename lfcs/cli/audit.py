@@ -18,6 +18,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
+from ..io.textfile import is_number
 from .options import (CliState, ensure_output_dir, height_option, input_path, progress_bar,
                       quiet_option, stderr_console)
 
@@ -35,19 +36,11 @@ class _FloatList(click.Option):
 
             def process(value, state, original=original):
                 values = [value]
-                while state.rargs and _is_number(state.rargs[0]):
+                while state.rargs and is_number(state.rargs[0]):
                     values.append(state.rargs.pop(0))
                 original(" ".join(values), state)
 
             opt.process = process
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _heights(text: str | None):

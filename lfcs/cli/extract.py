@@ -24,11 +24,7 @@ from .options import CliState, ensure_output_dir, progress_bar, quiet_option
 
 def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None):
     registry = state.registries.log_readers
-    spec = registry.get(name) if name else registry.for_suffix(path)
-    if spec is None:
-        known = sorted({s for spec in registry for s in spec.suffixes})
-        raise InputError(path, f"no log reader for this file name (known suffixes: "
-                               f"{', '.join(known)}); choose one with --reader")
+    spec = registry.for_file(path, name, hint="choose one with --reader")
     params = {}
     if fov_deg is not None:
         if "fov_deg" not in spec.params.model_fields:

@@ -87,11 +87,7 @@ class UnevennessReport(_Strict):
 
 def _reader_for(state: CliState, path: Path, name: str | None):
     registry = state.registries.log_readers
-    spec = registry.get(name) if name else registry.for_suffix(path)
-    if spec is None:
-        known = sorted({s for spec in registry for s in spec.suffixes})
-        raise InputError(path, f"no log reader for this file name (known suffixes: "
-                               f"{', '.join(known)}); choose one with --reader")
+    spec = registry.for_file(path, name, hint="choose one with --reader")
     return spec.name, registry.create(spec.name)
 
 
