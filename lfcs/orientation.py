@@ -131,10 +131,10 @@ class OrientationReport:
         return sum(self.lengths.get(r, 0.0) for r in rules) / total if total else 0.0
 
 
-def _side_kinds(pieces, regions, kinds):
+def _side_kinds(pieces, regions, kinds, vertices=None):
     """Region kind left and right of each piece (exterior: free)."""
     kinds = np.asarray(kinds, int)
-    left, right = region_sides(pieces, regions)
+    left, right = region_sides(pieces, regions, vertices)
     as_kind = lambda r: np.where(r >= 0, kinds[np.maximum(r, 0)] if len(kinds) else _FREE, _FREE)
     return as_kind(left), as_kind(right)
 
@@ -219,9 +219,10 @@ def height_bands(z):
 def _orient_bands(seg, z, auto, group, seeds, params):
     """Per band and region group: (band, piece, state, rule) of every active auto piece."""
     all_pieces, all_parent = split_segments(seg, params["node_tolerance"])
-    all_ids = vertex_ids(all_pieces.reshape(-1, 2))[0].reshape(-1, 2)
+    all_ids, unique = vertex_ids(all_pieces.reshape(-1, 2))
+    all_ids = all_ids.reshape(-1, 2)
     mine_all = auto[all_parent]
-    pieces, parent = all_pieces[mine_all], all_parent[mine_all]
+    pieces, parent, ids = all_pieces[mine_all], all_parent[mine_all], all_ids[mine_all]
     bands = height_bands(z)
     rows, region_counts = [], np.zeros(4, int)
     for b, (_, _, active) in enumerate(bands):
@@ -234,7 +235,7 @@ def _orient_bands(seg, z, auto, group, seeds, params):
                                      max_wall_thickness=params["max_wall_thickness"],
                                      max_solid_area=params["max_solid_area"])
             region_counts += np.bincount(kinds, minlength=4)
-            left, right = _side_kinds(pieces[mine], regions, kinds)
+            left, right = _side_kinds(pieces[mine], regions, kinds, (ids[mine], unique))
             state, rule = _piece_results(left, right)
             state, rule = _parallel_pairs(pieces[mine], state, rule, params["max_pair_gap"])
             idx = np.flatnonzero(mine)

@@ -255,21 +255,44 @@ def _ring_edges(regions):
             np.where(inside_left[er], -1, owner[er]))
 
 
-def region_sides(pieces, regions):
+def _ring_vertex_ids(pieces, a, b, vertices):
+    """Vertex ids of piece ends ``p, q`` and ring-edge ends ``ea, eb``.
+
+    With ``vertices = (ids (M, 2), unique (U, 2))`` (piece-end ids in a table
+    of distinct points sorted as by :func:`lfcs.cleanup.vertex_ids`) the ring
+    points are looked up by binary search; ring points on no piece get ids
+    of their own (``>= U``).
+    """
+    n = len(pieces)
+    if vertices is None:
+        ids = _vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))
+        return np.split(ids, np.cumsum([n, n, len(a)]))
+    piece_ids, unique = vertices
+    table = np.ascontiguousarray(unique, dtype=float).view(np.complex128).ravel()
+    ring = np.ascontiguousarray(np.concatenate([a, b]), dtype=float).view(np.complex128).ravel()
+    at = np.minimum(np.searchsorted(table, ring), len(table) - 1)
+    found = table[at] == ring
+    ring_ids = np.where(found, at, len(table) + np.arange(len(ring)))
+    return piece_ids[:, 0], piece_ids[:, 1], ring_ids[:len(a)], ring_ids[len(a):]
+
+
+def region_sides(pieces, regions, vertices=None):
     """Region (``-1``: exterior) left and right of each piece.
 
     A piece on a region's ring takes the sides from the ring (its orientation
     tells which side the region is on); a piece on no ring (a dangling line)
-    lies inside one region, found by its midpoint.
+    lies inside one region, found by its midpoint.  ``vertices``, optional:
+    ``(ids (M, 2), unique (U, 2))`` of the piece ends from
+    :func:`lfcs.cleanup.vertex_ids` (of these or of more points).
     """
     n = len(pieces)
     left, right = np.full(n, -1), np.full(n, -1)
     on_ring = np.zeros(n, bool)
     if len(regions):
         a, b, reg_l, reg_r = _ring_edges(regions)
-        ids = _vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))
-        p, q, ea, eb = np.split(ids, np.cumsum([n, n, len(a)]))
-        span = int(ids.max()) + 1
+        p, q, ea, eb = _ring_vertex_ids(pieces, a, b, vertices)
+        span = int(max(p.max(initial=0), q.max(initial=0), ea.max(initial=0),
+                       eb.max(initial=0))) + 1
         edge_key = np.minimum(ea, eb) * span + np.maximum(ea, eb)
         flip = ea > eb  # ring edge against the canonical (low id -> high id) direction
         can_l, can_r = np.where(flip, reg_r, reg_l), np.where(flip, reg_l, reg_r)

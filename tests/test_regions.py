@@ -59,3 +59,17 @@ def test_locate_points_slab_search_and_tree_query_agree(monkeypatch):
     monkeypatch.setattr(regions_module, "_MAX_SLAB_PAIRS", 0)  # force the STRtree path
     assert np.array_equal(locate_points(regions, pts), brute)
     assert (brute >= 0).any() and (brute < 0).any()
+
+
+def test_region_sides_with_a_shared_vertex_table():
+    from lfcs.cleanup import vertex_ids
+
+    room = np.array([[[0, 0], [4, 0]], [[4, 0], [4, 3]], [[4, 3], [0, 3]], [[0, 3], [0, 0]],
+                     [[1, 1], [2, 1]], [[9, 9], [9, 8]]], float)
+    ids, unique = vertex_ids(room.reshape(-1, 2))
+    ids = ids.reshape(-1, 2)
+    sub = room[[0, 1, 2, 3, 4]]  # the table may hold more points than the pieces
+    regions = polygon_regions(sub, ids[:5])
+    left, right = region_sides(sub, regions, (ids[:5], unique))
+    assert left.tolist() == [0, 0, 0, 0, 0] and right.tolist() == [-1, -1, -1, -1, 0]
+    assert [a.tolist() for a in region_sides(sub, regions)] == [left.tolist(), right.tolist()]
