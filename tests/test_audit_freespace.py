@@ -7,24 +7,7 @@ import shapely
 
 from lfcs.audit.freespace import free_space, grid_cells, solid_polygons
 from lfcs.linemap import LineMap
-
-
-def polygon(vertices, inward=True):
-    v = np.asarray(vertices, float)
-    e = np.roll(v, -1, axis=0)
-    d = e - v
-    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.hypot(d[:, 0], d[:, 1])[:, None]
-    return v, e, n if inward else -n
-
-
-def faces(*parts, **kw):
-    return LineMap.from_faces(np.concatenate([p[0] for p in parts]),
-                              np.concatenate([p[1] for p in parts]),
-                              np.concatenate([p[2] for p in parts]), **kw)
-
-
-def rect(x0, y0, x1, y1, inward=True):
-    return polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], inward)
+from map_builders import faces, rect
 
 
 def test_room_with_pillar_cells_inside_room_outside_pillar():

@@ -10,20 +10,7 @@ from hypothesis import strategies as st
 
 from lfcs.audit.visibility import occluder_pieces, visible_portions
 from lfcs.linemap import LineMap
-
-
-def polygon(vertices, inward=True):
-    v = np.asarray(vertices, float)
-    e = np.roll(v, -1, axis=0)
-    d = e - v
-    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.hypot(d[:, 0], d[:, 1])[:, None]
-    return v, e, n if inward else -n
-
-
-def faces(*parts, **kw):
-    return LineMap.from_faces(np.concatenate([p[0] for p in parts]),
-                              np.concatenate([p[1] for p in parts]),
-                              np.concatenate([p[2] for p in parts]), **kw)
+from map_builders import faces, polygon
 
 
 ROOM = polygon([(0, 0), (4, 0), (4, 4), (0, 4)])
