@@ -295,10 +295,9 @@ def category_codes(values):
     k : int
         Number of distinct values.
     """
-    table: dict = {}
     items = np.asarray(values, dtype=object).ravel().tolist()
-    codes = np.fromiter((table.setdefault(v, len(table)) for v in items), np.int64, len(items))
-    return codes, len(table)
+    table = {v: k for k, v in enumerate(dict.fromkeys(items))}  # distinct, first-seen order
+    return np.fromiter(map(table.__getitem__, items), np.int64, len(items)), len(table)
 
 
 def _attribute_groups(plan: Plan, faces) -> np.ndarray:
