@@ -32,6 +32,7 @@ MAX_ARC_STEP = math.pi / 8
 MAX_ARC_CHORDS = 4096
 
 _Z_UP = (0.0, 0.0, 1.0)
+_NO_THICKNESS = (0.0, 0.0, 0.0)
 
 _log = logging.getLogger(__name__)
 
@@ -107,14 +108,49 @@ def arc_points(center, radius: float, start: float, sweep: float, tol: float) ->
     ndarray, shape (n + 1, 3)
         ``n`` chords, each spanning at most :data:`MAX_ARC_STEP`.
     """
-    step = 2.0 * math.acos(1.0 - tol / radius) if tol < radius else math.pi
-    step = min(step, MAX_ARC_STEP)
-    n = min(max(int(math.ceil(abs(sweep) / step - 1e-12)), 1), MAX_ARC_CHORDS)
+    n = _chord_count(radius, sweep, tol)
     angles = start + sweep * np.linspace(0.0, 1.0, n + 1)
     pts = np.empty((n + 1, 3))
     pts[:, 0] = center[0] + radius * np.cos(angles)
     pts[:, 1] = center[1] + radius * np.sin(angles)
     pts[:, 2] = center[2]
+    return pts
+
+
+def _chord_count(radius: float, sweep: float, tol: float) -> int:
+    """Chords of an arc of ``radius`` and ``sweep`` (radians) within sagitta ``tol``."""
+    step = 2.0 * math.acos(1.0 - tol / radius) if tol < radius else math.pi
+    step = min(step, MAX_ARC_STEP)
+    return min(max(int(math.ceil(abs(sweep) / step - 1e-12)), 1), MAX_ARC_CHORDS)
+
+
+def _batched_arc_points(arcs: np.ndarray, chords: np.ndarray) -> np.ndarray:
+    """Chord vertices of many arcs at once, each as :func:`arc_points` gives it.
+
+    Parameters
+    ----------
+    arcs : ndarray, shape (A, 6)
+        ``cx, cy, cz, radius, start, sweep`` (radians).
+    chords : ndarray of int, shape (A,)
+        Chords per arc (:func:`_chord_count`).
+
+    Returns
+    -------
+    ndarray, shape (sum(chords + 1), 3)
+        The vertices of arc 0, then arc 1, ...
+    """
+    counts = chords + 1
+    arc = np.repeat(np.arange(len(arcs)), counts)
+    first = np.cumsum(counts) - counts
+    k = (np.arange(int(counts.sum())) - first[arc]).astype(float)
+    t = k * (1.0 / chords.astype(float))[arc]  # np.linspace(0, 1, n + 1), bit for bit
+    t[first + chords] = 1.0
+    cx, cy, cz, radius, start, sweep = (arcs[arc, j] for j in range(6))
+    angles = start + sweep * t
+    pts = np.empty((len(t), 3))
+    pts[:, 0] = cx + radius * np.cos(angles)
+    pts[:, 1] = cy + radius * np.sin(angles)
+    pts[:, 2] = cz
     return pts
 
 
@@ -176,6 +212,13 @@ def _quantize(tol: float) -> float:
     return 2.0 ** math.floor(math.log2(tol))
 
 
+def _finite_scalars(handle: str, dxftype: str, *values: float) -> None:
+    """:func:`_finite` for plain numbers (no array conversion)."""
+    for v in values:
+        if not math.isfinite(v):
+            raise BadEntity(handle, dxftype, "non-finite coordinate (NaN or infinity)")
+
+
 def _finite(handle: str, dxftype: str, *values) -> None:
     if not all(math.isfinite(v) for value in values for v in np.ravel(value)):
         raise BadEntity(handle, dxftype, "non-finite coordinate (NaN or infinity)")
@@ -188,7 +231,12 @@ class _Builder:
         self.lines: list = []          # (sx, sy, sz, ex, ey, ez, tx, ty, tz)
         self.line_layer: list = []
         self.line_ent: list = []
-        self.chunks: list = []         # Primitives-like tuples of arrays
+        self.chunks: list = []         # Primitives-like tuples of arrays, or [first, stop) arc runs
+        self.arcs: list = []           # (cx, cy, cz, radius, start, sweep) in the OCS-free case
+        self.arc_chords: list = []
+        self.arc_thick: list = []
+        self.arc_layer: list = []
+        self.arc_ent: list = []
         self.out = Primitives(*(np.zeros((0, 3)),) * 3, np.zeros(0, object),
                               np.zeros(0, int), np.zeros(0, int))
 
@@ -208,6 +256,38 @@ class _Builder:
         self.lines.append((*start, *end, *thick))
         self.line_layer.append(layer)
         self.line_ent.append(self.current)
+
+    def line_xyz(self, xyz: tuple, thick: tuple, layer: str) -> None:
+        """A segment from ``(sx, sy, sz, ex, ey, ez)`` (the LINE fast path)."""
+        self.lines.append(xyz + thick)
+        self.line_layer.append(layer)
+        self.line_ent.append(len(self.out.ent_type) - 1)
+
+    def arc(self, params: tuple, chords: int, thick: tuple, layer: str) -> None:
+        """An arc ``(cx, cy, cz, radius, start, sweep)`` flattened in :meth:`finish`."""
+        self.arcs.append(params)
+        self.arc_chords.append(chords)
+        self.arc_thick.append(thick)
+        self.arc_layer.append(layer)
+        self.arc_ent.append(self.current)
+        if self.chunks and isinstance(self.chunks[-1], list):
+            self.chunks[-1][1] += 1
+        else:
+            self.chunks.append([len(self.arcs) - 1, len(self.arcs)])
+
+    def _arc_columns(self):
+        """Segment columns of all batched arcs and each arc's first segment."""
+        chords = np.array(self.arc_chords, int)
+        pts = _batched_arc_points(np.array(self.arcs, float), chords)
+        last = np.cumsum(chords + 1) - 1
+        not_last = np.ones(len(pts), bool)
+        not_last[last] = False
+        not_first = np.roll(not_last, 1)
+        cols = (pts[not_last], pts[not_first],
+                np.repeat(np.array(self.arc_thick, float).reshape(-1, 3), chords, axis=0),
+                np.repeat(np.array(self.arc_layer, object), chords),
+                np.repeat(np.array(self.arc_ent, int), chords), np.full(int(chords.sum()), -1))
+        return cols, np.concatenate([[0], np.cumsum(chords)])
 
     def polyline(self, vertices: np.ndarray, thick, layer: str) -> None:
         n = len(vertices) - 1
@@ -234,6 +314,10 @@ class _Builder:
     def finish(self) -> Primitives:
         out = self.out
         parts = list(self.chunks)
+        if self.arcs:
+            cols, offsets = self._arc_columns()
+            parts = [tuple(col[offsets[c[0]]:offsets[c[1]]] for col in cols)
+                     if isinstance(c, list) else c for c in parts]
         if self.lines:
             arr = np.array(self.lines, float)
             parts.insert(0, (arr[:, 0:3], arr[:, 3:6], arr[:, 6:9],
@@ -293,21 +377,34 @@ class EntityWalker:
         build = _Builder()
         entities = list(entities)
         total = len(entities)
+        handlers = self._handlers
+        out = build.out
+        add_type, add_layer, add_handle = (out.ent_type.append, out.ent_layer.append,
+                                           out.ent_handle.append)
+        add_line, add_line_layer, add_line_ent = (build.lines.append, build.line_layer.append,
+                                                  build.line_ent.append)
         for k, entity in enumerate(entities):
             dxftype = entity.dxftype()
-            layer = entity.dxf.layer
-            build.entity(dxftype, layer, entity.dxf.handle or "")
-            handler = self._handlers.get(dxftype)
-            if handler is None:
-                build.skip(dxftype, layer)
-            else:
-                try:
-                    handler(entity, tol, build, layer)
-                except BadEntity:
-                    raise
-                except (ValueError, ArithmeticError, IndexError, TypeError) as exc:
-                    raise BadEntity(entity.dxf.handle or "?", dxftype,
-                                    f"invalid geometry ({exc})") from None
+            ns = entity.dxf
+            layer = ns.layer
+            add_type(dxftype)
+            add_layer(layer)
+            add_handle(ns.handle or "")
+            try:
+                if dxftype == "LINE":  # the bulk of a plan: inlined, no arrays
+                    thick = _thickness(entity) if "thickness" in vars(ns) else _NO_THICKNESS
+                    add_line(ns.start.xyz + ns.end.xyz + thick)
+                    add_line_layer(layer)
+                    add_line_ent(k)
+                elif dxftype in handlers:
+                    handlers[dxftype](entity, tol, build, layer)
+                else:
+                    build.skip(dxftype, layer)
+            except BadEntity:
+                raise
+            except (ValueError, ArithmeticError, IndexError, TypeError) as exc:
+                raise BadEntity(entity.dxf.handle or "?", dxftype,
+                                f"invalid geometry ({exc})") from None
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)
         return build.finish()
@@ -316,16 +413,22 @@ class EntityWalker:
         build.line(tuple(e.dxf.start), tuple(e.dxf.end), _thickness(e), layer)
 
     def _arc_like(self, e, build, layer, tol, start_deg, sweep_deg):
-        center, radius = tuple(e.dxf.center), e.dxf.radius
-        _finite(e.dxf.handle, e.dxftype(), center, radius, start_deg, sweep_deg)
+        ns = e.dxf
+        center, radius = ns.center.xyz, ns.radius
+        _finite_scalars(ns.handle, e.dxftype(), *center, radius, start_deg, sweep_deg)
         if radius <= 0:
             return
-        pts = arc_points(center, radius, math.radians(start_deg), math.radians(sweep_deg), tol)
-        build.polyline(_to_wcs(pts, e.dxf.extrusion), _thickness(e), layer)
+        start, sweep = math.radians(start_deg), math.radians(sweep_deg)
+        if _ocs_matrix(ns.extrusion) is None:  # batched in finish()
+            build.arc((*center, radius, start, sweep), _chord_count(radius, sweep, tol),
+                      _thickness(e), layer)
+            return
+        pts = arc_points(center, radius, start, sweep, tol)
+        build.polyline(_to_wcs(pts, ns.extrusion), _thickness(e), layer)
 
     def _arc(self, e, tol, build, layer):
         a0, a1 = e.dxf.start_angle, e.dxf.end_angle
-        _finite(e.dxf.handle, "ARC", a0, a1)
+        _finite_scalars(e.dxf.handle, "ARC", a0, a1)
         sweep = (a1 - a0) % 360.0
         self._arc_like(e, build, layer, tol, a0, sweep if sweep > 0 else 360.0)
 
