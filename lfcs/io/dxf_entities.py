@@ -204,7 +204,8 @@ def _ocs_matrix(extrusion) -> np.ndarray | None:
 
 
 def _max_scale(matrix: np.ndarray) -> float:
-    return float(np.linalg.norm(matrix[:3, :3], 2))
+    # the spectral norm (np.linalg.norm(m, 2)) straight from the singular values
+    return float(np.linalg.svd(matrix[:3, :3], compute_uv=False).max())
 
 
 def _quantize(tol: float) -> float:

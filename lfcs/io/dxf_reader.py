@@ -105,6 +105,8 @@ def _read_document(path: Path):
 
 def _heights(prims: Primitives, scale: float) -> np.ndarray:
     """``(N, 2)`` height intervals in metres from elevation and thickness."""
+    if not prims.thick.any():  # no thickness anywhere: all heights
+        return np.tile([-np.inf, np.inf], (len(prims), 1))
     zs = np.column_stack([prims.start[:, 2], prims.end[:, 2],
                           prims.start[:, 2] + prims.thick[:, 2],
                           prims.end[:, 2] + prims.thick[:, 2]]) * scale
@@ -127,8 +129,15 @@ def _layer_table(prims: Primitives, options: PlanReadOptions):
     return table
 
 
+def _layer_codes(layer: np.ndarray) -> tuple[list, np.ndarray]:
+    """Distinct layer names (first-seen order) and each segment's index into them."""
+    names = layer.tolist()
+    index = {name: k for k, name in enumerate(dict.fromkeys(names))}
+    return list(index), np.fromiter(map(index.__getitem__, names), np.int64, len(names))
+
+
 def _per_segment(prims: Primitives, table: dict, scale: float):
-    uniq, inverse = np.unique(prims.layer.astype(str), return_inverse=True)
+    uniq, inverse = _layer_codes(prims.layer)
     rows = [table[name] for name in uniq]
     keep = np.array([r[0] for r in rows], bool)[inverse]
     z = _heights(prims, scale)
@@ -156,13 +165,15 @@ def _counts(prims: Primitives, keep: np.ndarray, table: dict) -> dict:
     top_skipped = np.zeros(n_ent, bool)
     top_skipped[[k for _, _, k in top]] = True
     read = ~top_skipped & (has_kept | (~has_seg & layer_ok))
-    subs = np.unique(prims.sub[keep & (prims.sub >= 0)])
+    used = np.zeros(len(prims.sub_type), bool)  # sorted distinct block entities, no hashing
+    used[prims.sub[keep & (prims.sub >= 0)]] = True
+    subs = np.flatnonzero(used)
     excluded = [t for t, ok, _ in top if not ok] + list(ent_type[~top_skipped & ~read])
     return {
         "read": _tally(ent_type[read]),
         "skipped": _tally(t for t, ok, _ in top if ok),
         "excluded": _tally(excluded),
-        "blocks": {"read": _tally(prims.sub_type[s] for s in subs),
+        "blocks": {"read": _tally(np.asarray(prims.sub_type, dtype=object)[subs].tolist()),
                    "skipped": _tally(t for t, lay, _, nested in prims.skipped
                                      if nested and table[lay][0])},
     }
