@@ -18,7 +18,8 @@ import numpy as np
 
 from .cleanup import snap_endpoints, vertex_ids
 
-__all__ = ["split_segments", "candidate_pairs", "polygon_regions", "classify_regions",
+__all__ = ["split_segments", "candidate_pairs", "SWEEP_CANDIDATES_PER_SEGMENT", "polygon_regions",
+           "classify_regions",
            "region_sides",
            "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
@@ -31,17 +32,45 @@ DEFAULT_MAX_SOLID_AREA = 1.5
 FREE, SEEDED, THIN, SMALL = 0, 1, 2, 3
 
 
+#: Most x-sweep candidates per segment before :func:`candidate_pairs` uses an STRtree.
+SWEEP_CANDIDATES_PER_SEGMENT = 128
+
+
 def candidate_pairs(seg, tolerance):
     """Index pairs (i != j) of segments whose bounding boxes, grown by
-    ``tolerance``, overlap (shapely STRtree on boxes)."""
-    import shapely
+    ``tolerance``, overlap (touching counts), both orders of each pair.
 
+    A sweep along x (boxes sorted by their left edge, each paired with the
+    boxes starting inside its x-range, then filtered on y); a shapely STRtree
+    when the sweep would test more than :data:`SWEEP_CANDIDATES_PER_SEGMENT`
+    boxes per segment.  Both give the same set of pairs (in another order).
+    """
     lo = np.minimum(seg[:, 0], seg[:, 1]) - tolerance
     hi = np.maximum(seg[:, 0], seg[:, 1]) + tolerance
+    n = len(seg)
+    order = np.argsort(lo[:, 0], kind="stable")
+    lo, hi = lo[order], hi[order]
+    first = np.arange(1, n + 1)
+    count = np.searchsorted(lo[:, 0], hi[:, 0], side="right") - first
+    total = int(count.sum())
+    if total > SWEEP_CANDIDATES_PER_SEGMENT * n:
+        return _tree_pairs(lo, hi, order)
+    a = np.repeat(np.arange(n), count)
+    b = np.arange(total) - np.repeat(np.cumsum(count) - count - first, count)
+    lo_y, hi_y = np.ascontiguousarray(lo[:, 1]), np.ascontiguousarray(hi[:, 1])
+    meet = (lo_y[b] <= hi_y[a]) & (lo_y[a] <= hi_y[b])
+    a, b = order[a[meet]], order[b[meet]]
+    return np.concatenate([a, b]), np.concatenate([b, a])
+
+
+def _tree_pairs(lo, hi, order):
+    """:func:`candidate_pairs` of boxes ``lo``/``hi`` (rows of ``order``) by STRtree."""
+    import shapely
+
     boxes = shapely.linestrings(np.stack([lo, hi], 1))  # a box's diagonal: its envelope
     i, j = shapely.STRtree(boxes).query(boxes)
     keep = i != j
-    return i[keep], j[keep]
+    return order[i[keep]], order[j[keep]]
 
 
 def split_segments(segments, tolerance: float = 0.005):

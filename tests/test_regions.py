@@ -1,8 +1,8 @@
 import numpy as np
 import shapely
 
-from lfcs.regions import (FREE, SEEDED, SMALL, THIN, classify_regions, locate_points,
-                          polygon_regions, region_sides, split_segments)
+from lfcs.regions import (FREE, SEEDED, SMALL, THIN, candidate_pairs, classify_regions,
+                          locate_points, polygon_regions, region_sides, split_segments)
 
 
 def test_split_segments_at_crossings_and_near_touches():
@@ -73,3 +73,29 @@ def test_region_sides_with_a_shared_vertex_table():
     left, right = region_sides(sub, regions, (ids[:5], unique))
     assert left.tolist() == [0, 0, 0, 0, 0] and right.tolist() == [-1, -1, -1, -1, 0]
     assert [a.tolist() for a in region_sides(sub, regions)] == [left.tolist(), right.tolist()]
+
+
+def test_candidate_pairs_known_answer_touching_boxes_count():
+    seg = np.array([[[0, 0], [1, 0]], [[1, 0], [1, 1]], [[3, 3], [4, 4]], [[1.004, 2], [1.004, 3]]],
+                   float)
+    i, j = candidate_pairs(seg, 0.0)
+    assert sorted(zip(i.tolist(), j.tolist())) == [(0, 1), (1, 0)]  # touching at (1, 0)
+    i, j = candidate_pairs(seg, 0.5)
+    assert sorted(zip(i.tolist(), j.tolist())) == [(0, 1), (1, 0), (1, 3), (3, 1)]
+
+
+def test_candidate_pairs_sweep_equals_strtree(monkeypatch):
+    import lfcs.regions as regions
+
+    rng = np.random.default_rng(7)
+    for n in (0, 1, 2, 40, 300):
+        seg = np.round(rng.uniform(0, 10, (n, 2, 2)), 1)  # rounded: ties and touching boxes
+        for tol in (0.0, 0.05, 1.0):
+            swept = set(zip(*(k.tolist() for k in candidate_pairs(seg, tol))))
+            monkeypatch.setattr(regions, "SWEEP_CANDIDATES_PER_SEGMENT", -1)
+            tree = set(zip(*(k.tolist() for k in candidate_pairs(seg, tol))))
+            monkeypatch.undo()
+            lo, hi = seg.min(1) - tol, seg.max(1) + tol
+            brute = {(a, b) for a in range(n) for b in range(n) if a != b
+                     and np.all(lo[a] <= hi[b]) and np.all(lo[b] <= hi[a])}
+            assert swept == tree == brute
