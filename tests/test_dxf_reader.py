@@ -595,3 +595,29 @@ def test_non_finite_spline_is_an_input_error(tmp_path):
     path.write_text(save(doc, tmp_path).read_text().replace("0.123456", "nan"))
     with pytest.raises(InputError, match=f"entity {spline.dxf.handle} \\(SPLINE\\): non-finite"):
         read(path)
+
+
+def test_blocks_at_several_scales_lines_shared_arcs_refined(tmp_path):
+    """A block of LINEs is walked once whatever the insert scale; one with an
+    arc is flattened again at a finer tolerance when inserted bigger."""
+    from lfcs.io.dxf_entities import EntityWalker
+
+    doc = new_doc()
+    lines = doc.blocks.new("LINES")
+    lines.add_line((0, 0), (1, 0))
+    lines.add_line((1, 0), (1, 1))
+    curved = doc.blocks.new("CURVED")
+    curved.add_arc((0, 0), 1.0, 0, 90)
+    msp = doc.modelspace()
+    for k, scale in enumerate((1.0, 64.0)):
+        msp.add_blockref("LINES", (10 * k, 0), dxfattribs={"xscale": scale, "yscale": scale})
+        msp.add_blockref("CURVED", (10 * k, 50), dxfattribs={"xscale": scale, "yscale": scale})
+    walker = EntityWalker(doc)
+    prims = walker.walk(msp, 0.001)
+    ends = prims.end[prims.ent == 2][:, :2]
+    assert np.abs(ends - [[74, 0], [74, 64]]).max() <= EXACT  # the LINES block at scale 64
+    counts = [int((prims.ent == ent).sum()) for ent in range(4)]
+    assert counts[0] == counts[2] == 2
+    assert counts[3] > counts[1] >= 4  # 64 times bigger: more chords for the same sagitta
+    assert sum(key[0] == "CURVED" for key in walker._cache) == 2
+    assert sum(key[0] == "LINES" for key in walker._cache) == 1

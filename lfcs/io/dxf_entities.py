@@ -362,6 +362,7 @@ class EntityWalker:
     def __init__(self, doc):
         self.doc = doc
         self._cache: dict = {}
+        self._any_tol: dict = {}       # blocks of lines only: the same segments at any tolerance
         self._active: set = set()
         self._handlers = {"LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
                           "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
@@ -375,7 +376,12 @@ class EntityWalker:
         BadEntity
             An entity has non-finite or broken geometry, or a block contains itself.
         """
+        return self._walk(entities, tol, progress)[0]
+
+    def _walk(self, entities, tol: float, progress=None) -> tuple[Primitives, bool]:
+        """:meth:`walk` and whether ``tol`` was used (an entity other than LINE was flattened)."""
         build = _Builder()
+        tol_used = False
         entities = list(entities)
         total = len(entities)
         handlers = self._handlers
@@ -398,6 +404,7 @@ class EntityWalker:
                     add_line_layer(layer)
                     add_line_ent(k)
                 elif dxftype in handlers:
+                    tol_used = True
                     handlers[dxftype](entity, tol, build, layer)
                 else:
                     build.skip(dxftype, layer)
@@ -408,7 +415,7 @@ class EntityWalker:
                                 f"invalid geometry ({exc})") from None
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)
-        return build.finish()
+        return build.finish(), tol_used
 
     def _line(self, e, tol, build, layer):
         build.line(tuple(e.dxf.start), tuple(e.dxf.end), _thickness(e), layer)
@@ -497,6 +504,8 @@ class EntityWalker:
 
     def block_primitives(self, name: str, tol: float, handle: str = "?") -> Primitives:
         """The cached segments of block ``name`` (block coordinates)."""
+        if name in self._any_tol:
+            return self._any_tol[name]
         key = (name, _quantize(tol))
         if key in self._cache:
             return self._cache[key]
@@ -504,8 +513,10 @@ class EntityWalker:
             raise BadEntity(handle, "INSERT", f"block {name!r} contains itself")
         self._active.add(name)
         try:
-            prims = self.walk(self.doc.blocks.get(name), key[1])
+            prims, tol_used = self._walk(self.doc.blocks.get(name), key[1])
         finally:
             self._active.discard(name)
         self._cache[key] = prims
+        if not tol_used:
+            self._any_tol[name] = prims
         return prims
