@@ -10,6 +10,7 @@ the segments (:mod:`lfcs.cleanup`), orients every face
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,8 +121,8 @@ def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_S
         transparent=cleaned.transparent[p], two_sided=faces.two_sided,
         meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
               "scale": float(plan.scale), "rules": dict(orientation.faces)})
-    layers, per_layer = np.unique(linemap.layer.astype(str), return_counts=True)
+    per_layer = Counter(map(str, linemap.layer.tolist()))  # a hash table, no string sort
     report = ConversionReport(plan.counts, plan.units, plan.units_source, float(plan.scale),
                               cleanup, orientation, len(linemap), tuple(linemap.extents()),
-                              dict(zip(layers.tolist(), per_layer.tolist())))
+                              dict(sorted(per_layer.items())))
     return linemap, report
