@@ -34,6 +34,8 @@ FREE, SEEDED, THIN, SMALL = 0, 1, 2, 3
 
 #: Most x-sweep candidates per segment before :func:`candidate_pairs` uses an STRtree.
 SWEEP_CANDIDATES_PER_SEGMENT = 128
+#: Candidate pairs tested at once by the sweep (bounded temporaries stay in cache).
+_SWEEP_CHUNK = 1 << 15
 
 
 def candidate_pairs(seg, tolerance):
@@ -48,18 +50,28 @@ def candidate_pairs(seg, tolerance):
     lo = np.minimum(seg[:, 0], seg[:, 1]) - tolerance
     hi = np.maximum(seg[:, 0], seg[:, 1]) + tolerance
     n = len(seg)
+    if n < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
     order = np.argsort(lo[:, 0], kind="stable")
     lo, hi = lo[order], hi[order]
     first = np.arange(1, n + 1)
     count = np.searchsorted(lo[:, 0], hi[:, 0], side="right") - first
-    total = int(count.sum())
-    if total > SWEEP_CANDIDATES_PER_SEGMENT * n:
+    total = np.cumsum(count)
+    if total[-1] > SWEEP_CANDIDATES_PER_SEGMENT * n:
         return _tree_pairs(lo, hi, order)
-    a = np.repeat(np.arange(n), count)
-    b = np.arange(total) - np.repeat(np.cumsum(count) - count - first, count)
     lo_y, hi_y = np.ascontiguousarray(lo[:, 1]), np.ascontiguousarray(hi[:, 1])
-    meet = (lo_y[b] <= hi_y[a]) & (lo_y[a] <= hi_y[b])
-    a, b = order[a[meet]], order[b[meet]]
+    cuts = np.searchsorted(total, np.arange(_SWEEP_CHUNK, total[-1], _SWEEP_CHUNK), side="right")
+    edges = np.unique(np.concatenate([[0], cuts, [n]]))
+    found_a, found_b = [], []
+    for r0, r1 in zip(edges[:-1].tolist(), edges[1:].tolist()):  # small temporaries: fast
+        c = count[r0:r1]
+        a = np.repeat(np.arange(r0, r1), c)
+        b = np.arange(len(a)) - np.repeat(np.cumsum(c) - c - first[r0:r1], c)
+        meet = lo_y[b] <= hi_y[a]
+        meet &= lo_y[a] <= hi_y[b]
+        found_a.append(a[meet])
+        found_b.append(b[meet])
+    a, b = order[np.concatenate(found_a)], order[np.concatenate(found_b)]
     return np.concatenate([a, b]), np.concatenate([b, a])
 
 

@@ -88,13 +88,15 @@ def test_candidate_pairs_sweep_equals_strtree(monkeypatch):
     import lfcs.regions as regions
 
     rng = np.random.default_rng(7)
+    monkeypatch.setattr(regions, "_SWEEP_CHUNK", 97)  # many chunks, some rows alone in one
+    limit = regions.SWEEP_CANDIDATES_PER_SEGMENT
     for n in (0, 1, 2, 40, 300):
         seg = np.round(rng.uniform(0, 10, (n, 2, 2)), 1)  # rounded: ties and touching boxes
         for tol in (0.0, 0.05, 1.0):
             swept = set(zip(*(k.tolist() for k in candidate_pairs(seg, tol))))
             monkeypatch.setattr(regions, "SWEEP_CANDIDATES_PER_SEGMENT", -1)
             tree = set(zip(*(k.tolist() for k in candidate_pairs(seg, tol))))
-            monkeypatch.undo()
+            monkeypatch.setattr(regions, "SWEEP_CANDIDATES_PER_SEGMENT", limit)
             lo, hi = seg.min(1) - tol, seg.max(1) + tol
             brute = {(a, b) for a in range(n) for b in range(n) if a != b
                      and np.all(lo[a] <= hi[b]) and np.all(lo[b] <= hi[a])}
