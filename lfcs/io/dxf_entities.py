@@ -363,6 +363,7 @@ class EntityWalker:
         self.doc = doc
         self._cache: dict = {}
         self._any_tol: dict = {}       # blocks of lines only: the same segments at any tolerance
+        self._scales: dict = {}        # INSERT scale per linear part (bytes) of the transform
         self._active: set = set()
         self._handlers = {"LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
                           "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
@@ -497,7 +498,10 @@ class EntityWalker:
         for part in parts:
             matrix = np.array(list(part.matrix44().rows()), float)
             _finite(e.dxf.handle, "INSERT", matrix)
-            scale = _max_scale(matrix)
+            linear = matrix[:3, :3].tobytes()
+            scale = self._scales.get(linear)
+            if scale is None:
+                scale = self._scales[linear] = _max_scale(matrix)
             if scale == 0.0:
                 continue
             build.block(self.block_primitives(name, tol / scale, e.dxf.handle), matrix, layer)
