@@ -10,12 +10,11 @@ the segments (:mod:`lfcs.cleanup`), orients every face
 
 from __future__ import annotations
 
-from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, clean_plan
+from .cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, category_codes, clean_plan
 from .errors import InputError
 from .linemap import LineMap
 from .map_covariance import face_covariances
@@ -72,6 +71,21 @@ def check_finite(plan: Plan) -> None:
         raise InputError(plan.source or None, "as-built sigma must be finite and >= 0")
 
 
+def _lines_per_layer(segment_layer, parent) -> dict:
+    """``{layer: lines}`` sorted by name, of lines from the segments ``parent`` (one per line).
+
+    Counted on the segments' layer codes (no per-line string conversion); the
+    names are ``str`` of the layers, as :class:`~lfcs.linemap.LineMap` stores them.
+    """
+    codes, k = category_codes(segment_layer)
+    names = list(dict.fromkeys(np.asarray(segment_layer, dtype=object).ravel().tolist()))
+    counts = {}
+    for name, count in zip(names, np.bincount(codes[parent], minlength=k).tolist()):
+        if count:
+            counts[str(name)] = counts.get(str(name), 0) + count
+    return dict(sorted(counts.items()))
+
+
 def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_SNAP,
                     min_length: float = DEFAULT_MIN_LENGTH,
                     max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
@@ -121,8 +135,8 @@ def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_S
         transparent=cleaned.transparent[p], two_sided=faces.two_sided,
         meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
               "scale": float(plan.scale), "rules": dict(orientation.faces)})
-    per_layer = Counter(map(str, linemap.layer.tolist()))  # a hash table, no string sort
+    per_layer = _lines_per_layer(cleaned.layer, p)
     report = ConversionReport(plan.counts, plan.units, plan.units_source, float(plan.scale),
                               cleanup, orientation, len(linemap), tuple(linemap.extents()),
-                              dict(sorted(per_layer.items())))
+                              per_layer)
     return linemap, report

@@ -76,8 +76,8 @@ def test_region_sides_with_a_shared_vertex_table():
 
 
 def test_candidate_pairs_known_answer_touching_boxes_count():
-    seg = np.array([[[0, 0], [1, 0]], [[1, 0], [1, 1]], [[3, 3], [4, 4]], [[1.004, 2], [1.004, 3]]],
-                   float)
+    seg = np.array([[[0, 0], [1, 0]], [[1, 0], [1, 1]], [[3, 3], [4, 4]],
+                    [[1.004, 2], [1.004, 3]]], float)
     i, j = candidate_pairs(seg, 0.0)
     assert sorted(zip(i.tolist(), j.tolist())) == [(0, 1), (1, 0)]  # touching at (1, 0)
     i, j = candidate_pairs(seg, 0.5)

@@ -232,7 +232,7 @@ class _Builder:
         self.lines: list = []          # (sx, sy, sz, ex, ey, ez, tx, ty, tz)
         self.line_layer: list = []
         self.line_ent: list = []
-        self.chunks: list = []         # Primitives-like tuples of arrays, or [first, stop) arc runs
+        self.chunks: list = []         # tuples of arrays, or [first, stop) runs of arcs
         self.arcs: list = []           # (cx, cy, cz, radius, start, sweep) in the OCS-free case
         self.arc_chords: list = []
         self.arc_thick: list = []
