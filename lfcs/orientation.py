@@ -273,9 +273,22 @@ def _join(pieces, parent, bands, rows):
             hi[first], rk[first] // 8, rk[first] % 8)
 
 
+#: Rule name per rule code (:func:`_piece_results`, :func:`_parallel_pairs`; 5: given).
+_RULE_NAMES = ("", "solid-boundary", "seed", "two-sided", "parallel-pair", "given")
+_GIVEN_RULE = 5
+
+
+def _rule_names(codes) -> np.ndarray:
+    """Rule names of rule ``codes``, as ``astype(str)`` of the names would give them
+    (fixed width of the longest name present), without per-face conversion."""
+    codes = np.asarray(codes, int)
+    present = np.flatnonzero(np.bincount(codes, minlength=len(_RULE_NAMES)))
+    width = max([len(_RULE_NAMES[k]) for k in present] + [1])
+    return np.array(_RULE_NAMES, dtype=f"<U{width}")[codes]
+
+
 def _faces_from_runs(start, end, parent, zlo, zhi, state, rule):
-    """Expand runs into faces with free space on the left."""
-    names = np.array(["", "solid-boundary", "seed", "two-sided", "parallel-pair"], dtype=object)
+    """Expand runs into faces with free space on the left (rule codes, not names)."""
     keep = state != _NONE
     start, end, parent, zlo, zhi, state, rule = (a[keep] for a in
                                                  (start, end, parent, zlo, zhi, state, rule))
@@ -288,7 +301,7 @@ def _faces_from_runs(start, end, parent, zlo, zhi, state, rule):
                          np.concatenate([zhi[left], zhi[right]])])
     return (s, e, np.concatenate([parent[left], parent[right]]), z,
             np.concatenate([both[left], both[right]]),
-            names[np.concatenate([rule[left], rule[right]])])
+            np.concatenate([rule[left], rule[right]]))
 
 
 def _given_faces(plan, given):
@@ -300,7 +313,7 @@ def _given_faces(plan, given):
     s = np.concatenate([seg[left, 0], seg[right, 1]])
     e = np.concatenate([seg[left, 1], seg[right, 0]])
     both = (faces == "both")[idx]
-    return s, e, idx, plan.z[idx], both, np.full(len(idx), "given", dtype=object)
+    return s, e, idx, plan.z[idx], both, np.full(len(idx), _GIVEN_RULE)
 
 
 def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_MAX_WALL_THICKNESS,
@@ -357,7 +370,7 @@ def orient_plan(plan: Plan, seeds=None, *, max_wall_thickness: float = DEFAULT_M
     s, e, parent, z, two, rule = (np.concatenate(x) for x in zip(*parts))
     s, e = s.reshape(-1, 2), e.reshape(-1, 2)
     faces = Faces(s, e, segment_normals(s, e) if len(s) else np.zeros((0, 2)),
-                  parent.astype(int), z.reshape(-1, 2), two.astype(bool), rule.astype(str))
+                  parent.astype(int), z.reshape(-1, 2), two.astype(bool), _rule_names(rule))
     return faces, _report(faces, inside, regions, n_bands)
 
 

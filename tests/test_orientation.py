@@ -170,3 +170,13 @@ def test_zero_height_segments_keep_their_faces():
     bands = height_bands(np.array([[1, 1], [0, 2]], float))
     assert [(lo, hi) for lo, hi, _ in bands] == [(0, 1), (1, 1), (1, 2)]
     assert [a.tolist() for _, _, a in bands] == [[False, True], [True, True], [False, True]]
+
+
+def test_rule_names_match_string_conversion_of_the_names():
+    from lfcs.orientation import _RULE_NAMES, _rule_names
+
+    names = np.array(_RULE_NAMES, dtype=object)
+    for codes in ([], [5], [2, 2], [1, 5, 3], list(range(6)) * 3):
+        got, want = _rule_names(codes), names[np.asarray(codes, int)].astype(str)
+        assert got.dtype == want.dtype and got.tolist() == want.tolist()
+    assert _rule_names([5, 2]).tolist() == ["given", "seed"]
