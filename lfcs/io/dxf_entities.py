@@ -497,7 +497,8 @@ class EntityWalker:
         parts = list(e.multi_insert()) if e.mcount > 1 else [e]
         for part in parts:
             matrix = np.array(list(part.matrix44().rows()), float)
-            _finite(e.dxf.handle, "INSERT", matrix)
+            if not np.isfinite(matrix).all():
+                raise BadEntity(e.dxf.handle, "INSERT", "non-finite coordinate (NaN or infinity)")
             linear = matrix[:3, :3].tobytes()
             scale = self._scales.get(linear)
             if scale is None:
