@@ -192,18 +192,28 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
     return center, radius, (links + 1) * step, ends
 
 
-def _hinged(seg: np.ndarray, by_x: list, center, ends, reach: float) -> bool:
-    """Whether a segment joins ``center`` to one of ``ends`` (within ``reach``)."""
+def _hinged(seg: np.ndarray, by_x: list, center, ends, reach) -> np.ndarray:
+    """Per arc, whether a segment joins ``center`` to one of ``ends`` (within ``reach``).
+
+    ``center`` (A, 2), ``ends`` (A, 2, 2), ``reach`` (A,); ``by_x`` holds per
+    segment end ``k`` its sorted x and the order; a segment end within
+    ``reach`` of the centre in x is a candidate hinge.
+    """
+    hinged = np.zeros(len(center), bool)
     for k in (0, 1):
         xs, order = by_x[k]
-        lo, hi = np.searchsorted(xs, [center[0] - reach, center[0] + reach])
-        cand = seg[order[lo:hi]]
-        at_hinge = np.hypot(*(cand[:, k] - center).T) <= reach
-        other = cand[at_hinge, 1 - k]
-        if len(other) and np.any(np.minimum(np.hypot(*(other - ends[0]).T),
-                                            np.hypot(*(other - ends[1]).T)) <= reach):
-            return True
-    return False
+        lo = np.searchsorted(xs, center[:, 0] - reach)
+        hi = np.searchsorted(xs, center[:, 0] + reach)
+        count = hi - lo
+        arc = np.repeat(np.arange(len(center)), count)
+        cand = seg[order[np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count - lo,
+                                                                    count)]]
+        at_hinge = np.hypot(*(cand[:, k] - center[arc]).T) <= reach[arc]
+        other, arc = cand[at_hinge, 1 - k], arc[at_hinge]
+        near = np.minimum(np.hypot(*(other - ends[arc, 0]).T),
+                          np.hypot(*(other - ends[arc, 1]).T)) <= reach[arc]
+        hinged[arc[near]] = True
+    return hinged
 
 
 def door_swing_radii(segments, tol: float = 0.1) -> np.ndarray:
@@ -219,9 +229,9 @@ def door_swing_radii(segments, tol: float = 0.1) -> np.ndarray:
     for k in (0, 1):
         order = np.argsort(seg[:, k, 0], kind="stable")
         by_x.append((seg[order, k, 0], order))
-    found = [r for c, r, e in zip(center[swing], radius[swing], ends[swing])
-             if _hinged(seg, by_x, c, e, tol * r)]
-    return np.array(found, float)
+    radius = radius[swing]
+    found = _hinged(seg, by_x, center[swing], ends[swing], tol * radius)
+    return np.array(radius[found], float)
 
 
 def _in_range(value, key: str) -> bool:

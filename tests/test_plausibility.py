@@ -142,3 +142,29 @@ def test_hal9k_centimetres_are_what_it_declares(shared):
     assert report.wall_thickness is None  # walls are single lines: thickness not measurable
     wrong = check_units(_read(path, units="m"))
     assert not wrong.plausible and wrong.likely_unit == "cm"
+
+
+def test_door_swing_radii_equal_a_brute_force_search():
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        segs, leaves = [], []
+        for _ in range(rng.integers(0, 5)):
+            c, r = rng.uniform(0, 10, 2), rng.uniform(0.5, 1.2)
+            ang = rng.uniform(0, 6) + np.linspace(0, np.pi / 2, rng.integers(2, 8) + 1)
+            pts = c + r * np.c_[np.cos(ang), np.sin(ang)]
+            segs += [[pts[i], pts[i + 1]] for i in range(len(pts) - 1)]
+            if rng.random() < 0.7:
+                end = pts[0] if rng.random() < 0.5 else pts[-1]
+                leaves.append([c + rng.normal(0, 0.05, 2), end])
+        noise = list(rng.uniform(0, 10, (5, 2, 2)))
+        seg = np.array(segs + leaves + noise, float).reshape(-1, 2, 2)
+        center, radius, sweep, ends = flattened_arcs(seg)
+        want = []
+        for c, r, s, e in zip(center, radius, sweep, ends):
+            reach = 0.1 * r
+            hinge = [np.hypot(*(seg[:, k] - c).T) <= reach for k in (0, 1)]
+            other = np.concatenate([seg[hinge[0], 1], seg[hinge[1], 0]])
+            near = np.minimum(np.hypot(*(other - e[0]).T), np.hypot(*(other - e[1]).T)) <= reach
+            if np.radians(10) <= s <= np.radians(120) and near.any():
+                want.append(r)
+        assert door_swing_radii(seg).tolist() == want
