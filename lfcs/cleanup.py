@@ -416,10 +416,9 @@ def clean_plan(plan: Plan, *, snap_tolerance: float = DEFAULT_SNAP,
     before = len(plan)
     short = _lengths(plan.segments) < min_length
     snapped, moved = snap_endpoints(plan.segments, snap_tolerance, collapse=short)
-    plan = plan.select(np.arange(len(plan)))
-    plan.segments = snapped
-    keep = (_lengths(plan.segments) >= max(min_length, 1e-12))
+    keep = (_lengths(snapped) >= max(min_length, 1e-12))
     dropped = int((~keep).sum())
-    plan = plan.select(keep)
+    plan = plan.select(keep)  # one copy of the attributes, then the snapped geometry
+    plan.segments = snapped[keep]
     merged, absorbed = merge_collinear(plan, offset_tol=offset_tol, touch_tol=offset_tol)
     return merged, CleanupReport(before, len(merged), dropped, moved, absorbed)
