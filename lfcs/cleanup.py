@@ -385,12 +385,13 @@ def _build_runs(plan, seg, faces, run, t0, t1, theta, offset):
     first = order[np.r_[True, run[order][1:] != run[order][:-1]]]  # longest member per run
     alone = np.bincount(run, minlength=k) == 1
     start[alone], end[alone] = seg[first[alone], 0], seg[first[alone], 1]  # exactly as drawn
+    drawn = np.argsort(first, kind="stable")  # runs in drawing order of their longest member
+    first = first[drawn]
     attrs = {name: getattr(plan, name)[first] for name in _PER_SEG[1:]}
     attrs["faces"] = np.asarray(faces, dtype=object)[first]
-    out = Plan(segments=np.stack([start, end], 1), **attrs,
-               **{k2: getattr(plan, k2) for k2 in ("units", "units_source", "scale", "counts",
-                                                   "layers", "seeds", "source")})
-    return out.select(np.argsort(first, kind="stable"))
+    return Plan(segments=np.stack([start[drawn], end[drawn]], 1), **attrs,
+                **{k2: getattr(plan, k2) for k2 in ("units", "units_source", "scale", "counts",
+                                                    "layers", "seeds", "source")})
 
 
 def clean_plan(plan: Plan, *, snap_tolerance: float = DEFAULT_SNAP,
