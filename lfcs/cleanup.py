@@ -296,6 +296,8 @@ def category_codes(values):
         Number of distinct values.
     """
     items = np.asarray(values, dtype=object).ravel().tolist()
+    if items and items.count(items[0]) == len(items):  # one value (faces all "auto"): no table
+        return np.zeros(len(items), np.int64), 1
     table = {v: k for k, v in enumerate(dict.fromkeys(items))}  # distinct, first-seen order
     return np.fromiter(map(table.__getitem__, items), np.int64, len(items)), len(table)
 

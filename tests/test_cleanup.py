@@ -133,3 +133,14 @@ def test_category_codes_by_first_appearance():
     assert codes.tolist() == [0, 1, 0, 2, 1] and k == 3
     codes, k = category_codes([])
     assert codes.tolist() == [] and k == 0
+
+
+def test_category_codes_single_value_and_mixed():
+    from lfcs.cleanup import category_codes
+
+    codes, k = category_codes(np.array(["auto"] * 4, dtype=object))
+    assert codes.tolist() == [0, 0, 0, 0] and k == 1 and codes.dtype == np.int64
+    codes, k = category_codes(np.array(["b", "a", "b", "c"], dtype=object))
+    assert codes.tolist() == [0, 1, 0, 2] and k == 3
+    codes, k = category_codes(np.zeros(0, dtype=object))
+    assert codes.tolist() == [] and k == 0
