@@ -24,6 +24,19 @@ _ARRAY_FIELDS = (
 )
 
 
+def _str_array(values) -> np.ndarray:
+    """A fresh unicode array of ``values`` (few distinct labels: converted once each)."""
+    arr = np.asarray(values)
+    if arr.dtype.kind == "U":
+        return arr.copy()
+    if not arr.size:
+        return np.zeros(arr.shape, dtype="<U1")
+    flat = arr.astype(object, copy=False).ravel()
+    lookup: dict = {}
+    codes = np.fromiter((lookup.setdefault(v, len(lookup)) for v in flat), np.intp, flat.size)
+    return np.array([str(v) for v in lookup], dtype=str)[codes].reshape(arr.shape)
+
+
 @dataclass(frozen=True, eq=False)
 class LineMap:
     """N oriented map lines (wall faces) in the map frame.
@@ -74,9 +87,8 @@ class LineMap:
             "transparent": (bool, (n,)), "two_sided": (bool, (n,)),
         }
         for name, (dtype, shape) in coerce.items():
-            arr = np.asarray(getattr(self, name), dtype=object if dtype is str else dtype)
-            if dtype is str:
-                arr = arr.astype(str) if arr.size else np.zeros(0, dtype="<U1")
+            value = getattr(self, name)
+            arr = _str_array(value) if dtype is str else np.asarray(value, dtype=dtype)
             arr = arr.reshape(shape)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
