@@ -142,8 +142,6 @@ def test_real_plans_through_reader_and_conversion():
 
 def test_segments_json_plan_goes_through_reader_and_conversion(cli, tmp_path):
     plan = ROOT / "maps" / "office-segments.json"
-    if not plan.exists():
-        pytest.skip("maps/office-segments.json not generated")
     out = tmp_path / "office.json"
     res = cli("audit", plan, "--resolution", "0.5", "--json", out, "-q", "--seed", "2,2")
     assert res.code == 0, res

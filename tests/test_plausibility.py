@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.io.dxf_entities import arc_points
+from lfcs.io.dxf_curves import arc_points
 from lfcs.plan import Plan
 from lfcs.plausibility import (UNITS, check_units, door_swing_radii, flattened_arcs,
                                parallel_gaps, wall_thickness)
