@@ -207,8 +207,58 @@ def polygon_regions(pieces, ids=None):
         if not dead.any():
             break
         alive &= ~dead
-    return np.asarray(shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces[alive]))),
+    return np.asarray(shapely.get_parts(shapely.polygonize(_chain_lines(pieces[alive], ids[alive]))),
                       dtype=object)
+
+
+def _chain_lines(pieces, ids):
+    """Linestrings of the chains of pieces joined at degree-2 vertices.
+
+    The same noded edge graph (so the same polygons) as one linestring per
+    piece, with far fewer, longer linestrings.  Half-edge ``2e`` runs along
+    piece ``e``, ``2e + 1`` against it; each half-edge's successor through a
+    degree-2 vertex is found, then every half-edge's chain end and distance
+    to it by pointer jumping.  Each chain is kept in the direction whose last
+    half-edge has the lower index; pieces on closed loops of degree-2
+    vertices stay single.
+    """
+    import shapely
+
+    n = len(pieces)
+    if not n:
+        return np.zeros(0, dtype=object)
+    h = np.arange(2 * n)
+    src = ids.ravel()  # start vertex of half-edge h: 2e -> ids[e, 0], 2e + 1 -> ids[e, 1]
+    low, high = np.full(int(src.max()) + 1, 2 * n), np.full(int(src.max()) + 1, -1)
+    np.minimum.at(low, src, h)
+    np.maximum.at(high, src, h)
+    two = np.flatnonzero(np.bincount(src) == 2)  # the two half-edges leaving each such vertex
+    nxt = np.full(2 * n, -1)
+    nxt[low[two] ^ 1], nxt[high[two] ^ 1] = high[two], low[two]
+    last = np.where(nxt < 0, h, nxt)
+    steps = (nxt >= 0).astype(np.int64)
+    for _ in range(int(np.ceil(np.log2(2 * n + 1))) + 1):
+        steps = steps + steps[last]
+        last = last[last]
+    loop = nxt[last] >= 0
+    kept = np.flatnonzero(~loop & (last < last[h ^ 1]))
+    singles = shapely.linestrings(pieces[loop[::2]])
+    if not len(kept):
+        return singles
+    chain_of = np.full(2 * n, -1)
+    ends = kept[steps[kept] == 0]
+    chain_of[ends] = np.arange(len(ends))
+    chain = chain_of[last[kept]]
+    length = np.bincount(chain, minlength=len(ends))
+    begin = np.cumsum(length + 1) - length  # slot of each chain's first tail point
+    slot = begin[chain] + length[chain] - 1 - steps[kept]
+    points = np.concatenate([pieces[:, 0], pieces[:, 1]]).reshape(2, n, 2)
+    coords = np.empty((len(kept) + len(ends), 2))
+    coords[slot] = points[1 - (kept & 1), kept >> 1]  # each chain: its head, then every tail
+    heads = kept[steps[kept] == length[chain] - 1]
+    coords[begin[chain_of[last[heads]]] - 1] = points[heads & 1, heads >> 1]
+    index = np.repeat(np.arange(len(ends)), length + 1)
+    return np.concatenate([shapely.linestrings(coords, indices=index), singles])
 
 
 def locate_points(regions, points):
