@@ -1,5 +1,7 @@
 import numpy as np
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.regions import (FREE, SEEDED, SMALL, THIN, candidate_pairs, classify_regions,
                           locate_points, polygon_regions, region_sides, split_segments)
@@ -101,3 +103,46 @@ def test_candidate_pairs_sweep_equals_strtree(monkeypatch):
             brute = {(a, b) for a in range(n) for b in range(n) if a != b
                      and np.all(lo[a] <= hi[b]) and np.all(lo[b] <= hi[a])}
             assert swept == tree == brute
+
+
+def _lattice_pieces(mask, flip):
+    """Unit edges of a 5 x 5 vertex lattice chosen by ``mask``, some reversed by ``flip``."""
+    horizontal = [((x, y), (x + 1, y)) for x in range(4) for y in range(5)]
+    vertical = [((x, y), (x, y + 1)) for x in range(5) for y in range(4)]
+    edges = np.array(horizontal + vertical, float)[np.asarray(mask, bool)]
+    reverse = np.asarray(flip, bool)[:len(edges)]
+    edges[reverse] = edges[reverse][:, ::-1]
+    return edges
+
+
+def _same_polygons(a, b):
+    key = lambda g: g.wkb
+    na, nb = sorted(shapely.normalize(a).tolist(), key=key), sorted(shapely.normalize(b).tolist(), key=key)
+    return len(na) == len(nb) and all(shapely.equals_exact(x, y, 0) for x, y in zip(na, nb))
+
+
+def test_polygon_regions_chains_known_answer():
+    # a 2 x 1 room (its ring a chain through degree-2 vertices), a separate square
+    # ring (a closed loop of degree-2 vertices), a partition wall and a dangling line
+    room = [[(0, 0), (1, 0)], [(1, 0), (2, 0)], [(2, 0), (2, 1)], [(2, 1), (1, 1)],
+            [(1, 1), (0, 1)], [(0, 1), (0, 0)], [(1, 0), (1, 1)], [(2, 1), (3, 2)]]
+    loop = [[(5, 0), (6, 0)], [(6, 1), (6, 0)], [(6, 1), (5, 1)], [(5, 1), (5, 0)]]
+    regions = polygon_regions(np.array(room + loop, float))
+    assert sorted(shapely.area(regions).tolist()) == [1.0, 1.0, 1.0]
+    assert _same_polygons(regions, shapely.get_parts(shapely.polygonize(
+        shapely.linestrings(np.array(room[:7] + loop, float)))))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.booleans(), min_size=40, max_size=40),
+       st.lists(st.booleans(), min_size=40, max_size=40))
+def test_polygon_regions_equal_polygonize_of_single_pieces(mask, flip):
+    pieces = _lattice_pieces(mask, flip)
+    expected = shapely.get_parts(shapely.polygonize(shapely.linestrings(pieces))) if len(pieces) \
+        else np.zeros(0, object)
+    regions = polygon_regions(pieces)
+    assert _same_polygons(regions, expected)
+    for got, want in zip(region_sides(pieces, regions), region_sides(pieces, expected)):
+        area = lambda side, regs: np.where(side >= 0, shapely.area(regs)[np.maximum(side, 0)]
+                                           if len(regs) else 0.0, -1.0)
+        assert np.array_equal(area(got, regions), area(want, expected))
