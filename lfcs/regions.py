@@ -218,7 +218,8 @@ def _chain_lines(pieces, ids):
     piece, with far fewer, longer linestrings.  Half-edge ``2e`` runs along
     piece ``e``, ``2e + 1`` against it; each half-edge's successor through a
     degree-2 vertex is found, then every half-edge's chain end and distance
-    to it by pointer jumping.  Each chain is kept in the direction whose last
+    to it by pointer jumping (until the half-edges not yet at a chain end
+    stop becoming fewer: then only those on closed loops are left).  Each chain is kept in the direction whose last
     half-edge has the lower index; pieces on closed loops of degree-2
     vertices stay single.
     """
@@ -237,10 +238,15 @@ def _chain_lines(pieces, ids):
     nxt[low[two] ^ 1], nxt[high[two] ^ 1] = high[two], low[two]
     last = np.where(nxt < 0, h, nxt)
     steps = (nxt >= 0).astype(np.int64)
-    for _ in range(int(np.ceil(np.log2(2 * n + 1))) + 1):
+    loop = nxt[last] >= 0
+    unfinished = int(np.count_nonzero(loop))
+    while unfinished:  # until only closed loops are left unfinished (their count stays)
         steps = steps + steps[last]
         last = last[last]
-    loop = nxt[last] >= 0
+        loop = nxt[last] >= 0
+        unfinished, before = int(np.count_nonzero(loop)), unfinished
+        if unfinished == before:
+            break
     kept = np.flatnonzero(~loop & (last < last[h ^ 1]))
     singles = shapely.linestrings(pieces[loop[::2]])
     if not len(kept):
