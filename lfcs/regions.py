@@ -201,8 +201,9 @@ def polygon_regions(pieces, ids=None):
     if ids is None:
         ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
     alive = np.ones(len(pieces), bool)
+    size = int(ids.max()) + 1
     for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
-        degree = np.bincount(ids[alive].ravel(), minlength=int(ids.max()) + 1)
+        degree = np.bincount(ids[alive].ravel(), minlength=size)
         dead = alive & ((degree[ids[:, 0]] <= 1) | (degree[ids[:, 1]] <= 1))
         if not dead.any():
             break
