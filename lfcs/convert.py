@@ -16,7 +16,7 @@ import numpy as np
 
 from .cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, category_codes, clean_plan
 from .errors import InputError
-from .linemap import LineMap, _str_array  # labels as str once per segment, not per face
+from .linemap import LineMap, label_array  # labels as str once per segment, not per face
 from .map_covariance import face_covariances
 from .orientation import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS,
                           OrientationReport, orient_plan)
@@ -131,7 +131,7 @@ def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_S
     linemap = LineMap.from_faces(
         faces.start, faces.end, faces.normal,
         covariance=face_covariances(faces.start, faces.end, faces.normal, cleaned.sigma[p]),
-        z=faces.z, layer=_str_array(cleaned.layer)[p], handle=_str_array(cleaned.handle)[p],
+        z=faces.z, layer=label_array(cleaned.layer)[p], handle=label_array(cleaned.handle)[p],
         transparent=cleaned.transparent[p], two_sided=faces.two_sided,
         meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
               "scale": float(plan.scale), "rules": dict(orientation.faces)})

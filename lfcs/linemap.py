@@ -13,7 +13,7 @@ import numpy as np
 
 from . import geometry
 
-__all__ = ["LineMap", "ALL_HEIGHTS"]
+__all__ = ["LineMap", "ALL_HEIGHTS", "label_array"]
 
 #: Height interval meaning "exists at every height" (metres).
 ALL_HEIGHTS = (-np.inf, np.inf)
@@ -24,7 +24,7 @@ _ARRAY_FIELDS = (
 )
 
 
-def _str_array(values) -> np.ndarray:
+def label_array(values) -> np.ndarray:
     """A fresh unicode array of ``values`` (few distinct labels: converted once each)."""
     arr = np.asarray(values)
     if arr.dtype.kind == "U":
@@ -88,7 +88,7 @@ class LineMap:
         }
         for name, (dtype, shape) in coerce.items():
             value = getattr(self, name)
-            arr = _str_array(value) if dtype is str else np.asarray(value, dtype=dtype)
+            arr = label_array(value) if dtype is str else np.asarray(value, dtype=dtype)
             arr = arr.reshape(shape)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
