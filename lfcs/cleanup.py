@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .geometry import segment_lengths
 from .plan import Plan
 
 __all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "near_pairs", "vertex_ids",
@@ -66,11 +67,6 @@ class CleanupReport:
     def as_dict(self) -> dict:
         """The counts as a plain dict."""
         return asdict(self)
-
-
-def _lengths(segments):
-    d = segments[:, 1] - segments[:, 0]
-    return np.hypot(d[:, 0], d[:, 1])
 
 
 def _components(n, pairs_a, pairs_b):
@@ -417,9 +413,9 @@ def clean_plan(plan: Plan, *, snap_tolerance: float = DEFAULT_SNAP,
     report : CleanupReport
     """
     before = len(plan)
-    short = _lengths(plan.segments) < min_length
+    short = segment_lengths(plan.segments[:, 0], plan.segments[:, 1]) < min_length
     snapped, moved = snap_endpoints(plan.segments, snap_tolerance, collapse=short)
-    keep = (_lengths(snapped) >= max(min_length, 1e-12))
+    keep = (segment_lengths(snapped[:, 0], snapped[:, 1]) >= max(min_length, 1e-12))
     dropped = int((~keep).sum())
     plan = plan.select(keep)  # one copy of the attributes, then the snapped geometry
     plan.segments = snapped[keep]

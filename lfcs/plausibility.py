@@ -25,7 +25,7 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
-from .geometry import angle_diff
+from .geometry import angle_diff, segment_lengths
 
 __all__ = ["UNITS", "RANGES", "UnitReport", "check_units", "parallel_gaps", "flattened_arcs",
            "door_swing_radii", "wall_thickness"]
@@ -83,11 +83,6 @@ class UnitReport(BaseModel):
     scores: dict[str, int]
 
 
-def _lengths(segments: np.ndarray) -> np.ndarray:
-    d = segments[:, 1] - segments[:, 0]
-    return np.hypot(d[:, 0], d[:, 1])
-
-
 def parallel_gaps(segments, max_angle: float = math.radians(2.0), min_overlap: float = 0.5,
                   chunk: int = 256) -> np.ndarray:
     """Distance from each segment to its nearest parallel, overlapping neighbour.
@@ -110,7 +105,7 @@ def parallel_gaps(segments, max_angle: float = math.radians(2.0), min_overlap: f
         collinear neighbours (distance 0) are ignored.
     """
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
-    length = _lengths(seg)
+    length = segment_lengths(seg[:, 0], seg[:, 1])
     safe = np.where(length > 0, length, 1.0)
     u = (seg[:, 1] - seg[:, 0]) / safe[:, None]
     normal = np.column_stack([-u[:, 1], u[:, 0]])
@@ -140,7 +135,7 @@ def wall_thickness(segments, max_segments: int = 400) -> tuple[float | None, int
     ``(None, n)`` when fewer than :data:`MIN_WALL_PAIRS` pairs are found.
     """
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
-    length = _lengths(seg)
+    length = segment_lengths(seg[:, 0], seg[:, 1])
     longest = np.argsort(-length, kind="stable")[:max_segments]
     gaps = parallel_gaps(seg[longest])
     weight = length[longest]
@@ -170,7 +165,7 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
     if len(seg) < 2:
         return np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros((0, 2, 2))
-    length = _lengths(seg)
+    length = segment_lengths(seg[:, 0], seg[:, 1])
     heading = np.arctan2(*(seg[:, 1] - seg[:, 0]).T[::-1])
     scale = np.maximum(length[1:], length[:-1])
     turn = angle_diff(heading[1:], heading[:-1])
