@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .geometry import angle_diff, wrap_angle
+from .geometry import angle_diff, segment_normals, wrap_angle
 from .linemap import LineMap
 from .motion import apply_motion, relative_motion
 from .noise import PAPER_NOISE, PolarNoise
@@ -96,8 +96,7 @@ def polygon_faces(vertices, *, inward: bool = True):
     """
     v = np.asarray(vertices, float)
     start, end = v, np.roll(v, -1, axis=0)
-    d = end - start
-    left = np.stack([-d[:, 1], d[:, 0]], -1) / np.hypot(d[:, 0], d[:, 1])[:, None]
+    left = segment_normals(start, end, on_degenerate="nan")
     return start, end, left if inward else -left
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.features import ObservedLines
+from lfcs.geometry import segment_normals
 from lfcs.hookspecs import hookimpl
 from lfcs.noise import PolarNoise, point_covariances
 
@@ -54,10 +55,8 @@ def _best_candidate(points, rng, params):
     m = points.shape[0]
     pairs = rng.integers(0, m, size=(params.iterations, 2))
     a, b = points[pairs[:, 0]], points[pairs[:, 1]]
-    d = b - a
-    length = np.hypot(d[:, 0], d[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):
-        normal = np.stack([-d[:, 1], d[:, 0]], axis=1) / length[:, None]
+        normal = segment_normals(a, b, on_degenerate="nan")
     offset = np.einsum("ij,ij->i", normal, a)
     dist = np.abs(points @ normal.T - offset)  # (m, iterations); NaN for degenerate pairs
     with np.errstate(invalid="ignore"):
