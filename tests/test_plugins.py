@@ -144,29 +144,19 @@ def test_cli_plugin_raising_at_import_is_named(tmp_path):
     assert "lfcs-broken 9.9" in line and line.endswith("blocked")
 
 
-def test_cli_plugin_raising_at_registration_is_named(tmp_path):
-    env = fake_distribution(tmp_path, "lfcs-raiser", """
+@pytest.mark.parametrize("name, hook, argument, error, probe", [
+    ("raiser", "lfcs_register_matchers", "registry", 'KeyError("no such index")', "plugins"),
+    ("badcli", "lfcs_register_commands", "cli", 'ValueError("bad command")', "--help"),
+])
+def test_cli_plugin_raising_in_a_hook_is_named(tmp_path, name, hook, argument, error, probe):
+    env = fake_distribution(tmp_path, f"lfcs-{name}", f"""
         from lfcs.hookspecs import hookimpl
 
         @hookimpl
-        def lfcs_register_matchers(registry):
-            raise KeyError("no such index")
+        def {hook}({argument}):
+            raise {error}
         """)
-    assert_user_error(run_cli("plugins", env=env), "plugin 'raiser'", "lfcs_register_matchers",
-                      "--block raiser")
-    assert run_cli("--block", "raiser", "plugins", env=env).code == 0
-
-
-def test_cli_plugin_raising_in_commands_hook_is_named(tmp_path):
-    env = fake_distribution(tmp_path, "lfcs-badcli", """
-        from lfcs.hookspecs import hookimpl
-
-        @hookimpl
-        def lfcs_register_commands(cli):
-            raise ValueError("bad command")
-        """)
-    assert_user_error(run_cli("--help", env=env), "plugin 'badcli'", "lfcs_register_commands",
-                      "--block badcli")
-    result = run_cli("--block", "badcli", "plugins", env=env)  # the hint works
+    assert_user_error(run_cli(probe, env=env), f"plugin '{name}'", hook, f"--block {name}")
+    result = run_cli("--block", name, "plugins", env=env)  # the hint works
     assert result.code == 0, result
-    assert next(l for l in result.out.splitlines() if l.startswith("badcli ")).endswith("blocked")
+    assert next(l for l in result.out.splitlines() if l.startswith(f"{name} ")).endswith("blocked")
