@@ -199,7 +199,7 @@ def polygon_regions(pieces, ids=None):
     if not len(pieces):
         return np.zeros(0, dtype=object)
     if ids is None:
-        ids = _vertex_ids(pieces.reshape(-1, 2)).reshape(-1, 2)
+        ids = vertex_ids(pieces.reshape(-1, 2))[0].reshape(-1, 2)
     alive = np.ones(len(pieces), bool)
     size = int(ids.max()) + 1
     for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
@@ -325,11 +325,6 @@ def _bounds_candidates(regions, points):
     return point[near], region[near]
 
 
-def _vertex_ids(points):
-    """Integer id per point, equal exactly when the coordinates are equal."""
-    return vertex_ids(points)[0]
-
-
 def _ring_edges(regions):
     """Edges ``(a, b)`` of every ring of the regions and the region on their left.
 
@@ -363,7 +358,7 @@ def _ring_vertex_ids(pieces, a, b, vertices):
     """
     n = len(pieces)
     if vertices is None:
-        ids = _vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))
+        ids = vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))[0]
         return np.split(ids, np.cumsum([n, n, len(a)]))
     piece_ids, unique = vertices
     table = np.ascontiguousarray(unique, dtype=float).view(np.complex128).ravel()
