@@ -35,11 +35,7 @@ def parse_seed(text: str):
 
 def plan_reader(state: CliState, path: Path, name: str | None):
     registry = state.registries.plan_readers
-    spec = registry.get(name) if name else registry.for_suffix(path)
-    if spec is None:
-        known = sorted({s for s in (x for sp in registry for x in sp.suffixes)})
-        raise InputError(path, f"no plan reader for this file name (known suffixes: "
-                               f"{', '.join(known) or 'none'}); choose one with --reader")
+    spec = registry.for_file(path, name, hint="choose one with --reader")
     return registry.create(spec.name)
 
 
