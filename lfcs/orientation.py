@@ -46,7 +46,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cleanup import category_codes, vertex_ids
-from .geometry import segment_normals
+from .geometry import segment_lengths, segment_normals
 from .plan import Plan
 from .regions import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS, FREE as _FREE,
                       SEEDED as _SEEDED, candidate_pairs, classify_regions, polygon_regions,
@@ -153,14 +153,15 @@ def _parallel_pairs(pieces, state, rule, max_gap, min_overlap=0.5, max_angle=0.0
     a parallel two-sided partner closer than ``max_gap`` (metres) overlapping
     at least ``min_overlap`` of their length bound a thin solid on the
     partner's side (rule code 4)."""
-    length = np.hypot(*(pieces[:, 1] - pieces[:, 0]).T)
-    both = np.flatnonzero((state == _BOTH) & (length >= 0.5 * max_gap))  # walls: longer than thick
+    piece_length = segment_lengths(pieces[:, 0], pieces[:, 1])
+    # walls: longer than thick
+    both = np.flatnonzero((state == _BOTH) & (piece_length >= 0.5 * max_gap))
     if len(both) < 2 or max_gap <= 0:
         return state, rule
     cand = pieces[both]
     i, j = candidate_pairs(cand, max_gap)
     p, d = cand[i, 0], cand[i, 1] - cand[i, 0]
-    length = np.hypot(d[:, 0], d[:, 1])
+    length = piece_length[both[i]]
     u = d / length[:, None]
     e = cand[j, 1] - cand[j, 0]
     sin = np.abs(u[:, 0] * e[:, 1] - u[:, 1] * e[:, 0]) / np.hypot(e[:, 0], e[:, 1])
