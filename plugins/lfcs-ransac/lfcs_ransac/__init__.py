@@ -24,7 +24,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.features import ObservedLines
-from lfcs.geometry import segment_normals
+from lfcs.geometry import project_on_line, segment_normals
 from lfcs.hookspecs import hookimpl
 from lfcs.noise import PolarNoise, point_covariances
 
@@ -116,7 +116,7 @@ class RansacExtractor:
 
         valid = scan.valid()
         ranges, bearings = scan.ranges[valid], scan.bearings[valid]
-        points = np.stack([ranges * np.cos(bearings), ranges * np.sin(bearings)], axis=-1)
+        points = scan.points(valid)
         runs = self._runs(points) if points.shape[0] >= self.params.min_points else []
         if not runs:
             return ObservedLines.empty()
@@ -127,7 +127,7 @@ class RansacExtractor:
         counts = np.diff(offsets)
         line_of = np.repeat(np.arange(len(runs)), counts)
         feet = _project(points[order], rho[line_of], alpha[line_of])
-        along = -feet[:, 0] * np.sin(alpha[line_of]) + feet[:, 1] * np.cos(alpha[line_of])
+        along = project_on_line(feet, rho[line_of], alpha[line_of])
         first = np.array([o + np.argmin(along[o:o + c]) for o, c in zip(offsets[:-1], counts)])
         last = np.array([o + np.argmax(along[o:o + c]) for o, c in zip(offsets[:-1], counts)])
         return ObservedLines(rho, alpha, cov, counts, feet[first], feet[last])
