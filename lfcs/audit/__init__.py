@@ -68,7 +68,8 @@ class AuditResult:
                 "options": self.options.model_dump(mode="json"),
                 "resolution": self.resolution,
                 "free_space": self.free.source if self.free is not None else "cells"}
-        return audit_report(self.cells, self.results, meta=meta, worst=worst)
+        return audit_report(self.cells, self.results, meta=meta, worst=worst,
+                            per_cell=self.per_cell)
 
 
 def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),

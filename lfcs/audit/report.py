@@ -193,7 +193,8 @@ def compare_heights(summaries: dict, *, tolerance: float = 0.01) -> dict:
                 "median_min_eigenvalue", "lines_at_height") if k in s}} for h, s in ranked]}
 
 
-def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10) -> dict:
+def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10,
+                 per_cell: dict | None = None) -> dict:
     """The full JSON-ready report of one height.
 
     Parameters
@@ -203,12 +204,15 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10)
     meta : dict
         ``map``, ``sensor``, ``options``, ``resolution``, ``free_space`` entries.
     worst : int
+    per_cell : dict, optional
+        ``cell_summary(results)`` when the caller already has it.
 
     Returns
     -------
     dict
     """
-    per_cell = cell_summary(results)
+    if per_cell is None:
+        per_cell = cell_summary(results)
     head = summarize(cells, per_cell, worst=worst)
     head["summary"]["height"] = meta["sensor"]["height"]
     head["summary"]["lines_at_height"] = int(meta["map"].get("lines_at_height", 0))
