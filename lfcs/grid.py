@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .geometry import segment_lengths
+
 __all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
 
 #: Cell values (ROS ``nav_msgs/OccupancyGrid`` convention).
@@ -54,7 +56,7 @@ class OccupancyGrid:
 
 def _sample_segments(start, end, step):
     """Points every ``step`` metres along each segment, endpoints included."""
-    length = np.hypot(*(end - start).T)
+    length = segment_lengths(start, end)
     count = np.maximum(np.ceil(length / step).astype(int), 1) + 1
     seg = np.repeat(np.arange(len(start)), count)
     first = np.repeat(np.cumsum(count) - count, count)
