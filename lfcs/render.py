@@ -94,7 +94,8 @@ def height_values(z):
 
 def _normal_ticks(ax, linemap, scale):
     mid = 0.5 * (linemap.start + linemap.end)
-    length = scale * np.minimum(linemap.lengths, np.median(linemap.lengths) if len(linemap) else 1)
+    lengths = linemap.lengths  # a property computing the lengths on each access
+    length = scale * np.minimum(lengths, np.median(lengths) if len(linemap) else 1)
     vec = linemap.normal * np.clip(length, 1e-9, None)[:, None]
     return ax.quiver(mid[:, 0], mid[:, 1], vec[:, 0], vec[:, 1], angles="xy",
                      scale_units="xy", scale=1.0, width=0.002, color="0.35", zorder=3)
