@@ -8,6 +8,7 @@ import numpy as np
 
 from ..features import ObservedLines
 from ..geometry import angle_diff, lines_to_frame, transform_points
+from ..gating import mahalanobis2
 from ..linemap import LineMap
 from ._base import _check, _check_angle, _check_spd, synthetic_linemap
 
@@ -154,5 +155,5 @@ def check_gate(component) -> dict:
            "acceptance is not monotone in |nu|")
     _check(component, answers == [bool(component.accept(direction * k, S)) for k in scales],
            "two calls differ (not deterministic)")
-    one_sigma = direction / math.sqrt(direction @ np.linalg.solve(S, direction))
+    one_sigma = direction / math.sqrt(mahalanobis2(direction, S))
     return {"accepted_at_1_sigma": bool(component.accept(one_sigma, S))}
