@@ -46,10 +46,7 @@ def _with_rejected(scan: LaserScan, rejected: np.ndarray) -> LaserScan:
 def _usable(scan: LaserScan, min_range: float = 0.0, max_range: float = np.inf) -> np.ndarray:
     """``scan.valid()`` intersected with ``[min_range, max_range]`` (NaN compares False)."""
     r = scan.ranges
-    lo, hi = max(min_range, scan.range_min), min(max_range, scan.range_max)
-    keep = (r > 0) & (r >= lo)
-    keep &= (r <= hi) if hi < np.inf else (r < np.inf)
-    return keep
+    return scan.valid() & (r >= min_range) & (r <= max_range)
 
 
 def range_gate(scan: LaserScan, min_range: float = 0.0, max_range: float = np.inf) -> LaserScan:
