@@ -37,6 +37,8 @@ from fnmatch import fnmatchcase
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from .map_covariance import DEFAULT_SIGMA  # default as-built endpoint sigma, metres
+
 __all__ = [
     "LayerRule",
     "LayerDefaults",
@@ -46,9 +48,6 @@ __all__ = [
     "matches_any",
     "read_layer_config",
 ]
-
-#: Default as-built endpoint standard deviation, metres.
-DEFAULT_SIGMA = 0.02
 
 
 def _check_interval(value):
