@@ -143,6 +143,11 @@ def unevenness(points, valid=None, *, invalid: str = "bridge", min_chord: float 
         Dimensionless, ``>= 1``.
     """
     P, C, count = polyline_chord(points, valid, invalid=invalid)
+    return _ratio(P, C, count, min_chord, degenerate)
+
+
+def _ratio(P, C, count, min_chord, degenerate):
+    """``P / C`` with the degenerate policy of :func:`unevenness`."""
     bad = _degenerate_mask(C, count, min_chord, degenerate)
     fill = np.inf if degenerate == "inf" else np.nan
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -297,7 +302,7 @@ def scan_indicators(points, valid, *, window: int | None = None, invalid: str = 
     if window is not None:
         p, v = window_views(p, v, window)
     P, C, count = polyline_chord(p, v, invalid=invalid)
-    U = unevenness(p, v, invalid=invalid, min_chord=min_chord, degenerate=degenerate)
+    U = _ratio(P, C, count, min_chord, degenerate)
     out = np.empty(P.shape + (len(INDICATORS),))
     out[..., 0], out[..., 1], out[..., 2] = U, P, C
     out[..., 3:] = roughness_indicators(profile_deviation(p, v), parts=parts, hsc_level=hsc_level)
