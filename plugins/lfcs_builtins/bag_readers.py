@@ -10,13 +10,18 @@ skips and counts them (``[log] on_time_backwards``).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.hookspecs import hookimpl
 
 __all__ = ["BagReaderParams", "JsonlReaderParams", "BagReader", "JsonlReader"]
+
+#: The ``on_backwards`` policy shared by both readers' parameters.
+OnBackwards = Annotated[Literal["pass", "error", "skip"], Field(
+    description="a timestamp going backwards: pass it on (lfcs run then applies "
+    "[log] on_time_backwards), error, or skip and count")]
 
 
 class BagReaderParams(BaseModel):
@@ -28,9 +33,7 @@ class BagReaderParams(BaseModel):
                                    "(default: the only one, or /scan)")
     odom_topic: str | None = Field(None, description="nav_msgs/Odometry topic "
                                    "(default: the only one, or /odom; none: scans only)")
-    on_backwards: Literal["pass", "error", "skip"] = Field(
-        "pass", description="a timestamp going backwards: pass it on (lfcs run then applies "
-        "[log] on_time_backwards), error, or skip and count")
+    on_backwards: OnBackwards = "pass"
 
 
 class JsonlReaderParams(BaseModel):
@@ -38,9 +41,7 @@ class JsonlReaderParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    on_backwards: Literal["pass", "error", "skip"] = Field(
-        "pass", description="a timestamp going backwards: pass it on (lfcs run then applies "
-        "[log] on_time_backwards), error, or skip and count")
+    on_backwards: OnBackwards = "pass"
 
 
 class BagReader:
