@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .geometry import segment_lengths
+from .geometry import angle_diff, segment_lengths
 from .plan import Plan
 
 __all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "near_pairs", "vertex_ids",
@@ -250,7 +250,7 @@ def canonical_direction(segments):
     raw = np.arctan2(d[:, 1], d[:, 0])
     theta = np.mod(raw, np.pi)
     theta = np.where(theta >= np.pi - _ANGLE_TOL, theta - np.pi, theta)
-    flip = np.abs(np.mod(raw - theta + np.pi, 2 * np.pi) - np.pi) > np.pi / 2
+    flip = np.abs(angle_diff(raw, theta)) > np.pi / 2
     return theta, flip
 
 
