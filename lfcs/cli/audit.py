@@ -52,16 +52,6 @@ def _heights(text: str | None):
     return sorted(set(values))
 
 
-def _is_native_map(path: Path) -> bool:
-    from ..io.jsonfile import load_json
-
-    if path.suffix.lower() != ".json":
-        return False
-    data = load_json(path)
-    return isinstance(data, dict) and (data.get("format") == "lfcs-map"
-                                       or "lines" in data and "segments" not in data)
-
-
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
                    quiet=True):
     """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file."""
@@ -69,10 +59,13 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
         raise InputError(path, "no such file")
     if path.is_dir():
         raise InputError(path, "is a directory, expected a map or plan file")
-    if reader is None and _is_native_map(path):
-        from ..io.mapjson import read_map
+    if reader is None and path.suffix.lower() == ".json":
+        from ..io.jsonfile import load_json
+        from ..io.mapjson import is_map_document, map_from_data
 
-        return read_map(path)
+        data = load_json(path)  # parsed once: detection and reading
+        if is_map_document(data):
+            return map_from_data(data, path)
     from ..convert import plan_to_linemap
     from .convert import read_plan
 

@@ -22,6 +22,7 @@ __all__ = ["command", "detect_kind"]
 def detect_kind(path: Path) -> str:
     """``"map"``, ``"segments"``, ``"layers"`` or ``"plan"`` (by suffix, then content)."""
     from ..io.jsonfile import load_json
+    from ..io.mapjson import is_map_document
 
     suffix = path.suffix.lower()
     if suffix in (".toml", ".yaml", ".yml"):
@@ -29,9 +30,9 @@ def detect_kind(path: Path) -> str:
     if suffix != ".json":
         return "plan"
     data = load_json(path)
+    if is_map_document(data):
+        return "map"
     if isinstance(data, dict):
-        if "lines" in data or data.get("format") == "lfcs-map":
-            return "map"
         if "segments" in data:
             return "segments"
         if "layer" in data or "defaults" in data:

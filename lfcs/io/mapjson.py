@@ -28,7 +28,7 @@ from .atomic import atomic_write_text
 from .jsonfile import dump_json, load_json, validate_model
 
 __all__ = ["MAP_SCHEMA_ID", "MapLineModel", "MapFileModel", "map_to_dict", "map_from_model",
-           "read_map", "write_map", "dumps_map"]
+           "read_map", "map_from_data", "is_map_document", "write_map", "dumps_map"]
 
 MAP_SCHEMA_ID = "urn:lfcs:schema:map:1"
 _TOL = 1e-6
@@ -143,9 +143,19 @@ def dumps_map(linemap: LineMap) -> str:
     return dump_json(map_to_dict(linemap))
 
 
+def is_map_document(data) -> bool:
+    """Whether parsed JSON is meant as a native map (not a segments plan)."""
+    return isinstance(data, dict) and (data.get("format") == "lfcs-map"
+                                       or "lines" in data and "segments" not in data)
+
+
 def read_map(path) -> LineMap:
     """Read and strictly validate a native map file (``InputError`` naming the file)."""
-    data = load_json(path)
+    return map_from_data(load_json(path), path)
+
+
+def map_from_data(data, path) -> LineMap:
+    """Validate already parsed map JSON from ``path`` (errors name the file)."""
     if not isinstance(data, dict):
         raise InputError(path, f"expected a JSON object with 'lines', got {type(data).__name__}")
     if data.get("format") not in (None, "lfcs-map"):
