@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .noise import PAPER_NOISE, PolarNoise, line_covariances, line_information, point_covariances
+from .noise import (PAPER_NOISE, PolarNoise, covariance_from_information, line_covariances,
+                    line_information, point_covariances)
 from .paper_tables import TABLE_ROWS, column_range
 
 __all__ = [
@@ -232,12 +233,7 @@ def _prefix_sums(distances, scan: ScanGeometry):
 
 def _origin_from_sums(A, B, C):
     """Inverse of the information ``[[A, -B], [-B, C]]`` (as :func:`lfcs.noise.line_covariances`)."""
-    det = A * C - B * B
-    R = np.empty(np.shape(A) + (2, 2))
-    R[..., 0, 0] = C / det
-    R[..., 1, 1] = A / det
-    R[..., 0, 1] = R[..., 1, 0] = B / det
-    return R
+    return covariance_from_information(A, B, C, on_degenerate="divide")
 
 
 def _covariances_from_sums(S, formulation):

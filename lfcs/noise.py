@@ -27,6 +27,7 @@ __all__ = [
     "point_covariances",
     "line_covariances",
     "line_information",
+    "covariance_from_information",
 ]
 
 
@@ -129,12 +130,37 @@ def line_covariances(points, point_covs, alpha, offsets=None):
         ``[[var_rho, cov], [cov, var_alpha]]`` in metres and radians.
         Lines with fewer than two distinct points get ``inf`` variances.
     """
-    A, B, C = line_information(points, point_covs, alpha, offsets)
+    return covariance_from_information(*line_information(points, point_covs, alpha, offsets))
+
+
+def covariance_from_information(A, B, C, *, on_degenerate: str = "inf"):
+    """Covariance of ``(rho, alpha)`` from the sums of :func:`line_information`.
+
+    The inverse of the information ``[[A, -B], [-B, C]]``, batched over any
+    leading shape.
+
+    Parameters
+    ----------
+    A, B, C : array_like, same shape (...)
+    on_degenerate : {"inf", "divide"}
+        ``"inf"``: a (near-)singular information gives ``inf`` variances and a
+        zero covariance; ``"divide"``: plain division (callers that never pass
+        degenerate lines).
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 2)
+    """
+    A, B, C = (np.asarray(v, float) for v in (A, B, C))
     det = A * C - B * B
+    R = np.empty(A.shape + (2, 2))
+    if on_degenerate == "divide":
+        R[..., 0, 0], R[..., 1, 1] = C / det, A / det
+        R[..., 0, 1] = R[..., 1, 0] = B / det
+        return R
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = np.where(det > 1e-12 * np.maximum(A * C, 1e-300), 1.0 / det, np.inf)
-    R = np.empty(A.shape + (2, 2))
-    R[:, 0, 0] = C * inv
-    R[:, 1, 1] = A * inv
-    R[:, 0, 1] = R[:, 1, 0] = np.where(np.isfinite(inv), B * inv, 0.0)
+    R[..., 0, 0] = C * inv
+    R[..., 1, 1] = A * inv
+    R[..., 0, 1] = R[..., 1, 0] = np.where(np.isfinite(inv), B * inv, 0.0)
     return R

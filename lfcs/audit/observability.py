@@ -36,7 +36,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from ..geometry import angle_diff, lines_to_frame_jacobians
-from ..noise import line_information, point_covariances
+from ..noise import covariance_from_information, line_information, point_covariances
 from .sensor import SensorModel
 from .visibility import VisiblePortions
 
@@ -110,11 +110,7 @@ class Observations:
 
     def covariances(self) -> np.ndarray:
         """Covariance of each line's ``(rho, alpha)``, shape (M, 2, 2) (inverse of the sums)."""
-        det = self.A * self.C - self.B**2
-        R = np.empty(self.A.shape + (2, 2))
-        R[:, 0, 0], R[:, 1, 1] = self.C / det, self.A / det
-        R[:, 0, 1] = R[:, 1, 0] = self.B / det
-        return R
+        return covariance_from_information(self.A, self.B, self.C, on_degenerate="divide")
 
 
 def _beam_ranges(portions: VisiblePortions, sensor: SensorModel):
