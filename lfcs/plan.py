@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from .map_covariance import DEFAULT_SIGMA
+
 __all__ = ["Plan", "FACES", "PlanReadOptions"]
 
 #: Values of ``Plan.faces``: side(s) of ``start -> end`` where free space lies;
@@ -87,7 +89,7 @@ class Plan:
             "z": np.tile([-np.inf, np.inf], (n, 1)),
             "transparent": np.zeros(n, bool),
             "faces": np.full(n, "auto", dtype=object),
-            "sigma": np.full(n, 0.02),
+            "sigma": np.full(n, DEFAULT_SIGMA),
         }
         for key, default in defaults.items():
             value = attrs.pop(key, None)
