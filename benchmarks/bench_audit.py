@@ -96,9 +96,9 @@ def real_plan(name: str, jobs: int, fov: float):
     if not path.exists():
         print(f"real plan: ../shared/data/dxf/{name}.dxf not available, skipped")
         return
-    from lfcs.convert import plan_to_linemap
-    from lfcs.layers import read_layer_config
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.layers import read_layer_config
+    from lfcs.mapping.plan import PlanReadOptions
     from lfcs.plugins import load_registries
 
     readers = load_registries().plan_readers

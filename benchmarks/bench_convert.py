@@ -2,7 +2,7 @@
 
 For each real plan in ../shared/data/dxf this prints the time of
 ``ezdxf.readfile`` alone, of the lfcs DXF reader (read + entity walk), of
-the unit plausibility check, of ``lfcs.convert.plan_to_linemap`` (clean-up,
+the unit plausibility check, of ``lfcs.mapping.convert.plan_to_linemap`` (clean-up,
 orientation, covariances) and of the whole conversion (reader + check +
 plan_to_linemap), and the ratio whole / readfile.  Target: ratio <= 1.5.
 
@@ -45,10 +45,10 @@ def main(argv=None) -> int:
     import ezdxf
 
     from lfcs.io.dxf_reader import read_dxf_plan
-    from lfcs.plausibility import check_units
+    from lfcs.mapping.plausibility import check_units
 
     try:
-        from lfcs.convert import plan_to_linemap
+        from lfcs.mapping.convert import plan_to_linemap
     except ImportError:
         plan_to_linemap = None
         print("conversion module not yet available: timing the reader and the unit check only")

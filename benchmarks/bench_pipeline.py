@@ -34,8 +34,8 @@ CORRECTED_OFFSET = 976052857.337     # corrected-log time + this = raw-log time 
 
 
 def load_events(regs, limit, t_start):
-    from lfcs.config import PipelineConfig, make_log_reader
-    from lfcs.scan import ScanEvent
+    from lfcs.localization.config import PipelineConfig, make_log_reader
+    from lfcs.scans.scan import ScanEvent
 
     _, reader = make_log_reader(PipelineConfig(), regs, LOG)
     events, scans = [], 0
@@ -59,10 +59,10 @@ def synthetic_maps(regs):
     corrected pose and the raw-log time of the first corrected scan (where
     the run starts).
     """
-    from lfcs.config import PipelineConfig, make_log_reader
     from lfcs.geometry import transform_points
     from lfcs.linemap import LineMap
-    from lfcs.scan import ScanEvent
+    from lfcs.localization.config import PipelineConfig, make_log_reader
+    from lfcs.scans.scan import ScanEvent
 
     _, reader = make_log_reader(PipelineConfig(), regs, CORRECTED)
     extractor = regs.extractors.create("split-and-merge")
@@ -91,8 +91,8 @@ def synthetic_maps(regs):
 
 def time_run(regs, linemap, events, pose0, repeats=3):
     """Best wall time of the whole pipeline over ``events``, and its statistics."""
-    from lfcs.config import PipelineConfig
-    from lfcs.pipeline import Pipeline
+    from lfcs.localization.config import PipelineConfig
+    from lfcs.localization.pipeline import Pipeline
 
     best, stats = np.inf, None
     for _ in range(repeats):
@@ -107,7 +107,7 @@ def time_run(regs, linemap, events, pose0, repeats=3):
 
 def time_front_end(regs, events):
     """Filters + extraction alone (what the pipeline adds is the rest)."""
-    from lfcs.scan import ScanEvent
+    from lfcs.scans.scan import ScanEvent
 
     gate = regs.scan_filters.create("range-gate")
     extractor = regs.extractors.create("split-and-merge")
@@ -121,13 +121,13 @@ def time_front_end(regs, events):
 def time_matched_overhead(regs, repeats):
     """Per-scan cost of matching + sequential updates when lines do match.
 
-    A simulated room run (:mod:`lfcs.simulate`): lines are extracted once,
+    A simulated room run (:mod:`lfcs.localization.simulate`): lines are extracted once,
     then only ``matcher.match`` and ``ekf.update_indexed`` are timed, at the
     true poses with a typical covariance.
     """
-    from lfcs import simulate as sm
-    from lfcs.ekf import line_table, update_indexed
-    from lfcs.scan import ScanEvent
+    from lfcs.localization import simulate as sm
+    from lfcs.localization.ekf import line_table, update_indexed
+    from lfcs.scans.scan import ScanEvent
 
     rng = np.random.default_rng(0)
     room = sm.room_map()

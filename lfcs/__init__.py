@@ -9,12 +9,18 @@ and at which laser height, the pose is observable.
 
 __version__ = "0.1.0"
 
-from .errors import (ConfigError, GeometryError, InputError, LfcsError, PluginError,
-                     UnknownComponentError)
-from .features import ObservedLines
-from .linemap import LineMap
-from .plan import Plan
-from .scan import LaserScan
+from lfcs.errors import (
+                         ConfigError,
+                         GeometryError,
+                         InputError,
+                         LfcsError,
+                         PluginError,
+                         UnknownComponentError,
+)
+from lfcs.features import ObservedLines
+from lfcs.linemap import LineMap
+from lfcs.mapping.plan import Plan
+from lfcs.scans.scan import LaserScan
 
 __all__ = [
     "__version__",

@@ -15,10 +15,10 @@ from typing import Iterator, Protocol, runtime_checkable
 
 import numpy as np
 
-from .features import ObservedLines
-from .linemap import LineMap
-from .plan import Plan, PlanReadOptions
-from .scan import LaserScan, LogEvent
+from lfcs.features import ObservedLines
+from lfcs.linemap import LineMap
+from lfcs.mapping.plan import Plan, PlanReadOptions
+from lfcs.scans.scan import LaserScan, LogEvent
 
 __all__ = [
     "PlanReader",
@@ -33,7 +33,7 @@ __all__ = [
 
 @runtime_checkable
 class PlanReader(Protocol):
-    """Reads a floor plan file into a :class:`~lfcs.plan.Plan` (metres).
+    """Reads a floor plan file into a :class:`~lfcs.mapping.plan.Plan` (metres).
 
     ``read`` raises :class:`~lfcs.errors.InputError` naming the file on bad
     input and never modifies the file.
@@ -44,8 +44,8 @@ class PlanReader(Protocol):
 
 @runtime_checkable
 class LogReader(Protocol):
-    """Streams a log as time-ordered :class:`~lfcs.scan.OdometryEvent` /
-    :class:`~lfcs.scan.ScanEvent` values, never loading the whole file."""
+    """Streams a log as time-ordered :class:`~lfcs.scans.scan.OdometryEvent` /
+    :class:`~lfcs.scans.scan.ScanEvent` values, never loading the whole file."""
 
     def read(self, path: Path) -> Iterator[LogEvent]: ...
 

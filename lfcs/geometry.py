@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import GeometryError
+from lfcs.errors import GeometryError
 
 __all__ = [
     "wrap_angle",

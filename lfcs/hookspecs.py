@@ -1,7 +1,7 @@
 """Hook specifications: every extension point of lfcs, in one module.
 
 Each hook receives a :class:`~lfcs.registry.Registry` (or the CLI group) and
-registers components into it; the built-in components in ``lfcs_builtins``
+registers components into it; the built-in components in ``lfcs.builtins``
 use exactly these hooks, found through the ``lfcs`` entry-point group like
 any third-party plugin.  Component contracts are in :mod:`lfcs.components`.
 
@@ -29,7 +29,7 @@ def lfcs_register_plan_readers(registry) -> None:
     """Register floor-plan readers.
 
     A reader is a :class:`~lfcs.components.PlanReader`: ``read(path, options)``
-    returns a :class:`~lfcs.plan.Plan` in metres.  Register with
+    returns a :class:`~lfcs.mapping.plan.Plan` in metres.  Register with
     ``registry.register(name, factory, params=Model, suffixes=(".dxf",))``.
     """
 
@@ -39,7 +39,7 @@ def lfcs_register_log_readers(registry) -> None:
     """Register log readers (CARMEN, bags, ...).
 
     A reader is a :class:`~lfcs.components.LogReader`: ``read(path)`` yields
-    :class:`~lfcs.scan.OdometryEvent` and :class:`~lfcs.scan.ScanEvent` in
+    :class:`~lfcs.scans.scan.OdometryEvent` and :class:`~lfcs.scans.scan.ScanEvent` in
     time order, streamed.  Register with ``suffixes=`` for auto-detection.
     """
 

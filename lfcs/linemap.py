@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import geometry
+from lfcs import geometry
 
 __all__ = ["LineMap", "ALL_HEIGHTS", "label_array"]
 

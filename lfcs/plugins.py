@@ -1,21 +1,25 @@
 """The plugin manager: a fresh one per call, no import-time global state.
 
-Plugins (the built-ins included) are found through the ``lfcs`` entry-point
-group; ``LFCS_BLOCK_PLUGINS`` (comma-separated names) or ``block=`` keeps
-named plugins out.  :func:`load_registries` calls every ``register`` hook,
-one plugin at a time so each component knows who registered it.
+The built-in plugins (:data:`lfcs.builtins.BUILTIN_PLUGINS`) are registered
+on the manager directly, as pytest registers its own; third-party plugins
+are found through the ``lfcs`` entry-point group.  ``LFCS_BLOCK_PLUGINS``
+(comma-separated names) or ``block=`` keeps named plugins out.
+:func:`load_registries` calls every ``register`` hook, one plugin at a time
+so each component knows who registered it.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from dataclasses import dataclass, fields
 
 import pluggy
 
-from . import hookspecs
-from .errors import PluginError
-from .registry import Registry
+from lfcs import __version__, hookspecs
+from lfcs.builtins import BUILTIN_PLUGINS
+from lfcs.errors import PluginError
+from lfcs.registry import Registry
 
 __all__ = ["Registries", "get_plugin_manager", "load_registries", "plugin_versions",
            "BLOCK_ENV"]
@@ -54,7 +58,7 @@ def _blocked(block) -> list[str]:
 
 
 def get_plugin_manager(block=(), extra_plugins=()) -> pluggy.PluginManager:
-    """A new plugin manager with the ``lfcs`` entry points loaded.
+    """A new plugin manager with the built-ins and the ``lfcs`` entry points loaded.
 
     Parameters
     ----------
@@ -67,6 +71,9 @@ def get_plugin_manager(block=(), extra_plugins=()) -> pluggy.PluginManager:
     pm.add_hookspecs(hookspecs)
     for name in _blocked(block):
         pm.set_blocked(name)
+    for name, module in BUILTIN_PLUGINS.items():
+        if not pm.is_blocked(name):
+            pm.register(importlib.import_module(module), name=name)
     try:
         pm.load_setuptools_entrypoints(hookspecs.PROJECT)
     except Exception as exc:  # a broken third-party plugin must not crash lfcs silently
@@ -107,7 +114,8 @@ def load_registries(pm: pluggy.PluginManager | None = None, **kwargs) -> Registr
 
 def plugin_versions(pm: pluggy.PluginManager) -> dict[str, str]:
     """Plugin name -> version of the distribution that provides it."""
-    out = {name: "" for name, _ in pm.list_name_plugin()}
+    out = {name: (f"lfcs {__version__}" if name in BUILTIN_PLUGINS else "")
+           for name, _ in pm.list_name_plugin()}
     for plugin, dist in pm.list_plugin_distinfo():
         out[pm.get_name(plugin)] = f"{dist.project_name} {dist.version}"
     return out

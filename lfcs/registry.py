@@ -13,7 +13,7 @@ from typing import Any, Callable
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from .errors import ConfigError, InputError, PluginError, UnknownComponentError
+from lfcs.errors import ConfigError, InputError, PluginError, UnknownComponentError
 
 __all__ = ["NoParams", "ComponentSpec", "Registry", "format_validation_error"]
 

@@ -191,10 +191,10 @@ def _office_linemap(dxf: bytes):
     """``office.dxf`` converted with its layer config, as ``lfcs convert`` does."""
     import tempfile
 
-    from lfcs.convert import plan_to_linemap
     from lfcs.io.dxf_reader import read_dxf_plan
-    from lfcs.layers import read_layer_config
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.layers import read_layer_config
+    from lfcs.mapping.plan import PlanReadOptions
 
     with tempfile.TemporaryDirectory() as tmp:
         plan_path, layers_path = Path(tmp) / "office.dxf", Path(tmp) / "layers.toml"
@@ -212,8 +212,8 @@ def office_walk(dxf: bytes) -> tuple[bytes, bytes]:
     import numpy as np
 
     from lfcs.io.jsonl_log import write_jsonl_log
-    from lfcs.scan import ScanEvent
-    from lfcs.simulate import drifting_odometry, simulate_log, waypoint_trajectory
+    from lfcs.localization.simulate import drifting_odometry, simulate_log, waypoint_trajectory
+    from lfcs.scans.scan import ScanEvent
 
     rng = np.random.default_rng(20261213)
     truth = waypoint_trajectory(WALK, step=0.05, turn_step=0.1)

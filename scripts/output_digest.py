@@ -16,6 +16,7 @@ embeds its version); none are made here.
 from __future__ import annotations
 
 import hashlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -62,7 +63,11 @@ def _digest(path: Path) -> str:
 
 def main() -> int:
     lines, failed = [], 0
-    with tempfile.TemporaryDirectory() as tmp:
+    # a fixed folder: outputs such as the audit report name their input's path
+    tmp = Path(tempfile.gettempdir()) / "lfcs-output-digest"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
         first = None
         for label, argv, needs_shared in COMMANDS:
             if needs_shared and not SHARED.is_dir():
@@ -79,6 +84,8 @@ def main() -> int:
             for f in sorted(out.iterdir()):
                 shown = _digest(f)
                 lines.append(f"{shown}  {label}/{f.name}")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
     print("\n".join(lines))
     return 1 if failed else 0
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from map_builders import faces, rect
 
 from lfcs.audit.freespace import free_space, grid_cells, solid_polygons
 from lfcs.linemap import LineMap
-from map_builders import faces, rect
 
 
 def test_room_with_pillar_cells_inside_room_outside_pillar():

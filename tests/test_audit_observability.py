@@ -10,9 +10,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.audit import AuditOptions, SensorModel, audit
-from lfcs.audit.observability import (BLIND, DEGENERATE, OBSERVABLE, direction_spread,
-                                      observability_matrix, observability_rank,
-                                      portion_observations)
+from lfcs.audit.observability import (
+    BLIND,
+    DEGENERATE,
+    OBSERVABLE,
+    direction_spread,
+    observability_matrix,
+    observability_rank,
+    portion_observations,
+)
 from lfcs.audit.visibility import visible_portions
 from lfcs.geometry import lines_to_frame_jacobians
 from lfcs.linemap import LineMap
@@ -141,9 +147,9 @@ def test_rigid_motion_rotates_the_information(angle, tx, ty):
 
 def _simulated_posterior(linemap, pose, prior, rng):
     """EKF posterior after one scan simulated at ``pose`` (E's raycast + line fit + EKF)."""
-    from lfcs.ekf import update_lines
-    from lfcs.linefit import fit_lines
-    from lfcs.simulate import raycast
+    from lfcs.localization.ekf import update_lines
+    from lfcs.localization.simulate import raycast
+    from lfcs.scans.linefit import fit_lines
 
     n = SENSOR.beams_per_turn
     scan = raycast(linemap, pose, n_beams=n, angle_min=-math.pi, angle_increment=2 * math.pi / n,
@@ -179,14 +185,14 @@ def _simulated_posterior(linemap, pose, prior, rng):
 def test_predicted_covariance_agrees_with_the_ekf_after_simulated_scans(pose):
     """Audit prediction vs EKF posterior, within 20% on each eigenvalue.
 
-    Uses helper E's ``lfcs.simulate.raycast`` (noisy 360 degree scan on the
-    audit's beam grid), ``lfcs.linefit.fit_lines`` (one line per run of
+    Uses helper E's ``lfcs.localization.simulate.raycast`` (noisy 360 degree scan on the
+    audit's beam grid), ``lfcs.scans.linefit.fit_lines`` (one line per run of
     consecutive beams on one map line, each point given to the nearest map
-    line) and ``lfcs.ekf.update_lines`` (sequential Joseph-form updates from
+    line) and ``lfcs.localization.ekf.update_lines`` (sequential Joseph-form updates from
     the stated prior ``AuditOptions().prior()``), averaged over 20 simulated
     scans.  Measured agreement: within 3%.
     """
-    from lfcs.simulate import room_map
+    from lfcs.localization.simulate import room_map
 
     room = room_map(10.0, 8.0, pillars=((6.5, 5.0, 0.6),))
     options = AuditOptions(min_points=2)
@@ -215,10 +221,10 @@ def test_parallel_jobs_give_the_same_results():
 
 @pytest.mark.parametrize("with_map", [False, True])
 def test_posterior_is_sequential_kalman_updates_with_the_audited_lines(with_map):
-    """The one-scan posterior equals E's sequential EKF updates (``lfcs.ekf.update_lines``)
+    """The one-scan posterior equals E's sequential EKF updates (``lfcs.localization.ekf.update_lines``)
     with the audit's own lines and covariances, with and without map covariances."""
-    from lfcs.ekf import update_lines
-    from lfcs.simulate import room_map
+    from lfcs.localization.ekf import update_lines
+    from lfcs.localization.simulate import room_map
 
     room = room_map(10.0, 8.0, sigma_rho=0.01 if with_map else 0.0,
                     sigma_alpha=0.002 if with_map else 0.0)

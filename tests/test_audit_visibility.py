@@ -7,11 +7,10 @@ import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from map_builders import faces, polygon
 
 from lfcs.audit.visibility import occluder_pieces, visible_portions
 from lfcs.linemap import LineMap
-from map_builders import faces, polygon
-
 
 ROOM = polygon([(0, 0), (4, 0), (4, 4), (0, 4)])
 PILLAR = polygon([(2, 2), (2.5, 2), (2.5, 2.5), (2, 2.5)], inward=False)

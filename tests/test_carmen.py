@@ -5,11 +5,11 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import shared_file
+
 from lfcs.errors import InputError
 from lfcs.io.carmen import CarmenReader, iter_carmen
-from lfcs.scan import OdometryEvent, ScanEvent
+from lfcs.scans.scan import OdometryEvent, ScanEvent
 
 
 def flaser(ranges, pose=(1.0, 2.0, 0.5), odom=(1.1, 2.1, 0.6), t=100.25):

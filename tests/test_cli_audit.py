@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, assert_user_error, shared_file
+
 from lfcs.io.mapjson import write_map
 from lfcs.linemap import LineMap
 
@@ -117,9 +117,9 @@ def test_real_plan_audited_at_two_heights(cli, tmp_path):
 def test_real_plans_through_reader_and_conversion():
     """All three plans: A's DXF reader + B's conversion + the audit at 0.3 and 2.0 m."""
     from lfcs.audit import SensorModel, audit
-    from lfcs.convert import plan_to_linemap
-    from lfcs.layers import read_layer_config
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.layers import read_layer_config
+    from lfcs.mapping.plan import PlanReadOptions
     from lfcs.plugins import load_registries
 
     readers = load_registries().plan_readers

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
-
 from conftest import ROOT, assert_user_error, run_cli, shared_file
+
 from lfcs.geometry import lines_to_frame
 from lfcs.io.mapjson import read_map
 

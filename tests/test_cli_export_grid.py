@@ -1,18 +1,18 @@
 import pytest
 import yaml
-
 from conftest import ROOT, assert_user_error, run_cli
-from lfcs.grid import OCCUPIED
+
 from lfcs.io.rosmap import read_ros_map
+from lfcs.mapping.grid import OCCUPIED
 
 
 @pytest.fixture(scope="module")
 def office_map(tmp_path_factory):
-    from lfcs.convert import plan_to_linemap
     from lfcs.io.dxf_reader import read_dxf_plan
     from lfcs.io.mapjson import write_map
-    from lfcs.layers import read_layer_config
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.layers import read_layer_config
+    from lfcs.mapping.plan import PlanReadOptions
 
     out = tmp_path_factory.mktemp("grid") / "map.json"
     config = read_layer_config(ROOT / "maps" / "office-layers.toml")

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import assert_user_error, run_cli, shared_file
+
 from lfcs.io.lines_json import read_lines_json
 
 

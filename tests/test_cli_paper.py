@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 
 import numpy as np
-
 from conftest import assert_user_error, run_cli
-from lfcs.paper_tables import PAPER_TABLES
+
+from lfcs.paper.tables import PAPER_TABLES
 
 
 def test_correcting_power_tables(tmp_path):

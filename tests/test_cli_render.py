@@ -1,5 +1,4 @@
 import pytest
-
 from conftest import ROOT, assert_user_error, run_cli
 
 SEGMENTS = ROOT / "maps" / "office-segments.json"
@@ -7,10 +6,10 @@ SEGMENTS = ROOT / "maps" / "office-segments.json"
 
 @pytest.fixture(scope="module")
 def map_file(tmp_path_factory):
-    from lfcs.convert import plan_to_linemap
     from lfcs.io.mapjson import write_map
     from lfcs.io.segments_json import read_segments_json
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.plan import PlanReadOptions
 
     out = tmp_path_factory.mktemp("render") / "map.json"
     plan = read_segments_json(SEGMENTS, PlanReadOptions(layers=["walls", "furniture"]))

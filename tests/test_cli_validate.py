@@ -1,14 +1,13 @@
 import pytest
-
 from conftest import ROOT, assert_user_error, run_cli
 
 MAPS = ROOT / "maps"
 
 
 def test_ok_lines(tmp_path):
-    from lfcs.convert import plan_to_linemap
     from lfcs.io.mapjson import write_map
     from lfcs.io.segments_json import read_segments_json
+    from lfcs.mapping.convert import plan_to_linemap
 
     out = tmp_path / "map.json"
     write_map(plan_to_linemap(read_segments_json(MAPS / "office-segments.json"))[0], out)

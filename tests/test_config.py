@@ -2,8 +2,8 @@ from pathlib import Path
 
 import pytest
 
-from lfcs.config import PipelineConfig, build_components, load_config, make_log_reader
 from lfcs.errors import ConfigError, InputError, UnknownComponentError
+from lfcs.localization.config import PipelineConfig, build_components, load_config, make_log_reader
 from lfcs.plugins import load_registries
 
 ROOT = Path(__file__).resolve().parents[1]

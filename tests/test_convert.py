@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from lfcs.convert import plan_to_linemap
 from lfcs.errors import InputError
 from lfcs.geometry import lines_to_frame
-from lfcs.plan import Plan
+from lfcs.mapping.convert import plan_to_linemap
+from lfcs.mapping.plan import Plan
 
 
 def ring(x0, y0, x1, y1):

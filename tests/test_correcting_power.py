@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.correcting_power import (
+from lfcs.noise import line_covariances, point_covariances
+from lfcs.paper.correcting_power import (
     PAPER_SCAN,
     TableSampling,
     centre_line_covariances,
@@ -17,8 +18,7 @@ from lfcs.correcting_power import (
     triplet_covariances,
     triplet_ratios,
 )
-from lfcs.noise import line_covariances, point_covariances
-from lfcs.paper_tables import PAPER_TABLES, TABLE_ROWS, column_range
+from lfcs.paper.tables import PAPER_TABLES, TABLE_ROWS, column_range
 
 
 def _spd(rng, m):
@@ -151,8 +151,8 @@ def test_effective_noise_ratio_fits_every_cell():
     # The tables depend on the noise only through sigma_d / sigma_phi.  The stated
     # 26 mm / 0.125 deg (11.9 m) meets the acceptance bands; a ratio near 33 m
     # (e.g. sigma_phi = 0.125 deg / 2.75) brings *every* cell within 0.07 (see docs).
-    from lfcs.correcting_power import ScanGeometry
     from lfcs.noise import PolarNoise
+    from lfcs.paper.correcting_power import ScanGeometry
 
     def max_dev(scan):
         return max(np.abs(correcting_power_table(PAPER_TABLES[n]["columns"], scan=scan)

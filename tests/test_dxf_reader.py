@@ -7,15 +7,15 @@ import math
 
 import numpy as np
 import pytest
+from dxf_builders import double_wall, nested_blocks, new_doc, room, save
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from dxf_builders import double_wall, nested_blocks, new_doc, room, save
 
 from lfcs.errors import InputError
 from lfcs.io.dxf_curves import MAX_ARC_STEP, arc_points, bulge_arcs
 from lfcs.io.dxf_reader import read_dxf_plan, resolve_units
-from lfcs.layers import LayerConfig
-from lfcs.plan import PlanReadOptions
+from lfcs.mapping.layers import LayerConfig
+from lfcs.mapping.plan import PlanReadOptions
 
 EXACT = 1e-9
 

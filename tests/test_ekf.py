@@ -2,10 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from lfcs import ekf
 from lfcs.geometry import lines_from_segments
+from lfcs.localization import ekf
 
 # the wall x = 5 seen from the origin: free side x < 5, u = (1, 0)
 WALL_RHO, WALL_ALPHA = 5.0, 0.0

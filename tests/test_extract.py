@@ -4,15 +4,16 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from conftest import shared_file
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from conftest import shared_file
-from lfcs.extract import SplitMergeExtractor, SplitMergeParams, extract_lines, is_full_circle
 from lfcs.geometry import angle_diff
-from lfcs.linefit import fit_lines
 from lfcs.noise import PolarNoise, point_covariances
-from lfcs.scan import LaserScan
+from lfcs.scans.extract import SplitMergeExtractor, SplitMergeParams, extract_lines, is_full_circle
+from lfcs.scans.linefit import fit_lines
+from lfcs.scans.scan import LaserScan
 
 
 def cast(segments, angle_min, increment, n, origin=(0.0, 0.0)):
@@ -185,7 +186,7 @@ def test_params_are_validated_and_component_extracts():
 @pytest.mark.realdata
 def test_every_tenth_intel_scan_extracts():
     from lfcs.io.carmen import iter_carmen
-    from lfcs.scan import ScanEvent
+    from lfcs.scans.scan import ScanEvent
 
     path = shared_file("logs/intel.clf.gz")
     counts, points = [], []

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.filters import deskew, isolated_outliers, median_outliers, range_gate, sweep_poses
 from lfcs.plugins import load_registries
 from lfcs.registry import Registry
-from lfcs.scan import LaserScan
+from lfcs.scans.filters import deskew, isolated_outliers, median_outliers, range_gate, sweep_poses
+from lfcs.scans.scan import LaserScan
 from lfcs.testing import check_scan_filter
 
 INC = math.pi / 180

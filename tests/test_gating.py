@@ -2,7 +2,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.gating import chi2_cdf, chi2_interval, chi2_quantile, mahalanobis2, mahalanobis2_2x2
 

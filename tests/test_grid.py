@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from lfcs.grid import FREE, OCCUPIED, rasterize
 from lfcs.linemap import LineMap
+from lfcs.mapping.grid import FREE, OCCUPIED, rasterize
 
 
 def box_map():

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.geometry import wrap_angle
 from lfcs.kernels.angles import wrap_angle as compiled_wrap
@@ -68,7 +69,7 @@ def test_numba_is_imported_only_inside_lfcs_kernels():
 
 @pytest.mark.parametrize("code", [
     "from lfcs.plugins import load_registries; load_registries()",
-    "import lfcs.ekf, lfcs.matching, lfcs.motion, lfcs.extract, lfcs.pipeline",
+    "import lfcs.localization.ekf, lfcs.localization.matching, lfcs.localization.motion, lfcs.scans.extract, lfcs.localization.pipeline",
 ])
 def test_importing_lfcs_does_not_import_numba(code):
     check = f"{code}\nimport sys\nassert 'numba' not in sys.modules, 'numba imported'"

@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from lfcs.errors import InputError
-from lfcs.layers import LayerConfig, LayerSettings, matches_any, read_layer_config
+from lfcs.mapping.layers import LayerConfig, LayerSettings, matches_any, read_layer_config
 
 EXAMPLE = """
 [defaults]

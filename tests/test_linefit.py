@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.gating import chi2_interval
 from lfcs.geometry import angle_diff, wrap_angle
-from lfcs.linefit import fit_line, fit_lines
 from lfcs.noise import PolarNoise, line_covariances, point_covariances
+from lfcs.scans.linefit import fit_line, fit_lines
 
 
 def _covs(points, noise=PolarNoise()):

@@ -3,7 +3,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.geometry import lines_from_normals, segment_normals
-from lfcs.map_covariance import endpoint_jacobians, face_covariances
+from lfcs.mapping.map_covariance import endpoint_jacobians, face_covariances
 
 
 def test_known_answer_horizontal_wall():

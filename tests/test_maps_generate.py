@@ -32,7 +32,7 @@ def test_generator_script_writes_the_samples(tmp_path):
 
 def test_samples_are_valid():
     from lfcs.io.segments_json import read_segments_json
-    from lfcs.layers import read_layer_config
+    from lfcs.mapping.layers import read_layer_config
 
     assert len(read_layer_config(ROOT / "maps" / "office-layers.toml").rules) == 6
     assert len(read_segments_json(ROOT / "maps" / "office-segments.json")) == 8
@@ -45,7 +45,7 @@ def test_localizing_the_sample_walk_beats_odometry(tmp_path):
     import numpy as np
 
     from lfcs.io.jsonl_log import read_jsonl_log
-    from lfcs.scan import OdometryEvent, ScanEvent
+    from lfcs.scans.scan import OdometryEvent, ScanEvent
 
     m = tmp_path / "office.json"
     assert run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",

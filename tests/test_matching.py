@@ -1,13 +1,14 @@
 import math
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.features import ObservedLines
 from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
-from lfcs.matching import MahalanobisMatcher, MatcherParams, SegmentGrid
-from lfcs.simulate import room_map
+from lfcs.localization.matching import MahalanobisMatcher, MatcherParams, SegmentGrid
+from lfcs.localization.simulate import room_map
 
 R_OBS = np.diag([1e-4, 1e-5])
 

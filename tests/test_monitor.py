@@ -1,7 +1,7 @@
 import pytest
 
 from lfcs.gating import chi2_quantile
-from lfcs.monitor import LostTrackMonitor, MonitorParams
+from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 
 
 def test_flags_after_n_consecutive_high_nis_scans_and_recovers():

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from lfcs.orientation import height_bands, orient_plan
-from lfcs.plan import Plan
+from lfcs.mapping.orientation import height_bands, orient_plan
+from lfcs.mapping.plan import Plan
 
 
 def ring(x0, y0, x1, y1):
@@ -173,7 +173,7 @@ def test_zero_height_segments_keep_their_faces():
 
 
 def test_rule_names_match_string_conversion_of_the_names():
-    from lfcs.orientation import _RULE_NAMES, _rule_names
+    from lfcs.mapping.orientation import _RULE_NAMES, _rule_names
 
     names = np.array(_RULE_NAMES, dtype=object)
     for codes in ([], [5], [2, 2], [1, 5, 3], list(range(6)) * 3):

@@ -5,14 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from lfcs import simulate as sm
-from lfcs.config import PipelineConfig, build_components
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
-from lfcs.motion import DiffDriveParams
-from lfcs.pipeline import Pipeline, guarded_events
+from lfcs.localization import simulate as sm
+from lfcs.localization.config import PipelineConfig, build_components
+from lfcs.localization.motion import DiffDriveParams
+from lfcs.localization.pipeline import Pipeline, guarded_events
 from lfcs.plugins import load_registries
-from lfcs.scan import OdometryEvent, ScanEvent
+from lfcs.scans.scan import OdometryEvent, ScanEvent
 
 ROOM = sm.room_map()
 PATH = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6), (2, 6)], step=0.05)

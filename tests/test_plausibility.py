@@ -10,9 +10,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.io.dxf_curves import arc_points
-from lfcs.plan import Plan
-from lfcs.plausibility import (UNITS, check_units, door_swing_radii, flattened_arcs,
-                               parallel_gaps, wall_thickness)
+from lfcs.mapping.plan import Plan
+from lfcs.mapping.plausibility import (
+    UNITS,
+    check_units,
+    door_swing_radii,
+    flattened_arcs,
+    parallel_gaps,
+    wall_thickness,
+)
 
 
 def chords(vertices):
@@ -122,7 +128,7 @@ def test_empty_plan_is_not_judged_plausible():
 
 def _read(path, units=None):
     from lfcs.io.dxf_reader import read_dxf_plan
-    from lfcs.plan import PlanReadOptions
+    from lfcs.mapping.plan import PlanReadOptions
 
     return read_dxf_plan(path, PlanReadOptions(units=units))
 

@@ -6,12 +6,11 @@ import json
 import textwrap
 
 import pytest
+from conftest import assert_user_error, run_cli
 
 from lfcs.errors import PluginError
 from lfcs.hookspecs import hookimpl
 from lfcs.plugins import BLOCK_ENV, get_plugin_manager, load_registries
-
-from conftest import assert_user_error, run_cli
 
 BUILTIN_FILTERS = ["deskew", "outlier", "range-gate"]
 
@@ -26,14 +25,32 @@ def test_fresh_manager_and_registries_per_call():
     assert "extra" not in load_registries().scan_filters
 
 
-def test_builtins_come_through_entry_points():
+def test_builtins_are_registered_directly_not_through_entry_points():
+    import importlib.metadata
+
+    from lfcs.builtins import BUILTIN_PLUGINS
+
     pm = get_plugin_manager()
     names = dict(pm.list_name_plugin())
-    assert {"lfcs-scan-filters", "lfcs-bag-readers", "lfcs-commands"} <= set(names)
+    assert set(BUILTIN_PLUGINS) <= set(names)
+    own = [ep for ep in importlib.metadata.distribution("lfcs").entry_points if ep.group == "lfcs"]
+    assert own == []
     registries = load_registries(pm)
     assert registries.scan_filters.names() == BUILTIN_FILTERS
     assert {s.plugin for s in registries.scan_filters} == {"lfcs-scan-filters"}
     assert registries.log_readers.get("ros1-bag").plugin == "lfcs-bag-readers"
+    assert registries.log_readers.get("jsonl").plugin == "lfcs-log-readers"
+
+
+def test_blocking_every_plugin_keeps_the_cli_commands():
+    from lfcs.builtins import BUILTIN_PLUGINS
+    from lfcs.cli.main import COMMAND_MODULES, build_cli
+
+    cli = build_cli(block=tuple(BUILTIN_PLUGINS))
+    assert len(cli.commands) == len(COMMAND_MODULES)
+    args = [a for name in BUILTIN_PLUGINS for a in ("--block", name)]
+    result = run_cli(*args, "--help")
+    assert result.code == 0 and "convert" in result.out and "run" in result.out, result
 
 
 def test_block_by_name_and_by_environment(monkeypatch):
@@ -102,8 +119,8 @@ def test_cli_lists_plugins_distributions_and_provides():
     rows = {line.split()[0]: line for line in table.splitlines()[1:]}
     assert "lfcs 0.1.0" in rows["lfcs-scan-filters"]
     assert "scan filters: deskew, outlier, range-gate" in rows["lfcs-scan-filters"]
-    assert "log readers: jsonl, ros1-bag, ros2-bag" in rows["lfcs-bag-readers"]
-    assert "plugins" in rows["lfcs-commands"] and "commands:" in rows["lfcs-commands"]
+    assert "log readers: ros1-bag, ros2-bag" in rows["lfcs-bag-readers"]
+    assert "log readers: carmen, jsonl, scans-text" in rows["lfcs-log-readers"]
     assert "  ros1-bag (lfcs-bag-readers) [.bag]: ROS 1 bags" in details
     assert "      min_range = 0.0  shortest kept range, metres" in details
 

@@ -3,8 +3,18 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.regions import (FREE, SEEDED, SMALL, THIN, candidate_pairs, classify_regions,
-                          locate_points, polygon_regions, region_sides, split_segments)
+from lfcs.mapping.regions import (
+    FREE,
+    SEEDED,
+    SMALL,
+    THIN,
+    candidate_pairs,
+    classify_regions,
+    locate_points,
+    polygon_regions,
+    region_sides,
+    split_segments,
+)
 
 
 def test_split_segments_at_crossings_and_near_touches():
@@ -47,7 +57,7 @@ def test_locate_points_holes_boundaries_and_outside():
 
 
 def test_locate_points_slab_search_and_tree_query_agree(monkeypatch):
-    import lfcs.regions as regions_module
+    import lfcs.mapping.regions as regions_module
 
     rng = np.random.default_rng(3)
     centres = rng.uniform(0, 20, (40, 2))
@@ -64,7 +74,7 @@ def test_locate_points_slab_search_and_tree_query_agree(monkeypatch):
 
 
 def test_region_sides_with_a_shared_vertex_table():
-    from lfcs.cleanup import vertex_ids
+    from lfcs.mapping.cleanup import vertex_ids
 
     room = np.array([[[0, 0], [4, 0]], [[4, 0], [4, 3]], [[4, 3], [0, 3]], [[0, 3], [0, 0]],
                      [[1, 1], [2, 1]], [[9, 9], [9, 8]]], float)
@@ -87,7 +97,7 @@ def test_candidate_pairs_known_answer_touching_boxes_count():
 
 
 def test_candidate_pairs_sweep_equals_strtree(monkeypatch):
-    import lfcs.regions as regions
+    import lfcs.mapping.regions as regions
 
     rng = np.random.default_rng(7)
     monkeypatch.setattr(regions, "_SWEEP_CHUNK", 97)  # many chunks, some rows alone in one

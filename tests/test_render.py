@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
+from lfcs.io.figures import draw_map, height_values, layer_colors
 from lfcs.linemap import LineMap
-from lfcs.render import draw_map, height_values, layer_colors
 
 
 def sample_map():

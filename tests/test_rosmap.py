@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import yaml
 
-from lfcs.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from lfcs.io.rosmap import pgm_bytes, read_ros_map, write_ros_map
+from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 
 def small_grid():

@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import ROOT, run_cli
 
 PLUGIN_SRC = ROOT / "plugins" / "lfcs-ransac"
@@ -90,7 +89,12 @@ def simulated_run(tmp_path_factory):
     """A room map, a short drive's JSON-lines log and the true final pose."""
     from lfcs.io.jsonl_log import write_jsonl_log
     from lfcs.io.mapjson import write_map
-    from lfcs.simulate import drifting_odometry, room_map, simulate_log, waypoint_trajectory
+    from lfcs.localization.simulate import (
+        drifting_odometry,
+        room_map,
+        simulate_log,
+        waypoint_trajectory,
+    )
 
     where = tmp_path_factory.mktemp("sim")
     rng = np.random.default_rng(5)

@@ -1,7 +1,7 @@
 import numpy as np
 
 from lfcs.features import ObservedLines
-from lfcs.scan import LaserScan
+from lfcs.scans.scan import LaserScan
 
 
 def test_valid_mask_counts_every_kind_of_invalid():

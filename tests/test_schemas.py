@@ -1,6 +1,6 @@
 from conftest import ROOT
 
-from lfcs.schemas import schema_documents
+from lfcs.io.schemas import schema_documents
 
 
 def test_committed_schemas_are_up_to_date():

@@ -5,7 +5,7 @@ import pytest
 
 from lfcs.errors import InputError
 from lfcs.io.segments_json import UNIT_SCALE, read_segments_json
-from lfcs.plan import PlanReadOptions
+from lfcs.mapping.plan import PlanReadOptions
 from lfcs.plugins import load_registries
 
 
@@ -105,7 +105,7 @@ def test_registered_as_plugin_reader(tmp_path):
 
 
 def test_layer_config_sets_heights_glass_sigma_and_exclusions(tmp_path):
-    from lfcs.layers import LayerConfig
+    from lfcs.mapping.layers import LayerConfig
 
     config = LayerConfig.model_validate({"layer": [
         {"pattern": "wall*", "z": [0, 3], "sigma": 0.05},

@@ -5,9 +5,15 @@ import pytest
 
 from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
-from lfcs.simulate import (corridor_map, drifting_odometry, raycast, room_map, simulate_log,
-                           waypoint_trajectory)
-from lfcs.scan import OdometryEvent, ScanEvent
+from lfcs.localization.simulate import (
+    corridor_map,
+    drifting_odometry,
+    raycast,
+    room_map,
+    simulate_log,
+    waypoint_trajectory,
+)
+from lfcs.scans.scan import OdometryEvent, ScanEvent
 
 
 def test_exact_ranges_in_a_room():

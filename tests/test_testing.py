@@ -6,15 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from conftest import shared_file
 
 from lfcs import testing as kit
 from lfcs.errors import InputError
 from lfcs.features import ObservedLines
 from lfcs.io.jsonl_log import write_jsonl_log
 from lfcs.plugins import load_registries
-from lfcs.scan import LaserScan, OdometryEvent, ScanEvent
-
-from conftest import shared_file
+from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
 REGISTRIES = load_registries()
 
@@ -24,8 +23,8 @@ class WallExtractor:
     """A correct toy extractor: one line through the valid points (TLS fit)."""
 
     def extract(self, scan):
-        from lfcs.linefit import fit_lines
         from lfcs.noise import point_covariances
+        from lfcs.scans.linefit import fit_lines
 
         valid = scan.valid()
         if valid.sum() < 2:
@@ -295,7 +294,7 @@ def test_builtin_dxf_reader_passes_on_a_real_plan():
 
 
 def test_kit_catches_broken_plan_reader(tmp_path):
-    from lfcs.plan import Plan
+    from lfcs.mapping.plan import Plan
 
     class Flat:
         def read(self, path, options):

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from lfcs.errors import GeometryError
-from lfcs.scan import LaserScan
-from lfcs.unevenness import (
+from lfcs.scans.scan import LaserScan
+from lfcs.scans.unevenness import (
     INDICATORS,
     RunningStats,
     laser_scan_profile,

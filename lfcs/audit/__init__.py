@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..linemap import LineMap
-from .freespace import FreeSpace, free_space, grid_cells
-from .observability import CLASSES, AuditOptions, HeadingResults
-from .parallel import audit_cells
-from .report import audit_report, cell_summary
-from .sensor import SensorModel
+from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
+from lfcs.audit.observability import CLASSES, AuditOptions, HeadingResults
+from lfcs.audit.parallel import audit_cells
+from lfcs.audit.report import audit_report, cell_summary
+from lfcs.audit.sensor import SensorModel
+from lfcs.linemap import LineMap
 
 __all__ = ["AuditResult", "audit", "AuditOptions", "SensorModel", "CLASSES", "free_space",
            "grid_cells"]

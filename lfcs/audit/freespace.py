@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ..linemap import LineMap
+from lfcs.linemap import LineMap
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
 

@@ -35,10 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..geometry import angle_diff, lines_to_frame_jacobians
-from ..noise import covariance_from_information, line_information, point_covariances
-from .sensor import SensorModel
-from .visibility import VisiblePortions
+from lfcs.audit.sensor import SensorModel
+from lfcs.audit.visibility import VisiblePortions
+from lfcs.geometry import angle_diff, lines_to_frame_jacobians
+from lfcs.noise import covariance_from_information, line_information, point_covariances
 
 __all__ = ["AuditOptions", "CLASSES", "BLIND", "DEGENERATE", "OBSERVABLE", "Observations",
            "HeadingResults", "portion_observations", "heading_results", "direction_spread",

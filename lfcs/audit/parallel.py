@@ -12,10 +12,15 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from ..linemap import LineMap
-from .observability import AuditOptions, HeadingResults, heading_results, portion_observations
-from .sensor import SensorModel
-from .visibility import Pieces, block_portions, cell_blocks, occluder_pieces
+from lfcs.audit.observability import (
+    AuditOptions,
+    HeadingResults,
+    heading_results,
+    portion_observations,
+)
+from lfcs.audit.sensor import SensorModel
+from lfcs.audit.visibility import Pieces, block_portions, cell_blocks, occluder_pieces
+from lfcs.linemap import LineMap
 
 __all__ = ["audit_cells", "run_block", "concatenate_results"]
 

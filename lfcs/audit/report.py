@@ -16,7 +16,7 @@ import math
 import numpy as np
 import shapely
 
-from .observability import CLASSES, HeadingResults
+from lfcs.audit.observability import CLASSES, HeadingResults
 
 __all__ = ["REPORT_SCHEMA_ID", "cell_summary", "summarize", "zones_geojson", "compare_heights",
            "audit_report"]

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ..noise import PolarNoise
+from lfcs.noise import PolarNoise
 
 __all__ = ["SensorModel", "DEFAULT_HEADINGS"]
 

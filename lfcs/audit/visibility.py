@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ..geometry import angle_diff, signed_distance
-from ..linemap import LineMap
+from lfcs.geometry import angle_diff, signed_distance
+from lfcs.linemap import LineMap
 
 __all__ = ["Pieces", "VisiblePortions", "occluder_pieces", "cell_blocks", "block_portions",
            "visible_portions", "OCCLUSION"]

@@ -2,7 +2,7 @@
 
 MAP is a native line map (``lfcs-map`` JSON) or a floor plan read by the
 plan reader registered for its suffix and converted with
-:func:`lfcs.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
+:func:`lfcs.mapping.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
 optionally the GeoJSON zones and the heatmap PNG (with ``--compare-heights``,
 ``HEATMAP.png`` is the best height and ``HEATMAP.<h>m.png`` each other one),
 all atomically.  Exit 1
@@ -17,10 +17,17 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
-from ..io.textfile import is_number
-from .options import (CliState, ensure_output_dir, height_option, input_path, progress_bar,
-                      quiet_option, stderr_console)
+from lfcs.cli.options import (
+    CliState,
+    ensure_output_dir,
+    height_option,
+    input_path,
+    progress_bar,
+    quiet_option,
+    stderr_console,
+)
+from lfcs.errors import InputError
+from lfcs.io.textfile import is_number
 
 __all__ = ["command", "load_audit_map"]
 
@@ -60,14 +67,14 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
     if path.is_dir():
         raise InputError(path, "is a directory, expected a map or plan file")
     if reader is None and path.suffix.lower() == ".json":
-        from ..io.jsonfile import load_json
-        from ..io.mapjson import is_map_document, map_from_data
+        from lfcs.io.jsonfile import load_json
+        from lfcs.io.mapjson import is_map_document, map_from_data
 
         data = load_json(path)  # parsed once: detection and reading
         if is_map_document(data):
             return map_from_data(data, path)
-    from ..convert import plan_to_linemap
-    from .convert import read_plan
+    from lfcs.cli.convert import read_plan
+    from lfcs.mapping.convert import plan_to_linemap
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
     linemap, _ = plan_to_linemap(plan, seeds=list(seeds) or None)
@@ -82,7 +89,7 @@ def _check_outputs(paths):
 
 def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
                 path):
-    from ..audit import audit, free_space, grid_cells
+    from lfcs.audit import audit, free_space, grid_cells
 
     plane = linemap.at_height(sensor.height)
     if not len(plane):
@@ -150,9 +157,9 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     """
     from pydantic import ValidationError
 
-    from ..audit import AuditOptions, SensorModel
-    from ..registry import format_validation_error
-    from .convert import parse_seed
+    from lfcs.audit import AuditOptions, SensorModel
+    from lfcs.cli.convert import parse_seed
+    from lfcs.registry import format_validation_error
 
     _check_outputs([json_path, png_path, geojson_path])
     heights = _heights(compare_heights) or [2.0 if height is None else height]
@@ -173,8 +180,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
 
 
 def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines):
-    from ..audit.report import compare_heights, zones_geojson
-    from ..io.audit_outputs import write_geojson, write_heatmap, write_report
+    from lfcs.audit.report import compare_heights, zones_geojson
+    from lfcs.io.audit_outputs import write_geojson, write_heatmap, write_report
 
     info = {"source": str(map_path), "lines": n_lines}
     reports = {h: r.report(map_info=info) for h, (r, _) in runs.items()}

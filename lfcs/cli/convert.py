@@ -2,7 +2,7 @@
 
 Reads PLAN with the plan reader registered for its suffix (or ``--reader``),
 checks that its unit gives a plausible building, cleans, orients and gives
-covariances to every face (:func:`lfcs.convert.plan_to_linemap`) and writes
+covariances to every face (:func:`lfcs.mapping.convert.plan_to_linemap`) and writes
 the native JSON map atomically.  A summary goes to standard error.
 """
 
@@ -12,9 +12,17 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
-from .options import (CliState, ensure_output_dir, height_option, input_path, output_option,
-                      progress_bar, quiet_option, stderr_console)
+from lfcs.cli.options import (
+    CliState,
+    ensure_output_dir,
+    height_option,
+    input_path,
+    output_option,
+    progress_bar,
+    quiet_option,
+    stderr_console,
+)
+from lfcs.errors import InputError
 
 __all__ = ["command", "parse_seed", "read_plan", "plan_reader"]
 
@@ -42,8 +50,8 @@ def plan_reader(state: CliState, path: Path, name: str | None):
 def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
               units=None, quiet=False):
     """Read a plan with the registered reader (progress bar on stderr)."""
-    from ..layers import read_layer_config
-    from ..plan import PlanReadOptions
+    from lfcs.mapping.layers import read_layer_config
+    from lfcs.mapping.plan import PlanReadOptions
 
     patterns = [p for item in layers for p in item.split(",") if p] or None
     config = read_layer_config(layer_config) if layer_config is not None else None
@@ -116,9 +124,9 @@ def _summary_lines(plan, report, linemap, units_report, height):
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
             seeds, reader, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
-    from ..convert import plan_to_linemap
-    from ..io.mapjson import write_map
-    from ..plausibility import check_units
+    from lfcs.io.mapjson import write_map
+    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.mapping.plausibility import check_units
 
     ensure_output_dir(output)
     if output.resolve() == plan.resolve():

@@ -10,8 +10,14 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
-from .options import ensure_output_dir, input_path, output_option, quiet_option, stderr_console
+from lfcs.cli.options import (
+    ensure_output_dir,
+    input_path,
+    output_option,
+    quiet_option,
+    stderr_console,
+)
+from lfcs.errors import InputError
 
 __all__ = ["command"]
 
@@ -29,9 +35,9 @@ __all__ = ["command"]
 def command(map_path: Path, height: float, resolution: float, output: Path, margin: float,
             include_glass: bool, quiet: bool):
     """Export a line map at height H as map.yaml + map.pgm (nav2 / AMCL)."""
-    from ..grid import rasterize
-    from ..io.mapjson import read_map
-    from ..io.rosmap import write_ros_map
+    from lfcs.io.mapjson import read_map
+    from lfcs.io.rosmap import write_ros_map
+    from lfcs.mapping.grid import rasterize
 
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise InputError(output, "the output must be a .yaml file (the .pgm goes beside it)")

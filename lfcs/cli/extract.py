@@ -18,8 +18,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..errors import InputError
-from .options import CliState, ensure_output_dir, progress_bar, quiet_option
+from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
+from lfcs.errors import InputError
 
 
 def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None):
@@ -95,7 +95,7 @@ def _render(scan, lines, t: float, index: int) -> bytes:
 
 
 def _write_pictures(directory: Path, pictures) -> None:
-    from ..io.atomic import atomic_write_bytes
+    from lfcs.io.atomic import atomic_write_bytes
 
     directory.mkdir(exist_ok=True)
     for name, data in pictures:
@@ -124,8 +124,8 @@ def _write_pictures(directory: Path, pictures) -> None:
 def command(state: CliState, scans, json_out, png_dir, png_count, png_every, extractor,
             reader, fov_deg, limit, quiet):
     """Extract lines with (rho, alpha) covariances from every scan of SCANS."""
-    from ..io.lines_json import LinesJsonWriter
-    from ..scan import ScanEvent
+    from lfcs.io.lines_json import LinesJsonWriter
+    from lfcs.scans.scan import ScanEvent
 
     ensure_output_dir(json_out)
     if png_dir is not None and not png_dir.parent.exists():

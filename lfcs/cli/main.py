@@ -1,26 +1,33 @@
 """Entry point of the ``lfcs`` command.
 
-Commands are added through the ``lfcs_register_commands`` hook (the built-in
-ones by ``lfcs_builtins.commands``), with a fresh plugin manager per call.
-User errors (:class:`~lfcs.errors.LfcsError`) print one line and exit 2.
+The built-in commands (one module each in :mod:`lfcs.cli`, listed in
+:data:`COMMAND_MODULES`) are added directly, so they exist whatever is
+blocked; plugins add theirs through the ``lfcs_register_commands`` hook, with
+a fresh plugin manager per call.  User errors (:class:`~lfcs.errors.LfcsError`)
+print one line and exit 2.
 """
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 import click
 
-from .. import __version__
-from ..errors import LfcsError, PluginError
-from .options import CliState
+from lfcs import __version__
+from lfcs.cli.options import CliState
+from lfcs.errors import LfcsError, PluginError
 
-__all__ = ["build_cli", "main"]
+__all__ = ["COMMAND_MODULES", "build_cli", "main"]
+
+#: Modules of :mod:`lfcs.cli` that define a built-in ``command``.
+COMMAND_MODULES = ("schema", "extract", "unevenness", "paper", "plugins", "convert", "render",
+                   "validate", "export_grid", "run", "audit")
 
 
 def build_cli(block=()) -> click.Group:
     """The root group with every plugin's commands registered."""
-    from ..plugins import get_plugin_manager
+    from lfcs.plugins import get_plugin_manager
 
     pm = get_plugin_manager(block=block)
 
@@ -36,6 +43,8 @@ def build_cli(block=()) -> click.Group:
         extra = set(blocked) - set(block)  # main() already built pm without them
         ctx.obj = CliState(get_plugin_manager(block=(*block, *extra)) if extra else pm)
 
+    for name in COMMAND_MODULES:
+        cli.add_command(importlib.import_module(f"lfcs.cli.{name}").command)
     for impl in reversed(pm.hook.lfcs_register_commands.get_hookimpls()):
         try:
             impl.function(cli=cli)

@@ -22,7 +22,7 @@ class CliState:
     def registries(self):
         """All component registries (loaded on first use)."""
         if self._registries is None:
-            from ..plugins import load_registries
+            from lfcs.plugins import load_registries
 
             self._registries = load_registries(self.pm)
         return self._registries
@@ -56,7 +56,7 @@ def stderr_console():
 
 def ensure_output_dir(path: Path) -> None:
     """Fail with a clear error (exit 2) when an output's directory does not exist."""
-    from ..errors import InputError
+    from lfcs.errors import InputError
 
     parent = Path(path).parent
     if not parent.exists():
@@ -71,8 +71,13 @@ def progress_bar(description: str, total: float | None, *, quiet: bool = False):
 
     Yields a callable ``advance(n=1)``.
     """
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                               TimeRemainingColumn)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     console = stderr_console()
     disable = quiet or not console.is_terminal

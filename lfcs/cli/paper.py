@@ -13,9 +13,9 @@ from typing import Literal
 import click
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..io.atomic import atomic_write_text
-from ..io.jsonfile import dump_json
-from .options import ensure_output_dir, quiet_option
+from lfcs.cli.options import ensure_output_dir, quiet_option
+from lfcs.io.atomic import atomic_write_text
+from lfcs.io.jsonfile import dump_json
 
 
 class _Strict(BaseModel):
@@ -60,9 +60,14 @@ def command():
 def _recompute(setup: dict):
     import numpy as np
 
-    from ..correcting_power import PAPER_SCAN, ScanGeometry, TableSampling, correcting_power_table
-    from ..noise import PolarNoise
-    from ..paper_tables import PAPER_TABLES, TABLE_ROWS
+    from lfcs.noise import PolarNoise
+    from lfcs.paper.correcting_power import (
+        PAPER_SCAN,
+        ScanGeometry,
+        TableSampling,
+        correcting_power_table,
+    )
+    from lfcs.paper.tables import PAPER_TABLES, TABLE_ROWS
 
     sampling = TableSampling(rho1=setup["samples"], lateral=setup["samples"],
                              fraction=setup["fractions"])

@@ -12,7 +12,7 @@ import json
 
 import click
 
-from ..errors import PluginError
+from lfcs.errors import PluginError
 
 __all__ = ["command", "plugin_table", "component_details"]
 
@@ -53,7 +53,7 @@ def plugin_table(pm) -> list[dict]:
     pm : pluggy.PluginManager
         From :func:`lfcs.plugins.get_plugin_manager`.
     """
-    from ..plugins import load_registries, plugin_versions
+    from lfcs.plugins import load_registries, plugin_versions
 
     try:
         registries = load_registries(pm)
@@ -123,7 +123,7 @@ def component_details(registries) -> str:
 @click.pass_obj
 def command(state, block, as_json, verbose):
     """List the installed plugins, their distributions and what they provide."""
-    from ..plugins import get_plugin_manager
+    from lfcs.plugins import get_plugin_manager
 
     if block:  # on top of those blocked by ``lfcs --block`` / the environment
         already = [name for name, plugin in state.pm.list_name_plugin() if plugin is None]
@@ -133,7 +133,7 @@ def command(state, block, as_json, verbose):
     rows = plugin_table(pm)
     click.echo(json.dumps(rows, indent=2) if as_json else _format(rows))
     if verbose and not as_json:
-        from ..plugins import load_registries
+        from lfcs.plugins import load_registries
 
         click.echo(component_details(load_registries(pm)))
     return 0

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
-from .options import ensure_output_dir, height_option, input_path, output_option
+from lfcs.cli.options import ensure_output_dir, height_option, input_path, output_option
+from lfcs.errors import InputError
 
 __all__ = ["command", "FORMATS"]
 
@@ -30,7 +30,7 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
         raise InputError(output, f"unknown picture format {output.suffix!r} "
                                  f"(use {', '.join(FORMATS)})")
     ensure_output_dir(output)
-    from ..io.mapjson import read_map
+    from lfcs.io.mapjson import read_map
 
     linemap = read_map(map_path)
     if height is not None:
@@ -47,8 +47,8 @@ def _draw(linemap, output, fmt, color_by, normals, dpi, map_path, height):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io.atomic import atomic_outputs
-    from ..render import draw_map
+    from lfcs.io.atomic import atomic_outputs
+    from lfcs.io.figures import draw_map
 
     matplotlib.rcParams["svg.hashsalt"] = "lfcs"  # reproducible SVG element ids
     fig, ax = plt.subplots(figsize=(10, 7))

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import click
 
-from .options import ensure_output_dir, height_option, progress_bar, quiet_option
+from lfcs.cli.options import ensure_output_dir, height_option, progress_bar, quiet_option
 
 
 def _parse_pose(text):
-    from ..errors import ConfigError
+    from lfcs.errors import ConfigError
 
     parts = text.split(",")
     try:
@@ -43,11 +43,11 @@ def _parse_pose(text):
 def command(state, map_path, log_path, config_path, height, initial_pose, out_path, png_path,
             quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
-    from ..config import PipelineConfig, load_config, make_log_reader
-    from ..errors import InputError
-    from ..io.mapjson import read_map
-    from ..io.trajectory import trajectory_writer
-    from ..pipeline import Pipeline, guarded_events
+    from lfcs.errors import InputError
+    from lfcs.io.mapjson import read_map
+    from lfcs.io.trajectory import trajectory_writer
+    from lfcs.localization.config import PipelineConfig, load_config, make_log_reader
+    from lfcs.localization.pipeline import Pipeline, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
     for out in filter(None, (out_path, png_path)):
@@ -99,12 +99,12 @@ def _draw(png_path, linemap, track, every: int = 25):
     import numpy as np
     from matplotlib.patches import Ellipse
 
-    from ..io.atomic import atomic_outputs
+    from lfcs.io.atomic import atomic_outputs
 
     fig, ax = plt.subplots(figsize=(8, 8), dpi=100)
     try:
         try:
-            from ..render import draw_map
+            from lfcs.io.figures import draw_map
 
             draw_map(ax, linemap, normals=False)
         except ImportError:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import click
 
-from ..io.atomic import atomic_write_text
-from ..schemas import schema_documents
+from lfcs.io.atomic import atomic_write_text
+from lfcs.io.schemas import schema_documents
 
 
 @click.command("schema")

@@ -2,7 +2,7 @@
 
 Each SCANS file (any registered log reader, chosen by suffix or ``--reader``)
 is one candidate scanning height.  Per scan: ``U, P, C, Ra, Rq, Rt, Ry, HSC``
-(:mod:`lfcs.unevenness`); per file: their mean and variance over time
+(:mod:`lfcs.scans.unevenness`); per file: their mean and variance over time
 (streaming).  With several files: the ranking of the heights (lowest mean U,
 ties by lower variance) and the unevenness ratios Upsilon (Eq. 3).
 """
@@ -17,10 +17,10 @@ import click
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..errors import InputError
-from ..io.atomic import atomic_outputs, atomic_write_text
-from ..io.jsonfile import dump_json
-from .options import CliState, ensure_output_dir, progress_bar, quiet_option
+from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
+from lfcs.errors import InputError
+from lfcs.io.atomic import atomic_outputs, atomic_write_text
+from lfcs.io.jsonfile import dump_json
 
 Num = Optional[float]
 
@@ -98,8 +98,8 @@ def _num(value):
 
 def _scan_rows(path: Path, reader, options: dict, quiet: bool, chunk: int = 256):
     """Indicators of every scan of one file: times (T,), rows (T, 8), batched by beam count."""
-    from ..scan import ScanEvent
-    from ..unevenness import laser_scan_profile, scan_indicators
+    from lfcs.scans.scan import ScanEvent
+    from lfcs.scans.unevenness import laser_scan_profile, scan_indicators
 
     times, rows, points, valid = [], [], [], []
 
@@ -127,7 +127,7 @@ def _scan_rows(path: Path, reader, options: dict, quiet: bool, chunk: int = 256)
 
 
 def _summary(rows):
-    from ..unevenness import INDICATORS, RunningStats
+    from lfcs.scans.unevenness import INDICATORS, RunningStats
 
     stats = RunningStats(len(INDICATORS)).update(rows)
     var = stats.variance()
@@ -138,7 +138,7 @@ def _summary(rows):
 
 
 def _input_record(path, reader_name, height, times, rows, summary):
-    from ..unevenness import INDICATORS
+    from lfcs.scans.unevenness import INDICATORS
 
     scans = [{"t": float(t), **{name: _num(v) for name, v in zip(INDICATORS, row)}}
              for t, row in zip(times, rows)]
@@ -148,7 +148,7 @@ def _input_record(path, reader_name, height, times, rows, summary):
 
 def _comparison(records):
     """Ranking and Upsilon between inputs (only with two or more)."""
-    from ..unevenness import rank_heights, unevenness_ratio
+    from lfcs.scans.unevenness import rank_heights, unevenness_ratio
 
     labels = [r["height"] if r["height"] is not None else r["path"] for r in records]
 

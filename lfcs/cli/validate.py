@@ -13,16 +13,16 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
-from .options import CliState, input_path
+from lfcs.cli.options import CliState, input_path
+from lfcs.errors import InputError
 
 __all__ = ["command", "detect_kind"]
 
 
 def detect_kind(path: Path) -> str:
     """``"map"``, ``"segments"``, ``"layers"`` or ``"plan"`` (by suffix, then content)."""
-    from ..io.jsonfile import load_json
-    from ..io.mapjson import is_map_document
+    from lfcs.io.jsonfile import load_json
+    from lfcs.io.mapjson import is_map_document
 
     suffix = path.suffix.lower()
     if suffix in (".toml", ".yaml", ".yml"):
@@ -43,7 +43,7 @@ def detect_kind(path: Path) -> str:
 
 def _summary(state: CliState, path: Path, kind: str) -> str:
     if kind == "map":
-        from ..io.mapjson import read_map
+        from lfcs.io.mapjson import read_map
 
         m = read_map(path)
         x0, y0, x1, y1 = m.extents()
@@ -52,13 +52,13 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
         return (f"lfcs map, {len(m)} lines ({int(m.two_sided.sum())} two-sided, "
                 f"{int(m.transparent.sum())} transparent), layers {', '.join(layers) or 'none'}{ext}")
     if kind == "layers":
-        from ..layers import read_layer_config
+        from lfcs.mapping.layers import read_layer_config
 
         cfg = read_layer_config(path)
         return f"layer config, {len(cfg.rules)} rule(s): " + ", ".join(
             r.pattern for r in cfg.rules) if cfg.rules else "layer config, defaults only"
-    from ..plan import PlanReadOptions
-    from .convert import plan_reader
+    from lfcs.cli.convert import plan_reader
+    from lfcs.mapping.plan import PlanReadOptions
 
     plan = plan_reader(state, path, "segments-json" if kind == "segments" else None).read(
         path, PlanReadOptions())

@@ -13,11 +13,11 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..audit.observability import AuditOptions
-from ..audit.report import REPORT_SCHEMA_ID
-from ..audit.sensor import SensorModel
-from .atomic import atomic_outputs, atomic_write_text
-from .jsonfile import dump_json
+from lfcs.audit.observability import AuditOptions
+from lfcs.audit.report import REPORT_SCHEMA_ID
+from lfcs.audit.sensor import SensorModel
+from lfcs.io.atomic import atomic_outputs, atomic_write_text
+from lfcs.io.jsonfile import dump_json
 
 __all__ = ["AuditReportModel", "write_report", "write_geojson", "write_heatmap"]
 
@@ -178,7 +178,7 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
     resolution : float
         Metres.
     linemap : LineMap, optional
-        Drawn with :func:`lfcs.render.draw_map`.
+        Drawn with :func:`lfcs.io.figures.draw_map`.
     title : str
     floor : float
         Eigenvalues below it are shown at it (log scale).
@@ -197,7 +197,7 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
             extent = _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
                                  resolution, floor, LineCollection)
         if linemap is not None and len(linemap):
-            from ..render import draw_map
+            from lfcs.io.figures import draw_map
 
             draw_map(ax, linemap, normals=False)
             if extent is not None:

@@ -11,8 +11,8 @@ Messages (metres, radians, seconds)::
 
 A FLASER's ``n`` beams span ``[-fov/2, +fov/2]`` inclusive (``fov`` = pi
 unless given).  Events are yielded in file order with ``t`` = the IPC
-timestamp: :class:`~lfcs.scan.OdometryEvent` (``twist = (tv, rv)``) and
-:class:`~lfcs.scan.ScanEvent` whose ``odom_pose`` is the message's odometry
+timestamp: :class:`~lfcs.scans.scan.OdometryEvent` (``twist = (tv, rv)``) and
+:class:`~lfcs.scans.scan.ScanEvent` whose ``odom_pose`` is the message's odometry
 pose (FLASER ``odom_*``, ROBOTLASER1 ``robot_*``).  Lines starting ``#``,
 ``PARAM``, ``NEFF``, ``SYNC`` and other message types carry no event and are
 counted in :attr:`CarmenReader.counts`.
@@ -33,12 +33,13 @@ from pathlib import Path
 from typing import Iterator
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
-from ..errors import InputError
-from ..scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
-from .textfile import is_number, open_text
+from lfcs.errors import InputError
+from lfcs.io.textfile import is_number, open_text
+from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
 
-__all__ = ["CarmenReader", "iter_carmen"]
+__all__ = ["CarmenParams", "CarmenReader", "iter_carmen"]
 
 _SILENT = ("PARAM", "NEFF", "SYNC")
 
@@ -54,6 +55,16 @@ def _floats(fields, what: str, line_no: int, path) -> np.ndarray:
     return values
 
 
+
+
+class CarmenParams(BaseModel):
+    """Parameters of the ``carmen`` log reader."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    fov_deg: float | None = Field(
+        None, gt=0, le=360,
+        description="FLASER field of view, degrees (n beams span [-fov/2, +fov/2]); default 180")
 
 
 class CarmenReader:
@@ -77,6 +88,11 @@ class CarmenReader:
             raise ValueError(f"field of view must be in (0, 2 pi] radians, not {fov}")
         self.fov = math.pi if fov is None else float(fov)
         self.counts: Counter = Counter()
+
+    @classmethod
+    def from_params(cls, params: CarmenParams) -> "CarmenReader":
+        """The reader for validated :class:`CarmenParams` (the registered factory)."""
+        return cls(None if params.fov_deg is None else math.radians(params.fov_deg))
 
     def read(self, path) -> Iterator[LogEvent]:
         """Stream the events of ``path``; see the module docstring."""

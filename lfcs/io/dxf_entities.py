@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dxf_curves import arc_points, batched_arc_points, bulge_arcs, chord_count
+from lfcs.io.dxf_curves import arc_points, batched_arc_points, bulge_arcs, chord_count
 
 __all__ = ["Primitives", "BadEntity", "EntityWalker", "SUPPORTED"]
 

@@ -1,4 +1,4 @@
-"""DXF floor plans to :class:`~lfcs.plan.Plan` (metres), with ezdxf.
+"""DXF floor plans to :class:`~lfcs.mapping.plan.Plan` (metres), with ezdxf.
 
 Supported entities: LINE, LWPOLYLINE and POLYLINE (bulges become arcs), ARC,
 CIRCLE, ELLIPSE and SPLINE (flattened to chords within ``options.sagitta``
@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..layers import LayerConfig, matches_any
-from ..plan import Plan, PlanReadOptions
-from ..plausibility import UNITS  # units accepted by --units, metres per unit
-from .dxf_entities import BadEntity, EntityWalker, Primitives
+from lfcs.errors import InputError
+from lfcs.io.dxf_entities import BadEntity, EntityWalker, Primitives
+from lfcs.mapping.layers import LayerConfig, matches_any
+from lfcs.mapping.plan import Plan, PlanReadOptions
+from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
 
 __all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units"]
 
@@ -180,7 +180,7 @@ def _counts(prims: Primitives, keep: np.ndarray, table: dict) -> dict:
 
 
 def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
-    """Read the modelspace of a DXF file as a :class:`~lfcs.plan.Plan` in metres.
+    """Read the modelspace of a DXF file as a :class:`~lfcs.mapping.plan.Plan` in metres.
 
     Parameters
     ----------

@@ -11,9 +11,9 @@ from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
-from ..errors import InputError
-from ..registry import format_validation_error
-from .textfile import read_bytes
+from lfcs.errors import InputError
+from lfcs.io.textfile import read_bytes
+from lfcs.registry import format_validation_error
 
 __all__ = ["read_text", "load_json", "loads_json", "load_structured", "validate_model", "dump_json"]
 

@@ -30,15 +30,16 @@ from typing import Annotated, Iterable, Iterator, Literal, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, RootModel, TypeAdapter, ValidationError
 
-from ..errors import InputError
-from ..registry import format_validation_error
-from ..scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
-from .atomic import atomic_write
-from .jsonfile import loads_json
-from .textfile import open_text
+from lfcs.errors import InputError
+from lfcs.io.atomic import atomic_write
+from lfcs.io.jsonfile import loads_json
+from lfcs.io.textfile import open_text
+from lfcs.registry import format_validation_error
+from lfcs.scans.scan import (LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent,
+                             TimeOrder)
 
-__all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "TimeOrder", "read_jsonl_log",
-           "write_jsonl_log", "event_record"]
+__all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "JsonlReaderParams", "JsonlReader",
+           "read_jsonl_log", "write_jsonl_log", "event_record"]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Pose = tuple[Finite, Finite, Finite]
@@ -81,47 +82,6 @@ class LogRecordModel(RootModel):
 _RECORD = TypeAdapter(LogRecordModel)
 
 
-class TimeOrder:
-    """Enforces non-decreasing event times while streaming.
-
-    Parameters
-    ----------
-    path : str or Path
-        The log (named in errors).
-    on_backwards : {"error", "skip", "pass"}
-        Raise :class:`InputError`, drop the event and count it in
-        :attr:`skipped`, or pass it on (the consumer decides, e.g. the
-        pipeline's ``[log] on_time_backwards``; counted in :attr:`backwards`).
-    """
-
-    def __init__(self, path, on_backwards: str = "error"):
-        if on_backwards not in ("error", "skip", "pass"):
-            raise ValueError("on_backwards must be 'error', 'skip' or 'pass', "
-                             f"not {on_backwards!r}")
-        self.path, self.policy = path, on_backwards
-        self.last = -math.inf
-        self.skipped = 0
-        self.backwards = 0
-
-    def accept(self, t: float, where: str) -> bool:
-        """True when ``t`` keeps the order; ``where`` names the record in errors."""
-        if t >= self.last:
-            self.last = t
-            return True
-        self.backwards += 1
-        if self.policy == "pass":
-            return True
-        if self.policy == "skip":
-            self.skipped += 1
-            return False
-        raise InputError(self.path, f"{where}: timestamp {t!r} goes backwards "
-                                    f"(previous {self.last!r})")
-
-
-
-
-
-
 def _event(record, lineno: int) -> LogEvent:
     if isinstance(record, OdomRecord):
         return OdometryEvent(record.t, tuple(record.pose), record.twist)
@@ -155,7 +115,7 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
         ``.jsonl`` or gzipped ``.jsonl.gz``.
     on_backwards : {"error", "skip", "pass"}
         Policy for a record earlier than the previous one (see
-        :class:`TimeOrder`).
+        :class:`~lfcs.scans.scan.TimeOrder`).
     order : TimeOrder, optional
         Pass one to read :attr:`TimeOrder.skipped` afterwards.
 
@@ -225,3 +185,31 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
         if stream is not raw:
             stream.close()
     return count
+
+
+class JsonlReaderParams(BaseModel):
+    """Parameters of the ``jsonl`` log reader."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    on_backwards: OnBackwards = "pass"
+
+
+class JsonlReader:
+    """Events of an lfcs JSON-lines log (``.jsonl``, ``.jsonl.gz``), a
+    :class:`~lfcs.components.LogReader`.
+
+    After a read, ``skipped`` counts the events dropped under
+    ``on_backwards = "skip"`` and ``backwards`` those found going back in time.
+    """
+
+    def __init__(self, params: JsonlReaderParams):
+        self.params = params
+        self.skipped = self.backwards = 0
+
+    def read(self, path):
+        order = TimeOrder(path, self.params.on_backwards)
+        try:
+            yield from read_jsonl_log(path, order=order)
+        finally:
+            self.skipped, self.backwards = order.skipped, order.backwards

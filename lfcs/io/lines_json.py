@@ -21,9 +21,9 @@ import math
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..features import ObservedLines
-from .atomic import atomic_write
-from .jsonfile import load_json, validate_model
+from lfcs.features import ObservedLines
+from lfcs.io.atomic import atomic_write
+from lfcs.io.jsonfile import load_json, validate_model
 
 __all__ = ["ExtractedLineModel", "ExtractedScanModel", "LinesFileModel", "LinesJsonWriter",
            "scan_record", "read_lines_json"]

@@ -21,11 +21,11 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from ..errors import InputError
-from ..geometry import angle_diff
-from ..linemap import LineMap
-from .atomic import atomic_write_text
-from .jsonfile import dump_json, load_json, validate_model
+from lfcs.errors import InputError
+from lfcs.geometry import angle_diff
+from lfcs.io.atomic import atomic_write_text
+from lfcs.io.jsonfile import dump_json, load_json, validate_model
+from lfcs.linemap import LineMap
 
 __all__ = ["MAP_SCHEMA_ID", "MapLineModel", "MapFileModel", "map_to_dict", "map_from_model",
            "read_map", "map_from_data", "is_map_document", "write_map", "dumps_map"]

@@ -1,7 +1,7 @@
 """ROS 1 and ROS 2 bags through the ``rosbags`` library, streamed.
 
-``sensor_msgs/LaserScan`` messages become :class:`~lfcs.scan.ScanEvent` and
-``nav_msgs/Odometry`` messages :class:`~lfcs.scan.OdometryEvent` (position
+``sensor_msgs/LaserScan`` messages become :class:`~lfcs.scans.scan.ScanEvent` and
+``nav_msgs/Odometry`` messages :class:`~lfcs.scans.scan.OdometryEvent` (position
 x, y and the yaw of the orientation quaternion; twist ``(linear.x,
 angular.z)``).  Events come in the bag's time order, timestamped with the
 message header's stamp (the bag's receive time when the header stamp is
@@ -20,13 +20,14 @@ from pathlib import Path
 from typing import Iterator
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
-from ..errors import InputError
-from ..geometry import wrap_angle
-from ..scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
-from .jsonl_log import TimeOrder
+from lfcs.errors import InputError
+from lfcs.geometry import wrap_angle
+from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
-__all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "is_ros2_bag_dir"]
+__all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "is_ros2_bag_dir",
+           "BagReaderParams", "BagReader"]
 
 SCAN_TYPE = "sensor_msgs/msg/LaserScan"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
@@ -149,7 +150,7 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
         without odometry yields scans only.
     on_backwards : {"error", "skip", "pass"}
         Policy for a header stamp earlier than the previous event's (see
-        :class:`lfcs.io.jsonl_log.TimeOrder`).
+        :class:`lfcs.scans.scan.TimeOrder`).
     order : TimeOrder, optional
         Pass one to read the count of skipped events afterwards.
 
@@ -182,3 +183,33 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
                                    "truncated or corrupt bag?") from None
     finally:
         reader.close()
+
+
+class BagReaderParams(BaseModel):
+    """Parameters of ``ros1-bag`` / ``ros2-bag``."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    scan_topic: str | None = Field(None, description="sensor_msgs/LaserScan topic "
+                                   "(default: the only one, or /scan)")
+    odom_topic: str | None = Field(None, description="nav_msgs/Odometry topic "
+                                   "(default: the only one, or /odom; none: scans only)")
+    on_backwards: OnBackwards = "pass"
+
+
+class BagReader:
+    """Scans and odometry of a ROS 1 or ROS 2 bag (through ``rosbags``), a
+    :class:`~lfcs.components.LogReader`; ``skipped``/``backwards`` count as in
+    :class:`~lfcs.io.jsonl_log.JsonlReader`."""
+
+    def __init__(self, params: BagReaderParams):
+        self.params = params
+        self.skipped = self.backwards = 0
+
+    def read(self, path):
+        p = self.params
+        order = TimeOrder(path, p.on_backwards)
+        try:
+            yield from read_bag(path, p.scan_topic, p.odom_topic, order=order)
+        finally:
+            self.skipped, self.backwards = order.skipped, order.backwards

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from .atomic import atomic_outputs
+from lfcs.errors import InputError
+from lfcs.io.atomic import atomic_outputs
+from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 __all__ = ["write_ros_map", "read_ros_map", "pgm_bytes", "ros_map_yaml", "PIXEL"]
 
@@ -97,7 +97,7 @@ def read_ros_map(yaml_path) -> tuple[OccupancyGrid, dict]:
     meta : dict
         The YAML's keys.
     """
-    from .jsonfile import load_structured
+    from lfcs.io.jsonfile import load_structured
 
     yaml_path = Path(yaml_path)
     meta = load_structured(yaml_path)

@@ -22,9 +22,9 @@ from typing import Iterator
 
 import numpy as np
 
-from ..errors import InputError
-from ..scan import LaserScan, ScanEvent
-from .textfile import is_number, open_text
+from lfcs.errors import InputError
+from lfcs.io.textfile import is_number, open_text
+from lfcs.scans.scan import LaserScan, ScanEvent
 
 __all__ = ["SUFFIXES", "ScanTextReader", "read_scans_text", "parse_scan_line"]
 

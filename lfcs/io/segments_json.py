@@ -23,9 +23,9 @@ from typing import Annotated, Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool, model_validator
 
-from ..errors import InputError
-from ..plan import Plan, PlanReadOptions
-from .jsonfile import load_json, validate_model
+from lfcs.errors import InputError
+from lfcs.io.jsonfile import load_json, validate_model
+from lfcs.mapping.plan import Plan, PlanReadOptions
 
 __all__ = ["UNIT_SCALE", "SEGMENTS_SCHEMA_ID", "SegmentModel", "SegmentsFileModel",
            "plan_from_model", "read_segments_json", "SegmentsJsonReader"]
@@ -113,7 +113,7 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
     A segment's own ``z`` wins over the config's; ``transparent`` is the OR
     of both.
     """
-    from ..layers import LayerConfig, matches_any
+    from lfcs.mapping.layers import LayerConfig, matches_any
 
     config = options.layer_config or LayerConfig()
     table = config.resolve(plan.layer.tolist())

@@ -8,7 +8,7 @@ from __future__ import annotations
 import gzip
 from pathlib import Path
 
-from ..errors import InputError
+from lfcs.errors import InputError
 
 __all__ = ["read_bytes", "open_text", "is_number", "GZIP_MAGIC"]
 

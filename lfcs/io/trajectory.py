@@ -18,8 +18,8 @@ import csv
 
 import numpy as np
 
-from ..errors import InputError
-from .atomic import atomic_write
+from lfcs.errors import InputError
+from lfcs.io.atomic import atomic_write
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory"]
 
@@ -30,7 +30,7 @@ _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
 
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.pipeline.ScanRecord` rows into ``path`` atomically.
+    """Stream :class:`~lfcs.localization.pipeline.ScanRecord` rows into ``path`` atomically.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """

@@ -2,8 +2,8 @@
 
 Every ``@njit`` function of lfcs lives in this package, so that importing
 :mod:`lfcs` (and loading the plugin registries, ``lfcs --help``, ``lfcs
-plugins``) never imports numba: the public modules (:mod:`lfcs.ekf`,
-:mod:`lfcs.matching`, :mod:`lfcs.motion`, :mod:`lfcs.extract`) import their
+plugins``) never imports numba: the public modules (:mod:`lfcs.localization.ekf`,
+:mod:`lfcs.localization.matching`, :mod:`lfcs.localization.motion`, :mod:`lfcs.scans.extract`) import their
 kernel module on the first call that needs it.  This ``__init__`` imports
 nothing.
 
@@ -14,15 +14,15 @@ angles
     :func:`lfcs.geometry.wrap_angle` and the only angle wrap of the kernels.
 ekf
     ``sequential_kernel``: sequential Joseph-form line updates behind
-    :func:`lfcs.ekf.update_indexed`.
+    :func:`lfcs.localization.ekf.update_indexed`.
 matching
     ``match_kernel``: grid-indexed Mahalanobis nearest neighbour behind
-    :meth:`lfcs.matching.MahalanobisMatcher.match`.
+    :meth:`lfcs.localization.matching.MahalanobisMatcher.match`.
 motion
     ``predict_kernel``: odometry prediction behind
-    :meth:`lfcs.motion.DiffDriveModel.predict`.
+    :meth:`lfcs.localization.motion.DiffDriveModel.predict`.
 segmentation
-    ``extract_kernel``: split-and-merge behind :func:`lfcs.extract.extract_lines`.
+    ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`.
 
 Each kernel is tested against its numpy reference (``tests/test_ekf.py``,
 ``tests/test_matching.py``, ``tests/test_motion.py``, ``tests/test_extract.py``,

@@ -1,8 +1,8 @@
-"""Compiled sequential line updates of the pose EKF (the kernel of :mod:`lfcs.ekf`).
+"""Compiled sequential line updates of the pose EKF (the kernel of :mod:`lfcs.localization.ekf`).
 
 :func:`sequential_kernel` runs, pair after pair, the Joseph-form update of
-:func:`lfcs.ekf.update` with the line model of
-:func:`lfcs.ekf.line_predictions` (Eqs. 7-8), written out in scalars for the
+:func:`lfcs.localization.ekf.update` with the line model of
+:func:`lfcs.localization.ekf.line_predictions` (Eqs. 7-8), written out in scalars for the
 3-state pose; ``tests/test_ekf.py`` checks it against the numpy functions.
 """
 
@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .angles import wrap_angle
+from lfcs.kernels.angles import wrap_angle
 
 __all__ = ["sequential_kernel"]
 
@@ -22,8 +22,8 @@ __all__ = ["sequential_kernel"]
 def sequential_kernel(x, P, o_rho, o_alpha, o_cov, oi, table, mi, settings):
     """Sequential Joseph-form updates of matched line pairs, 3-state pose.
 
-    The scalar form of :func:`lfcs.ekf.update` with
-    :func:`lfcs.ekf.line_predictions`; see :func:`lfcs.ekf.update_indexed`
+    The scalar form of :func:`lfcs.localization.ekf.update` with
+    :func:`lfcs.localization.ekf.line_predictions`; see :func:`lfcs.localization.ekf.update_indexed`
     for the arguments (``settings`` = offset x, y, theta, gate threshold,
     precise-first flag).
 

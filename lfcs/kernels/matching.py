@@ -1,10 +1,10 @@
-"""Compiled Mahalanobis nearest-neighbour matching (the kernel of :mod:`lfcs.matching`).
+"""Compiled Mahalanobis nearest-neighbour matching (the kernel of :mod:`lfcs.localization.matching`).
 
 :func:`match_kernel` places the observed segments with the predicted sensor
 pose, collects the candidate map lines from the grid cells around them and
 keeps, per observed line, the valid candidate at the smallest squared
 Mahalanobis distance; ``tests/test_matching.py`` checks it against
-:meth:`lfcs.matching.MahalanobisMatcher.match_numpy`.
+:meth:`lfcs.localization.matching.MahalanobisMatcher.match_numpy`.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .angles import wrap_angle
+from lfcs.kernels.angles import wrap_angle
 
 __all__ = ["match_kernel"]
 
@@ -23,9 +23,9 @@ __all__ = ["match_kernel"]
 def match_kernel(kmap, geometry, offsets, items, o_rho, o_alpha, o_cov, o_start, o_end, state):
     """``(obs_index, map_index)``: best map line per observed line.
 
-    The checks and ``d^2`` of :func:`lfcs.matching.pair_scores` over the
+    The checks and ``d^2`` of :func:`lfcs.localization.matching.pair_scores` over the
     candidates of the map grid.  ``kmap, geometry, offsets, items`` are
-    :attr:`lfcs.matching.PreparedMap.columns`; ``state`` is the sensor pose
+    :attr:`lfcs.localization.matching.PreparedMap.columns`; ``state`` is the sensor pose
     (3), its covariance (9, row-major), the overlap tolerance, the maximum
     distance (metres) and the gate threshold.  Ties go to the lowest map
     index, as ``argmin`` over sorted candidates does.

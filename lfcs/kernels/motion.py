@@ -1,8 +1,8 @@
-"""Compiled differential-drive odometry prediction (the kernel of :mod:`lfcs.motion`).
+"""Compiled differential-drive odometry prediction (the kernel of :mod:`lfcs.localization.motion`).
 
-:func:`predict_kernel` is :meth:`lfcs.motion.DiffDriveModel.predict` in
+:func:`predict_kernel` is :meth:`lfcs.localization.motion.DiffDriveModel.predict` in
 scalars; ``tests/test_motion.py`` checks it against the numpy functions of
-:mod:`lfcs.motion`.
+:mod:`lfcs.localization.motion`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .angles import wrap_angle
+from lfcs.kernels.angles import wrap_angle
 
 __all__ = ["predict_kernel"]
 
@@ -21,12 +21,12 @@ __all__ = ["predict_kernel"]
 def predict_kernel(x, y, th, P, fx, fy, ft, tx, ty, tt, a1, a2, a3, a4, min_trans):
     """Odometry prediction of the pose ``(x, y, th)`` and covariance ``P`` (3, 3).
 
-    The arithmetic of :func:`lfcs.motion.relative_motion`,
-    :func:`lfcs.motion.apply_motion`, :func:`lfcs.motion.motion_noise` and
-    :func:`lfcs.motion.motion_jacobians` for the odometry move ``(fx, fy,
+    The arithmetic of :func:`lfcs.localization.motion.relative_motion`,
+    :func:`lfcs.localization.motion.apply_motion`, :func:`lfcs.localization.motion.motion_noise` and
+    :func:`lfcs.localization.motion.motion_jacobians` for the odometry move ``(fx, fy,
     ft) -> (tx, ty, tt)`` (metres, radians) with the noise coefficients
     ``a1..a4`` and ``min_trans`` (metres) of
-    :class:`lfcs.motion.DiffDriveParams`.
+    :class:`lfcs.localization.motion.DiffDriveParams`.
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Compiled split-and-merge kernel (numba): the inner loops of :mod:`lfcs.extract`.
+"""Compiled split-and-merge kernel (numba): the inner loops of :mod:`lfcs.scans.extract`.
 
 One call per scan does, without leaving compiled code:
 
@@ -20,7 +20,7 @@ One call per scan does, without leaving compiled code:
    from the part's fitted line are trimmed (corner points of the
    neighbouring wall that a chord split left behind);
 6. **fit** -- weighted ML fit of each line, the same estimator as
-   :func:`lfcs.linefit.fit_lines` (TLS start, Fisher-scoring steps on the
+   :func:`lfcs.scans.linefit.fit_lines` (TLS start, Fisher-scoring steps on the
    concentrated likelihood) and the covariance of
    :func:`lfcs.noise.line_covariances` (Eqs. 12-18); ``tests/test_extract.py``
    checks both against those reference implementations;
@@ -43,7 +43,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .angles import wrap_angle
+from lfcs.kernels.angles import wrap_angle
 
 __all__ = ["extract_kernel", "PARAM_FIELDS"]
 

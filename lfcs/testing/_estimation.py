@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 
-from ..features import ObservedLines
-from ..geometry import angle_diff, lines_to_frame, transform_points
-from ..gating import mahalanobis2
-from ..linemap import LineMap
-from ._base import _check, _check_angle, _check_spd, synthetic_linemap
+from lfcs.features import ObservedLines
+from lfcs.gating import mahalanobis2
+from lfcs.geometry import angle_diff, lines_to_frame, transform_points
+from lfcs.linemap import LineMap
+from lfcs.testing._base import _check, _check_angle, _check_spd, synthetic_linemap
 
 __all__ = ["check_matcher", "check_motion_model", "check_gate"]
 

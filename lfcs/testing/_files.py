@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..plan import FACES, Plan, PlanReadOptions
-from ..scan import LaserScan, OdometryEvent, ScanEvent
-from ._base import _check, _check_angle, _fail, _fingerprint
+from lfcs.errors import InputError
+from lfcs.mapping.plan import FACES, Plan, PlanReadOptions
+from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
+from lfcs.testing._base import _check, _check_angle, _fail, _fingerprint
 
 __all__ = ["check_log_reader", "check_plan_reader"]
 

@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..features import ObservedLines
-from ..geometry import angle_diff
-from ..scan import LaserScan
-from ._base import (_check, _check_angle, _check_spd, _copy_scan, _same_scan, _scan_list,
-                    synthetic_scans)
+from lfcs.features import ObservedLines
+from lfcs.geometry import angle_diff
+from lfcs.scans.scan import LaserScan
+from lfcs.testing._base import (
+    _check,
+    _check_angle,
+    _check_spd,
+    _copy_scan,
+    _same_scan,
+    _scan_list,
+    synthetic_scans,
+)
 
 __all__ = ["check_line_extractor", "check_scan_filter"]
 

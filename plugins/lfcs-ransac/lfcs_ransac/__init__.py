@@ -15,7 +15,7 @@ Algorithm (per scan, deterministic for a given ``seed``):
    if it has ``min_points`` points and ``min_length`` metres; those points
    are used up;
 3. fit every kept run by weighted maximum likelihood with its ``(rho,
-   alpha)`` covariance (:func:`lfcs.linefit.fit_lines`, Eqs. 13-18).
+   alpha)`` covariance (:func:`lfcs.scans.linefit.fit_lines`, Eqs. 13-18).
 """
 
 from __future__ import annotations
@@ -111,8 +111,8 @@ class RansacExtractor:
         return sorted(runs, key=lambda r: int(r[0]))
 
     def extract(self, scan) -> ObservedLines:
-        """Lines of ``scan`` (an :class:`lfcs.scan.LaserScan`), sensor frame."""
-        from lfcs.linefit import fit_lines
+        """Lines of ``scan`` (an :class:`lfcs.scans.scan.LaserScan`), sensor frame."""
+        from lfcs.scans.linefit import fit_lines
 
         valid = scan.valid()
         ranges, bearings = scan.ranges[valid], scan.bearings[valid]

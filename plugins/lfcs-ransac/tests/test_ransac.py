@@ -8,12 +8,12 @@ import math
 
 import numpy as np
 import pytest
+from lfcs_ransac import RansacExtractor, RansacParams
 from pydantic import ValidationError
 
 from lfcs.geometry import angle_diff
 from lfcs.plugins import load_registries
 from lfcs.testing import check_line_extractor, synthetic_scans
-from lfcs_ransac import RansacExtractor, RansacParams
 
 
 def test_conforms_to_the_extractor_contract():

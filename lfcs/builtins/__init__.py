@@ -1,0 +1,28 @@
+"""The components that ship with lfcs, registered as pytest registers its own.
+
+Each module is one built-in plugin: it holds only ``lfcs_register_*`` hook
+implementations that register components whose classes and parameter models
+live in the core (:mod:`lfcs.mapping`, :mod:`lfcs.scans`,
+:mod:`lfcs.localization`) or at the file boundary (:mod:`lfcs.io`).
+:func:`lfcs.plugins.get_plugin_manager` registers them on the plugin manager
+directly, under the names below, through the same hooks third-party plugins
+implement; entry points are only for third parties.  The CLI's own commands
+are not a plugin (:mod:`lfcs.cli.main` adds them), so no ``--block`` can
+remove them.
+
+May import: anything but :mod:`lfcs.cli`.
+"""
+
+__all__ = ["BUILTIN_PLUGINS"]
+
+#: Plugin name -> module, in registration order.
+BUILTIN_PLUGINS = {
+    "lfcs-plan-readers": "lfcs.builtins.plan_readers",
+    "lfcs-log-readers": "lfcs.builtins.log_readers",
+    "lfcs-bag-readers": "lfcs.builtins.bag_readers",
+    "lfcs-scan-filters": "lfcs.builtins.scan_filters",
+    "lfcs-extractors": "lfcs.builtins.extractors",
+    "lfcs-matchers": "lfcs.builtins.matchers",
+    "lfcs-gates": "lfcs.builtins.gates",
+    "lfcs-motion-models": "lfcs.builtins.motion_models",
+}

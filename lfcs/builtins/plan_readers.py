@@ -1,0 +1,18 @@
+"""Built-in plugin ``lfcs-plan-readers``: the ``dxf`` and ``segments-json`` plan readers."""
+
+from __future__ import annotations
+
+from lfcs.hookspecs import hookimpl
+
+
+@hookimpl
+def lfcs_register_plan_readers(registry):
+    from lfcs.io.dxf_reader import DxfPlanReader
+    from lfcs.io.segments_json import SegmentsJsonReader
+    from lfcs.registry import NoParams
+
+    registry.register("dxf", DxfPlanReader, params=NoParams, suffixes=(".dxf",),
+                      description="DXF floor plans (ezdxf): lines, polylines, arcs, circles, "
+                                  "ellipses, splines, blocks")
+    registry.register("segments-json", SegmentsJsonReader, suffixes=(".json",),
+                      description="segments JSON plans (start/end/faces/layer/z/transparent)")

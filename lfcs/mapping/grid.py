@@ -1,0 +1,114 @@
+"""Rasterization of a line map at a height into an occupancy grid (pure).
+
+The grid is what a ROS ``map_server`` / nav2 AMCL expects: square cells of
+``resolution`` metres, an ``origin`` (the map-frame position of the lower-left
+corner of cell ``[0, 0]``) and a value per cell.  Row 0 is the *bottom* row
+(lowest y); :mod:`lfcs.io.rosmap` flips it when writing the image.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfcs.geometry import segment_lengths
+
+__all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
+
+#: Cell values (ROS ``nav_msgs/OccupancyGrid`` convention).
+OCCUPIED, FREE, UNKNOWN = 100, 0, -1
+#: Largest grid :func:`rasterize` builds (cells).
+MAX_CELLS = 100_000_000
+
+
+@dataclass(frozen=True)
+class OccupancyGrid:
+    """An occupancy grid in the map frame.
+
+    Attributes
+    ----------
+    data : ndarray of int8, shape (H, W)
+        :data:`OCCUPIED`, :data:`FREE` or :data:`UNKNOWN`; ``data[0]`` is the
+        bottom row.
+    resolution : float
+        Cell size, metres.
+    origin : tuple of float
+        ``(x, y)`` of the lower-left corner of ``data[0, 0]``, metres.
+    """
+
+    data: np.ndarray
+    resolution: float
+    origin: tuple
+
+    @property
+    def shape(self):
+        """``(H, W)``, cells."""
+        return self.data.shape
+
+    def cell_of(self, points):
+        """``(row, col)`` integer indices of map points (N, 2) -> (N, 2)."""
+        p = np.asarray(points, float).reshape(-1, 2)
+        col = np.floor((p[:, 0] - self.origin[0]) / self.resolution).astype(int)
+        row = np.floor((p[:, 1] - self.origin[1]) / self.resolution).astype(int)
+        return np.column_stack([row, col])
+
+
+def _sample_segments(start, end, step):
+    """Points every ``step`` metres along each segment, endpoints included."""
+    length = segment_lengths(start, end)
+    count = np.maximum(np.ceil(length / step).astype(int), 1) + 1
+    seg = np.repeat(np.arange(len(start)), count)
+    first = np.repeat(np.cumsum(count) - count, count)
+    t = (np.arange(count.sum()) - first) / (count[seg] - 1)
+    return start[seg] + t[:, None] * (end[seg] - start[seg])
+
+
+def rasterize(linemap, *, resolution: float, height: float | None = None,
+              margin: float = 1.0, include_transparent: bool = False) -> OccupancyGrid:
+    """Occupancy grid of the faces a laser at ``height`` sees.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        Metres.
+    resolution : float
+        Cell size, metres (> 0).
+    height : float, optional
+        Scanning-plane height, metres; ``None`` keeps every face.
+    margin : float
+        Free border around the map's extents, metres.
+    include_transparent : bool
+        Mark glass as occupied (a laser sees through it, so off by default).
+
+    Returns
+    -------
+    OccupancyGrid
+        Cells crossed by a face are :data:`OCCUPIED`, all others
+        :data:`FREE`.
+
+    Raises
+    ------
+    ValueError
+        Non-positive resolution, an empty map, or more than :data:`MAX_CELLS`.
+    """
+    if not resolution > 0:
+        raise ValueError(f"resolution must be > 0 m, not {resolution}")
+    faces = linemap if height is None else linemap.at_height(height)
+    if not include_transparent:
+        faces = faces.select(~faces.transparent)
+    if not len(faces):
+        raise ValueError("no opaque map line" + (f" at height {height:g} m" if height is not None
+                                                 else ""))
+    xmin, ymin, xmax, ymax = faces.extents()
+    origin = (xmin - margin, ymin - margin)
+    width = int(np.ceil((xmax - xmin + 2 * margin) / resolution)) + 1
+    rows = int(np.ceil((ymax - ymin + 2 * margin) / resolution)) + 1
+    if width * rows > MAX_CELLS:
+        raise ValueError(f"a {width} x {rows} grid is too large (at most {MAX_CELLS} cells); "
+                         f"use a coarser resolution")
+    data = np.full((rows, width), FREE, np.int8)
+    grid = OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
+    cells = grid.cell_of(_sample_segments(faces.start, faces.end, 0.5 * resolution))
+    data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
+    return grid

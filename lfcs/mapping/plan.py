@@ -1,0 +1,133 @@
+"""A floor plan as read from a file, before it becomes a :class:`~lfcs.linemap.LineMap`.
+
+Plan readers (DXF, segments JSON, third-party formats) return a :class:`Plan`:
+plain segments in metres with their per-segment attributes and the reader's
+counts.  Conversion (clean-up, orientation, covariances) is done by
+:mod:`lfcs.mapping.convert` on this value, whichever reader produced it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from lfcs.mapping.map_covariance import DEFAULT_SIGMA
+
+__all__ = ["Plan", "FACES", "PlanReadOptions"]
+
+#: Values of ``Plan.faces``: side(s) of ``start -> end`` where free space lies;
+#: ``"auto"`` leaves it to orientation from geometry.
+FACES = ("left", "right", "both", "auto")
+
+
+@dataclass(eq=False)
+class Plan:
+    """Segments of a floor plan, in metres.
+
+    Attributes
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+        ``segments[i] = [[x0, y0], [x1, y1]]``, metres, plan frame.
+    layer, handle : ndarray of str, shape (N,)
+        Source layer and entity handle (``""`` when none).
+    z : ndarray, shape (N, 2)
+        Height interval ``[z_min, z_max]``, metres, ``+-inf`` unbounded.
+    transparent : ndarray of bool, shape (N,)
+    faces : ndarray of str, shape (N,)
+        One of :data:`FACES`.
+    sigma : ndarray, shape (N,)
+        As-built endpoint standard deviation, metres.
+    units : str
+        The unit the source coordinates were read in (before scaling).
+    units_source : str
+        Where ``units`` came from (``"$INSUNITS"``, ``"file"``, ``"--units"``,
+        ``"default"``).
+    scale : float
+        Metres per source unit applied.
+    counts : dict
+        Reader statistics, e.g. ``{"read": {"LINE": 10}, "skipped": {"TEXT": 2}}``.
+    layers : list of str
+        All layers present in the source (for error messages).
+    seeds : ndarray, shape (M, 2)
+        Free-space seed points given in the source, metres.
+    source : str
+        The file it came from.
+    """
+
+    segments: np.ndarray
+    layer: np.ndarray
+    handle: np.ndarray
+    z: np.ndarray
+    transparent: np.ndarray
+    faces: np.ndarray
+    sigma: np.ndarray
+    units: str = "m"
+    units_source: str = "default"
+    scale: float = 1.0
+    counts: dict = field(default_factory=dict)
+    layers: list = field(default_factory=list)
+    seeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    source: str = ""
+
+    def __len__(self) -> int:
+        return int(self.segments.shape[0])
+
+    @classmethod
+    def from_segments(cls, segments, **attrs) -> "Plan":
+        """Build a plan, defaulting per-segment attributes.
+
+        Defaults: layer ``"0"``, no handle, all heights, opaque, faces
+        ``"auto"``, sigma 0.02 m.
+        """
+        seg = np.asarray(segments, float).reshape(-1, 2, 2)
+        n = seg.shape[0]
+        defaults = {
+            "layer": np.full(n, "0", dtype=object),
+            "handle": np.full(n, "", dtype=object),
+            "z": np.tile([-np.inf, np.inf], (n, 1)),
+            "transparent": np.zeros(n, bool),
+            "faces": np.full(n, "auto", dtype=object),
+            "sigma": np.full(n, DEFAULT_SIGMA),
+        }
+        for key, default in defaults.items():
+            value = attrs.pop(key, None)
+            defaults[key] = default if value is None else np.asarray(value, dtype=default.dtype)
+        return cls(segments=seg, **defaults, **attrs)
+
+    def select(self, mask) -> "Plan":
+        """The plan restricted to segments where ``mask`` holds."""
+        mask = np.asarray(mask)
+        per_seg = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
+        out = {k: getattr(self, k)[mask] for k in per_seg}
+        rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
+                                               "layers", "seeds", "source")}
+        return Plan(**out, **rest)
+
+
+class PlanReadOptions(BaseModel):
+    """What the user asked of a plan reader (from ``lfcs convert`` options).
+
+    Attributes
+    ----------
+    layers : list of str or None
+        Glob patterns of layers to keep (``None``: all, subject to ``layer_config``).
+    layer_config : object or None
+        A ``lfcs.mapping.layers.LayerConfig`` (per-layer include/exclude, heights,
+        transparency, as-built sigma).
+    units : str or None
+        Override of the file's declared unit (``m``, ``cm``, ``mm``, ``in``, ``ft``).
+    sagitta : float
+        Chord tolerance for flattening curves, metres.
+    progress : callable or None
+        ``progress(done, total)`` called while reading (entities).
+    """
+
+    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+
+    layers: list[str] | None = None
+    layer_config: object | None = None
+    units: str | None = None
+    sagitta: float = Field(0.01, gt=0)
+    progress: object | None = None

@@ -1,0 +1,409 @@
+"""Regions of a plan's outlines: noding, polygonizing, locating points (pure).
+
+The geometric machinery of :mod:`lfcs.mapping.orientation`:
+
+* :func:`split_segments` splits segments where others cross or touch them
+  and makes the pieces' shared endpoints identical (exact noding);
+* :func:`polygon_regions` polygonizes exactly noded pieces (shapely) into the
+  faces of the planar arrangement;
+* :func:`classify_regions` tells free regions from thin and small solids;
+* :func:`region_sides` gives the region on each side of each piece, from
+  the rings the piece lies on (a dangling piece: the region holding it);
+* :func:`locate_points` finds the region holding each point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfcs.mapping.cleanup import snap_endpoints, vertex_ids
+
+__all__ = ["split_segments", "candidate_pairs", "SWEEP_CANDIDATES_PER_SEGMENT", "polygon_regions",
+           "classify_regions",
+           "region_sides",
+           "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
+           "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
+
+#: Default largest inscribed-circle diameter of a solid region, metres.
+DEFAULT_MAX_WALL_THICKNESS = 0.8
+#: Default largest area of a small solid (column, desk), square metres.
+DEFAULT_MAX_SOLID_AREA = 1.5
+#: Region kinds: free, free because of a seed, thin solid, small solid.
+FREE, SEEDED, THIN, SMALL = 0, 1, 2, 3
+
+
+#: Most x-sweep candidates per segment before :func:`candidate_pairs` uses an STRtree.
+SWEEP_CANDIDATES_PER_SEGMENT = 128
+#: Candidate pairs tested at once by the sweep (bounded temporaries stay in cache).
+_SWEEP_CHUNK = 1 << 15
+
+
+def candidate_pairs(seg, tolerance):
+    """Index pairs (i != j) of segments whose bounding boxes, grown by
+    ``tolerance``, overlap (touching counts), both orders of each pair.
+
+    A sweep along x (boxes sorted by their left edge, each paired with the
+    boxes starting inside its x-range, then filtered on y); a shapely STRtree
+    when the sweep would test more than :data:`SWEEP_CANDIDATES_PER_SEGMENT`
+    boxes per segment.  Both give the same set of pairs (in another order).
+    """
+    lo = np.minimum(seg[:, 0], seg[:, 1]) - tolerance
+    hi = np.maximum(seg[:, 0], seg[:, 1]) + tolerance
+    n = len(seg)
+    if n < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    order = np.argsort(lo[:, 0], kind="stable")
+    lo, hi = lo[order], hi[order]
+    first = np.arange(1, n + 1)
+    count = np.searchsorted(lo[:, 0], hi[:, 0], side="right") - first
+    total = np.cumsum(count)
+    if total[-1] > SWEEP_CANDIDATES_PER_SEGMENT * n:
+        return _tree_pairs(lo, hi, order)
+    lo_y, hi_y = np.ascontiguousarray(lo[:, 1]), np.ascontiguousarray(hi[:, 1])
+    cuts = np.searchsorted(total, np.arange(_SWEEP_CHUNK, total[-1], _SWEEP_CHUNK), side="right")
+    edges = np.unique(np.concatenate([[0], cuts, [n]]))
+    found_a, found_b = [], []
+    for r0, r1 in zip(edges[:-1].tolist(), edges[1:].tolist()):  # small temporaries: fast
+        c = count[r0:r1]
+        a = np.repeat(np.arange(r0, r1), c)
+        b = np.arange(len(a)) - np.repeat(np.cumsum(c) - c - first[r0:r1], c)
+        meet = lo_y[b] <= hi_y[a]
+        meet &= lo_y[a] <= hi_y[b]
+        found_a.append(a[meet])
+        found_b.append(b[meet])
+    a, b = order[np.concatenate(found_a)], order[np.concatenate(found_b)]
+    return np.concatenate([a, b]), np.concatenate([b, a])
+
+
+def _tree_pairs(lo, hi, order):
+    """:func:`candidate_pairs` of boxes ``lo``/``hi`` (rows of ``order``) by STRtree."""
+    import shapely
+
+    boxes = shapely.linestrings(np.stack([lo, hi], 1))  # a box's diagonal: its envelope
+    i, j = shapely.STRtree(boxes).query(boxes)
+    keep = i != j
+    return order[i[keep]], order[j[keep]]
+
+
+def split_segments(segments, tolerance: float = 0.005):
+    """Split segments where others cross or touch them (within ``tolerance``).
+
+    Parameters
+    ----------
+    segments : ndarray, shape (N, 2, 2)
+        Metres, non-degenerate.
+    tolerance : float
+        Distance within which an endpoint touching a segment splits it, metres.
+
+    Returns
+    -------
+    pieces : ndarray, shape (M, 2, 2)
+        In order of parent, then along it; endpoints closer than
+        ``tolerance`` are made identical, so the pieces are noded exactly.
+    parent : ndarray of int, shape (M,)
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    i, j = candidate_pairs(seg, tolerance)
+    i, j = i[i < j], j[i < j]  # each unordered pair once: a crossing cuts both
+    p, r = seg[i, 0], seg[i, 1] - seg[i, 0]
+    q, s = seg[j, 0], seg[j, 1] - seg[j, 0]
+    len_r, len_s = np.hypot(r[:, 0], r[:, 1]), np.hypot(s[:, 0], s[:, 1])
+    cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+    qp = q - p
+    crossing = np.abs(cross) > 1e-9 * len_r * len_s
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
+        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
+        eps_j, eps_i = tolerance / len_s, tolerance / len_r
+    hit = crossing & (u >= -eps_j) & (u <= 1 + eps_j) & (t >= -eps_i) & (t <= 1 + eps_i)
+    cuts_seg, cuts_t = [i[hit], j[hit]], [t[hit], u[hit]]
+    for (a, base, d, n), ends in (((i, p, r, len_r), (q, q + s)), ((j, q, s, len_s), (p, p + r))):
+        for end in ends:  # endpoints of the pair's other segment lying on segment a
+            rel = end - base
+            along = (rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1]) / n ** 2
+            on = np.abs(rel[:, 0] * d[:, 1] - rel[:, 1] * d[:, 0]) / n <= tolerance
+            cuts_seg.append(a[on])
+            cuts_t.append(along[on])
+    pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
+    pieces, _ = snap_endpoints(pieces, 2 * tolerance)
+    keep = (pieces[:, 1, 0] != pieces[:, 0, 0]) | (pieces[:, 1, 1] != pieces[:, 0, 1])
+    return pieces[keep], parent[keep]
+
+
+def _cut(seg, cut_seg, cut_t, tolerance):
+    """Pieces between sorted cut parameters; cuts within ``tolerance`` of an
+    end or of the previous cut are dropped."""
+    n = len(seg)
+    length = np.hypot(*(seg[:, 1] - seg[:, 0]).T)
+    margin = tolerance / length[cut_seg]
+    inner = (cut_t > margin) & (cut_t < 1 - margin)
+    all_seg = np.concatenate([np.arange(n), np.arange(n), cut_seg[inner]])
+    all_t = np.concatenate([np.zeros(n), np.ones(n), cut_t[inner]])
+    order = np.lexsort((all_t, all_seg))
+    all_seg, all_t = all_seg[order], all_t[order]
+    gap = np.r_[np.inf, np.diff(all_t) * length[all_seg[1:]]]
+    new_seg = np.r_[True, all_seg[1:] != all_seg[:-1]]
+    keep = new_seg | (gap > tolerance) | (all_t == 1.0)
+    all_seg, all_t = all_seg[keep], all_t[keep]
+    piece = all_seg[1:] == all_seg[:-1]
+    lo, hi, parent = all_t[:-1][piece], all_t[1:][piece], all_seg[1:][piece]
+    d = seg[parent, 1] - seg[parent, 0]
+    pieces = np.stack([seg[parent, 0] + lo[:, None] * d, seg[parent, 0] + hi[:, None] * d], 1)
+    return pieces, parent
+
+
+def classify_regions(regions, seeds, *, max_wall_thickness=DEFAULT_MAX_WALL_THICKNESS,
+                     max_solid_area=DEFAULT_MAX_SOLID_AREA):
+    """Kind of each polygon region: free, seeded (free by a seed), thin or small solid.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+    seeds : ndarray, shape (S, 2)
+        Free-space points, metres.
+    max_wall_thickness : float
+        Regions whose largest inscribed circle is at most this wide are thin
+        solids, metres.
+    max_solid_area : float
+        Regions of at most this area are small solids, square metres.
+
+    Returns
+    -------
+    ndarray of int, shape (R,)
+        0 free, 1 seeded, 2 thin solid, 3 small solid.
+    """
+    import shapely
+
+    area = shapely.area(regions)
+    kind = np.where(area <= max_solid_area, SMALL, FREE)
+    # the inscribed diameter is at least 2 A / P: only narrow candidates need erosion
+    candidate = (kind == FREE) & (2 * area / np.maximum(shapely.length(regions), 1e-300)
+                                   <= max_wall_thickness)
+    if candidate.any():
+        eroded = shapely.buffer(regions[candidate], -0.5 * max_wall_thickness, quad_segs=2)
+        kind[np.flatnonzero(candidate)[shapely.is_empty(eroded)]] = THIN
+    holder = locate_points(regions, seeds)
+    seeded = np.unique(holder[holder >= 0])
+    kind[seeded[kind[seeded] != FREE]] = SEEDED
+    return kind
+
+
+def polygon_regions(pieces, ids=None):
+    """Polygon regions of exactly noded pieces, shape (R,) of shapely Polygons.
+
+    ``ids`` (M, 2), optional: vertex ids of the piece ends (equal exactly
+    when the points are equal), computed when not given.
+    """
+    import shapely
+
+    if not len(pieces):
+        return np.zeros(0, dtype=object)
+    if ids is None:
+        ids = vertex_ids(pieces.reshape(-1, 2))[0].reshape(-1, 2)
+    alive = np.ones(len(pieces), bool)
+    size = int(ids.max()) + 1
+    for _ in range(3):  # drop dangling chains' ends: they bound no region (speed only)
+        degree = np.bincount(ids[alive].ravel(), minlength=size)
+        dead = alive & ((degree[ids[:, 0]] <= 1) | (degree[ids[:, 1]] <= 1))
+        if not dead.any():
+            break
+        alive &= ~dead
+    return np.asarray(shapely.get_parts(shapely.polygonize(_chain_lines(pieces[alive], ids[alive]))),
+                      dtype=object)
+
+
+def _chain_lines(pieces, ids):
+    """Linestrings of the chains of pieces joined at degree-2 vertices.
+
+    The same noded edge graph (so the same polygons) as one linestring per
+    piece, with far fewer, longer linestrings.  Half-edge ``2e`` runs along
+    piece ``e``, ``2e + 1`` against it; each half-edge's successor through a
+    degree-2 vertex is found, then every half-edge's chain end and distance
+    to it by pointer jumping (until the half-edges not yet at a chain end
+    stop becoming fewer: then only those on closed loops are left).  Each chain is kept in the direction whose last
+    half-edge has the lower index; pieces on closed loops of degree-2
+    vertices stay single.
+    """
+    import shapely
+
+    n = len(pieces)
+    if not n:
+        return np.zeros(0, dtype=object)
+    h = np.arange(2 * n)
+    src = ids.ravel()  # start vertex of half-edge h: 2e -> ids[e, 0], 2e + 1 -> ids[e, 1]
+    low, high = np.full(int(src.max()) + 1, 2 * n), np.full(int(src.max()) + 1, -1)
+    np.minimum.at(low, src, h)
+    np.maximum.at(high, src, h)
+    two = np.flatnonzero(np.bincount(src) == 2)  # the two half-edges leaving each such vertex
+    nxt = np.full(2 * n, -1)
+    nxt[low[two] ^ 1], nxt[high[two] ^ 1] = high[two], low[two]
+    last = np.where(nxt < 0, h, nxt)
+    steps = (nxt >= 0).astype(np.int64)
+    loop = nxt[last] >= 0
+    unfinished = int(np.count_nonzero(loop))
+    while unfinished:  # until only closed loops are left unfinished (their count stays)
+        steps = steps + steps[last]
+        last = last[last]
+        loop = nxt[last] >= 0
+        unfinished, before = int(np.count_nonzero(loop)), unfinished
+        if unfinished == before:
+            break
+    kept = np.flatnonzero(~loop & (last < last[h ^ 1]))
+    singles = shapely.linestrings(pieces[loop[::2]])
+    if not len(kept):
+        return singles
+    chain_of = np.full(2 * n, -1)
+    ends = kept[steps[kept] == 0]
+    chain_of[ends] = np.arange(len(ends))
+    chain = chain_of[last[kept]]
+    length = np.bincount(chain, minlength=len(ends))
+    begin = np.cumsum(length + 1) - length  # slot of each chain's first tail point
+    slot = begin[chain] + length[chain] - 1 - steps[kept]
+    points = np.concatenate([pieces[:, 0], pieces[:, 1]]).reshape(2, n, 2)
+    coords = np.empty((len(kept) + len(ends), 2))
+    coords[slot] = points[1 - (kept & 1), kept >> 1]  # each chain: its head, then every tail
+    heads = kept[steps[kept] == length[chain] - 1]
+    coords[begin[chain_of[last[heads]]] - 1] = points[heads & 1, heads >> 1]
+    index = np.repeat(np.arange(len(ends)), length + 1)
+    return np.concatenate([shapely.linestrings(coords, indices=index), singles])
+
+
+def locate_points(regions, points):
+    """Index of the region holding each point, ``-1`` outside all.
+
+    Parameters
+    ----------
+    regions : ndarray of shapely.Polygon, shape (R,)
+        Disjoint polygons.
+    points : ndarray, shape (P, 2)
+        Metres.
+
+    Returns
+    -------
+    ndarray of int, shape (P,)
+    """
+    import shapely
+
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.full(len(points), -1)
+    if not len(regions) or not len(points):
+        return out
+    point, region = _bounds_candidates(regions, points)
+    shapely.prepare(regions)  # one point-in-polygon test of all pairs; holes, boundaries: outside
+    inside = shapely.contains_xy(regions[region], points[point, 0], points[point, 1])
+    out[point[inside]] = region[inside]
+    return out
+
+
+#: Most (point, region) pairs per point and region from the x-slab search
+#: before :func:`_bounds_candidates` switches to an STRtree query.
+_MAX_SLAB_PAIRS = 8
+
+
+def _bounds_candidates(regions, points):
+    """(point, region) index pairs with the point in the region's bounds.
+
+    Points sorted by x and one binary search per region give each region's
+    x-slab (no point geometries); when the slabs hold more than
+    ``_MAX_SLAB_PAIRS`` pairs per point and region (long regions over many
+    points) an STRtree query on point geometries is used instead.
+    """
+    import shapely
+
+    order = np.argsort(points[:, 0], kind="stable")
+    xs = points[order, 0]
+    bounds = shapely.bounds(regions)
+    first = np.searchsorted(xs, bounds[:, 0], "left")
+    count = np.maximum(np.searchsorted(xs, bounds[:, 2], "right") - first, 0)
+    total = int(count.sum())
+    if total > _MAX_SLAB_PAIRS * (len(points) + len(regions)):
+        return shapely.STRtree(regions).query(shapely.points(points))
+    region = np.repeat(np.arange(len(regions)), count)
+    point = order[np.repeat(first - (np.cumsum(count) - count), count) + np.arange(total)]
+    y = points[point, 1]
+    near = (y >= bounds[region, 1]) & (y <= bounds[region, 3])
+    return point[near], region[near]
+
+
+def _ring_edges(regions):
+    """Edges ``(a, b)`` of every ring of the regions and the region on their left.
+
+    Returns a (E, 2), b (E, 2), region_left (E,) and region_right (E,), -1 where
+    the ring's region is on the other side.
+    """
+    import shapely
+
+    n_holes = shapely.get_num_interior_rings(regions)
+    owner_hole = np.repeat(np.arange(len(regions)), n_holes)
+    k = np.arange(n_holes.sum()) - np.repeat(np.cumsum(n_holes) - n_holes, n_holes)
+    rings = np.concatenate([shapely.get_exterior_ring(regions),
+                            shapely.get_interior_ring(regions[owner_hole], k)])
+    owner = np.concatenate([np.arange(len(regions)), owner_hole])
+    inside_left = shapely.is_ccw(rings) != np.r_[np.zeros(len(regions), bool),
+                                                np.ones(len(owner_hole), bool)]
+    coords, ring = shapely.get_coordinates(rings, return_index=True)
+    same = ring[1:] == ring[:-1]
+    er = ring[1:][same]
+    return (coords[:-1][same], coords[1:][same], np.where(inside_left[er], owner[er], -1),
+            np.where(inside_left[er], -1, owner[er]))
+
+
+def _ring_vertex_ids(pieces, a, b, vertices):
+    """Vertex ids of piece ends ``p, q`` and ring-edge ends ``ea, eb``.
+
+    With ``vertices = (ids (M, 2), unique (U, 2))`` (piece-end ids in a table
+    of distinct points sorted as by :func:`lfcs.mapping.cleanup.vertex_ids`) the ring
+    points are looked up by binary search; ring points on no piece get ids
+    of their own (``>= U``).
+    """
+    n = len(pieces)
+    if vertices is None:
+        ids = vertex_ids(np.concatenate([pieces[:, 0], pieces[:, 1], a, b]))[0]
+        return np.split(ids, np.cumsum([n, n, len(a)]))
+    piece_ids, unique = vertices
+    table = np.ascontiguousarray(unique, dtype=float).view(np.complex128).ravel()
+    ring = np.ascontiguousarray(np.concatenate([a, b]), dtype=float).view(np.complex128).ravel()
+    at = np.minimum(np.searchsorted(table, ring), len(table) - 1)
+    found = table[at] == ring
+    ring_ids = np.where(found, at, len(table) + np.arange(len(ring)))
+    return piece_ids[:, 0], piece_ids[:, 1], ring_ids[:len(a)], ring_ids[len(a):]
+
+
+def region_sides(pieces, regions, vertices=None):
+    """Region (``-1``: exterior) left and right of each piece.
+
+    A piece on a region's ring takes the sides from the ring (its orientation
+    tells which side the region is on); a piece on no ring (a dangling line)
+    lies inside one region, found by its midpoint.  ``vertices``, optional:
+    ``(ids (M, 2), unique (U, 2))`` of the piece ends from
+    :func:`lfcs.mapping.cleanup.vertex_ids` (of these or of more points).
+    """
+    n = len(pieces)
+    left, right = np.full(n, -1), np.full(n, -1)
+    on_ring = np.zeros(n, bool)
+    if len(regions):
+        a, b, reg_l, reg_r = _ring_edges(regions)
+        p, q, ea, eb = _ring_vertex_ids(pieces, a, b, vertices)
+        span = int(max(p.max(initial=0), q.max(initial=0), ea.max(initial=0),
+                       eb.max(initial=0))) + 1
+        edge_key = np.minimum(ea, eb) * span + np.maximum(ea, eb)
+        flip = ea > eb  # ring edge against the canonical (low id -> high id) direction
+        can_l, can_r = np.where(flip, reg_r, reg_l), np.where(flip, reg_l, reg_r)
+        order = np.argsort(edge_key, kind="stable")
+        keys = edge_key[order]
+        piece_key = np.minimum(p, q) * span + np.maximum(p, q)
+        lo = np.searchsorted(keys, piece_key, "left")
+        hi = np.searchsorted(keys, piece_key, "right")
+        on_ring = hi > lo
+        for k in (0, 1):  # an edge is on at most two rings
+            hit = lo + k < hi
+            e = order[lo[hit] + k]
+            pl, pr = can_l[e], can_r[e]
+            rev = p[hit] > q[hit]
+            pl, pr = np.where(rev, pr, pl), np.where(rev, pl, pr)
+            left[hit] = np.where(pl >= 0, pl, left[hit])
+            right[hit] = np.where(pr >= 0, pr, right[hit])
+    dangling = np.flatnonzero(~on_ring)
+    where = locate_points(regions, pieces[dangling].mean(axis=1))
+    left[dangling] = right[dangling] = where
+    return left, right
