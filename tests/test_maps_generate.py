@@ -65,5 +65,31 @@ def test_localizing_the_sample_walk_beats_odometry(tmp_path):
         elif isinstance(event, ScanEvent):
             odom.append(last[:2])
     odom_err = np.hypot(*(np.array(odom) - np.column_stack([truth["x"], truth["y"]])).T)
-    assert err.mean() < 0.03 and err.max() < 0.1, (err.mean(), err.max())
     assert err.mean() < 0.2 * odom_err.mean(), (err.mean(), odom_err.mean())
+    # the README's figures, at the precision they are printed there
+    readme = (ROOT / "README.md").read_text()
+    figures = (f"mean position error is {round(err.mean() * 1000)} mm "
+               f"(max {round(err.max() * 1000)} mm) against {odom_err.mean():.1f} m for odometry")
+    assert figures in " ".join(readme.split()), figures
+    assert (round(err.mean() * 1000), round(err.max() * 1000), round(odom_err.mean(), 1)) \
+        == (7, 27, 1.9)
+    matched = est["n_matched"].mean()
+    assert round(matched) == 5 and "about 5 lines matched per scan" in " ".join(readme.split())
+    assert f"mean matched lines: {matched:.2f} per scan" in r.out, r
+
+
+def test_readme_describes_the_sample_walk():
+    """84 s, 180-degree scans, 420 scans and 840 odometry messages (README tour)."""
+    import numpy as np
+
+    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.scans.scan import OdometryEvent, ScanEvent
+
+    events = list(read_jsonl_log(ROOT / "maps" / "office-walk.jsonl.gz"))
+    scans = [e for e in events if isinstance(e, ScanEvent)]
+    n_odom = sum(isinstance(e, OdometryEvent) for e in events)
+    span = scans[-1].t - scans[0].t
+    fov = {round(np.degrees(s.scan.angle_increment * (len(s.scan.ranges) - 1))) for s in scans}
+    assert (len(scans), n_odom, round(span), fov) == (420, 840, 84, {180})
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert f"a simulated {round(span)} s walk" in readme and "180° scans at 2 m" in readme
