@@ -26,7 +26,13 @@ def test_correcting_power_tables(tmp_path):
     assert doc["table2"]["columns"][0] == "2-1" and doc["table3"]["columns"][-1] == "12-10"
     assert np.abs(np.array(doc["table3"]["values"]) - doc["table3"]["paper"]).max() <= 0.10
     assert "table2" in result.out and "table3" in result.out and "max |deviation|" in result.out
-    assert "0.31 (0.31)" in result.out or "(0.31) [" in result.out  # paper value beside ours
+    for name in ("table2", "table3"):  # every printed cell: our value, the paper's, the gap
+        table = doc[name]
+        for ours_row, paper_row in zip(table["values"], table["paper"]):
+            for ours, paper in zip(ours_row, paper_row):
+                cell = f"{ours:.2f} ({paper:.2f}) [{ours - paper:+.2f}]"
+                assert cell in result.out, (name, cell)
+        assert f"max |deviation| = {table['max_abs_deviation']:.3f}" in result.out
 
 
 def test_sampling_and_formulation_options(tmp_path):
