@@ -9,14 +9,8 @@ and at which laser height, the pose is observable.
 
 __version__ = "0.1.0"
 
-from lfcs.errors import (
-                         ConfigError,
-                         GeometryError,
-                         InputError,
-                         LfcsError,
-                         PluginError,
-                         UnknownComponentError,
-)
+from lfcs.errors import (ConfigError, GeometryError, InputError, LfcsError, PluginError,
+                         UnknownComponentError)
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.mapping.plan import Plan
@@ -26,5 +20,14 @@ __all__ = [
     "__version__",
     "LineMap", "Plan", "LaserScan", "ObservedLines",
     "LfcsError", "InputError", "ConfigError", "UnknownComponentError", "PluginError",
-    "GeometryError",
+    "GeometryError", "localize",
 ]
+
+
+def __getattr__(name):
+    # lfcs.localize is imported on first use: ``import lfcs`` stays free of pluggy and the EKF
+    if name == "localize":
+        from lfcs.facade import localize
+
+        return localize
+    raise AttributeError(f"module 'lfcs' has no attribute {name!r}")

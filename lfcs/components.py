@@ -10,17 +10,20 @@ their inputs and must be deterministic for a given seed parameter.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator, Protocol, runtime_checkable
+from typing import Any, Iterator, Protocol, runtime_checkable
 
 import numpy as np
 
+from lfcs.errors import LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.scans.scan import LaserScan, LogEvent
 
 __all__ = [
+    "Component",
     "PlanReader",
     "LogReader",
     "ScanFilter",
@@ -96,3 +99,34 @@ class MotionModel(Protocol):
 
     def predict(self, pose: np.ndarray, cov: np.ndarray, odom_from: np.ndarray,
                 odom_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class Component:
+    """One configured component: its name, kind, the plugin that provides it, the object.
+
+    :meth:`call` is the one guard around every call into a plugin's code: an
+    exception other than an :class:`~lfcs.errors.LfcsError` becomes a
+    :class:`~lfcs.errors.PluginError` naming the plugin, the kind, the
+    component, the exception type and (when a scan was involved) its time.
+    """
+
+    name: str
+    kind: str
+    plugin: str
+    obj: Any
+
+    def call(self, method: str, *args, t: float | None = None):
+        """``obj.method(*args)``, guarded; ``t`` is the scan time in seconds, if any."""
+        try:
+            return getattr(self.obj, method)(*args)
+        except LfcsError:
+            raise
+        except Exception as exc:
+            raise self.error(exc, t) from exc
+
+    def error(self, exc: BaseException, t: float | None = None) -> PluginError:
+        """The :class:`PluginError` for ``exc`` raised by this component."""
+        at = "" if t is None else f" (scan at t={t:.6f} s)"
+        return PluginError(self.plugin, f"{self.kind} {self.name!r} raised "
+                                        f"{type(exc).__name__}: {exc}{at}")

@@ -8,6 +8,7 @@ import pytest
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
 from lfcs.localization import simulate as sm
+from lfcs.components import Component
 from lfcs.localization.config import PipelineConfig, build_components
 from lfcs.localization.motion import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline, guarded_events
@@ -181,7 +182,8 @@ class Boom:
     ("gate", "gate 'boom' raised TypeError: bad gate")])
 def test_a_plugin_that_raises_becomes_a_plugin_error_naming_it(registries, slot, needle):
     comps = build_components(PipelineConfig(filters=[]), registries)
-    bad = ("my-plugin", "boom", Boom())
+    kind = {"filters": "scan filter", "motion": "motion model"}.get(slot, slot)
+    bad = Component("boom", kind, "my-plugin", Boom())
     if slot == "filters":
         comps.filters = [bad]
     else:
@@ -198,7 +200,7 @@ def test_a_reader_that_raises_is_named():
         raise IndexError("list index out of range")
 
     with pytest.raises(PluginError, match="log reader 'weird' raised IndexError"):
-        list(guarded_events(broken(), ("weird-plugin", "weird")))
+        list(guarded_events(broken(), Component("weird", "log reader", "weird-plugin", None)))
 
     def truncated():
         yield OdometryEvent(0.0, (0.0, 0.0, 0.0))
@@ -206,4 +208,4 @@ def test_a_reader_that_raises_is_named():
 
     # the reader's own clear InputError passes through unchanged
     with pytest.raises(InputError, match="line 3: truncated"):
-        list(guarded_events(truncated(), ("p", "carmen")))
+        list(guarded_events(truncated(), Component("carmen", "log reader", "p", None)))

@@ -8,48 +8,13 @@ paper's values with the deviations.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
 
 import click
-from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.cli.options import ensure_output_dir, quiet_option
 from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class RecomputedTable(_Strict):
-    """One table: rows = line lengths (m), columns = ``"rho_max-rho_min"`` labels as printed."""
-
-    rows: list[float]
-    columns: list[str]
-    values: list[list[float]] = Field(description="recomputed mean R_j/j1,j2 per cell")
-    paper: list[list[float]] = Field(description="the values printed in the paper")
-    max_abs_deviation: float = Field(ge=0)
-
-
-class CorrectingPowerSetup(_Strict):
-    scan: str
-    sigma_range_m: float
-    sigma_bearing_deg: float
-    formulation: Literal["centre", "origin"]
-    measure: Literal["det", "area"]
-    samples: int = Field(ge=2)
-    fractions: int = Field(ge=2)
-    lateral_range_m: list[float]
-    fraction_range: list[float]
-
-
-class CorrectingPowerReport(_Strict):
-    """The JSON written by ``lfcs paper correcting-power``."""
-
-    setup: CorrectingPowerSetup
-    table2: RecomputedTable
-    table3: RecomputedTable
+from lfcs.io.reports import CorrectingPowerReport
 
 
 @click.group("paper")

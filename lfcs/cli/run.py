@@ -43,11 +43,13 @@ def _parse_pose(text):
 def command(state, map_path, log_path, config_path, height, initial_pose, out_path, png_path,
             quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
+    from lfcs.components import Component
     from lfcs.errors import InputError
+    from lfcs.facade import localize
     from lfcs.io.mapjson import read_map
     from lfcs.io.trajectory import trajectory_writer
     from lfcs.localization.config import PipelineConfig, load_config, make_log_reader
-    from lfcs.localization.pipeline import Pipeline, guarded_events
+    from lfcs.localization.pipeline import RunStats, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
     for out in filter(None, (out_path, png_path)):
@@ -60,15 +62,15 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     if not (log_path.is_file() or (log_path / "metadata.yaml").is_file()):  # ROS 2 bag dir
         raise InputError(log_path, "no such file" if not log_path.exists() else "not a file")
     reader_name, reader = make_log_reader(config, regs, log_path, source=config_path)
-    reader_plugin = regs.log_readers.get(reader_name).plugin or reader_name
-    pipeline = Pipeline.from_config(linemap, config, regs, source=config_path,
-                                    log_name=str(log_path))
-    events = guarded_events(reader.read(log_path), (reader_plugin, reader_name))
-    track = []
+    plugin = regs.log_readers.get(reader_name).plugin or reader_name
+    events = guarded_events(reader.read(log_path),
+                            Component(reader_name, "log reader", plugin, reader))
+    stats, track = RunStats(), []
+    estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
+                         stats=stats, config_source=config_path, log_name=str(log_path))
     with trajectory_writer(out_path) as write, \
             progress_bar("localizing", None, quiet=quiet) as advance:
-        for rec in pipeline.run(events, initial_pose=pose0,
-                                initial_cov=config.ekf.covariance()):
+        for rec in estimates:
             write(rec)
             if png_path is not None:
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
@@ -76,7 +78,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
         if png_path is not None:
             _draw(png_path, linemap, track)
     if not quiet:
-        _summary(pipeline.stats, out_path, png_path)
+        _summary(stats, out_path, png_path)
     return 0
 
 
@@ -100,16 +102,11 @@ def _draw(png_path, linemap, track, every: int = 25):
     from matplotlib.patches import Ellipse
 
     from lfcs.io.atomic import atomic_outputs
+    from lfcs.io.figures import draw_map
 
     fig, ax = plt.subplots(figsize=(8, 8), dpi=100)
     try:
-        try:
-            from lfcs.io.figures import draw_map
-
-            draw_map(ax, linemap, normals=False)
-        except ImportError:
-            for s, e in zip(linemap.start, linemap.end):
-                ax.plot([s[0], e[0]], [s[1], e[1]], color="0.3", lw=1)
+        draw_map(ax, linemap, normals=False)
         if track:
             xy = np.array([(x, y) for x, y, _ in track])
             ax.plot(xy[:, 0], xy[:, 1], color="black", lw=1.2, label="EKF trajectory")

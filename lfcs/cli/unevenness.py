@@ -11,78 +11,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Literal, Optional, Union
 
 import click
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
 from lfcs.errors import InputError
 from lfcs.io.atomic import atomic_outputs, atomic_write_text
 from lfcs.io.jsonfile import dump_json
-
-Num = Optional[float]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class IndicatorSummary(_Strict):
-    """Time statistics of one indicator (population variance); ``null`` when undefined."""
-
-    mean: Num
-    variance: Num
-    std: Num
-    count: int = Field(ge=0, description="scans where the indicator is defined")
-
-
-class ScanIndicators(_Strict):
-    """One scan: time (s), U, P and C (m), Ra, Rq, Rt, Ry (m) and HSC (count)."""
-
-    t: float
-    U: Num
-    P: Num
-    C: Num
-    Ra: Num
-    Rq: Num
-    Rt: Num
-    Ry: Num
-    HSC: Num
-
-
-class UnevennessInput(_Strict):
-    """One SCANS file (one candidate height)."""
-
-    path: str
-    reader: str
-    height: Num = Field(description="scanning height, metres, when given")
-    summary: dict[Literal["U", "P", "C", "Ra", "Rq", "Rt", "Ry", "HSC"], IndicatorSummary]
-    scans: list[ScanIndicators]
-
-
-class HeightRankEntry(_Strict):
-    height: Union[float, str]
-    rank: int = Field(ge=1)
-    mean_U: Num
-    variance_U: Num
-
-
-class UpsilonTable(_Strict):
-    labels: list[Union[float, str]]
-    values: list[list[Num]]
-    definition: str
-
-
-class UnevennessReport(_Strict):
-    """The JSON written by ``lfcs unevenness``."""
-
-    window: Optional[int] = Field(description="beams per window, null for whole scans")
-    invalid: Literal["bridge", "break"]
-    inputs: list[UnevennessInput]
-    ranking: Optional[list[HeightRankEntry]] = None
-    upsilon: Optional[UpsilonTable] = None
+from lfcs.io.reports import (
+    UnevennessReport,
+)
 
 
 def _reader_for(state: CliState, path: Path, name: str | None):

@@ -11,13 +11,14 @@ import math
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from lfcs.audit.observability import AuditOptions
 from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
 from lfcs.io.atomic import atomic_outputs, atomic_write_text
 from lfcs.io.jsonfile import dump_json
+from lfcs.models import StrictModel
 
 __all__ = ["AuditReportModel", "write_report", "write_geojson", "write_heatmap"]
 
@@ -25,8 +26,8 @@ ClassName = Literal["blind", "degenerate", "observable"]
 Num = Optional[float]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+class _Strict(StrictModel):
+    model_config = ConfigDict(populate_by_name=True)
 
 
 class SummaryModel(_Strict):

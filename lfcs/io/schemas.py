@@ -20,8 +20,8 @@ SCHEMAS = {
     "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
     "lfcs-layers.v1.schema.json": "lfcs.mapping.layers:LayerConfig",
     "lfcs-pipeline.v1.schema.json": "lfcs.localization.config:PipelineConfig",
-    "lfcs-unevenness.v1.schema.json": "lfcs.cli.unevenness:UnevennessReport",
-    "lfcs-correcting-power.v1.schema.json": "lfcs.cli.paper:CorrectingPowerReport",
+    "lfcs-unevenness.v1.schema.json": "lfcs.io.reports:UnevennessReport",
+    "lfcs-correcting-power.v1.schema.json": "lfcs.io.reports:CorrectingPowerReport",
 }
 
 

@@ -14,21 +14,19 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
+from lfcs.components import Component
 from lfcs.errors import InputError
 from lfcs.io.jsonfile import load_structured, validate_model
 from lfcs.localization.monitor import MonitorParams
+from lfcs.models import StrictModel
 
 __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "PipelineConfig",
            "Components", "load_config", "build_components", "make_log_reader"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class ComponentConfig(_Strict):
+class ComponentConfig(StrictModel):
     """A component by registered name, with its own parameters."""
 
     name: str = Field(description="registered component name")
@@ -60,7 +58,7 @@ class MotionConfig(ComponentConfig):
     name: str = Field("diff-drive", description="registered motion model name")
 
 
-class LogConfig(_Strict):
+class LogConfig(StrictModel):
     """How the log is read."""
 
     reader: str | None = Field(None, description="log reader name (default: by file suffix)")
@@ -69,7 +67,7 @@ class LogConfig(_Strict):
         "skip", description="an event older than the previous one: skip and count, or fail")
 
 
-class SensorConfig(_Strict):
+class SensorConfig(StrictModel):
     """Pose of the laser on the robot (robot frame, REP-103)."""
 
     x: float = Field(0.0, description="metres forward")
@@ -77,7 +75,7 @@ class SensorConfig(_Strict):
     theta: float = Field(0.0, description="radians, counter-clockwise")
 
 
-class EkfConfig(_Strict):
+class EkfConfig(StrictModel):
     """Filter settings."""
 
     update: Literal["sequential", "batch"] = Field(
@@ -102,7 +100,7 @@ class EkfConfig(_Strict):
         return np.diag(v).astype(float) if np.ndim(v) == 1 else np.asarray(v, float)
 
 
-class PipelineConfig(_Strict):
+class PipelineConfig(StrictModel):
     """The whole localization pipeline."""
 
     log: LogConfig = Field(default_factory=LogConfig)
@@ -130,13 +128,13 @@ def load_config(path) -> PipelineConfig:
 
 @dataclass
 class Components:
-    """The instantiated components: ``(name, component)`` pairs."""
+    """The instantiated components of a config (:class:`~lfcs.components.Component` each)."""
 
     filters: list
-    extractor: tuple
-    matcher: tuple
-    gate: tuple
-    motion: tuple
+    extractor: Component
+    matcher: Component
+    gate: Component
+    motion: Component
 
 
 def build_components(config: PipelineConfig, registries, source=None) -> Components:
@@ -146,10 +144,10 @@ def build_components(config: PipelineConfig, registries, source=None) -> Compone
     errors are :class:`~lfcs.errors.ConfigError` naming ``source`` and the
     key path, unknown names :class:`~lfcs.errors.UnknownComponentError`.
     """
-    def make(registry, comp: ComponentConfig, where: str):
+    def make(registry, comp: ComponentConfig, where: str) -> Component:
         spec = registry.get(comp.name, source=source)
         obj = registry.create(comp.name, comp.params, source=source, where=f"{where}.params")
-        return spec.plugin or comp.name, comp.name, obj
+        return Component(comp.name, registry.kind, spec.plugin or comp.name, obj)
 
     filters = [make(registries.scan_filters, f, f"filters[{i}]")
                for i, f in enumerate(config.filters)]

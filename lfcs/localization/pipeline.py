@@ -2,7 +2,7 @@
 
 :class:`Pipeline` consumes a time-ordered stream of
 :class:`~lfcs.scans.scan.OdometryEvent` / :class:`~lfcs.scans.scan.ScanEvent` and yields
-one :class:`ScanRecord` per scan, following the paper's scheme (Sec. 5):
+one :class:`Estimate` per scan, following the paper's scheme (Sec. 5):
 
 1. between scans the pose and covariance are propagated in one step by the
    motion model, from the odometry pose of the previous scan to the odometry
@@ -27,9 +27,10 @@ Bad input policy (documented skip-and-count, see :class:`RunStats`):
   (``skipped_no_pose``).
 
 Every call into a plugin component (filters, extractor, matcher, gate,
-motion model, and the log reader through :func:`guarded_events`) is wrapped:
-an exception other than an :class:`~lfcs.errors.LfcsError` becomes a
-:class:`~lfcs.errors.PluginError` naming the component.
+motion model, and the log reader through :func:`guarded_events`) goes
+through :meth:`lfcs.components.Component.call`: an exception other than an
+:class:`~lfcs.errors.LfcsError` becomes a :class:`~lfcs.errors.PluginError`
+naming the component.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from typing import Iterable, Iterator, NamedTuple
 
 import numpy as np
 
+from lfcs.components import Component
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.geometry import angle_diff
@@ -48,10 +50,13 @@ from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, updat
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
-__all__ = ["ScanRecord", "RunStats", "Pipeline", "guarded_events"]
+__all__ = ["Estimate", "RunStats", "Pipeline", "guarded_events"]
+
+#: Initial pose covariance when none is given: 0.5 m, 0.5 m, 0.26 rad standard deviations.
+DEFAULT_INITIAL_COV = (0.25, 0.25, 0.07)
 
 
-class ScanRecord(NamedTuple):
+class Estimate(NamedTuple):
     """The filter's state after one scan.
 
     Attributes
@@ -107,20 +112,14 @@ class RunStats:
         return self.matched / done if done > 0 else 0.0
 
 
-def _plugin_error(component, exc, t) -> PluginError:
-    plugin, name, kind = component
-    return PluginError(plugin, f"{kind} {name!r} raised {type(exc).__name__}: {exc} "
-                               f"(scan at t={t:.6f} s)")
-
-
-def guarded_events(events: Iterable, reader: tuple) -> Iterator:
+def guarded_events(events: Iterable, reader: Component) -> Iterator:
     """Iterate a log reader's events; its crashes become :class:`PluginError`.
 
-    ``reader`` is ``(plugin, name)``; :class:`~lfcs.errors.LfcsError` (e.g. an
-    InputError naming a truncated line) passes through unchanged.
+    ``reader`` is the reader's :class:`~lfcs.components.Component`;
+    :class:`~lfcs.errors.LfcsError` (e.g. an InputError naming a truncated
+    line) passes through unchanged.
     """
     it = iter(events)
-    plugin, name = reader
     while True:
         try:
             event = next(it)
@@ -129,7 +128,7 @@ def guarded_events(events: Iterable, reader: tuple) -> Iterator:
         except LfcsError:
             raise
         except Exception as exc:
-            raise PluginError(plugin, f"log reader {name!r} raised {type(exc).__name__}: {exc}") from exc
+            raise reader.error(exc) from exc
         yield event
 
 
@@ -141,36 +140,36 @@ class Pipeline:
     linemap : LineMap
         The map (already cut at the scanning height if needed).
     components : lfcs.localization.config.Components
-        ``(plugin, name, component)`` triples.
+        The :class:`~lfcs.components.Component` of each extension point.
     update : {"sequential", "batch"}
     sensor_offset : array_like, shape (3,)
         Laser pose on the robot.
     monitor : MonitorParams, optional
     on_time_backwards : {"skip", "error"}
+    initial_cov : array_like, shape (3, 3), optional
+        Initial pose covariance (m², m·rad, rad²) when :meth:`run` is given
+        none; default ``diag(DEFAULT_INITIAL_COV)``.
     source : str, optional
         The log's name for error messages.
     """
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
-                 on_time_backwards: str = "skip", source=None):
-        self.filters = [(p, n, "scan filter", c) for p, n, c in components.filters]
-        self.extractor = (*components.extractor[:2], "extractor", components.extractor[2])
-        self.matcher = (*components.matcher[:2], "matcher", components.matcher[2])
-        self.gate = (*components.gate[:2], "gate", components.gate[2])
-        self.motion = (*components.motion[:2], "motion model", components.motion[2])
+                 on_time_backwards: str = "skip", initial_cov=None, source=None):
+        self.filters = list(components.filters)
+        self.extractor = components.extractor
+        self.matcher = components.matcher
+        self.gate = components.gate
+        self.motion = components.motion
         self.update_mode = update
         self.offset = tuple(float(v) for v in sensor_offset)
         self.monitor_params = monitor or MonitorParams()
         self.on_time_backwards = on_time_backwards
+        self.initial_cov = np.diag(DEFAULT_INITIAL_COV) if initial_cov is None \
+            else np.array(initial_cov, float)
         self.source = source
         self.linemap = linemap
-        try:
-            self.prepared = self.matcher[3].prepare(linemap)
-        except LfcsError:
-            raise
-        except Exception as exc:
-            raise _plugin_error(self.matcher[:3], exc, math.nan) from exc
+        self.prepared = self.matcher.call("prepare", linemap)
         self._map_rho = np.asarray(linemap.rho, float)
         self._map_alpha = np.asarray(linemap.alpha, float)
         self._map_cov = np.asarray(linemap.covariance, float)
@@ -186,10 +185,11 @@ class Pipeline:
         s = config.sensor
         return cls(linemap, comps, update=config.ekf.update, sensor_offset=(s.x, s.y, s.theta),
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
-                   source=log_name)
+                   initial_cov=config.ekf.covariance(), source=log_name)
 
     # ----------------------------------------------------------------- running
-    def run(self, events: Iterable, initial_pose=None, initial_cov=None) -> Iterator[ScanRecord]:
+    def run(self, events: Iterable, initial_pose=None, initial_cov=None,
+            stats: RunStats | None = None) -> Iterator[Estimate]:
         """Localize along ``events``; yields one record per processed scan.
 
         Parameters
@@ -198,12 +198,14 @@ class Pipeline:
         initial_pose : array_like, shape (3,), optional
             Map-frame start pose (default: the first odometry pose of the log).
         initial_cov : array_like, shape (3, 3), optional
-            Default ``diag(0.25, 0.25, 0.07)``.
+            Default: the pipeline's ``initial_cov`` (``[ekf] initial_covariance``).
+        stats : RunStats, optional
+            Counters to update in place (default: a new one); also :attr:`stats`.
         """
-        st = self.stats = RunStats()
+        st = self.stats = RunStats() if stats is None else stats
         monitor = LostTrackMonitor(self.monitor_params)
         pose = None if initial_pose is None else np.array(initial_pose, float).reshape(3)
-        P = np.diag([0.25, 0.25, 0.07]) if initial_cov is None else np.array(initial_cov, float)
+        P = self.initial_cov.copy() if initial_cov is None else np.array(initial_cov, float)
         odom_ref = None         # odometry pose the estimate was last propagated to
         last_odom = None        # latest odometry pose
         last_odom_t = None
@@ -246,16 +248,11 @@ class Pipeline:
             yield record
 
     def _predict(self, pose, P, odom_from, odom_to, t):
-        try:
-            new_pose, new_P = self.motion[3].predict(pose, P, odom_from, odom_to)
-        except LfcsError:
-            raise
-        except Exception as exc:
-            raise _plugin_error(self.motion[:3], exc, t) from exc
+        new_pose, new_P = self.motion.call("predict", pose, P, odom_from, odom_to, t=t)
         if not (math.isfinite(new_pose[0]) and math.isfinite(new_pose[1])
                 and math.isfinite(new_pose[2])):
-            plugin, name, kind = self.motion[:3]
-            raise PluginError(plugin, f"{kind} {name!r} returned a non-finite pose "
+            m = self.motion
+            raise PluginError(m.plugin, f"{m.kind} {m.name!r} returned a non-finite pose "
                                       f"{tuple(new_pose)} (scan at t={t:.6f} s; odometry "
                                       f"{tuple(odom_from)} -> {tuple(odom_to)})")
         return new_pose, new_P
@@ -265,24 +262,15 @@ class Pipeline:
         st = self.stats
         st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
         for comp in self.filters:
-            try:
-                scan = comp[3].apply(scan, velocity)
-            except LfcsError:
-                raise
-            except Exception as exc:
-                raise _plugin_error(comp[:3], exc, t) from exc
+            scan = comp.call("apply", scan, velocity, t=t)
             if not isinstance(scan, LaserScan):
-                raise PluginError(comp[0], f"scan filter {comp[1]!r} returned "
-                                           f"{type(scan).__name__}, not a LaserScan")
-        try:
-            observed = self.extractor[3].extract(scan)
-        except LfcsError:
-            raise
-        except Exception as exc:
-            raise _plugin_error(self.extractor[:3], exc, t) from exc
+                raise PluginError(comp.plugin, f"scan filter {comp.name!r} returned "
+                                               f"{type(scan).__name__}, not a LaserScan")
+        observed = self.extractor.call("extract", scan, t=t)
         if not isinstance(observed, ObservedLines):
-            raise PluginError(self.extractor[0], f"extractor {self.extractor[1]!r} returned "
-                                                 f"{type(observed).__name__}, not ObservedLines")
+            raise PluginError(self.extractor.plugin,
+                              f"extractor {self.extractor.name!r} returned "
+                              f"{type(observed).__name__}, not ObservedLines")
         n_ext = len(observed)
         n_match = n_used = 0
         nis = 0.0
@@ -293,7 +281,7 @@ class Pipeline:
         st.gate_rejected += n_match - n_used
         lost = monitor.update(nis, n_ext, n_match)
         st.lost_scans += lost
-        rec = ScanRecord(t, float(pose[0]), float(pose[1]), float(pose[2]), P, n_ext, n_match,
+        rec = Estimate(t, float(pose[0]), float(pose[1]), float(pose[2]), P, n_ext, n_match,
                          nis, lost, n_used)
         return pose, P, rec
 
@@ -303,15 +291,10 @@ class Pipeline:
         else:
             s_pose, jac = sensor_pose(pose, self.offset)
             s_cov = jac @ P @ jac.T
-        try:
-            oi, mi = self.matcher[3].match(self.prepared, observed, s_pose, s_cov)
-        except LfcsError:
-            raise
-        except Exception as exc:
-            raise _plugin_error(self.matcher[:3], exc, t) from exc
+        oi, mi = self.matcher.call("match", self.prepared, observed, s_pose, s_cov, t=t)
         if len(oi) == 0:
             return pose, P, 0, 0, 0.0
-        gate = self.gate[3]
+        gate = self.gate.obj
         threshold = getattr(gate, "threshold", None)
         sequential = self.update_mode == "sequential"
         if threshold is not None and sequential:
@@ -335,8 +318,8 @@ class Pipeline:
                                   accept=None if threshold is not None else gate.accept)
             except LfcsError:
                 raise
-            except Exception as exc:
-                raise _plugin_error(self.gate[:3], exc, t) from exc
+            except Exception as exc:  # the gate's accept() raised inside the update
+                raise self.gate.error(exc, t) from exc
         n_used = int(np.count_nonzero(up.accepted))
         return up.x, up.P, len(oi), n_used, up.nis
 

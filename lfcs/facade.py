@@ -1,0 +1,59 @@
+"""The public entry points that tie the plugin layer to the numeric core.
+
+:func:`localize` is what ``lfcs run`` calls, and what a live loop (a ROS 2
+node, a robot's own process) calls with its own event stream: events in,
+estimates out, one per scan, with the components of a pipeline config
+taken from the plugin registries.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Iterator
+
+from lfcs.linemap import LineMap
+from lfcs.localization.config import PipelineConfig
+from lfcs.localization.pipeline import Estimate, Pipeline, RunStats
+
+__all__ = ["localize"]
+
+
+def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None = None, *,
+             registries=None, initial_pose=None, initial_cov=None, stats: RunStats | None = None,
+             config_source=None, log_name=None) -> Iterator[Estimate]:
+    """Localize along ``events`` against ``linemap``: a generator of estimates.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The map, already cut at the scanning height when needed
+        (:meth:`LineMap.at_height`).
+    events : iterable of OdometryEvent / ScanEvent
+        Time-ordered; a live source may block between events.
+    config : PipelineConfig, optional
+        Every key is honoured (components, ``[ekf]``, ``[sensor]``,
+        ``[monitor]``, ``[log] on_time_backwards``); default: all defaults.
+    registries : lfcs.plugins.Registries, optional
+        Where components are found; default: every installed plugin.
+    initial_pose : array_like, shape (3,), optional
+        Map-frame start pose, metres and radians (default: the first
+        odometry pose).
+    initial_cov : array_like, shape (3, 3), optional
+        Default: ``[ekf] initial_covariance``.
+    stats : RunStats, optional
+        Updated in place while the generator runs (counters of the run).
+    config_source, log_name : str, optional
+        Names for error messages (the config file, the log).
+
+    Yields
+    ------
+    Estimate
+        The filter's state after each processed scan.
+    """
+    if registries is None:
+        from lfcs.plugins import load_registries
+
+        registries = load_registries()
+    pipeline = Pipeline.from_config(linemap, config or PipelineConfig(), registries,
+                                    source=config_source, log_name=log_name)
+    yield from pipeline.run(events, initial_pose=initial_pose, initial_cov=initial_cov,
+                            stats=stats)
