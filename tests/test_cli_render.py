@@ -28,12 +28,12 @@ def test_png_and_svg(map_file, tmp_path):
 
 
 def test_svg_is_reproducible(map_file, tmp_path):
-    from lfcs.cli.render import _draw
+    from lfcs.io.figures.maps import write_map_picture
     from lfcs.io.mapjson import read_map
 
     a, b = tmp_path / "a.svg", tmp_path / "b.svg"
     for out in (a, b):
-        _draw(read_map(map_file), out, "svg", "layer", True, 100, map_file, None)
+        write_map_picture(read_map(map_file), out, "svg", "layer", True, 100, map_file, None)
     assert a.read_bytes() == b.read_bytes()
 
 

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from lfcs.io.figures import draw_map, height_values, layer_colors
+from lfcs.io.figures.maps import draw_map, height_values, layer_colors
 from lfcs.linemap import LineMap
 
 

@@ -181,7 +181,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
 
 def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines):
     from lfcs.audit.report import compare_heights, zones_geojson
-    from lfcs.io.audit_outputs import write_geojson, write_heatmap, write_report
+    from lfcs.io.audit_outputs import write_geojson, write_report
+    from lfcs.io.figures.audit import write_heatmap
 
     info = {"source": str(map_path), "lines": n_lines}
     reports = {h: r.report(map_info=info) for h, (r, _) in runs.items()}

@@ -10,16 +10,14 @@ in memory and written only when the whole log was read.
 
 from __future__ import annotations
 
-import io
-import math
 import time
 from pathlib import Path
 
 import click
-import numpy as np
 
 from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
 from lfcs.errors import InputError
+from lfcs.io.figures.scans import scan_lines_png
 
 
 def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None):
@@ -32,66 +30,6 @@ def _reader(state: CliState, path: Path, name: str | None, fov_deg: float | None
                                      param_hint="--fov")
         params["fov_deg"] = fov_deg
     return registry.create(spec.name, params)
-
-
-def _band(lines, k, gain, samples=24):
-    """Polygon (m, 2) of the 2-sigma band of line ``k`` along its segment, widened ``gain`` x."""
-    u = np.array([np.cos(lines.alpha[k]), np.sin(lines.alpha[k])])
-    v = np.array([-u[1], u[0]])
-    s = np.linspace(lines.start[k] @ v, lines.end[k] @ v, samples)
-    R = lines.covariance[k]
-    half = 2.0 * gain * np.sqrt(np.maximum(R[0, 0] - 2 * s * R[0, 1] + s * s * R[1, 1], 0))
-    centre = lines.rho[k] * u + s[:, None] * v  # across-line offset d(rho) - s d(alpha)
-    return np.vstack([centre + half[:, None] * u, (centre - half[:, None] * u)[::-1]])
-
-
-def _ellipse(R, sigmas=2.0, samples=64):
-    """Points (samples, 2) of the ``sigmas`` ellipse of a 2x2 covariance, centred at 0."""
-    evals, evecs = np.linalg.eigh(R)
-    t = np.linspace(0, 2 * np.pi, samples)
-    circle = np.stack([np.cos(t), np.sin(t)], 1) * sigmas * np.sqrt(np.maximum(evals, 0))
-    return circle @ evecs.T
-
-
-def _render(scan, lines, t: float, index: int) -> bytes:
-    """PNG bytes of one scan: points and lines with their 2-sigma bands (left), the 2-sigma
-    ellipses of ``(rho, alpha)`` in mm and mrad (right)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, ax_cov) = plt.subplots(1, 2, figsize=(10, 5), width_ratios=(3, 2))
-    pts = scan.points()
-    ax.plot(pts[:, 0], pts[:, 1], ".", ms=2, color="0.55")
-    ax.plot([0], [0], "k^", ms=6)
-    extent = float(np.ptp(pts, axis=0).max()) if len(pts) > 1 else 1.0
-    gain = 1.0
-    if len(lines):
-        typical = float(np.median([np.ptp(_band(lines, k, 1.0, 3)[[1, 4], :], axis=0).max()
-                                   for k in range(len(lines))]))  # 2σ width at the midpoint
-        gain = 10.0 ** max(0, math.ceil(math.log10(0.01 * max(extent, 1e-3) / max(typical, 1e-9))))
-    for k in range(len(lines)):
-        color = f"C{(0, 1, 2, 3, 4, 5, 6, 8, 9)[k % 9]}"  # not C7: the points' grey
-        ax.plot(*np.stack([lines.start[k], lines.end[k]], 1), "-", lw=1.5, color=color)
-        ax.fill(*_band(lines, k, gain).T, color=color, alpha=0.3, lw=0)
-        ellipse = _ellipse(lines.covariance[k]) * [1e3, 1e3]
-        ax_cov.plot(ellipse[:, 0], ellipse[:, 1], color=color, lw=1)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m] (sensor frame)")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"scan {index}, t = {t:.3f} s: {len(lines)} lines (2σ bands ×{gain:g})",
-                 fontsize=9)
-    ax_cov.set_xlabel("ρ error [mm]")
-    ax_cov.set_ylabel("α error [mrad]")
-    ax_cov.set_title("2σ ellipses of (ρ, α)", fontsize=9)
-    ax_cov.axhline(0, color="0.8", lw=0.5)
-    ax_cov.axvline(0, color="0.8", lw=0.5)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    return buf.getvalue()
 
 
 def _write_pictures(directory: Path, pictures) -> None:
@@ -143,7 +81,7 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
                 elapsed += time.perf_counter() - t0
             if png_dir is not None and len(pictures) < png_count and out.count % png_every == 0:
                 pictures.append((f"scan-{out.count:06d}.png",
-                                 _render(event.scan, lines, event.t, out.count)))
+                                 scan_lines_png(event.scan, lines, event.t, out.count)))
             out.write(event.t, lines)
             n_lines += len(lines)
             advance()

@@ -30,6 +30,7 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
         raise InputError(output, f"unknown picture format {output.suffix!r} "
                                  f"(use {', '.join(FORMATS)})")
     ensure_output_dir(output)
+    from lfcs.io.figures.maps import write_map_picture
     from lfcs.io.mapjson import read_map
 
     linemap = read_map(map_path)
@@ -37,39 +38,7 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
         linemap = linemap.at_height(height)
         if not len(linemap):
             raise InputError(map_path, f"no map line exists at height {height:g} m")
-    _draw(linemap, output, fmt, color_by, not no_normals, dpi, map_path, height)
+    write_map_picture(linemap, output, fmt, color_by, not no_normals, dpi, map_path, height)
     return 0
 
 
-def _draw(linemap, output, fmt, color_by, normals, dpi, map_path, height):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from lfcs.io.atomic import atomic_outputs
-    from lfcs.io.figures import draw_map
-
-    matplotlib.rcParams["svg.hashsalt"] = "lfcs"  # reproducible SVG element ids
-    fig, ax = plt.subplots(figsize=(10, 7))
-    art = draw_map(ax, linemap, color_by=color_by, normals=normals)
-    if art.legend:
-        from matplotlib.lines import Line2D
-
-        handles = [Line2D([], [], color=c, label=name) for name, c in art.legend[:20]]
-        ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.8)
-    if art.mappable is not None:
-        fig.colorbar(art.mappable, ax=ax, label="top height z_max [m]")
-    title = f"{Path(map_path).name}: {len(linemap)} lines"
-    ax.set_title(title + (f" at {height:g} m" if height is not None else ""))
-    fig.tight_layout()
-    try:
-        with atomic_outputs(output) as (tmp,):
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_metadata(fmt))
-    finally:
-        plt.close(fig)
-
-
-def _metadata(fmt):
-    """No timestamps in the file, so renders are reproducible."""
-    return {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}[fmt]

@@ -46,6 +46,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     from lfcs.components import Component
     from lfcs.errors import InputError
     from lfcs.facade import localize
+    from lfcs.io.figures.runs import write_trajectory_png
     from lfcs.io.mapjson import read_map
     from lfcs.io.trajectory import trajectory_writer
     from lfcs.localization.config import PipelineConfig, load_config, make_log_reader
@@ -76,7 +77,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
             advance()
         if png_path is not None:
-            _draw(png_path, linemap, track)
+            write_trajectory_png(png_path, linemap, track)
     if not quiet:
         _summary(stats, out_path, png_path)
     return 0
@@ -92,36 +93,3 @@ def _summary(st, out_path, png_path):
     click.echo(f"wrote {out_path}" + (f" and {png_path}" if png_path else ""))
 
 
-def _draw(png_path, linemap, track, every: int = 25):
-    """Trajectory and 3-sigma position ellipses over the map, to PNG (atomically)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-    from matplotlib.patches import Ellipse
-
-    from lfcs.io.atomic import atomic_outputs
-    from lfcs.io.figures import draw_map
-
-    fig, ax = plt.subplots(figsize=(8, 8), dpi=100)
-    try:
-        draw_map(ax, linemap, normals=False)
-        if track:
-            xy = np.array([(x, y) for x, y, _ in track])
-            ax.plot(xy[:, 0], xy[:, 1], color="black", lw=1.2, label="EKF trajectory")
-            for x, y, cov in track[::every]:
-                vals, vecs = np.linalg.eigh(cov)
-                ang = math.degrees(math.atan2(vecs[1, 1], vecs[0, 1]))
-                w, h = 6 * np.sqrt(np.maximum(vals[::-1], 0))
-                ax.add_patch(Ellipse((x, y), w, h, angle=ang, fill=False, color="tab:purple", lw=0.6))
-            ax.legend(loc="upper right")
-        ax.set_aspect("equal")
-        ax.autoscale()
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_title("lfcs run: trajectory and 3-sigma position ellipses")
-        with atomic_outputs(png_path) as (tmp,):
-            fig.savefig(tmp, format="png")
-    finally:
-        plt.close(fig)

@@ -17,7 +17,8 @@ import numpy as np
 
 from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
 from lfcs.errors import InputError
-from lfcs.io.atomic import atomic_outputs, atomic_write_text
+from lfcs.io.atomic import atomic_write_text
+from lfcs.io.figures.scans import write_unevenness_png
 from lfcs.io.jsonfile import dump_json
 from lfcs.io.reports import (
     UnevennessReport,
@@ -105,29 +106,6 @@ def _comparison(records):
                         "definition": "mean P_i / mean P_j (Eq. 3, equal chords)"}}
 
 
-def _plot(png: Path, records):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(9, 4))
-    for r in records:
-        t = np.array([s["t"] for s in r["scans"]])
-        u = np.array([np.nan if s["U"] is None else s["U"] for s in r["scans"]])
-        label = r["height"] if r["height"] is not None else Path(r["path"]).name
-        s = r["summary"]["U"]
-        ax.plot(t - t[0], u, lw=0.8, label=f"{label}: mean {s['mean']:.3g}, var {s['variance']:.3g}"
-                if s["mean"] is not None and s["variance"] is not None else str(label))
-    ax.set_xlabel("time since first scan [s]")
-    ax.set_ylabel("unevenness U = P/C")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    with atomic_outputs(png) as (tmp,):
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
-
-
 def _echo_summary(records):
     head = f"{'input':<40} {'scans':>6} {'mean U':>9} {'var U':>11} {'mean Rq [m]':>12}"
     click.echo(head)
@@ -173,7 +151,7 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
         doc.update(_comparison(records))
     UnevennessReport.model_validate(doc)  # the published schema is what we write
     if png is not None:
-        _plot(png, records)
+        write_unevenness_png(png, records)
     atomic_write_text(json_out, dump_json(doc))
     if not quiet:
         _echo_summary(records)

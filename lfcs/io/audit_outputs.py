@@ -7,20 +7,18 @@ pydantic model :class:`AuditReportModel` is published as a JSON Schema
 
 from __future__ import annotations
 
-import math
 from typing import Literal, Optional
 
-import numpy as np
 from pydantic import ConfigDict, Field
 
 from lfcs.audit.observability import AuditOptions
 from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
-from lfcs.io.atomic import atomic_outputs, atomic_write_text
+from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
 from lfcs.models import StrictModel
 
-__all__ = ["AuditReportModel", "write_report", "write_geojson", "write_heatmap"]
+__all__ = ["AuditReportModel", "write_report", "write_geojson"]
 
 ClassName = Literal["blind", "degenerate", "observable"]
 Num = Optional[float]
@@ -123,94 +121,3 @@ def write_geojson(collection: dict, path) -> None:
     atomic_write_text(path, dump_json(collection))
 
 
-def _cell_image(cells, values, resolution):
-    """Cells on their grid as an image (NaN outside) and its extent."""
-    ij = np.round(cells / resolution - 0.5).astype(np.int64)
-    lo = ij.min(axis=0)
-    shape = tuple((ij.max(axis=0) - lo + 1)[::-1])
-    image = np.full(shape, np.nan)
-    image[ij[:, 1] - lo[1], ij[:, 0] - lo[0]] = values
-    x0, y0 = lo * resolution
-    extent = (x0, x0 + shape[1] * resolution, y0, y0 + shape[0] * resolution)
-    return image, extent
-
-
-def _ticks(cells, direction, resolution, max_ticks: int = 2500):
-    """Short segments along the weak direction on a thinned subset of cells."""
-    ok = np.isfinite(direction)
-    pts, ang = cells[ok], direction[ok]
-    if len(pts) > max_ticks:
-        stride = math.ceil(math.sqrt(len(pts) / max_ticks))
-        ij = np.round(pts / resolution - 0.5).astype(np.int64)
-        keep = (ij[:, 0] % stride == 0) & (ij[:, 1] % stride == 0)
-        pts, ang = pts[keep], ang[keep]
-        resolution *= stride
-    half = 0.4 * resolution * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
-    return np.stack([pts - half, pts + half], axis=1)
-
-
-def _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass, resolution, floor,
-                line_collection):
-    """The eigenvalue image and the weak-direction ticks; returns the image extent."""
-    image, extent = _cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)), resolution)
-    shown = ax.imshow(image, origin="lower", extent=extent, cmap="magma",
-                      interpolation="nearest")
-    fig.colorbar(shown, ax=ax, label="log10 smallest eigenvalue of the information")
-    degenerate = np.where(np.asarray(klass) == 1, weak_direction, np.nan)
-    ticks = _ticks(cells, degenerate, resolution)
-    if len(ticks):
-        ax.add_collection(line_collection(ticks, colors="cyan", linewidths=0.8,
-                                          label="weak direction (degenerate)"))
-    return extent
-
-
-def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution: float,
-                  linemap=None, *, title: str = "", floor: float = 1.0) -> None:
-    """Heatmap PNG of log10 of the smallest information eigenvalue, map on top.
-
-    Parameters
-    ----------
-    path : path-like
-    cells : ndarray, shape (C, 2)
-    min_eigenvalue : ndarray, shape (C,)
-    weak_direction : ndarray, shape (C,)
-        Radians (NaN: no tick).  Ticks are drawn on degenerate cells.
-    klass : ndarray of int, shape (C,)
-    resolution : float
-        Metres.
-    linemap : LineMap, optional
-        Drawn with :func:`lfcs.io.figures.draw_map`.
-    title : str
-    floor : float
-        Eigenvalues below it are shown at it (log scale).
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import LineCollection
-
-    cells = np.asarray(cells, float).reshape(-1, 2)
-    fig, ax = plt.subplots(figsize=(10, 7), dpi=120)
-    extent = None
-    try:
-        if len(cells):
-            extent = _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
-                                 resolution, floor, LineCollection)
-        if linemap is not None and len(linemap):
-            from lfcs.io.figures import draw_map
-
-            draw_map(ax, linemap, normals=False)
-            if extent is not None:
-                x0, y0, x1, y1 = linemap.extents()
-                pad = 2 * resolution
-                ax.set_xlim(min(x0, extent[0]) - pad, max(x1, extent[1]) + pad)
-                ax.set_ylim(min(y0, extent[2]) - pad, max(y1, extent[3]) + pad)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_title(title)
-        with atomic_outputs(path) as (tmp,):
-            fig.savefig(tmp, format="png")
-    finally:
-        plt.close(fig)

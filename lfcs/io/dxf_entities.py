@@ -146,17 +146,6 @@ class _Builder:
     def skip(self, dxftype: str, layer: str, nested: bool = False) -> None:
         self.out.skipped.append((dxftype, layer, self.current, nested))
 
-    def line(self, start, end, thick, layer: str) -> None:
-        self.lines.append((*start, *end, *thick))
-        self.line_layer.append(layer)
-        self.line_ent.append(self.current)
-
-    def line_xyz(self, xyz: tuple, thick: tuple, layer: str) -> None:
-        """A segment from ``(sx, sy, sz, ex, ey, ez)`` (the LINE fast path)."""
-        self.lines.append(xyz + thick)
-        self.line_layer.append(layer)
-        self.line_ent.append(len(self.out.ent_type) - 1)
-
     def arc(self, params: tuple, chords: int, thick: tuple, layer: str) -> None:
         """An arc ``(cx, cy, cz, radius, start, sweep)`` flattened in :meth:`finish`."""
         self.arcs.append(params)
@@ -258,7 +247,8 @@ class EntityWalker:
         self._any_tol: dict = {}       # blocks of lines only: the same segments at any tolerance
         self._scales: dict = {}        # INSERT scale per linear part (bytes) of the transform
         self._active: set = set()
-        self._handlers = {"LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
+        # LINE is handled inline in _walk (the bulk of a plan)
+        self._handlers = {"ARC": self._arc, "CIRCLE": self._circle,
                           "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
                           "ELLIPSE": self._curve, "SPLINE": self._curve, "INSERT": self._insert}
 
@@ -310,9 +300,6 @@ class EntityWalker:
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)
         return build.finish(), tol_used
-
-    def _line(self, e, tol, build, layer):
-        build.line(tuple(e.dxf.start), tuple(e.dxf.end), _thickness(e), layer)
 
     def _arc_like(self, e, build, layer, tol, start_deg, sweep_deg):
         ns = e.dxf

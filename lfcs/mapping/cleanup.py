@@ -23,7 +23,7 @@ and its face swapped with it.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -63,10 +63,6 @@ class CleanupReport:
     dropped_short: int
     snapped_endpoints: int
     merged: int
-
-    def as_dict(self) -> dict:
-        """The counts as a plain dict."""
-        return asdict(self)
 
 
 def _components(n, pairs_a, pairs_b):

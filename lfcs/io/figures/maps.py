@@ -11,10 +11,12 @@ stay fast; this module imports it at call time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MapArtists", "draw_map", "layer_colors", "height_values", "COLOR_BY"]
+__all__ = ["MapArtists", "draw_map", "layer_colors", "height_values", "COLOR_BY",
+           "write_map_picture"]
 
 #: Accepted values of ``color_by``.
 COLOR_BY = ("layer", "height")
@@ -165,3 +167,22 @@ def draw_map(ax, linemap, *, color_by: str = "layer", normals: bool = True,
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     return MapArtists(opaque, glass, ticks, legend, mappable)
+
+
+def write_map_picture(linemap, output, fmt, color_by, normals, dpi, map_path, height):
+    """``lfcs render``'s picture of ``linemap`` (``fmt``: png, svg or pdf), atomically."""
+    from lfcs.io.figures import pyplot, save_figure
+
+    fig, ax = pyplot().subplots(figsize=(10, 7))
+    art = draw_map(ax, linemap, color_by=color_by, normals=normals)
+    if art.legend:
+        from matplotlib.lines import Line2D
+
+        handles = [Line2D([], [], color=c, label=name) for name, c in art.legend[:20]]
+        ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.8)
+    if art.mappable is not None:
+        fig.colorbar(art.mappable, ax=ax, label="top height z_max [m]")
+    title = f"{Path(map_path).name}: {len(linemap)} lines"
+    ax.set_title(title + (f" at {height:g} m" if height is not None else ""))
+    fig.tight_layout()
+    save_figure(fig, output, fmt, dpi=dpi, metadata=True)
