@@ -197,6 +197,7 @@ REAL = {  # plan: (layer globs, plausible line range, extents (w, h) in metres)
 }
 
 
+@pytest.mark.realdata
 @pytest.mark.parametrize("name", sorted(REAL))
 def test_real_plans(tmp_path, name):
     plan = shared_file(f"dxf/{name}.dxf")
@@ -215,6 +216,7 @@ def test_real_plans(tmp_path, name):
     assert f"{100 * one_sided:.0f}% of face length one-sided" in result.err
 
 
+@pytest.mark.realdata
 def test_real_plan_with_a_wrong_unit_warns_and_names_the_likely_unit(tmp_path):
     plan = shared_file("dxf/hal9k-hackerspace.dxf")  # drawn in cm
     out = tmp_path / "m.json"

@@ -81,6 +81,7 @@ def test_bad_inputs_are_one_line_errors(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.realdata
 def test_leg_tracker_time_variance_of_u(tmp_path):
     scans = shared_file("scans/leg-tracker-people.scans.txt.gz")
     out = tmp_path / "u.json"

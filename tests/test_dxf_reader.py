@@ -399,6 +399,7 @@ REAL = {  # file: (min, max segments, extents in metres from the data README, to
 }
 
 
+@pytest.mark.realdata
 @pytest.mark.parametrize("rel", sorted(REAL))
 def test_real_plans(shared, rel):
     path = shared(rel)
@@ -412,6 +413,7 @@ def test_real_plans(shared, rel):
     assert hashlib.sha256(path.read_bytes()).hexdigest() == before  # input untouched
 
 
+@pytest.mark.realdata
 def test_ceco_house_counts_and_layers(shared):
     plan = read(shared("dxf/ceco-house.dxf"))
     assert plan.counts["read"] == {"ARC": 9, "CIRCLE": 18, "INSERT": 29, "LINE": 628,
@@ -424,6 +426,7 @@ def test_ceco_house_counts_and_layers(shared):
     assert set(walls.counts["read"]) <= {"LINE", "ARC"}
 
 
+@pytest.mark.realdata
 def test_hal9k_declares_centimetres(shared):
     plan = read(shared("dxf/hal9k-hackerspace.dxf"))
     assert (plan.units, plan.units_source, plan.scale) == ("cm", "$INSUNITS", 0.01)

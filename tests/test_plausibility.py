@@ -133,6 +133,7 @@ def _read(path, units=None):
     return read_dxf_plan(path, PlanReadOptions(units=units))
 
 
+@pytest.mark.realdata
 @pytest.mark.parametrize("rel", ["dxf/ceco-house.dxf", "dxf/barcelona-pavilion.dxf"])
 def test_real_metre_plans_are_plausible(shared, rel):
     report = check_units(_read(shared(rel)))
@@ -140,6 +141,7 @@ def test_real_metre_plans_are_plausible(shared, rel):
     assert 0.1 <= report.wall_thickness <= 0.3 and 0.8 <= report.door_width <= 1.05
 
 
+@pytest.mark.realdata
 def test_hal9k_centimetres_are_what_it_declares(shared):
     path = shared("dxf/hal9k-hackerspace.dxf")
     report = check_units(_read(path))

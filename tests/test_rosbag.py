@@ -143,6 +143,7 @@ def test_bad_bags(tmp_path):
         list(read_bag(tmp_path / "empty_dir"))
 
 
+@pytest.mark.realdata
 def test_truncated_real_bag(tmp_path):
     intel = shared_file("bags/intel.bag")
     cut = tmp_path / "cut.bag"

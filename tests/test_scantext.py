@@ -100,6 +100,7 @@ def test_registered_by_suffix():
     assert isinstance(reader, ScanTextReader)
 
 
+@pytest.mark.realdata
 def test_real_leg_tracker_file():
     path = shared_file("scans/leg-tracker-people.scans.txt.gz")
     events = list(ScanTextReader().read(path))

@@ -288,6 +288,7 @@ def test_kit_catches_broken_gates():
 
 
 # ------------------------------------------------------------- plan readers
+@pytest.mark.realdata
 def test_builtin_dxf_reader_passes_on_a_real_plan():
     plan = shared_file("dxf/hal9k-hackerspace.dxf")
     assert kit.check_plan_reader(REGISTRIES.plan_readers.create("dxf"), plan)["segments"] > 50
