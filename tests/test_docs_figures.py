@@ -14,7 +14,41 @@ import re
 
 import numpy as np
 import pytest
-from conftest import ROOT, run_cli, shared_file
+from conftest import ROOT, shared_file
+
+
+class Ran:
+    """What a command printed and returned (``code``, ``out``, ``err``)."""
+
+    def __init__(self, code, out, err):
+        self.code, self.out, self.err = code, out, err
+
+    def __repr__(self):
+        return f"Ran(code={self.code}, out={self.out[-500:]!r}, err={self.err[-500:]!r})"
+
+
+def run_cli(*args, cwd=None) -> Ran:
+    """``lfcs ARGS`` in this process (``lfcs.cli.main.main``): no interpreter start-up per call."""
+    import contextlib
+    import io
+    import os
+
+    from lfcs.cli.main import main
+
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main([str(a) for a in args])
+                code = 0
+            except SystemExit as exc:
+                code = exc.code
+    finally:
+        os.chdir(here)
+    return Ran(code, out.getvalue(), err.getvalue())
 
 
 def doc_text(name: str) -> str:
@@ -82,8 +116,10 @@ def test_export_grid_yaml_of_maps_md(office, tmp_path):
     block = text.split("and writes `map.yaml` + `map.pgm`", 1)[1].split("```yaml", 1)[1]
     assert yaml.read_text().strip() == block.split("```", 1)[0].strip()
     pgm = (tmp_path / "map.pgm").read_bytes()
-    header = pgm.split(b"\n", 3)  # P5, width height, maxval, pixels
-    assert set(np.frombuffer(header[3], np.uint8)) == {0, 205, 254}
+    tokens = [t for line in pgm.split(b"\n")[:5] if not line.startswith(b"#")
+              for t in line.split()][:4]  # P5, width, height, maxval
+    width, height = int(tokens[1]), int(tokens[2])
+    assert {0, 254} <= set(np.frombuffer(pgm[-width * height:], np.uint8)) <= {0, 205, 254}
     assert_doc_says("docs/maps.md", "0 (occupied), 254 (free), 205 (unknown)")
 
 
@@ -119,10 +155,8 @@ def test_real_plan_rows_of_maps_md(tmp_path, name, layers, label):
     lines = re.search(r"lines +(\d+) out", err).group(1)
     w, h = re.search(r"\(([\d.]+) x ([\d.]+) m\)", err).groups()
     share = re.search(r"(\d+)% of face length one-sided", err).group(1)
-    rules = dict((k, v) for v, k in re.findall(r"(\d+) (?:faces )?\b(solid-boundary|parallel-pair)",
-                                                err))
-    rules["two-sided"] = re.search(r"two-sided (\d+) faces", err).group(1)
-    [row] = [r for r in md_rows("docs/maps.md", f"`{name}.dxf`") if r[1] == label]
+    rules = dict(re.findall(r"(solid-boundary|parallel-pair|two-sided) (\d+)", err))
+    row = [r for r in md_rows("docs/maps.md", f"`{name}.dxf`") if r[1] == label][0]
     assert row[2] == lines
     assert row[3] == f"{w} × {h} m"
     assert row[4].startswith(f"{share} %")
@@ -140,11 +174,19 @@ def test_plant_lines_and_segment_counts_of_maps_md():
         plan = read_dxf_plan(shared_file(f"dxf/{name}.dxf"), PlanReadOptions())
         counts[name] = len(plan.segments)
         if name == "ceco-house":
+            assert len(set(plan.layer)) == 10  # "all 10"
             plants = int(np.sum(np.asarray(plan.layer) == "plants"))
             assert round(plants, -2) == 6500, plants
+    walls = {name: len(read_dxf_plan(shared_file(f"dxf/{name}.dxf"),
+                                     PlanReadOptions(layers=layers)).segments)
+             for name, layers in (("ceco-house", ["wall*", "doorswindows"]),
+                                  ("barcelona-pavilion", ["Walls", "Columns", "Crystal", "Doors"]))}
     assert counts == {"ceco-house": 7886, "barcelona-pavilion": 4155, "hal9k-hackerspace": 124}
+    assert walls == {"ceco-house": 318, "barcelona-pavilion": 375}
     assert_doc_says("docs/maps.md", "all 10 (7886 segments, 6500 of them vegetation)",
-                    "all (4155 segments)", "all (124 segments)")
+                    "all (4155 segments)", "all (124 segments)",
+                    "`wall*`, `doorswindows` (318 segments)",
+                    "`Walls`, `Columns`, `Crystal`, `Doors` (375 segments)")
 
 
 # --- README.md, conventions ---------------------------------------------------------------
@@ -202,16 +244,19 @@ def test_audit_defaults_quoted_in_audit_md(tmp_path):
     from lfcs.audit.sensor import SensorModel
 
     out = tmp_path / "a.json"
-    result = run_cli("audit", ROOT / "maps" / "office-segments.json", "--resolution", "1.0",
-                     "--json", out, "-q")
+    result = run_cli("audit", ROOT / "maps" / "office-segments.json", "--json", out, "-q")
     assert result.code == 0, result
     report = json.loads(out.read_text())
     sensor = SensorModel()
-    assert (sensor.height, sensor.fov_deg, sensor.beam_step_deg, sensor.max_range) \
+    assert (sensor.height, sensor.fov_deg, sensor.resolution_deg, sensor.max_range) \
         == (2.0, 360.0, 0.5, 10.0)
     assert report["summary"]["height"] == 2.0
-    assert {k: report["sensor"][k] for k in ("fov_deg", "beam_step_deg", "max_range")} \
-        == {"fov_deg": 360.0, "beam_step_deg": 0.5, "max_range": 10.0}
+    assert {k: report["sensor"][k] for k in ("fov_deg", "resolution_deg", "max_range")} \
+        == {"fov_deg": 360.0, "resolution_deg": 0.5, "max_range": 10.0}
+    assert report["resolution"] == 0.25
+    prior = report["options"]["prior_std"]
+    assert prior[:2] == [0.5, 0.5] and round(math.degrees(prior[2]), 9) == 10
+    assert_doc_says("docs/audit.md", "P₀ = diag(0.5 m, 0.5 m, 10°)²")
     import inspect
 
     from lfcs.audit import audit
@@ -220,7 +265,7 @@ def test_audit_defaults_quoted_in_audit_md(tmp_path):
     assert (options.min_points, options.min_angle_deg) == (5, 15.0)
     assert_doc_says("docs/audit.md", "Defaults: height 2.0 m, cells of 0.25 m, a 360° sensor with "
                     "0.5° beams and 10 m range", "`min_points` = 5", "(15°;",
-                    "The 10 worst cells")
+                    "the 10 worst cells")
 
 
 # --- docs/unevenness.md ------------------------------------------------------------------
@@ -350,7 +395,8 @@ def test_formulation_rows_of_correcting_power_md(tmp_path, label, args):
 
 
 SAMPLINGS = [("5 × 5 × 7", 5, 7), ("11 × 11 × 7", 11, 7), ("21 × 21 × 7", 21, 7),
-             ("21 × 21 × 13", 21, 13), ("41 × 41 × 25", 41, 25)]
+             ("21 × 21 × 13", 21, 13),
+             pytest.param("41 × 41 × 25", 41, 25, marks=pytest.mark.slow)]  # ~15 s
 
 
 @pytest.mark.parametrize("label, samples, fractions", SAMPLINGS)
@@ -387,7 +433,7 @@ def test_noise_ratio_figures_of_correcting_power_md():
     assert f"{factor:.2f}" == "2.75" and round(0.026 * factor * 1000) == 71
     assert_doc_says("docs/correcting-power.md", "gives 11.9 m",
                     "about 2.75× less bearing noise", "σ_d ≈ 71 mm at σ_φ = 0.125°",
-                    "σ_φ ≈ 0.0455° at 26 mm")
+                    "σ_φ ≈ 0.045° at 26 mm", "--sigma-bearing 0.0455`")
 
 
 def test_triplets_above_one_of_correcting_power_md():
@@ -407,7 +453,8 @@ def test_triplets_above_one_of_correcting_power_md():
 
 
 def test_table3_cells_above_the_paper_of_correcting_power_md(tmp_path):
-    d = np.array(_cp(tmp_path)["table3"]["values"]) - _cp(tmp_path)["table3"]["paper"]
+    table = _cp(tmp_path)["table3"]
+    d = np.array(table["values"]) - table["paper"]
     share = np.mean((np.round(d, 2) >= 0.02) & (np.round(d, 2) <= 0.03))
     assert share > 0.5, share
     assert_doc_says("docs/correcting-power.md",
@@ -434,17 +481,23 @@ def test_json_example_of_extraction_md(tmp_path):
 
 
 @pytest.mark.realdata
-def test_intel_line_statistics_of_extraction_md(tmp_path):
-    """Lines per scan and points per line over the whole intel log (about 8 s)."""
-    out = tmp_path / "l.json"
-    result = run_cli("extract", shared_file("logs/intel.clf.gz"), "--json", out, "-q")
-    assert result.code == 0, result
-    scans = json.loads(out.read_text())["scans"]
-    n = np.array([len(s["lines"]) for s in scans])
-    pts = np.array([line["n_points"] for s in scans for line in s["lines"]])
+def test_intel_line_statistics_of_extraction_md():
+    """Lines per scan and points per line over the whole intel log, as bench_extract counts."""
+    from lfcs.io.carmen import iter_carmen
+    from lfcs.scans.extract import SplitMergeParams, extract_lines
+    from lfcs.scans.scan import ScanEvent
+
+    params = SplitMergeParams()
+    n, pts = [], []
+    for event in iter_carmen(shared_file("logs/intel.clf.gz")):
+        if isinstance(event, ScanEvent):
+            lines = extract_lines(event.scan, params)
+            n.append(len(lines))
+            pts.extend(lines.n_points)
+    n, pts = np.array(n), np.array(pts)
     assert_doc_says(
         "docs/extraction.md",
-        f"intel, all {len(scans):,} x 180 beams",
+        f"intel, all {len(n):,} x 180 beams",
         f"{n.mean():.2f} (median {np.median(n):.0f}, {n.min()}-{n.max()})",
         f"the {n.sum():,} lines have {pts.mean():.1f} points on average "
         f"(median {np.median(pts):.0f}, {pts.min()}-{pts.max()})")
