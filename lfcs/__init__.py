@@ -9,8 +9,14 @@ and at which laser height, the pose is observable.
 
 __version__ = "0.1.0"
 
-from lfcs.errors import (ConfigError, GeometryError, InputError, LfcsError, PluginError,
-                         UnknownComponentError)
+from lfcs.errors import (
+    ConfigError,
+    GeometryError,
+    InputError,
+    LfcsError,
+    PluginError,
+    UnknownComponentError,
+)
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.mapping.plan import Plan

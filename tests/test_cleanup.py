@@ -2,16 +2,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.mapping.cleanup import (
-    canonical_direction,
-    category_codes,
-    clean_plan,
-    merge_collinear,
-    near_pairs,
-    snap_endpoints,
-    vertex_ids,
-)
+from lfcs.mapping.cleanup import canonical_direction, clean_plan, merge_collinear
 from lfcs.mapping.plan import Plan
+from lfcs.mapping.topology import category_codes, near_pairs, snap_endpoints, vertex_ids
 
 
 def test_drops_zero_length_and_short_segments():
@@ -142,7 +135,7 @@ def test_category_codes_by_first_appearance():
 
 
 def test_category_codes_single_value_and_mixed():
-    from lfcs.mapping.cleanup import category_codes
+    from lfcs.mapping.topology import category_codes
 
     codes, k = category_codes(np.array(["auto"] * 4, dtype=object))
     assert codes.tolist() == [0, 0, 0, 0] and k == 1 and codes.dtype == np.int64

@@ -162,6 +162,8 @@ def test_real_plan_rows_of_maps_md(tmp_path, name, layers, label):
     assert row[4].startswith(f"{share} %")
     for rule, count in re.findall(r"(solid-boundary|parallel-pair|two-sided) (\d+)", row[4]):
         assert rules[rule] == count, (rule, row[4], err)
+    if name == "ceco-house" and layers is None:  # the audit reads the same plan without a config
+        assert_doc_says("docs/audit.md", f"has {int(lines):,} faces (its vegetation and hatches)")
 
 
 @pytest.mark.realdata
@@ -639,3 +641,63 @@ def test_synthetic_linemap_of_plugins_md():
     x0, y0, x1, y1 = synthetic_linemap().extents()
     assert (round(x1 - x0), round(y1 - y0)) == (10, 8)
     assert_doc_says("docs/plugins.md", "(a 10 m × 8 m room with a pillar)")
+
+
+def test_line_fit_consistency_figures_of_extraction_md():
+    """The simulation of tests/test_linefit.py (2,000 lines, seed 2024), its printed figures."""
+    from test_linefit import _simulate_lines
+
+    from lfcs.gating import chi2_interval
+    from lfcs.geometry import angle_diff
+    from lfcs.noise import PolarNoise
+    from lfcs.scans.linefit import fit_lines
+
+    n = 2000
+    pts, covs, offsets, truth = _simulate_lines(np.random.default_rng(2024), n, PolarNoise())
+    rho, alpha, cov = fit_lines(pts, covs, offsets)
+    err = np.column_stack([rho - truth[:, 0], angle_diff(alpha, truth[:, 1])])
+    nees = np.einsum("ni,nij,nj->n", err, np.linalg.inv(cov), err)
+    lo, hi = chi2_interval(0.95, 2 * n)
+    z = err / np.sqrt(np.stack([cov[:, 0, 0], cov[:, 1, 1]], 1))
+    means = [f"{m:.3f}".replace("-", "−") for m in z.mean(0)]
+    assert_doc_says("docs/extraction.md", "2,000 lines (seed 2024)",
+                    f"Mean NEES of `(rho, alpha)`: **{nees.mean():.3f}**",
+                    f"**[{lo / n:.3f}, {hi / n:.3f}]**",
+                    f"means {means[0]} (rho) and {means[1]} (alpha)",
+                    f"(3/√N = {3 / math.sqrt(n):.3f})",
+                    f"standard deviations {z.std(0)[0]:.3f} and {z.std(0)[1]:.3f}")
+
+
+def test_pipeline_nees_figures_of_localization_md():
+    """The Monte Carlo runs of tests/test_pipeline.py (M = 10), the measured mean and share."""
+    import test_pipeline as tp
+
+    from lfcs.gating import chi2_quantile
+    from lfcs.plugins import load_registries
+
+    registries, runs, nees = load_registries(), 10, []
+    for seed in range(runs):
+        rng, events, truth = tp.simulate(seed)
+        start = truth[0] + rng.multivariate_normal(np.zeros(3), tp.P0)
+        recs = list(tp.make_pipeline(registries).run(events, initial_pose=start,
+                                                     initial_cov=tp.P0))
+        err = tp.errors(recs, truth)
+        nees.append([e @ np.linalg.solve(r.cov, e) for e, r in zip(err, recs)])
+    eps = np.array(nees).mean(axis=0)[5:]
+    lo, hi = chi2_quantile(0.025, 3 * runs) / runs, chi2_quantile(0.975, 3 * runs) / runs
+    inside = np.mean((eps >= lo) & (eps <= hi))
+    assert_doc_says("docs/localization.md",
+                    f"(measured: mean ≈ {eps.mean():.1f}, {round(100 * inside)} % inside)")
+    assert np.allclose(np.sqrt(np.diag(tp.P0)), [0.3, 0.3, 0.1])
+    assert_doc_says("docs/localization.md", "from an initial error of ~0.3 m / 0.1 rad")
+
+
+def test_plugin_listing_of_plugins_md():
+    result = run_cli("plugins")
+    assert result.code == 0, result
+    printed = {" ".join(line.split()) for line in result.out.splitlines()}
+    text = (ROOT / "docs" / "plugins.md").read_text()
+    block = text.split("lfcs plugins\n```", 1)[1].split("```", 2)[1]
+    rows = [" ".join(line.split()) for line in block.strip().splitlines()]
+    builtin = [r for r in rows if "lfcs-ransac" not in r]  # the sample plugin is installed apart
+    assert builtin and set(builtin) == {r for r in printed if r and "lfcs-ransac" not in r}

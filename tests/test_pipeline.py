@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from lfcs.components import Component
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
 from lfcs.localization import simulate as sm
-from lfcs.components import Component
 from lfcs.localization.config import PipelineConfig, build_components
 from lfcs.localization.motion import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline, guarded_events

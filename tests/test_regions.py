@@ -8,13 +8,12 @@ from lfcs.mapping.regions import (
     SEEDED,
     SMALL,
     THIN,
-    candidate_pairs,
     classify_regions,
     locate_points,
     polygon_regions,
     region_sides,
-    split_segments,
 )
+from lfcs.mapping.topology import candidate_pairs, split_segments
 
 
 def test_split_segments_at_crossings_and_near_touches():
@@ -74,7 +73,7 @@ def test_locate_points_slab_search_and_tree_query_agree(monkeypatch):
 
 
 def test_region_sides_with_a_shared_vertex_table():
-    from lfcs.mapping.cleanup import vertex_ids
+    from lfcs.mapping.topology import vertex_ids
 
     room = np.array([[[0, 0], [4, 0]], [[4, 0], [4, 3]], [[4, 3], [0, 3]], [[0, 3], [0, 0]],
                      [[1, 1], [2, 1]], [[9, 9], [9, 8]]], float)

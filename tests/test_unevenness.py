@@ -10,13 +10,12 @@ from hypothesis.extra.numpy import arrays
 
 from lfcs.errors import GeometryError
 from lfcs.scans.scan import LaserScan
+from lfcs.scans.statistics import RunningStats, rank_heights
 from lfcs.scans.unevenness import (
     INDICATORS,
-    RunningStats,
     laser_scan_profile,
     polyline_chord,
     profile_deviation,
-    rank_heights,
     roughness_indicators,
     scan_indicators,
     unevenness,

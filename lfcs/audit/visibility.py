@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from lfcs.audit.sweep import merge_intervals, nearest_per_interval, sorted_events
 from lfcs.geometry import angle_diff, signed_distance
 from lfcs.linemap import LineMap
 
@@ -48,8 +49,6 @@ OCCLUSION = ("all", "front")
 
 _FACE_EPS = 1e-9     # metres: a cell this close to a face's line sees neither side
 _SPLIT_EPS = 1e-9    # segment parameter: splits closer to an end are ignored
-_FRONT_BIAS = 1e-9   # relative depth bias: a front face wins a tie with a back face
-_ANGLE_EPS = 1e-10   # radians: narrower elementary intervals are rounding slivers
 
 
 @dataclass(frozen=True)
@@ -269,86 +268,6 @@ def _angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bo
     return lo, lo + span, usable, front, rho_f
 
 
-def _sorted_events(lo, hi, usable):
-    """Slots (split at +-pi), sorted events and each slot's start/end rank."""
-    wrap = hi > np.pi
-    starts = np.concatenate([lo, np.full_like(lo, -np.pi)], axis=1)
-    ends = np.concatenate([np.minimum(hi, np.pi), hi - 2 * np.pi], axis=1)
-    valid = np.concatenate([usable, usable & wrap], axis=1)
-    starts = np.where(valid, starts, np.inf)
-    ends = np.where(valid, ends, np.inf)
-    events = np.concatenate([starts, ends], axis=1)
-    order = np.argsort(events, axis=1)
-    sorted_events = np.take_along_axis(events, order, axis=1)
-    rank = np.empty_like(order)
-    np.put_along_axis(rank, order, np.broadcast_to(np.arange(order.shape[1]), order.shape), axis=1)
-    n_slots = starts.shape[1]
-    count = np.where(valid, rank[:, n_slots:] - rank[:, :n_slots], 0).clip(min=0)
-    return sorted_events, rank[:, :n_slots], count
-
-
-def _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, alpha):
-    """Winner piece (column) of each (cell, elementary interval), -1 if none.
-
-    Pairs (elementary interval, covering piece) are enumerated flat; each
-    pair's depth is the distance along the interval's middle ray to the
-    piece's line; a scatter-min keeps the nearest.
-    """
-    n_cells, n_ev = sorted_events.shape
-    n_pieces = rho_f.shape[1]
-    left, right = sorted_events[:, :-1], sorted_events[:, 1:]
-    with np.errstate(invalid="ignore"):
-        width_ok = (right - left > _ANGLE_EPS) & np.isfinite(right)
-        mid = np.where(width_ok, 0.5 * (left + right), 0.0)
-    width_ok = np.concatenate([width_ok, np.zeros((n_cells, 1), bool)], axis=1).ravel()
-    mid = np.concatenate([mid, np.zeros((n_cells, 1))], axis=1).ravel()
-    cos_mid, sin_mid = np.cos(mid), np.sin(mid)
-    flat = count.ravel()
-    has = np.flatnonzero(flat)
-    flat = flat[has]
-    cell = has // count.shape[1]
-    column = cell * n_pieces + has % count.shape[1] % n_pieces
-    base = cell * n_ev + first_rank.ravel()[has] - (np.cumsum(flat) - flat)
-    group = np.arange(int(flat.sum())) + np.repeat(base, flat)
-    column = np.repeat(column, flat)
-    piece = column % n_pieces
-    scaled = (rho_f * np.where(front, 1.0, 1.0 + _FRONT_BIAS)).ravel()
-    with np.errstate(invalid="ignore", divide="ignore"):
-        depth = scaled[column] / (cos_mid[group] * np.cos(alpha)[piece]
-                                  + sin_mid[group] * np.sin(alpha)[piece])
-    ok = width_ok[group] & np.isfinite(depth)
-    group, piece, depth = group[ok], piece[ok], depth[ok]
-    nearest = np.full(n_cells * n_ev, np.inf)
-    np.minimum.at(nearest, group, depth)
-    winner = np.full(n_cells * n_ev, -1)
-    is_min = depth == nearest[group]
-    winner[group[is_min]] = piece[is_min]
-    return winner
-
-
-def _merge_intervals(cell, parent, left, right):
-    """Merge runs of contiguous intervals of one line; also across +-pi."""
-    if cell.size == 0:
-        return cell, parent, left, right, np.zeros(0, np.int64)
-    new = np.ones(cell.size, bool)
-    new[1:] = ((cell[1:] != cell[:-1]) | (parent[1:] != parent[:-1])
-               | (left[1:] - right[:-1] > _ANGLE_EPS))
-    first = np.flatnonzero(new)
-    last = np.r_[first[1:], cell.size] - 1
-    cell, parent, start, end = cell[first], parent[first], left[first], right[last]
-    if cell.size:
-        head = np.flatnonzero(np.r_[True, cell[1:] != cell[:-1]])
-        tail = np.r_[head[1:], cell.size] - 1
-        join = ((head != tail) & (start[head] <= -np.pi + _ANGLE_EPS)
-                & (end[tail] >= np.pi - _ANGLE_EPS)
-                & (parent[head] == parent[tail]))
-        end[tail[join]] = end[head[join]] + 2 * np.pi
-        keep = np.ones(cell.size, bool)
-        keep[head[join]] = False
-        return cell[keep], parent[keep], start[keep], end[keep], first[keep]
-    return cell, parent, start, end, first
-
-
 def block_portions(cells, pieces: Pieces, max_range: float, *,
                    occlusion: str = "all") -> VisiblePortions:
     """Visible portions from cells that share a candidate set of pieces.
@@ -376,15 +295,15 @@ def block_portions(cells, pieces: Pieces, max_range: float, *,
         return VisiblePortions.concatenate([])
     lo, hi, usable, front, rho_f = _angular_intervals(cells, pieces, max_range,
                                                       occlusion == "all")
-    sorted_events, first_rank, count = _sorted_events(lo, hi, usable)
-    winner = _nearest_per_interval(sorted_events, first_rank, count, rho_f, front, pieces.alpha)
+    edges, first_rank, count = sorted_events(lo, hi, usable)
+    winner = nearest_per_interval(edges, first_rank, count, rho_f, front, pieces.alpha)
     group = np.flatnonzero(winner >= 0)
-    n_ev = sorted_events.shape[1]
+    n_ev = edges.shape[1]
     cell, interval, piece = group // n_ev, group % n_ev, winner[group]
     seen = front[cell, piece]
     cell, interval, piece = cell[seen], interval[seen], piece[seen]
-    left, right = sorted_events[cell, interval], sorted_events[cell, interval + 1]
-    cell, parent, start, end, first = _merge_intervals(cell, pieces.parent[piece], left, right)
+    left, right = edges[cell, interval], edges[cell, interval + 1]
+    cell, parent, start, end, first = merge_intervals(cell, pieces.parent[piece], left, right)
     piece = piece[first]
     return VisiblePortions(cell, parent, start, end, rho_f[cell, piece], pieces.alpha[piece])
 

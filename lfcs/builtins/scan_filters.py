@@ -7,8 +7,14 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_scan_filters(registry):
-    from lfcs.scans.filters import (Deskew, DeskewParams, OutlierFilter, OutlierParams,
-                                    RangeGate, RangeGateParams)
+    from lfcs.scans.filters import (
+        Deskew,
+        DeskewParams,
+        OutlierFilter,
+        OutlierParams,
+        RangeGate,
+        RangeGateParams,
+    )
 
     registry.register("range-gate", RangeGate, params=RangeGateParams,
                       description="reject beams outside [min_range, max_range]")

@@ -67,7 +67,8 @@ def _scan_rows(path: Path, reader, options: dict, quiet: bool, chunk: int = 256)
 
 
 def _summary(rows):
-    from lfcs.scans.unevenness import INDICATORS, RunningStats
+    from lfcs.scans.statistics import RunningStats
+    from lfcs.scans.unevenness import INDICATORS
 
     stats = RunningStats(len(INDICATORS)).update(rows)
     var = stats.variance()
@@ -88,7 +89,8 @@ def _input_record(path, reader_name, height, times, rows, summary):
 
 def _comparison(records):
     """Ranking and Upsilon between inputs (only with two or more)."""
-    from lfcs.scans.unevenness import rank_heights, unevenness_ratio
+    from lfcs.scans.statistics import rank_heights
+    from lfcs.scans.unevenness import unevenness_ratio
 
     labels = [r["height"] if r["height"] is not None else r["path"] for r in records]
 

@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-__all__ = ["arc_points", "bulge_arcs", "chord_count", "batched_arc_points", "MAX_ARC_STEP",
+__all__ = ["arc_points", "bulge_arcs", "chord_count", "batched_arc_points", "ocs_matrix",
+           "max_scale", "quantize", "to_wcs", "MAX_ARC_STEP",
            "MAX_ARC_CHORDS"]
 
 #: Largest angle a chord of a flattened arc spans, radians (so a quarter arc
@@ -123,3 +124,29 @@ def bulge_arcs(points: np.ndarray, bulges: np.ndarray, tol: float) -> np.ndarray
         arc[-1] = p1
         out.append(arc[1:])
     return np.concatenate(out)
+
+
+def ocs_matrix(extrusion) -> np.ndarray | None:
+    """Rows ux, uy, uz of the OCS of ``extrusion`` (``None`` for +z)."""
+    ex = tuple(extrusion)
+    if abs(ex[0]) < 1e-12 and abs(ex[1]) < 1e-12 and ex[2] > 0:
+        return None
+    from ezdxf.math import OCS
+
+    ocs = OCS(extrusion)
+    return np.array([tuple(ocs.ux), tuple(ocs.uy), tuple(ocs.uz)])
+
+
+def max_scale(matrix: np.ndarray) -> float:
+    # the spectral norm (np.linalg.norm(m, 2)) straight from the singular values
+    return float(np.linalg.svd(matrix[:3, :3], compute_uv=False).max())
+
+
+def quantize(tol: float) -> float:
+    """Largest power of two not above ``tol`` (cache key, keeps the bound)."""
+    return 2.0 ** math.floor(math.log2(tol))
+
+
+def to_wcs(points: np.ndarray, extrusion) -> np.ndarray:
+    rows = ocs_matrix(extrusion)
+    return points if rows is None else points @ rows

@@ -18,7 +18,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lfcs.io.dxf_curves import arc_points, batched_arc_points, bulge_arcs, chord_count
+from lfcs.io.dxf_curves import (
+    arc_points,
+    batched_arc_points,
+    bulge_arcs,
+    chord_count,
+    max_scale,
+    ocs_matrix,
+    quantize,
+    to_wcs,
+)
 
 __all__ = ["Primitives", "BadEntity", "EntityWalker", "SUPPORTED"]
 
@@ -83,27 +92,6 @@ class Primitives:
 
     def __len__(self) -> int:
         return int(self.start.shape[0])
-
-
-def _ocs_matrix(extrusion) -> np.ndarray | None:
-    """Rows ux, uy, uz of the OCS of ``extrusion`` (``None`` for +z)."""
-    ex = tuple(extrusion)
-    if abs(ex[0]) < 1e-12 and abs(ex[1]) < 1e-12 and ex[2] > 0:
-        return None
-    from ezdxf.math import OCS
-
-    ocs = OCS(extrusion)
-    return np.array([tuple(ocs.ux), tuple(ocs.uy), tuple(ocs.uz)])
-
-
-def _max_scale(matrix: np.ndarray) -> float:
-    # the spectral norm (np.linalg.norm(m, 2)) straight from the singular values
-    return float(np.linalg.svd(matrix[:3, :3], compute_uv=False).max())
-
-
-def _quantize(tol: float) -> float:
-    """Largest power of two not above ``tol`` (cache key, keeps the bound)."""
-    return 2.0 ** math.floor(math.log2(tol))
 
 
 def _finite_scalars(handle: str, dxftype: str, *values: float) -> None:
@@ -218,11 +206,6 @@ class _Builder:
         return out
 
 
-def _to_wcs(points: np.ndarray, extrusion) -> np.ndarray:
-    rows = _ocs_matrix(extrusion)
-    return points if rows is None else points @ rows
-
-
 def _thickness(entity) -> tuple:
     # attributes set in the file live in the namespace's __dict__ (cheaper than dxf.get)
     thickness = vars(entity.dxf).get("thickness", 0.0) or 0.0
@@ -308,12 +291,12 @@ class EntityWalker:
         if radius <= 0:
             return
         start, sweep = math.radians(start_deg), math.radians(sweep_deg)
-        if _ocs_matrix(ns.extrusion) is None:  # batched in finish()
+        if ocs_matrix(ns.extrusion) is None:  # batched in finish()
             build.arc((*center, radius, start, sweep), chord_count(radius, sweep, tol),
                       _thickness(e), layer)
             return
         pts = arc_points(center, radius, start, sweep, tol)
-        build.polyline(_to_wcs(pts, ns.extrusion), _thickness(e), layer)
+        build.polyline(to_wcs(pts, ns.extrusion), _thickness(e), layer)
 
     def _arc(self, e, tol, build, layer):
         a0, a1 = e.dxf.start_angle, e.dxf.end_angle
@@ -336,7 +319,7 @@ class EntityWalker:
             pts = np.vstack([pts, pts[:1]])
             bulges = np.append(bulges, 0.0)
         verts = bulge_arcs(pts, bulges, tol) if np.any(bulges) else pts
-        build.polyline(_to_wcs(verts, e.dxf.extrusion), _thickness(e), layer)
+        build.polyline(to_wcs(verts, e.dxf.extrusion), _thickness(e), layer)
 
     def _polyline(self, e, tol, build, layer):
         if e.is_poly_face_mesh or e.is_polygon_mesh:
@@ -382,7 +365,7 @@ class EntityWalker:
             linear = matrix[:3, :3].tobytes()
             scale = self._scales.get(linear)
             if scale is None:
-                scale = self._scales[linear] = _max_scale(matrix)
+                scale = self._scales[linear] = max_scale(matrix)
             if scale == 0.0:
                 continue
             build.block(self.block_primitives(name, tol / scale, e.dxf.handle), matrix, layer)
@@ -391,7 +374,7 @@ class EntityWalker:
         """The cached segments of block ``name`` (block coordinates)."""
         if name in self._any_tol:
             return self._any_tol[name]
-        key = (name, _quantize(tol))
+        key = (name, quantize(tol))
         if key in self._cache:
             return self._cache[key]
         if name in self._active:

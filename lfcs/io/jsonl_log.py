@@ -35,8 +35,7 @@ from lfcs.io.atomic import atomic_write
 from lfcs.io.jsonfile import loads_json
 from lfcs.io.textfile import open_text
 from lfcs.registry import format_validation_error
-from lfcs.scans.scan import (LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent,
-                             TimeOrder)
+from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "JsonlReaderParams", "JsonlReader",
            "read_jsonl_log", "write_jsonl_log", "event_record"]

@@ -44,6 +44,7 @@ import numpy as np
 from numba import njit
 
 from lfcs.kernels.angles import wrap_angle
+from lfcs.kernels.beams import beam_points, continuity, drop_isolated, gate, seam
 
 __all__ = ["extract_kernel", "PARAM_FIELDS"]
 
@@ -51,49 +52,6 @@ __all__ = ["extract_kernel", "PARAM_FIELDS"]
 PARAM_FIELDS = ("lo", "hi", "gap", "gap_slope", "remove_isolated", "full_circle", "split",
                 "min_points", "min_length", "merge_gate", "sigma_range", "sigma_bearing",
                 "iterations", "split_sigmas")
-
-@njit(cache=True)
-def _gate(ranges, lo, hi):
-    beams = np.empty(ranges.shape[0], np.int64)
-    m = 0
-    for i in range(ranges.shape[0]):
-        r = ranges[i]
-        if r >= lo and r <= hi:  # False for NaN
-            beams[m] = i
-            m += 1
-    return beams[:m]
-
-
-@njit(cache=True)
-def _continuity(ranges, cos_t, sin_t, beams, gap, slope, wrap):
-    """``cont[j]``: points ``j`` and ``j+1`` (``m-1`` and ``0`` when ``wrap``) in one run."""
-    m, n = beams.shape[0], ranges.shape[0]
-    cont = np.zeros(m, np.bool_)
-    for j in range(m):
-        k = j + 1
-        if k == m:
-            if not wrap or m < 2:
-                break
-            k = 0
-        i0, i1 = beams[j], beams[k]
-        steps = i1 - i0 if k > j else i1 + n - i0
-        r0, r1 = ranges[i0], ranges[i1]
-        dx = r1 * cos_t[i1] - r0 * cos_t[i0]
-        dy = r1 * sin_t[i1] - r0 * sin_t[i0]
-        thr = gap + slope * steps * min(r0, r1)
-        cont[j] = dx * dx + dy * dy <= thr * thr
-    return cont
-
-
-@njit(cache=True)
-def _drop_isolated(beams, cont, wrap):
-    m = beams.shape[0]
-    keep = np.ones(m, np.bool_)
-    for j in range(m):
-        left = cont[j - 1] if (j > 0 or wrap) else False
-        keep[j] = left or cont[j]
-    return beams[keep]
-
 
 @njit(cache=True)
 def _farthest(px, py, a, b, from_point):
@@ -322,37 +280,6 @@ def _drop_short(px, py, la, lb, ls, rho, alpha, cov, K, min_length):
 
 
 @njit(cache=True)
-def _points(ranges, cos_t, sin_t, beams, sigma_range, sigma_bearing):
-    m = beams.shape[0]
-    px, py = np.empty(m), np.empty(m)
-    q11, q12, q22 = np.empty(m), np.empty(m), np.empty(m)
-    vd = sigma_range * sigma_range
-    for j in range(m):
-        i = beams[j]
-        r, c, s = ranges[i], cos_t[i], sin_t[i]
-        vt = (r * sigma_bearing) ** 2
-        px[j], py[j] = r * c, r * s
-        q11[j] = vd * c * c + vt * s * s  # Eq. 12
-        q22[j] = vd * s * s + vt * c * c
-        q12[j] = (vd - vt) * c * s
-    return px, py, q11, q12, q22
-
-
-@njit(cache=True)
-def _seam(beams, cont):
-    """Rotate a 360 deg scan's points to start after a break; ``circular`` if none."""
-    m = beams.shape[0]
-    if m < 2 or not cont[m - 1]:
-        cont[m - 1] = False
-        return beams, cont, False
-    for j in range(m):
-        if not cont[j]:
-            order = np.concatenate((np.arange(j + 1, m), np.arange(0, j + 1)))
-            return beams[order], cont[order], False
-    return beams, cont, True
-
-
-@njit(cache=True)
 def extract_kernel(ranges, cos_t, sin_t, params):
     """Split-and-merge of one scan; see the module docstring.
 
@@ -370,15 +297,15 @@ def extract_kernel(ranges, cos_t, sin_t, params):
         end_x, end_y`` (metres, radians).
     """
     wrap = params[5] > 0
-    beams = _gate(ranges, params[0], params[1])
-    cont = _continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
+    beams = gate(ranges, params[0], params[1])
+    cont = continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
     if params[4] > 0 and beams.shape[0] > 0:
-        beams = _drop_isolated(beams, cont, wrap)
-        cont = _continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
+        beams = drop_isolated(beams, cont, wrap)
+        cont = continuity(ranges, cos_t, sin_t, beams, params[2], params[3], wrap)
     circular = False
     if beams.shape[0] > 0:
-        beams, cont, circular = _seam(beams, cont) if wrap else (beams, cont, False)
-    px, py, q11, q12, q22 = _points(ranges, cos_t, sin_t, beams, params[10], params[11])
+        beams, cont, circular = seam(beams, cont) if wrap else (beams, cont, False)
+    px, py, q11, q12, q22 = beam_points(ranges, cos_t, sin_t, beams, params[10], params[11])
     min_points, iterations = int(params[7]), int(params[12])
     la, lb, ls = _split(px, py, q11, q12, q22, cont, circular and beams.shape[0] >= 2 * min_points,
                         params[6], params[13], min_points)

@@ -29,10 +29,10 @@ import numpy as np
 
 from lfcs.geometry import angle_diff, segment_lengths
 from lfcs.mapping.plan import Plan
+from lfcs.mapping.topology import category_codes, snap_endpoints
 
-__all__ = ["CleanupReport", "clean_plan", "snap_endpoints", "near_pairs", "vertex_ids",
-           "category_codes", "merge_collinear", "canonical_direction", "DEFAULT_SNAP",
-           "DEFAULT_MIN_LENGTH"]
+__all__ = ["CleanupReport", "clean_plan", "merge_collinear", "canonical_direction",
+           "DEFAULT_SNAP", "DEFAULT_MIN_LENGTH"]
 
 #: Default endpoint snapping distance, metres.
 DEFAULT_SNAP = 0.005
@@ -65,167 +65,7 @@ class CleanupReport:
     merged: int
 
 
-def _components(n, pairs_a, pairs_b):
-    """Connected-component labels (smallest member) of ``n`` nodes and edges."""
-    labels = np.arange(n)
-    if not len(pairs_a):
-        return labels
-    while True:  # min-label propagation with pointer jumping
-        new = labels.copy()
-        np.minimum.at(new, pairs_a, labels[pairs_b])
-        np.minimum.at(new, pairs_b, labels[pairs_a])
-        new = new[new]
-        if np.array_equal(new, labels):
-            return labels
-        labels = new
-
-
-def vertex_ids(points):
-    """Id per point, equal exactly when the coordinates are equal (one sort).
-
-    Parameters
-    ----------
-    points : ndarray, shape (P, 2)
-
-    Returns
-    -------
-    ids : ndarray of int, shape (P,)
-        Ids ``0 .. U-1`` in lexicographic order of the coordinates.
-    unique : ndarray, shape (U, 2)
-        The distinct points, ``unique[ids] == points``.
-    """
-    points = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
-    if not len(points):
-        return np.zeros(0, np.int64), np.zeros((0, 2))
-    # complex numbers sort by real, then imaginary part: a lexsort in one pass
-    order = np.argsort(points.view(np.complex128).ravel(), kind="stable")
-    ordered = points[order]
-    new = np.ones(len(points), bool)
-    new[1:] = (ordered[1:, 0] != ordered[:-1, 0]) | (ordered[1:, 1] != ordered[:-1, 1])
-    ids = np.empty(len(points), np.int64)
-    ids[order] = np.cumsum(new) - 1
-    return ids, ordered[new]
-
-
 # half of the 3 x 3 cell stencil: every pair of neighbouring cells once
-_STENCIL = ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1))
-
-
-def near_pairs(points, radius: float):
-    """Index pairs ``(i, j)``, ``i != j``, of points at most ``radius`` apart.
-
-    One hashed grid of cell ``radius`` (one sort): a pair lies in the same
-    or in neighbouring cells, found by binary search of the neighbour
-    cells' keys.  Each unordered pair is returned once.
-
-    Parameters
-    ----------
-    points : ndarray, shape (P, 2)
-        Metres.
-    radius : float
-        Largest Euclidean distance of a pair, metres (``> 0``).
-
-    Returns
-    -------
-    i, j : ndarray of int, shape (K,)
-    """
-    points = np.asarray(points, float).reshape(-1, 2)
-    n = len(points)
-    if n < 2:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    x, y = points[:, 0], points[:, 1]
-    x0, y0 = x.min(), y.min()
-    span = max(x.max() - x0, y.max() - y0)
-    cell = max(float(radius), float(span) / 2.0 ** 30)  # cell keys fit in int64
-    cx = np.floor((x - x0) / cell).astype(np.int64)
-    cy = np.floor((y - y0) / cell).astype(np.int64)
-    width = int(cy.max()) + 3  # room for the -1 .. +1 row offsets
-    key = cx * width + cy + 1
-    order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
-    pairs_i, pairs_j = [], []
-    for dx, dy in _STENCIL:  # positions in key order; sorted needles search fast
-        target = sorted_key + (dx * width + dy)
-        first = (np.arange(1, n + 1) if (dx, dy) == (0, 0)
-                 else np.searchsorted(sorted_key, target, "left"))
-        last = np.searchsorted(sorted_key, target, "right")
-        count = np.maximum(last - first, 0)
-        total = int(count.sum())
-        if not total:
-            continue
-        pairs_i.append(np.repeat(order, count))
-        start = np.repeat(first - (np.cumsum(count) - count), count)
-        pairs_j.append(order[start + np.arange(total)])
-    if not pairs_i:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    i, j = np.concatenate(pairs_i), np.concatenate(pairs_j)
-    near = (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 <= float(radius) ** 2
-    return i[near], j[near]
-
-
-def _share_half_shifted_cell(p, q, cell):
-    """Whether points ``p[k]`` and ``q[k]`` share a cell of one of the four
-    grids of cell ``cell`` shifted by half a cell in x and/or y."""
-    same = []
-    for k in (0, 1):  # the four grids are the products of the per-axis shifts
-        a, b = p[:, k] / cell, q[:, k] / cell
-        same.append((np.floor(a) == np.floor(b)) | (np.floor(a + 0.5) == np.floor(b + 0.5)))
-    return same[0] & same[1]
-
-
-def snap_endpoints(segments, tolerance: float, collapse=None):
-    """Move near-coincident endpoints to their cluster's mean.
-
-    Endpoints are clustered on four half-shifted grids of cell ``tolerance``:
-    two endpoints closer than ``tolerance / 2`` in x and y always join one
-    cluster, endpoints more than ``tolerance * sqrt(2)`` apart never do
-    directly (clusters chain).  Exactly equal endpoints are merged first
-    (one lexsort), the candidate pairs of distinct points come from one
-    hashed grid (:func:`near_pairs`) and are kept when they share a cell of
-    one of the four grids.  A cluster of one distinct point is left exactly
-    as drawn.
-
-    Parameters
-    ----------
-    segments : ndarray, shape (N, 2, 2)
-        Metres.
-    tolerance : float
-        Snapping distance, metres (``<= 0`` disables).
-    collapse : ndarray of bool, shape (N,), optional
-        Segments whose two endpoints are joined too (short segments collapse
-        to a point and their neighbours stay connected).
-
-    Returns
-    -------
-    snapped : ndarray, shape (N, 2, 2)
-    moved : int
-        Number of endpoints that moved.
-    """
-    pts = np.asarray(segments, float).reshape(-1, 2)
-    if tolerance <= 0 or len(pts) < 2:
-        return np.array(segments, float, copy=True), 0
-    ids, unique = vertex_ids(pts)
-    a, b = near_pairs(unique, tolerance * np.sqrt(2.0) * (1 + 1e-9))  # candidates
-    same = _share_half_shifted_cell(unique[a], unique[b], tolerance)
-    a, b = a[same], b[same]
-    if collapse is not None and np.any(collapse):
-        k = np.flatnonzero(collapse)
-        a, b = np.concatenate([a, ids[2 * k]]), np.concatenate([b, ids[2 * k + 1]])
-    if not len(a):
-        return pts.reshape(np.shape(segments)).copy(), 0
-    labels = _components(len(unique), a, b)
-    grouped = np.bincount(labels, minlength=len(unique)) > 1  # distinct points per cluster
-    labels = labels[ids]
-    counts = np.bincount(labels, minlength=len(unique))
-    mean = np.stack([np.bincount(labels, pts[:, k], minlength=len(unique)) for k in (0, 1)], 1)
-    mean /= np.maximum(counts, 1)[:, None]
-    snapped = pts.copy()
-    move = grouped[labels]
-    snapped[move] = mean[labels[move]]
-    moved = int(np.count_nonzero((snapped[:, 0] != pts[:, 0]) | (snapped[:, 1] != pts[:, 1])))
-    return snapped.reshape(np.shape(segments)), moved
-
-
 def canonical_direction(segments):
     """Line direction angle modulo pi and a flip flag per segment.
 
@@ -267,31 +107,6 @@ def _chain_clusters(keys, values, tol):
     if len(values) > 1:
         new[1:] = (np.diff(keys) != 0) | (np.diff(values) > tol)
     return np.cumsum(new) - 1
-
-
-def category_codes(values):
-    """Integer code per value, equal exactly when the values are equal.
-
-    A hash table over the values (no sort, no conversion of object arrays
-    to fixed-width strings).
-
-    Parameters
-    ----------
-    values : array_like, shape (N,)
-        Hashable values (layer names, face kinds, ...).
-
-    Returns
-    -------
-    codes : ndarray of int, shape (N,)
-        ``0 .. K-1`` in order of first appearance.
-    k : int
-        Number of distinct values.
-    """
-    items = np.asarray(values, dtype=object).ravel().tolist()
-    if items and items.count(items[0]) == len(items):  # one value (faces all "auto"): no table
-        return np.zeros(len(items), np.int64), 1
-    table = {v: k for k, v in enumerate(dict.fromkeys(items))}  # distinct, first-seen order
-    return np.fromiter(map(table.__getitem__, items), np.int64, len(items)), len(table)
 
 
 def _attribute_groups(plan: Plan, faces) -> np.ndarray:

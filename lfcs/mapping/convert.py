@@ -16,13 +16,7 @@ import numpy as np
 
 from lfcs.errors import InputError
 from lfcs.linemap import LineMap, label_array  # labels as str once per segment, not per face
-from lfcs.mapping.cleanup import (
-    DEFAULT_MIN_LENGTH,
-    DEFAULT_SNAP,
-    CleanupReport,
-    category_codes,
-    clean_plan,
-)
+from lfcs.mapping.cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, clean_plan
 from lfcs.mapping.map_covariance import face_covariances
 from lfcs.mapping.orientation import (
     DEFAULT_MAX_SOLID_AREA,
@@ -31,6 +25,7 @@ from lfcs.mapping.orientation import (
     orient_plan,
 )
 from lfcs.mapping.plan import Plan
+from lfcs.mapping.topology import category_codes
 
 __all__ = ["ConversionReport", "plan_to_linemap", "check_finite"]
 

@@ -46,19 +46,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lfcs.geometry import segment_lengths, segment_normals
-from lfcs.mapping.cleanup import category_codes, vertex_ids
 from lfcs.mapping.plan import Plan
 from lfcs.mapping.regions import (
     DEFAULT_MAX_SOLID_AREA,
     DEFAULT_MAX_WALL_THICKNESS,
-    candidate_pairs,
     classify_regions,
     polygon_regions,
     region_sides,
-    split_segments,
 )
 from lfcs.mapping.regions import FREE as _FREE
 from lfcs.mapping.regions import SEEDED as _SEEDED
+from lfcs.mapping.topology import candidate_pairs, category_codes, split_segments, vertex_ids
 
 __all__ = ["Faces", "OrientationReport", "RULES", "orient_plan", "height_bands",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA", "DEFAULT_MAX_PAIR_GAP"]

@@ -1,9 +1,8 @@
 """Regions of a plan's outlines: noding, polygonizing, locating points (pure).
 
-The geometric machinery of :mod:`lfcs.mapping.orientation`:
+The geometric machinery of :mod:`lfcs.mapping.orientation`, on pieces
+noded by :func:`lfcs.mapping.topology.split_segments`:
 
-* :func:`split_segments` splits segments where others cross or touch them
-  and makes the pieces' shared endpoints identical (exact noding);
 * :func:`polygon_regions` polygonizes exactly noded pieces (shapely) into the
   faces of the planar arrangement;
 * :func:`classify_regions` tells free regions from thin and small solids;
@@ -16,12 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfcs.mapping.cleanup import snap_endpoints, vertex_ids
+from lfcs.mapping.topology import vertex_ids
 
-__all__ = ["split_segments", "candidate_pairs", "SWEEP_CANDIDATES_PER_SEGMENT", "polygon_regions",
-           "classify_regions",
-           "region_sides",
-           "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
+__all__ = ["polygon_regions", "classify_regions", "region_sides", "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
 
 #: Default largest inscribed-circle diameter of a solid region, metres.
@@ -32,124 +28,6 @@ DEFAULT_MAX_SOLID_AREA = 1.5
 FREE, SEEDED, THIN, SMALL = 0, 1, 2, 3
 
 
-#: Most x-sweep candidates per segment before :func:`candidate_pairs` uses an STRtree.
-SWEEP_CANDIDATES_PER_SEGMENT = 128
-#: Candidate pairs tested at once by the sweep (bounded temporaries stay in cache).
-_SWEEP_CHUNK = 1 << 15
-
-
-def candidate_pairs(seg, tolerance):
-    """Index pairs (i != j) of segments whose bounding boxes, grown by
-    ``tolerance``, overlap (touching counts), both orders of each pair.
-
-    A sweep along x (boxes sorted by their left edge, each paired with the
-    boxes starting inside its x-range, then filtered on y); a shapely STRtree
-    when the sweep would test more than :data:`SWEEP_CANDIDATES_PER_SEGMENT`
-    boxes per segment.  Both give the same set of pairs (in another order).
-    """
-    lo = np.minimum(seg[:, 0], seg[:, 1]) - tolerance
-    hi = np.maximum(seg[:, 0], seg[:, 1]) + tolerance
-    n = len(seg)
-    if n < 2:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    order = np.argsort(lo[:, 0], kind="stable")
-    lo, hi = lo[order], hi[order]
-    first = np.arange(1, n + 1)
-    count = np.searchsorted(lo[:, 0], hi[:, 0], side="right") - first
-    total = np.cumsum(count)
-    if total[-1] > SWEEP_CANDIDATES_PER_SEGMENT * n:
-        return _tree_pairs(lo, hi, order)
-    lo_y, hi_y = np.ascontiguousarray(lo[:, 1]), np.ascontiguousarray(hi[:, 1])
-    cuts = np.searchsorted(total, np.arange(_SWEEP_CHUNK, total[-1], _SWEEP_CHUNK), side="right")
-    edges = np.unique(np.concatenate([[0], cuts, [n]]))
-    found_a, found_b = [], []
-    for r0, r1 in zip(edges[:-1].tolist(), edges[1:].tolist()):  # small temporaries: fast
-        c = count[r0:r1]
-        a = np.repeat(np.arange(r0, r1), c)
-        b = np.arange(len(a)) - np.repeat(np.cumsum(c) - c - first[r0:r1], c)
-        meet = lo_y[b] <= hi_y[a]
-        meet &= lo_y[a] <= hi_y[b]
-        found_a.append(a[meet])
-        found_b.append(b[meet])
-    a, b = order[np.concatenate(found_a)], order[np.concatenate(found_b)]
-    return np.concatenate([a, b]), np.concatenate([b, a])
-
-
-def _tree_pairs(lo, hi, order):
-    """:func:`candidate_pairs` of boxes ``lo``/``hi`` (rows of ``order``) by STRtree."""
-    import shapely
-
-    boxes = shapely.linestrings(np.stack([lo, hi], 1))  # a box's diagonal: its envelope
-    i, j = shapely.STRtree(boxes).query(boxes)
-    keep = i != j
-    return order[i[keep]], order[j[keep]]
-
-
-def split_segments(segments, tolerance: float = 0.005):
-    """Split segments where others cross or touch them (within ``tolerance``).
-
-    Parameters
-    ----------
-    segments : ndarray, shape (N, 2, 2)
-        Metres, non-degenerate.
-    tolerance : float
-        Distance within which an endpoint touching a segment splits it, metres.
-
-    Returns
-    -------
-    pieces : ndarray, shape (M, 2, 2)
-        In order of parent, then along it; endpoints closer than
-        ``tolerance`` are made identical, so the pieces are noded exactly.
-    parent : ndarray of int, shape (M,)
-    """
-    seg = np.asarray(segments, float).reshape(-1, 2, 2)
-    i, j = candidate_pairs(seg, tolerance)
-    i, j = i[i < j], j[i < j]  # each unordered pair once: a crossing cuts both
-    p, r = seg[i, 0], seg[i, 1] - seg[i, 0]
-    q, s = seg[j, 0], seg[j, 1] - seg[j, 0]
-    len_r, len_s = np.hypot(r[:, 0], r[:, 1]), np.hypot(s[:, 0], s[:, 1])
-    cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
-    qp = q - p
-    crossing = np.abs(cross) > 1e-9 * len_r * len_s
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / cross
-        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / cross
-        eps_j, eps_i = tolerance / len_s, tolerance / len_r
-    hit = crossing & (u >= -eps_j) & (u <= 1 + eps_j) & (t >= -eps_i) & (t <= 1 + eps_i)
-    cuts_seg, cuts_t = [i[hit], j[hit]], [t[hit], u[hit]]
-    for (a, base, d, n), ends in (((i, p, r, len_r), (q, q + s)), ((j, q, s, len_s), (p, p + r))):
-        for end in ends:  # endpoints of the pair's other segment lying on segment a
-            rel = end - base
-            along = (rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1]) / n ** 2
-            on = np.abs(rel[:, 0] * d[:, 1] - rel[:, 1] * d[:, 0]) / n <= tolerance
-            cuts_seg.append(a[on])
-            cuts_t.append(along[on])
-    pieces, parent = _cut(seg, np.concatenate(cuts_seg), np.concatenate(cuts_t), tolerance)
-    pieces, _ = snap_endpoints(pieces, 2 * tolerance)
-    keep = (pieces[:, 1, 0] != pieces[:, 0, 0]) | (pieces[:, 1, 1] != pieces[:, 0, 1])
-    return pieces[keep], parent[keep]
-
-
-def _cut(seg, cut_seg, cut_t, tolerance):
-    """Pieces between sorted cut parameters; cuts within ``tolerance`` of an
-    end or of the previous cut are dropped."""
-    n = len(seg)
-    length = np.hypot(*(seg[:, 1] - seg[:, 0]).T)
-    margin = tolerance / length[cut_seg]
-    inner = (cut_t > margin) & (cut_t < 1 - margin)
-    all_seg = np.concatenate([np.arange(n), np.arange(n), cut_seg[inner]])
-    all_t = np.concatenate([np.zeros(n), np.ones(n), cut_t[inner]])
-    order = np.lexsort((all_t, all_seg))
-    all_seg, all_t = all_seg[order], all_t[order]
-    gap = np.r_[np.inf, np.diff(all_t) * length[all_seg[1:]]]
-    new_seg = np.r_[True, all_seg[1:] != all_seg[:-1]]
-    keep = new_seg | (gap > tolerance) | (all_t == 1.0)
-    all_seg, all_t = all_seg[keep], all_t[keep]
-    piece = all_seg[1:] == all_seg[:-1]
-    lo, hi, parent = all_t[:-1][piece], all_t[1:][piece], all_seg[1:][piece]
-    d = seg[parent, 1] - seg[parent, 0]
-    pieces = np.stack([seg[parent, 0] + lo[:, None] * d, seg[parent, 0] + hi[:, None] * d], 1)
-    return pieces, parent
 
 
 def classify_regions(regions, seeds, *, max_wall_thickness=DEFAULT_MAX_WALL_THICKNESS,
@@ -352,7 +230,7 @@ def _ring_vertex_ids(pieces, a, b, vertices):
     """Vertex ids of piece ends ``p, q`` and ring-edge ends ``ea, eb``.
 
     With ``vertices = (ids (M, 2), unique (U, 2))`` (piece-end ids in a table
-    of distinct points sorted as by :func:`lfcs.mapping.cleanup.vertex_ids`) the ring
+    of distinct points sorted as by :func:`lfcs.mapping.topology.vertex_ids`) the ring
     points are looked up by binary search; ring points on no piece get ids
     of their own (``>= U``).
     """
@@ -376,7 +254,7 @@ def region_sides(pieces, regions, vertices=None):
     tells which side the region is on); a piece on no ring (a dangling line)
     lies inside one region, found by its midpoint.  ``vertices``, optional:
     ``(ids (M, 2), unique (U, 2))`` of the piece ends from
-    :func:`lfcs.mapping.cleanup.vertex_ids` (of these or of more points).
+    :func:`lfcs.mapping.topology.vertex_ids` (of these or of more points).
     """
     n = len(pieces)
     left, right = np.full(n, -1), np.full(n, -1)

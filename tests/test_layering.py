@@ -1,0 +1,122 @@
+"""The house rules a newcomer can check: layering, module and function sizes, the layout table.
+
+Run alone with ``python -m pytest tests/test_layering.py``.
+
+* The numeric core (the shared primitives at the top of :mod:`lfcs` and the
+  domain subpackages) never imports the CLI, the built-in plugins, the plugin
+  manager, pluggy, click or rich; it imports :mod:`lfcs.io` only where a file
+  is its input (:data:`CORE_IO_ALLOWED`).
+* :mod:`lfcs.io` never imports the CLI, the built-ins or pluggy.
+* No module over 400 lines; no function over 60 lines outside the compiled
+  kernels.
+* The README's layout table names every folder of the package and nothing
+  that does not exist.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "lfcs"
+
+CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models"}
+CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels"}
+FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs",
+                     "lfcs.facade", "pluggy", "click", "rich")
+FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs", "pluggy")
+#: core module -> the io modules it may import (a file is its input)
+CORE_IO_ALLOWED = {
+    "lfcs.mapping.layers": {"lfcs.io.jsonfile"},          # the layer config file
+    "lfcs.localization.config": {"lfcs.io.jsonfile"},     # the pipeline config file
+}
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 60
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(ROOT).with_suffix("")
+        parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+        yield ".".join(parts), path
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module an ``import`` anywhere in the file names (functions included)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
+    return names
+
+
+def _is_core(module: str) -> bool:
+    parts = module.split(".")
+    return len(parts) > 1 and (parts[1] in CORE_PACKAGES or
+                               (len(parts) == 2 and parts[1] in CORE_TOP))
+
+
+def _hits(imported: set[str], prefixes) -> list[str]:
+    return sorted(n for n in imported if any(n == p or n.startswith(p + ".") for p in prefixes))
+
+
+MODULES = list(_modules())
+
+
+@pytest.mark.parametrize("module, path", [m for m in MODULES if _is_core(m[0])],
+                         ids=lambda v: v if isinstance(v, str) else "")
+def test_core_never_imports_the_cli_plugins_or_pluggy(module, path):
+    imported = _imports(path)
+    assert _hits(imported, FORBIDDEN_IN_CORE) == [], module
+    io_used = {n.rsplit(".", 1)[0] if n.count(".") > 2 else n for n in _hits(imported, ["lfcs.io"])}
+    io_used = {n for n in io_used if n != "lfcs.io"}
+    assert io_used <= CORE_IO_ALLOWED.get(module, set()), module
+
+
+@pytest.mark.parametrize("module, path", [m for m in MODULES if m[0].startswith("lfcs.io")],
+                         ids=lambda v: v if isinstance(v, str) else "")
+def test_io_never_imports_the_cli_builtins_or_pluggy(module, path):
+    assert _hits(_imports(path), FORBIDDEN_IN_IO) == [], module
+
+
+def test_the_rule_catches_a_violation(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text("def f():\n    from lfcs.cli.options import CliState\n    import pluggy\n")
+    assert _hits(_imports(bad), FORBIDDEN_IN_CORE) == ["lfcs.cli.options",
+                                                      "lfcs.cli.options.CliState", "pluggy"]
+
+
+def test_no_module_is_over_400_lines():
+    long = {m: n for m, p in MODULES if (n := len(p.read_text().splitlines())) > MAX_MODULE_LINES}
+    assert long == {}
+
+
+def _long_functions(path: Path):
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            length = node.end_lineno - node.lineno + 1
+            if length > MAX_FUNCTION_LINES:
+                yield f"{node.name} ({length} lines)"
+
+
+def test_no_function_is_over_60_lines_outside_the_kernels():
+    long = {m: list(_long_functions(p)) for m, p in MODULES if not m.startswith("lfcs.kernels")}
+    assert {m: f for m, f in long.items() if f} == {}
+
+
+def test_readme_layout_table_matches_the_folders():
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    named = set(re.findall(r"^\| `([\w./-]+/)` \|", table, re.M))  # the first column
+    assert named, "no layout table"
+    for folder in named:
+        assert (ROOT / folder).is_dir(), f"README layout names {folder}, which does not exist"
+    packages = {f"lfcs/{p.parent.relative_to(PACKAGE)}/" for p in PACKAGE.glob("*/__init__.py")}
+    assert packages <= named, f"README layout misses {sorted(packages - named)}"
