@@ -701,3 +701,17 @@ def test_plugin_listing_of_plugins_md():
     rows = [" ".join(line.split()) for line in block.strip().splitlines()]
     builtin = [r for r in rows if "lfcs-ransac" not in r]  # the sample plugin is installed apart
     assert builtin and set(builtin) == {r for r in printed if r and "lfcs-ransac" not in r}
+
+
+@pytest.mark.realdata
+def test_hal9k_extent_note_of_dxf_import_md():
+    """The data README's 8.1 m includes text below the plan; the geometry spans 7.4 m."""
+    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.mapping.plan import PlanReadOptions
+
+    readme = " ".join(shared_file("README.md").read_text().split())
+    assert "23.8 x 8.1 m" in readme
+    plan = read_dxf_plan(shared_file("dxf/hal9k-hackerspace.dxf"), PlanReadOptions())
+    height = np.ptp(plan.segments[..., 1])
+    assert_doc_says("docs/dxf-import.md", "The data README's 8.1 m for hal9k",
+                    f"the geometry spans {height:.1f} m")
