@@ -73,7 +73,7 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
         data = load_json(path)  # parsed once: detection and reading
         if is_map_document(data):
             return map_from_data(data, path)
-    from lfcs.cli.convert import read_plan
+    from lfcs.cli.options import read_plan
     from lfcs.mapping.convert import plan_to_linemap
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
@@ -158,7 +158,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from pydantic import ValidationError
 
     from lfcs.audit import AuditOptions, SensorModel
-    from lfcs.cli.convert import parse_seed
+    from lfcs.cli.options import parse_seed
     from lfcs.registry import format_validation_error
 
     _check_outputs([json_path, png_path, geojson_path])

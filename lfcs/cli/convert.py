@@ -18,54 +18,14 @@ from lfcs.cli.options import (
     height_option,
     input_path,
     output_option,
-    progress_bar,
+    parse_seed,
     quiet_option,
+    read_plan,
     stderr_console,
 )
 from lfcs.errors import InputError
 
-__all__ = ["command", "parse_seed", "read_plan", "plan_reader"]
-
-
-def parse_seed(text: str):
-    """``"X,Y"`` (metres) -> ``(x, y)``, or :class:`InputError`."""
-    import math
-
-    parts = text.split(",")
-    try:
-        x, y = (float(p) for p in parts)
-    except ValueError:
-        raise InputError(None, f"--seed {text!r}: expected X,Y in metres, e.g. --seed 2.5,4") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise InputError(None, f"--seed {text!r}: coordinates must be finite")
-    return x, y
-
-
-def plan_reader(state: CliState, path: Path, name: str | None):
-    registry = state.registries.plan_readers
-    spec = registry.for_file(path, name, hint="choose one with --reader")
-    return registry.create(spec.name)
-
-
-def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
-              units=None, quiet=False):
-    """Read a plan with the registered reader (progress bar on stderr)."""
-    from lfcs.mapping.layers import read_layer_config
-    from lfcs.mapping.plan import PlanReadOptions
-
-    patterns = [p for item in layers for p in item.split(",") if p] or None
-    config = read_layer_config(layer_config) if layer_config is not None else None
-    reader_obj = plan_reader(state, path, reader)
-    with progress_bar(f"reading {path.name}", None, quiet=quiet) as advance:
-        seen = [0]
-
-        def progress(done, total=None):
-            advance(max(int(done) - seen[0], 0))
-            seen[0] = max(seen[0], int(done))
-
-        options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
-                                  progress=progress)
-        return reader_obj.read(path, options)
+__all__ = ["command"]
 
 
 def _counts_line(counts: dict, key: str) -> str:

@@ -57,7 +57,7 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
         cfg = read_layer_config(path)
         return f"layer config, {len(cfg.rules)} rule(s): " + ", ".join(
             r.pattern for r in cfg.rules) if cfg.rules else "layer config, defaults only"
-    from lfcs.cli.convert import plan_reader
+    from lfcs.cli.options import plan_reader
     from lfcs.mapping.plan import PlanReadOptions
 
     plan = plan_reader(state, path, "segments-json" if kind == "segments" else None).read(

@@ -5,7 +5,7 @@ Every ``@njit`` function of lfcs lives in this package, so that importing
 plugins``) never imports numba: the public modules (:mod:`lfcs.localization.ekf`,
 :mod:`lfcs.localization.matching`, :mod:`lfcs.localization.motion`, :mod:`lfcs.scans.extract`) import their
 kernel module on the first call that needs it.  This ``__init__`` imports
-nothing.
+only the standard library.
 
 Modules
 -------
@@ -22,13 +22,59 @@ motion
     ``predict_kernel``: odometry prediction behind
     :meth:`lfcs.localization.motion.DiffDriveModel.predict`.
 segmentation
-    ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`.
+    ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
+    (its beam preprocessing in ``beams``).
 
 Each kernel is tested against its numpy reference (``tests/test_ekf.py``,
 ``tests/test_matching.py``, ``tests/test_motion.py``, ``tests/test_extract.py``,
-``tests/test_kernels.py``).
+``tests/test_kernels.py``), and the same tests run once more with
+``NUMBA_DISABLE_JIT=1`` (``tests/test_kernels_pure.py``): as plain Python the
+kernels are bounds-checked and are the reference of the segmentation logic.
 
-Kernels are compiled with ``cache=True``.  numba's cache of a kernel is keyed
-on its own source file only: after editing :mod:`lfcs.kernels.angles`, delete
-``lfcs/kernels/__pycache__/*.nbi`` so the kernels that call it are recompiled.
+Kernels are compiled with ``cache=True``.  numba keys a kernel's cache on its
+own source file only, but a kernel inlines the kernels it calls (the angle
+wrap of :mod:`.angles` into every other); so this package keeps a digest of
+all its sources beside the cache (``__pycache__/lfcs-kernels.digest``) and,
+when a source changed, deletes the cached kernels before any is loaded
+(:func:`invalidate_stale_cache`).  It imports nothing but the standard library.
 """
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+__all__ = ["invalidate_stale_cache"]
+
+_DIGEST_NAME = "lfcs-kernels.digest"
+
+
+def invalidate_stale_cache(source_dir: Path, cache_dir: Path) -> bool:
+    """Delete numba's cached kernels in ``cache_dir`` if any ``*.py`` of ``source_dir``
+    changed since the digest written there; returns whether it deleted.
+
+    A cache directory that cannot be written is left alone (numba then
+    recompiles in memory or uses its own per-user cache).
+    """
+    digest = hashlib.sha256()
+    for source in sorted(source_dir.glob("*.py")):
+        digest.update(source.name.encode() + b"\0" + source.read_bytes())
+    stamp = cache_dir / _DIGEST_NAME
+    try:
+        if stamp.read_text() == digest.hexdigest():
+            return False
+    except OSError:
+        pass
+    try:
+        cache_dir.mkdir(exist_ok=True)
+        for cached in (*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")):
+            cached.unlink(missing_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:
+        return False
+    return True
+
+
+_HERE = Path(__file__).resolve().parent
+invalidate_stale_cache(_HERE, Path(os.environ.get("NUMBA_CACHE_DIR") or _HERE / "__pycache__"))

@@ -88,6 +88,8 @@ def _split(px, py, q11, q12, q22, cont, circular, thr, n_sigma, min_points):
     """
     m = px.shape[0]
     la, lb, ls = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
+    if m == 0:  # no point: no run (run_start below has room for m + 1 boundaries only)
+        return la, lb, ls
     sa, sb, ss = np.empty(m + 1, np.int64), np.empty(m + 1, np.int64), np.empty(m + 1, np.int64)
     run_start = np.empty(m + 1, np.int64)
     nrun = 0
