@@ -30,7 +30,7 @@ _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
 
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.localization.pipeline.ScanRecord` rows into ``path`` atomically.
+    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """
