@@ -163,6 +163,7 @@ def test_a_plugin_that_raises_is_named_without_traceback(sim, tmp_path, monkeypa
 
 
 @pytest.mark.realdata
+@pytest.mark.slow  # each reads and localizes a whole real log: 8-14 s wall, 10-32 s in the suite
 @pytest.mark.parametrize("log, scans, odometry", [
     ("logs/intel.clf.gz", 13631, 26915),
     ("logs/aces.clf.gz", 7374, 7375),

@@ -398,7 +398,7 @@ def test_formulation_rows_of_correcting_power_md(tmp_path, label, args):
 
 SAMPLINGS = [("5 × 5 × 7", 5, 7), ("11 × 11 × 7", 11, 7), ("21 × 21 × 7", 21, 7),
              ("21 × 21 × 13", 21, 13),
-             pytest.param("41 × 41 × 25", 41, 25, marks=pytest.mark.slow)]  # ~15 s
+             pytest.param("41 × 41 × 25", 41, 25, marks=pytest.mark.slow)]  # 9-22 s wall
 
 
 @pytest.mark.parametrize("label, samples, fractions", SAMPLINGS)
