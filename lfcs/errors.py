@@ -92,7 +92,8 @@ class PluginError(LfcsError):
 
     def __init__(self, plugin: str, problem: str):
         self.plugin = plugin
-        super().__init__(f"plugin {plugin!r}: {' '.join(str(problem).split())}")
+        self.problem = " ".join(str(problem).split())
+        super().__init__(f"plugin {plugin!r}: {self.problem}")
 
 
 class GeometryError(LfcsError, ValueError):

@@ -1,9 +1,14 @@
 """Hook specifications: every extension point of lfcs, in one module.
 
 Each hook receives a :class:`~lfcs.registry.Registry` (or the CLI group) and
-registers components into it; the built-in components in ``lfcs.builtins``
-use exactly these hooks, found through the ``lfcs`` entry-point group like
-any third-party plugin.  Component contracts are in :mod:`lfcs.components`.
+registers components into it; the built-in plugins in :mod:`lfcs.builtins`
+implement exactly these hooks (registered on the manager directly, as pytest
+registers its own), third-party ones are found through the ``lfcs``
+entry-point group.  Component contracts are in :mod:`lfcs.components`.
+
+A plugin module (or object) may declare the plugin API it was written for as
+``lfcs_plugin_api = 1``; one asking for a newer API than :data:`PLUGIN_API`
+is skipped with a one-line reason instead of failing mid-run.
 
 Example
 -------
@@ -17,9 +22,13 @@ from __future__ import annotations
 
 import pluggy
 
-__all__ = ["PROJECT", "hookspec", "hookimpl"]
+__all__ = ["PROJECT", "PLUGIN_API", "hookspec", "hookimpl"]
 
 PROJECT = "lfcs"
+
+#: The plugin API this lfcs provides (hook names and signatures, component
+#: Protocols, registry calls); raised when any of them changes incompatibly.
+PLUGIN_API = 1
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)
 

@@ -6,7 +6,7 @@ import json
 import textwrap
 
 import pytest
-from conftest import assert_user_error, run_cli
+from conftest import ROOT, assert_user_error, run_cli
 
 from lfcs.errors import PluginError
 from lfcs.hookspecs import hookimpl
@@ -75,21 +75,67 @@ class RaisingPlugin:
         raise RuntimeError("cannot find my model file")
 
 
-def test_duplicate_names_are_an_error_naming_both():
+def test_a_collision_is_an_error_only_when_the_name_is_used():
     pm = get_plugin_manager()
     pm.register(DuplicateFilter(), name="my-filters")
-    with pytest.raises(PluginError, match="scan filter 'range-gate' is already registered by") as info:
-        load_registries(pm)
-    assert {info.value.plugin, str(info.value).rsplit(" ", 1)[-1].strip("'")} == \
-        {"my-filters", "lfcs-scan-filters"}
+    regs = load_registries(pm)                      # loading is fine
+    assert regs.scan_filters.create("outlier") is not None
+    with pytest.raises(PluginError, match=r"plugin 'my-filters': scan filter 'range-gate' is "
+                                          r"also registered by 'lfcs-scan-filters'; block one "
+                                          r"\(--block my-filters:range-gate"):
+        regs.scan_filters.create("range-gate")
+    # blocking one of the two components resolves it
+    fixed = load_registries(get_plugin_manager(block=("DuplicateFilter:range-gate",),
+                                               extra_plugins=[DuplicateFilter()]))
+    assert fixed.scan_filters.get("range-gate").plugin == "lfcs-scan-filters"
 
 
-def test_plugin_raising_at_registration_is_named():
+class OverridingFilter:
+    @hookimpl
+    def lfcs_register_scan_filters(self, registry):
+        from lfcs.scans.filters import RangeGate, RangeGateParams
+
+        registry.register("range-gate", RangeGate, params=RangeGateParams, override=True)
+
+
+def test_a_plugin_may_override_a_builtin_explicitly():
+    regs = load_registries(get_plugin_manager(extra_plugins=[OverridingFilter()]))
+    assert regs.scan_filters.get("range-gate").plugin == "OverridingFilter"
+
+
+def test_a_plugin_raising_at_registration_is_skipped_and_named():
     pm = get_plugin_manager()
     pm.register(RaisingPlugin(), name="raiser")
-    with pytest.raises(PluginError, match=r"plugin 'raiser': lfcs_register_extractors raised "
-                                          r"RuntimeError\('cannot find my model file'\)"):
-        load_registries(pm)
+    regs = load_registries(pm)
+    assert regs.broken == {"raiser": "lfcs_register_extractors raised RuntimeError: "
+                                     "cannot find my model file"}
+    assert regs.extractors.names() == ["split-and-merge"]
+
+
+class WrongShape:
+    @hookimpl
+    def lfcs_register_extractors(self, registry):
+        class NoExtract:
+            def __init__(self, params):
+                pass
+
+        registry.register("lazy", NoExtract)
+
+
+def test_a_wrong_shaped_component_is_caught_at_registration():
+    regs = load_registries(get_plugin_manager(extra_plugins=[WrongShape()]))
+    (name, reason), = regs.broken.items()
+    assert "extractor 'lazy': NoExtract lacks extract() of the LineExtractor protocol" in reason
+    assert "lazy" not in regs.extractors
+
+
+class Future:
+    lfcs_plugin_api = 99
+
+
+def test_a_plugin_requiring_a_newer_api_is_refused_in_one_line():
+    with pytest.raises(PluginError, match=r"requires lfcs plugin API 99, this lfcs 0.1.0 has 1"):
+        get_plugin_manager(extra_plugins=[Future()])
 
 
 def test_unknown_component_lists_available():
@@ -151,29 +197,106 @@ def test_cli_third_party_plugin_listed_with_its_distribution(tmp_path):
     assert "lfcs-median 2.1.0" in line and "scan filters: median3" in line
 
 
-def test_cli_plugin_raising_at_import_is_named(tmp_path):
-    env = fake_distribution(tmp_path, "lfcs-broken", "raise ImportError('needs libfoo')\n")
-    assert_user_error(run_cli("plugins", env=env), "plugin 'broken'", "needs libfoo")
-    # blocking it by name gets lfcs working again, and it is shown as blocked
-    result = run_cli("plugins", env={**env, BLOCK_ENV: "broken"})
-    assert result.code == 0, result
-    line = next(l for l in result.out.splitlines() if l.startswith("broken "))
-    assert "lfcs-broken 9.9" in line and line.endswith("blocked")
-
-
-@pytest.mark.parametrize("name, hook, argument, error, probe", [
-    ("raiser", "lfcs_register_matchers", "registry", 'KeyError("no such index")', "plugins"),
-    ("badcli", "lfcs_register_commands", "cli", 'ValueError("bad command")', "--help"),
-])
-def test_cli_plugin_raising_in_a_hook_is_named(tmp_path, name, hook, argument, error, probe):
-    env = fake_distribution(tmp_path, f"lfcs-{name}", f"""
+BROKEN_PLUGINS = {
+    "import": "raise ImportError('needs libfoo')\n",
+    "hook": """
         from lfcs.hookspecs import hookimpl
 
         @hookimpl
-        def {hook}({argument}):
-            raise {error}
-        """)
-    assert_user_error(run_cli(probe, env=env), f"plugin '{name}'", hook, f"--block {name}")
-    result = run_cli("--block", name, "plugins", env=env)  # the hint works
-    assert result.code == 0, result
-    assert next(l for l in result.out.splitlines() if l.startswith(f"{name} ")).endswith("blocked")
+        def lfcs_register_matchers(registry):
+            raise KeyError("no such index")
+        """,
+    "commands": """
+        from lfcs.hookspecs import hookimpl
+
+        @hookimpl
+        def lfcs_register_commands(cli):
+            raise ValueError("bad command")
+        """,
+    "collision": """
+        from lfcs.hookspecs import hookimpl
+
+        @hookimpl
+        def lfcs_register_scan_filters(registry):
+            from lfcs.scans.filters import RangeGate, RangeGateParams
+            registry.register("range-gate", RangeGate, params=RangeGateParams)
+        """,
+    "shape": """
+        from lfcs.hookspecs import hookimpl
+
+        class NoPredict:
+            def __init__(self, params):
+                pass
+
+        @hookimpl
+        def lfcs_register_motion_models(registry):
+            registry.register("teleport", NoPredict)
+        """,
+    "api": "lfcs_plugin_api = 2\n",
+}
+BROKEN_REASONS = {
+    "import": "failed to load: ImportError: needs libfoo",
+    "hook": "lfcs_register_matchers raised KeyError: 'no such index'",
+    "commands": "lfcs_register_commands raised ValueError: bad command",
+    "shape": "motion model 'teleport': NoPredict lacks predict() of the MotionModel protocol",
+    "api": "requires lfcs plugin API 2, this lfcs 0.1.0 has 1",
+}
+
+
+@pytest.mark.parametrize("case", sorted(BROKEN_PLUGINS))
+def test_cli_keeps_working_beside_a_broken_plugin(tmp_path, case):
+    env = fake_distribution(tmp_path / "site", f"lfcs-{case}", BROKEN_PLUGINS[case])
+    plan = ROOT / "maps" / "office-segments.json"
+    for args in (["--help"], ["--version"], ["validate", plan],
+                 ["convert", plan, "-o", tmp_path / "m.json"]):
+        result = run_cli(*args, env=env)
+        assert result.code == 0, (args, result)
+        assert "Traceback" not in result.err
+        if case in BROKEN_REASONS and args[0] in ("validate", "convert"):
+            assert f"lfcs: warning: plugin '{case}' skipped: {BROKEN_REASONS[case]} " \
+                   f"(block it with --block {case})" in result.err, result
+    listing = run_cli("plugins", env=env)
+    assert listing.code == 0, listing
+    row = next(line for line in listing.out.splitlines() if line.startswith(f"{case} "))
+    if case in BROKEN_REASONS:
+        assert row.endswith(f"broken: {BROKEN_REASONS[case]}") and f"lfcs-{case} 9.9" in row
+    assert "lfcs-scan-filters" in listing.out  # the healthy ones are listed
+    blocked = run_cli("--block", case, "plugins", env=env)
+    assert blocked.code == 0 and "warning" not in blocked.err, blocked
+
+
+def test_a_collision_with_a_builtin_fails_only_a_run_that_uses_it(tmp_path):
+    env = fake_distribution(tmp_path / "site", "lfcs-collision", BROKEN_PLUGINS["collision"])
+    conv = run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",
+                   ROOT / "maps" / "office-layers.toml", "-o", tmp_path / "map.json", env=env)
+    assert conv.code == 0, conv
+    log = ROOT / "maps" / "office-walk.jsonl.gz"
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text("filters = []\n")
+    ok = run_cli("run", "--map", tmp_path / "map.json", "--log", log, "--config", cfg,
+                 "--out", tmp_path / "a.csv", "-q", env=env)
+    assert ok.code == 0, ok
+    used = run_cli("run", "--map", tmp_path / "map.json", "--log", log, "--out",
+                   tmp_path / "b.csv", "-q", env=env)
+    assert_user_error(used, "plugin 'collision': scan filter 'range-gate' is also registered "
+                            "by 'lfcs-scan-filters'", "--block collision:range-gate")
+    fixed = run_cli("run", "--map", tmp_path / "map.json", "--log", log, "--out",
+                    tmp_path / "c.csv", "-q", "--block", "collision:range-gate", env=env)
+    assert fixed.code == 0, fixed
+
+
+def test_block_warns_about_names_that_match_nothing():
+    result = run_cli("--block", "people", "plugins")
+    assert result.code == 0
+    assert "lfcs: warning: --block people: no plugin of that name" in result.err
+    assert "a component is blocked as PLUGIN:COMPONENT" in result.err
+
+
+def test_traceback_on_request(tmp_path):
+    missing = tmp_path / "none.json"
+    plain = run_cli("validate", missing)
+    assert_user_error(plain, str(missing))
+    deep = run_cli("--traceback", "validate", missing)
+    assert deep.code == 2 and "Traceback" in deep.err and deep.err.rstrip().endswith(
+        plain.err.strip())
+    assert "Traceback" in run_cli("validate", missing, env={"LFCS_DEBUG": "1"}).err

@@ -96,7 +96,7 @@ def test_candidate_pairs_known_answer_touching_boxes_count():
 
 
 def test_candidate_pairs_sweep_equals_strtree(monkeypatch):
-    import lfcs.mapping.regions as regions
+    import lfcs.mapping.topology as regions
 
     rng = np.random.default_rng(7)
     monkeypatch.setattr(regions, "_SWEEP_CHUNK", 97)  # many chunks, some rows alone in one

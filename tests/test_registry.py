@@ -34,13 +34,21 @@ def test_unknown_name_lists_available_and_suggests():
     assert "cfg.toml" in msg and "ransac, split-and-merge" in msg and "did you mean 'split-and-merge'" in msg
 
 
-def test_duplicate_registration_is_plugin_error():
+def test_a_name_registered_twice_is_an_error_when_used():
     reg = Registry("matcher")
     reg.current_plugin = "a"
     reg.register("nn", make)
+    reg.register("other", make)
     reg.current_plugin = "b"
-    with pytest.raises(PluginError, match="already registered by 'a'"):
-        reg.register("nn", make)
+    reg.register("nn", make)                       # recorded, not fatal
+    assert reg.get("other").plugin == "a"
+    with pytest.raises(PluginError, match="plugin 'b': matcher 'nn' is also registered by 'a'"):
+        reg.get("nn")
+    reg.register("nn", make, override=True)        # an explicit override settles it
+    assert reg.get("nn").plugin == "b"
+    reg.current_plugin = "a"
+    with pytest.raises(PluginError, match="matcher 'other' is registered twice"):
+        reg.register("other", make)                # the same plugin twice is a bug
 
 
 def test_factory_failure_names_plugin():

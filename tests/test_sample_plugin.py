@@ -70,7 +70,8 @@ def test_installed_plugin_is_listed_with_its_distribution(venv_python):
     assert result.returncode == 0, result.stderr
     rows = {r["plugin"]: r for r in json.loads(result.stdout)}
     assert rows["ransac"] == {"plugin": "ransac", "distribution": "lfcs-ransac 0.1.0",
-                              "blocked": False, "provides": {"extractors": ["ransac"]}}
+                              "blocked": False, "broken": None,
+                              "provides": {"extractors": ["ransac"]}}
     table = _run(venv_python, "-m", "lfcs.cli.main", "plugins")
     line = next(l for l in table.stdout.splitlines() if l.startswith("ransac "))
     assert "lfcs-ransac 0.1.0" in line and "extractors: ransac" in line

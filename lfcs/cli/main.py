@@ -2,31 +2,82 @@
 
 The built-in commands (one module each in :mod:`lfcs.cli`, listed in
 :data:`COMMAND_MODULES`) are added directly, so they exist whatever is
-blocked; plugins add theirs through the ``lfcs_register_commands`` hook, with
-a fresh plugin manager per call.  User errors (:class:`~lfcs.errors.LfcsError`)
-print one line and exit 2.
+blocked or broken; plugins add theirs through the ``lfcs_register_commands``
+hook, with a fresh plugin manager per call.  A broken plugin is skipped with
+one warning line.  User errors (:class:`~lfcs.errors.LfcsError`) print one
+line and exit 2 (``--traceback`` or ``LFCS_DEBUG=1``: the traceback first).
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import sys
+import traceback
 
 import click
 
 from lfcs import __version__
 from lfcs.cli.options import CliState
-from lfcs.errors import LfcsError, PluginError
+from lfcs.errors import LfcsError
 
 __all__ = ["COMMAND_MODULES", "build_cli", "main"]
 
 #: Modules of :mod:`lfcs.cli` that define a built-in ``command``.
-COMMAND_MODULES = ("schema", "extract", "unevenness", "paper", "plugins", "convert", "render",
-                   "validate", "export_grid", "run", "audit")
+COMMAND_MODULES = ("schema", "extract", "unevenness", "paper", "plugins", "plugin", "convert",
+                   "render", "validate", "export_grid", "run", "audit")
+
+
+def _warn(message: str) -> None:
+    click.echo(f"lfcs: warning: {message}", err=True)
+
+
+def _block_option(command: click.Command) -> None:
+    """Give ``command`` (and the subcommands of a group) a ``--block`` option.
+
+    The values are read from the whole argument list before the CLI is built
+    (:func:`_pre_parse`); the option only makes the word legal everywhere.
+    """
+    if not any("--block" in getattr(param, "opts", ()) for param in command.params):
+        command.params.append(click.Option(
+            ["--block"], multiple=True, metavar="NAME", expose_value=False,
+            help="Do not load this plugin, or PLUGIN:COMPONENT (repeatable; also "
+                 "LFCS_BLOCK_PLUGINS=a,b)."))
+    for sub in getattr(command, "commands", {}).values():
+        _block_option(sub)
+
+
+def _plugin_commands(pm, cli) -> None:
+    """Each plugin's commands; a hook that raises marks the plugin broken, the rest stay."""
+    for impl in reversed(pm.hook.lfcs_register_commands.get_hookimpls()):
+        scratch = click.Group("scratch")
+        try:
+            impl.function(cli=scratch)
+        except Exception as exc:
+            pm.broken[impl.plugin_name] = (f"lfcs_register_commands raised "
+                                           f"{type(exc).__name__}: {exc}")
+            continue
+        for command in scratch.commands.values():
+            cli.add_command(command)
+
+
+def _check_blocks(pm, block) -> None:
+    """Warn about ``--block`` names that match no plugin."""
+    from lfcs.plugins import split_blocks
+
+    known = set(pm.distributions) | {n for n, plugin in pm.list_name_plugin() if plugin is not None}
+    names, pairs = split_blocks(block)
+    for name in names:
+        if name not in known:
+            _warn(f"--block {name}: no plugin of that name (plugins: "
+                  f"{', '.join(sorted(known))}; a component is blocked as PLUGIN:COMPONENT)")
+    for plugin, component in sorted(pairs):
+        if plugin not in known:
+            _warn(f"--block {plugin}:{component}: no plugin {plugin!r}")
 
 
 def build_cli(block=()) -> click.Group:
-    """The root group with every plugin's commands registered."""
+    """The root group with the built-in commands and every plugin's commands."""
     from lfcs.plugins import get_plugin_manager
 
     pm = get_plugin_manager(block=block)
@@ -34,44 +85,50 @@ def build_cli(block=()) -> click.Group:
     @click.group(context_settings={"help_option_names": ["-h", "--help"]})
     @click.version_option(__version__, prog_name="lfcs")
     @click.option("--block", "blocked", multiple=True, metavar="NAME",
-                  help="Do not load this plugin's components (repeatable; also "
-                       "LFCS_BLOCK_PLUGINS=a,b).")
+                  help="Do not load this plugin, or PLUGIN:COMPONENT (repeatable, on any "
+                       "command; also LFCS_BLOCK_PLUGINS=a,b).")
+    @click.option("--traceback", is_flag=True,
+                  help="On an error, print the full traceback too (also LFCS_DEBUG=1).")
     @click.pass_context
-    def cli(ctx, blocked):
+    def cli(ctx, blocked, traceback):
         """lfcs: floor plans to oriented line maps, EKF line localization and
         observability audits for robots with a 2D laser (LFCS)."""
-        extra = set(blocked) - set(block)  # main() already built pm without them
-        ctx.obj = CliState(get_plugin_manager(block=(*block, *extra)) if extra else pm)
+        listing = ctx.invoked_subcommand == "plugins"
+        ctx.obj = CliState(pm, warn=None if listing else _warn)
+        _check_blocks(pm, block)
+        if not listing:
+            for name, reason in sorted(pm.broken.items()):
+                _warn(f"plugin {name!r} skipped: {reason} (block it with --block {name})")
 
     for name in COMMAND_MODULES:
         cli.add_command(importlib.import_module(f"lfcs.cli.{name}").command)
-    for impl in reversed(pm.hook.lfcs_register_commands.get_hookimpls()):
-        try:
-            impl.function(cli=cli)
-        except Exception as exc:  # name the plugin, no traceback
-            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r} "
-                                                f"(block it with --block {impl.plugin_name})") from exc
+    _plugin_commands(pm, cli)
+    for command in cli.commands.values():
+        _block_option(command)
     return cli
 
 
-def _root_blocks(args) -> list[str]:
-    """The ``--block NAME`` values given before the command (they also drop its commands)."""
-    names, i = [], 0
-    while i < len(args) and args[i].startswith("-"):
+def _pre_parse(args) -> tuple[list[str], bool]:
+    """Every ``--block NAME`` (anywhere before ``--``) and whether to show tracebacks."""
+    names, debug, i = [], os.environ.get("LFCS_DEBUG", "") not in ("", "0"), 0
+    while i < len(args) and args[i] != "--":
         if args[i] == "--block" and i + 1 < len(args):
             names.append(args[i + 1])
             i += 1
         elif args[i].startswith("--block="):
             names.append(args[i].partition("=")[2])
+        elif args[i] == "--traceback":
+            debug = True
         i += 1
-    return names
+    return names, debug
 
 
 def main(argv=None) -> None:
     """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    block, debug = _pre_parse(args)
     try:
-        args = sys.argv[1:] if argv is None else list(argv)
-        cli = build_cli(block=_root_blocks(args))
+        cli = build_cli(block=block)
         code = cli.main(args=args, prog_name="lfcs", standalone_mode=False)
     except click.exceptions.Exit as exc:
         code = exc.exit_code
@@ -82,6 +139,8 @@ def main(argv=None) -> None:
         click.echo("lfcs: aborted", err=True)
         code = 130
     except LfcsError as exc:
+        if debug:
+            traceback.print_exception(exc)
         click.echo(f"lfcs: error: {exc}", err=True)
         code = exc.exit_code
     except KeyboardInterrupt:

@@ -15,10 +15,15 @@ __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_op
 
 
 class CliState:
-    """Per-invocation state: the plugin manager and, lazily, the registries."""
+    """Per-invocation state: the plugin manager and, lazily, the registries.
 
-    def __init__(self, pm):
+    ``warn(message)`` is told about plugins skipped while the registries load
+    (``None``: say nothing, as ``lfcs plugins`` lists them itself).
+    """
+
+    def __init__(self, pm, warn=None):
         self.pm = pm
+        self.warn = warn
         self._registries = None
 
     @property
@@ -28,7 +33,17 @@ class CliState:
             from lfcs.plugins import load_registries
 
             self._registries = load_registries(self.pm)
+            if self.warn is not None:
+                self._warn_about(self._registries)
         return self._registries
+
+    def _warn_about(self, regs) -> None:
+        for name, reason in sorted(regs.broken.items()):
+            self.warn(f"plugin {name!r} skipped: {reason} (block it with --block {name})")
+        seen = set().union(*(registry.blocked_seen for _, registry in regs.items()))
+        for plugin, component in sorted(set(self.pm.blocked_components) - seen):
+            self.warn(f"--block {plugin}:{component}: plugin {plugin!r} registers no "
+                      f"component {component!r}")
 
 
 def input_path(name: str = "path", **kwargs):

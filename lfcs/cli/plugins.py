@@ -7,12 +7,10 @@ NAME``, or ``LFCS_BLOCK_PLUGINS=a,b``) are listed and marked blocked.
 
 from __future__ import annotations
 
-import importlib.metadata
 import json
 
 import click
 
-from lfcs.errors import PluginError
 
 __all__ = ["command", "plugin_table", "component_details"]
 
@@ -22,17 +20,7 @@ KINDS = (("plan_readers", "plan readers"), ("log_readers", "log readers"),
          ("matchers", "matchers"), ("gates", "gates"), ("motion_models", "motion models"))
 
 
-def _entry_point_dists() -> dict[str, str]:
-    """Entry-point name -> ``"distribution version"`` for the ``lfcs`` group."""
-    out = {}
-    for dist in importlib.metadata.distributions():
-        for ep in dist.entry_points:
-            if ep.group == "lfcs" and ep.name not in out:
-                out[ep.name] = f"{dist.metadata['Name']} {dist.version}"
-    return out
-
-
-def _commands_by_plugin(pm) -> dict[str, list[str]]:
+def _commands_by_plugin(pm, broken: dict) -> dict[str, list[str]]:
     """Plugin name -> names of the CLI commands its hook adds (on a scratch group)."""
     out = {}
     for impl in pm.hook.lfcs_register_commands.get_hookimpls():
@@ -40,39 +28,42 @@ def _commands_by_plugin(pm) -> dict[str, list[str]]:
         try:
             impl.function(cli=scratch)
         except Exception as exc:
-            raise PluginError(impl.plugin_name, f"lfcs_register_commands raised {exc!r}") from exc
+            broken.setdefault(impl.plugin_name, f"lfcs_register_commands raised "
+                                                f"{type(exc).__name__}: {exc}")
+            continue
         out[impl.plugin_name] = sorted(scratch.commands)
     return out
 
 
 def plugin_table(pm) -> list[dict]:
-    """One row per plugin: name, distribution, blocked, provides {kind: [names]}.
+    """One row per plugin: name, distribution, blocked, broken (reason or null), provides.
 
     Parameters
     ----------
-    pm : pluggy.PluginManager
+    pm : lfcs.plugins.LfcsPluginManager
         From :func:`lfcs.plugins.get_plugin_manager`.
     """
     from lfcs.plugins import load_registries, plugin_versions
 
-    try:
-        registries = load_registries(pm)
-    except PluginError as exc:
-        raise PluginError(exc.plugin, f"{exc.args[0].split(': ', 1)[-1]} "
-                                      f"(block it with --block {exc.plugin})") from exc
-    versions, dists = plugin_versions(pm), _entry_point_dists()
-    commands = _commands_by_plugin(pm)
+    registries = load_registries(pm)
+    broken = {**pm.broken, **registries.broken}
+    versions = {**pm.distributions, **{k: v for k, v in plugin_versions(pm).items() if v}}
+    commands = _commands_by_plugin(pm, broken)
+    names = {n for n, plugin in pm.list_name_plugin() if plugin is not None or n in pm.distributions}
+    names |= set(broken)
+    blocked = {name for name, plugin in pm.list_name_plugin() if plugin is None}
     rows = []
-    for name, plugin in sorted(pm.list_name_plugin(), key=lambda item: item[0]):
+    for name in sorted(names):
         provides = {}
         for attr, label in KINDS:
-            names = [s.name for s in getattr(registries, attr) if s.plugin == name]
-            if names:
-                provides[label] = sorted(names)
-        if commands.get(name):
+            found = [s.name for s in getattr(registries, attr) if s.plugin == name]
+            if found:
+                provides[label] = sorted(found)
+        if commands.get(name) and name not in broken:
             provides["commands"] = commands[name]
-        rows.append({"plugin": name, "distribution": versions.get(name) or dists.get(name, ""),
-                     "blocked": plugin is None, "provides": provides})
+        rows.append({"plugin": name, "distribution": versions.get(name, ""),
+                     "blocked": name in blocked, "broken": broken.get(name),
+                     "provides": provides})
     return rows
 
 
@@ -83,6 +74,8 @@ def _format(rows) -> str:
     for r in rows:
         what = "; ".join(f"{k}: {', '.join(v)}" for k, v in r["provides"].items())
         what = "blocked" if r["blocked"] else (what or "nothing")
+        if r["broken"]:
+            what = f"broken: {r['broken']}"
         lines.append(f"{r['plugin']:<{width}}  {r['distribution']:<{dwidth}}  {what}".rstrip())
     return "\n".join(lines)
 
