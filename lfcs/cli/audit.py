@@ -74,12 +74,6 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
     return linemap.with_meta(source=str(path))
 
 
-def _check_outputs(paths):
-    for p in paths:
-        if p is not None:
-            ensure_output_dir(p)
-
-
 def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
                 path):
     from ..audit import audit, free_space, grid_cells
@@ -154,8 +148,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from ..registry import format_validation_error
     from .convert import parse_seed
 
-    _check_outputs([json_path, png_path, geojson_path])
     heights = _heights(compare_heights) or [2.0 if height is None else height]
+    guard = _guard(map_path, layer_config, json_path, png_path, geojson_path, heights)
     seed_points = [parse_seed(s) for s in seeds]
     try:
         sensors = [SensorModel(height=h, max_range=max_range, fov_deg=fov,
@@ -168,11 +162,30 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
                              seeds=seed_points, quiet=quiet)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
                                   clearance, jobs, quiet, map_path) for s in sensors}
-    return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
-                  quiet, len(linemap))
+    with guard.staged() as tmp:
+        return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
+                      quiet, len(linemap), tmp)
 
 
-def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines):
+def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
+    """``HEATMAP.png`` for the best height, ``HEATMAP.<h>m.png`` for the others."""
+    return png_path if best else png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
+
+
+def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights):
+    """Every output (each height's heatmap name included) checked against the inputs."""
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path, layer_config],
+                        outputs={"--json": json_path, "--geojson": geojson_path,
+                                 "--png": png_path})
+    if png_path is not None and len(heights) > 1:
+        for h in heights:
+            guard.add_output(_heatmap_path(png_path, h, best=False), "--png")
+    return guard.check()
+
+
+def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines, tmp):
     from ..audit.report import compare_heights, zones_geojson
     from ..io.audit_outputs import write_geojson, write_heatmap, write_report
 
@@ -183,21 +196,22 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     report = reports[best]
     if len(runs) > 1:
         report["comparison"] = comparison
-    write_report(report, json_path)
+    write_report(report, tmp[json_path])
     if geojson_path is not None:
         features = [f for h, (r, _) in runs.items() for f in zones_geojson(
             r.cells, r.klass, r.resolution, properties={"height": h})["features"]]
-        write_geojson({"type": "FeatureCollection", "features": features}, geojson_path)
+        write_geojson({"type": "FeatureCollection", "features": features}, tmp[geojson_path])
     if png_path is not None:
         for h, (r, _) in runs.items():
-            target = png_path if h == best else png_path.with_name(
-                f"{png_path.stem}.{h:g}m{png_path.suffix}")
+            target = tmp[_heatmap_path(png_path, h, h == best)]
             s = reports[h]["summary"]
             write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
                           r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
                           title=f"{map_path.name} at {h:g} m: {100 * s['observable_fraction']:.1f}%"
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
                                 f"{100 * s['blind_fraction']:.1f}% blind")
+        if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
+            tmp.pop(_heatmap_path(png_path, best, False), None)
     summary = report["summary"]
     if not quiet:
         _print_summary(reports, comparison if len(runs) > 1 else None, json_path)

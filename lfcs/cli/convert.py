@@ -120,9 +120,9 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
     from ..io.mapjson import write_map
     from ..plausibility import check_units
 
-    ensure_output_dir(output)
-    if output.resolve() == plan.resolve():
-        raise InputError(output, "the output would overwrite the input plan")
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[plan, layer_config], outputs={"-o": output}).check()
     seed_points = [parse_seed(s) for s in seeds]
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
                        units=units, quiet=quiet)
@@ -132,7 +132,8 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
         linemap = linemap.at_height(height)
         if not len(linemap):
             raise InputError(plan, f"no map line exists at height {height:g} m")
-    write_map(linemap, output)
+    with guard.staged() as tmp:
+        write_map(linemap, tmp[output])
     console = stderr_console()
     lines = _summary_lines(source, report, linemap, units_report, height)
     if quiet:  # warnings are shown even when quiet

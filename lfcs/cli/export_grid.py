@@ -35,7 +35,10 @@ def command(map_path: Path, height: float, resolution: float, output: Path, marg
 
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise InputError(output, "the output must be a .yaml file (the .pgm goes beside it)")
-    ensure_output_dir(output)
+    from ..io.outputs import OutputGuard
+
+    OutputGuard(inputs=[map_path], outputs={"-o": output, "PGM": output.with_suffix(".pgm")}
+                ).check()
     if not (resolution > 0 and resolution < float("inf")):
         raise InputError(None, f"--resolution must be a positive number of metres, not {resolution}")
     if not margin >= 0:

@@ -94,12 +94,29 @@ def _render(scan, lines, t: float, index: int) -> bytes:
     return buf.getvalue()
 
 
-def _write_pictures(directory: Path, pictures) -> None:
-    from ..io.atomic import atomic_write_bytes
+def _picture_name(count: int) -> str:
+    return f"scan-{count:06d}.png"
 
-    directory.mkdir(exist_ok=True)
+
+def _guard(scans, json_out, png_dir, png_count, png_every):
+    """The JSON and every picture --png may write, checked against the input."""
+    from ..io.outputs import OutputGuard
+
+    pictures = [] if png_dir is None else [png_dir / _picture_name(k * png_every)
+                                          for k in range(png_count)]
+    guard = OutputGuard(inputs=[scans], outputs={"--json": json_out},
+                        directories={"--png": png_dir})
+    for path in pictures:
+        guard.add_output(path, "--png")
+    return guard.check()
+
+
+def _write_pictures(directory: Path, pictures, tmp) -> None:
+    written = {directory / name for name, _ in pictures}
     for name, data in pictures:
-        atomic_write_bytes(directory / name, data)
+        tmp[directory / name].write_bytes(data)
+    for path in [p for p in tmp if p.parent == directory and p not in written]:
+        del tmp[path]  # fewer scans than pictures asked for
 
 
 @click.command("extract")
@@ -108,8 +125,8 @@ def _write_pictures(directory: Path, pictures) -> None:
               required=True, help="Output JSON: the lines of every scan.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Directory for pictures of some scans.")
-@click.option("--png-count", type=click.IntRange(min=0), default=10, show_default=True,
-              help="How many pictures --png writes.")
+@click.option("--png-count", type=click.IntRange(0, 1000), default=10, show_default=True,
+              help="How many pictures --png writes (at most 1000).")
 @click.option("--png-every", type=click.IntRange(min=1), default=100, show_default=True,
               help="Picture every N-th scan (from the first).")
 @click.option("--extractor", default="split-and-merge", show_default=True,
@@ -127,13 +144,12 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
     from ..io.lines_json import LinesJsonWriter
     from ..scan import ScanEvent
 
-    ensure_output_dir(json_out)
-    if png_dir is not None and not png_dir.parent.exists():
-        raise InputError(png_dir, f"output directory {str(png_dir.parent)!r} does not exist")
+    guard = _guard(scans, json_out, png_dir, png_count, png_every)
     log_reader = _reader(state, scans, reader, fov_deg)
     line_extractor = state.registries.extractors.create(extractor)
     pictures, n_lines, elapsed = [], 0, 0.0
-    with LinesJsonWriter(json_out) as out, progress_bar("extract", limit, quiet=quiet) as advance:
+    with guard.staged() as tmp, LinesJsonWriter(tmp[json_out]) as out, \
+            progress_bar("extract", limit, quiet=quiet) as advance:
         for event in log_reader.read(scans):
             if not isinstance(event, ScanEvent):
                 continue
@@ -142,7 +158,7 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
             if out.count:  # the first call may compile the extractor: not timed
                 elapsed += time.perf_counter() - t0
             if png_dir is not None and len(pictures) < png_count and out.count % png_every == 0:
-                pictures.append((f"scan-{out.count:06d}.png",
+                pictures.append((_picture_name(out.count),
                                  _render(event.scan, lines, event.t, out.count)))
             out.write(event.t, lines)
             n_lines += len(lines)
@@ -151,8 +167,8 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
                 break
         if out.count == 0:
             raise InputError(scans, "contains no laser scans")
-    if png_dir is not None:
-        _write_pictures(png_dir, pictures)
+        if png_dir is not None:
+            _write_pictures(png_dir, pictures, tmp)
     if not quiet:
         timing = f", {1e6 * elapsed / (out.count - 1):.0f} µs/scan" if out.count > 1 else ""
         click.echo(f"{out.count} scans, {n_lines} lines ({n_lines / out.count:.2f} per scan)"

@@ -66,6 +66,11 @@ def main(argv=None) -> None:
         code = cli.main(args=args, prog_name="lfcs", standalone_mode=False)
     except click.exceptions.Exit as exc:
         code = exc.exit_code
+    except click.UsageError as exc:  # one line, like every other bad input
+        where = exc.ctx.command_path if exc.ctx is not None else "lfcs"
+        message = " ".join(exc.format_message().split())
+        click.echo(f"lfcs: error: {where}: {message} (see '{where} --help')", err=True)
+        code = exc.exit_code
     except click.ClickException as exc:
         exc.show()
         code = exc.exit_code

@@ -115,7 +115,9 @@ def _echo_table(name: str, table: dict) -> None:
 def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,
                      sigma_bearing, quiet):
     """Recompute Tables 2 and 3 (R_j/j1,j2, §6.2) beside the paper's values."""
-    ensure_output_dir(json_out)
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(outputs={"--json": json_out}).check()
     setup = {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": sigma_range,
              "sigma_bearing_deg": sigma_bearing, "formulation": formulation, "measure": measure,
              "samples": samples, "fractions": fractions,
@@ -123,7 +125,8 @@ def correcting_power(json_out, samples, fractions, formulation, measure, sigma_r
     tables = _recompute(setup)
     doc = {"setup": setup, **tables}
     CorrectingPowerReport.model_validate(doc)  # the published schema is what we write
-    atomic_write_text(json_out, dump_json(doc))
+    with guard.staged() as tmp:
+        atomic_write_text(tmp[json_out], dump_json(doc))
     if not quiet:
         for name, table in tables.items():
             _echo_table(name, table)

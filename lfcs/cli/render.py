@@ -29,7 +29,9 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
     if fmt is None:
         raise InputError(output, f"unknown picture format {output.suffix!r} "
                                  f"(use {', '.join(FORMATS)})")
-    ensure_output_dir(output)
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path], outputs={"-o": output}).check()
     from ..io.mapjson import read_map
 
     linemap = read_map(map_path)
@@ -37,7 +39,8 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
         linemap = linemap.at_height(height)
         if not len(linemap):
             raise InputError(map_path, f"no map line exists at height {height:g} m")
-    _draw(linemap, output, fmt, color_by, not no_normals, dpi, map_path, height)
+    with guard.staged() as tmp:
+        _draw(linemap, tmp[output], fmt, color_by, not no_normals, dpi, map_path, height)
     return 0
 
 

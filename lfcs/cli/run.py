@@ -50,8 +50,10 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     from ..pipeline import Pipeline, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
-    for out in filter(None, (out_path, png_path)):
-        ensure_output_dir(out)
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path, log_path, config_path],
+                        outputs={"--out": out_path, "--png": png_path}).check()
     config = PipelineConfig() if config_path is None else load_config(config_path)
     linemap = read_map(map_path)
     if height is not None:
@@ -65,7 +67,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
                                     log_name=str(log_path))
     events = guarded_events(reader.read(log_path), (reader_plugin, reader_name))
     track = []
-    with trajectory_writer(out_path) as write, \
+    with guard.staged() as tmp, trajectory_writer(tmp[out_path]) as write, \
             progress_bar("localizing", None, quiet=quiet) as advance:
         for rec in pipeline.run(events, initial_pose=pose0,
                                 initial_cov=config.ekf.covariance()):
@@ -74,7 +76,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
             advance()
         if png_path is not None:
-            _draw(png_path, linemap, track)
+            _draw(tmp[png_path], linemap, track)
     if not quiet:
         _summary(pipeline.stats, out_path, png_path)
     return 0

@@ -219,9 +219,9 @@ def _echo_summary(records):
 @click.pass_obj
 def command(state: CliState, scans, json_out, png, window, heights, invalid, reader, quiet):
     """U = P/C (paper §3) and roughness indicators of SCANS, per scan and over time."""
-    ensure_output_dir(json_out)
-    if png is not None:
-        ensure_output_dir(png)
+    from ..io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=scans, outputs={"--json": json_out, "--png": png}).check()
     height_values = _parse_heights(heights, len(scans))
     options = {"window": window, "invalid": invalid}
     records = []
@@ -233,9 +233,10 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
     if len(records) > 1:
         doc.update(_comparison(records))
     UnevennessReport.model_validate(doc)  # the published schema is what we write
-    if png is not None:
-        _plot(png, records)
-    atomic_write_text(json_out, dump_json(doc))
+    with guard.staged() as tmp:
+        if png is not None:
+            _plot(tmp[png], records)
+        atomic_write_text(tmp[json_out], dump_json(doc))
     if not quiet:
         _echo_summary(records)
     return 0
