@@ -25,7 +25,7 @@ __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "Pipelin
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class ComponentConfig(_Strict):

@@ -178,7 +178,7 @@ def mahalanobis2(nu, S):
 class Chi2GateParams(BaseModel):
     """Parameters of the ``chi2`` observation gate."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.99, gt=0, lt=1,
                                description="probability that a correct line passes")

@@ -47,7 +47,7 @@ __all__ = ["MatcherParams", "SegmentGrid", "PreparedMap", "MahalanobisMatcher", 
 class MatcherParams(BaseModel):
     """Parameters of the ``mahalanobis-nn`` matcher."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.99, gt=0, lt=1,
                                description="validation gate: chi-square 2-dof probability")

@@ -26,7 +26,7 @@ __all__ = ["MonitorParams", "LostTrackMonitor"]
 class MonitorParams(BaseModel):
     """Parameters of the lost-track monitor (``[monitor]`` in the pipeline config)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.999, gt=0, lt=1, description="NIS gate probability")
     consecutive: int = Field(10, ge=1, description="suspect scans in a row that mean lost")

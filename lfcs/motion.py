@@ -40,7 +40,7 @@ __all__ = ["DiffDriveParams", "DiffDriveModel", "relative_motion", "apply_motion
 class DiffDriveParams(BaseModel):
     """Noise coefficients of the differential-drive odometry model."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     alpha1: float = Field(0.05, ge=0, description="rotation noise from rotation, rad^2/rad^2")
     alpha2: float = Field(0.001, ge=0, description="rotation noise from translation, rad^2/m^2")

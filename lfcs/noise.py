@@ -42,7 +42,7 @@ class PolarNoise(BaseModel):
         Standard deviation of bearing, radians (paper: 0.125 deg).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
     sigma_range: float = Field(0.026, gt=0, description="range std, metres")
     sigma_bearing: float = Field(

@@ -21,7 +21,7 @@ __all__ = ["NoParams", "ComponentSpec", "Registry", "format_validation_error"]
 class NoParams(BaseModel):
     """Parameter model of a component that takes none."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 @dataclass(frozen=True)

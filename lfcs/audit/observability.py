@@ -69,7 +69,7 @@ class AuditOptions(BaseModel):
         the EKF's innovation covariance does.  Off: the sensor alone.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
     min_points: int = Field(5, ge=2, description="beams per extracted line")
     min_angle_deg: float = Field(15.0, gt=0, le=90, description="degrees between lines")

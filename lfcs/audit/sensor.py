@@ -42,7 +42,7 @@ class SensorModel(BaseModel):
         :data:`DEFAULT_HEADINGS`).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
     height: float = Field(2.0, description="scanning-plane height, metres")
     max_range: float = Field(10.0, gt=0, allow_inf_nan=False, description="metres")

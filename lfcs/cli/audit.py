@@ -19,6 +19,7 @@ import click
 
 from ..errors import InputError
 from ..io.textfile import is_number
+from .options import COORDINATE, FiniteFloat, finite_floats
 from .options import (CliState, ensure_output_dir, height_option, input_path, progress_bar,
                       quiet_option, stderr_console)
 
@@ -46,10 +47,7 @@ class _FloatList(click.Option):
 def _heights(text: str | None):
     if text is None:
         return None
-    values = [float(v) for v in text.split()]
-    if not all(math.isfinite(v) for v in values):
-        raise InputError(None, f"--compare-heights {text!r}: heights must be finite")
-    return sorted(set(values))
+    return sorted(set(finite_floats(text, "--compare-heights", sep=None, kind=COORDINATE)))
 
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
@@ -96,13 +94,13 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.command("audit")
 @input_path("map_path", metavar="MAP")
 @height_option
-@click.option("--resolution", type=click.FloatRange(min=0.01), default=0.25, show_default=True,
+@click.option("--resolution", type=FiniteFloat(0.01, 100, unit="m"), default=0.25, show_default=True,
               metavar="R", help="Cell pitch, metres.")
-@click.option("--max-range", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
+@click.option("--max-range", type=FiniteFloat(0.1, 1000, unit="m"), default=10.0, show_default=True,
               metavar="R", help="Sensor maximum range, metres.")
-@click.option("--fov", type=click.FloatRange(min=1, max=360), default=360.0, show_default=True,
+@click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=360.0, show_default=True,
               metavar="DEG", help="Field of view, degrees.")
-@click.option("--beam-step", type=click.FloatRange(min=0.05, max=10), default=0.5,
+@click.option("--beam-step", type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
               show_default=True, metavar="DEG", help="Angular resolution of the beams, degrees.")
 @click.option("--headings", type=click.IntRange(1, 360), default=None, metavar="N",
               help="Headings tested (default 1 for 360 deg, else 8).")
@@ -112,11 +110,11 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               default=None, metavar="HEATMAP.png", help="Heatmap of the smallest eigenvalue.")
 @click.option("--geojson", "geojson_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, metavar="ZONES.geojson", help="Degenerate and blind zones.")
-@click.option("--require-observable", type=click.FloatRange(0, 1), default=None, metavar="F",
+@click.option("--require-observable", type=FiniteFloat(0, 1), default=None, metavar="F",
               help="Exit 1 when the observable fraction is below F.")
 @click.option("--compare-heights", cls=_FloatList, default=None, metavar="H1 H2 ...",
               help="Audit several heights; the report is of the best one.")
-@click.option("--min-angle", type=click.FloatRange(0.1, 90), default=15.0, show_default=True,
+@click.option("--min-angle", type=FiniteFloat(0.1, 90, unit="deg"), default=15.0, show_default=True,
               metavar="DEG", help="Least angle between two lines for observability.")
 @click.option("--map-covariance", is_flag=True,
               help="Add the map lines' own covariance to the sensor's (as the EKF does).")
@@ -124,9 +122,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--seed", "seeds", multiple=True, metavar="X,Y",
               help="Free-space point (metres) selecting the spaces to audit; repeatable.")
-@click.option("--door-gap", type=click.FloatRange(min=0.0), default=1.2, show_default=True,
+@click.option("--door-gap", type=FiniteFloat(0, 100, unit="m"), default=1.2, show_default=True,
               metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
-@click.option("--clearance", type=click.FloatRange(min=0.0), default=0.25, show_default=True,
+@click.option("--clearance", type=FiniteFloat(0, 100, unit="m"), default=0.25, show_default=True,
               metavar="M", help="Robot radius: cells nearer a face are not audited, metres.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,

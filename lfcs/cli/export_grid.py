@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
+from .options import COORDINATE, FiniteFloat
 from .options import ensure_output_dir, input_path, output_option, quiet_option, stderr_console
 
 __all__ = ["command"]
@@ -18,11 +19,11 @@ __all__ = ["command"]
 
 @click.command("export-grid")
 @input_path("map_path", metavar="MAP")
-@click.option("--height", type=float, required=True, metavar="H",
+@click.option("--height", type=COORDINATE, required=True, metavar="H",
               help="Scanning-plane height, metres: the faces that exist at H.")
-@click.option("--resolution", type=float, required=True, metavar="R", help="Cell size, metres.")
+@click.option("--resolution", type=FiniteFloat(0, 100, min_open=True, unit="m"), required=True, metavar="R", help="Cell size, metres.")
 @output_option(help="Output YAML (the PGM is written beside it with the same stem).")
-@click.option("--margin", type=float, default=1.0, show_default=True,
+@click.option("--margin", type=FiniteFloat(0, 1000, unit="m"), default=1.0, show_default=True,
               help="Free border around the map, metres.")
 @click.option("--include-glass", is_flag=True, help="Mark transparent faces as occupied.")
 @quiet_option

@@ -19,6 +19,7 @@ import click
 import numpy as np
 
 from ..errors import InputError
+from .options import FiniteFloat
 from .options import CliState, ensure_output_dir, progress_bar, quiet_option
 
 
@@ -132,7 +133,7 @@ def _write_pictures(directory: Path, pictures, tmp) -> None:
 @click.option("--extractor", default="split-and-merge", show_default=True,
               help="Registered line extractor.")
 @click.option("--reader", default=None, help="Log reader name (default: by file suffix).")
-@click.option("--fov", "fov_deg", type=float, default=None, metavar="DEG",
+@click.option("--fov", "fov_deg", type=FiniteFloat(1, 360, unit="deg"), default=None, metavar="DEG",
               help="Field of view of CARMEN FLASER scans, degrees (default 180).")
 @click.option("--limit", type=click.IntRange(min=1), default=None, metavar="N",
               help="Only the first N scans.")

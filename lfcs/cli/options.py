@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
-           "stderr_console", "progress_bar", "ensure_output_dir"]
+           "stderr_console", "progress_bar", "ensure_output_dir", "FiniteFloat", "finite_floats"]
 
 
 class CliState:
@@ -40,8 +40,82 @@ def output_option(*names, required=True, help="Output file."):
                         required=required, help=help)
 
 
+class FiniteFloat(click.ParamType):
+    """A float option that rejects ``nan``, ``inf`` and values out of ``[min, max]``.
+
+    Parameters
+    ----------
+    min, max : float, optional
+        Bounds (inclusive unless ``min_open`` / ``max_open``).
+    unit : str
+        Shown in the error message (``"m"``, ``"deg"``).
+    """
+
+    name = "number"
+
+    def __init__(self, min=None, max=None, *, min_open=False, max_open=False, unit=""):
+        self.min, self.max, self.min_open, self.max_open = min, max, min_open, max_open
+        self.unit = f" {unit}" if unit else ""
+
+    def _range(self) -> str:
+        lo = "" if self.min is None else f"{self.min:g}{self.unit} {'<' if self.min_open else '<='} "
+        hi = "" if self.max is None else f" {'<' if self.max_open else '<='} {self.max:g}{self.unit}"
+        return f"{lo}x{hi}"
+
+    def convert(self, value, param, ctx):
+        import math
+
+        if isinstance(value, float) and math.isfinite(value) and self._inside(value):
+            return value
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        if not self._inside(number):
+            self.fail(f"{value!r} is out of range ({self._range()})", param, ctx)
+        return number
+
+    def _inside(self, x: float) -> bool:
+        if self.min is not None and (x < self.min or (self.min_open and x == self.min)):
+            return False
+        return not (self.max is not None and (x > self.max or (self.max_open and x == self.max)))
+
+
+def finite_floats(text: str, option: str, *, sep=",", count=None, kind=FiniteFloat()):
+    """``"1,2.5"`` -> ``[1.0, 2.5]`` (each checked by ``kind``), or a one-line usage error.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+    option : str
+        The option's name, for the message (``"--heights"``).
+    sep : str or None
+        Separator (``None``: whitespace).
+    count : int, optional
+        Required number of values.
+    """
+    parts = [p for p in (text.split(sep) if sep else text.split())]
+    values = []
+    for part in parts:
+        try:
+            values.append(kind.convert(part.strip(), None, None))
+        except click.BadParameter as exc:
+            raise click.BadParameter(exc.message, param_hint=option) from None
+    if not values:
+        raise click.BadParameter(f"{text!r}: no value", param_hint=option)
+    if count is not None and len(values) != count:
+        raise click.BadParameter(f"{len(values)} values for {count}", param_hint=option)
+    return values
+
+
+#: Heights and other coordinates: finite, within 10 km of the origin.
+COORDINATE = FiniteFloat(-1e4, 1e4, unit="m")
+
 height_option = click.option(
-    "--height", type=float, default=None, metavar="H",
+    "--height", type=COORDINATE, default=None, metavar="H",
     help="Scanning-plane height in metres: keep only the faces that exist at H.")
 
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")

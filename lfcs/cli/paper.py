@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from ..io.atomic import atomic_write_text
 from ..io.jsonfile import dump_json
+from .options import FiniteFloat
 from .options import ensure_output_dir, quiet_option
 
 
@@ -98,18 +99,18 @@ def _echo_table(name: str, table: dict) -> None:
 @command.command("correcting-power")
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON with both tables and the paper's values.")
-@click.option("--samples", type=click.IntRange(min=2), default=11, show_default=True,
+@click.option("--samples", type=click.IntRange(2, 51), default=11, show_default=True,
               help="Values of rho_j1 and of sigma_j per cell (uniform, end points included).")
-@click.option("--fractions", type=click.IntRange(min=2), default=7, show_default=True,
+@click.option("--fractions", type=click.IntRange(2, 51), default=7, show_default=True,
               help="Values of n1/n in [0.2, 0.8] per cell.")
 @click.option("--formulation", type=click.Choice(["centre", "origin"]), default="centre",
               show_default=True, help="Line covariance: paper's Eq. 16 at the line centre, "
                                       "or the exact one at the sensor origin.")
 @click.option("--measure", type=click.Choice(["det", "area"]), default="det", show_default=True,
               help="det R_j / det R_j1,j2, or its square root (ellipse area ratio).")
-@click.option("--sigma-range", type=click.FloatRange(min=0, min_open=True), default=0.026,
+@click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
               show_default=True, help="Range noise std, metres (paper: 26 mm).")
-@click.option("--sigma-bearing", type=click.FloatRange(min=0, min_open=True), default=0.125,
+@click.option("--sigma-bearing", type=FiniteFloat(0, 45, min_open=True, unit="deg"), default=0.125,
               show_default=True, help="Bearing noise std, degrees (paper: 0.125).")
 @quiet_option
 def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,

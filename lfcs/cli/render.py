@@ -22,7 +22,8 @@ FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 @click.option("--color-by", type=click.Choice(["layer", "height"]), default="layer",
               show_default=True, help="Colour faces by layer or by top height.")
 @click.option("--no-normals", is_flag=True, help="Do not draw the free-space normal ticks.")
-@click.option("--dpi", type=int, default=150, show_default=True, help="PNG resolution.")
+@click.option("--dpi", type=click.IntRange(10, 1200), default=150, show_default=True,
+              help="PNG resolution (10 to 1200).")
 def command(map_path: Path, output: Path, height, color_by: str, no_normals: bool, dpi: int):
     """Draw a line map: faces coloured by layer or height, normals towards free space."""
     fmt = FORMATS.get(output.suffix.lower())

@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from ..errors import InputError
 from ..io.atomic import atomic_outputs, atomic_write_text
 from ..io.jsonfile import dump_json
+from .options import COORDINATE, finite_floats
 from .options import CliState, ensure_output_dir, progress_bar, quiet_option
 
 Num = Optional[float]
@@ -208,7 +209,7 @@ def _echo_summary(records):
               required=True, help="Output JSON: per-scan indicators and their time statistics.")
 @click.option("--png", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Plot of U over time.")
-@click.option("--window", type=click.IntRange(min=2), default=None, metavar="N",
+@click.option("--window", type=click.IntRange(2, 1_000_000), default=None, metavar="N",
               help="Compute on disjoint windows of N beams (mean over windows).")
 @click.option("--heights", default=None, metavar="H1,H2,...",
               help="Scanning height (metres) of each SCANS file, for the ranking.")
@@ -245,11 +246,7 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
 def _parse_heights(text, count):
     if text is None:
         return [None] * count
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise click.BadParameter(f"{text!r} is not a comma-separated list of metres",
-                                 param_hint="--heights") from None
+    values = finite_floats(text, "--heights", kind=COORDINATE)
     if len(values) != count:
         raise click.BadParameter(f"{len(values)} heights for {count} SCANS files",
                                  param_hint="--heights")

@@ -27,7 +27,7 @@ OnBackwards = Annotated[Literal["pass", "error", "skip"], Field(
 class BagReaderParams(BaseModel):
     """Parameters of ``ros1-bag`` / ``ros2-bag``."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     scan_topic: str | None = Field(None, description="sensor_msgs/LaserScan topic "
                                    "(default: the only one, or /scan)")
@@ -39,7 +39,7 @@ class BagReaderParams(BaseModel):
 class JsonlReaderParams(BaseModel):
     """Parameters of ``jsonl``."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     on_backwards: OnBackwards = "pass"
 

@@ -20,7 +20,7 @@ __all__ = ["RangeGateParams", "OutlierParams", "DeskewParams", "RangeGate",
 class RangeGateParams(BaseModel):
     """Parameters of ``range-gate``."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     min_range: float = Field(0.0, ge=0, description="shortest kept range, metres")
     max_range: float | None = Field(None, gt=0, description="longest kept range, metres "
@@ -36,7 +36,7 @@ class RangeGateParams(BaseModel):
 class OutlierParams(BaseModel):
     """Parameters of ``outlier`` (isolated-point removal)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     method: Literal["neighbour", "median"] = Field(
         "neighbour", description="neighbour: too few close adjacent points; "
@@ -53,7 +53,7 @@ class OutlierParams(BaseModel):
 class DeskewParams(BaseModel):
     """Parameters of ``deskew`` (ego-motion compensation)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     reference: Literal["first", "middle", "last"] = Field(
         "first", description="beam whose pose the de-skewed scan is expressed in")

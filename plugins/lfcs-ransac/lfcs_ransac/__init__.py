@@ -35,7 +35,7 @@ __version__ = "0.1.0"
 class RansacParams(BaseModel):
     """Parameters of the ``ransac`` extractor (metres, radians)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     seed: int = Field(0, description="seed of the random generator (drawn anew per scan)")
     iterations: int = Field(150, ge=1, le=100_000, description="candidate lines per line found")
