@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .geometry import segment_lengths
+from .limits import limit, limit_message
 
 __all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
 
@@ -104,11 +105,24 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
     origin = (xmin - margin, ymin - margin)
     width = int(np.ceil((xmax - xmin + 2 * margin) / resolution)) + 1
     rows = int(np.ceil((ymax - ymin + 2 * margin) / resolution)) + 1
-    if width * rows > MAX_CELLS:
-        raise ValueError(f"a {width} x {rows} grid is too large (at most {MAX_CELLS} cells); "
-                         f"use a coarser resolution")
+    if width * rows > limit("grid_cells"):
+        raise ValueError(f"a {width} x {rows} grid is too large: "
+                         + limit_message("grid_cells", width * rows, "or a coarser --resolution"))
     data = np.full((rows, width), FREE, np.int8)
     grid = OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
-    cells = grid.cell_of(_sample_segments(faces.start, faces.end, 0.5 * resolution))
-    data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
+    for part in _batches(faces.start, faces.end, 0.5 * resolution):
+        cells = grid.cell_of(_sample_segments(faces.start[part], faces.end[part],
+                                              0.5 * resolution))
+        data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
     return grid
+
+
+def _batches(start, end, step, points: int = 1_000_000):
+    """Slices of the segments whose samples number about ``points`` each (bounded memory)."""
+    count = np.maximum(np.ceil(segment_lengths(start, end) / step), 1) + 1
+    total = np.cumsum(count)
+    k = 0
+    while k < len(start):
+        stop = max(int(np.searchsorted(total, total[k] - count[k] + points, side="right")), k + 1)
+        yield slice(k, stop)
+        k = stop

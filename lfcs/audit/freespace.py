@@ -33,6 +33,7 @@ import numpy as np
 import shapely
 
 from ..linemap import LineMap
+from ..limits import LimitError, limit
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
 
@@ -187,6 +188,11 @@ def grid_cells(region, resolution: float) -> np.ndarray:
         return np.zeros((0, 2))
     xmin, ymin, xmax, ymax = shapely.bounds(region)
     i0, j0 = np.floor(xmin / resolution), np.floor(ymin / resolution)
+    n = (np.ceil(xmax / resolution) - i0) * (np.ceil(ymax / resolution) - j0)
+    if not n <= limit("audit_cells"):
+        raise LimitError(None, "audit_cells", int(n) if np.isfinite(n) else n,
+                         f"{xmax - xmin:.4g} x {ymax - ymin:.4g} m at {resolution:g} m; "
+                         "or a coarser --resolution")
     xs = (np.arange(i0, np.ceil(xmax / resolution)) + 0.5) * resolution
     ys = (np.arange(j0, np.ceil(ymax / resolution)) + 0.5) * resolution
     xx, yy = np.meshgrid(xs, ys)

@@ -81,7 +81,10 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
     free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
                       clearance=clearance)
-    cells = grid_cells(free.geometry, resolution)
+    try:
+        cells = grid_cells(free.geometry, resolution)
+    except InputError as exc:  # the cell limit: name the map
+        raise InputError(path, exc.problem) from None
     if not len(cells):
         raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
                                f"and height {sensor.height:g} m")

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .dxf_curves import arc_points, batched_arc_points, bulge_arcs, chord_count
+from ..limits import limit, limit_message
 
 __all__ = ["Primitives", "BadEntity", "EntityWalker", "SUPPORTED"]
 
@@ -258,6 +259,7 @@ class EntityWalker:
         self._any_tol: dict = {}       # blocks of lines only: the same segments at any tolerance
         self._scales: dict = {}        # INSERT scale per linear part (bytes) of the transform
         self._active: set = set()
+        self.expanded = 0              # segments copied by INSERTs so far (limit dxf_segments)
         self._handlers = {"LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
                           "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
                           "ELLIPSE": self._curve, "SPLINE": self._curve, "INSERT": self._insert}
@@ -387,6 +389,9 @@ class EntityWalker:
             build.skip("INSERT", layer)
             return
         name = e.dxf.name
+        if e.mcount > limit("minsert"):
+            raise BadEntity(e.dxf.handle, "INSERT", limit_message(
+                "minsert", int(e.mcount), f"{e.dxf.row_count} x {e.dxf.column_count}"))
         parts = list(e.multi_insert()) if e.mcount > 1 else [e]
         for part in parts:
             matrix = np.array(list(part.matrix44().rows()), float)
@@ -398,7 +403,12 @@ class EntityWalker:
                 scale = self._scales[linear] = _max_scale(matrix)
             if scale == 0.0:
                 continue
-            build.block(self.block_primitives(name, tol / scale, e.dxf.handle), matrix, layer)
+            child = self.block_primitives(name, tol / scale, e.dxf.handle)
+            self.expanded += len(child)
+            if self.expanded > limit("dxf_segments"):
+                raise BadEntity(e.dxf.handle, "INSERT", limit_message(
+                    "dxf_segments", self.expanded, f"inserting block {name!r}"))
+            build.block(child, matrix, layer)
 
     def block_primitives(self, name: str, tol: float, handle: str = "?") -> Primitives:
         """The cached segments of block ``name`` (block coordinates)."""
@@ -409,6 +419,9 @@ class EntityWalker:
             return self._cache[key]
         if name in self._active:
             raise BadEntity(handle, "INSERT", f"block {name!r} contains itself")
+        if len(self._active) >= limit("block_depth"):
+            raise BadEntity(handle, "INSERT", limit_message(
+                "block_depth", len(self._active) + 1, f"at block {name!r}"))
         self._active.add(name)
         try:
             prims, tol_used = self._walk(self.doc.blocks.get(name), key[1])

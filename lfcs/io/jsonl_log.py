@@ -22,6 +22,7 @@ on to the consumer (counted).
 from __future__ import annotations
 
 import gzip
+import zlib
 import json
 import math
 from pathlib import Path
@@ -135,7 +136,7 @@ def _event(record, lineno: int) -> LogEvent:
 
 def _parse_line(path, line: str, lineno: int):
     try:
-        data = loads_json(line)
+        data = loads_json(line, path)
     except ValueError as exc:
         msg = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc)
         raise InputError(path, f"line {lineno}: invalid JSON ({msg}); truncated line?") from None
@@ -176,7 +177,7 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
                 record = _parse_line(path, line, lineno)
                 if order.accept(record.t, f"line {lineno}"):
                     yield _event(record, lineno)
-        except (OSError, EOFError, UnicodeDecodeError) as exc:
+        except (OSError, EOFError, UnicodeDecodeError, zlib.error) as exc:
             raise InputError(path, f"line {lineno + 1}: unreadable ({exc}); "
                                    "truncated or corrupt file?") from None
 

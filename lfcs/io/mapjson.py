@@ -160,7 +160,11 @@ def map_from_data(data, path) -> LineMap:
         raise InputError(path, f"expected a JSON object with 'lines', got {type(data).__name__}")
     if data.get("format") not in (None, "lfcs-map"):
         raise InputError(path, f"not an lfcs map (format {data.get('format')!r})")
-    return map_from_model(validate_model(MapFileModel, data, path))
+    linemap = map_from_model(validate_model(MapFileModel, data, path))
+    from ..limits import check_extent
+
+    check_extent(path, [linemap.start, linemap.end])
+    return linemap
 
 
 def write_map(linemap: LineMap, path) -> None:
