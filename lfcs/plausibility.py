@@ -236,7 +236,8 @@ def _in_range(value, key: str) -> bool:
 
 def _off_centre(value, key: str) -> float:
     lo, hi = RANGES[key]
-    return abs(math.log(value / math.sqrt(lo * hi)))
+    ratio = value / math.sqrt(lo * hi)
+    return abs(math.log(ratio)) if math.isfinite(ratio) and ratio > 0 else math.inf
 
 
 def _score(measures: dict, factor: float) -> tuple[int, float]:
@@ -271,7 +272,7 @@ def check_units(plan) -> UnitReport:
     pts = seg.reshape(-1, 2)
     lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(2), np.zeros(2))
     size = hi - lo
-    measures = {"extent": float(size.max())} if size.max() > 0 else {}
+    measures = {"extent": float(size.max())} if 0 < size.max() < math.inf else {}
     wall, pairs = wall_thickness(seg)
     if wall is not None:
         measures["wall"] = wall
@@ -285,7 +286,9 @@ def check_units(plan) -> UnitReport:
     if plausible:
         likely = plan.units
     else:
-        likely = best if measures and scores[best][0] == len(measures) else None
+        # the unit that makes the most measures plausible (one outlier measure, e.g. walls
+        # drawn thin, does not hide it), if it does better than the declared one
+        likely = best if measures and scores[best][0] > _score(measures, 1.0)[0] else None
     messages = [f"extents {size[0]:.3g} x {size[1]:.3g} m: "
                 + ("plausible" if "extent" in measures and _in_range(measures["extent"], "extent")
                    else "implausible") + " (expected %g-%g m)" % RANGES["extent"],
@@ -296,7 +299,8 @@ def check_units(plan) -> UnitReport:
         messages.append(f"{declared} gives a plausible building")
     elif likely is not None:
         messages.append(f"{declared} gives an implausible building; the drawing is likely in "
-                        f"{likely!r} (use --units {likely})")
+                        f"{likely!r} ({scores[likely][0]} of {len(measures)} measures plausible; "
+                        f"use --units {likely})")
     else:
         messages.append(f"{declared} gives an implausible building and no unit of "
                         f"{', '.join(UNITS)} makes it plausible")

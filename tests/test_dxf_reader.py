@@ -427,7 +427,9 @@ def test_ceco_house_counts_and_layers(shared):
 def test_hal9k_declares_centimetres(shared):
     plan = read(shared("dxf/hal9k-hackerspace.dxf"))
     assert (plan.units, plan.units_source, plan.scale) == ("cm", "$INSUNITS", 0.01)
-    assert plan.counts["read"] == {"ARC": 15, "LINE": 80, "LWPOLYLINE": 3}
+    # arc B2 has radius 0: counted as skipped, not read (issue #14: no silent drops)
+    assert plan.counts["read"] == {"ARC": 14, "LINE": 80, "LWPOLYLINE": 3}
+    assert plan.counts["skipped"]["ARC (radius <= 0)"] == 1
     assert math.isclose(plan.segments[..., 0].max(), 23.82, abs_tol=1e-9)
 
 

@@ -65,10 +65,10 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
         if is_map_document(data):
             return map_from_data(data, path)
     from ..convert import plan_to_linemap
-    from .convert import read_plan
+    from .convert import plan_linemap, read_plan
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
-    linemap, _ = plan_to_linemap(plan, seeds=list(seeds) or None)
+    linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
 
 

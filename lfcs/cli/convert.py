@@ -16,7 +16,7 @@ from ..errors import InputError
 from .options import (CliState, ensure_output_dir, height_option, input_path, output_option,
                       progress_bar, quiet_option, stderr_console)
 
-__all__ = ["command", "parse_seed", "read_plan", "plan_reader"]
+__all__ = ["command", "parse_seed", "read_plan", "plan_reader", "plan_linemap"]
 
 
 def parse_seed(text: str):
@@ -57,7 +57,30 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
                                   progress=progress)
-        return reader_obj.read(path, options)
+        plan = reader_obj.read(path, options)
+    from ..limits import check_extent
+
+    check_extent(path, plan.segments)  # every plan reader, built-in or plugin
+    return plan
+
+
+def plan_linemap(path: Path, plan, seeds=None):
+    """:func:`lfcs.convert.plan_to_linemap` with every error naming the plan file.
+
+    The one conversion of ``convert``, ``audit`` (plans) and ``validate``, so
+    the three give the same verdict and message on the same plan.
+    """
+    from ..convert import plan_to_linemap
+    from ..errors import GeometryError
+
+    try:
+        return plan_to_linemap(plan, seeds=seeds)
+    except GeometryError as exc:
+        raise InputError(path, str(exc)) from None
+    except InputError as exc:
+        if exc.path is None:
+            raise InputError(path, exc.problem) from None
+        raise
 
 
 def _counts_line(counts: dict, key: str) -> str:
@@ -127,7 +150,7 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
                        units=units, quiet=quiet)
     units_report = check_units(source)
-    linemap, report = plan_to_linemap(source, seeds=seed_points or None)
+    linemap, report = plan_linemap(plan, source, seeds=seed_points or None)
     if height is not None:
         linemap = linemap.at_height(height)
         if not len(linemap):

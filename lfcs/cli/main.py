@@ -59,7 +59,25 @@ def _root_blocks(args) -> list[str]:
 
 
 def main(argv=None) -> None:
-    """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails."""
+    """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails.
+
+    Python and numpy warnings raised by a command are held back: after a
+    failure the one error line is all that is printed; after a success each
+    distinct warning follows as one ``lfcs: warning:`` line.
+    """
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        code = _run(argv)
+    if code in (0, 1):
+        for text in dict.fromkeys(" ".join(str(w.message).split()) for w in caught):
+            click.echo(f"lfcs: warning: {text}", err=True)
+    sys.exit(code)
+
+
+def _run(argv) -> int:
+    """The command's exit status; every user error printed as one line."""
     try:
         args = sys.argv[1:] if argv is None else list(argv)
         cli = build_cli(block=_root_blocks(args))
@@ -83,7 +101,7 @@ def main(argv=None) -> None:
     except KeyboardInterrupt:
         click.echo("lfcs: interrupted", err=True)
         code = 130
-    sys.exit(code if isinstance(code, int) else 0)
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

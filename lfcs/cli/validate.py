@@ -57,16 +57,21 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
         cfg = read_layer_config(path)
         return f"layer config, {len(cfg.rules)} rule(s): " + ", ".join(
             r.pattern for r in cfg.rules) if cfg.rules else "layer config, defaults only"
-    from ..plan import PlanReadOptions
-    from .convert import plan_reader
+    from ..plausibility import check_units
+    from .convert import plan_linemap, read_plan
 
-    plan = plan_reader(state, path, "segments-json" if kind == "segments" else None).read(
-        path, PlanReadOptions())
+    plan = read_plan(state, path, reader="segments-json" if kind == "segments" else None,
+                     quiet=True)
+    units_report = check_units(plan)
+    linemap, report = plan_linemap(path, plan)  # every check convert makes, same messages
     pts = plan.segments.reshape(-1, 2)
     size = pts.max(0) - pts.min(0)
     what = "segments plan" if kind == "segments" else "plan"
+    warning = "" if units_report.plausible else f"; warning: {units_report.messages[-1]}"
     return (f"{what}, {len(plan)} segments on {len(set(plan.layer.tolist()))} layer(s), "
-            f"units {plan.units} (from {plan.units_source}), extents {size[0]:.2f} x {size[1]:.2f} m")
+            f"units {plan.units} (from {plan.units_source}), extents {size[0]:.2f} x {size[1]:.2f} m"
+            f", {len(linemap)} map lines after clean-up ({report.cleanup.dropped_short} short "
+            f"segment(s) dropped){warning}")
 
 
 @click.command("validate")

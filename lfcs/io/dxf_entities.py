@@ -320,7 +320,8 @@ class EntityWalker:
         ns = e.dxf
         center, radius = ns.center.xyz, ns.radius
         _finite_scalars(ns.handle, e.dxftype(), *center, radius, start_deg, sweep_deg)
-        if radius <= 0:
+        if radius <= 0:  # counted in the summary's "skipped" line, not dropped silently
+            build.skip(f"{e.dxftype()} (radius <= 0)", layer)
             return
         start, sweep = math.radians(start_deg), math.radians(sweep_deg)
         if _ocs_matrix(ns.extrusion) is None:  # batched in finish()

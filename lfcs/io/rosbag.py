@@ -119,7 +119,27 @@ def _stamp(msg, bag_ns: int) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
 
 
-def _scan_event(msg, t: float) -> ScanEvent:
+def _scan_problem(msg, t: float) -> str | None:
+    """Why a LaserScan message cannot be used (non-finite geometry, no beams), or ``None``."""
+    fields = {"header.stamp": t, "angle_min": float(msg.angle_min),
+              "angle_increment": float(msg.angle_increment), "range_min": float(msg.range_min),
+              "time_increment": float(msg.time_increment)}
+    bad = [name for name, value in fields.items() if not math.isfinite(value)]
+    if bad:
+        return f"non-finite {', '.join(bad)}"
+    if math.isnan(float(msg.range_max)):
+        return "range_max is NaN"
+    if len(msg.ranges) == 0:
+        return "a scan with 0 beams"
+    if fields["angle_increment"] == 0 and len(msg.ranges) > 1:
+        return "angle_increment is 0"
+    return None
+
+
+def _scan_event(msg, t: float, path=None, count: int = 0) -> ScanEvent:
+    problem = _scan_problem(msg, t)
+    if problem is not None:
+        raise InputError(path, f"message {count}: {problem}")
     ranges = np.asarray(msg.ranges, dtype=float)
     range_max = float(msg.range_max) if msg.range_max > 0 else math.inf
     scan = LaserScan(ranges, float(msg.angle_min), float(msg.angle_increment),
@@ -127,8 +147,11 @@ def _scan_event(msg, t: float) -> ScanEvent:
     return ScanEvent(t, scan)
 
 
-def _odom_event(msg, t: float) -> OdometryEvent:
+def _odom_event(msg, t: float, path=None, count: int = 0) -> OdometryEvent:
     p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    values = (t, p.x, p.y, q.x, q.y, q.z, q.w, msg.twist.twist.linear.x, msg.twist.twist.angular.z)
+    if not all(math.isfinite(float(v)) for v in values):
+        raise InputError(path, f"message {count}: non-finite odometry (NaN or infinity)")
     yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
     yaw = wrap_angle(yaw) if yaw >= math.pi else yaw  # atan2 may return +pi
     tw = msg.twist.twist
@@ -173,7 +196,8 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
                 t = _stamp(msg, bag_ns)
                 if not order.accept(t, f"message {count} on {conn.topic}"):
                     continue
-                yield _scan_event(msg, t) if conn.msgtype == SCAN_TYPE else _odom_event(msg, t)
+                make = _scan_event if conn.msgtype == SCAN_TYPE else _odom_event
+                yield make(msg, t, path, count)
         except InputError:
             raise
         except Exception as exc:  # truncated chunk, bad CDR, ...
