@@ -497,8 +497,9 @@ def test_partial_ellipse_and_zero_radius_circle(tmp_path):
     plan = read(save(doc, tmp_path))
     assert np.abs(plan.segments[0, 0] - [0, 3]).max() <= 1e-9   # param 0: the major axis end
     assert np.abs(plan.segments[-1, 1] - [-1.5, 0]).max() <= 1e-9
-    # the empty circle is read but gives no segment
-    assert plan.counts["read"] == {"CIRCLE": 1, "ELLIPSE": 1}
+    # the zero-radius circle gives no segment and is counted as skipped (issue #14)
+    assert plan.counts["read"] == {"ELLIPSE": 1}
+    assert plan.counts["skipped"] == {"CIRCLE (radius <= 0)": 1}
 
 
 def test_reading_prints_nothing(tmp_path):
