@@ -1,0 +1,285 @@
+"""Issue #14 regressions: each traceback, hang and garbage-accepted case, through the CLI.
+
+Every case must end with exit 2 and one line ``lfcs: error: FILE: ...`` that
+names the file (or the limit and the variable that raises it), the inputs
+unchanged and no output, within seconds.
+"""
+
+import gzip
+import json
+import math
+import zlib
+
+import ezdxf
+import numpy as np
+import pytest
+
+from bag_builders import scan_bag
+from contract import check_contract, room_log, room_map, run_inprocess
+from lfcs import simulate as sm
+from lfcs.io.mapjson import write_map
+from lfcs.linemap import LineMap
+
+ROOM = [([0, 0], [6, 0]), ([6, 0], [6, 4]), ([6, 4], [0, 4]), ([0, 4], [0, 0])]
+
+
+def segments_plan(path, segs, units="m"):
+    path.write_text(json.dumps({"units": units, "segments": [
+        {"start": a, "end": b, "layer": "walls"} for a, b in segs]}))
+    return path
+
+
+def dxf_doc(insunits=6):
+    doc = ezdxf.new("R2013")
+    doc.header["$INSUNITS"] = insunits
+    for a, b in ROOM:
+        doc.modelspace().add_line(a, b)
+    return doc
+
+
+def refused(args, inputs, *needles, outputs=(), max_seconds=20):
+    res = check_contract(args, inputs, outputs, expect=2, max_seconds=max_seconds)
+    for needle in needles:
+        assert needle in res.err, res
+    return res
+
+
+# --- tracebacks --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("command", ["validate", "convert", "audit", "render", "run-map",
+                                     "run-config", "export-grid"])
+def test_json_nested_5000_deep(tmp_path, command):
+    deep = tmp_path / "deep.json"
+    deep.write_text('{"lines": ' + "[" * 5000 + "]" * 5000 + "}")
+    log, m, out = room_log(tmp_path / "l.clf"), room_map(tmp_path / "m.json"), tmp_path / "o"
+    args = {"validate": ["validate", deep], "convert": ["convert", deep, "-o", out],
+            "audit": ["audit", deep, "--json", out], "render": ["render", deep, "-o", tmp_path / "r.png"],
+            "run-map": ["run", "--map", deep, "--log", log, "--out", out],
+            "run-config": ["run", "--map", m, "--log", log, "--config", deep, "--out", out],
+            "export-grid": ["export-grid", deep, "--height", "1", "--resolution", "0.1",
+                            "-o", tmp_path / "g.yaml"]}[command]
+    refused(args, [tmp_path], str(deep), "LFCS_MAX_JSON_DEPTH", outputs=[out])
+
+
+def test_deep_jsonl_record_and_yaml_alias_bomb(tmp_path):
+    log = tmp_path / "deep.jsonl"
+    log.write_text('{"type": "odom", "t": 1, "pose": ' + "[" * 3000 + "]" * 3000 + "}\n")
+    refused(["extract", log, "--json", tmp_path / "l.json"], [tmp_path], str(log),
+            "JSON nesting depth")
+    bomb = tmp_path / "layers.yaml"
+    rows = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    rows += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
+    bomb.write_text("\n".join(rows) + "\n")
+    refused(["validate", bomb], [tmp_path], str(bomb), "YAML aliases", max_seconds=5)
+
+
+def test_corrupt_gzip_stream(tmp_path):
+    good = gzip.compress(b'{"type": "odom", "t": 1.0, "pose": [0, 0, 0]}\n' * 2000)
+    log = tmp_path / "bad.jsonl.gz"
+    for offset in range(20, len(good) - 20):  # a corruption that zlib itself rejects
+        data = good[:offset] + bytes([good[offset] ^ 0xFF]) + good[offset + 1:]
+        try:
+            gzip.decompress(data)
+        except zlib.error:
+            break
+    else:  # pragma: no cover
+        pytest.fail("no zlib.error corruption found")
+    log.write_bytes(data)
+    refused(["extract", log, "--json", tmp_path / "l.json"], [tmp_path], str(log))
+    refused(["run", "--map", room_map(tmp_path / "m.json"), "--log", log, "--out",
+             tmp_path / "t.csv"], [tmp_path], str(log))
+
+
+def _nested_blocks(path, levels, twice=False):
+    doc = dxf_doc()
+    block = doc.blocks.new("B0")
+    block.add_line((0, 0), (5, 0))
+    block.add_line((5, 0), (5, 4))
+    for k in range(1, levels):
+        block = doc.blocks.new(f"B{k}")
+        block.add_blockref(f"B{k - 1}", (0, 0))
+        if twice:
+            block.add_blockref(f"B{k - 1}", (0.001, 0))
+    doc.modelspace().add_blockref(f"B{levels - 1}", (0, 0))
+    doc.saveas(path)
+    return path
+
+
+def test_2000_nested_inserts(tmp_path):
+    plan = _nested_blocks(tmp_path / "n.dxf", 2000)
+    for args in (["convert", plan, "-o", tmp_path / "o.json"], ["validate", plan]):
+        refused(args, [tmp_path], str(plan), "depth of nested block references",
+                "LFCS_MAX_BLOCK_DEPTH")
+
+
+def test_exponential_blocks(tmp_path, monkeypatch):
+    plan = _nested_blocks(tmp_path / "exp.dxf", 32, twice=True)
+    monkeypatch.setenv("LFCS_MAX_DXF_SEGMENTS", "50000")  # the default (2,000,000) takes ~5 s
+    refused(["convert", plan, "-o", tmp_path / "o.json"], [tmp_path], str(plan),
+            "exceeds the limit of 50,000 segments", "LFCS_MAX_DXF_SEGMENTS")
+    monkeypatch.setenv("LFCS_MAX_BLOCK_DEPTH", "10")
+    refused(["audit", plan, "--json", tmp_path / "a.json"], [tmp_path], "limit of 10 levels")
+
+
+def test_minsert_100000_by_100000(tmp_path):
+    doc = dxf_doc()
+    doc.blocks.new("R").add_line((0, 0), (1, 0))
+    ins = doc.modelspace().add_blockref("R", (0, 0))
+    ins.dxf.row_count = ins.dxf.column_count = 100_000
+    ins.dxf.row_spacing = ins.dxf.column_spacing = 2
+    plan = tmp_path / "minsert.dxf"
+    doc.saveas(plan)
+    refused(["convert", plan, "-o", tmp_path / "o.json"], [tmp_path], str(plan),
+            "copies of one MINSERT 10,000,000,000", "LFCS_MAX_MINSERT", max_seconds=5)
+
+
+@pytest.mark.parametrize("kind", ["segments", "dxf", "map"])
+def test_coordinates_of_1e308(tmp_path, kind):
+    if kind == "segments":
+        plan = segments_plan(tmp_path / "p.json", ROOM + [([0, 0], [1e308, 1e308])])
+    elif kind == "dxf":
+        doc = dxf_doc()
+        doc.modelspace().add_line((0, 0), (1e308, 0))
+        plan = tmp_path / "p.dxf"
+        doc.saveas(plan)
+    else:
+        plan = tmp_path / "p.json"
+        write_map(sm.room_map(), plan)
+        plan.write_text(plan.read_text().replace("10.0", "1e308"))
+    for args in (["convert", plan, "-o", tmp_path / "o.json"], ["validate", plan],
+                 ["audit", plan, "--json", tmp_path / "a.json"]):
+        if kind == "map" and args[0] == "convert":
+            continue
+        refused(args, [tmp_path], str(plan), "from the origin")
+
+
+def test_segment_5e_324_long(tmp_path):
+    plan = segments_plan(tmp_path / "p.json", [([0, 0], [5e-324, 0]), ([0, 0], [0, 5e-324])])
+    for args in (["convert", plan, "-o", tmp_path / "o.json"], ["validate", plan]):
+        refused(args, [tmp_path], str(plan), "no segment is longer than 0.01 m")
+    ok = segments_plan(tmp_path / "ok.json", ROOM + [([0, 0], [5e-324, 0])])
+    res = check_contract(["convert", ok, "-o", tmp_path / "o.json"], [ok], [tmp_path / "o.json"],
+                         expect=0)
+    assert "1 short dropped" in res.err
+
+
+@pytest.mark.parametrize("size, needle", [(10_000, "audit grid cells"), (2_000, "audit grid cells"),
+                                          (1e6, "map extent")])
+def test_audit_of_huge_maps(tmp_path, size, needle):
+    m = tmp_path / "big.json"
+    write_map(sm.room_map(size, 0.8 * size, pillars=()), m)
+    var = "LFCS_MAX_AUDIT_CELLS" if "cells" in needle else "LFCS_MAX_MAP_EXTENT"
+    refused(["audit", m, "--json", tmp_path / "a.json"], [tmp_path], str(m), needle, var,
+            max_seconds=10)
+
+
+def test_audit_of_a_map_at_1e300_and_a_circle_of_1e15_mm(tmp_path):
+    m = tmp_path / "far.json"
+    write_map(sm.room_map(), m)
+    m.write_text(m.read_text().replace("10.0", "1e300"))
+    refused(["audit", m, "--json", tmp_path / "a.json"], [tmp_path], str(m))
+    doc = dxf_doc(insunits=4)
+    doc.modelspace().add_circle((3000, 2000), 1e15)
+    plan = tmp_path / "circle.dxf"
+    doc.saveas(plan)
+    refused(["audit", plan, "--json", tmp_path / "a.json"], [tmp_path], str(plan))
+
+
+def test_export_grid_of_3000_lines_of_9_km(tmp_path):
+    rng = np.random.default_rng(0)
+    s, a = rng.uniform(0, 1000, (3000, 2)), rng.uniform(0, 2 * np.pi, 3000)
+    u = np.c_[np.cos(a), np.sin(a)]
+    m = tmp_path / "long.json"
+    write_map(LineMap.from_faces(s, s + 9000 * u, np.c_[-u[:, 1], u[:, 0]]), m)
+    refused(["export-grid", m, "--height", "1", "--resolution", "0.05", "-o", tmp_path / "g.yaml"],
+            [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS", max_seconds=10)
+    res = check_contract(["export-grid", m, "--height", "1", "--resolution", "2", "-o",
+                          tmp_path / "g.yaml", "-q"], [m], [tmp_path / "g.yaml"], expect=0,
+                         max_seconds=30)
+    assert (tmp_path / "g.pgm").stat().st_size > 4_000_000, res
+
+
+def test_run_on_a_1000_km_map(tmp_path):
+    m = tmp_path / "huge.json"
+    write_map(sm.room_map(1e6, 8e5, pillars=()), m)
+    res = refused(["run", "--map", m, "--log", room_log(tmp_path / "l.clf"), "--out",
+                   tmp_path / "t.csv"], [tmp_path], str(m), "map extent")
+    assert "plugin" not in res.err and "nan" not in res.err
+
+
+@pytest.mark.parametrize("fields, needle", [({"ranges": []}, "0 beams"),
+                                            ({"angle_min": math.nan}, "non-finite angle_min"),
+                                            ({"angle_increment": math.inf}, "angle_increment")])
+def test_bag_scans_with_no_beams_or_nan_angles(tmp_path, fields, needle):
+    bag = scan_bag(tmp_path / "bag", [{}, fields])
+    for command in ("unevenness", "extract"):
+        refused([command, bag, "--json", tmp_path / "o.json"], [bag], str(bag), needle)
+
+
+# --- garbage accepted -------------------------------------------------------------------------
+
+def test_degenerate_dxf_curves_are_counted_or_rejected(tmp_path):
+    doc = dxf_doc()
+    doc.modelspace().add_circle((3, 2), 0)
+    doc.modelspace().add_arc((3, 2), -1, 0, 90)
+    plan = tmp_path / "c.dxf"
+    doc.saveas(plan)
+    res = check_contract(["convert", plan, "-o", tmp_path / "o.json"], [plan],
+                         [tmp_path / "o.json"], expect=0)
+    assert "ARC (radius <= 0) 1, CIRCLE (radius <= 0) 1" in res.err
+    doc = dxf_doc()
+    doc.modelspace().add_ellipse((3, 2), (1, 0), ratio=0.5)
+    plan = tmp_path / "e.dxf"
+    doc.saveas(plan)
+    text = plan.read_text()
+    at = text.index("\n 40\n0.5\n", text.index("ELLIPSE"))
+    plan.write_text(text[:at] + "\n 40\nnan\n" + text[at + len("\n 40\n0.5\n"):])
+    for args in (["convert", plan, "-o", tmp_path / "o2.json"], ["validate", plan]):
+        refused(args, [plan], str(plan), "ELLIPSE", "non-finite")
+
+
+@pytest.mark.parametrize("segs, needle", [
+    ([([1, 1], [1, 1]), ([2, 2], [2, 2])], "no segment is longer than 0.01 m"),
+    ([([0, 0], [1e308, 0]), ([1e308, 0], [1e308, 1e308])], "from the origin"),
+])
+def test_validate_gives_the_verdict_of_convert(tmp_path, segs, needle):
+    plan = segments_plan(tmp_path / "p.json", segs)
+    conv = refused(["convert", plan, "-o", tmp_path / "o.json"], [plan], needle)
+    val = refused(["validate", plan], [plan], needle)
+    assert conv.err == val.err
+
+
+def test_validate_counts_what_clean_up_drops(tmp_path):
+    plan = segments_plan(tmp_path / "p.json", ROOM + [([1, 1], [1, 1]), ([2, 2], [2, 2])])
+    res = check_contract(["validate", plan], [plan], [], expect=0)
+    assert "2 short segment(s) dropped" in res.out, res
+
+
+def test_unit_checker_is_not_hidden_by_one_outlier_measure(tmp_path):
+    """Declared mm, drawn in inches, walls drawn 1.5 in thick: 'in' makes 2 of 3 measures fit."""
+    doc = ezdxf.new("R2013")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    w, h, t = 866.0, 571.0, 1.5
+    for off in (0.0, t):
+        pts = [(off, off), (w - off, off), (w - off, h - off), (off, h - off)]
+        for a, b in zip(pts, pts[1:] + pts[:1]):
+            msp.add_line(a, b)
+    for x in (300.0, 400.0, 500.0, 600.0):  # inner double walls, a 30 in door swing each
+        msp.add_line((x, t), (x, h - t))
+        msp.add_line((x + t, t), (x + t, h - t))
+        msp.add_arc((x + t, 200.0), 30.0, 0, 90)
+        msp.add_line((x + t, 200.0), (x + t, 230.0))
+    plan = tmp_path / "house.dxf"
+    doc.saveas(plan)
+    res = check_contract(["convert", plan, "-o", tmp_path / "o.json"], [plan],
+                         [tmp_path / "o.json"], expect=0)
+    assert "likely in 'in' (2 of 3 measures plausible; use --units in)" in res.err, res
+
+
+# --- messages ---------------------------------------------------------------------------------
+
+def test_numpy_warnings_never_precede_the_error_line(tmp_path):
+    plan = segments_plan(tmp_path / "p.json", ROOM + [([0, 0], [1e308, 1e308])])
+    res = run_inprocess("audit", plan, "--json", tmp_path / "a.json")
+    assert res.code == 2 and res.err.count("\n") == 1 and "Warning" not in res.err, res
