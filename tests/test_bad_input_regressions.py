@@ -283,3 +283,24 @@ def test_numpy_warnings_never_precede_the_error_line(tmp_path):
     plan = segments_plan(tmp_path / "p.json", ROOM + [([0, 0], [1e308, 1e308])])
     res = run_inprocess("audit", plan, "--json", tmp_path / "a.json")
     assert res.code == 2 and res.err.count("\n") == 1 and "Warning" not in res.err, res
+
+
+# --- damaged DXF ------------------------------------------------------------------------------
+
+def test_damaged_dxf_is_recovered_and_truncated_only_when_it_ends_early(tmp_path):
+    good = tmp_path / "good.dxf"
+    dxf_doc().saveas(good)
+    text = good.read_text()
+    damaged = tmp_path / "damaged.dxf"  # complete, but the strict reader refuses it
+    damaged.write_text(text.replace("  2\nHEADER", "  2\nHEADR", 1))
+    res = check_contract(["convert", damaged, "-o", tmp_path / "o.json"], [damaged],
+                         [tmp_path / "o.json"], expect=0)
+    assert "repaired  strict read failed 1" in res.err, res
+    assert "8 out" in res.err
+    cut = tmp_path / "cut.dxf"
+    cut.write_text(text[: len(text) // 2])
+    refused(["convert", cut, "-o", tmp_path / "o2.json"], [cut], str(cut), "truncated DXF file")
+    broken = tmp_path / "broken.dxf"  # complete, unrepairable
+    broken.write_text(text.replace("\n  0\nLINE\n", "\n  0\nLINE\n  8\n", 1))
+    res = refused(["validate", broken], [broken], str(broken), "not a valid DXF file")
+    assert "truncated" not in res.err

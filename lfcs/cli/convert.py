@@ -102,6 +102,8 @@ def _summary_lines(plan, report, linemap, units_report, height):
         f"read      {_counts_line(plan.counts, 'read')}",
         f"skipped   {_counts_line(plan.counts, 'skipped')}",
     ]
+    if plan.counts.get("recovered"):  # a damaged DXF read with ezdxf.recover
+        lines.append(f"repaired  {_counts_line(plan.counts, 'recovered')}")
     if plan.counts.get("excluded"):
         lines.append(f"excluded  {_counts_line(plan.counts, 'excluded')} (deselected layers)")
     lines += [

@@ -70,8 +70,37 @@ def resolve_units(insunits, override, path=None) -> tuple[str, str, float]:
     return "m", "default", 1.0
 
 
+def _recover(path: Path, reason: str):
+    """Read a damaged (but complete) DXF with ``ezdxf.recover``: ``(doc, repairs)``.
+
+    ``repairs`` maps each kind of fix the auditor made to its count; a file the
+    auditor cannot repair is an :class:`InputError` naming the strict reader's reason.
+    """
+    from ezdxf import recover
+
+    try:
+        doc, auditor = recover.readfile(path)
+    except Exception as exc:  # noqa: BLE001 -- ezdxf internals on malformed input
+        raise InputError(path, f"not a valid DXF file: {reason} (recovery failed: "
+                               f"{type(exc).__name__}: {exc})") from None
+    if auditor.has_errors:
+        first = auditor.errors[0].message
+        raise InputError(path, f"not a valid DXF file: {reason} ({len(auditor.errors)} "
+                               f"unrepairable error(s), first: {first})")
+    repairs: dict = {}
+    for fix in auditor.fixes:
+        kind = " ".join(str(fix.message).split()[:6])
+        repairs[kind] = repairs.get(kind, 0) + 1
+    return doc, {"recovered": {"strict read failed": 1, **repairs}}
+
+
 def _read_document(path: Path):
-    """The ezdxf document of ``path`` or an :class:`InputError`."""
+    """``(doc, repairs)``: the ezdxf document of ``path`` or an :class:`InputError`.
+
+    A file that ends early (no ``EOF`` marker) is "truncated"; a complete file
+    the strict reader refuses is read again with ``ezdxf.recover``, and what
+    was repaired is returned (``{}`` when the strict read succeeded).
+    """
     import ezdxf
 
     if not path.exists():
@@ -87,20 +116,26 @@ def _read_document(path: Path):
         raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
     if not head.strip():
         raise InputError(path, "file is empty")
+    complete = b"EOF" in tail
     try:
         doc = ezdxf.readfile(path)
     except ezdxf.DXFStructureError as exc:
         reason = str(exc).removeprefix("DXFStructureError: ")
-        cut = reason.startswith("missing") or b"EOF" not in tail
-        kind = "truncated DXF file" if cut else "not a valid DXF file"
-        raise InputError(path, f"{kind}: {reason}") from None
+        if not complete:
+            raise InputError(path, f"truncated DXF file (no EOF marker at its end): "
+                                   f"{reason}") from None
+        return _recover(path, reason)
     except (OSError, UnicodeDecodeError):
+        if complete:
+            return _recover(path, "unreadable as ASCII or binary DXF")
         raise InputError(path, "not a DXF file (unreadable as ASCII or binary DXF)") from None
     except Exception as exc:  # ezdxf internals on malformed input: a user error
+        if complete:
+            return _recover(path, f"{type(exc).__name__}: {exc}")
         raise InputError(path, f"not a valid DXF file: {type(exc).__name__}: {exc}") from None
-    if b"EOF" not in tail:
+    if not complete:
         raise InputError(path, "truncated DXF file (no EOF marker at its end)")
-    return doc
+    return doc, {}
 
 
 def _heights(prims: Primitives, scale: float) -> np.ndarray:
@@ -211,7 +246,7 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
     options = options or PlanReadOptions()
     if options.units is not None:
         resolve_units(None, options.units, path)
-    doc = _read_document(path)
+    doc, repairs = _read_document(path)
     units, source, scale = resolve_units(doc.header.get("$INSUNITS", 0), options.units, path)
     try:
         prims = EntityWalker(doc).walk(doc.modelspace(), options.sagitta / scale,
@@ -234,7 +269,8 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
                 z=z[keep], transparent=transparent[keep],
                 faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
                 units=units, units_source=source, scale=scale,
-                counts=_counts(prims, keep, table), layers=layers, source=str(path))
+                counts={**_counts(prims, keep, table), **repairs}, layers=layers,
+                source=str(path))
 
 
 class DxfPlanReader:
