@@ -1,7 +1,9 @@
 """The sample third-party plugin ``plugins/lfcs-ransac``, pip-installed for real.
 
-One virtual environment per test session (``--system-site-packages``, so it
-sees lfcs and its dependencies; no network: ``--no-deps --no-build-isolation``)
+One virtual environment per test session (a ``.pth`` file adds the running
+environment's site-packages, so it sees lfcs and its dependencies whether the
+suite runs in a virtualenv or the system interpreter; no network:
+``--no-deps --no-build-isolation``)
 is shared by every xdist worker through a lock file.  The plugin is then
 found through its entry point, listed by ``lfcs plugins``, used by name from a
 TOML pipeline config by ``lfcs run`` on a simulated JSON-lines log, and its own
@@ -36,14 +38,36 @@ def _run(python, *args, cwd=None, env=None, timeout=240):
                           env={**os.environ, "COLUMNS": "200", **(env or {})})
 
 
+def _site_dirs() -> list[str]:
+    """The running interpreter's site-packages (a virtualenv's own, or the system's)."""
+    import site
+    import sysconfig
+
+    dirs = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
+    dirs += [d for d in site.getsitepackages() if d not in dirs]
+    return [d for d in dict.fromkeys(dirs) if os.path.isdir(d)]
+
+
 def _build_venv(where: Path) -> Path:
-    venv = where / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip",
-                    str(venv)], check=True, timeout=120)
-    src = where / "lfcs-ransac"  # build from a copy: no build/ or egg-info in the tree
+    """A venv that sees the *running* environment's packages, with lfcs-ransac installed.
+
+    ``--system-site-packages`` would expose the base interpreter's packages,
+    not a virtualenv's (no lfcs, no wheel there): instead a ``.pth`` file
+    adds the running interpreter's site-packages with ``site.addsitedir``
+    (which also runs their ``.pth`` files, so an editable lfcs is found).
+    """
+    venv, src = where / "venv", where / "lfcs-ransac"
+    for old in (venv, src):  # a previous, failed attempt
+        shutil.rmtree(old, ignore_errors=True)
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
+                   timeout=120)
+    python = venv / "bin" / "python"
+    purelib = _run(python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+    lines = [f"import site; site.addsitedir({d!r})" for d in _site_dirs()]
+    (Path(purelib.stdout.strip()) / "_lfcs_parent_env.pth").write_text("\n".join(lines) + "\n")
+    # build from a copy: no build/ or egg-info in the tree
     shutil.copytree(PLUGIN_SRC, src, ignore=shutil.ignore_patterns("build", "*.egg-info",
                                                                    "__pycache__"))
-    python = venv / "bin" / "python"
     proc = _run(python, "-m", "pip", "install", "--no-deps", "--no-build-isolation",
                 "--no-index", "--ignore-installed", "-q", str(src))
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -52,7 +76,11 @@ def _build_venv(where: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def venv_python(tmp_path_factory) -> Path:
-    """The venv's python; built once per session even with several xdist workers."""
+    """The venv's python; built once per session even with several xdist workers.
+
+    A failed build is recorded, so every worker reports the same failure
+    instead of tripping over the half-built environment.
+    """
     if not os.environ.get("PYTEST_XDIST_WORKER"):
         return _build_venv(tmp_path_factory.mktemp("sample-plugin"))
     shared = tmp_path_factory.getbasetemp().parent / "sample-plugin"
@@ -60,8 +88,15 @@ def venv_python(tmp_path_factory) -> Path:
     with open(shared / "lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         python = shared / "venv" / "bin" / "python"
+        if (shared / "failed").exists():
+            pytest.fail("building the plugin venv failed in another worker:\n"
+                        + (shared / "failed").read_text())
         if not (shared / "done").exists():
-            python = _build_venv(shared)
+            try:
+                python = _build_venv(shared)
+            except BaseException as exc:
+                (shared / "failed").write_text(f"{type(exc).__name__}: {exc}")
+                raise
             (shared / "done").write_text("ok")
         return python
 
