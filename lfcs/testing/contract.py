@@ -1,0 +1,158 @@
+"""The bad-input contract of every command, checked in-process (no interpreter start-up).
+
+Used by the regression and fuzz tests and by ``scripts/fuzz.py``; plugin
+authors can check their own commands with it.
+
+``run_inprocess("convert", plan, "-o", out)`` runs :func:`lfcs.cli.main.main`
+with captured stdout/stderr and returns a :class:`Outcome`; an exception
+escaping ``main`` (a traceback for a user) is kept in ``Outcome.escaped``.
+:func:`contract_violations` lists what breaks the promise of the README:
+exit 0 or 2 (1 only for a failed check), one stderr line ``lfcs: error: ...``
+on exit 2, no traceback, inputs unchanged, no output on failure, finite
+numbers in JSON/CSV outputs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..cli.main import main
+
+__all__ = ["Outcome", "run_inprocess", "snapshot", "contract_violations", "room_log", "room_map",
+           "check_contract"]
+
+
+@dataclass
+class Outcome:
+    code: int
+    out: str
+    err: str
+    escaped: BaseException | None = None
+    seconds: float = 0.0
+    args: list = field(default_factory=list)
+
+    def __repr__(self):
+        return (f"Outcome(code={self.code}, args={self.args!r}, out={self.out[-300:]!r}, "
+                f"err={self.err[-500:]!r}, escaped={self.escaped!r})")
+
+
+def run_inprocess(*args) -> Outcome:
+    """``lfcs ARGS`` in this process; never raises."""
+    out, err = io.StringIO(), io.StringIO()
+    argv = [str(a) for a in args]
+    escaped, code = None, None
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
+            warnings.catch_warnings():
+        warnings.simplefilter("default")
+        try:
+            main(argv)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+        except BaseException as exc:  # noqa: BLE001 -- a traceback for the user
+            escaped, code = exc, -1
+    return Outcome(code, out.getvalue(), err.getvalue(), escaped, time.perf_counter() - t0, argv)
+
+
+def snapshot(paths) -> dict:
+    """``{path: bytes}`` of every existing file under ``paths`` (directories walked)."""
+    snap = {}
+    for p in map(Path, paths):
+        if p.is_dir():
+            for child in sorted(p.rglob("*")):
+                if child.is_file():
+                    snap[child] = child.read_bytes()
+        elif p.is_file():
+            snap[p] = p.read_bytes()
+    return snap
+
+
+def _nonfinite_json(text: str) -> bool:
+    bad = []
+    json.loads(text, parse_constant=lambda name: bad.append(name))
+    return bool(bad)
+
+
+def _nonfinite_csv(text: str) -> bool:
+    for cell in text.replace("\n", ",").split(","):
+        try:
+            if not math.isfinite(float(cell)):
+                return True
+        except ValueError:
+            continue
+    return False
+
+
+def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None) -> list[str]:
+    """What ``res`` breaks; ``before`` is a :func:`snapshot` of the inputs."""
+    problems = []
+    lines = [line for line in res.err.splitlines() if line.strip()]
+    if res.escaped is not None:
+        problems.append(f"exception escaped: {type(res.escaped).__name__}: {res.escaped}")
+    if res.code not in (0, 1, 2):
+        problems.append(f"exit status {res.code}")
+    if "Traceback" in res.err or "Traceback" in res.out:
+        problems.append("traceback printed")
+    if res.code == 2:
+        if len(lines) != 1 or not lines[0].startswith("lfcs: error: "):
+            problems.append(f"exit 2 without exactly one error line: {lines[:3]!r}")
+    for path, data in before.items():
+        if not path.exists() or path.read_bytes() != data:
+            problems.append(f"input {path} modified")
+    for out in map(Path, outputs):
+        if res.code == 2 and out.exists() and out not in before:
+            problems.append(f"output {out} left behind on failure")
+        if res.code == 0 and out.is_file() and out not in before:
+            text = out.read_bytes().decode("utf-8", "replace")
+            if out.suffix == ".json" and _nonfinite_json(text):
+                problems.append(f"non-finite number in {out}")
+            if out.suffix == ".csv" and _nonfinite_csv(text):
+                problems.append(f"non-finite number in {out}")
+    if max_seconds is not None and res.seconds > max_seconds:
+        problems.append(f"took {res.seconds:.1f} s (> {max_seconds} s)")
+    return problems
+
+
+def check_contract(args, inputs, outputs, *, expect=None, max_seconds=None) -> Outcome:
+    """Run ``lfcs ARGS`` and assert the contract (and the exit status when ``expect``)."""
+    before = snapshot(inputs)
+    res = run_inprocess(*args)
+    problems = contract_violations(res, before, outputs, max_seconds=max_seconds)
+    assert not problems, (problems, res)
+    if expect is not None:
+        assert res.code == expect, res
+    return res
+
+
+def room_log(path, scans=3):
+    """A CARMEN log of a robot in front of three walls (180 beams, 1 deg)."""
+    phi = np.linspace(-np.pi / 2, np.pi / 2, 180)
+    with np.errstate(divide="ignore"):
+        walls = np.minimum.reduce([np.where(np.cos(phi - a) > 1e-9, r / np.cos(phi - a), np.inf)
+                                   for r, a in ((2.5, -np.pi / 2), (3.0, 0.0), (2.0, np.pi / 2))])
+    rows = ["# synthetic room\n"]
+    for k in range(scans):
+        ranges = " ".join(f"{min(v, 50.0):.4f}" for v in walls)
+        rows.append(f"ODOM 0 0 0 0 0 0 {10 + k:.2f} host 0\n")
+        rows.append(f"FLASER 180 {ranges} 0 0 0 0 0 0 {10.5 + k:.2f} host 0\n")
+    Path(path).write_text("".join(rows))
+    return Path(path)
+
+
+def room_map(path):
+    """The simulator's room (10 x 8 m with a pillar) as a native map."""
+    from .. import simulate as sm
+    from ..io.mapjson import write_map
+
+    write_map(sm.room_map(), path)
+    return Path(path)
+
