@@ -71,7 +71,7 @@ class LayerDefaults(BaseModel):
         None, description="Height interval [z_min, z_max] in metres; omitted: the entity's "
                           "elevation/thickness, else all heights.")
     transparent: bool = Field(False, description="The layer is glass (transparent to the laser).")
-    sigma: float = Field(DEFAULT_SIGMA, gt=0, allow_inf_nan=False,
+    sigma: float = Field(DEFAULT_SIGMA, gt=0, le=10.0, allow_inf_nan=False,
                          description="As-built endpoint standard deviation, metres.")
 
     @field_validator("z")
@@ -91,7 +91,7 @@ class LayerRule(BaseModel):
     z: tuple[float, float] | None = Field(None, description="Height interval [z_min, z_max], "
                                                             "metres.")
     transparent: bool | None = Field(None, description="Matching layers are glass.")
-    sigma: float | None = Field(None, gt=0, allow_inf_nan=False,
+    sigma: float | None = Field(None, gt=0, le=10.0, allow_inf_nan=False,
                                 description="As-built endpoint standard deviation, metres.")
 
     @field_validator("z")

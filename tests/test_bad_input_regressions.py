@@ -37,7 +37,8 @@ def dxf_doc(insunits=6):
     return doc
 
 
-def refused(args, inputs, *needles, outputs=(), max_seconds=20):
+def refused(args, inputs, *needles, outputs=(), max_seconds=120):
+    """Exit 2 naming the needles; the time bound catches hangs (numba compiles on first use)."""
     res = check_contract(args, inputs, outputs, expect=2, max_seconds=max_seconds)
     for needle in needles:
         assert needle in res.err, res
@@ -53,7 +54,8 @@ def test_json_nested_5000_deep(tmp_path, command):
     deep.write_text('{"lines": ' + "[" * 5000 + "]" * 5000 + "}")
     log, m, out = room_log(tmp_path / "l.clf"), room_map(tmp_path / "m.json"), tmp_path / "o"
     args = {"validate": ["validate", deep], "convert": ["convert", deep, "-o", out],
-            "audit": ["audit", deep, "--json", out], "render": ["render", deep, "-o", tmp_path / "r.png"],
+            "audit": ["audit", deep, "--json", out],
+            "render": ["render", deep, "-o", tmp_path / "r.png"],
             "run-map": ["run", "--map", deep, "--log", log, "--out", out],
             "run-config": ["run", "--map", m, "--log", log, "--config", deep, "--out", out],
             "export-grid": ["export-grid", deep, "--height", "1", "--resolution", "0.1",
@@ -70,7 +72,7 @@ def test_deep_jsonl_record_and_yaml_alias_bomb(tmp_path):
     rows = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
     rows += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
     bomb.write_text("\n".join(rows) + "\n")
-    refused(["validate", bomb], [tmp_path], str(bomb), "YAML aliases", max_seconds=5)
+    refused(["validate", bomb], [tmp_path], str(bomb), "YAML aliases", max_seconds=30)
 
 
 def test_corrupt_gzip_stream(tmp_path):
@@ -130,7 +132,7 @@ def test_minsert_100000_by_100000(tmp_path):
     plan = tmp_path / "minsert.dxf"
     doc.saveas(plan)
     refused(["convert", plan, "-o", tmp_path / "o.json"], [tmp_path], str(plan),
-            "copies of one MINSERT 10,000,000,000", "LFCS_MAX_MINSERT", max_seconds=5)
+            "copies of one MINSERT 10,000,000,000", "LFCS_MAX_MINSERT", max_seconds=30)
 
 
 @pytest.mark.parametrize("kind", ["segments", "dxf", "map"])
@@ -163,14 +165,14 @@ def test_segment_5e_324_long(tmp_path):
     assert "1 short dropped" in res.err
 
 
-@pytest.mark.parametrize("size, needle", [(10_000, "audit grid cells"), (2_000, "audit grid cells"),
-                                          (1e6, "map extent")])
+@pytest.mark.parametrize("size, needle", [(10_000, "audit grid cells"),
+                                          (2_000, "audit grid cells"), (1e6, "map extent")])
 def test_audit_of_huge_maps(tmp_path, size, needle):
     m = tmp_path / "big.json"
     write_map(sm.room_map(size, 0.8 * size, pillars=()), m)
     var = "LFCS_MAX_AUDIT_CELLS" if "cells" in needle else "LFCS_MAX_MAP_EXTENT"
     refused(["audit", m, "--json", tmp_path / "a.json"], [tmp_path], str(m), needle, var,
-            max_seconds=10)
+            max_seconds=30)
 
 
 def test_audit_of_a_map_at_1e300_and_a_circle_of_1e15_mm(tmp_path):
@@ -192,7 +194,7 @@ def test_export_grid_of_3000_lines_of_9_km(tmp_path):
     m = tmp_path / "long.json"
     write_map(LineMap.from_faces(s, s + 9000 * u, np.c_[-u[:, 1], u[:, 0]]), m)
     refused(["export-grid", m, "--height", "1", "--resolution", "0.05", "-o", tmp_path / "g.yaml"],
-            [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS", max_seconds=10)
+            [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS", max_seconds=30)
     res = check_contract(["export-grid", m, "--height", "1", "--resolution", "2", "-o",
                           tmp_path / "g.yaml", "-q"], [m], [tmp_path / "g.yaml"], expect=0,
                          max_seconds=30)

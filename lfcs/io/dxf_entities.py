@@ -306,9 +306,9 @@ class EntityWalker:
                     build.skip(dxftype, layer)
             except BadEntity:
                 raise
-            except (ValueError, ArithmeticError, IndexError, TypeError) as exc:
+            except Exception as exc:  # noqa: BLE001 -- ezdxf internals on a malformed entity
                 raise BadEntity(entity.dxf.handle or "?", dxftype,
-                                f"invalid geometry ({exc})") from None
+                                f"invalid geometry ({type(exc).__name__}: {exc})") from None
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)
         return build.finish(), tol_used

@@ -14,7 +14,7 @@ import numpy as np
 
 from pydantic import BaseModel, ValidationError
 
-from ..errors import InputError
+from ..errors import InputError, LfcsError
 from ..limits import LimitError, limit
 from ..registry import format_validation_error
 from .textfile import read_bytes
@@ -147,4 +147,8 @@ def dump_json(data) -> str:
     Floats are written with ``repr`` (shortest round-trip form), so
     write -> read -> write is byte-identical.
     """
-    return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+    try:
+        return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+    except ValueError as exc:  # never write NaN/inf: a one-line error, not a traceback
+        raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
+                        f"output ({exc}); the input's values overflow") from None

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import math
 
 import numpy as np
 
 from ..errors import InputError
+from ..errors import LfcsError
 from .atomic import atomic_write
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory"]
@@ -39,6 +41,12 @@ def trajectory_writer(path):
 
         def write(rec) -> None:
             c = rec.cov
+            if not (math.isfinite(rec.t) and math.isfinite(rec.x) and math.isfinite(rec.y)
+                    and math.isfinite(rec.theta) and np.isfinite(c).all()
+                    and math.isfinite(float(rec.nis))):
+                raise LfcsError(f"t={rec.t!r}: the pose estimate or its covariance is not "
+                                "finite (NaN or infinity); check the log's odometry and the "
+                                "config's noise parameters (nothing written)")
             fh.write(f"{rec.t!r},{rec.x!r},{rec.y!r},{rec.theta!r},{float(c[0, 0])!r},"
                      f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
                      f"{float(c[1, 2])!r},{float(c[2, 2])!r},{rec.n_extracted},"

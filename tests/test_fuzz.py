@@ -1,0 +1,91 @@
+"""Short fuzz run of the bad-input contract (the long run: ``scripts/fuzz.py --seed S --count N``).
+
+Hypothesis draws fuzz cases (:mod:`lfcs.testing.fuzz`: every format, mutated,
+hostile options, outputs aimed at inputs) and also builds JSON documents and
+option values directly; every run must keep the contract of
+:func:`lfcs.testing.contract.contract_violations`.
+"""
+
+import json
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from lfcs.testing.contract import check_contract, room_log, room_map
+from lfcs.testing.fuzz import FORMATS, HOSTILE, make_case, mutate_bytes, run_case
+
+SETTINGS = settings(max_examples=12, deadline=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), index=st.integers(0, 10**6))
+def test_fuzz_cases_keep_the_contract(tmp_path, seed, index):  # make_case empties the dir
+    case = make_case(seed, index, tmp_path / "case")
+    outcome, problems = run_case(case, max_seconds=120)
+    assert not problems, (problems, case, outcome)
+
+
+@settings(max_examples=50, deadline=None)
+@given(fmt=st.sampled_from(FORMATS), data=st.binary(min_size=1, max_size=400),
+       seed=st.integers(0, 1000))
+def test_mutate_bytes_changes_only_what_it_says(fmt, data, seed):
+    import random
+
+    if fmt in ("segments", "map"):
+        data = json.dumps({"lines": [1, 2, {"a": [3.5]}]}).encode()
+    if fmt.endswith(".gz"):
+        import gzip
+
+        data = gzip.compress(data, mtime=0)
+    out, desc = mutate_bytes(data, random.Random(seed), fmt)
+    assert isinstance(out, bytes)
+    assert (out == data) == (desc == "none") or desc in ("number", "json", "gz-flip", "dup",
+                                                         "delete", "token", "cut")
+
+
+JSON = st.recursive(st.none() | st.booleans() | st.floats(allow_nan=False) | st.text(max_size=5)
+                    | st.integers(), lambda kids: st.lists(kids, max_size=4)
+                    | st.dictionaries(st.sampled_from(["lines", "segments", "start", "end",
+                                                       "units", "format", "normal", "z",
+                                                       "layer", "faces", "sigma"]), kids,
+                                      max_size=5), max_leaves=30)
+
+
+@SETTINGS
+@given(doc=JSON)
+def test_any_json_document_is_read_or_refused_in_one_line(tmp_path, doc):
+    path = tmp_path / "doc.json"
+    path.write_text(json.dumps(doc))
+    for args in (["validate", path], ["render", path, "-o", tmp_path / "r.svg"],
+                 ["convert", path, "-o", tmp_path / "m.json", "-q"]):
+        check_contract(args, [path], [tmp_path / "r.svg", tmp_path / "m.json"])
+        for out in (tmp_path / "r.svg", tmp_path / "m.json"):
+            out.unlink(missing_ok=True)
+
+
+@SETTINGS
+@given(values=st.lists(st.sampled_from(HOSTILE) | st.floats().map(repr), min_size=4,
+                       max_size=4))
+def test_hostile_option_values(tmp_path_factory, values):
+    tmp_path = tmp_path_factory.mktemp("hostile")  # a fresh directory per example
+    m, log = room_map(tmp_path / "m.json"), room_log(tmp_path / "l.clf")
+    res = check_contract(["audit", m, "--json", tmp_path / "a.json", "-q", "--resolution",
+                          values[0], "--max-range", values[1], "--door-gap", values[2],
+                          "--min-angle", values[3]], [m], [tmp_path / "a.json"],
+                         max_seconds=120)
+    assert res.code in (0, 2)
+    check_contract(["unevenness", log, "--json", tmp_path / "u.json", "-q", "--heights",
+                    values[0]], [log], [tmp_path / "u.json"])
+
+
+#: Cases the long run found (seed, index), fixed since; kept as regressions.
+FOUND = [(14, 5129),  # INSERT of a block without a BLOCK entity: AttributeError in ezdxf
+         (14, 5944)]  # layer config sigma = 1e308: inf covariance, ValueError writing JSON
+
+
+def test_cases_found_by_the_long_run(tmp_path):
+    for seed, index in FOUND:
+        case = make_case(seed, index, tmp_path / "case")
+        outcome, problems = run_case(case)
+        assert not problems, (seed, index, problems, outcome)
