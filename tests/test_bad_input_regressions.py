@@ -306,3 +306,20 @@ def test_damaged_dxf_is_recovered_and_truncated_only_when_it_ends_early(tmp_path
     broken.write_text(text.replace("\n  0\nLINE\n", "\n  0\nLINE\n  8\n", 1))
     res = refused(["validate", broken], [broken], str(broken), "not a valid DXF file")
     assert "truncated" not in res.err
+
+
+def test_an_unexpected_exception_is_one_line_exit_70(tmp_path, monkeypatch):
+    import lfcs.io.mapjson as mapjson
+
+    def bug(*args, **kwargs):
+        raise TypeError("simulated bug")
+
+    monkeypatch.setattr(mapjson, "read_map", bug)
+    m = room_map(tmp_path / "m.json")
+    res = run_inprocess("render", m, "-o", tmp_path / "r.png")
+    assert res.code == 70 and res.escaped is None, res
+    assert res.err.splitlines() == ["lfcs: internal error: TypeError: simulated bug (a bug; rerun "
+                                    "with LFCS_DEBUG=1 for the traceback and please report it)"]
+    assert not (tmp_path / "r.png").exists()
+    monkeypatch.setenv("LFCS_DEBUG", "1")
+    assert isinstance(run_inprocess("render", m, "-o", tmp_path / "r.png").escaped, TypeError)

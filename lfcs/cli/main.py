@@ -101,6 +101,15 @@ def _run(argv) -> int:
     except KeyboardInterrupt:
         click.echo("lfcs: interrupted", err=True)
         code = 130
+    except (Exception, RecursionError) as exc:  # a bug: still one line, no traceback
+        import os
+
+        if os.environ.get("LFCS_DEBUG"):
+            raise
+        message = " ".join(str(exc).split())[:300]
+        click.echo(f"lfcs: internal error: {type(exc).__name__}: {message} (a bug; rerun "
+                   "with LFCS_DEBUG=1 for the traceback and please report it)", err=True)
+        code = 70
     return code if isinstance(code, int) else 0
 
 

@@ -289,10 +289,14 @@ class EntityWalker:
         for k, entity in enumerate(entities):
             dxftype = entity.dxftype()
             ns = entity.dxf
-            layer = ns.layer
+            try:
+                layer, handle = ns.layer, ns.handle or ""
+            except Exception as exc:  # noqa: BLE001 -- an unknown or mangled entity type
+                raise BadEntity(vars(ns).get("handle") or "?", dxftype,
+                                f"unreadable entity ({type(exc).__name__}: {exc})") from None
             add_type(dxftype)
             add_layer(layer)
-            add_handle(ns.handle or "")
+            add_handle(handle)
             try:
                 if dxftype == "LINE":  # the bulk of a plan: inlined, no arrays
                     thick = _thickness(entity) if "thickness" in vars(ns) else _NO_THICKNESS
@@ -307,7 +311,7 @@ class EntityWalker:
             except BadEntity:
                 raise
             except Exception as exc:  # noqa: BLE001 -- ezdxf internals on a malformed entity
-                raise BadEntity(entity.dxf.handle or "?", dxftype,
+                raise BadEntity(handle or "?", dxftype,
                                 f"invalid geometry ({type(exc).__name__}: {exc})") from None
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)

@@ -102,6 +102,8 @@ def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None
         problems.append(f"exit status {res.code}")
     if "Traceback" in res.err or "Traceback" in res.out:
         problems.append("traceback printed")
+    if "lfcs: internal error:" in res.err:
+        problems.append(f"internal error: {res.err.strip()[:300]}")
     if res.code == 2:
         if len(lines) != 1 or not lines[0].startswith("lfcs: error: "):
             problems.append(f"exit 2 without exactly one error line: {lines[:3]!r}")
