@@ -23,8 +23,17 @@ def command(directory: Path, check: bool):
         for name in stale:
             click.echo(f"stale: {directory / name}", err=True)
         return 1 if stale else 0
+    from ..io.outputs import OutputGuard
+
+    if directory.exists() and not directory.is_dir():
+        from ..errors import InputError
+
+        raise InputError(directory, "--dir exists and is not a directory")
     directory.mkdir(parents=True, exist_ok=True)
-    for name, text in docs.items():
-        atomic_write_text(directory / name, text)
+    guard = OutputGuard(outputs=[directory / name for name in docs]).check()
+    with guard.staged() as tmp:  # every schema or none
+        for name, text in docs.items():
+            atomic_write_text(tmp[directory / name], text)
+    for name in docs:
         click.echo(f"wrote {directory / name}")
     return 0

@@ -43,8 +43,6 @@ _STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
 
 def nesting_depth(text: str) -> int:
     """Deepest ``[``/``{`` nesting of JSON text (string contents ignored), without parsing it."""
-    if text.count("[") + text.count("{") <= limit("json_depth"):
-        return text.count("[") + text.count("{")  # cannot be deeper than the brackets it has
     codes = np.frombuffer(_STRINGS.sub('""', text).encode("utf-8", "surrogatepass"), np.uint8)
     step = (np.isin(codes, (0x5B, 0x7B)).astype(np.int64)
             - np.isin(codes, (0x5D, 0x7D)).astype(np.int64))
@@ -85,9 +83,11 @@ def loads_json(text: str, path=None):
     Text nested deeper than the ``json_depth`` limit (:mod:`lfcs.limits`) is
     refused before parsing (:class:`~lfcs.limits.LimitError`).
     """
-    depth = nesting_depth(text)
-    if depth > limit("json_depth"):
-        raise LimitError(path, "json_depth", depth, "nested lists/objects")
+    cap = limit("json_depth")
+    if text.count("[") + text.count("{") > cap:  # else it cannot be nested deeper than cap
+        depth = nesting_depth(text)
+        if depth > cap:
+            raise LimitError(path, "json_depth", depth, "nested lists/objects")
     return json.loads(text, parse_constant=_no_constants)
 
 

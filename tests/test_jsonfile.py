@@ -1,0 +1,48 @@
+"""lfcs.io.jsonfile: the nesting limit is checked before parsing, exactly."""
+
+import json
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lfcs.errors import InputError
+from lfcs.io.jsonfile import check_depth, dump_json, load_json, loads_json, nesting_depth
+from lfcs.errors import LfcsError
+
+
+def _depth(value) -> int:
+    if isinstance(value, dict):
+        return 1 + max(map(_depth, value.values()), default=0)
+    if isinstance(value, list):
+        return 1 + max(map(_depth, value), default=0)
+    return 0
+
+
+JSON = st.recursive(st.none() | st.integers() | st.text(alphabet='[]{}"\\ab,:', max_size=6),
+                    lambda kids: st.lists(kids, max_size=3)
+                    | st.dictionaries(st.text(alphabet='[]{}"\\a', max_size=3), kids, max_size=3),
+                    max_leaves=40)
+
+
+@settings(max_examples=200, deadline=None)
+@given(JSON)
+def test_nesting_depth_is_exact_whatever_the_strings_contain(value):
+    text = json.dumps(value)
+    assert nesting_depth(text) == _depth(value)
+
+
+def test_deep_documents_are_refused_before_parsing(tmp_path):
+    path = tmp_path / "deep.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(InputError, match="JSON nesting depth 100,000 exceeds the limit of 64"):
+        load_json(path)
+    assert loads_json("[" * 64 + "]" * 64) is not None
+    with pytest.raises(InputError, match="LFCS_MAX_JSON_DEPTH"):
+        check_depth(json.loads("[" * 65 + "]" * 65), path)
+
+
+def test_non_finite_numbers_are_never_written():
+    with pytest.raises(LfcsError, match="refusing to write a non-finite number"):
+        dump_json({"x": float("inf")})
+    assert dump_json({"x": 1.5}) == '{\n  "x": 1.5\n}\n'
