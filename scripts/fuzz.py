@@ -8,7 +8,8 @@ format, mutated, given to a command that reads it, with hostile option values
 and outputs sometimes aimed at an input), runs each in-process and checks the
 contract: exit 0/1/2, one ``lfcs: error:`` line on exit 2, no traceback,
 inputs byte-identical, no output left on failure, no NaN/inf in JSON/CSV
-outputs, each case under MAX_SECONDS.  Prints the figures per format, per
+outputs, each case under MAX_SECONDS (after a warm-up that compiles the numba
+kernels, not counted).  Prints the figures per format, per
 command and per exit status, and every violation with the case that caused
 it (seed, index, argv).  Exit status 1 when any violation was found.
 """
@@ -21,6 +22,24 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+
+def _warm_up(where: Path) -> float:
+    """Run each compiled path once (numba compiles on first use), so the time bound of a case
+    measures the case and not the compiler; returns the seconds it took."""
+    from lfcs.testing.contract import room_log, room_map, run_inprocess
+
+    where.mkdir(parents=True, exist_ok=True)
+    m, log = room_map(where / "m.json"), room_log(where / "l.clf")
+    t0 = time.perf_counter()
+    for args in (["extract", log, "--json", where / "l.json", "-q"],
+                 ["run", "--map", m, "--log", log, "--out", where / "t.csv", "-q"],
+                 ["unevenness", log, "--json", where / "u.json", "-q"],
+                 ["audit", m, "--json", where / "a.json", "-q"]):
+        outcome = run_inprocess(*args)
+        if outcome.code != 0:
+            raise SystemExit(f"warm-up failed: {outcome}")
+    return time.perf_counter() - t0
 
 
 def main(argv=None) -> int:
@@ -38,6 +57,8 @@ def main(argv=None) -> int:
     from lfcs.testing.fuzz import make_case, run_case
 
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="lfcs-fuzz-")) / "case"
+    t_warm = _warm_up(workdir.parent / "warm-up")
+    print(f"warm-up (numba compilation, not counted): {t_warm:.0f} s", flush=True)
     by_fmt, by_cmd, by_code = (collections.Counter() for _ in range(3))
     by_mutation = collections.Counter()
     violations, slowest = [], (0.0, None)
