@@ -323,3 +323,20 @@ def test_an_unexpected_exception_is_one_line_exit_70(tmp_path, monkeypatch):
     assert not (tmp_path / "r.png").exists()
     monkeypatch.setenv("LFCS_DEBUG", "1")
     assert isinstance(run_inprocess("render", m, "-o", tmp_path / "r.png").escaped, TypeError)
+
+
+def test_a_disk_error_while_writing_is_one_line_and_leaves_nothing(tmp_path, monkeypatch):
+    import errno
+    import os
+
+    import lfcs.io.outputs as outputs
+
+    def full(src, dst):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
+
+    m = room_map(tmp_path / "m.json")
+    monkeypatch.setattr(outputs.os, "replace", full)  # os.replace everywhere: the disk is full
+    res = run_inprocess("render", m, "-o", tmp_path / "r.png")
+    assert res.code == 2 and res.err.splitlines() == [
+        f"lfcs: error: {tmp_path / 'r.png'}: cannot be written: No space left on device"], res
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]

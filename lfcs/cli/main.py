@@ -101,6 +101,10 @@ def _run(argv) -> int:
     except KeyboardInterrupt:
         click.echo("lfcs: interrupted", err=True)
         code = 130
+    except OSError as exc:  # the disk, not lfcs: full, read-only, permissions
+        where = exc.filename or "lfcs"
+        click.echo(f"lfcs: error: {where}: {exc.strerror or exc}", err=True)
+        code = 2
     except (Exception, RecursionError) as exc:  # a bug: still one line, no traceback
         import os
 

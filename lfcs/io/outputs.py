@@ -224,14 +224,28 @@ class OutputGuard:
                     os.replace(tmp, target)
                 else:
                     os.unlink(tmp)
-        except BaseException:
+        except BaseException as exc:
             for tmp in temps.values():
                 with contextlib.suppress(OSError):
                     os.unlink(tmp)
             for d in reversed(made):
                 with contextlib.suppress(OSError):
                     d.rmdir()
+            if isinstance(exc, OSError):  # name the output, not its temporary file
+                raise InputError(_target_of(exc.filename, temps),
+                                 f"cannot be written: {exc.strerror or exc}") from None
             raise
+
+
+def _target_of(filename, temps: dict):
+    """The declared output whose temporary (or a file beside it) an OS error names."""
+    if filename is None:
+        return next(iter(temps), None)
+    name = Path(str(filename))
+    for target, tmp in temps.items():
+        if name == tmp or name == target or (name.parent == tmp.parent and tmp.name in name.name):
+            return target
+    return name
 
 
 def _check_directory(path: Path, option: str | None) -> None:
