@@ -38,10 +38,16 @@ TOKENS = [b"[", b"{", b"]]]]", b"\x00", b"\xff\xfe", b"nan", b"\n", b"\"", b"1e9
           b"  0\nEOF\n", b"  0\nINSERT\n", b"#", b",", b"\r\n", b"\t"]
 
 FORMATS = ("dxf", "segments", "map", "layers", "pipeline", "carmen", "jsonl", "jsonl.gz",
-           "scantext")
+           "scantext", "bag")
 SUFFIX = {"dxf": ".dxf", "segments": ".json", "map": ".json", "layers": ".toml",
           "pipeline": ".toml", "carmen": ".clf", "jsonl": ".jsonl", "jsonl.gz": ".jsonl.gz",
-          "scantext": ".scans.txt"}
+          "scantext": ".scans.txt", "bag": ""}
+#: Hostile LaserScan field values of bag messages.
+BAG_FIELDS = {"ranges": [[], [float("nan")] * 181, [1e30] * 181, [-1.0] * 181, [2.0]],
+              "angle_min": [float("nan"), float("inf"), -1e30], "angle_increment": [0.0, -0.01,
+              float("nan"), 1e-30, 7.0], "range_min": [float("nan"), -5.0, 1e9],
+              "range_max": [float("nan"), 0.0, -1.0, float("inf")],
+              "time_increment": [float("nan"), -1.0, 1e9]}
 
 
 @dataclass
@@ -102,9 +108,25 @@ def _log_text(fmt: str, scans: int) -> str:
     return "\n".join(rows) + "\n"
 
 
+def _write_bag(path: Path, rng: random.Random, hostile: bool) -> str:
+    """A ROS 2 bag of a few scans; ``hostile``: one message with hostile fields."""
+    from .bags import scan_bag
+
+    scans = [{"ranges": _scan_ranges().tolist()} for _ in range(rng.randint(1, 3))]
+    desc = "none"
+    if hostile:
+        key = rng.choice(sorted(BAG_FIELDS))
+        scans[rng.randrange(len(scans))][key] = rng.choice(BAG_FIELDS[key])
+        desc = f"bag-{key}"
+    scan_bag(path, scans)
+    return desc
+
+
 def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
     """A valid file of format ``fmt`` (one of :data:`FORMATS`) at ``path``."""
-    if fmt == "dxf":
+    if fmt == "bag":
+        _write_bag(path, rng, hostile=False)
+    elif fmt == "dxf":
         _room_dxf(path, rng)
     elif fmt == "segments":
         w, h = rng.uniform(3, 12), rng.uniform(3, 9)
@@ -266,9 +288,16 @@ def make_case(seed: int, index: int, workdir: Path) -> FuzzCase:
     write_seed("dxf", d / "room.dxf", fixed)
     fmt = rng.choice(FORMATS)
     src = d / f"input{SUFFIX[fmt]}"
-    write_seed(fmt, src, rng)
-    data, mutation = mutate_bytes(src.read_bytes(), rng, fmt)
-    src.write_bytes(data)
+    if fmt == "bag":
+        mutation = _write_bag(src, rng, hostile=rng.random() < 0.7)
+        if rng.random() < 0.2:  # or damage the storage file itself
+            db = next(p for p in src.iterdir() if p.suffix in (".db3", ".mcap"))
+            data, mutation = mutate_bytes(db.read_bytes(), rng, "bag")
+            db.write_bytes(data)
+    else:
+        write_seed(fmt, src, rng)
+        data, mutation = mutate_bytes(src.read_bytes(), rng, fmt)
+        src.write_bytes(data)
     args, outputs = rng.choice(_commands(fmt, src, d, rng))
     args, outputs = _aim_outputs(list(args), list(outputs), src, d, rng)
     inputs = [src, d / "room-map.json", d / "room.clf", d / "room.dxf"]
