@@ -97,7 +97,7 @@ def finite_floats(text: str, option: str, *, sep=",", count=None, kind=FiniteFlo
     count : int, optional
         Required number of values.
     """
-    parts = [p for p in (text.split(sep) if sep else text.split())]
+    parts = text.split(sep) if sep else text.split()
     values = []
     for part in parts:
         try:
@@ -129,14 +129,14 @@ def stderr_console():
 
 
 def ensure_output_dir(path: Path) -> None:
-    """Fail with a clear error (exit 2) when an output's directory does not exist."""
-    from ..errors import InputError
+    """Fail with a clear error (exit 2) when an output cannot be written.
 
-    parent = Path(path).parent
-    if not parent.exists():
-        raise InputError(path, f"output directory {str(parent)!r} does not exist")
-    if Path(path).is_dir():
-        raise InputError(path, "output path is a directory")
+    Kept for plugin commands; new code declares inputs and outputs to
+    :class:`lfcs.io.outputs.OutputGuard`, which also refuses an output that is an input.
+    """
+    from ..io.outputs import check_writable
+
+    check_writable(path)
 
 
 @contextlib.contextmanager
