@@ -103,11 +103,13 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
                                                  else ""))
     xmin, ymin, xmax, ymax = faces.extents()
     origin = (xmin - margin, ymin - margin)
-    width = int(np.ceil((xmax - xmin + 2 * margin) / resolution)) + 1
-    rows = int(np.ceil((ymax - ymin + 2 * margin) / resolution)) + 1
-    if width * rows > limit("grid_cells"):
-        raise ValueError(f"a {width} x {rows} grid is too large: "
-                         + limit_message("grid_cells", width * rows, "or a coarser --resolution"))
+    width = np.ceil((xmax - xmin + 2 * margin) / resolution) + 1  # floats: may overflow to inf
+    rows = np.ceil((ymax - ymin + 2 * margin) / resolution) + 1
+    if not width * rows <= limit("grid_cells"):
+        cells = int(width * rows) if np.isfinite(width * rows) else float(width * rows)
+        raise ValueError(f"a {width:.3g} x {rows:.3g} grid is too large: "
+                         + limit_message("grid_cells", cells, "or a coarser --resolution"))
+    width, rows = int(width), int(rows)
     data = np.full((rows, width), FREE, np.int8)
     grid = OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
     for part in _batches(faces.start, faces.end, 0.5 * resolution):

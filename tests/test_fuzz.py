@@ -82,7 +82,9 @@ def test_hostile_option_values(tmp_path_factory, values):
 #: Cases the long run found (seed, index), fixed since; kept as regressions.
 FOUND = [(14, 5129),  # INSERT of a block without a BLOCK entity: AttributeError in ezdxf
          (14, 5944),  # layer config sigma = 1e308: inf covariance, ValueError writing JSON
-         (14, 6408)]  # entity type mangled to "LInanNE": DXFAttributeError reading its layer
+         (14, 6408),  # entity type mangled to "LInanNE": DXFAttributeError reading its layer
+         (14, 1978),  # export-grid --resolution 5e-324: OverflowError sizing the grid
+         (14, 4648)]  # audit --door-gap -0: the dilated walls are lines, not polygons
 
 
 def test_cases_found_by_the_long_run(tmp_path):

@@ -108,8 +108,10 @@ def _enclosed(linemap: LineMap, door_gap: float):
     """The inside of the outer walls: the filled closing of the lines (or None)."""
     r = door_gap / 2.0
     walls = _dilated(linemap, r)
-    filled = shapely.union_all([shapely.Polygon(part.exterior)
-                                for part in shapely.get_parts(walls)])
+    parts = [p for p in shapely.get_parts(walls) if p.geom_type == "Polygon"]  # a 0 m door
+    if not parts:                                                              # gap: lines
+        return None
+    filled = shapely.union_all([shapely.Polygon(part.exterior) for part in parts])
     inside = shapely.buffer(filled, -r, join_style="mitre")
     return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
 
