@@ -2,7 +2,7 @@
 
 Each limit has a default and an environment variable to raise (or lower) it;
 the error says which limit was hit and how to raise it, instead of running
-out of memory or for hours.  See the "Limits" section of ``docs/maps.md``.
+out of memory or for hours.  See the "Limits" section of ``docs/bad-input.md``.
 
 =====================  ==========================  ==========  ===============================
 limit                  environment variable        default     what it bounds
