@@ -40,7 +40,7 @@ COMMANDS = [
     ("extract-walk", ["extract", "maps/office-walk.jsonl.gz", "--json", "{out}/lines.json"], False),
     ("unevenness-walk", ["unevenness", "maps/office-walk.jsonl.gz", "--json", "{out}/u.json"],
      False),
-    ("paper", ["paper", "correcting-power", "--json", "{out}/tables.json", "--samples", "200"],
+    ("paper", ["paper", "correcting-power", "--json", "{out}/tables.json", "--samples", "21"],
      False),
     ("convert-pavilion", ["convert", "{shared}/dxf/barcelona-pavilion.dxf", "--layers",
                           "Walls,Columns,Crystal,Doors", "-o", "{out}/pavilion.json"], True),

@@ -430,7 +430,9 @@ def test_ceco_house_counts_and_layers(shared):
 def test_hal9k_declares_centimetres(shared):
     plan = read(shared("dxf/hal9k-hackerspace.dxf"))
     assert (plan.units, plan.units_source, plan.scale) == ("cm", "$INSUNITS", 0.01)
-    assert plan.counts["read"] == {"ARC": 15, "LINE": 80, "LWPOLYLINE": 3}
+    # arc B2 has radius 0: counted as skipped, not read (issue #14: no silent drops)
+    assert plan.counts["read"] == {"ARC": 14, "LINE": 80, "LWPOLYLINE": 3}
+    assert plan.counts["skipped"]["ARC (radius <= 0)"] == 1
     assert math.isclose(plan.segments[..., 0].max(), 23.82, abs_tol=1e-9)
 
 
@@ -498,8 +500,9 @@ def test_partial_ellipse_and_zero_radius_circle(tmp_path):
     plan = read(save(doc, tmp_path))
     assert np.abs(plan.segments[0, 0] - [0, 3]).max() <= 1e-9   # param 0: the major axis end
     assert np.abs(plan.segments[-1, 1] - [-1.5, 0]).max() <= 1e-9
-    # the empty circle is read but gives no segment
-    assert plan.counts["read"] == {"CIRCLE": 1, "ELLIPSE": 1}
+    # the zero-radius circle gives no segment and is counted as skipped (issue #14)
+    assert plan.counts["read"] == {"ELLIPSE": 1}
+    assert plan.counts["skipped"] == {"CIRCLE (radius <= 0)": 1}
 
 
 def test_reading_prints_nothing(tmp_path):

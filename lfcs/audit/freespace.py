@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from lfcs.limits import LimitError, limit
 from lfcs.linemap import LineMap
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
@@ -107,8 +108,10 @@ def _enclosed(linemap: LineMap, door_gap: float):
     """The inside of the outer walls: the filled closing of the lines (or None)."""
     r = door_gap / 2.0
     walls = _dilated(linemap, r)
-    filled = shapely.union_all([shapely.Polygon(part.exterior)
-                                for part in shapely.get_parts(walls)])
+    parts = [p for p in shapely.get_parts(walls) if p.geom_type == "Polygon"]  # a 0 m door
+    if not parts:                                                              # gap: lines
+        return None
+    filled = shapely.union_all([shapely.Polygon(part.exterior) for part in parts])
     inside = shapely.buffer(filled, -r, join_style="mitre")
     return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
 
@@ -187,6 +190,11 @@ def grid_cells(region, resolution: float) -> np.ndarray:
         return np.zeros((0, 2))
     xmin, ymin, xmax, ymax = shapely.bounds(region)
     i0, j0 = np.floor(xmin / resolution), np.floor(ymin / resolution)
+    n = (np.ceil(xmax / resolution) - i0) * (np.ceil(ymax / resolution) - j0)
+    if not n <= limit("audit_cells"):
+        raise LimitError(None, "audit_cells", int(n) if np.isfinite(n) else n,
+                         f"{xmax - xmin:.4g} x {ymax - ymin:.4g} m at {resolution:g} m; "
+                         "or a coarser --resolution")
     xs = (np.arange(i0, np.ceil(xmax / resolution)) + 0.5) * resolution
     ys = (np.arange(j0, np.ceil(ymax / resolution)) + 0.5) * resolution
     xx, yy = np.meshgrid(xs, ys)

@@ -11,15 +11,16 @@ when ``--require-observable F`` is not met, 2 on bad input.
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from pathlib import Path
 
 import click
 
 from lfcs.cli.options import (
+    COORDINATE,
     CliState,
-    ensure_output_dir,
+    FiniteFloat,
+    finite_floats,
     height_option,
     input_path,
     progress_bar,
@@ -53,10 +54,7 @@ class _FloatList(click.Option):
 def _heights(text: str | None):
     if text is None:
         return None
-    values = [float(v) for v in text.split()]
-    if not all(math.isfinite(v) for v in values):
-        raise InputError(None, f"--compare-heights {text!r}: heights must be finite")
-    return sorted(set(values))
+    return sorted(set(finite_floats(text, "--compare-heights", sep=None, kind=COORDINATE)))
 
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
@@ -73,18 +71,11 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
         data = load_json(path)  # parsed once: detection and reading
         if is_map_document(data):
             return map_from_data(data, path)
-    from lfcs.cli.options import read_plan
-    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.cli.options import plan_linemap, read_plan
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
-    linemap, _ = plan_to_linemap(plan, seeds=list(seeds) or None)
+    linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
-
-
-def _check_outputs(paths):
-    for p in paths:
-        if p is not None:
-            ensure_output_dir(p)
 
 
 def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
@@ -96,7 +87,10 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
     free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
                       clearance=clearance)
-    cells = grid_cells(free.geometry, resolution)
+    try:
+        cells = grid_cells(free.geometry, resolution)
+    except InputError as exc:  # the cell limit: name the map
+        raise InputError(path, exc.problem) from None
     if not len(cells):
         raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
                                f"and height {sensor.height:g} m")
@@ -109,13 +103,13 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.command("audit")
 @input_path("map_path", metavar="MAP")
 @height_option
-@click.option("--resolution", type=click.FloatRange(min=0.01), default=0.25, show_default=True,
+@click.option("--resolution", type=FiniteFloat(0.01, 100, unit="m"), default=0.25, show_default=True,
               metavar="R", help="Cell pitch, metres.")
-@click.option("--max-range", type=click.FloatRange(min=0.1), default=10.0, show_default=True,
+@click.option("--max-range", type=FiniteFloat(0.1, 1000, unit="m"), default=10.0, show_default=True,
               metavar="R", help="Sensor maximum range, metres.")
-@click.option("--fov", type=click.FloatRange(min=1, max=360), default=360.0, show_default=True,
+@click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=360.0, show_default=True,
               metavar="DEG", help="Field of view, degrees.")
-@click.option("--beam-step", type=click.FloatRange(min=0.05, max=10), default=0.5,
+@click.option("--beam-step", type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
               show_default=True, metavar="DEG", help="Angular resolution of the beams, degrees.")
 @click.option("--headings", type=click.IntRange(1, 360), default=None, metavar="N",
               help="Headings tested (default 1 for 360 deg, else 8).")
@@ -125,11 +119,11 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               default=None, metavar="HEATMAP.png", help="Heatmap of the smallest eigenvalue.")
 @click.option("--geojson", "geojson_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, metavar="ZONES.geojson", help="Degenerate and blind zones.")
-@click.option("--require-observable", type=click.FloatRange(0, 1), default=None, metavar="F",
+@click.option("--require-observable", type=FiniteFloat(0, 1), default=None, metavar="F",
               help="Exit 1 when the observable fraction is below F.")
 @click.option("--compare-heights", cls=_FloatList, default=None, metavar="H1 H2 ...",
               help="Audit several heights; the report is of the best one.")
-@click.option("--min-angle", type=click.FloatRange(0.1, 90), default=15.0, show_default=True,
+@click.option("--min-angle", type=FiniteFloat(0.1, 90, unit="deg"), default=15.0, show_default=True,
               metavar="DEG", help="Least angle between two lines for observability.")
 @click.option("--map-covariance", is_flag=True,
               help="Add the map lines' own covariance to the sensor's (as the EKF does).")
@@ -137,9 +131,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--seed", "seeds", multiple=True, metavar="X,Y",
               help="Free-space point (metres) selecting the spaces to audit; repeatable.")
-@click.option("--door-gap", type=click.FloatRange(min=0.0), default=1.2, show_default=True,
+@click.option("--door-gap", type=FiniteFloat(0, 100, unit="m"), default=1.2, show_default=True,
               metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
-@click.option("--clearance", type=click.FloatRange(min=0.0), default=0.25, show_default=True,
+@click.option("--clearance", type=FiniteFloat(0, 100, unit="m"), default=0.25, show_default=True,
               metavar="M", help="Robot radius: cells nearer a face are not audited, metres.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
@@ -161,8 +155,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from lfcs.cli.options import parse_seed
     from lfcs.registry import format_validation_error
 
-    _check_outputs([json_path, png_path, geojson_path])
     heights = _heights(compare_heights) or [2.0 if height is None else height]
+    guard = _guard(map_path, layer_config, json_path, png_path, geojson_path, heights)
     seed_points = [parse_seed(s) for s in seeds]
     try:
         sensors = [SensorModel(height=h, max_range=max_range, fov_deg=fov,
@@ -175,11 +169,30 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
                              seeds=seed_points, quiet=quiet)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
                                   clearance, jobs, quiet, map_path) for s in sensors}
-    return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
-                  quiet, len(linemap))
+    with guard.staged() as tmp:
+        return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
+                      quiet, len(linemap), tmp)
 
 
-def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines):
+def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
+    """``HEATMAP.png`` for the best height, ``HEATMAP.<h>m.png`` for the others."""
+    return png_path if best else png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
+
+
+def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights):
+    """Every output (each height's heatmap name included) checked against the inputs."""
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path, layer_config],
+                        outputs={"--json": json_path, "--geojson": geojson_path,
+                                 "--png": png_path})
+    if png_path is not None and len(heights) > 1:
+        for h in heights:
+            guard.add_output(_heatmap_path(png_path, h, best=False), "--png")
+    return guard.check()
+
+
+def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines, tmp):
     from lfcs.audit.report import compare_heights, zones_geojson
     from lfcs.io.audit_outputs import write_geojson, write_report
     from lfcs.io.figures.audit import write_heatmap
@@ -191,21 +204,22 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     report = reports[best]
     if len(runs) > 1:
         report["comparison"] = comparison
-    write_report(report, json_path)
+    write_report(report, tmp[json_path])
     if geojson_path is not None:
         features = [f for h, (r, _) in runs.items() for f in zones_geojson(
             r.cells, r.klass, r.resolution, properties={"height": h})["features"]]
-        write_geojson({"type": "FeatureCollection", "features": features}, geojson_path)
+        write_geojson({"type": "FeatureCollection", "features": features}, tmp[geojson_path])
     if png_path is not None:
         for h, (r, _) in runs.items():
-            target = png_path if h == best else png_path.with_name(
-                f"{png_path.stem}.{h:g}m{png_path.suffix}")
+            target = tmp[_heatmap_path(png_path, h, h == best)]
             s = reports[h]["summary"]
             write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
                           r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
                           title=f"{map_path.name} at {h:g} m: {100 * s['observable_fraction']:.1f}%"
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
                                 f"{100 * s['blind_fraction']:.1f}% blind")
+        if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
+            tmp.pop(_heatmap_path(png_path, best, False), None)
     summary = report["summary"]
     if not quiet:
         _print_summary(reports, comparison if len(runs) > 1 else None, json_path)

@@ -14,11 +14,11 @@ import click
 
 from lfcs.cli.options import (
     CliState,
-    ensure_output_dir,
     height_option,
     input_path,
     output_option,
     parse_seed,
+    plan_linemap,
     quiet_option,
     read_plan,
     stderr_console,
@@ -47,6 +47,8 @@ def _summary_lines(plan, report, linemap, units_report, height):
         f"read      {_counts_line(plan.counts, 'read')}",
         f"skipped   {_counts_line(plan.counts, 'skipped')}",
     ]
+    if plan.counts.get("recovered"):  # a damaged DXF read with ezdxf.recover
+        lines.append(f"repaired  {_counts_line(plan.counts, 'recovered')}")
     if plan.counts.get("excluded"):
         lines.append(f"excluded  {_counts_line(plan.counts, 'excluded')} (deselected layers)")
     lines += [
@@ -85,22 +87,21 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
             seeds, reader, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
     from lfcs.io.mapjson import write_map
-    from lfcs.mapping.convert import plan_to_linemap
+    from lfcs.io.outputs import OutputGuard
     from lfcs.mapping.plausibility import check_units
 
-    ensure_output_dir(output)
-    if output.resolve() == plan.resolve():
-        raise InputError(output, "the output would overwrite the input plan")
+    guard = OutputGuard(inputs=[plan, layer_config], outputs={"-o": output}).check()
     seed_points = [parse_seed(s) for s in seeds]
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
                        units=units, quiet=quiet)
     units_report = check_units(source)
-    linemap, report = plan_to_linemap(source, seeds=seed_points or None)
+    linemap, report = plan_linemap(plan, source, seeds=seed_points or None)
     if height is not None:
         linemap = linemap.at_height(height)
         if not len(linemap):
             raise InputError(plan, f"no map line exists at height {height:g} m")
-    write_map(linemap, output)
+    with guard.staged() as tmp:
+        write_map(linemap, tmp[output])
     console = stderr_console()
     lines = _summary_lines(source, report, linemap, units_report, height)
     if quiet:  # warnings are shown even when quiet

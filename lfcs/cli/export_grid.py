@@ -11,7 +11,8 @@ from pathlib import Path
 import click
 
 from lfcs.cli.options import (
-    ensure_output_dir,
+    COORDINATE,
+    FiniteFloat,
     input_path,
     output_option,
     quiet_option,
@@ -24,11 +25,11 @@ __all__ = ["command"]
 
 @click.command("export-grid")
 @input_path("map_path", metavar="MAP")
-@click.option("--height", type=float, required=True, metavar="H",
+@click.option("--height", type=COORDINATE, required=True, metavar="H",
               help="Scanning-plane height, metres: the faces that exist at H.")
-@click.option("--resolution", type=float, required=True, metavar="R", help="Cell size, metres.")
+@click.option("--resolution", type=FiniteFloat(0, 100, min_open=True, unit="m"), required=True, metavar="R", help="Cell size, metres.")
 @output_option(help="Output YAML (the PGM is written beside it with the same stem).")
-@click.option("--margin", type=float, default=1.0, show_default=True,
+@click.option("--margin", type=FiniteFloat(0, 1000, unit="m"), default=1.0, show_default=True,
               help="Free border around the map, metres.")
 @click.option("--include-glass", is_flag=True, help="Mark transparent faces as occupied.")
 @quiet_option
@@ -41,7 +42,10 @@ def command(map_path: Path, height: float, resolution: float, output: Path, marg
 
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise InputError(output, "the output must be a .yaml file (the .pgm goes beside it)")
-    ensure_output_dir(output)
+    from lfcs.io.outputs import OutputGuard
+
+    OutputGuard(inputs=[map_path], outputs={"-o": output, "PGM": output.with_suffix(".pgm")}
+                ).check()
     if not (resolution > 0 and resolution < float("inf")):
         raise InputError(None, f"--resolution must be a positive number of metres, not {resolution}")
     if not margin >= 0:

@@ -14,6 +14,7 @@ import importlib
 import os
 import sys
 import traceback
+import warnings
 
 import click
 
@@ -29,7 +30,8 @@ COMMAND_MODULES = ("schema", "extract", "unevenness", "paper", "plugins", "plugi
 
 
 def _warn(message: str) -> None:
-    click.echo(f"lfcs: warning: {message}", err=True)
+    """One ``lfcs: warning:`` line, printed by :func:`main` after the command succeeds."""
+    warnings.warn(message, stacklevel=2)
 
 
 def _block_option(command: click.Command) -> None:
@@ -124,13 +126,34 @@ def _pre_parse(args) -> tuple[list[str], bool]:
 
 
 def main(argv=None) -> None:
-    """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails."""
+    """Run the CLI; exit 0 on success, 2 on bad input, 1 when a check fails.
+
+    Python and numpy warnings raised by a command are held back: after a
+    failure the one error line is all that is printed; after a success each
+    distinct warning follows as one ``lfcs: warning:`` line.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        code = _run(argv)
+    if code in (0, 1):
+        for text in dict.fromkeys(" ".join(str(w.message).split()) for w in caught):
+            click.echo(f"lfcs: warning: {text}", err=True)
+    sys.exit(code)
+
+
+def _run(argv) -> int:
+    """The command's exit status; every user error printed as one line."""
     args = sys.argv[1:] if argv is None else list(argv)
     block, debug = _pre_parse(args)
     try:
         cli = build_cli(block=block)
         code = cli.main(args=args, prog_name="lfcs", standalone_mode=False)
     except click.exceptions.Exit as exc:
+        code = exc.exit_code
+    except click.UsageError as exc:  # one line, like every other bad input
+        where = exc.ctx.command_path if exc.ctx is not None else "lfcs"
+        message = " ".join(exc.format_message().split())
+        click.echo(f"lfcs: error: {where}: {message} (see '{where} --help')", err=True)
         code = exc.exit_code
     except click.ClickException as exc:
         exc.show()
@@ -146,7 +169,18 @@ def main(argv=None) -> None:
     except KeyboardInterrupt:
         click.echo("lfcs: interrupted", err=True)
         code = 130
-    sys.exit(code if isinstance(code, int) else 0)
+    except OSError as exc:  # the disk, not lfcs: full, read-only, permissions
+        where = exc.filename or "lfcs"
+        click.echo(f"lfcs: error: {where}: {exc.strerror or exc}", err=True)
+        code = 2
+    except (Exception, RecursionError) as exc:  # a bug: still one line, no traceback
+        if debug:
+            raise
+        message = " ".join(str(exc).split())[:300]
+        click.echo(f"lfcs: internal error: {type(exc).__name__}: {message} (a bug; rerun "
+                   "with LFCS_DEBUG=1 for the traceback and please report it)", err=True)
+        code = 70
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

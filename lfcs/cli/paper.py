@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import ensure_output_dir, quiet_option
+from lfcs.cli.options import FiniteFloat, quiet_option
 from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
 from lfcs.io.reports import CorrectingPowerReport
@@ -68,24 +68,26 @@ def _echo_table(name: str, table: dict) -> None:
 @command.command("correcting-power")
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON with both tables and the paper's values.")
-@click.option("--samples", type=click.IntRange(min=2), default=11, show_default=True,
+@click.option("--samples", type=click.IntRange(2, 51), default=11, show_default=True,
               help="Values of rho_j1 and of sigma_j per cell (uniform, end points included).")
-@click.option("--fractions", type=click.IntRange(min=2), default=7, show_default=True,
+@click.option("--fractions", type=click.IntRange(2, 51), default=7, show_default=True,
               help="Values of n1/n in [0.2, 0.8] per cell.")
 @click.option("--formulation", type=click.Choice(["centre", "origin"]), default="centre",
               show_default=True, help="Line covariance: paper's Eq. 16 at the line centre, "
                                       "or the exact one at the sensor origin.")
 @click.option("--measure", type=click.Choice(["det", "area"]), default="det", show_default=True,
               help="det R_j / det R_j1,j2, or its square root (ellipse area ratio).")
-@click.option("--sigma-range", type=click.FloatRange(min=0, min_open=True), default=0.026,
+@click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
               show_default=True, help="Range noise std, metres (paper: 26 mm).")
-@click.option("--sigma-bearing", type=click.FloatRange(min=0, min_open=True), default=0.125,
+@click.option("--sigma-bearing", type=FiniteFloat(0, 45, min_open=True, unit="deg"), default=0.125,
               show_default=True, help="Bearing noise std, degrees (paper: 0.125).")
 @quiet_option
 def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,
                      sigma_bearing, quiet):
     """Recompute Tables 2 and 3 (R_j/j1,j2, §6.2) beside the paper's values."""
-    ensure_output_dir(json_out)
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(outputs={"--json": json_out}).check()
     setup = {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": sigma_range,
              "sigma_bearing_deg": sigma_bearing, "formulation": formulation, "measure": measure,
              "samples": samples, "fractions": fractions,
@@ -93,7 +95,8 @@ def correcting_power(json_out, samples, fractions, formulation, measure, sigma_r
     tables = _recompute(setup)
     doc = {"setup": setup, **tables}
     CorrectingPowerReport.model_validate(doc)  # the published schema is what we write
-    atomic_write_text(json_out, dump_json(doc))
+    with guard.staged() as tmp:
+        atomic_write_text(tmp[json_out], dump_json(doc))
     if not quiet:
         for name, table in tables.items():
             _echo_table(name, table)

@@ -11,7 +11,6 @@ import json
 
 import click
 
-
 __all__ = ["command", "plugin_table", "component_details"]
 
 #: Extension points in display order: (registry attribute, label).

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import ensure_output_dir, height_option, input_path, output_option
+from lfcs.cli.options import height_option, input_path, output_option
 from lfcs.errors import InputError
 
 __all__ = ["command", "FORMATS"]
@@ -22,14 +22,17 @@ FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 @click.option("--color-by", type=click.Choice(["layer", "height"]), default="layer",
               show_default=True, help="Colour faces by layer or by top height.")
 @click.option("--no-normals", is_flag=True, help="Do not draw the free-space normal ticks.")
-@click.option("--dpi", type=int, default=150, show_default=True, help="PNG resolution.")
+@click.option("--dpi", type=click.IntRange(10, 1200), default=150, show_default=True,
+              help="PNG resolution (10 to 1200).")
 def command(map_path: Path, output: Path, height, color_by: str, no_normals: bool, dpi: int):
     """Draw a line map: faces coloured by layer or height, normals towards free space."""
     fmt = FORMATS.get(output.suffix.lower())
     if fmt is None:
         raise InputError(output, f"unknown picture format {output.suffix!r} "
                                  f"(use {', '.join(FORMATS)})")
-    ensure_output_dir(output)
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path], outputs={"-o": output}).check()
     from lfcs.io.figures.maps import write_map_picture
     from lfcs.io.mapjson import read_map
 
@@ -38,7 +41,9 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
         linemap = linemap.at_height(height)
         if not len(linemap):
             raise InputError(map_path, f"no map line exists at height {height:g} m")
-    write_map_picture(linemap, output, fmt, color_by, not no_normals, dpi, map_path, height)
+    with guard.staged() as tmp:
+        write_map_picture(linemap, tmp[output], fmt, color_by, not no_normals, dpi, map_path,
+                          height)
     return 0
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import ensure_output_dir, height_option, progress_bar, quiet_option
+from lfcs.cli.options import height_option, progress_bar, quiet_option
 
 
 def _parse_pose(text):
@@ -53,8 +53,10 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     from lfcs.localization.pipeline import RunStats, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
-    for out in filter(None, (out_path, png_path)):
-        ensure_output_dir(out)
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[map_path, log_path, config_path],
+                        outputs={"--out": out_path, "--png": png_path}).check()
     config = PipelineConfig() if config_path is None else load_config(config_path)
     linemap = read_map(map_path)
     if height is not None:
@@ -69,7 +71,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     stats, track = RunStats(), []
     estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
                          stats=stats, config_source=config_path, log_name=str(log_path))
-    with trajectory_writer(out_path) as write, \
+    with guard.staged() as tmp, trajectory_writer(tmp[out_path]) as write, \
             progress_bar("localizing", None, quiet=quiet) as advance:
         for rec in estimates:
             write(rec)
@@ -77,7 +79,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
             advance()
         if png_path is not None:
-            write_trajectory_png(png_path, linemap, track)
+            write_trajectory_png(tmp[png_path], linemap, track)
     if not quiet:
         _summary(stats, out_path, png_path)
     return 0

@@ -15,14 +15,18 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import CliState, ensure_output_dir, progress_bar, quiet_option
+from lfcs.cli.options import (
+    COORDINATE,
+    CliState,
+    finite_floats,
+    progress_bar,
+    quiet_option,
+)
 from lfcs.errors import InputError
 from lfcs.io.atomic import atomic_write_text
 from lfcs.io.figures.scans import write_unevenness_png
 from lfcs.io.jsonfile import dump_json
-from lfcs.io.reports import (
-    UnevennessReport,
-)
+from lfcs.io.reports import UnevennessReport
 
 
 def _reader_for(state: CliState, path: Path, name: str | None):
@@ -127,7 +131,7 @@ def _echo_summary(records):
               required=True, help="Output JSON: per-scan indicators and their time statistics.")
 @click.option("--png", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Plot of U over time.")
-@click.option("--window", type=click.IntRange(min=2), default=None, metavar="N",
+@click.option("--window", type=click.IntRange(2, 1_000_000), default=None, metavar="N",
               help="Compute on disjoint windows of N beams (mean over windows).")
 @click.option("--heights", default=None, metavar="H1,H2,...",
               help="Scanning height (metres) of each SCANS file, for the ranking.")
@@ -138,9 +142,9 @@ def _echo_summary(records):
 @click.pass_obj
 def command(state: CliState, scans, json_out, png, window, heights, invalid, reader, quiet):
     """U = P/C (paper §3) and roughness indicators of SCANS, per scan and over time."""
-    ensure_output_dir(json_out)
-    if png is not None:
-        ensure_output_dir(png)
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=scans, outputs={"--json": json_out, "--png": png}).check()
     height_values = _parse_heights(heights, len(scans))
     options = {"window": window, "invalid": invalid}
     records = []
@@ -152,9 +156,10 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
     if len(records) > 1:
         doc.update(_comparison(records))
     UnevennessReport.model_validate(doc)  # the published schema is what we write
-    if png is not None:
-        write_unevenness_png(png, records)
-    atomic_write_text(json_out, dump_json(doc))
+    with guard.staged() as tmp:
+        if png is not None:
+            write_unevenness_png(tmp[png], records)
+        atomic_write_text(tmp[json_out], dump_json(doc))
     if not quiet:
         _echo_summary(records)
     return 0
@@ -163,11 +168,7 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
 def _parse_heights(text, count):
     if text is None:
         return [None] * count
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise click.BadParameter(f"{text!r} is not a comma-separated list of metres",
-                                 param_hint="--heights") from None
+    values = finite_floats(text, "--heights", kind=COORDINATE)
     if len(values) != count:
         raise click.BadParameter(f"{len(values)} heights for {count} SCANS files",
                                  param_hint="--heights")

@@ -28,6 +28,7 @@ from lfcs.io.dxf_curves import (
     quantize,
     to_wcs,
 )
+from lfcs.limits import limit, limit_message
 
 __all__ = ["Primitives", "BadEntity", "EntityWalker", "SUPPORTED"]
 
@@ -230,6 +231,7 @@ class EntityWalker:
         self._any_tol: dict = {}       # blocks of lines only: the same segments at any tolerance
         self._scales: dict = {}        # INSERT scale per linear part (bytes) of the transform
         self._active: set = set()
+        self.expanded = 0              # segments copied by INSERTs so far (limit dxf_segments)
         # LINE is handled inline in _walk (the bulk of a plan)
         self._handlers = {"ARC": self._arc, "CIRCLE": self._circle,
                           "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
@@ -260,10 +262,14 @@ class EntityWalker:
         for k, entity in enumerate(entities):
             dxftype = entity.dxftype()
             ns = entity.dxf
-            layer = ns.layer
+            try:
+                layer, handle = ns.layer, ns.handle or ""
+            except Exception as exc:  # noqa: BLE001 -- an unknown or mangled entity type
+                raise BadEntity(vars(ns).get("handle") or "?", dxftype,
+                                f"unreadable entity ({type(exc).__name__}: {exc})") from None
             add_type(dxftype)
             add_layer(layer)
-            add_handle(ns.handle or "")
+            add_handle(handle)
             try:
                 if dxftype == "LINE":  # the bulk of a plan: inlined, no arrays
                     thick = _thickness(entity) if "thickness" in vars(ns) else _NO_THICKNESS
@@ -277,9 +283,9 @@ class EntityWalker:
                     build.skip(dxftype, layer)
             except BadEntity:
                 raise
-            except (ValueError, ArithmeticError, IndexError, TypeError) as exc:
-                raise BadEntity(entity.dxf.handle or "?", dxftype,
-                                f"invalid geometry ({exc})") from None
+            except Exception as exc:  # noqa: BLE001 -- ezdxf internals on a malformed entity
+                raise BadEntity(handle or "?", dxftype,
+                                f"invalid geometry ({type(exc).__name__}: {exc})") from None
             if progress is not None and (k % 256 == 255 or k == total - 1):
                 progress(k + 1, total)
         return build.finish(), tol_used
@@ -288,7 +294,8 @@ class EntityWalker:
         ns = e.dxf
         center, radius = ns.center.xyz, ns.radius
         _finite_scalars(ns.handle, e.dxftype(), *center, radius, start_deg, sweep_deg)
-        if radius <= 0:
+        if radius <= 0:  # counted in the summary's "skipped" line, not dropped silently
+            build.skip(f"{e.dxftype()} (radius <= 0)", layer)
             return
         start, sweep = math.radians(start_deg), math.radians(sweep_deg)
         if ocs_matrix(ns.extrusion) is None:  # batched in finish()
@@ -357,6 +364,9 @@ class EntityWalker:
             build.skip("INSERT", layer)
             return
         name = e.dxf.name
+        if e.mcount > limit("minsert"):
+            raise BadEntity(e.dxf.handle, "INSERT", limit_message(
+                "minsert", int(e.mcount), f"{e.dxf.row_count} x {e.dxf.column_count}"))
         parts = list(e.multi_insert()) if e.mcount > 1 else [e]
         for part in parts:
             matrix = np.array(list(part.matrix44().rows()), float)
@@ -368,7 +378,12 @@ class EntityWalker:
                 scale = self._scales[linear] = max_scale(matrix)
             if scale == 0.0:
                 continue
-            build.block(self.block_primitives(name, tol / scale, e.dxf.handle), matrix, layer)
+            child = self.block_primitives(name, tol / scale, e.dxf.handle)
+            self.expanded += len(child)
+            if self.expanded > limit("dxf_segments"):
+                raise BadEntity(e.dxf.handle, "INSERT", limit_message(
+                    "dxf_segments", self.expanded, f"inserting block {name!r}"))
+            build.block(child, matrix, layer)
 
     def block_primitives(self, name: str, tol: float, handle: str = "?") -> Primitives:
         """The cached segments of block ``name`` (block coordinates)."""
@@ -379,6 +394,9 @@ class EntityWalker:
             return self._cache[key]
         if name in self._active:
             raise BadEntity(handle, "INSERT", f"block {name!r} contains itself")
+        if len(self._active) >= limit("block_depth"):
+            raise BadEntity(handle, "INSERT", limit_message(
+                "block_depth", len(self._active) + 1, f"at block {name!r}"))
         self._active.add(name)
         try:
             prims, tol_used = self._walk(self.doc.blocks.get(name), key[1])

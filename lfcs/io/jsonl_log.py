@@ -24,6 +24,7 @@ from __future__ import annotations
 import gzip
 import json
 import math
+import zlib
 from pathlib import Path
 from typing import Annotated, Iterable, Iterator, Literal, Union
 
@@ -94,7 +95,7 @@ def _event(record, lineno: int) -> LogEvent:
 
 def _parse_line(path, line: str, lineno: int):
     try:
-        data = loads_json(line)
+        data = loads_json(line, path)
     except ValueError as exc:
         msg = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc)
         raise InputError(path, f"line {lineno}: invalid JSON ({msg}); truncated line?") from None
@@ -135,7 +136,7 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
                 record = _parse_line(path, line, lineno)
                 if order.accept(record.t, f"line {lineno}"):
                     yield _event(record, lineno)
-        except (OSError, EOFError, UnicodeDecodeError) as exc:
+        except (OSError, EOFError, UnicodeDecodeError, zlib.error) as exc:
             raise InputError(path, f"line {lineno + 1}: unreadable ({exc}); "
                                    "truncated or corrupt file?") from None
 
@@ -189,7 +190,7 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
 class JsonlReaderParams(BaseModel):
     """Parameters of the ``jsonl`` log reader."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     on_backwards: OnBackwards = "pass"
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import ConfigDict, Field, field_validator
 
 from lfcs.components import Component
 from lfcs.errors import InputError
@@ -26,7 +26,11 @@ __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "Pipelin
            "Components", "load_config", "build_components", "make_log_reader"]
 
 
-class ComponentConfig(StrictModel):
+class _Strict(StrictModel):
+    model_config = ConfigDict(allow_inf_nan=False)
+
+
+class ComponentConfig(_Strict):
     """A component by registered name, with its own parameters."""
 
     name: str = Field(description="registered component name")
