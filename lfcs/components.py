@@ -19,11 +19,14 @@ import numpy as np
 from lfcs.errors import LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
+from lfcs.noise import PolarNoise
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.scans.scan import LaserScan, LogEvent
 
 __all__ = [
     "Component",
+    "ScanContext",
+    "takes_context",
     "PlanReader",
     "LogReader",
     "ScanFilter",
@@ -32,6 +35,52 @@ __all__ = [
     "ObservationGate",
     "MotionModel",
 ]
+
+
+@dataclass(frozen=True, eq=False)
+class ScanContext:
+    """What the pipeline knows when it hands a scan to a filter, extractor or matcher.
+
+    A component receives it as the keyword ``context`` when its method takes
+    one (a ``context`` parameter or ``**kwargs``); older components without
+    it keep working unchanged.
+
+    Attributes
+    ----------
+    t : float
+        Scan time, seconds.
+    sensor_pose : ndarray, shape (3,)
+        Predicted *sensor* pose in the map (x, y metres; theta radians): the
+        robot pose composed with the ``[sensor]`` mount, before this scan's
+        correction.
+    sensor_cov : ndarray, shape (3, 3)
+        Its covariance (m², m·rad, rad²).
+    linemap : LineMap
+        The map at the scanning height (what the scan should see).
+    noise : PolarNoise
+        The sensor's range and bearing noise (``[sensor] sigma_range``,
+        ``sigma_bearing``).
+    motion : tuple of float or None
+        ``(v, omega)`` of the sensor during the sweep (m/s, rad/s), when known.
+    """
+
+    t: float
+    sensor_pose: np.ndarray
+    sensor_cov: np.ndarray
+    linemap: LineMap
+    noise: PolarNoise
+    motion: tuple | None = None
+
+
+def takes_context(component, method: str) -> bool:
+    """Whether ``component.method`` accepts the keyword ``context``."""
+    import inspect
+
+    try:
+        params = inspect.signature(getattr(component, method)).parameters.values()
+    except (TypeError, ValueError, AttributeError):
+        return False
+    return any(p.name == "context" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 @runtime_checkable
@@ -58,7 +107,8 @@ class ScanFilter(Protocol):
     """Returns a filtered copy of a scan (invalid beams set to NaN).
 
     ``motion`` is the sensor's ``(v, omega)`` in m/s and rad/s during the
-    sweep when known (for de-skewing), else ``None``.
+    sweep when known (for de-skewing), else ``None``.  A filter that declares
+    ``context`` receives a :class:`ScanContext` (the map, the predicted pose).
     """
 
     def apply(self, scan: LaserScan, motion: tuple | None = None) -> LaserScan: ...
@@ -66,7 +116,8 @@ class ScanFilter(Protocol):
 
 @runtime_checkable
 class LineExtractor(Protocol):
-    """Extracts oriented lines with ``(rho, alpha)`` covariances from a scan."""
+    """Extracts oriented lines with ``(rho, alpha)`` covariances from a scan
+    (sensor frame); one that declares ``context`` receives a :class:`ScanContext`."""
 
     def extract(self, scan: LaserScan) -> ObservedLines: ...
 
@@ -76,7 +127,9 @@ class Matcher(Protocol):
     """Associates observed lines with map lines.
 
     ``prepare`` is called once per map (build spatial indexes there);
-    ``match`` returns ``(obs_index, map_index)`` int arrays of equal length.
+    ``match`` gets the predicted **sensor** pose and its covariance and
+    returns ``(obs_index, map_index)`` int arrays of equal length; one that
+    declares ``context`` receives a :class:`ScanContext` too.
     """
 
     def prepare(self, linemap: LineMap) -> object: ...
@@ -116,10 +169,10 @@ class Component:
     plugin: str
     obj: Any
 
-    def call(self, method: str, *args, t: float | None = None):
-        """``obj.method(*args)``, guarded; ``t`` is the scan time in seconds, if any."""
+    def call(self, method: str, *args, t: float | None = None, **kwargs):
+        """``obj.method(*args, **kwargs)``, guarded; ``t``: the scan time (s), if any."""
         try:
-            return getattr(self.obj, method)(*args)
+            return getattr(self.obj, method)(*args, **kwargs)
         except LfcsError:
             raise
         except Exception as exc:

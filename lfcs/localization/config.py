@@ -62,7 +62,7 @@ class MotionConfig(ComponentConfig):
     name: str = Field("diff-drive", description="registered motion model name")
 
 
-class LogConfig(StrictModel):
+class LogConfig(_Strict):
     """How the log is read."""
 
     reader: str | None = Field(None, description="log reader name (default: by file suffix)")
@@ -71,15 +71,19 @@ class LogConfig(StrictModel):
         "skip", description="an event older than the previous one: skip and count, or fail")
 
 
-class SensorConfig(StrictModel):
-    """Pose of the laser on the robot (robot frame, REP-103)."""
+class SensorConfig(_Strict):
+    """The laser: its pose on the robot (robot frame, REP-103) and its noise."""
 
     x: float = Field(0.0, description="metres forward")
     y: float = Field(0.0, description="metres left")
     theta: float = Field(0.0, description="radians, counter-clockwise")
+    sigma_range: float = Field(0.026, gt=0, le=10, description="range noise std, metres "
+                               "(the sensor model handed to components in their context)")
+    sigma_bearing: float = Field(float(np.deg2rad(0.125)), ge=0, le=0.5,
+                                 description="bearing noise std, radians (0.125 deg)")
 
 
-class EkfConfig(StrictModel):
+class EkfConfig(_Strict):
     """Filter settings."""
 
     update: Literal["sequential", "batch"] = Field(
@@ -104,7 +108,7 @@ class EkfConfig(StrictModel):
         return np.diag(v).astype(float) if np.ndim(v) == 1 else np.asarray(v, float)
 
 
-class PipelineConfig(StrictModel):
+class PipelineConfig(_Strict):
     """The whole localization pipeline."""
 
     log: LogConfig = Field(default_factory=LogConfig)

@@ -41,11 +41,12 @@ from typing import Iterable, Iterator, NamedTuple
 
 import numpy as np
 
-from lfcs.components import Component
+from lfcs.components import Component, ScanContext, takes_context
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.geometry import angle_diff
 from lfcs.linemap import LineMap
+from lfcs.noise import PolarNoise
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
@@ -149,13 +150,16 @@ class Pipeline:
     initial_cov : array_like, shape (3, 3), optional
         Initial pose covariance (m², m·rad, rad²) when :meth:`run` is given
         none; default ``diag(DEFAULT_INITIAL_COV)``.
+    noise : PolarNoise, optional
+        The sensor model handed to components in their
+        :class:`~lfcs.components.ScanContext` (default: the paper's).
     source : str, optional
         The log's name for error messages.
     """
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
-                 on_time_backwards: str = "skip", initial_cov=None, source=None):
+                 on_time_backwards: str = "skip", initial_cov=None, noise=None, source=None):
         self.filters = list(components.filters)
         self.extractor = components.extractor
         self.matcher = components.matcher
@@ -169,6 +173,13 @@ class Pipeline:
             else np.array(initial_cov, float)
         self.source = source
         self.linemap = linemap
+        self.noise = noise or PolarNoise()
+        # which components take a ScanContext (keyword ``context``), decided once
+        self._context_filters = [takes_context(f.obj, "apply") for f in self.filters]
+        self._context_extractor = takes_context(self.extractor.obj, "extract")
+        self._context_matcher = takes_context(self.matcher.obj, "match")
+        self._wants_context = (any(self._context_filters) or self._context_extractor
+                               or self._context_matcher)
         self.prepared = self.matcher.call("prepare", linemap)
         self._map_rho = np.asarray(linemap.rho, float)
         self._map_alpha = np.asarray(linemap.alpha, float)
@@ -185,7 +196,9 @@ class Pipeline:
         s = config.sensor
         return cls(linemap, comps, update=config.ekf.update, sensor_offset=(s.x, s.y, s.theta),
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
-                   initial_cov=config.ekf.covariance(), source=log_name)
+                   initial_cov=config.ekf.covariance(),
+                   noise=PolarNoise(sigma_range=s.sigma_range, sigma_bearing=s.sigma_bearing),
+                   source=log_name)
 
     # ----------------------------------------------------------------- running
     def run(self, events: Iterable, initial_pose=None, initial_cov=None,
@@ -257,16 +270,33 @@ class Pipeline:
                                       f"{tuple(odom_from)} -> {tuple(odom_to)})")
         return new_pose, new_P
 
+    def _sensor(self, pose, P):
+        """The predicted sensor pose (3,) and its covariance (3, 3)."""
+        if self.offset == (0.0, 0.0, 0.0):
+            return pose, P
+        s_pose, jac = sensor_pose(pose, self.offset)
+        return s_pose, jac @ P @ jac.T
+
+    def _context(self, t, pose, P, velocity) -> ScanContext | None:
+        if not self._wants_context:
+            return None
+        s_pose, s_cov = self._sensor(pose, P)
+        return ScanContext(t, np.array(s_pose, float), np.array(s_cov, float), self.linemap,
+                           self.noise, velocity)
+
     def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor):
         """Filter, extract, match, gate and update for one scan."""
         st = self.stats
         st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
-        for comp in self.filters:
-            scan = comp.call("apply", scan, velocity, t=t)
+        context = self._context(t, pose, P, velocity)
+        for comp, with_context in zip(self.filters, self._context_filters):
+            extra = {"context": context} if with_context else {}
+            scan = comp.call("apply", scan, velocity, t=t, **extra)
             if not isinstance(scan, LaserScan):
                 raise PluginError(comp.plugin, f"scan filter {comp.name!r} returned "
                                                f"{type(scan).__name__}, not a LaserScan")
-        observed = self.extractor.call("extract", scan, t=t)
+        extra = {"context": context} if self._context_extractor else {}
+        observed = self.extractor.call("extract", scan, t=t, **extra)
         if not isinstance(observed, ObservedLines):
             raise PluginError(self.extractor.plugin,
                               f"extractor {self.extractor.name!r} returned "
@@ -275,7 +305,7 @@ class Pipeline:
         n_match = n_used = 0
         nis = 0.0
         if n_ext:
-            pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P)
+            pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, context)
         st.extracted += n_ext
         st.matched += n_match
         st.gate_rejected += n_match - n_used
@@ -285,13 +315,10 @@ class Pipeline:
                          nis, lost, n_used)
         return pose, P, rec
 
-    def _match_update(self, observed, t, pose, P):
-        if self.offset == (0.0, 0.0, 0.0):
-            s_pose, s_cov = pose, P
-        else:
-            s_pose, jac = sensor_pose(pose, self.offset)
-            s_cov = jac @ P @ jac.T
-        oi, mi = self.matcher.call("match", self.prepared, observed, s_pose, s_cov, t=t)
+    def _match_update(self, observed, t, pose, P, context=None):
+        s_pose, s_cov = self._sensor(pose, P)
+        extra = {"context": context} if self._context_matcher else {}
+        oi, mi = self.matcher.call("match", self.prepared, observed, s_pose, s_cov, t=t, **extra)
         if len(oi) == 0:
             return pose, P, 0, 0, 0.0
         gate = self.gate.obj

@@ -19,11 +19,11 @@ Each returns a small summary (counts) for the test to report or check.
 
 from __future__ import annotations
 
-from lfcs.testing._base import synthetic_linemap, synthetic_scans
+from lfcs.testing._base import synthetic_context, synthetic_linemap, synthetic_scans
 from lfcs.testing._estimation import check_gate, check_matcher, check_motion_model
 from lfcs.testing._files import check_log_reader, check_plan_reader
 from lfcs.testing._scans import check_line_extractor, check_scan_filter
 
-__all__ = ["synthetic_scans", "synthetic_linemap", "check_line_extractor", "check_scan_filter",
+__all__ = ["synthetic_scans", "synthetic_linemap", "synthetic_context", "check_line_extractor", "check_scan_filter",
            "check_log_reader", "check_matcher", "check_motion_model", "check_gate",
            "check_plan_reader"]

@@ -11,7 +11,7 @@ import numpy as np
 from lfcs.linemap import LineMap
 from lfcs.scans.scan import LaserScan
 
-__all__ = ["synthetic_scans", "synthetic_linemap"]
+__all__ = ["synthetic_scans", "synthetic_linemap", "synthetic_context"]
 
 _TAU = 2.0 * math.pi
 
@@ -30,6 +30,23 @@ def synthetic_linemap() -> LineMap:
     from lfcs.localization.simulate import room_map
 
     return room_map(10.0, 8.0, pillars=((6.5, 5.0, 0.6),))
+
+
+def synthetic_context(t: float = 0.0, motion=None):
+    """The :class:`~lfcs.components.ScanContext` of the synthetic scans: the room of
+    :func:`synthetic_linemap` and the pose ``(3, 2.5, 0.3)`` they were taken at."""
+    from lfcs.components import ScanContext
+    from lfcs.noise import PolarNoise
+
+    return ScanContext(t, np.array([3.0, 2.5, 0.3]), np.diag([0.05**2, 0.05**2, 0.02**2]),
+                       synthetic_linemap(), PolarNoise(), motion)
+
+
+def _context_kwargs(component, method: str, **context) -> dict:
+    """``{"context": synthetic_context()}`` when the component's method takes one."""
+    from lfcs.components import takes_context
+
+    return {"context": synthetic_context(**context)} if takes_context(component, method) else {}
 
 
 def synthetic_scans(seed: int = 0) -> dict[str, LaserScan]:

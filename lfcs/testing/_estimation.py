@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -10,7 +11,7 @@ from lfcs.features import ObservedLines
 from lfcs.gating import mahalanobis2
 from lfcs.geometry import angle_diff, lines_to_frame, transform_points
 from lfcs.linemap import LineMap
-from lfcs.testing._base import _check, _check_angle, _check_spd, synthetic_linemap
+from lfcs.testing._base import _check, _check_angle, _check_spd, _context_kwargs, synthetic_linemap
 
 __all__ = ["check_matcher", "check_motion_model", "check_gate"]
 
@@ -52,7 +53,11 @@ def check_matcher(component, linemap: LineMap | None = None, pose=(3.0, 2.5, 0.3
     obs, truth = _perfect_observations(linemap, pose)
     pose_before, cov_before = pose.copy(), pose_cov.copy()
     prepared = component.prepare(linemap)
-    result = component.match(prepared, obs, pose, pose_cov)
+    extra = _context_kwargs(component, "match")
+    if extra:  # the context of this very call: the given pose and map
+        extra["context"] = replace(extra["context"], sensor_pose=pose.copy(),
+                                   sensor_cov=pose_cov.copy(), linemap=linemap)
+    result = component.match(prepared, obs, pose, pose_cov, **extra)
     _check(component, np.array_equal(pose, pose_before) and np.array_equal(pose_cov, cov_before),
            "match() modified pose or pose_cov")
     _check(component, isinstance(result, tuple) and len(result) == 2,
@@ -67,7 +72,7 @@ def check_matcher(component, linemap: LineMap | None = None, pose=(3.0, 2.5, 0.3
     _check(component, in_range,
            "index out of range")
     _check(component, np.unique(oi).size == oi.size, "an observation matched more than once")
-    again = component.match(prepared, obs, pose, pose_cov)
+    again = component.match(prepared, obs, pose, pose_cov, **extra)
     _check(component, all(np.array_equal(a, b) for a, b in zip(result, again)),
            "two calls differ (not deterministic)")
     if expect_correct:

@@ -11,6 +11,7 @@ from lfcs.testing._base import (
     _check,
     _check_angle,
     _check_spd,
+    _context_kwargs,
     _copy_scan,
     _same_scan,
     _scan_list,
@@ -67,17 +68,18 @@ def check_line_extractor(component, scans=None, *, expect_wall: bool = True) -> 
         Scan name -> number of lines extracted.
     """
     counts = {}
+    extra = _context_kwargs(component, "extract")
     for name, scan in _scan_list(scans):
         before = _copy_scan(scan)
-        lines = component.extract(scan)
+        lines = component.extract(scan, **extra)
         _check(component, _same_scan(scan, before), f"{name}: extract() modified its input scan")
         _check_observed(component, lines, scan, name)
-        again = component.extract(scan)
+        again = component.extract(scan, **extra)
         _check(component, _same_lines(lines, again),
                f"{name}: two calls gave different lines (not deterministic; seed per call)")
         counts[name] = len(lines)
     if scans is None and expect_wall:
-        lines = component.extract(synthetic_scans()["single-wall"])
+        lines = component.extract(synthetic_scans()["single-wall"], **extra)
         hit = (np.abs(lines.rho - 2.0) < 0.05) & (np.abs(angle_diff(lines.alpha, 0.0)) < 0.05)
         _check(component, np.any(hit),
                "single-wall: the wall at rho = 2 m, alpha = 0 was not found")
@@ -104,7 +106,9 @@ def check_scan_filter(component, scans=None, motion=(0.5, 0.4)) -> dict:
     for name, scan in _scan_list(scans):
         before = _copy_scan(scan)
         for m in (None, motion):
-            out = component.apply(scan, m) if m is not None else component.apply(scan)
+            extra = _context_kwargs(component, "apply", motion=m)
+            out = component.apply(scan, m, **extra) if m is not None else \
+                component.apply(scan, **extra)
             label = f"{name} (motion {m})"
             _check(component, _same_scan(scan, before), f"{label}: apply() modified its input scan")
             _check(component, isinstance(out, LaserScan),
@@ -115,7 +119,8 @@ def check_scan_filter(component, scans=None, motion=(0.5, 0.4)) -> dict:
             r = out.ranges
             _check(component, np.all(np.isnan(r) | (np.isfinite(r) & (r > 0))),
                    f"{label}: rejected beams must be NaN (found 0, inf or negative ranges)")
-            again = component.apply(scan, m) if m is not None else component.apply(scan)
+            again = component.apply(scan, m, **extra) if m is not None else \
+                component.apply(scan, **extra)
             _check(component, _same_scan(out, again),
                    f"{label}: two calls differ (not deterministic)")
             if m is None:
