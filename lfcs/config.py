@@ -67,6 +67,10 @@ class LogConfig(_Strict):
     params: dict[str, Any] = Field(default_factory=dict, description="log reader parameters")
     on_time_backwards: Literal["skip", "error"] = Field(
         "skip", description="an event older than the previous one: skip and count, or fail")
+    time_offset: float | None = Field(
+        None, allow_inf_nan=False, description="laser-odometry time offset, seconds: when set, "
+        "each scan's odometry pose is interpolated from the odometry messages at its stamp + "
+        "time_offset (default: the pose the log attaches to the scan)")
 
 
 class SensorConfig(_Strict):

@@ -176,6 +176,8 @@ class Pipeline:
         self._map_cov = np.asarray(linemap.covariance, float)
         self._map_table = line_table(self._map_rho, self._map_alpha, self._map_cov)
         self.stats = RunStats()
+        self.time_offset = None     # seconds; set: odometry interpolated at scan time + offset
+        self._uses_dt = bool(getattr(self.motion[3], "uses_dt", False))
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
@@ -184,9 +186,11 @@ class Pipeline:
 
         comps = build_components(config, registries, source=source)
         s = config.sensor
-        return cls(linemap, comps, update=config.ekf.update, sensor_offset=(s.x, s.y, s.theta),
+        pipe = cls(linemap, comps, update=config.ekf.update, sensor_offset=(s.x, s.y, s.theta),
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
                    source=log_name)
+        pipe.time_offset = config.log.time_offset
+        return pipe
 
     # ----------------------------------------------------------------- running
     def run(self, events: Iterable, initial_pose=None, initial_cov=None) -> Iterator[ScanRecord]:
@@ -209,6 +213,11 @@ class Pipeline:
         last_odom_t = None
         prev = None             # (t, pose) of the odometry message before the latest
         last_t = -math.inf
+        ref_t = None            # time of the scan the estimate was last propagated to
+        if self.time_offset is not None:
+            from .localization.timing import odometry_at_scans
+
+            events = odometry_at_scans(events, self.time_offset)
         for ev in events:
             t = float(ev.t)
             if not t >= last_t:
@@ -237,17 +246,21 @@ class Pipeline:
                 pose, odom_ref = np.array(odom_now, float), odom_now
             if odom_now is not None:
                 if odom_ref is not None and odom_now is not odom_ref:
-                    pose, P = self._predict(pose, P, odom_ref, odom_now, t)
-                odom_ref = odom_now
+                    dt = 0.0 if ref_t is None else t - ref_t
+                    pose, P = self._predict(pose, P, odom_ref, odom_now, t, dt)
+                odom_ref, ref_t = odom_now, t
             # (v, omega) for de-skewing, from the last two odometry messages
             velocity = (_velocity(prev, last_odom_t, last_odom)
                         if self.filters and prev is not None else None)
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             yield record
 
-    def _predict(self, pose, P, odom_from, odom_to, t):
+    def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
         try:
-            new_pose, new_P = self.motion[3].predict(pose, P, odom_from, odom_to)
+            if self._uses_dt:       # e.g. the odometry model's noise floor per second
+                new_pose, new_P = self.motion[3].predict(pose, P, odom_from, odom_to, dt=dt)
+            else:
+                new_pose, new_P = self.motion[3].predict(pose, P, odom_from, odom_to)
         except LfcsError:
             raise
         except Exception as exc:

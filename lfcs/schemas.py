@@ -22,6 +22,7 @@ SCHEMAS = {
     "lfcs-pipeline.v1.schema.json": "lfcs.config:PipelineConfig",
     "lfcs-unevenness.v1.schema.json": "lfcs.cli.unevenness:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.cli.paper:CorrectingPowerReport",
+    "lfcs-evaluation.v1.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
 }
 
 

@@ -19,6 +19,9 @@ COMMAND_MODULES = (
     "export_grid",
     "run",
     "audit",
+    "build_map",
+    "evaluate",
+    "fit_motion",
 )
 
 

@@ -1,0 +1,232 @@
+"""``lfcs build-map``: a line map from the scans of a log taken at known poses.
+
+Poses: by default the ones the log stores with its scans (a corrected
+CARMEN log's FLASER poses); ``--poses`` takes them from a trajectory CSV
+(``lfcs run --out``) or from another log of the same scans, paired by time
+(``--poses-offset`` puts the pose clock on the log's) or by identical ranges
+(``--match ranges``).  ``--refine N --log RAW`` then localizes every scan of
+RAW against the map and rebuilds it from those poses, N times; RAW's
+odometry is put in the map frame by the RAW scan whose ranges equal the
+first posed scan's.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .options import ensure_output_dir, input_path, output_option, quiet_option
+
+
+def _read_log(state, config, path, source):
+    """``(events, scan_events)`` of a log, in memory."""
+    from ..config import make_log_reader
+    from ..errors import InputError
+    from ..pipeline import guarded_events
+    from ..scan import ScanEvent
+
+    if not Path(path).is_file():
+        raise InputError(path, "no such file" if not Path(path).exists() else "not a file")
+    regs = state.registries
+    name, reader = make_log_reader(config, regs, path, source=source)
+    plugin = regs.log_readers.get(name).plugin or name
+    events = list(guarded_events(reader.read(path), (plugin, name)))
+    scans = [ev for ev in events if isinstance(ev, ScanEvent)]
+    if not scans:
+        raise InputError(path, "the log has no scans")
+    return events, scans
+
+
+def _pose_table(state, config, path, source):
+    """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
+    from ..io.trajectory import read_trajectory
+    from ..localization.posematch import ranges_key
+
+    if str(path).endswith(".csv"):
+        tr = read_trajectory(path)
+        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
+        poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
+        return tr["t"][keep], poses, None
+    _, scans = _read_log(state, config, path, source)
+    poses = np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
+                      for ev in scans])
+    return (np.array([ev.t for ev in scans]), poses,
+            [ranges_key(ev.scan.ranges) for ev in scans])
+
+
+def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
+    """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
+    from ..errors import InputError
+    from ..localization.posematch import match_by_ranges, match_by_time, ranges_key
+
+    if poses_path is None:
+        return np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
+                         for ev in scans], float)
+    t, poses, keys = _pose_table(state, config, poses_path, source)
+    if match == "ranges":
+        if keys is None:
+            raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
+        idx = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans], keys)
+    else:
+        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance)
+    out = np.full((len(scans), 3), np.nan)
+    out[idx >= 0] = poses[idx[idx >= 0]]
+    if not np.isfinite(out).all(axis=1).any():
+        raise InputError(poses_path, "no pose matches a scan of the log (check --match, "
+                                     "--poses-offset)")
+    return out
+
+
+@click.command("build-map")
+@input_path("log")
+@click.option("--poses", "poses_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Poses: a trajectory CSV or another log of the same scans "
+                                 "(default: the poses stored with LOG's scans).")
+@click.option("--match", type=click.Choice(["time", "ranges"]), default="time", show_default=True,
+              help="Pair --poses with LOG's scans by time or by identical ranges.")
+@click.option("--poses-offset", type=float, default=0.0, show_default=True, metavar="S",
+              help="Seconds added to --poses stamps to put them on LOG's clock.")
+@click.option("--tolerance", type=float, default=0.01, show_default=True, metavar="S",
+              help="Largest time difference when pairing by time, seconds.")
+@click.option("--refine", type=click.IntRange(0, 20), default=0, show_default=True,
+              help="Localize --log against the map and rebuild it, N times.")
+@click.option("--log", "raw_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="The raw log to localize with --refine.")
+@click.option("--keyframe", type=(float, float), default=(0.1, 0.05), show_default=True,
+              metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
+@click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
+              help="Pipeline config: filters, extractor, sensor and the --refine run.")
+@output_option(help="Output map JSON (lfcs-map).")
+@click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
+              help="Also draw the map (with the trajectory when refined).")
+@quiet_option
+@click.pass_obj
+def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, keyframe,
+            config_path, output, png_path, quiet):
+    """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
+    from ..config import PipelineConfig, load_config
+    from ..errors import InputError
+
+    _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
+    config = PipelineConfig() if config_path is None else load_config(config_path)
+    _, scans = _read_log(state, config, log, config_path)
+    poses = scan_poses(state, config, scans, poses_path, match, poses_offset, tolerance,
+                       config_path)
+    linemap, comps = _first_map(state, config, config_path, scans, poses, log)
+    track = None
+    if refine:
+        linemap, track = _refine(state, config, config_path, comps, scans, poses, raw_path,
+                                 linemap, refine, keyframe, quiet)
+    if not len(linemap):
+        raise InputError(log, "no wall face was observed often and long enough")
+    _write(linemap, output, png_path, track)
+    if not quiet:
+        click.echo(f"{len(linemap)} faces, {linemap.lengths.sum():.1f} m of wall; wrote {output}"
+                   + (f" and {png_path}" if png_path else ""))
+    return 0
+
+
+def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine):
+    from ..errors import ConfigError, InputError
+
+    if refine and raw_path is None:
+        raise ConfigError(None, "--refine needs --log RAW (the raw log to localize)")
+    inputs = [p for p in (log, poses_path, raw_path, config_path) if p is not None]
+    outputs = [p for p in (output, png_path) if p is not None]
+    for out in outputs:
+        ensure_output_dir(out)
+        for inp in inputs:
+            if Path(out).resolve() == Path(inp).resolve():
+                raise InputError(out, "output path is also an input")
+    if png_path is not None and Path(png_path).resolve() == Path(output).resolve():
+        raise InputError(png_path, "--png and -o are the same file")
+
+
+def _first_map(state, config, config_path, scans, poses, log):
+    from ..config import build_components
+    from ..localization.logmap import extract_scans
+    from ..localization.mapbuild import build_line_map
+
+    comps = build_components(config, state.registries, source=config_path)
+    ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
+    lines = extract_scans([scans[i].scan for i in ok], [f[2] for f in comps.filters],
+                          comps.extractor[2])
+    s = config.sensor
+    meta = {"source": str(log), "built_from": "scans", "scans": int(len(ok))}
+    linemap = build_line_map(((scans[i].t, ln, poses[i]) for i, ln in zip(ok, lines)),
+                             offset=(s.x, s.y, s.theta), meta=meta)
+    return linemap, comps
+
+
+def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, n, keyframe,
+            quiet):
+    from ..errors import InputError
+    from ..localization.logmap import extract_scans, odometry_to_map, refine_map
+    from ..localization.posematch import match_by_ranges, ranges_key
+    from ..localization.se2 import compose
+    from ..pipeline import Pipeline
+
+    events, raw_scans = _read_log(state, config, raw_path, config_path)
+    ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
+    raw_keys = [ranges_key(ev.scan.ranges) for ev in raw_scans]
+    anchor = match_by_ranges([ranges_key(scans[i].scan.ranges) for i in ok], raw_keys)
+    found = np.flatnonzero(anchor >= 0)
+    if not found.size or raw_scans[anchor[found[0]]].odom_pose is None:
+        raise InputError(raw_path, "no scan with odometry has the ranges of a posed LOG scan")
+    k, j = ok[found[0]], anchor[found[0]]
+    T = odometry_to_map(poses[k], raw_scans[j].odom_pose)
+    first_odom = next(ev.odom_pose for ev in raw_scans if ev.odom_pose is not None)
+    lines = extract_scans([ev.scan for ev in raw_scans], [f[2] for f in comps.filters],
+                          comps.extractor[2])
+    s = config.sensor
+
+    def make(m):
+        return Pipeline.from_config(m, config, state.registries, source=config_path,
+                                    log_name=str(raw_path))
+
+    def report(i, loc, m):
+        if not quiet:
+            click.echo(f"refine {i + 1}: {int(loc.lost.sum())} of {len(loc.t)} scans lost, "
+                       f"{len(m)} faces", err=True)
+
+    meta = {"source": str(raw_path), "built_from": "refined", "refine": int(n)}
+    linemap, loc = refine_map(linemap, make, events, lines, compose(T, first_odom), n,
+                              offset=(s.x, s.y, s.theta), min_translation=keyframe[0],
+                              min_rotation=keyframe[1], meta=meta, on_iteration=report)
+    return linemap, loc.poses
+
+
+def _write(linemap, output, png_path, track):
+    from ..io.atomic import atomic_outputs
+    from ..io.mapjson import dumps_map
+
+    paths = [output] + ([png_path] if png_path is not None else [])
+    with atomic_outputs(*paths) as tmps:
+        Path(tmps[0]).write_text(dumps_map(linemap), encoding="utf-8")
+        if png_path is not None:
+            _draw(tmps[1], linemap, track)
+
+
+def _draw(path, linemap, track):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..render import draw_map
+
+    fig, ax = plt.subplots(figsize=(9, 9), dpi=110)
+    try:
+        draw_map(ax, linemap, normals=True)
+        if track is not None:
+            ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=0.5, label="refined trajectory")
+            ax.legend(loc="upper right")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"lfcs build-map: {len(linemap)} faces")
+        fig.savefig(path, format="png")
+    finally:
+        plt.close(fig)

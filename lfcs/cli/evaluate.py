@@ -1,0 +1,180 @@
+"""``lfcs evaluate``: score a trajectory on benchmark relations or against a truth trajectory."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .options import ensure_output_dir, input_path
+
+
+def _poses(tr, path):
+    from ..errors import InputError
+
+    P = np.stack([tr["t"], tr["x"], tr["y"], tr["theta"]], 1)
+    if not np.isfinite(P).all():
+        raise InputError(path, "non-finite time or pose in the trajectory")
+    if np.any(np.diff(P[:, 0]) < 0):
+        raise InputError(path, "trajectory times go backwards")
+    return P[:, 0], P[:, 1:]
+
+
+def _relation_scores(t, poses, rel_path, tolerance):
+    from ..io.evaluation_json import RelationScores
+    from ..io.relations import read_relations
+    from ..localization.evaluation import relation_errors, summarize
+
+    rel = read_relations(rel_path)
+    err = relation_errors(t, poses, rel.t1, rel.t2, rel.pose, tolerance)
+    tr, rot = summarize(err.trans), summarize(np.degrees(err.rot))
+    used = int(err.used.sum())
+
+    def val(x):
+        return None if not used or not math.isfinite(x) else x
+
+    scores = RelationScores(used=used, missing=int(len(err.used) - used),
+                            trans_mean=val(tr["mean"]), trans_std=val(tr["std"]),
+                            trans_max=val(tr["max"]), rot_mean_deg=val(rot["mean"]),
+                            rot_std_deg=val(rot["std"]), rot_max_deg=val(rot["max"]))
+    return scores, err
+
+
+def _truth_scores(t, poses, truth_path, tolerance):
+    from ..errors import InputError
+    from ..io.evaluation_json import AbsoluteScores, RelativeScores
+    from ..io.trajectory import read_trajectory
+    from ..localization.evaluation import absolute_errors, relative_errors, summarize
+    from ..localization.posematch import match_by_time
+
+    tt, tp = _poses(read_trajectory(truth_path), truth_path)
+    idx = match_by_time(t, tt, 0.0, tolerance)
+    ok = np.flatnonzero(idx >= 0)
+    if len(ok) < 2:
+        raise InputError(truth_path, f"only {len(ok)} trajectory time(s) match the truth's "
+                                     f"(tolerance {tolerance} s)")
+    trans, rot, T = absolute_errors(poses[ok], tp[idx[ok]])
+    s = summarize(trans)
+    absolute = AbsoluteScores(matched=len(ok), trans_rmse=s["rmse"], trans_mean=s["mean"],
+                              trans_max=s["max"],
+                              rot_rmse_deg=math.degrees(summarize(rot)["rmse"]),
+                              alignment=tuple(float(v) for v in T))
+    rt, rr = relative_errors(poses[ok], tp[idx[ok]])
+    relative = RelativeScores(pairs=len(rt), trans_rmse=summarize(rt)["rmse"],
+                              rot_rmse_deg=math.degrees(summarize(rr)["rmse"]))
+    return absolute, relative, (t[ok], trans)
+
+
+@click.command("evaluate")
+@input_path("trajectory")
+@click.option("--relations", "relations_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Freiburg relations file (t1 t2 x y z roll pitch yaw).")
+@click.option("--truth", "truth_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Truth trajectory CSV (header t,x,y,theta,...).")
+@click.option("--tolerance", type=float, default=1e-3, show_default=True, metavar="S",
+              help="Largest time difference when pairing stamps, seconds.")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Write the scores as JSON (lfcs-evaluation).")
+@click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="Draw the error over time.")
+@click.pass_obj
+def command(state, trajectory, relations_path, truth_path, tolerance, json_path, png_path):
+    """Score TRAJECTORY (lfcs run's CSV): relation metric and/or error against a truth."""
+    from ..errors import ConfigError, InputError
+    from ..io.evaluation_json import EvaluationReport
+    from ..io.trajectory import read_trajectory
+
+    if relations_path is None and truth_path is None:
+        raise ConfigError(None, "give --relations FILE and/or --truth TRAJ.csv")
+    if not (tolerance >= 0 and math.isfinite(tolerance)):
+        raise ConfigError(None, f"--tolerance must be a finite number >= 0, not {tolerance}")
+    inputs = [p for p in (trajectory, relations_path, truth_path) if p is not None]
+    outputs = [p for p in (json_path, png_path) if p is not None]
+    for out in outputs:
+        ensure_output_dir(out)
+        if any(Path(out).resolve() == Path(i).resolve() for i in inputs):
+            raise InputError(out, "output path is also an input")
+    if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
+        raise InputError(png_path, "--png and --json are the same file")
+    tr = read_trajectory(trajectory)
+    t, poses = _poses(tr, trajectory)
+    lost = int(np.count_nonzero(tr["lost"])) if "lost" in tr else 0
+    report = {"trajectory": str(trajectory), "scans": len(t), "lost": lost,
+              "lost_fraction": lost / len(t) if len(t) else 0.0}
+    series = {}
+    if relations_path is not None:
+        report["relations"], err = _relation_scores(t, poses, relations_path, tolerance)
+        series["relations"] = (err.t[err.used], err.trans[err.used])
+    if truth_path is not None:
+        report["absolute"], report["relative"], series["absolute"] = _truth_scores(
+            t, poses, truth_path, tolerance)
+    doc = EvaluationReport(**report)
+    _echo(doc)
+    _write(doc, json_path, png_path, series, tr)
+    return 0
+
+
+def _echo(doc):
+    click.echo(f"{doc.scans} scans, {doc.lost} lost ({100 * doc.lost_fraction:.1f} %)")
+    r = doc.relations
+    if r is not None:
+        if r.used:
+            click.echo(f"relations: {r.used} used, {r.missing} missing; translation "
+                       f"{r.trans_mean:.4f} +- {r.trans_std:.4f} m (max {r.trans_max:.3f}), "
+                       f"rotation {r.rot_mean_deg:.3f} +- {r.rot_std_deg:.3f} deg")
+        else:
+            click.echo(f"relations: none of {r.missing} has both stamps in the trajectory")
+    a = doc.absolute
+    if a is not None:
+        click.echo(f"absolute ({a.matched} poses, rigidly aligned): RMSE {a.trans_rmse:.4f} m, "
+                   f"mean {a.trans_mean:.4f} m, max {a.trans_max:.3f} m, heading RMSE "
+                   f"{a.rot_rmse_deg:.3f} deg; relative RMSE {doc.relative.trans_rmse:.4f} m, "
+                   f"{doc.relative.rot_rmse_deg:.3f} deg")
+
+
+def _write(doc, json_path, png_path, series, tr):
+    from ..io.atomic import atomic_outputs
+    from ..io.jsonfile import dump_json
+
+    paths = [p for p in (json_path, png_path) if p is not None]
+    if not paths:
+        return
+    with atomic_outputs(*paths) as tmps:
+        tmps = list(tmps)
+        if json_path is not None:
+            Path(tmps.pop(0)).write_text(dump_json(doc.model_dump(mode="json")), encoding="utf-8")
+        if png_path is not None:
+            _draw(tmps[0], series, tr)
+    for p in paths:
+        click.echo(f"wrote {p}")
+
+
+def _draw(path, series, tr):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(10, 4), dpi=110)
+    try:
+        t0 = float(tr["t"][0])
+        if "relations" in series:
+            ts, e = series["relations"]
+            ax.plot(ts - t0, e, ".", ms=3, label="relation translational error (at t1)")
+        if "absolute" in series:
+            ts, e = series["absolute"]
+            ax.plot(ts - t0, e, "-", lw=0.8, label="absolute error after alignment")
+        if "lost" in tr and np.any(tr["lost"]):
+            lost_t = tr["t"][tr["lost"] != 0] - t0
+            ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
+        ax.set_yscale("symlog", linthresh=0.01)
+        ax.set_xlabel("time since the first scan (s)")
+        ax.set_ylabel("error (m)")
+        ax.legend(loc="upper left", fontsize=8)
+        ax.set_title("lfcs evaluate: error over time")
+        fig.tight_layout()
+        fig.savefig(path, format="png")
+    finally:
+        plt.close(fig)

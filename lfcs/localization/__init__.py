@@ -1,0 +1,1 @@
+"""Localization: motion models, map building from logs, trajectory evaluation."""

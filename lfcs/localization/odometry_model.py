@@ -1,0 +1,121 @@
+"""Odometry motion model whose variance grows linearly with the motion (``odometry``).
+
+The odometry increment between two scans, in the frame of the first
+odometry pose, is ``u = (-) o (+) o' = (dx, dy, dtheta)``; with ``d =
+hypot(dx, dy)`` (metres) and ``|dtheta|`` (radians) the pose moves as
+``x' = x (+) (s dx, s dy, dtheta + k d)`` (``s`` = ``scale``, ``k`` =
+``drift`` in rad/m: systematic odometry errors, 1 and 0 by default) and the
+increment is corrupted by zero-mean noise, independent per axis, of variance
+
+    var(dx) = var(dy) = trans_per_m d + trans_per_rad |dtheta| + trans_per_s dt
+    var(dtheta)       = rot_per_rad |dtheta| + rot_per_m d + rot_per_s dt
+
+``P' = G P G^T + V M V^T`` with ``G = d x' / d x`` and ``V = d x' / d u``.
+Because the variance is linear in distance and angle, splitting a motion
+into N steps adds the same variance whatever N: the filter's confidence no
+longer depends on the scan rate (the quadratic ``diff-drive`` model's
+accumulated variance falls as 1/N).  ``dt`` (seconds since the previous
+prediction) gives a small floor per second (wheel slip, timing jitter).
+
+The defaults are the maximum-likelihood fit (``lfcs fit-motion``) on the
+Freiburg intel and aces logs against their corrected poses; see
+``docs/localization.md``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..geometry import wrap_angle
+from .se2 import between
+
+__all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "step_jacobians",
+           "NOISE_COEFFICIENTS"]
+
+#: The six noise coefficients, in the order of :func:`noise_basis`.
+NOISE_COEFFICIENTS = ("trans_per_m", "trans_per_rad", "trans_per_s", "rot_per_rad",
+                      "rot_per_m", "rot_per_s")
+
+
+class OdometryParams(BaseModel):
+    """Coefficients of the linear odometry noise (and systematic errors)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    trans_per_m: float = Field(1.4e-3, ge=0, description="position variance per metre, m^2/m")
+    trans_per_rad: float = Field(1.0e-4, ge=0, description="position variance per radian "
+                                                           "turned, m^2/rad")
+    trans_per_s: float = Field(1.0e-6, ge=0, description="position variance per second, m^2/s")
+    rot_per_rad: float = Field(2.3e-3, ge=0, description="heading variance per radian turned, "
+                                                         "rad^2/rad")
+    rot_per_m: float = Field(2.4e-3, ge=0, description="heading variance per metre, rad^2/m")
+    rot_per_s: float = Field(1.0e-6, ge=0, description="heading variance per second, rad^2/s")
+    scale: float = Field(1.0, gt=0, description="true distance per odometry distance")
+    drift: float = Field(0.0, description="heading error per metre driven, rad/m (added)")
+
+
+def increment(odom_from, odom_to, scale: float = 1.0, drift: float = 0.0) -> np.ndarray:
+    """The corrected odometry increment ``(s dx, s dy, dtheta + k d)``, shape (3,)."""
+    u = between(odom_from, odom_to)
+    d = math.hypot(u[0], u[1])
+    return np.array([scale * u[0], scale * u[1], float(wrap_angle(u[2] + drift * d))])
+
+
+def noise_basis(u, dt: float) -> np.ndarray:
+    """Variance of ``u``'s three axes per unit of each coefficient, shape (6, 3).
+
+    ``M = diag(coefficients @ noise_basis(u, dt))``.
+    """
+    d, r, dt = math.hypot(u[0], u[1]), abs(float(u[2])), max(float(dt), 0.0)
+    B = np.zeros((6, 3))
+    B[0, :2], B[1, :2], B[2, :2] = d, r, dt
+    B[3, 2], B[4, 2], B[5, 2] = r, d, dt
+    return B
+
+
+def step_jacobians(pose, u):
+    """``G = d (pose (+) u) / d pose`` and ``V = d (pose (+) u) / d u``, each (3, 3)."""
+    c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+    dx, dy = float(u[0]), float(u[1])
+    G = np.array([[1.0, 0.0, -s * dx - c * dy], [0.0, 1.0, c * dx - s * dy], [0.0, 0.0, 1.0]])
+    V = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return G, V
+
+
+class OdometryModel:
+    """The :class:`~lfcs.components.MotionModel` ``odometry`` (see the module docstring).
+
+    ``predict`` takes ``dt`` (seconds since the previous prediction) as a
+    keyword: :class:`~lfcs.pipeline.Pipeline` passes it to models whose
+    ``uses_dt`` is true.
+    """
+
+    uses_dt = True
+
+    def __init__(self, params: OdometryParams | None = None):
+        self.params = params or OdometryParams()
+        p = self.params
+        self._coef = np.array([getattr(p, k) for k in NOISE_COEFFICIENTS])
+
+    def predict(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
+        """Propagate ``pose`` (3,) and ``cov`` (3, 3) by the odometry increment.
+
+        Returns
+        -------
+        pose : ndarray, shape (3,)
+        cov : ndarray, shape (3, 3)
+            ``G P G^T + V M V^T``, symmetric.
+        """
+        p = self.params
+        u = increment(odom_from, odom_to, p.scale, p.drift)
+        G, V = step_jacobians(pose, u)
+        M = np.diag(self._coef @ noise_basis(u, dt))
+        x, y, th = (float(v) for v in pose)
+        c, s = math.cos(th), math.sin(th)
+        new = np.array([x + c * u[0] - s * u[1], y + s * u[0] + c * u[1],
+                        float(wrap_angle(th + u[2]))])
+        P = G @ np.asarray(cov, float) @ G.T + V @ M @ V.T
+        return new, 0.5 * (P + P.T)
