@@ -94,6 +94,9 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
               help="Localize --log against the map and rebuild it, N times.")
 @click.option("--log", "raw_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="The raw log to localize with --refine.")
+@click.option("--log-offset", type=float, default=0.0, show_default=True, metavar="S",
+              help="Seconds added to LOG's stamps to put them on RAW's clock (used to find "
+                   "the first posed scan in RAW when no RAW scan has identical ranges).")
 @click.option("--keyframe", type=(float, float), default=(0.1, 0.05), show_default=True,
               metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
@@ -103,8 +106,8 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
               help="Also draw the map (with the trajectory when refined).")
 @quiet_option
 @click.pass_obj
-def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, keyframe,
-            config_path, output, png_path, quiet):
+def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, log_offset,
+            keyframe, config_path, output, png_path, quiet):
     """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
     from ..config import PipelineConfig, load_config
     from ..errors import InputError
@@ -118,7 +121,7 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
     track = None
     if refine:
         linemap, track = _refine(state, config, config_path, comps, scans, poses, raw_path,
-                                 linemap, refine, keyframe, quiet)
+                                 linemap, refine, keyframe, quiet, log_offset, tolerance)
     if not len(linemap):
         raise InputError(log, "no wall face was observed often and long enough")
     _write(linemap, output, png_path, track)
@@ -161,10 +164,10 @@ def _first_map(state, config, config_path, scans, poses, log):
 
 
 def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, n, keyframe,
-            quiet):
+            quiet, log_offset, tolerance):
     from ..errors import InputError
     from ..localization.logmap import extract_scans, odometry_to_map, refine_map
-    from ..localization.posematch import match_by_ranges, ranges_key
+    from ..localization.posematch import match_by_ranges, match_by_time, ranges_key
     from ..localization.se2 import compose
     from ..pipeline import Pipeline
 
@@ -172,9 +175,13 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
     raw_keys = [ranges_key(ev.scan.ranges) for ev in raw_scans]
     anchor = match_by_ranges([ranges_key(scans[i].scan.ranges) for i in ok], raw_keys)
+    if not np.any(anchor >= 0):     # no identical scan: pair by time on RAW's clock
+        anchor = match_by_time([scans[i].t + log_offset for i in ok],
+                               [ev.t for ev in raw_scans], 0.0, tolerance)
     found = np.flatnonzero(anchor >= 0)
     if not found.size or raw_scans[anchor[found[0]]].odom_pose is None:
-        raise InputError(raw_path, "no scan with odometry has the ranges of a posed LOG scan")
+        raise InputError(raw_path, "no scan with odometry has the ranges (or, with "
+                                   "--log-offset, the time) of a posed LOG scan")
     k, j = ok[found[0]], anchor[found[0]]
     T = odometry_to_map(poses[k], raw_scans[j].odom_pose)
     first_odom = next(ev.odom_pose for ev in raw_scans if ev.odom_pose is not None)
@@ -194,7 +201,8 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     meta = {"source": str(raw_path), "built_from": "refined", "refine": int(n)}
     linemap, loc = refine_map(linemap, make, events, lines, compose(T, first_odom), n,
                               offset=(s.x, s.y, s.theta), min_translation=keyframe[0],
-                              min_rotation=keyframe[1], meta=meta, on_iteration=report)
+                              min_rotation=keyframe[1], meta=meta, on_iteration=report,
+                              initial_cov=config.ekf.covariance())
     return linemap, loc.poses
 
 

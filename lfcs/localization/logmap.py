@@ -73,10 +73,10 @@ def odometry_to_map(map_pose, odom_pose) -> np.ndarray:
     return compose(map_pose, invert(odom_pose))
 
 
-def localize(pipeline, events, initial_pose) -> Localized:
+def localize(pipeline, events, initial_pose, initial_cov=None) -> Localized:
     """Run ``pipeline`` over ``events`` from ``initial_pose`` (the first scan's pose)."""
     t, poses, lost = [], [], []
-    for rec in pipeline.run(events, initial_pose=initial_pose):
+    for rec in pipeline.run(events, initial_pose=initial_pose, initial_cov=initial_cov):
         t.append(rec.t)
         poses.append((rec.x, rec.y, rec.theta))
         lost.append(rec.lost)
@@ -86,7 +86,7 @@ def localize(pipeline, events, initial_pose) -> Localized:
 def refine_map(linemap, make_pipeline, events, scan_lines, initial_pose, iterations: int,
                params: MapBuildParams | None = None, offset=(0.0, 0.0, 0.0),
                min_translation: float = 0.0, min_rotation: float = 0.0, meta=None,
-               on_iteration=None):
+               on_iteration=None, initial_cov=None):
     """Localize the raw log against the map, rebuild the map from it, ``iterations`` times.
 
     Parameters
@@ -105,6 +105,8 @@ def refine_map(linemap, make_pipeline, events, scan_lines, initial_pose, iterati
         Keyframe spacing of the scans used for mapping (metres, radians).
     on_iteration : callable, optional
         ``on_iteration(i, localized, linemap)`` after each rebuild.
+    initial_cov : array_like, shape (3, 3), optional
+        Covariance of ``initial_pose``.
 
     Returns
     -------
@@ -115,7 +117,7 @@ def refine_map(linemap, make_pipeline, events, scan_lines, initial_pose, iterati
     stamps = np.array([ev.t for ev in events if isinstance(ev, ScanEvent)])
     loc = None
     for i in range(iterations):
-        loc = localize(make_pipeline(linemap), events, initial_pose)
+        loc = localize(make_pipeline(linemap), events, initial_pose, initial_cov)
         index = np.searchsorted(stamps, loc.t)
         good = np.flatnonzero(~loc.lost)
         kf = good[keyframes(loc.poses[good], min_translation, min_rotation)]

@@ -73,10 +73,7 @@ def consecutive_nees(model, t, odom, truth, pairs: PosePairs) -> np.ndarray:
             else:
                 x, P = model.predict(x, P, odom[k], odom[k + 1])
         e = _error(truth[j], x)
-        try:
-            out[n] = float(e @ np.linalg.solve(P, e))
-        except np.linalg.LinAlgError:
-            out[n] = math.inf
+        out[n] = float(e @ np.linalg.pinv(P, hermitian=True) @ e)  # P may be singular
     return out
 
 

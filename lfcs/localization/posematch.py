@@ -29,6 +29,7 @@ def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01) 
     Returns
     -------
     ndarray of int, shape (N,)
+        Each pose is given to one scan at most (the closest in time).
     """
     scan_t = np.asarray(scan_t, float)
     pt = np.asarray(pose_t, float) + float(offset)
@@ -39,7 +40,15 @@ def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01) 
     if pt.size == 1:
         hi = lo = np.zeros_like(hi)
     best = np.where(np.abs(pt[hi] - scan_t) < np.abs(pt[lo] - scan_t), hi, lo)
-    return np.where(np.abs(pt[best] - scan_t) <= tolerance, best, -1).astype(np.int64)
+    gap = np.abs(pt[best] - scan_t)
+    best = np.where(gap <= tolerance, best, -1).astype(np.int64)
+    # one scan per pose: when several scans are near one pose stamp, the closest keeps it
+    order = np.lexsort((gap, best))
+    b = best[order]
+    dup = np.zeros(b.shape, bool)
+    dup[1:] = (b[1:] == b[:-1]) & (b[1:] >= 0)
+    best[order[dup]] = -1
+    return best
 
 
 def ranges_key(ranges) -> bytes:
