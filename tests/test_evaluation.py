@@ -61,3 +61,10 @@ def test_relations_reader(tmp_path):
     p.write_text("")
     with pytest.raises(InputError, match="no relations"):
         read_relations(p)
+
+
+def test_relations_sharing_a_stamp_all_count():
+    t = np.array([0.0, 1.0, 2.0])
+    poses = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]], float)
+    e = relation_errors(t, poses, [0.0, 0.0], [1.0, 2.0], [[1, 0, 0], [2, 0, 0]])
+    assert e.used.all() and np.allclose(e.trans, 0)

@@ -63,14 +63,14 @@ def test_two_faces_of_a_thin_wall_stay_apart():
     assert sorted(np.round(m.normal[:, 1]).tolist()) == [-1.0, 1.0]
 
 
-def test_fusion_covariance_is_the_spread_over_independent_observations():
+def test_fusion_covariance_is_the_spread_of_the_observations():
     rng = np.random.default_rng(5)
     n, sd = 400, 0.01
     off = rng.normal(0, sd, n)          # the wall y = 1 + off, seen from below, 10 s apart
     t = np.arange(n) * 10.0
     start = np.stack([np.zeros(n), 1 + off], 1)
     end = np.stack([np.full(n, 4.0), 1 + off], 1)
-    p = MapBuildParams()
+    p = MapBuildParams(covariance="mean")
     m = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
                    np.ones(n), p)
     assert len(m) == 1
@@ -79,6 +79,10 @@ def test_fusion_covariance_is_the_spread_over_independent_observations():
     expected = off.var() * n / (n - 1) / n + p.rho_variance_floor + 4.0 * p.alpha_variance_floor
     assert m.covariance[0, 0, 0] == pytest.approx(expected, rel=1e-6)
     assert m.rho[0] == pytest.approx(1 + off.mean(), abs=1e-12)
+    # by default: the spread of one observation
+    one = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
+                     np.ones(n), MapBuildParams())
+    assert one.covariance[0, 0, 0] == pytest.approx(off.var() * n / (n - 1) + 5e-6, rel=1e-6)
 
 
 def test_rarely_seen_or_short_faces_are_dropped():

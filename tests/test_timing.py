@@ -35,8 +35,10 @@ def test_match_by_time_and_by_ranges():
     idx = match_by_time([10.0, 11.0], [0.0, 1.0], offset=10.0)
     np.testing.assert_array_equal(idx, [0, 1])
     # two scans 4 ms apart near one pose: only the closer one gets it
-    idx = match_by_time([5.001, 5.003, 5.005], [5.004], tolerance=0.01)
+    idx = match_by_time([5.001, 5.003, 5.005], [5.004], tolerance=0.01, unique=True)
     np.testing.assert_array_equal(idx, [-1, 0, -1])
+    idx = match_by_time([5.001, 5.003, 5.005], [5.004], tolerance=0.01)
+    np.testing.assert_array_equal(idx, [0, 0, 0])
     keys = [ranges_key([1.0, 2.0]), ranges_key([1.0, 2.001]), ranges_key([1.0, np.inf])]
     np.testing.assert_array_equal(match_by_ranges(keys[::-1] + [ranges_key([5.0])], keys),
                                   [2, 1, 0, -1])

@@ -70,7 +70,7 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
             raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
         idx = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans], keys)
     else:
-        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance)
+        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance, unique=True)
     out = np.full((len(scans), 3), np.nan)
     out[idx >= 0] = poses[idx[idx >= 0]]
     if not np.isfinite(out).all(axis=1).any():

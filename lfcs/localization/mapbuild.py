@@ -20,10 +20,15 @@ Each face is fused into one oriented line: with ``c`` the weighted centroid
 of its observations' midpoints, the lines are expressed at ``c``
 (``rho_c = rho - c . u(alpha)``), averaged (weights = supporting points)
 and their sample covariance ``S`` of ``(rho_c, alpha)`` is the spread.
-Consecutive scans share their pose error, so the covariance of the fused
-line is ``S / n_indep`` with ``n_indep`` the number of observations at
-least ``independent_s`` seconds apart, plus a small floor; it is carried to
-the map frame by the Jacobian of :func:`lfcs.geometry.lines_from_frame`.
+The observations share the errors of the poses they were placed with (a
+corrected log's poses are a few centimetres off, the same for every
+observation of one pass), so by default (``covariance = "observation"``)
+the fused line is given the spread of one observation, ``S``, plus a small
+floor; ``"mean"`` gives ``S / n_indep`` with ``n_indep`` the number of
+observations at least ``independent_s`` seconds apart (independent errors),
+which made the filter over-confident on the Freiburg logs (see
+``docs/localization.md``).  It is carried to the map frame by the Jacobian
+of :func:`lfcs.geometry.lines_from_frame`.
 The endpoints are the extreme projections of the observed endpoints.  A face
 is kept only when observed ``min_observations`` times, ``min_independent``
 times independently and at least ``min_length`` metres long: people and
@@ -33,6 +38,7 @@ clutter are dropped.
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -59,6 +65,9 @@ class MapBuildParams(BaseModel):
     min_length: float = Field(0.4, ge=0, description="shortest kept face, metres")
     independent_s: float = Field(5.0, ge=0, description="observations this far apart are "
                                                         "independent, seconds")
+    covariance: Literal["observation", "mean"] = Field(
+        "observation", description="the face's covariance: the spread of one observation "
+        "(pose errors shared by the observations; default) or the spread / independent count")
     rho_variance_floor: float = Field(1e-6, gt=0, description="m^2")
     alpha_variance_floor: float = Field(1e-6, gt=0, description="rad^2")
 
@@ -248,8 +257,8 @@ def _fuse_one(t, rho, alpha, start, end, w, p: MapBuildParams):
     n_ind = _independent(t, p.independent_s)
     if len(t) < p.min_observations or n_ind < p.min_independent:
         return None
-    S = S * len(t) / max(len(t) - 1, 1) / n_ind + np.diag([p.rho_variance_floor,
-                                                          p.alpha_variance_floor])
+    S = S * len(t) / max(len(t) - 1, 1) / (n_ind if p.covariance == "mean" else 1)
+    S = S + np.diag([p.rho_variance_floor, p.alpha_variance_floor])
     rho_m, alpha_m = lines_from_frame([r], [a], (c[0], c[1], 0.0))
     rho_m, alpha_m = float(rho_m[0]), float(alpha_m[0])
     J = np.array([[1.0, -c[0] * math.sin(alpha_m) + c[1] * math.cos(alpha_m)], [0.0, 1.0]])

@@ -17,9 +17,11 @@ longer depends on the scan rate (the quadratic ``diff-drive`` model's
 accumulated variance falls as 1/N).  ``dt`` (seconds since the previous
 prediction) gives a small floor per second (wheel slip, timing jitter).
 
-The defaults are the maximum-likelihood fit (``lfcs fit-motion``) on the
-Freiburg intel and aces logs against their corrected poses; see
-``docs/localization.md``.
+The noise defaults are, per coefficient, the larger of the two
+maximum-likelihood fits without systematic terms (``lfcs fit-motion
+--no-bias``) on the Freiburg intel and aces logs against their corrected
+poses (rounded; ``docs/localization.md`` has the commands and the NEES they
+give); ``scale`` and ``drift`` are robot-specific and default to none.
 """
 
 from __future__ import annotations
@@ -45,14 +47,14 @@ class OdometryParams(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
-    trans_per_m: float = Field(1.4e-3, ge=0, description="position variance per metre, m^2/m")
-    trans_per_rad: float = Field(1.0e-4, ge=0, description="position variance per radian "
+    trans_per_m: float = Field(3.3e-3, ge=0, description="position variance per metre, m^2/m")
+    trans_per_rad: float = Field(2.6e-3, ge=0, description="position variance per radian "
                                                            "turned, m^2/rad")
-    trans_per_s: float = Field(1.0e-6, ge=0, description="position variance per second, m^2/s")
-    rot_per_rad: float = Field(2.3e-3, ge=0, description="heading variance per radian turned, "
+    trans_per_s: float = Field(3.8e-4, ge=0, description="position variance per second, m^2/s")
+    rot_per_rad: float = Field(2.8e-2, ge=0, description="heading variance per radian turned, "
                                                          "rad^2/rad")
-    rot_per_m: float = Field(2.4e-3, ge=0, description="heading variance per metre, rad^2/m")
-    rot_per_s: float = Field(1.0e-6, ge=0, description="heading variance per second, rad^2/s")
+    rot_per_m: float = Field(1.0e-6, ge=0, description="heading variance per metre, rad^2/m")
+    rot_per_s: float = Field(5.5e-4, ge=0, description="heading variance per second, rad^2/s")
     scale: float = Field(1.0, gt=0, description="true distance per odometry distance")
     drift: float = Field(0.0, description="heading error per metre driven, rad/m (added)")
 

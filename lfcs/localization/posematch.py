@@ -12,7 +12,8 @@ import numpy as np
 __all__ = ["match_by_time", "ranges_key", "match_by_ranges"]
 
 
-def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01) -> np.ndarray:
+def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01,
+                  unique: bool = False) -> np.ndarray:
     """Index into ``pose_t`` of the pose of each scan, -1 when none is close enough.
 
     Parameters
@@ -25,11 +26,13 @@ def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01) 
         Added to ``pose_t`` to put it on the scans' clock, seconds.
     tolerance : float
         Largest accepted ``|scan_t - (pose_t + offset)|``, seconds.
+    unique : bool
+        Give each pose to one scan at most (the closest in time): pairing two
+        logs of the same scans, where scans closer than ``tolerance`` exist.
 
     Returns
     -------
     ndarray of int, shape (N,)
-        Each pose is given to one scan at most (the closest in time).
     """
     scan_t = np.asarray(scan_t, float)
     pt = np.asarray(pose_t, float) + float(offset)
@@ -42,6 +45,8 @@ def match_by_time(scan_t, pose_t, offset: float = 0.0, tolerance: float = 0.01) 
     best = np.where(np.abs(pt[hi] - scan_t) < np.abs(pt[lo] - scan_t), hi, lo)
     gap = np.abs(pt[best] - scan_t)
     best = np.where(gap <= tolerance, best, -1).astype(np.int64)
+    if not unique:
+        return best
     # one scan per pose: when several scans are near one pose stamp, the closest keeps it
     order = np.lexsort((gap, best))
     b = best[order]
