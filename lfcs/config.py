@@ -57,7 +57,8 @@ class GateConfig(ComponentConfig):
 class MotionConfig(ComponentConfig):
     """The odometry motion model."""
 
-    name: str = Field("diff-drive", description="registered motion model name")
+    name: str = Field("odometry", description="registered motion model name (diff-drive: "
+                      "the quadratic model, over-confident at high scan rates)")
 
 
 class LogConfig(_Strict):

@@ -27,7 +27,7 @@ def registries():
 
 
 def make_pipeline(registries, linemap=ROOM, **cfg):
-    config = PipelineConfig(filters=[], motion={"params": MOTION},
+    config = PipelineConfig(filters=[], motion={"name": "diff-drive", "params": MOTION},
                             **cfg)
     return Pipeline.from_config(linemap, config, registries)
 
