@@ -99,6 +99,9 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
                    "the first posed scan in RAW when no RAW scan has identical ranges).")
 @click.option("--keyframe", type=(float, float), default=(0.1, 0.05), show_default=True,
               metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
+@click.option("--pose-sigma", type=(float, float), default=None, metavar="M RAD",
+              help="Error of the poses the scans are placed with (added to every face's "
+                   "covariance); default: lfcs.localization.mapbuild.MapBuildParams'.")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
               help="Pipeline config: filters, extractor, sensor and the --refine run.")
 @output_option(help="Output map JSON (lfcs-map).")
@@ -107,21 +110,25 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
 @quiet_option
 @click.pass_obj
 def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, log_offset,
-            keyframe, config_path, output, png_path, quiet):
+            keyframe, pose_sigma, config_path, output, png_path, quiet):
     """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
     from ..config import PipelineConfig, load_config
     from ..errors import InputError
 
+    from ..localization.mapbuild import MapBuildParams
+
     _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
+    params = MapBuildParams() if pose_sigma is None else _params(pose_sigma)
     config = PipelineConfig() if config_path is None else load_config(config_path)
     _, scans = _read_log(state, config, log, config_path)
     poses = scan_poses(state, config, scans, poses_path, match, poses_offset, tolerance,
                        config_path)
-    linemap, comps = _first_map(state, config, config_path, scans, poses, log)
+    linemap, comps = _first_map(state, config, config_path, scans, poses, log, params)
     track = None
     if refine:
         linemap, track = _refine(state, config, config_path, comps, scans, poses, raw_path,
-                                 linemap, refine, keyframe, quiet, log_offset, tolerance)
+                                 linemap, refine, keyframe, quiet, log_offset, tolerance,
+                                 params)
     if not len(linemap):
         raise InputError(log, "no wall face was observed often and long enough")
     _write(linemap, output, png_path, track)
@@ -147,7 +154,20 @@ def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refin
         raise InputError(png_path, "--png and -o are the same file")
 
 
-def _first_map(state, config, config_path, scans, poses, log):
+def _params(pose_sigma):
+    from pydantic import ValidationError
+
+    from ..errors import ConfigError
+    from ..localization.mapbuild import MapBuildParams
+
+    try:
+        return MapBuildParams(pose_sigma_xy=pose_sigma[0], pose_sigma_theta=pose_sigma[1])
+    except ValidationError:
+        raise ConfigError(None, f"--pose-sigma: expected two finite numbers >= 0 (metres, "
+                                f"radians), got {pose_sigma[0]} {pose_sigma[1]}") from None
+
+
+def _first_map(state, config, config_path, scans, poses, log, params):
     from ..config import build_components
     from ..localization.logmap import extract_scans
     from ..localization.mapbuild import build_line_map
@@ -159,12 +179,12 @@ def _first_map(state, config, config_path, scans, poses, log):
     s = config.sensor
     meta = {"source": str(log), "built_from": "scans", "scans": int(len(ok))}
     linemap = build_line_map(((scans[i].t, ln, poses[i]) for i, ln in zip(ok, lines)),
-                             offset=(s.x, s.y, s.theta), meta=meta)
+                             params, offset=(s.x, s.y, s.theta), meta=meta)
     return linemap, comps
 
 
 def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, n, keyframe,
-            quiet, log_offset, tolerance):
+            quiet, log_offset, tolerance, params):
     from ..errors import InputError
     from ..localization.logmap import extract_scans, odometry_to_map, refine_map
     from ..localization.posematch import match_by_ranges, match_by_time, ranges_key
@@ -200,7 +220,7 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
 
     meta = {"source": str(raw_path), "built_from": "refined", "refine": int(n)}
     linemap, loc = refine_map(linemap, make, events, lines, compose(T, first_odom), n,
-                              offset=(s.x, s.y, s.theta), min_translation=keyframe[0],
+                              params=params, offset=(s.x, s.y, s.theta), min_translation=keyframe[0],
                               min_rotation=keyframe[1], meta=meta, on_iteration=report,
                               initial_cov=config.ekf.covariance())
     return linemap, loc.poses

@@ -68,6 +68,9 @@ class MapBuildParams(BaseModel):
     covariance: Literal["observation", "mean"] = Field(
         "observation", description="the face's covariance: the spread of one observation "
         "(pose errors shared by the observations; default) or the spread / independent count")
+    pose_sigma_xy: float = Field(0.0, ge=0, description="error of the poses the scans are "
+                                 "placed with, shared by all observations of a face, metres")
+    pose_sigma_theta: float = Field(0.0, ge=0, description="the same for the heading, radians")
     rho_variance_floor: float = Field(1e-6, gt=0, description="m^2")
     alpha_variance_floor: float = Field(1e-6, gt=0, description="rad^2")
 
@@ -120,8 +123,12 @@ class FaceAccumulator:
         """Faces (associated groups) so far, kept or not."""
         return int(self._rho.shape[0])
 
-    def add(self, t: float, rho, alpha, start, end, weight) -> np.ndarray:
-        """Associate one scan's map-frame lines; returns their face ids (-1: ignored)."""
+    def add(self, t: float, rho, alpha, start, end, weight, origin=None) -> np.ndarray:
+        """Associate one scan's map-frame lines; returns their face ids (-1: ignored).
+
+        ``origin`` (2,) is the sensor position in the map (default: each segment's
+        midpoint), for the pose-error term of the fused covariance.
+        """
         rho, alpha = np.asarray(rho, float), np.asarray(alpha, float)
         start, end = np.asarray(start, float).reshape(-1, 2), np.asarray(end, float).reshape(-1, 2)
         weight = np.asarray(weight, float)
@@ -133,7 +140,9 @@ class FaceAccumulator:
                 j = self._new_face(rho[k], alpha[k], start[k], end[k])
             self._absorb(j, rho[k], alpha[k], start[k], end[k], weight[k])
             ids[k] = j
-        self._obs.append((float(t), ids, rho, alpha, start, end, weight))
+        org = 0.5 * (start + end) if origin is None else np.broadcast_to(
+            np.asarray(origin, float), start.shape)
+        self._obs.append((float(t), ids, rho, alpha, start, end, weight, org))
         return ids
 
     def _candidate(self, alpha, start, end) -> int:
@@ -180,20 +189,21 @@ class FaceAccumulator:
 
     # ------------------------------------------------------------------ output
     def observations(self):
-        """All associated observations: ``(t, face, rho, alpha, start, end, weight)`` arrays."""
+        """All associated observations: ``(t, face, rho, alpha, start, end, weight, origin)``."""
         if not self._obs:
-            z = np.zeros(0)
-            return z, np.zeros(0, np.int64), z, z, np.zeros((0, 2)), np.zeros((0, 2)), z
+            z, z2 = np.zeros(0), np.zeros((0, 2))
+            return z, np.zeros(0, np.int64), z, z, z2, z2, z, z2
         t = np.concatenate([np.full(o[1].shape[0], o[0]) for o in self._obs])
-        cols = [np.concatenate([o[i] for o in self._obs]) for i in range(1, 7)]
+        cols = [np.concatenate([o[i] for o in self._obs]) for i in range(1, 8)]
         keep = cols[0] >= 0
         return (t[keep], *(c[keep] for c in cols))
 
     def to_linemap(self, meta=None) -> LineMap:
         """The kept faces, fused, as a :class:`~lfcs.linemap.LineMap`."""
-        t, face, rho, alpha, start, end, w = self.observations()
+        t, face, rho, alpha, start, end, w, origin = self.observations()
         face = _merge_faces(face, self._rho, self._alpha, self._lo, self._hi, self.params)
-        return fuse_faces(t, face, rho, alpha, start, end, w, self.params, meta=meta)
+        return fuse_faces(t, face, rho, alpha, start, end, w, self.params, meta=meta,
+                          origin=origin)
 
 
 def _merge_faces(face, f_rho, f_alpha, lo, hi, p: MapBuildParams) -> np.ndarray:
@@ -243,8 +253,24 @@ def _independent(times, gap: float) -> int:
     return count
 
 
-def _fuse_one(t, rho, alpha, start, end, w, p: MapBuildParams):
+def _pose_term(c, a, pose_xy, p: MapBuildParams) -> np.ndarray:
+    """Mean covariance (2, 2) of ``(rho_c, alpha)`` due to the placing poses' own error.
+
+    ``rho_c = rho_s + (x - c) . u(a)`` and ``alpha = alpha_s + theta``, so a pose error
+    ``(dx, dy, dtheta)`` moves the line by ``J = [[cos a, sin a, (p - c) x u], [0, 0, 1]]``.
+    """
+    if p.pose_sigma_xy == 0.0 and p.pose_sigma_theta == 0.0:
+        return np.zeros((2, 2))
+    lever = -(pose_xy[:, 0] - c[0]) * math.sin(a) + (pose_xy[:, 1] - c[1]) * math.cos(a)
+    sxy, st = p.pose_sigma_xy ** 2, p.pose_sigma_theta ** 2
+    return np.array([[sxy + st * float(np.mean(lever ** 2)), st * float(np.mean(lever))],
+                     [st * float(np.mean(lever)), st]])
+
+
+def _fuse_one(t, rho, alpha, start, end, w, p: MapBuildParams, pose_xy=None):
     """One face's fused ``(start, end, normal, covariance)`` or None when not kept."""
+    if pose_xy is None:
+        pose_xy = 0.5 * (start + end)
     mid = 0.5 * (start + end)
     W = w.sum()
     c = (w[:, None] * mid).sum(0) / W
@@ -258,7 +284,8 @@ def _fuse_one(t, rho, alpha, start, end, w, p: MapBuildParams):
     if len(t) < p.min_observations or n_ind < p.min_independent:
         return None
     S = S * len(t) / max(len(t) - 1, 1) / (n_ind if p.covariance == "mean" else 1)
-    S = S + np.diag([p.rho_variance_floor, p.alpha_variance_floor])
+    S = S + _pose_term(c, a, pose_xy, p) + np.diag([p.rho_variance_floor,
+                                                   p.alpha_variance_floor])
     rho_m, alpha_m = lines_from_frame([r], [a], (c[0], c[1], 0.0))
     rho_m, alpha_m = float(rho_m[0]), float(alpha_m[0])
     J = np.array([[1.0, -c[0] * math.sin(alpha_m) + c[1] * math.cos(alpha_m)], [0.0, 1.0]])
@@ -270,7 +297,7 @@ def _fuse_one(t, rho, alpha, start, end, w, p: MapBuildParams):
 
 
 def fuse_faces(t, face, rho, alpha, start, end, weight, params: MapBuildParams | None = None,
-               meta=None) -> LineMap:
+               meta=None, origin=None) -> LineMap:
     """Fuse labelled observations (see the module docstring) into a map.
 
     Parameters
@@ -285,12 +312,15 @@ def fuse_faces(t, face, rho, alpha, start, end, weight, params: MapBuildParams |
         Observed segments in the map, metres.
     weight : ndarray, shape (N,)
         Supporting points.
+    origin : ndarray, shape (N, 2), optional
+        Sensor position of each observation (default: the segment midpoints).
     """
     p = params or MapBuildParams()
+    origin = 0.5 * (np.asarray(start) + np.asarray(end)) if origin is None else origin
     rows = []
     for j in np.unique(face):
         m = face == j
-        out = _fuse_one(t[m], rho[m], alpha[m], start[m], end[m], weight[m], p)
+        out = _fuse_one(t[m], rho[m], alpha[m], start[m], end[m], weight[m], p, origin[m])
         if out is not None:
             rows.append(out)
     if not rows:
@@ -315,5 +345,6 @@ def build_line_map(scans, params: MapBuildParams | None = None, offset=(0.0, 0.0
     acc = FaceAccumulator(params)
     for t, observed, pose in scans:
         if len(observed):
-            acc.add(t, *place_lines(observed, pose, offset), observed.n_points)
+            s_xy = sensor_pose(np.asarray(pose, float), offset)[0][:2]
+            acc.add(t, *place_lines(observed, pose, offset), observed.n_points, s_xy)
     return acc.to_linemap(meta=meta)
