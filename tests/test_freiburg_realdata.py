@@ -42,21 +42,28 @@ def intel_slice(tmp_path_factory):
 
 
 @pytest.mark.realdata
-def test_intel_slice_map_run_evaluate(intel_slice, tmp_path):
+def test_intel_slice_map_refine_run_evaluate(intel_slice, tmp_path):
     d = intel_slice
-    res = run_cli("build-map", d / "corr.clf", "-o", tmp_path / "map.json", "-q")
+    start = tmp_path / "start.toml"    # the start pose is known: a tight initial covariance
+    start.write_text("[ekf]\ninitial_covariance = [0.0025, 0.0025, 0.0003]\n")
+    res = run_cli("build-map", d / "corr.clf", "--refine", "1", "--log", d / "raw.clf",
+                  "--config", start, "-o", tmp_path / "map.json")
     assert res.code == 0, res
-    res = run_cli("run", "--map", tmp_path / "map.json", "--log", d / "raw.clf",
-                  "--initial-pose", INTEL_START, "--out", tmp_path / "t.csv", "-q")
+    # localized on the first map (corrected scans only: the corridor beyond x = 6.4 m is
+    # missing, so 26 scans there find no map line), then rebuilt from all 1515 raw scans
+    assert "refine 1: " in res.err and "of 1515 scans lost" in res.err
+    res = run_cli("run", "--map", tmp_path / "map.json", "--log", d / "raw.clf", "--config",
+                  start, "--initial-pose", INTEL_START, "--out", tmp_path / "t.csv", "-q")
     assert res.code == 0, res
     res = run_cli("evaluate", tmp_path / "t.csv", "--relations", d / "slice.relations",
                   "--json", tmp_path / "e.json")
     assert res.code == 0, res
     doc = json.loads((tmp_path / "e.json").read_text())
     r = doc["relations"]
-    assert r["missing"] == 0 and r["used"] > 150
+    assert (r["used"], r["missing"]) == (169, 0)
     assert doc["lost"] == 0
-    assert r["trans_mean"] < 0.06 and r["rot_mean_deg"] < 1.5
+    # measured 0.033 m / 0.35 deg (odometry alone: metres after a few minutes)
+    assert r["trans_mean"] < 0.05 and r["rot_mean_deg"] < 0.7
 
 
 @pytest.mark.realdata

@@ -70,7 +70,7 @@ def test_fusion_covariance_is_the_spread_of_the_observations():
     t = np.arange(n) * 10.0
     start = np.stack([np.zeros(n), 1 + off], 1)
     end = np.stack([np.full(n, 4.0), 1 + off], 1)
-    p = MapBuildParams(covariance="mean")
+    p = MapBuildParams(covariance="mean", pose_sigma_xy=0.0, pose_sigma_theta=0.0)
     m = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
                    np.ones(n), p)
     assert len(m) == 1
@@ -80,9 +80,20 @@ def test_fusion_covariance_is_the_spread_of_the_observations():
     assert m.covariance[0, 0, 0] == pytest.approx(expected, rel=1e-6)
     assert m.rho[0] == pytest.approx(1 + off.mean(), abs=1e-12)
     # by default: the spread of one observation
+    q = MapBuildParams(pose_sigma_xy=0.0, pose_sigma_theta=0.0)
     one = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
-                     np.ones(n), MapBuildParams())
+                     np.ones(n), q)
     assert one.covariance[0, 0, 0] == pytest.approx(off.var() * n / (n - 1) + 5e-6, rel=1e-6)
+    # the placing poses' shared error: seen from the centroid (no lever arm) it adds
+    # sigma_xy^2 to rho and sigma_theta^2 to alpha, at the centroid
+    r = MapBuildParams(pose_sigma_xy=0.03, pose_sigma_theta=0.01)
+    origin = np.tile([off.mean() * 0 + 2.0, 0.0], (n, 1))     # below the centroid (2, 1)
+    both = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
+                      np.ones(n), r, origin=origin)
+    c = np.array([2.0, 1 + off.mean()])
+    J = np.array([[1.0, -c[0]], [0.0, 1.0]])       # lines_from_frame at c, alpha = pi/2
+    local = np.array([[off.var() * n / (n - 1) + 0.03 ** 2 + 1e-6, 0.0], [0.0, 0.01 ** 2 + 1e-6]])
+    np.testing.assert_allclose(both.covariance[0], J @ local @ J.T, rtol=1e-6, atol=1e-12)
 
 
 def test_rarely_seen_or_short_faces_are_dropped():

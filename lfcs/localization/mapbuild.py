@@ -23,8 +23,10 @@ and their sample covariance ``S`` of ``(rho_c, alpha)`` is the spread.
 The observations share the errors of the poses they were placed with (a
 corrected log's poses are a few centimetres off, the same for every
 observation of one pass), so by default (``covariance = "observation"``)
-the fused line is given the spread of one observation, ``S``, plus a small
-floor; ``"mean"`` gives ``S / n_indep`` with ``n_indep`` the number of
+the fused line is given the spread of one observation, ``S``, plus the
+covariance the placing poses' own error (``pose_sigma_xy``,
+``pose_sigma_theta``, shared by all observations, so not averaged down)
+gives the line through each observation's lever arm, plus a small floor; ``"mean"`` gives ``S / n_indep`` with ``n_indep`` the number of
 observations at least ``independent_s`` seconds apart (independent errors),
 which made the filter over-confident on the Freiburg logs (see
 ``docs/localization.md``).  It is carried to the map frame by the Jacobian
@@ -68,9 +70,9 @@ class MapBuildParams(BaseModel):
     covariance: Literal["observation", "mean"] = Field(
         "observation", description="the face's covariance: the spread of one observation "
         "(pose errors shared by the observations; default) or the spread / independent count")
-    pose_sigma_xy: float = Field(0.0, ge=0, description="error of the poses the scans are "
+    pose_sigma_xy: float = Field(0.02, ge=0, description="error of the poses the scans are "
                                  "placed with, shared by all observations of a face, metres")
-    pose_sigma_theta: float = Field(0.0, ge=0, description="the same for the heading, radians")
+    pose_sigma_theta: float = Field(0.005, ge=0, description="the same for the heading, radians")
     rho_variance_floor: float = Field(1e-6, gt=0, description="m^2")
     alpha_variance_floor: float = Field(1e-6, gt=0, description="rad^2")
 
