@@ -76,7 +76,8 @@ def test_refine_localizes_the_raw_log_and_rebuilds(logs, tmp_path):
     assert _faces_found(refined.select(refined.lengths > 5), room, 0.03, 0.01) == 4
 
 
-@pytest.mark.parametrize("case", ["same-output", "refine-without-log", "no-match", "empty"])
+@pytest.mark.parametrize("case", ["same-output", "refine-without-log", "no-match", "empty",
+                                  "nan-option", "nan-poses", "bad-pose-sigma"])
 def test_build_map_bad_input(logs, tmp_path, case):
     d, _ = logs
     out = tmp_path / "o.json"
@@ -90,10 +91,21 @@ def test_build_map_bad_input(logs, tmp_path, case):
         res = run_cli("build-map", d / "raw.jsonl", "--poses", d / "truth.csv",
                       "--poses-offset", "1000", "-o", out)
         assert_user_error(res, "no pose matches")
-    else:
+    elif case == "empty":
         (tmp_path / "e.jsonl").write_text("")
         res = run_cli("build-map", tmp_path / "e.jsonl", "-o", out)
         assert_user_error(res, "no scans")
+    elif case == "nan-option":
+        res = run_cli("build-map", d / "posed.jsonl", "--poses-offset", "nan", "-o", out)
+        assert_user_error(res, "--poses-offset", "finite")
+    elif case == "nan-poses":
+        bad = tmp_path / "bad.csv"
+        bad.write_text("t,x,y,theta\n0.0,nan,0,0\n")
+        res = run_cli("build-map", d / "raw.jsonl", "--poses", bad, "-o", out)
+        assert_user_error(res, "bad.csv", "non-finite")
+    else:
+        res = run_cli("build-map", d / "posed.jsonl", "--pose-sigma", "-0.1", "0", "-o", out)
+        assert_user_error(res, "--pose-sigma")
     assert not out.exists()
 
 

@@ -39,8 +39,21 @@ def _read_log(state, config, path, source):
     return events, scans
 
 
+def check_finite(**options) -> None:
+    """A ``ConfigError`` naming the first option whose value is not a finite number."""
+    import math
+
+    from ..errors import ConfigError
+
+    for name, value in options.items():
+        values = value if isinstance(value, (tuple, list)) else (value,)
+        if any(v is not None and not math.isfinite(v) for v in values):
+            raise ConfigError(None, f"--{name.replace('_', '-')}: must be finite, not {value}")
+
+
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
+    from ..errors import InputError
     from ..io.trajectory import read_trajectory
     from ..localization.posematch import ranges_key
 
@@ -48,6 +61,8 @@ def _pose_table(state, config, path, source):
         tr = read_trajectory(path)
         keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
         poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
+        if not (np.isfinite(poses).all() and np.isfinite(tr["t"]).all()):
+            raise InputError(path, "non-finite time or pose in the trajectory")
         return tr["t"][keep], poses, None
     _, scans = _read_log(state, config, path, source)
     poses = np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
@@ -113,10 +128,13 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
             keyframe, pose_sigma, config_path, output, png_path, quiet):
     """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
     from ..config import PipelineConfig, load_config
-    from ..errors import InputError
-
+    from ..errors import ConfigError, InputError
     from ..localization.mapbuild import MapBuildParams
 
+    check_finite(poses_offset=poses_offset, tolerance=tolerance, log_offset=log_offset,
+                 keyframe=keyframe)
+    if tolerance < 0 or min(keyframe) < 0:
+        raise ConfigError(None, "--tolerance and --keyframe must be >= 0")
     _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
     params = MapBuildParams() if pose_sigma is None else _params(pose_sigma)
     config = PipelineConfig() if config_path is None else load_config(config_path)

@@ -45,13 +45,16 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
             output):
     """Fit the odometry model's noise to LOG's odometry and known POSES."""
     from ..config import PipelineConfig, build_components, load_config
-    from ..errors import InputError
+    from ..errors import ConfigError, InputError
     from ..io.atomic import atomic_write_text
     from ..localization.motionfit import (consecutive_nees, fit_odometry, nees_band,
                                           pose_pairs)
     from ..localization.odometry_model import OdometryModel
-    from .build_map import _read_log, scan_poses
+    from .build_map import _read_log, check_finite, scan_poses
 
+    check_finite(poses_offset=poses_offset, tolerance=tolerance)
+    if tolerance < 0:
+        raise ConfigError(None, "--tolerance must be >= 0")
     if output is not None:
         ensure_output_dir(output)
         for inp in filter(None, (log, poses_path, config_path)):
