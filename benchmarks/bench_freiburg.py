@@ -5,8 +5,9 @@ algorithms", Auton. Robots 27(4), 2009; Intel Research Lab data by D. Hähnel, A
 P. Beeson) it runs the commands a user would, in a scratch directory:
 
 1. ``lfcs fit-motion RAW --poses CORRECTED --poses-offset S -o fit.toml`` (ML odometry noise,
-   NEES before/after), and a run config = that snippet + ``[ekf] initial_covariance``
-   (``--default`` skips this and uses the default pipeline);
+   NEES before/after), and a run config = that snippet + ``[ekf] initial_covariance`` (+ the
+   log's ``[log] time_offset``, aces -0.05 s; ``--default`` uses the default motion model,
+   ``--no-offset`` no offset);
 2. ``lfcs build-map CORRECTED --refine N --log RAW --config run.toml -o map.json``;
 3. ``lfcs run --map map.json --log RAW --config run.toml --initial-pose P --out traj.csv``;
 4. ``lfcs evaluate traj.csv --relations RELATIONS --json eval.json``;
@@ -31,6 +32,9 @@ LOGS = ROOT.parent / "shared" / "data" / "logs"
 #: corrected-log stamp + offset = raw-log stamp (data README)
 OFFSETS = {"intel": 976052857.337, "aces": 70.180}
 INITIAL_COV = "[ekf]\ninitial_covariance = [0.0025, 0.0025, 0.0003]\n"
+#: laser-odometry time offsets, s (aces: odometry 50 ms earlier; intel's stamps are arrival
+#: times of bursts -- 4 odometry messages and 2 scans within 1.4 ms -- so no offset applies)
+TIME_OFFSETS = {"aces": -0.05}
 
 
 def lfcs(*args) -> str:
@@ -79,7 +83,7 @@ def odometry_trajectory(name: str, pose0, path: Path) -> None:
     write_trajectory(path, recs)
 
 
-def one_log(name: str, d: Path, refine: int, default: bool) -> dict:
+def one_log(name: str, d: Path, refine: int, default: bool, offset: bool) -> dict:
     raw, corr = LOGS / f"{name}.clf.gz", LOGS / f"{name}-corrected.clf.gz"
     rel = LOGS / f"{name}.relations"
     pose0 = initial_pose(name)
@@ -89,10 +93,10 @@ def one_log(name: str, d: Path, refine: int, default: bool) -> dict:
                "-o", d / f"{name}-fit.toml")
     nees = next(l for l in fit.splitlines() if l.startswith("mean NEES"))
     run_cfg = d / f"{name}-run.toml"
-    if default:
-        run_cfg.write_text(INITIAL_COV)
-    else:
-        run_cfg.write_text((d / f"{name}-fit.toml").read_text() + "\n" + INITIAL_COV)
+    text = INITIAL_COV if default else (d / f"{name}-fit.toml").read_text() + "\n" + INITIAL_COV
+    if offset and name in TIME_OFFSETS:
+        text += f"\n[log]\ntime_offset = {TIME_OFFSETS[name]!r}\n"
+    run_cfg.write_text(text)
     lfcs("build-map", corr, "--refine", refine, "--log", raw, "--config", run_cfg,
          "-o", d / f"{name}-map.json", "--png", d / f"{name}-map.png", "-q")
     lfcs("run", "--map", d / f"{name}-map.json", "--log", raw, "--config", run_cfg,
@@ -114,6 +118,7 @@ def main(argv=None) -> int:
     ap.add_argument("--refine", type=int, default=2)
     ap.add_argument("--default", action="store_true",
                     help="run with the default motion model, not the fitted one")
+    ap.add_argument("--no-offset", action="store_true", help="no laser-odometry time offset")
     ap.add_argument("--out", type=Path, default=None, help="keep the outputs here")
     args = ap.parse_args(argv)
     if not LOGS.is_dir():
@@ -125,7 +130,7 @@ def main(argv=None) -> int:
           "| odometry alone (m) | time (s) |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.logs.split(","):
-        r = one_log(name, out, args.refine, args.default)
+        r = one_log(name, out, args.refine, args.default, not args.no_offset)
         e, o = r["eval"], r["odom"]["relations"]
         rel = e["relations"]
         print(f"| {name} | {e['scans']} | {e['lost']} | {rel['trans_mean']:.4f} ± "

@@ -72,7 +72,7 @@ class MapBuildParams(BaseModel):
         "(pose errors shared by the observations; default) or the spread / independent count")
     pose_sigma_xy: float = Field(0.02, ge=0, description="error of the poses the scans are "
                                  "placed with, shared by all observations of a face, metres")
-    pose_sigma_theta: float = Field(0.005, ge=0, description="the same for the heading, radians")
+    pose_sigma_theta: float = Field(0.01, ge=0, description="the same for the heading, radians")
     rho_variance_floor: float = Field(1e-6, gt=0, description="m^2")
     alpha_variance_floor: float = Field(1e-6, gt=0, description="rad^2")
 
