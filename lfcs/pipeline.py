@@ -215,7 +215,7 @@ class Pipeline:
         last_t = -math.inf
         ref_t = None            # time of the scan the estimate was last propagated to
         if self.time_offset is not None:
-            from .localization.timing import odometry_at_scans
+            from lfcs.localization.timing import odometry_at_scans
 
             events = odometry_at_scans(events, self.time_offset)
         for ev in events:

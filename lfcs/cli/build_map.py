@@ -17,15 +17,15 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .options import ensure_output_dir, input_path, output_option, quiet_option
+from lfcs.cli.options import ensure_output_dir, input_path, output_option, quiet_option
 
 
 def _read_log(state, config, path, source):
     """``(events, scan_events)`` of a log, in memory."""
-    from ..config import make_log_reader
-    from ..errors import InputError
-    from ..pipeline import guarded_events
-    from ..scan import ScanEvent
+    from lfcs.config import make_log_reader
+    from lfcs.errors import InputError
+    from lfcs.pipeline import guarded_events
+    from lfcs.scan import ScanEvent
 
     if not Path(path).is_file():
         raise InputError(path, "no such file" if not Path(path).exists() else "not a file")
@@ -43,7 +43,7 @@ def check_finite(**options) -> None:
     """A ``ConfigError`` naming the first option whose value is not a finite number."""
     import math
 
-    from ..errors import ConfigError
+    from lfcs.errors import ConfigError
 
     for name, value in options.items():
         values = value if isinstance(value, (tuple, list)) else (value,)
@@ -53,9 +53,9 @@ def check_finite(**options) -> None:
 
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
-    from ..errors import InputError
-    from ..io.trajectory import read_trajectory
-    from ..localization.posematch import ranges_key
+    from lfcs.errors import InputError
+    from lfcs.io.trajectory import read_trajectory
+    from lfcs.localization.posematch import ranges_key
 
     if str(path).endswith(".csv"):
         tr = read_trajectory(path)
@@ -73,8 +73,8 @@ def _pose_table(state, config, path, source):
 
 def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
     """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
-    from ..errors import InputError
-    from ..localization.posematch import match_by_ranges, match_by_time, ranges_key
+    from lfcs.errors import InputError
+    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
 
     if poses_path is None:
         return np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
@@ -127,9 +127,9 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
 def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, log_offset,
             keyframe, pose_sigma, config_path, output, png_path, quiet):
     """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
-    from ..config import PipelineConfig, load_config
-    from ..errors import ConfigError, InputError
-    from ..localization.mapbuild import MapBuildParams
+    from lfcs.config import PipelineConfig, load_config
+    from lfcs.errors import ConfigError, InputError
+    from lfcs.localization.mapbuild import MapBuildParams
 
     check_finite(poses_offset=poses_offset, tolerance=tolerance, log_offset=log_offset,
                  keyframe=keyframe)
@@ -157,7 +157,7 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
 
 
 def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine):
-    from ..errors import ConfigError, InputError
+    from lfcs.errors import ConfigError, InputError
 
     if refine and raw_path is None:
         raise ConfigError(None, "--refine needs --log RAW (the raw log to localize)")
@@ -175,8 +175,8 @@ def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refin
 def _params(pose_sigma):
     from pydantic import ValidationError
 
-    from ..errors import ConfigError
-    from ..localization.mapbuild import MapBuildParams
+    from lfcs.errors import ConfigError
+    from lfcs.localization.mapbuild import MapBuildParams
 
     try:
         return MapBuildParams(pose_sigma_xy=pose_sigma[0], pose_sigma_theta=pose_sigma[1])
@@ -186,9 +186,9 @@ def _params(pose_sigma):
 
 
 def _first_map(state, config, config_path, scans, poses, log, params):
-    from ..config import build_components
-    from ..localization.logmap import extract_scans
-    from ..localization.mapbuild import build_line_map
+    from lfcs.config import build_components
+    from lfcs.localization.logmap import extract_scans
+    from lfcs.localization.mapbuild import build_line_map
 
     comps = build_components(config, state.registries, source=config_path)
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
@@ -203,11 +203,11 @@ def _first_map(state, config, config_path, scans, poses, log, params):
 
 def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, n, keyframe,
             quiet, log_offset, tolerance, params):
-    from ..errors import InputError
-    from ..localization.logmap import extract_scans, odometry_to_map, refine_map
-    from ..localization.posematch import match_by_ranges, match_by_time, ranges_key
-    from ..localization.se2 import compose
-    from ..pipeline import Pipeline
+    from lfcs.errors import InputError
+    from lfcs.localization.logmap import extract_scans, odometry_to_map, refine_map
+    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
+    from lfcs.localization.se2 import compose
+    from lfcs.pipeline import Pipeline
 
     events, raw_scans = _read_log(state, config, raw_path, config_path)
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
@@ -245,8 +245,8 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
 
 
 def _write(linemap, output, png_path, track):
-    from ..io.atomic import atomic_outputs
-    from ..io.mapjson import dumps_map
+    from lfcs.io.atomic import atomic_outputs
+    from lfcs.io.mapjson import dumps_map
 
     paths = [output] + ([png_path] if png_path is not None else [])
     with atomic_outputs(*paths) as tmps:
@@ -261,7 +261,7 @@ def _draw(path, linemap, track):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..render import draw_map
+    from lfcs.render import draw_map
 
     fig, ax = plt.subplots(figsize=(9, 9), dpi=110)
     try:

@@ -8,11 +8,11 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .options import ensure_output_dir, input_path
+from lfcs.cli.options import ensure_output_dir, input_path
 
 
 def _poses(tr, path):
-    from ..errors import InputError
+    from lfcs.errors import InputError
 
     P = np.stack([tr["t"], tr["x"], tr["y"], tr["theta"]], 1)
     if not np.isfinite(P).all():
@@ -23,9 +23,9 @@ def _poses(tr, path):
 
 
 def _relation_scores(t, poses, rel_path, tolerance):
-    from ..io.evaluation_json import RelationScores
-    from ..io.relations import read_relations
-    from ..localization.evaluation import relation_errors, summarize
+    from lfcs.io.evaluation_json import RelationScores
+    from lfcs.io.relations import read_relations
+    from lfcs.localization.evaluation import relation_errors, summarize
 
     rel = read_relations(rel_path)
     err = relation_errors(t, poses, rel.t1, rel.t2, rel.pose, tolerance)
@@ -43,11 +43,11 @@ def _relation_scores(t, poses, rel_path, tolerance):
 
 
 def _truth_scores(t, poses, truth_path, tolerance):
-    from ..errors import InputError
-    from ..io.evaluation_json import AbsoluteScores, RelativeScores
-    from ..io.trajectory import read_trajectory
-    from ..localization.evaluation import absolute_errors, relative_errors, summarize
-    from ..localization.posematch import match_by_time
+    from lfcs.errors import InputError
+    from lfcs.io.evaluation_json import AbsoluteScores, RelativeScores
+    from lfcs.io.trajectory import read_trajectory
+    from lfcs.localization.evaluation import absolute_errors, relative_errors, summarize
+    from lfcs.localization.posematch import match_by_time
 
     tt, tp = _poses(read_trajectory(truth_path), truth_path)
     idx = match_by_time(t, tt, 0.0, tolerance)
@@ -82,9 +82,9 @@ def _truth_scores(t, poses, truth_path, tolerance):
 @click.pass_obj
 def command(state, trajectory, relations_path, truth_path, tolerance, json_path, png_path):
     """Score TRAJECTORY (lfcs run's CSV): relation metric and/or error against a truth."""
-    from ..errors import ConfigError, InputError
-    from ..io.evaluation_json import EvaluationReport
-    from ..io.trajectory import read_trajectory
+    from lfcs.errors import ConfigError, InputError
+    from lfcs.io.evaluation_json import EvaluationReport
+    from lfcs.io.trajectory import read_trajectory
 
     if relations_path is None and truth_path is None:
         raise ConfigError(None, "give --relations FILE and/or --truth TRAJ.csv")
@@ -135,8 +135,8 @@ def _echo(doc):
 
 
 def _write(doc, json_path, png_path, series, tr):
-    from ..io.atomic import atomic_outputs
-    from ..io.jsonfile import dump_json
+    from lfcs.io.atomic import atomic_outputs
+    from lfcs.io.jsonfile import dump_json
 
     paths = [p for p in (json_path, png_path) if p is not None]
     if not paths:

@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .options import ensure_output_dir, input_path
+from lfcs.cli.options import ensure_output_dir, input_path
 
 
 def _snippet(params, source) -> str:
@@ -44,13 +44,13 @@ def _snippet(params, source) -> str:
 def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, config_path,
             output):
     """Fit the odometry model's noise to LOG's odometry and known POSES."""
-    from ..config import PipelineConfig, build_components, load_config
-    from ..errors import ConfigError, InputError
-    from ..io.atomic import atomic_write_text
-    from ..localization.motionfit import (consecutive_nees, fit_odometry, nees_band,
+    from lfcs.config import PipelineConfig, build_components, load_config
+    from lfcs.errors import ConfigError, InputError
+    from lfcs.io.atomic import atomic_write_text
+    from lfcs.localization.motionfit import (consecutive_nees, fit_odometry, nees_band,
                                           pose_pairs)
-    from ..localization.odometry_model import OdometryModel
-    from .build_map import _read_log, check_finite, scan_poses
+    from lfcs.localization.odometry_model import OdometryModel
+    from lfcs.cli.build_map import _read_log, check_finite, scan_poses
 
     check_finite(poses_offset=poses_offset, tolerance=tolerance)
     if tolerance < 0:

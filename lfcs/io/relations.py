@@ -17,8 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import InputError
-from .textfile import open_text
+from lfcs.errors import InputError
+from lfcs.io.textfile import open_text
 
 __all__ = ["Relations", "read_relations"]
 

@@ -22,9 +22,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..geometry import wrap_angle
-from .posematch import match_by_time
-from .se2 import between, compose
+from lfcs.geometry import wrap_angle
+from lfcs.localization.posematch import match_by_time
+from lfcs.localization.se2 import between, compose
 
 __all__ = ["RelationErrors", "relation_errors", "summarize", "rigid_alignment",
            "absolute_errors", "relative_errors"]

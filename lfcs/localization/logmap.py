@@ -14,10 +14,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..geometry import angle_diff
-from ..scan import ScanEvent
-from .mapbuild import MapBuildParams, build_line_map
-from .se2 import compose, invert
+from lfcs.geometry import angle_diff
+from lfcs.scan import ScanEvent
+from lfcs.localization.mapbuild import MapBuildParams, build_line_map
+from lfcs.localization.se2 import compose, invert
 
 __all__ = ["Localized", "extract_scans", "keyframes", "odometry_to_map", "localize",
            "refine_map"]

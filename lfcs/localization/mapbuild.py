@@ -45,10 +45,10 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..ekf import sensor_pose
-from ..geometry import (angle_diff, lines_from_frame, lines_to_frame, normals_from_alpha,
+from lfcs.ekf import sensor_pose
+from lfcs.geometry import (angle_diff, lines_from_frame, lines_to_frame, normals_from_alpha,
                         project_on_line, signed_distance, transform_points, wrap_angle)
-from ..linemap import LineMap
+from lfcs.linemap import LineMap
 
 __all__ = ["MapBuildParams", "FaceAccumulator", "place_lines", "build_line_map"]
 

@@ -24,9 +24,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..gating import chi2_quantile
-from ..geometry import angle_diff
-from .odometry_model import (NOISE_COEFFICIENTS, OdometryParams, increment, noise_basis,
+from lfcs.gating import chi2_quantile
+from lfcs.geometry import angle_diff
+from lfcs.localization.odometry_model import (NOISE_COEFFICIENTS, OdometryParams, increment, noise_basis,
                              step_jacobians)
 
 __all__ = ["PosePairs", "pose_pairs", "consecutive_nees", "nees_band", "fit_odometry",

@@ -31,8 +31,8 @@ import math
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from ..geometry import wrap_angle
-from .se2 import between
+from lfcs.geometry import wrap_angle
+from lfcs.localization.se2 import between
 
 __all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "step_jacobians",
            "NOISE_COEFFICIENTS"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry import wrap_angle
+from lfcs.geometry import wrap_angle
 
 __all__ = ["compose", "invert", "between"]
 

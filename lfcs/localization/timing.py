@@ -18,8 +18,8 @@ from collections import deque
 from dataclasses import replace
 from typing import Iterable, Iterator
 
-from ..geometry import angle_diff, wrap_angle
-from ..scan import OdometryEvent, ScanEvent
+from lfcs.geometry import angle_diff, wrap_angle
+from lfcs.scan import OdometryEvent, ScanEvent
 
 __all__ = ["interpolate_pose", "odometry_at_scans"]
 
