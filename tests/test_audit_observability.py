@@ -10,15 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.audit import AuditOptions, SensorModel, audit
-from lfcs.audit.observability import (
-    BLIND,
-    DEGENERATE,
-    OBSERVABLE,
-    direction_spread,
-    observability_matrix,
-    observability_rank,
-    portion_observations,
-)
+from lfcs.audit.observability import (BLIND, DEGENERATE, OBSERVABLE, direction_spread,
+                                      observability_matrix, observability_rank,
+                                      portion_observations)
 from lfcs.audit.visibility import visible_portions
 from lfcs.geometry import lines_to_frame_jacobians
 from lfcs.linemap import LineMap

@@ -43,7 +43,6 @@ def test_the_docs_people_filter_honours_the_kit():
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
     from lfcs.io.jsonl_log import read_jsonl_log
-    from lfcs.io.trajectory import read_trajectory
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
     from lfcs.io.dxf_reader import read_dxf_plan

@@ -8,16 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.noise import line_covariances, point_covariances
-from lfcs.paper.correcting_power import (
-    PAPER_SCAN,
-    TableSampling,
-    centre_line_covariances,
-    combined_covariance,
-    correcting_power_table,
-    covariance_ratio,
-    triplet_covariances,
-    triplet_ratios,
-)
+from lfcs.paper.correcting_power import (PAPER_SCAN, TableSampling, centre_line_covariances,
+                                         combined_covariance, correcting_power_table,
+                                         covariance_ratio, triplet_covariances, triplet_ratios)
 from lfcs.paper.tables import PAPER_TABLES, TABLE_ROWS, column_range
 
 

@@ -1,6 +1,5 @@
 """``lfcs.localize``: every key of the pipeline config changes what it does."""
 
-import math
 
 import numpy as np
 import pytest

@@ -5,13 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.localization.motion import (
-    DiffDriveModel,
-    DiffDriveParams,
-    apply_motion,
-    motion_jacobians,
-    relative_motion,
-)
+from lfcs.localization.motion import (DiffDriveModel, DiffDriveParams, apply_motion,
+                                      motion_jacobians, relative_motion)
 
 poses = st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-3.1, 3.1))
 

@@ -11,14 +11,8 @@ from hypothesis import strategies as st
 
 from lfcs.io.dxf_curves import arc_points
 from lfcs.mapping.plan import Plan
-from lfcs.mapping.plausibility import (
-    UNITS,
-    check_units,
-    door_swing_radii,
-    flattened_arcs,
-    parallel_gaps,
-    wall_thickness,
-)
+from lfcs.mapping.plausibility import (UNITS, check_units, door_swing_radii, flattened_arcs,
+                                       parallel_gaps, wall_thickness)
 
 
 def chords(vertices):

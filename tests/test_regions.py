@@ -3,16 +3,8 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.mapping.regions import (
-    FREE,
-    SEEDED,
-    SMALL,
-    THIN,
-    classify_regions,
-    locate_points,
-    polygon_regions,
-    region_sides,
-)
+from lfcs.mapping.regions import (FREE, SEEDED, SMALL, THIN, classify_regions, locate_points,
+                                  polygon_regions, region_sides)
 from lfcs.mapping.topology import candidate_pairs, split_segments
 
 

@@ -11,17 +11,9 @@ from hypothesis.extra.numpy import arrays
 from lfcs.errors import GeometryError
 from lfcs.scans.scan import LaserScan
 from lfcs.scans.statistics import RunningStats, rank_heights
-from lfcs.scans.unevenness import (
-    INDICATORS,
-    laser_scan_profile,
-    polyline_chord,
-    profile_deviation,
-    roughness_indicators,
-    scan_indicators,
-    unevenness,
-    unevenness_ratio,
-    window_views,
-)
+from lfcs.scans.unevenness import (INDICATORS, laser_scan_profile, polyline_chord,
+                                   profile_deviation, roughness_indicators, scan_indicators,
+                                   unevenness, unevenness_ratio, window_views)
 
 ZIGZAG = np.array([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], float)
 

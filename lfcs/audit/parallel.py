@@ -12,12 +12,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from lfcs.audit.observability import (
-    AuditOptions,
-    HeadingResults,
-    heading_results,
-    portion_observations,
-)
+from lfcs.audit.observability import (AuditOptions, HeadingResults, heading_results,
+                                      portion_observations)
 from lfcs.audit.sensor import SensorModel
 from lfcs.audit.visibility import Pieces, block_portions, cell_blocks, occluder_pieces
 from lfcs.linemap import LineMap

@@ -1,4 +1,4 @@
-"""Built-in plugin ``lfcs-motion-models``: ``diff-drive``."""
+"""Built-in plugin ``lfcs-motion-models``: ``odometry`` (the default) and ``diff-drive``."""
 
 from __future__ import annotations
 
@@ -8,7 +8,11 @@ from lfcs.hookspecs import hookimpl
 @hookimpl
 def lfcs_register_motion_models(registry):
     from lfcs.localization.motion import DiffDriveModel, DiffDriveParams
+    from lfcs.localization.odometry_model import OdometryModel, OdometryParams
 
     registry.register("diff-drive", DiffDriveModel, params=DiffDriveParams,
                       description="Differential-drive odometry model with noise growing with "
                                   "the motion.")
+    registry.register("odometry", OdometryModel, params=OdometryParams,
+                      description="Odometry model with variance linear in distance and angle "
+                                  "(scan-rate independent).")

@@ -16,17 +16,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (
-    COORDINATE,
-    CliState,
-    FiniteFloat,
-    finite_floats,
-    height_option,
-    input_path,
-    progress_bar,
-    quiet_option,
-    stderr_console,
-)
+from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, finite_floats, height_option,
+                              input_path, progress_bar, quiet_option, stderr_console)
 from lfcs.errors import InputError
 from lfcs.io.textfile import is_number
 

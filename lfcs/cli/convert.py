@@ -12,17 +12,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (
-    CliState,
-    height_option,
-    input_path,
-    output_option,
-    parse_seed,
-    plan_linemap,
-    quiet_option,
-    read_plan,
-    stderr_console,
-)
+from lfcs.cli.options import (CliState, height_option, input_path, output_option, parse_seed,
+                              plan_linemap, quiet_option, read_plan, stderr_console)
 from lfcs.errors import InputError
 
 __all__ = ["command"]

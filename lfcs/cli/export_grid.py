@@ -10,14 +10,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (
-    COORDINATE,
-    FiniteFloat,
-    input_path,
-    output_option,
-    quiet_option,
-    stderr_console,
-)
+from lfcs.cli.options import (COORDINATE, FiniteFloat, input_path, output_option, quiet_option,
+                              stderr_console)
 from lfcs.errors import InputError
 
 __all__ = ["command"]

@@ -26,12 +26,8 @@ def _recompute(setup: dict):
     import numpy as np
 
     from lfcs.noise import PolarNoise
-    from lfcs.paper.correcting_power import (
-        PAPER_SCAN,
-        ScanGeometry,
-        TableSampling,
-        correcting_power_table,
-    )
+    from lfcs.paper.correcting_power import (PAPER_SCAN, ScanGeometry, TableSampling,
+                                             correcting_power_table)
     from lfcs.paper.tables import PAPER_TABLES, TABLE_ROWS
 
     sampling = TableSampling(rho1=setup["samples"], lateral=setup["samples"],

@@ -15,13 +15,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import (
-    COORDINATE,
-    CliState,
-    finite_floats,
-    progress_bar,
-    quiet_option,
-)
+from lfcs.cli.options import COORDINATE, CliState, finite_floats, progress_bar, quiet_option
 from lfcs.errors import InputError
 from lfcs.io.atomic import atomic_write_text
 from lfcs.io.figures.scans import write_unevenness_png

@@ -17,16 +17,8 @@ import math
 
 import numpy as np
 
-from lfcs.io.dxf_curves import (
-    arc_points,
-    batched_arc_points,
-    bulge_arcs,
-    chord_count,
-    max_scale,
-    ocs_matrix,
-    quantize,
-    to_wcs,
-)
+from lfcs.io.dxf_curves import (arc_points, batched_arc_points, bulge_arcs, chord_count,
+                                max_scale, ocs_matrix, quantize, to_wcs)
 from lfcs.io.dxf_primitives import BadEntity, Primitives
 from lfcs.limits import limit, limit_message
 

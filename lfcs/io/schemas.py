@@ -22,6 +22,7 @@ SCHEMAS = {
     "lfcs-pipeline.v1.schema.json": "lfcs.localization.config:PipelineConfig",
     "lfcs-unevenness.v1.schema.json": "lfcs.io.reports:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.io.reports:CorrectingPowerReport",
+    "lfcs-evaluation.v1.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
 }
 
 

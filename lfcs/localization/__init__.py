@@ -1,10 +1,14 @@
 """The EKF on oriented lines: predict with odometry, correct with matched lines.
 
-:mod:`.motion` (odometry model) and :mod:`.ekf` (Joseph-form updates on the
+:mod:`.motion` and :mod:`.odometry_model` (odometry models; :mod:`.motionfit`
+fits one to a log with known poses), :mod:`.ekf` (Joseph-form updates on the
 linear (rho, alpha) model, Eqs. 6-8) -> :mod:`.matching` (data association)
--> :mod:`.monitor` (lost-track test) -> :mod:`.pipeline` (the per-scan loop)
-configured by :mod:`.config` (the pipeline config file's model);
-:mod:`.simulate` ray-casts scans of a map for tests and examples.
+-> :mod:`.monitor` (lost-track test) -> :mod:`.pipeline` (the per-scan loop,
+:mod:`.timing` for the laser-odometry offset) configured by :mod:`.config`;
+beside it: :mod:`.mapbuild` and :mod:`.logmap` (line maps from logs with known
+poses), :mod:`.evaluation` (the Freiburg relation metric, ATE, RPE),
+:mod:`.se2` and :mod:`.posematch` (pose algebra, matching logs by time or
+ranges), :mod:`.simulate` (ray-cast scans of a map for tests and examples).
 
 May import: the shared primitives, :mod:`lfcs.scans`, :mod:`lfcs.kernels`,
 and :mod:`lfcs.io` only where a file is the input (the config file).  Never

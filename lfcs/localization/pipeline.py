@@ -150,6 +150,9 @@ class Pipeline:
     initial_cov : array_like, shape (3, 3), optional
         Initial pose covariance (m², m·rad, rad²) when :meth:`run` is given
         none; default ``diag(DEFAULT_INITIAL_COV)``.
+    time_offset : float, optional
+        Laser-odometry time offset, seconds (``[log] time_offset``): when set,
+        odometry is interpolated at each scan's time plus it.
     noise : PolarNoise, optional
         The sensor model handed to components in their
         :class:`~lfcs.components.ScanContext` (default: the paper's).
@@ -159,7 +162,8 @@ class Pipeline:
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
-                 on_time_backwards: str = "skip", initial_cov=None, noise=None, source=None):
+                 on_time_backwards: str = "skip", initial_cov=None, noise=None,
+                 time_offset: float | None = None, source=None):
         self.filters = list(components.filters)
         self.extractor = components.extractor
         self.matcher = components.matcher
@@ -186,6 +190,8 @@ class Pipeline:
         self._map_cov = np.asarray(linemap.covariance, float)
         self._map_table = line_table(self._map_rho, self._map_alpha, self._map_cov)
         self.stats = RunStats()
+        self.time_offset = time_offset  # seconds; set: odometry interpolated at scan time + it
+        self._uses_dt = bool(getattr(self.motion.obj, "uses_dt", False))
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
@@ -198,7 +204,7 @@ class Pipeline:
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
                    initial_cov=config.ekf.covariance(),
                    noise=PolarNoise(sigma_range=s.sigma_range, sigma_bearing=s.sigma_bearing),
-                   source=log_name)
+                   time_offset=config.log.time_offset, source=log_name)
 
     # ----------------------------------------------------------------- running
     def run(self, events: Iterable, initial_pose=None, initial_cov=None,
@@ -224,6 +230,11 @@ class Pipeline:
         last_odom_t = None
         prev = None             # (t, pose) of the odometry message before the latest
         last_t = -math.inf
+        ref_t = None            # time of the scan the estimate was last propagated to
+        if self.time_offset is not None:
+            from lfcs.localization.timing import odometry_at_scans
+
+            events = odometry_at_scans(events, self.time_offset)
         for ev in events:
             t = float(ev.t)
             if not t >= last_t:
@@ -252,16 +263,18 @@ class Pipeline:
                 pose, odom_ref = np.array(odom_now, float), odom_now
             if odom_now is not None:
                 if odom_ref is not None and odom_now is not odom_ref:
-                    pose, P = self._predict(pose, P, odom_ref, odom_now, t)
-                odom_ref = odom_now
+                    dt = 0.0 if ref_t is None else t - ref_t
+                    pose, P = self._predict(pose, P, odom_ref, odom_now, t, dt)
+                odom_ref, ref_t = odom_now, t
             # (v, omega) for de-skewing, from the last two odometry messages
             velocity = (_velocity(prev, last_odom_t, last_odom)
                         if self.filters and prev is not None else None)
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             yield record
 
-    def _predict(self, pose, P, odom_from, odom_to, t):
-        new_pose, new_P = self.motion.call("predict", pose, P, odom_from, odom_to, t=t)
+    def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
+        extra = {"dt": dt} if self._uses_dt else {}  # e.g. the odometry model's floor per second
+        new_pose, new_P = self.motion.call("predict", pose, P, odom_from, odom_to, t=t, **extra)
         if not (math.isfinite(new_pose[0]) and math.isfinite(new_pose[1])
                 and math.isfinite(new_pose[2])):
             m = self.motion

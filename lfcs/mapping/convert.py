@@ -18,12 +18,8 @@ from lfcs.errors import InputError
 from lfcs.linemap import LineMap, label_array  # labels as str once per segment, not per face
 from lfcs.mapping.cleanup import DEFAULT_MIN_LENGTH, DEFAULT_SNAP, CleanupReport, clean_plan
 from lfcs.mapping.map_covariance import face_covariances
-from lfcs.mapping.orientation import (
-    DEFAULT_MAX_SOLID_AREA,
-    DEFAULT_MAX_WALL_THICKNESS,
-    OrientationReport,
-    orient_plan,
-)
+from lfcs.mapping.orientation import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS,
+                                      OrientationReport, orient_plan)
 from lfcs.mapping.plan import Plan
 from lfcs.mapping.topology import category_codes
 

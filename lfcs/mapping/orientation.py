@@ -47,13 +47,8 @@ import numpy as np
 
 from lfcs.geometry import segment_lengths, segment_normals
 from lfcs.mapping.plan import Plan
-from lfcs.mapping.regions import (
-    DEFAULT_MAX_SOLID_AREA,
-    DEFAULT_MAX_WALL_THICKNESS,
-    classify_regions,
-    polygon_regions,
-    region_sides,
-)
+from lfcs.mapping.regions import (DEFAULT_MAX_SOLID_AREA, DEFAULT_MAX_WALL_THICKNESS,
+                                  classify_regions, polygon_regions, region_sides)
 from lfcs.mapping.regions import FREE as _FREE
 from lfcs.mapping.regions import SEEDED as _SEEDED
 from lfcs.mapping.topology import candidate_pairs, category_codes, split_segments, vertex_ids

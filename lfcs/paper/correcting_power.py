@@ -27,14 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfcs.noise import (
-    PAPER_NOISE,
-    PolarNoise,
-    covariance_from_information,
-    line_covariances,
-    line_information,
-    point_covariances,
-)
+from lfcs.noise import (PAPER_NOISE, PolarNoise, covariance_from_information, line_covariances,
+                        line_information, point_covariances)
 from lfcs.paper.tables import TABLE_ROWS, column_range
 
 __all__ = [
