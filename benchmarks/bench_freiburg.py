@@ -71,7 +71,7 @@ def odometry_trajectory(name: str, pose0, path: Path) -> None:
     from lfcs.io.carmen import iter_carmen
     from lfcs.io.trajectory import write_trajectory
     from lfcs.localization.se2 import between, compose
-    from lfcs.localization.pipeline import ScanRecord
+    from lfcs.localization.pipeline import Estimate
     from lfcs.scans.scan import ScanEvent
 
     scans = [e for e in iter_carmen(LOGS / f"{name}.clf.gz") if isinstance(e, ScanEvent)]
@@ -79,7 +79,7 @@ def odometry_trajectory(name: str, pose0, path: Path) -> None:
     recs = []
     for ev in scans:
         p = compose(pose0, between(o0, ev.odom_pose))
-        recs.append(ScanRecord(ev.t, *map(float, p), np.eye(3), 0, 0, 0.0, False))
+        recs.append(Estimate(ev.t, *map(float, p), np.eye(3), 0, 0, 0.0, False))
     write_trajectory(path, recs)
 
 

@@ -9,7 +9,7 @@ from lfcs.geometry import angle_diff, signed_distance
 from lfcs.io.jsonl_log import write_jsonl_log
 from lfcs.io.mapjson import read_map
 from lfcs.io.trajectory import write_trajectory
-from lfcs.localization.pipeline import ScanRecord
+from lfcs.localization.pipeline import Estimate
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def logs(tmp_path_factory):
     ev_odo, _ = sm.simulate_log(room, path, odo, rng=rng, scan_every=4)
     write_jsonl_log(d / "raw.jsonl", ev_odo)
     stamps = [e.t for e in ev_true if type(e).__name__ == "ScanEvent"]
-    write_trajectory(d / "truth.csv", [ScanRecord(t, *map(float, p), np.eye(3) * 1e-4, 0, 0,
+    write_trajectory(d / "truth.csv", [Estimate(t, *map(float, p), np.eye(3) * 1e-4, 0, 0,
                                                   0.0, False) for t, p in zip(stamps, truth)])
     return d, room
 
@@ -83,7 +83,7 @@ def test_build_map_bad_input(logs, tmp_path, case):
     out = tmp_path / "o.json"
     if case == "same-output":
         res = run_cli("build-map", d / "posed.jsonl", "-o", d / "posed.jsonl")
-        assert_user_error(res, "also an input")
+        assert_user_error(res, "choose another output path")
     elif case == "refine-without-log":
         res = run_cli("build-map", d / "posed.jsonl", "--refine", "2", "-o", out)
         assert_user_error(res, "--log")

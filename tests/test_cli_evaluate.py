@@ -8,13 +8,13 @@ import pytest
 from conftest import assert_user_error, run_cli
 from lfcs.io.evaluation_json import EvaluationReport
 from lfcs.localization.se2 import between
-from lfcs.localization.pipeline import ScanRecord
+from lfcs.localization.pipeline import Estimate
 from lfcs.io.trajectory import write_trajectory
 
 
 def _traj(path, t, poses, lost=None):
     lost = np.zeros(len(t), bool) if lost is None else lost
-    write_trajectory(path, [ScanRecord(float(a), *map(float, p), np.eye(3) * 0.01, 3, 2, 1.0,
+    write_trajectory(path, [Estimate(float(a), *map(float, p), np.eye(3) * 0.01, 3, 2, 1.0,
                                        bool(l)) for a, p, l in zip(t, poses, lost)])
 
 
@@ -61,7 +61,7 @@ def test_bad_input_is_one_line(files, case):
         assert_user_error(res, "--relations")
     elif case == "same-output":
         res = run_cli("evaluate", est, "--relations", rel, "--json", rel)
-        assert_user_error(res, "also an input")
+        assert_user_error(res, "choose another output path")
         assert rel.read_text().startswith("0.0 0.5")
     elif case == "nan":
         text = est.read_text().splitlines()

@@ -32,7 +32,8 @@ def events():
 
 
 def run(registries, events, **cfg):
-    config = PipelineConfig(**{"filters": [], "motion": {"params": MOTION}, **cfg})
+    config = PipelineConfig(**{"filters": [], "motion": {"name": "diff-drive", "params": MOTION},
+                               **cfg})
     return list(lfcs.localize(ROOM, events, config, registries=registries))
 
 
@@ -91,7 +92,8 @@ def test_log_on_time_backwards_is_honoured(registries, events):
     ("gate", {"params": {"probability": 0.5}}),
     ("matcher", {"params": {"probability": 0.5}}),
     ("extractor", {"params": {"min_points": 40}}),
-    ("motion", {"params": {"alpha1": 0.5, "alpha2": 0.5, "alpha3": 0.5, "alpha4": 0.5}}),
+    ("motion", {"name": "diff-drive",
+                "params": {"alpha1": 0.5, "alpha2": 0.5, "alpha3": 0.5, "alpha4": 0.5}}),
     ("filters", [{"name": "range-gate", "params": {"max_range": 2.0}}]),
 ])
 def test_component_parameters_are_honoured(registries, events, key, value):

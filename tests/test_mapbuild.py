@@ -17,7 +17,7 @@ from lfcs.plugins import get_plugin_manager, load_registries
 @pytest.fixture(scope="module")
 def extractor():
     regs = load_registries(get_plugin_manager())
-    return build_components(PipelineConfig(), regs).extractor[2]
+    return build_components(PipelineConfig(), regs).extractor.obj
 
 
 def _one_line(rho, alpha, s, e, cov=None):

@@ -17,7 +17,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import ensure_output_dir, input_path, output_option, quiet_option
+from lfcs.cli.options import FiniteFloat, input_path, output_option, quiet_option
 
 
 def _read_log(state, config, path, source):
@@ -37,18 +37,6 @@ def _read_log(state, config, path, source):
     if not scans:
         raise InputError(path, "the log has no scans")
     return events, scans
-
-
-def check_finite(**options) -> None:
-    """A ``ConfigError`` naming the first option whose value is not a finite number."""
-    import math
-
-    from lfcs.errors import ConfigError
-
-    for name, value in options.items():
-        values = value if isinstance(value, (tuple, list)) else (value,)
-        if any(v is not None and not math.isfinite(v) for v in values):
-            raise ConfigError(None, f"--{name.replace('_', '-')}: must be finite, not {value}")
 
 
 def _pose_table(state, config, path, source):
@@ -101,20 +89,20 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
                                  "(default: the poses stored with LOG's scans).")
 @click.option("--match", type=click.Choice(["time", "ranges"]), default="time", show_default=True,
               help="Pair --poses with LOG's scans by time or by identical ranges.")
-@click.option("--poses-offset", type=float, default=0.0, show_default=True, metavar="S",
+@click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
               help="Seconds added to --poses stamps to put them on LOG's clock.")
-@click.option("--tolerance", type=float, default=0.01, show_default=True, metavar="S",
+@click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=0.01, show_default=True, metavar="S",
               help="Largest time difference when pairing by time, seconds.")
 @click.option("--refine", type=click.IntRange(0, 20), default=0, show_default=True,
               help="Localize --log against the map and rebuild it, N times.")
 @click.option("--log", "raw_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="The raw log to localize with --refine.")
-@click.option("--log-offset", type=float, default=0.0, show_default=True, metavar="S",
+@click.option("--log-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
               help="Seconds added to LOG's stamps to put them on RAW's clock (used to find "
                    "the first posed scan in RAW when no RAW scan has identical ranges).")
-@click.option("--keyframe", type=(float, float), default=(0.1, 0.05), show_default=True,
+@click.option("--keyframe", type=(FiniteFloat(0, 100, unit="m"), FiniteFloat(0, 7, unit="rad")), default=(0.1, 0.05), show_default=True,
               metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
-@click.option("--pose-sigma", type=(float, float), default=None, metavar="M RAD",
+@click.option("--pose-sigma", type=(FiniteFloat(0, 10, unit="m"), FiniteFloat(0, 3.2, unit="rad")), default=None, metavar="M RAD",
               help="Error of the poses the scans are placed with (added to every face's "
                    "covariance); default: lfcs.localization.mapbuild.MapBuildParams'.")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
@@ -128,14 +116,10 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
             keyframe, pose_sigma, config_path, output, png_path, quiet):
     """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
     from lfcs.localization.config import PipelineConfig, load_config
-    from lfcs.errors import ConfigError, InputError
+    from lfcs.errors import InputError
     from lfcs.localization.mapbuild import MapBuildParams
 
-    check_finite(poses_offset=poses_offset, tolerance=tolerance, log_offset=log_offset,
-                 keyframe=keyframe)
-    if tolerance < 0 or min(keyframe) < 0:
-        raise ConfigError(None, "--tolerance and --keyframe must be >= 0")
-    _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
+    guard = _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
     params = MapBuildParams() if pose_sigma is None else _params(pose_sigma)
     config = PipelineConfig() if config_path is None else load_config(config_path)
     _, scans = _read_log(state, config, log, config_path)
@@ -149,7 +133,7 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
                                  params)
     if not len(linemap):
         raise InputError(log, "no wall face was observed often and long enough")
-    _write(linemap, output, png_path, track)
+    _write(guard, linemap, output, png_path, track)
     if not quiet:
         click.echo(f"{len(linemap)} faces, {linemap.lengths.sum():.1f} m of wall; wrote {output}"
                    + (f" and {png_path}" if png_path else ""))
@@ -157,19 +141,14 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
 
 
 def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine):
-    from lfcs.errors import ConfigError, InputError
+    """The one output guard: no output may be an input; both are written together."""
+    from lfcs.errors import ConfigError
+    from lfcs.io.outputs import OutputGuard
 
     if refine and raw_path is None:
         raise ConfigError(None, "--refine needs --log RAW (the raw log to localize)")
-    inputs = [p for p in (log, poses_path, raw_path, config_path) if p is not None]
-    outputs = [p for p in (output, png_path) if p is not None]
-    for out in outputs:
-        ensure_output_dir(out)
-        for inp in inputs:
-            if Path(out).resolve() == Path(inp).resolve():
-                raise InputError(out, "output path is also an input")
-    if png_path is not None and Path(png_path).resolve() == Path(output).resolve():
-        raise InputError(png_path, "--png and -o are the same file")
+    return OutputGuard(inputs=[log, poses_path, raw_path, config_path],
+                       outputs={"-o": output, "--png": png_path}).check()
 
 
 def _params(pose_sigma):
@@ -192,8 +171,8 @@ def _first_map(state, config, config_path, scans, poses, log, params):
 
     comps = build_components(config, state.registries, source=config_path)
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
-    lines = extract_scans([scans[i].scan for i in ok], [f[2] for f in comps.filters],
-                          comps.extractor[2])
+    lines = extract_scans([scans[i].scan for i in ok], [f.obj for f in comps.filters],
+                          comps.extractor.obj)
     s = config.sensor
     meta = {"source": str(log), "built_from": "scans", "scans": int(len(ok))}
     linemap = build_line_map(((scans[i].t, ln, poses[i]) for i, ln in zip(ok, lines)),
@@ -223,8 +202,8 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     k, j = ok[found[0]], anchor[found[0]]
     T = odometry_to_map(poses[k], raw_scans[j].odom_pose)
     first_odom = next(ev.odom_pose for ev in raw_scans if ev.odom_pose is not None)
-    lines = extract_scans([ev.scan for ev in raw_scans], [f[2] for f in comps.filters],
-                          comps.extractor[2])
+    lines = extract_scans([ev.scan for ev in raw_scans], [f.obj for f in comps.filters],
+                          comps.extractor.obj)
     s = config.sensor
 
     def make(m):
@@ -244,35 +223,11 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     return linemap, loc.poses
 
 
-def _write(linemap, output, png_path, track):
-    from lfcs.io.atomic import atomic_outputs
+def _write(guard, linemap, output, png_path, track):
+    from lfcs.io.figures.maps import write_map_track_png
     from lfcs.io.mapjson import dumps_map
 
-    paths = [output] + ([png_path] if png_path is not None else [])
-    with atomic_outputs(*paths) as tmps:
-        Path(tmps[0]).write_text(dumps_map(linemap), encoding="utf-8")
+    with guard.staged() as tmp:
+        Path(tmp[output]).write_text(dumps_map(linemap), encoding="utf-8")
         if png_path is not None:
-            _draw(tmps[1], linemap, track)
-
-
-def _draw(path, linemap, track):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from lfcs.io.figures import draw_map
-
-    fig, ax = plt.subplots(figsize=(9, 9), dpi=110)
-    try:
-        draw_map(ax, linemap, normals=True)
-        if track is not None:
-            ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=0.5, label="refined trajectory")
-            ax.legend(loc="upper right")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_title(f"lfcs build-map: {len(linemap)} faces")
-        fig.savefig(path, format="png")
-    finally:
-        plt.close(fig)
+            write_map_track_png(tmp[png_path], linemap, track)

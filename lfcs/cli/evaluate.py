@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import ensure_output_dir, input_path
+from lfcs.cli.options import FiniteFloat, input_path
 
 
 def _poses(tr, path):
@@ -73,7 +73,7 @@ def _truth_scores(t, poses, truth_path, tolerance):
               default=None, help="Freiburg relations file (t1 t2 x y z roll pitch yaw).")
 @click.option("--truth", "truth_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Truth trajectory CSV (header t,x,y,theta,...).")
-@click.option("--tolerance", type=float, default=1e-3, show_default=True, metavar="S",
+@click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=1e-3, show_default=True, metavar="S",
               help="Largest time difference when pairing stamps, seconds.")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the scores as JSON (lfcs-evaluation).")
@@ -82,22 +82,16 @@ def _truth_scores(t, poses, truth_path, tolerance):
 @click.pass_obj
 def command(state, trajectory, relations_path, truth_path, tolerance, json_path, png_path):
     """Score TRAJECTORY (lfcs run's CSV): relation metric and/or error against a truth."""
-    from lfcs.errors import ConfigError, InputError
+    from lfcs.errors import ConfigError
     from lfcs.io.evaluation_json import EvaluationReport
     from lfcs.io.trajectory import read_trajectory
 
     if relations_path is None and truth_path is None:
         raise ConfigError(None, "give --relations FILE and/or --truth TRAJ.csv")
-    if not (tolerance >= 0 and math.isfinite(tolerance)):
-        raise ConfigError(None, f"--tolerance must be a finite number >= 0, not {tolerance}")
-    inputs = [p for p in (trajectory, relations_path, truth_path) if p is not None]
-    outputs = [p for p in (json_path, png_path) if p is not None]
-    for out in outputs:
-        ensure_output_dir(out)
-        if any(Path(out).resolve() == Path(i).resolve() for i in inputs):
-            raise InputError(out, "output path is also an input")
-    if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
-        raise InputError(png_path, "--png and --json are the same file")
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[trajectory, relations_path, truth_path],
+                        outputs={"--json": json_path, "--png": png_path}).check()
     tr = read_trajectory(trajectory)
     t, poses = _poses(tr, trajectory)
     lost = int(np.count_nonzero(tr["lost"])) if "lost" in tr else 0
@@ -112,7 +106,7 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
             t, poses, truth_path, tolerance)
     doc = EvaluationReport(**report)
     _echo(doc)
-    _write(doc, json_path, png_path, series, tr)
+    _write(guard, doc, json_path, png_path, series, tr)
     return 0
 
 
@@ -134,47 +128,18 @@ def _echo(doc):
                    f"{doc.relative.rot_rmse_deg:.3f} deg")
 
 
-def _write(doc, json_path, png_path, series, tr):
-    from lfcs.io.atomic import atomic_outputs
+def _write(guard, doc, json_path, png_path, series, tr):
+    from lfcs.io.figures.runs import write_error_png
     from lfcs.io.jsonfile import dump_json
 
     paths = [p for p in (json_path, png_path) if p is not None]
     if not paths:
         return
-    with atomic_outputs(*paths) as tmps:
-        tmps = list(tmps)
+    with guard.staged() as tmp:
         if json_path is not None:
-            Path(tmps.pop(0)).write_text(dump_json(doc.model_dump(mode="json")), encoding="utf-8")
+            Path(tmp[json_path]).write_text(dump_json(doc.model_dump(mode="json")),
+                                            encoding="utf-8")
         if png_path is not None:
-            _draw(tmps[0], series, tr)
+            write_error_png(tmp[png_path], series, tr)
     for p in paths:
         click.echo(f"wrote {p}")
-
-
-def _draw(path, series, tr):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(10, 4), dpi=110)
-    try:
-        t0 = float(tr["t"][0])
-        if "relations" in series:
-            ts, e = series["relations"]
-            ax.plot(ts - t0, e, ".", ms=3, label="relation translational error (at t1)")
-        if "absolute" in series:
-            ts, e = series["absolute"]
-            ax.plot(ts - t0, e, "-", lw=0.8, label="absolute error after alignment")
-        if "lost" in tr and np.any(tr["lost"]):
-            lost_t = tr["t"][tr["lost"] != 0] - t0
-            ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
-        ax.set_yscale("symlog", linthresh=0.01)
-        ax.set_xlabel("time since the first scan (s)")
-        ax.set_ylabel("error (m)")
-        ax.legend(loc="upper left", fontsize=8)
-        ax.set_title("lfcs evaluate: error over time")
-        fig.tight_layout()
-        fig.savefig(path, format="png")
-    finally:
-        plt.close(fig)

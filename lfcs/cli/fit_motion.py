@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import ensure_output_dir, input_path
+from lfcs.cli.options import FiniteFloat, input_path
 
 
 def _snippet(params, source) -> str:
@@ -31,9 +31,9 @@ def _snippet(params, source) -> str:
               help="Known poses: a corrected log of the same scans or a trajectory CSV.")
 @click.option("--match", type=click.Choice(["time", "ranges"]), default="time", show_default=True,
               help="Pair --poses with LOG's scans by time or by identical ranges.")
-@click.option("--poses-offset", type=float, default=0.0, show_default=True, metavar="S",
+@click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
               help="Seconds added to --poses stamps to put them on LOG's clock.")
-@click.option("--tolerance", type=float, default=0.01, show_default=True, metavar="S",
+@click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=0.01, show_default=True, metavar="S",
               help="Largest time difference when pairing by time, seconds.")
 @click.option("--no-bias", is_flag=True, help="Keep scale = 1 and drift = 0 (noise only).")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
@@ -45,20 +45,14 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
             output):
     """Fit the odometry model's noise to LOG's odometry and known POSES."""
     from lfcs.localization.config import PipelineConfig, build_components, load_config
-    from lfcs.errors import ConfigError, InputError
+    from lfcs.errors import InputError
     from lfcs.io.atomic import atomic_write_text
     from lfcs.localization.motionfit import consecutive_nees, fit_odometry, nees_band, pose_pairs
     from lfcs.localization.odometry_model import OdometryModel
-    from lfcs.cli.build_map import _read_log, check_finite, scan_poses
+    from lfcs.cli.build_map import _read_log, scan_poses
+    from lfcs.io.outputs import OutputGuard
 
-    check_finite(poses_offset=poses_offset, tolerance=tolerance)
-    if tolerance < 0:
-        raise ConfigError(None, "--tolerance must be >= 0")
-    if output is not None:
-        ensure_output_dir(output)
-        for inp in filter(None, (log, poses_path, config_path)):
-            if Path(output).resolve() == Path(inp).resolve():
-                raise InputError(output, "output path is also an input")
+    guard = OutputGuard(inputs=[log, poses_path, config_path], outputs={"-o": output}).check()
     config = PipelineConfig() if config_path is None else load_config(config_path)
     _, scans = _read_log(state, config, log, config_path)
     keep = [k for k, ev in enumerate(scans) if ev.odom_pose is not None]
@@ -74,12 +68,12 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
         raise InputError(poses_path, f"only {len(pairs.i)} consecutive known-pose pairs "
                                      f"(need 10)")
     before_model = build_components(config, state.registries, source=config_path).motion
-    before = consecutive_nees(before_model[2], t, odom, truth, pairs)
+    before = consecutive_nees(before_model.obj, t, odom, truth, pairs)
     fit = fit_odometry(t, odom, truth, pairs, fit_bias=not no_bias)
     after = consecutive_nees(OdometryModel(fit.params), t, odom, truth, pairs)
     lo, hi = nees_band(len(pairs.i))
     click.echo(f"{len(pairs.i)} consecutive known-pose pairs over {len(scans)} scans")
-    click.echo(f"mean NEES before ({before_model[1]}): {np.mean(before):.2f}, "
+    click.echo(f"mean NEES before ({before_model.name}): {np.mean(before):.2f}, "
                f"after (odometry, fitted): {np.mean(after):.2f}; "
                f"95% band of the mean: [{lo:.2f}, {hi:.2f}]")
     click.echo(f"median NEES before {np.median(before):.2f}, after {np.median(after):.2f} "
@@ -87,5 +81,6 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
     text = _snippet(fit.params, poses_path)
     click.echo(text, nl=False)
     if output is not None:
-        atomic_write_text(output, text)
+        with guard.staged() as tmp:
+            atomic_write_text(tmp[output], text)
     return 0

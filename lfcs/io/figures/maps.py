@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["MapArtists", "draw_map", "layer_colors", "height_values", "COLOR_BY",
-           "write_map_picture"]
+           "write_map_picture", "write_map_track_png"]
 
 #: Accepted values of ``color_by``.
 COLOR_BY = ("layer", "height")
@@ -186,3 +186,21 @@ def write_map_picture(linemap, output, fmt, color_by, normals, dpi, map_path, he
     ax.set_title(title + (f" at {height:g} m" if height is not None else ""))
     fig.tight_layout()
     save_figure(fig, output, fmt, dpi=dpi, metadata=True)
+
+
+def write_map_track_png(path, linemap, track) -> None:
+    """``lfcs build-map --png``: the map with its normals and, when refined, the trajectory."""
+    from lfcs.io.figures import pyplot, save_figure
+
+    fig, ax = pyplot().subplots(figsize=(9, 9), dpi=110)
+    try:
+        draw_map(ax, linemap, normals=True)
+        if track is not None:
+            ax.plot(track[:, 0], track[:, 1], color="tab:red", lw=0.5, label="refined trajectory")
+            ax.legend(loc="upper right")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"lfcs build-map: {len(linemap)} faces")
+    finally:
+        save_figure(fig, path)
