@@ -225,52 +225,51 @@ class Pipeline:
         monitor = LostTrackMonitor(self.monitor_params)
         pose = None if initial_pose is None else np.array(initial_pose, float).reshape(3)
         P = self.initial_cov.copy() if initial_cov is None else np.array(initial_cov, float)
-        odom_ref = None         # odometry pose the estimate was last propagated to
-        last_odom = None        # latest odometry pose
-        last_odom_t = None
-        prev = None             # (t, pose) of the odometry message before the latest
+        odo = _OdometryTrack()
         last_t = -math.inf
-        ref_t = None            # time of the scan the estimate was last propagated to
         if self.time_offset is not None:
             from lfcs.localization.timing import odometry_at_scans
 
             events = odometry_at_scans(events, self.time_offset)
         for ev in events:
             t = float(ev.t)
-            if not t >= last_t:
-                if self.on_time_backwards == "error" or math.isnan(t):
-                    raise InputError(self.source, f"timestamps go backwards: t={t:.6f} s after "
-                                                  f"t={last_t:.6f} s")
-                st.skipped_backwards += 1
+            if not self._in_order(t, last_t):
                 continue
             last_t = t
             if isinstance(ev, OdometryEvent):
                 st.odometry += 1
-                if last_odom is not None and t > last_odom_t:
-                    prev = (last_odom_t, last_odom)
-                last_odom, last_odom_t = ev.pose, t
+                odo.observe(t, ev.pose)
                 if pose is None:
-                    pose, odom_ref = np.array(ev.pose, float), ev.pose
+                    pose, odo.ref = np.array(ev.pose, float), ev.pose
                 continue
             if not isinstance(ev, ScanEvent):
                 continue
             st.scans += 1
-            odom_now = ev.odom_pose if ev.odom_pose is not None else last_odom
+            odom_now = ev.odom_pose if ev.odom_pose is not None else odo.last
             if pose is None:
                 if odom_now is None:
                     st.skipped_no_pose += 1
                     continue
-                pose, odom_ref = np.array(odom_now, float), odom_now
+                pose, odo.ref = np.array(odom_now, float), odom_now
             if odom_now is not None:
-                if odom_ref is not None and odom_now is not odom_ref:
-                    dt = 0.0 if ref_t is None else t - ref_t
-                    pose, P = self._predict(pose, P, odom_ref, odom_now, t, dt)
-                odom_ref, ref_t = odom_now, t
+                if odo.ref is not None and odom_now is not odo.ref:
+                    dt = 0.0 if odo.ref_t is None else t - odo.ref_t
+                    pose, P = self._predict(pose, P, odo.ref, odom_now, t, dt)
+                odo.ref, odo.ref_t = odom_now, t
             # (v, omega) for de-skewing, from the last two odometry messages
-            velocity = (_velocity(prev, last_odom_t, last_odom)
-                        if self.filters and prev is not None else None)
+            velocity = odo.velocity() if self.filters else None
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             yield record
+
+    def _in_order(self, t: float, last_t: float) -> bool:
+        """False for an event to skip (older than the previous); raises under ``"error"``."""
+        if t >= last_t:
+            return True
+        if self.on_time_backwards == "error" or math.isnan(t):
+            raise InputError(self.source, f"timestamps go backwards: t={t:.6f} s after "
+                                          f"t={last_t:.6f} s")
+        self.stats.skipped_backwards += 1
+        return False
 
     def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
         extra = {"dt": dt} if self._uses_dt else {}  # e.g. the odometry model's floor per second
@@ -362,6 +361,27 @@ class Pipeline:
                 raise self.gate.error(exc, t) from exc
         n_used = int(np.count_nonzero(up.accepted))
         return up.x, up.P, len(oi), n_used, up.nis
+
+
+@dataclass
+class _OdometryTrack:
+    """The odometry a run has seen: the latest message, the one before, and the pose
+    (and scan time) the estimate was last propagated to."""
+
+    last: tuple | None = None
+    last_t: float | None = None
+    prev: tuple | None = None       # (t, pose) of the message before the latest
+    ref: tuple | None = None
+    ref_t: float | None = None
+
+    def observe(self, t: float, pose) -> None:
+        if self.last is not None and t > self.last_t:
+            self.prev = (self.last_t, self.last)
+        self.last, self.last_t = pose, t
+
+    def velocity(self):
+        """``(v, omega)`` between the last two messages, or ``None``."""
+        return None if self.prev is None else _velocity(self.prev, self.last_t, self.last)
 
 
 def _velocity(prev, t, pose):
