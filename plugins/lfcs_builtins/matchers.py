@@ -12,8 +12,17 @@ def make_mahalanobis_nn(params):
     return MahalanobisMatcher(params)
 
 
+def make_jcbb(params):
+    """Joint compatibility branch and bound: a scan's pairings accepted only together."""
+    from lfcs.localization.jcbb import JcbbMatcher
+
+    return JcbbMatcher(params)
+
+
 @hookimpl
 def lfcs_register_matchers(registry):
+    from lfcs.localization.jcbb import JcbbParams
     from lfcs.matching import MatcherParams
 
     registry.register("mahalanobis-nn", make_mahalanobis_nn, params=MatcherParams)
+    registry.register("jcbb", make_jcbb, params=JcbbParams)

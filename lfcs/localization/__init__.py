@@ -1,0 +1,1 @@
+"""Localization: the EKF pipeline, its matchers, recovery and global re-localization."""
