@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from .errors import InputError
 from .io.jsonfile import load_structured, validate_model
 from .monitor import MonitorParams
+from lfcs.localization.recovery import RecoveryParams
 
 __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "PipelineConfig",
            "Components", "load_config", "build_components", "make_log_reader"]
@@ -116,6 +117,7 @@ class PipelineConfig(_Strict):
     ekf: EkfConfig = Field(default_factory=EkfConfig)
     sensor: SensorConfig = Field(default_factory=SensorConfig)
     monitor: MonitorParams = Field(default_factory=MonitorParams)
+    recovery: RecoveryParams = Field(default_factory=RecoveryParams)
 
 
 def load_config(path) -> PipelineConfig:

@@ -149,11 +149,13 @@ class Pipeline:
     on_time_backwards : {"skip", "error"}
     source : str, optional
         The log's name for error messages.
+    recovery : lfcs.localization.recovery.RecoveryParams, optional
+        What to do when the monitor says lost (default: nothing).
     """
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
-                 on_time_backwards: str = "skip", source=None):
+                 on_time_backwards: str = "skip", source=None, recovery=None):
         self.filters = [(p, n, "scan filter", c) for p, n, c in components.filters]
         self.extractor = (*components.extractor[:2], "extractor", components.extractor[2])
         self.matcher = (*components.matcher[:2], "matcher", components.matcher[2])
@@ -176,6 +178,9 @@ class Pipeline:
         self._map_cov = np.asarray(linemap.covariance, float)
         self._map_table = line_table(self._map_rho, self._map_alpha, self._map_cov)
         self.stats = RunStats()
+        self.recovery_params = recovery
+        self.recovery = None        # the Recovery of the current run, if any
+        self._gate_override = None
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
@@ -186,10 +191,11 @@ class Pipeline:
         s = config.sensor
         return cls(linemap, comps, update=config.ekf.update, sensor_offset=(s.x, s.y, s.theta),
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
-                   source=log_name)
+                   source=log_name, recovery=config.recovery)
 
     # ----------------------------------------------------------------- running
-    def run(self, events: Iterable, initial_pose=None, initial_cov=None) -> Iterator[ScanRecord]:
+    def run(self, events: Iterable, initial_pose=None, initial_cov=None,
+            global_start: bool = False) -> Iterator[ScanRecord]:
         """Localize along ``events``; yields one record per processed scan.
 
         Parameters
@@ -199,6 +205,9 @@ class Pipeline:
             Map-frame start pose (default: the first odometry pose of the log).
         initial_cov : array_like, shape (3, 3), optional
             Default ``diag(0.25, 0.25, 0.07)``.
+        global_start : bool
+            No known start pose: re-localize globally from the map first
+            (needs ``recovery``; see :mod:`lfcs.localization.recovery`).
         """
         st = self.stats = RunStats()
         monitor = LostTrackMonitor(self.monitor_params)
@@ -209,6 +218,7 @@ class Pipeline:
         last_odom_t = None
         prev = None             # (t, pose) of the odometry message before the latest
         last_t = -math.inf
+        recovery = self._start_recovery(global_start)
         for ev in events:
             t = float(ev.t)
             if not t >= last_t:
@@ -243,7 +253,36 @@ class Pipeline:
             velocity = (_velocity(prev, last_odom_t, last_odom)
                         if self.filters and prev is not None else None)
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
+            if recovery is not None:
+                pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             yield record
+
+    # ---------------------------------------------------------------- recovery
+    def _start_recovery(self, global_start):
+        from lfcs.localization.recovery import Recovery, RecoveryParams
+
+        params = self.recovery_params
+        if global_start and (params is None or not params.enabled):
+            params = (params or RecoveryParams()).model_copy(update={"enabled": True})
+        self.recovery = None if params is None or not params.enabled else Recovery(
+            params, self.linemap, self.offset)
+        if global_start:
+            self.recovery.start_global()
+        return self.recovery
+
+    def _recover(self, recovery, pose, P, record, odom, monitor):
+        """Let :class:`~lfcs.localization.recovery.Recovery` act on the scan's verdict."""
+        scan, observed = self._seen
+        pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, observed,
+                                                   scan.points(), odom)
+        self._gate_override = recovery.gate_threshold
+        if reset:
+            monitor.reset()
+        if lost != record.lost:
+            self.stats.lost_scans += int(lost) - int(record.lost)
+        record = record._replace(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2]),
+                                 cov=P, lost=lost)
+        return pose, P, record
 
     def _predict(self, pose, P, odom_from, odom_to, t):
         try:
@@ -283,6 +322,7 @@ class Pipeline:
         if not isinstance(observed, ObservedLines):
             raise PluginError(self.extractor[0], f"extractor {self.extractor[1]!r} returned "
                                                  f"{type(observed).__name__}, not ObservedLines")
+        self._seen = (scan, observed)
         n_ext = len(observed)
         n_match = n_used = 0
         nis = 0.0
@@ -313,6 +353,8 @@ class Pipeline:
             return pose, P, 0, 0, 0.0
         gate = self.gate[3]
         threshold = getattr(gate, "threshold", None)
+        if threshold is not None and self._gate_override is not None:   # recovering
+            threshold = max(threshold, self._gate_override)
         sequential = self.update_mode == "sequential"
         if threshold is not None and sequential:
             # a chi-square gate: the compiled kernel compares distances directly; the most

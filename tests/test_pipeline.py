@@ -145,7 +145,7 @@ def test_scans_before_any_pose_are_skipped(registries):
 
 def test_lost_track_is_flagged(registries):
     _, events, truth = simulate(6)
-    pipe = make_pipeline(registries, monitor={"consecutive": 5})
+    pipe = make_pipeline(registries, monitor={"consecutive": 5}, recovery={"enabled": False})
     # start 2.5 m away with a confident covariance: nothing matches any more
     recs = list(pipe.run(events, initial_pose=truth[0] + [2.5, 1.5, 0.0],
                          initial_cov=np.diag([1e-4, 1e-4, 1e-5])))
