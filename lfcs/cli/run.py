@@ -34,14 +34,16 @@ def _parse_pose(text):
 @height_option
 @click.option("--initial-pose", default=None, metavar="X,Y,THETA",
               help="Start pose in the map (metres, radians); default: the log's first odometry pose.")
+@click.option("--global", "global_start", is_flag=True,
+              help="No initial pose: re-localize globally from the map first ([recovery]).")
 @click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="Trajectory CSV (t,x,y,theta, covariance, per-scan statistics).")
 @click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
               help="Also draw the trajectory and covariance ellipses over the map.")
 @quiet_option
 @click.pass_obj
-def command(state, map_path, log_path, config_path, height, initial_pose, out_path, png_path,
-            quiet):
+def command(state, map_path, log_path, config_path, height, initial_pose, global_start, out_path,
+            png_path, quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
     from ..config import PipelineConfig, load_config, make_log_reader
     from ..errors import InputError
@@ -50,6 +52,10 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     from ..pipeline import Pipeline, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
+    if global_start and pose0 is not None:
+        from ..errors import ConfigError
+
+        raise ConfigError(None, "--global and --initial-pose exclude each other")
     for out in filter(None, (out_path, png_path)):
         ensure_output_dir(out)
     config = PipelineConfig() if config_path is None else load_config(config_path)
@@ -67,8 +73,8 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     track = []
     with trajectory_writer(out_path) as write, \
             progress_bar("localizing", None, quiet=quiet) as advance:
-        for rec in pipeline.run(events, initial_pose=pose0,
-                                initial_cov=config.ekf.covariance()):
+        for rec in pipeline.run(events, initial_pose=pose0, initial_cov=config.ekf.covariance(),
+                                global_start=global_start):
             write(rec)
             if png_path is not None:
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
@@ -77,6 +83,11 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
             _draw(png_path, linemap, track)
     if not quiet:
         _summary(pipeline.stats, out_path, png_path)
+        if pipeline.recovery is not None and pipeline.recovery.events:
+            kinds = [k for k, _ in pipeline.recovery.events]
+            click.echo(f"recovery: lost {kinds.count('lost')} time(s) (widening or global "
+                       f"search), recovered {kinds.count('recovered')}, re-localized "
+                       f"{kinds.count('relocalized')}")
     return 0
 
 
