@@ -273,8 +273,8 @@ class Pipeline:
     def _recover(self, recovery, pose, P, record, odom, monitor):
         """Let :class:`~lfcs.localization.recovery.Recovery` act on the scan's verdict."""
         scan, observed = self._seen
-        pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, observed,
-                                                   scan.points(), odom)
+        pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,
+                                                   record.n_used, observed, scan.points(), odom)
         self._gate_override = recovery.gate_threshold
         if reset:
             monitor.reset()

@@ -8,7 +8,9 @@
    ``diag(sigma_xy^2, sigma_xy^2, sigma_theta^2)`` times the step number
    squared (``k sigma`` at step ``k``) and the observation gate widened to
    ``gate_probability``; each step lasts ``scans_per_step`` scans; the track
-   is back as soon as the monitor accepts a scan;
+   is back once the monitor has accepted ``recovered_scans`` judged scans in
+   a row, each using at least ``min_lines`` lines (one plausible line at a
+   wrong pose is easy with a wide covariance);
 3. **global**: after ``widen_steps`` steps, pose hypotheses come from the map
    (:func:`lfcs.localization.relocalize.relocalize`), are moved with the
    odometry and scored on each new scan; after ``confirm_scans`` scans the
@@ -16,7 +18,8 @@
    next distinct hypothesis by ``margin`` -- the filter restarts there with
    ``relocalized_sigma_*`` -- otherwise new hypotheses are drawn.  The
    filter keeps running meanwhile (its pose is reported, flagged lost); if
-   the monitor accepts a scan first, the search is dropped.
+   the monitor accepts ``recovered_scans`` scans in a row first, the search
+   is dropped.
 
 ``lfcs run --global`` starts in the global state, with no initial pose:
 then the filter's own pose counts for nothing until a hypothesis is
@@ -51,6 +54,9 @@ class RecoveryParams(BaseModel):
     scans_per_step: int = Field(8, ge=1, description="scans each inflation step lasts")
     sigma_xy: float = Field(0.3, ge=0, description="position std added per step, metres")
     sigma_theta_deg: float = Field(10.0, ge=0, description="heading std added per step, degrees")
+    recovered_scans: int = Field(5, ge=1, description="judged scans in a row the monitor "
+                                 "must accept to end a recovery")
+    min_lines: int = Field(2, ge=1, description="lines a scan must use to count as accepted")
     gate_probability: float = Field(0.9999, gt=0, lt=1,
                                     description="observation gate while recovering (2 dof)")
     relocalize: bool = Field(True, description="global re-localization after the steps")
@@ -85,17 +91,19 @@ class Recovery:
 
     def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0)):
         self.params = params
-        self.linemap = linemap
+        self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
         self.offset = tuple(float(v) for v in offset)
         self._to_robot = _invert(self.offset)
         self._scorer = None
+        # global search needs two opaque faces to pair (and to score against)
+        self.can_search = len(self.linemap) >= 2
         self.gate_threshold = None      # a widened gate while recovering, else None
         self.events = []                # (kind, detail) of every transition, for reports
         self._reset("tracking")
         self.trust_filter = True
 
     def _reset(self, mode):
-        self.mode, self.step, self.count = mode, 0, 0
+        self.mode, self.step, self.count, self.good = mode, 0, 0, 0
         self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
         self.last_odom = None
         self.gate_threshold = (None if mode == "tracking"
@@ -114,7 +122,7 @@ class Recovery:
             self._scorer = MapScorer.build(self.linemap, s.resolution, s.hit_distance)
         return self._scorer
 
-    def after_scan(self, pose, P, lost, observed, points, odom):
+    def after_scan(self, pose, P, lost, suspect, n_used, observed, points, odom):
         """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
 
         Parameters
@@ -123,7 +131,11 @@ class Recovery:
             The filter's robot pose after the scan.
         P : ndarray, shape (3, 3)
         lost : bool
-            The monitor's verdict.
+            The monitor's verdict on the track.
+        suspect : bool or None
+            Its verdict on this scan (``None``: not judged).
+        n_used : int
+            Lines that updated the pose on this scan.
         observed : ObservedLines
             The scan's lines, sensor frame.
         points : ndarray, shape (N, 2)
@@ -133,12 +145,16 @@ class Recovery:
         """
         if not self.params.enabled:
             return pose, P, lost, False
-        if self.mode != "global" or self.trust_filter:
+        if self.mode == "tracking":
             if not lost:
-                if self.mode != "tracking":
-                    self.events.append(("recovered", self.mode))
-                    self._reset("tracking")
                 return pose, P, lost, False
+        elif self.mode != "global" or self.trust_filter:
+            accepted = suspect is False and n_used >= self.params.min_lines
+            self.good = 0 if suspect else self.good + accepted
+            if self.good >= self.params.recovered_scans:
+                self.events.append(("recovered", self.mode))
+                self._reset("tracking")
+                return pose, P, False, False
         if self.mode == "tracking":
             self._reset("widening")
             self.events.append(("lost", "widening"))
@@ -153,7 +169,7 @@ class Recovery:
             return pose, P, True, False
         self.step += 1
         if self.step > p.widen_steps:
-            if p.relocalize:
+            if p.relocalize and self.can_search:
                 self._reset("global")
                 self.events.append(("lost", "global"))
                 return pose, P, True, False
@@ -170,6 +186,8 @@ class Recovery:
             motion = relative_motion(self.last_odom, odom)
             self.hyps = np.array([apply_motion(h, motion) for h in self.hyps])
         self.last_odom = None if odom is None else np.array(odom, float)
+        if not self.can_search:
+            return pose, P, True, False
         if len(self.hyps) == 0:
             sensor, _ = relocalize(observed, points, self.linemap, self.scorer, p.search)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)

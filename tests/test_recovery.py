@@ -1,0 +1,205 @@
+"""Recovery: the state machine, simulated walks, and the real Intel log disturbed."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import shared_file
+from lfcs import simulate as sm
+from lfcs.config import PipelineConfig
+from lfcs.geometry import wrap_angle
+from lfcs.localization.recovery import Recovery, RecoveryParams
+from lfcs.motion import DiffDriveParams
+from lfcs.pipeline import Pipeline
+from lfcs.plugins import load_registries
+from lfcs.scan import ScanEvent
+from log_slices import (compose, corrected_scans, distort_odometry, kidnap, odometry_poses,
+                        quick_map, raw_slice, with_odometry)
+
+REGS = load_registries()
+ROOM = sm.room_map()
+PATH = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6), (2, 6), (2, 2)], step=0.05)
+MOTION = DiffDriveParams(alpha1=0.02, alpha2=0.002, alpha3=0.01, alpha4=0.0005).model_dump()
+
+
+def errors(records, truth):
+    est = np.array([[r.x, r.y, r.theta] for r in records])
+    return np.hypot(*(est[:, :2] - truth[:, :2]).T), np.abs(wrap_angle(est[:, 2] - truth[:, 2]))
+
+
+def pipeline(linemap, **cfg):
+    return Pipeline.from_config(linemap, PipelineConfig(**cfg), REGS)
+
+
+# ------------------------------------------------------------------ state machine
+def test_widening_inflates_step_by_step_then_searches_globally():
+    p = RecoveryParams(widen_steps=2, scans_per_step=3, sigma_xy=0.2, sigma_theta_deg=5.0)
+    rec = Recovery(p, ROOM)
+    P0 = np.diag([1e-4, 1e-4, 1e-5])
+    pose, P, lost, _ = rec.after_scan(np.zeros(3), P0, True, True, 0, None, None, None)
+    assert rec.mode == "widening" and lost
+    assert np.allclose(np.diag(P - P0), [0.04, 0.04, math.radians(5) ** 2])
+    assert rec.gate_threshold > 9.22                        # widened beyond 0.99
+    for _ in range(2):                                       # the rest of step 1
+        _, P1, _, _ = rec.after_scan(pose, P, True, True, 0, None, None, None)
+        assert np.array_equal(P1, P)
+    _, P2, _, _ = rec.after_scan(pose, P, True, True, 0, None, None, None)   # step 2: 2 sigma
+    assert np.allclose(np.diag(P2 - P), [0.16, 0.16, (2 * math.radians(5)) ** 2])
+    for _ in range(3):
+        rec.after_scan(pose, P2, True, True, 0, None, None, None)
+    assert rec.mode == "global"
+
+
+def test_accepted_scans_in_a_row_end_the_recovery():
+    rec = Recovery(RecoveryParams(recovered_scans=3, scans_per_step=100), ROOM)
+    P = np.eye(3)
+    rec.after_scan(np.zeros(3), P, True, True, 0, None, None, None)
+    # accepted, not judged, accepted, suspect: the run of accepted scans starts again
+    for suspect in (False, None, False, True, False, False):
+        assert rec.after_scan(np.zeros(3), P, False, suspect, 2, None, None, None)[2]
+        assert rec.mode == "widening"
+    assert not rec.after_scan(np.zeros(3), P, False, False, 2, None, None, None)[2]
+    assert rec.mode == "tracking" and rec.gate_threshold is None
+    assert [k for k, _ in rec.events] == ["lost", "recovered"]
+
+
+def test_disabled_does_nothing_and_no_map_means_no_global_search():
+    rec = Recovery(RecoveryParams(enabled=False), ROOM)
+    P = np.eye(3)
+    assert rec.after_scan(np.zeros(3), P, True, True, 0, None, None, None)[1] is P
+    empty = Recovery(RecoveryParams(widen_steps=0), ROOM.select(np.zeros(len(ROOM), bool)))
+    empty.after_scan(np.zeros(3), P, True, True, 0, None, None, None)
+    assert empty.mode == "widening" and not empty.can_search
+
+
+@pytest.mark.parametrize("bad", [{"sigma_xy": float("nan")}, {"min_score": 1.5},
+                                 {"search": {"keep": 0}}, {"typo": 1}])
+def test_bad_recovery_config_is_refused(bad):
+    with pytest.raises(ValueError):
+        RecoveryParams.model_validate(bad)
+
+
+# ------------------------------------------------------------------ simulated walks
+def simulate(seed):
+    rng = np.random.default_rng(seed)
+    odo = sm.drifting_odometry(PATH, rng=rng)
+    return sm.simulate_log(ROOM, PATH, odo, rng=rng, scan_every=2)
+
+
+def test_simulated_kidnap_recovers_by_global_search():
+    events, truth = simulate(3)
+    scans = [i for i, e in enumerate(events) if isinstance(e, ScanEvent)]
+    k = scans[40]
+    jump = np.array([3.0 * math.cos(0.5), 3.0 * math.sin(0.5), math.radians(40)])
+    kidnapped = kidnap(events, events[k].t, jump)
+    pipe = pipeline(ROOM, filters=[], motion={"params": MOTION})
+    recs = list(pipe.run(kidnapped, initial_pose=truth[0]))
+    d, a = errors(recs, truth)
+    assert d[41] > 1.0                                      # the jump did throw it off
+    assert d[100:].max() < 0.1 and a[100:].max() < math.radians(3)
+    assert "relocalized" in [kind for kind, _ in pipe.recovery.events]
+
+
+def test_simulated_global_start_finds_the_pose():
+    events, truth = simulate(4)
+    # the odometry frame is not the map frame: its first pose is 3 m and 90 deg off
+    shift = np.array([3.0, -1.0, math.pi / 2])
+    events = [with_odometry(e, compose(shift, odometry_poses(e))) if odometry_poses(e) is not None else e
+              for e in events]
+    pipe = pipeline(ROOM, filters=[], motion={"params": MOTION})
+    recs = list(pipe.run(events, global_start=True))
+    d, a = errors(recs, truth)
+    assert recs[0].lost and d[0] > 0.5                       # starts at the odometry pose
+    assert d[30:].max() < 0.1 and a[30:].max() < math.radians(3)
+    assert not any(r.lost for r in recs[30:])
+
+
+# ------------------------------------------------------------------ the real Intel log
+N_SCANS = 400           # about 80 s of the raw log
+
+
+@pytest.fixture(scope="module")
+def intel():
+    """A 400-scan stretch of the raw Intel log, a line map of the building and the undisturbed run."""
+    raw = shared_file("logs/intel.clf.gz")
+    corrected = shared_file("logs/intel-corrected.clf.gz")
+    scans = corrected_scans(corrected, math.inf)
+    first = scans[:1]
+    events = raw_slice(raw, first[0][2], N_SCANS)
+    linemap = quick_map(scans, REGS.extractors.create("split-and-merge"))
+    pose0 = first[0][1]
+    reference = list(pipeline(linemap).run(events, initial_pose=pose0))
+    return events, linemap, pose0, reference, scans
+
+
+def against(records, reference):
+    est = np.array([[r.x, r.y, r.theta] for r in records])
+    ref = np.array([[r.x, r.y, r.theta] for r in reference])
+    return np.hypot(*(est[:, :2] - ref[:, :2]).T), np.abs(wrap_angle(est[:, 2] - ref[:, 2]))
+
+
+def scan_index(events, k):
+    return [i for i, e in enumerate(events) if isinstance(e, ScanEvent)][k]
+
+
+@pytest.mark.realdata
+def test_intel_undisturbed_run_follows_the_corrected_poses(intel):
+    events, linemap, pose0, reference, scans = intel
+    t = np.array([r.t for r in reference])
+    errs = [math.hypot(*(np.array([reference[i].x, reference[i].y]) - pose[:2]))
+            for tc, pose, _ in scans if t[0] <= tc <= t[-1]
+            for i in [int(np.argmin(np.abs(t - tc)))] if abs(t[i] - tc) < 1e-3]
+    assert len(errs) >= 10 and np.mean(errs) < 0.1
+    assert not any(r.lost for r in reference)
+
+
+@pytest.mark.realdata
+def test_intel_kidnapped_robot_recovers_within_50_scans(intel):
+    events, linemap, pose0, reference, _ = intel
+    k = 150
+    jump = np.array([3.0 * math.cos(0.5), 3.0 * math.sin(0.5), math.radians(40)])    # 3 m, 40 deg
+    pipe = pipeline(linemap)
+    recs = list(pipe.run(kidnap(events, events[scan_index(events, k)].t, jump),
+                         initial_pose=pose0))
+    d, a = against(recs, reference)
+    assert d[k] > 2.5
+    assert d[k + 50:].max() < 0.1 and a[k + 50:].max() < math.radians(2)
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("lie", ["missed turn", "reversed"])
+def test_intel_odometry_lying_for_a_stretch_recovers_after_it(intel, lie):
+    events, linemap, pose0, reference, _ = intel
+    k0, k1 = 200, 230
+    change = ((lambda inc: np.array([inc[0], inc[1], 0.0])) if lie == "missed turn" else
+              (lambda inc: np.array([-inc[0], -inc[1], inc[2]])))
+    t0, t1 = events[scan_index(events, k0)].t, events[scan_index(events, k1)].t
+    recs = list(pipeline(linemap).run(distort_odometry(events, t0, t1, change),
+                                      initial_pose=pose0))
+    d, a = against(recs, reference)
+    assert d[k1 + 50:].max() < 0.1 and a[k1 + 50:].max() < math.radians(2)
+
+
+@pytest.mark.realdata
+def test_intel_map_missing_a_wall_recovers_after_it(intel):
+    events, linemap, pose0, reference, _ = intel
+    # the longest walls the undisturbed run saw around scans 250..300 are gone from the map
+    from lfcs.geometry import signed_distance
+
+    pos = np.array([[r.x, r.y] for r in reference[250:300]])
+    near = np.abs(signed_distance(pos[:, None, :], linemap.rho, linemap.alpha)).min(axis=0) < 4.0
+    long = linemap.lengths >= np.sort(linemap.lengths[near])[-3]
+    recs = list(pipeline(linemap.select(~(near & long))).run(events, initial_pose=pose0))
+    d, a = against(recs, reference)
+    assert d[350:].max() < 0.1 and a[350:].max() < math.radians(2)
+
+
+@pytest.mark.realdata
+def test_intel_global_start_reaches_the_same_error(intel):
+    events, linemap, pose0, reference, _ = intel
+    pipe = pipeline(linemap)
+    recs = list(pipe.run(events, global_start=True))
+    d, a = against(recs, reference)
+    assert recs[0].lost
+    assert d[50:].max() < 0.05 and a[50:].max() < math.radians(1)
