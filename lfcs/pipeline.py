@@ -272,9 +272,11 @@ class Pipeline:
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
         """Let :class:`~lfcs.localization.recovery.Recovery` act on the scan's verdict."""
+        if recovery.mode == "tracking" and not record.lost:
+            return pose, P, record                   # the common case: nothing to do
         scan, observed = self._seen
         pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,
-                                                   record.n_used, observed, scan.points(), odom)
+                                                   record.n_used, observed, scan, odom)
         self._gate_override = recovery.gate_threshold
         if reset:
             monitor.reset()

@@ -83,3 +83,20 @@ def test_the_true_pose_is_among_the_hypotheses_of_a_real_scan(x, y, th):
     assert near.any()
     # and it scores (nearly) as well as the best: every point of an exact scan lies on a face
     assert scores[near].max() >= scores.max() - 0.02 and scores[near].max() > 0.95
+
+
+def test_neighbour_pairs_dense_and_grid_agree_and_skip_far_copies():
+    from lfcs.linemap import LineMap
+    from lfcs.localization.relocalize import neighbour_pairs
+
+    far = LineMap.concatenate([ROOM] + [LineMap.from_faces(ROOM.start + (100.0 * k, 0.0),
+                                                           ROOM.end + (100.0 * k, 0.0),
+                                                           ROOM.normal) for k in range(1, 300)])
+    assert len(far) > 2048                              # the grid path
+    i, j = neighbour_pairs(far, 11.0)
+    n = len(ROOM)
+    assert np.all(i // n == j // n)                      # never across copies 100 m apart
+    di, dj = neighbour_pairs(ROOM, 11.0)                 # the dense path, one copy
+    assert sorted(zip(di, dj)) == sorted((a, b) for a, b in zip(i, j) if a < n)
+    assert len(di) == n * (n - 1)                        # a 10 x 8 room: all within 11 m
+    assert len(neighbour_pairs(ROOM, 1.0)[0]) < n * (n - 1)

@@ -4,7 +4,9 @@
 each observed line takes one of its individually compatible map lines or
 none, a partial hypothesis is extended only while it stays **jointly**
 compatible, and the hypothesis with the most pairings (then the smallest
-joint NIS) wins.  The joint test uses the linear ``(rho, alpha)`` model of
+joint NIS) wins.  A branch is cut when it cannot reach more pairings than
+the best so far, or only as many with a NIS already no smaller (the NIS of
+a hypothesis only grows as pairs are added).  The joint test uses the linear ``(rho, alpha)`` model of
 :mod:`lfcs.ekf` at the predicted pose: the joint NIS of a set of pairs equals
 the sum of the sequential NIS of linear Kalman updates of a pose correction
 ``delta`` (prior ``0``, covariance ``P``) by those pairs, so adding one pair
@@ -116,6 +118,10 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
         if assign[lv] >= 0:                        # back from the branch taken here
             used[p_map[assign[lv]]] -= 1
             assign[lv] = -1
+        reach = cnt[lv] + levels - lv                 # most pairs this branch can reach
+        if reach < best_n or (reach == best_n and nis[lv] >= best_nis):
+            lv -= 1                                    # NIS only grows: nothing better here
+            continue
         k = ord_lv[lv]
         opt = pos[lv]
         pos[lv] += 1
@@ -125,7 +131,8 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
                 continue
             nodes += 1
             step = _extend(dx[lv], Ps[lv], q, data, dx[lv + 1], Ps[lv + 1])
-            if nis[lv] + step <= thresholds[cnt[lv] + 1]:
+            if nis[lv] + step <= thresholds[cnt[lv] + 1] and (
+                    reach > best_n or nis[lv] + step < best_nis):
                 nis[lv + 1] = nis[lv] + step
                 cnt[lv + 1] = cnt[lv] + 1
                 assign[lv] = q

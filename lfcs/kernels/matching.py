@@ -57,7 +57,7 @@ def match_kernel(kmap, geometry, offsets, items, o_rho, o_alpha, o_cov, o_start,
 
 @njit(cache=True)
 def _candidates(kmap, geometry, offsets, items, ends):
-    """Map lines in the grid cells around the placed segments (every line without a grid)."""
+    """Map lines in the grid cells around the placed segments, each once (all without a grid)."""
     use_grid, gx0, gy0, cell = geometry[0] > 0, geometry[1], geometry[2], geometry[3]
     nx, ny = int(geometry[4]), int(geometry[5])
     if not use_grid:
@@ -76,13 +76,16 @@ def _candidates(kmap, geometry, offsets, items, ends):
         if x1 >= x0:
             total += offsets[gy * nx + x1 + 1] - offsets[gy * nx + x0]
     cand = np.empty(total, np.intp)
+    seen = np.zeros(kmap.shape[0], np.bool_)       # a segment spans several cells: once each
     n = 0
     for gy in range(y0, y1 + 1):
         if x1 >= x0:
             for q in range(offsets[gy * nx + x0], offsets[gy * nx + x1 + 1]):
-                cand[n] = items[q]
-                n += 1
-    return cand
+                if not seen[items[q]]:
+                    seen[items[q]] = True
+                    cand[n] = items[q]
+                    n += 1
+    return cand[:n]
 
 
 @njit(cache=True)

@@ -38,7 +38,7 @@ from lfcs.ekf import sensor_pose
 from lfcs.gating import chi2_quantile
 from lfcs.motion import apply_motion, relative_motion
 
-from .relocalize import MapScorer, RelocalizeParams, relocalize
+from .relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
 
 __all__ = ["RecoveryParams", "Recovery"]
 
@@ -116,13 +116,14 @@ class Recovery:
 
     @property
     def scorer(self) -> MapScorer:
-        """The map's scoring grid, built on first use."""
+        """The map's scoring grid, built on first use (with the map's line pairs)."""
         if self._scorer is None:
             s = self.params.search
             self._scorer = MapScorer.build(self.linemap, s.resolution, s.hit_distance)
+            self._pairs = neighbour_pairs(self.linemap, s.max_pair_distance)
         return self._scorer
 
-    def after_scan(self, pose, P, lost, suspect, n_used, observed, points, odom):
+    def after_scan(self, pose, P, lost, suspect, n_used, observed, scan, odom):
         """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
 
         Parameters
@@ -138,8 +139,8 @@ class Recovery:
             Lines that updated the pose on this scan.
         observed : ObservedLines
             The scan's lines, sensor frame.
-        points : ndarray, shape (N, 2)
-            The scan's valid points, sensor frame.
+        scan : LaserScan
+            The (filtered) scan: its valid points score the hypotheses.
         odom : array_like, shape (3,) or None
             Odometry pose of the scan.
         """
@@ -160,7 +161,7 @@ class Recovery:
             self.events.append(("lost", "widening"))
         if self.mode == "widening":
             return self._widen(pose, P)
-        return self._search(pose, P, observed, points, odom)
+        return self._search(pose, P, observed, scan, odom)
 
     def _widen(self, pose, P):
         p = self.params
@@ -180,8 +181,9 @@ class Recovery:
         P = P + np.diag([(k * p.sigma_xy) ** 2, (k * p.sigma_xy) ** 2, (k * sig_t) ** 2])
         return pose, P, True, False
 
-    def _search(self, pose, P, observed, points, odom):
+    def _search(self, pose, P, observed, scan, odom):
         p = self.params
+        points = scan.points()
         if odom is not None and self.last_odom is not None and len(self.hyps):
             motion = relative_motion(self.last_odom, odom)
             self.hyps = np.array([apply_motion(h, motion) for h in self.hyps])
@@ -189,7 +191,8 @@ class Recovery:
         if not self.can_search:
             return pose, P, True, False
         if len(self.hyps) == 0:
-            sensor, _ = relocalize(observed, points, self.linemap, self.scorer, p.search)
+            scorer = self.scorer
+            sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
             self.total, self.seen = np.zeros(len(self.hyps)), 0
             return pose, P, True, False

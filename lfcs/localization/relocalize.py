@@ -25,10 +25,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.features import ObservedLines
 from lfcs.geometry import project_on_line, segment_lengths, wrap_angle
-from lfcs.grid import OCCUPIED, rasterize
 from lfcs.linemap import LineMap
 
-__all__ = ["RelocalizeParams", "MapScorer", "pair_hypotheses", "distinct_best", "relocalize"]
+__all__ = ["RelocalizeParams", "MapScorer", "neighbour_pairs", "pair_hypotheses",
+           "distinct_best", "relocalize"]
 
 
 class RelocalizeParams(BaseModel):
@@ -50,59 +50,104 @@ class RelocalizeParams(BaseModel):
     separation: float = Field(0.5, gt=0, description="hypotheses closer than this (metres) "
                               "and separation_deg are one")
     separation_deg: float = Field(15.0, gt=0)
+    max_pair_distance: float = Field(20.0, gt=0, description="map lines paired only when "
+                                     "their boxes are this close, metres")
 
 
 @dataclass(frozen=True)
 class MapScorer:
-    """Which cells of the plane lie within ``hit_distance`` of a map face.
+    """The cells of the plane within ``hit_distance`` of a map face (sparse).
+
+    Only cells near faces are stored (sorted integer keys), so memory grows
+    with the length of the walls, not with the area the map spans.
 
     Attributes
     ----------
-    hit : ndarray of bool, shape (H, W)
-        Row 0 is the bottom row (as :class:`lfcs.grid.OccupancyGrid`).
+    keys : ndarray of int64, shape (n,)
+        Sorted ``row * STRIDE + col`` of the hit cells, relative to ``origin``.
     origin : tuple of float
         Lower-left corner, metres.
     resolution : float
         Cell side, metres.
     """
 
-    hit: np.ndarray
+    keys: np.ndarray
     origin: tuple
     resolution: float
+
+    STRIDE = 1 << 31
 
     @classmethod
     def build(cls, linemap: LineMap, resolution: float = 0.05,
               hit_distance: float = 0.1) -> "MapScorer":
-        """Rasterize ``linemap`` and dilate the faces by ``hit_distance``."""
-        grid = rasterize(linemap, resolution=resolution, margin=1.0 + hit_distance)
-        occ = grid.data == OCCUPIED
+        """Sample every face each half cell and mark the cells within ``hit_distance``."""
+        start, end = np.asarray(linemap.start, float), np.asarray(linemap.end, float)
         r = int(math.ceil(hit_distance / resolution))
-        hit = occ.copy()
-        for dy in range(-r, r + 1):
-            for dx in range(-r, r + 1):
-                if dx * dx + dy * dy <= r * r and (dx or dy):
-                    hit |= np.roll(np.roll(occ, dy, 0), dx, 1)
-        return cls(hit, grid.origin, grid.resolution)
+        if len(start) == 0:
+            return cls(np.zeros(0, np.int64), (0.0, 0.0), float(resolution))
+        origin = np.minimum(start.min(axis=0), end.min(axis=0)) - (r + 2) * resolution
+        count = np.ceil(segment_lengths(start, end) / (0.5 * resolution)).astype(np.int64) + 1
+        seg = np.repeat(np.arange(len(start)), count)
+        t = (np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)) / np.maximum(
+            count[seg] - 1, 1)
+        pts = start[seg] + t[:, None] * (end[seg] - start[seg])
+        cells = np.unique(cls._keys(pts, origin, resolution))
+        dy, dx = np.mgrid[-r:r + 1, -r:r + 1]
+        disk = (dy * cls.STRIDE + dx)[dx * dx + dy * dy <= r * r]
+        keys = np.unique((cells[:, None] + disk[None, :]).ravel())
+        return cls(keys, (float(origin[0]), float(origin[1])), float(resolution))
+
+    @classmethod
+    def _keys(cls, pts, origin, resolution):
+        col = np.floor((pts[..., 0] - origin[0]) / resolution).astype(np.int64)
+        row = np.floor((pts[..., 1] - origin[1]) / resolution).astype(np.int64)
+        ok = (col >= 0) & (col < cls.STRIDE) & (row >= 0)
+        return np.where(ok, row * cls.STRIDE + col, -1)
 
     def score(self, points, poses, chunk: int = 4096) -> np.ndarray:
         """Fraction of ``points`` (N, 2, sensor frame) hitting a face, per pose (H, 3)."""
         pts = np.asarray(points, float).reshape(-1, 2)
         poses = np.asarray(poses, float).reshape(-1, 3)
         out = np.zeros(len(poses))
-        if len(pts) == 0:
+        if len(pts) == 0 or len(self.keys) == 0:
             return out
-        rows, cols = self.hit.shape
         for lo in range(0, len(poses), chunk):
-            p = poses[lo:lo + chunk]
-            c, s = np.cos(p[:, 2:3]), np.sin(p[:, 2:3])
-            gx = p[:, 0:1] + c * pts[:, 0] - s * pts[:, 1]
-            gy = p[:, 1:2] + s * pts[:, 0] + c * pts[:, 1]
-            ci = np.floor((gx - self.origin[0]) / self.resolution).astype(np.intp)
-            ri = np.floor((gy - self.origin[1]) / self.resolution).astype(np.intp)
-            inside = (ci >= 0) & (ci < cols) & (ri >= 0) & (ri < rows)
-            val = self.hit[np.clip(ri, 0, rows - 1), np.clip(ci, 0, cols - 1)] & inside
-            out[lo:lo + chunk] = val.mean(axis=1)
+            placed = _place(pts, poses[lo:lo + chunk])
+            q = self._keys(placed, self.origin, self.resolution)
+            at = np.minimum(np.searchsorted(self.keys, q), len(self.keys) - 1)
+            out[lo:lo + chunk] = ((self.keys[at] == q) & (q >= 0)).mean(axis=1)
         return out
+
+
+def neighbour_pairs(linemap: LineMap, max_distance: float):
+    """Ordered pairs ``(i, j)``, ``i != j``, of map lines whose boxes are within ``max_distance``.
+
+    Candidates come from a :class:`lfcs.matching.SegmentGrid` of the map, so
+    a map spanning several buildings does not pair lines across them.
+
+    Returns
+    -------
+    i, j : ndarray of int, shape (n,)
+    """
+    from lfcs.matching import SegmentGrid
+
+    start, end = np.asarray(linemap.start, float), np.asarray(linemap.end, float)
+    if len(start) < 2:
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    if len(start) <= 2048:                     # small map: one dense box test
+        i, j = np.nonzero(np.all((lo[None, :] <= hi[:, None] + max_distance)
+                                 & (hi[None, :] >= lo[:, None] - max_distance), axis=2))
+    else:
+        grid = SegmentGrid.build(start, end, max(max_distance, 0.5))
+        parts = [grid.query_box(lo[k] - max_distance, hi[k] + max_distance)
+                 for k in range(len(start))]
+        i = np.repeat(np.arange(len(start)), [len(q) for q in parts])
+        j = np.concatenate(parts)
+        near = np.all((lo[j] <= hi[i] + max_distance) & (hi[j] >= lo[i] - max_distance), axis=1)
+        i, j = i[near], j[near]
+    keep = i != j
+    return i[keep].astype(np.intp), j[keep].astype(np.intp)
 
 
 def _observed_pairs(observed: ObservedLines, params: RelocalizeParams):
@@ -135,7 +180,7 @@ def _overlaps(linemap: LineMap, m, ends, tol):
 
 
 def pair_hypotheses(observed: ObservedLines, linemap: LineMap,
-                    params: RelocalizeParams | None = None) -> np.ndarray:
+                    params: RelocalizeParams | None = None, pairs=None) -> np.ndarray:
     """Sensor poses placing two observed lines on two map lines.
 
     Parameters
@@ -145,6 +190,8 @@ def pair_hypotheses(observed: ObservedLines, linemap: LineMap,
     linemap : LineMap
         Map frame.
     params : RelocalizeParams, optional
+    pairs : tuple of ndarray, optional
+        :func:`neighbour_pairs` of ``linemap`` (computed when omitted).
 
     Returns
     -------
@@ -156,14 +203,15 @@ def pair_hypotheses(observed: ObservedLines, linemap: LineMap,
         return np.zeros((0, 3))
     tol = math.radians(p.angle_tolerance_deg)
     m_len = segment_lengths(linemap.start, linemap.end)
+    pi, pj = neighbour_pairs(linemap, p.max_pair_distance) if pairs is None else pairs
+    d_map = wrap_angle(linemap.alpha[pi] - linemap.alpha[pj])
     out = []
     for a, b in _observed_pairs(observed, p):
-        ia = np.flatnonzero(m_len >= 0.5 * observed.lengths[a])
-        ib = np.flatnonzero(m_len >= 0.5 * observed.lengths[b])
         d_obs = wrap_angle(observed.alpha[a] - observed.alpha[b])
-        dm = wrap_angle(linemap.alpha[ia][:, None] - linemap.alpha[ib][None, :] - d_obs)
-        i, j = np.nonzero(np.abs(dm) <= tol)
-        i, j = ia[i], ib[j]
+        keep = ((np.abs(wrap_angle(d_map - d_obs)) <= tol)
+                & (m_len[pi] >= 0.5 * observed.lengths[a])
+                & (m_len[pj] >= 0.5 * observed.lengths[b]))
+        i, j = pi[keep], pj[keep]
         if i.size == 0:
             continue
         th = wrap_angle(linemap.alpha[i] - observed.alpha[a]
@@ -199,7 +247,7 @@ def distinct_best(poses, scores, keep: int, separation: float, separation_rad: f
 
 
 def relocalize(observed: ObservedLines, points, linemap: LineMap, scorer: MapScorer,
-               params: RelocalizeParams | None = None):
+               params: RelocalizeParams | None = None, pairs=None):
     """Best distinct sensor-pose hypotheses for one scan.
 
     Parameters
@@ -212,6 +260,8 @@ def relocalize(observed: ObservedLines, points, linemap: LineMap, scorer: MapSco
     scorer : MapScorer
         Built from ``linemap``.
     params : RelocalizeParams, optional
+    pairs : tuple of ndarray, optional
+        :func:`neighbour_pairs` of ``linemap``, computed once by the caller.
 
     Returns
     -------
@@ -221,7 +271,7 @@ def relocalize(observed: ObservedLines, points, linemap: LineMap, scorer: MapSco
         Fraction of ``points`` on a map face at each pose.
     """
     p = params or RelocalizeParams()
-    poses = pair_hypotheses(observed, linemap, p)
+    poses = pair_hypotheses(observed, linemap, p, pairs)
     if len(poses) == 0:
         return poses, np.zeros(0)
     pts = np.asarray(points, float).reshape(-1, 2)
