@@ -46,7 +46,8 @@ class ExtractorConfig(ComponentConfig):
 class MatcherConfig(ComponentConfig):
     """The data-association matcher."""
 
-    name: str = Field("mahalanobis-nn", description="registered matcher name")
+    name: str = Field("jcbb", description="registered matcher name (mahalanobis-nn: "
+                      "per-line nearest neighbour)")
 
 
 class GateConfig(ComponentConfig):
