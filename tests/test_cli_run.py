@@ -93,6 +93,30 @@ def test_bad_options(sim, tmp_path, args, needles):
     assert_user_error(res, *needles)
 
 
+def test_global_start_finds_the_pose_and_excludes_an_initial_pose(sim, tmp_path):
+    d, truth, events = sim
+    # odometry in a frame 3 m and 90 deg away from the map's: only the map can place the robot
+    from log_slices import compose, odometry_poses, with_odometry
+
+    shift = np.array([3.0, -1.0, np.pi / 2])
+    moved = [with_odometry(e, compose(shift, odometry_poses(e)))
+             if odometry_poses(e) is not None else e for e in events]
+    write_jsonl_log(tmp_path / "moved.jsonl", moved)
+    out = tmp_path / "g.csv"
+    res = run_cli("run", "--map", d / "room.json", "--log", tmp_path / "moved.jsonl", "--out",
+                  out, "--global")
+    assert res.code == 0, res
+    assert "re-localized 1" in res.out
+    traj = read_trajectory(out)
+    assert traj["lost"][0] and not traj["lost"][-20:].any()
+    err = np.hypot(traj["x"][-20:] - truth[-20:, 0], traj["y"][-20:] - truth[-20:, 1])
+    assert err.max() < 0.1
+    res = run_cli("run", "--map", d / "room.json", "--log", tmp_path / "moved.jsonl", "--out",
+                  tmp_path / "h.csv", "--global", "--initial-pose", "1,2,0")
+    assert_user_error(res, "--global and --initial-pose")
+    assert not (tmp_path / "h.csv").exists()
+
+
 def carmen(lines):
     return "\n".join(lines) + "\n"
 

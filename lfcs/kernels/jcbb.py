@@ -55,6 +55,24 @@ def _extend(dx, P, q, data, out_dx, out_P):
 
 
 @njit(cache=True)
+def _candidate_lists(p_obs, data, k_n):
+    """Per observed line its pairs sorted by ``d^2`` (CSR ``start``/``sorted_q``);
+    the observed lines with candidates, fewest candidates first."""
+    counts = np.zeros(k_n, np.intp)
+    for q in range(p_obs.shape[0]):
+        counts[p_obs[q]] += 1
+    order_obs = np.argsort(counts, kind="mergesort")
+    levels = 0
+    for k in range(k_n):
+        levels += counts[k] > 0
+    start = np.zeros(k_n + 1, np.intp)
+    for k in range(k_n):
+        start[k + 1] = start[k] + counts[k]
+    sorted_q = np.argsort(p_obs * 1e9 + data[:, 0], kind="mergesort")
+    return counts, start, sorted_q, order_obs[k_n - levels:]
+
+
+@njit(cache=True)
 def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
     """The jointly compatible hypothesis with the most pairings.
 
@@ -84,19 +102,8 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
     nodes : int
         Joint tests spent.
     """
-    # candidate lists per observed line, each sorted by individual d^2
-    counts = np.zeros(k_n, np.intp)
-    for q in range(p_obs.shape[0]):
-        counts[p_obs[q]] += 1
-    order_obs = np.argsort(counts, kind="mergesort")      # fewest candidates first
-    levels = 0
-    for k in range(k_n):
-        levels += counts[k] > 0
-    ord_lv = order_obs[k_n - levels:]
-    start = np.zeros(k_n + 1, np.intp)
-    for k in range(k_n):
-        start[k + 1] = start[k] + counts[k]
-    sorted_q = np.argsort(p_obs * 1e9 + data[:, 0], kind="mergesort")
+    counts, start, sorted_q, ord_lv = _candidate_lists(p_obs, data, k_n)
+    levels = ord_lv.shape[0]
     dx = np.zeros((levels + 1, 3))
     Ps = np.zeros((levels + 1, 3, 3))
     Ps[0] = P
@@ -150,13 +157,4 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
             lv += 1
             continue
         lv -= 1
-    m = 0
-    for v in range(levels):
-        m += best[v] >= 0
-    out = np.empty(m, np.intp)
-    m = 0
-    for v in range(levels):
-        if best[v] >= 0:
-            out[m] = best[v]
-            m += 1
-    return out, best_nis if best_n > 0 else 0.0, nodes
+    return best[best >= 0], best_nis if best_n > 0 else 0.0, nodes
