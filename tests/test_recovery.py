@@ -203,3 +203,21 @@ def test_intel_global_start_reaches_the_same_error(intel):
     d, a = against(recs, reference)
     assert recs[0].lost
     assert d[50:].max() < 0.05 and a[50:].max() < math.radians(1)
+
+
+def test_global_start_on_the_bundled_office_walk(tmp_path):
+    from conftest import ROOT, run_cli
+    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.io.mapjson import read_map
+
+    m = tmp_path / "office.json"
+    assert run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",
+                   ROOT / "maps" / "office-layers.toml", "-o", m, "-q").code == 0
+    events = list(read_jsonl_log(ROOT / "maps" / "office-walk.jsonl.gz"))
+    truth = np.genfromtxt(ROOT / "maps" / "office-walk-truth.csv", delimiter=",", names=True)
+    pipe = pipeline(read_map(m).at_height(2.0))
+    recs = list(pipe.run(events, global_start=True))
+    err = np.hypot(np.array([r.x for r in recs]) - truth["x"],
+                   np.array([r.y for r in recs]) - truth["y"])
+    assert recs[0].lost and not any(r.lost for r in recs[10:])
+    assert err[10:].max() < 0.05
