@@ -122,6 +122,8 @@ class MapScorer:
 def neighbour_pairs(linemap: LineMap, max_distance: float):
     """Ordered pairs ``(i, j)``, ``i != j``, of map lines whose boxes are within ``max_distance``.
 
+    Sorted by the angle between them, ``wrap(alpha_i - alpha_j)``, so that
+    :func:`pair_hypotheses` looks only at the pairs of the right angle.
     Candidates come from a :class:`lfcs.matching.SegmentGrid` of the map, so
     a map spanning several buildings does not pair lines across them.
 
@@ -147,7 +149,9 @@ def neighbour_pairs(linemap: LineMap, max_distance: float):
         near = np.all((lo[j] <= hi[i] + max_distance) & (hi[j] >= lo[i] - max_distance), axis=1)
         i, j = i[near], j[near]
     keep = i != j
-    return i[keep].astype(np.intp), j[keep].astype(np.intp)
+    i, j = i[keep].astype(np.intp), j[keep].astype(np.intp)
+    order = np.argsort(wrap_angle(linemap.alpha[i] - linemap.alpha[j]), kind="stable")
+    return i[order], j[order]
 
 
 def _observed_pairs(observed: ObservedLines, params: RelocalizeParams):
@@ -159,6 +163,19 @@ def _observed_pairs(observed: ObservedLines, params: RelocalizeParams):
     pairs = [(a, b) for n, a in enumerate(idx) for b in idx[n + 1:]
              if abs(math.sin(observed.alpha[a] - observed.alpha[b])) >= min_sin]
     return pairs
+
+
+def _angle_window(sorted_angles, centre, tol):
+    """Indices of ``sorted_angles`` (in ``[-pi, pi)``) within ``tol`` of ``centre``, wrapped."""
+    lo, hi = centre - tol, centre + tol
+    windows = [(lo, hi)]
+    if lo < -math.pi:
+        windows = [(-math.pi, hi), (lo + 2 * math.pi, math.pi)]
+    elif hi >= math.pi:
+        windows = [(lo, math.pi), (-math.pi, hi - 2 * math.pi)]
+    parts = [np.arange(np.searchsorted(sorted_angles, w0, "left"),
+                       np.searchsorted(sorted_angles, w1, "right")) for w0, w1 in windows]
+    return np.concatenate(parts)
 
 
 def _place(points, poses):
@@ -204,14 +221,14 @@ def pair_hypotheses(observed: ObservedLines, linemap: LineMap,
     tol = math.radians(p.angle_tolerance_deg)
     m_len = segment_lengths(linemap.start, linemap.end)
     pi, pj = neighbour_pairs(linemap, p.max_pair_distance) if pairs is None else pairs
-    d_map = wrap_angle(linemap.alpha[pi] - linemap.alpha[pj])
+    d_map = wrap_angle(linemap.alpha[pi] - linemap.alpha[pj])           # sorted
     out = []
     for a, b in _observed_pairs(observed, p):
         d_obs = wrap_angle(observed.alpha[a] - observed.alpha[b])
-        keep = ((np.abs(wrap_angle(d_map - d_obs)) <= tol)
-                & (m_len[pi] >= 0.5 * observed.lengths[a])
-                & (m_len[pj] >= 0.5 * observed.lengths[b]))
-        i, j = pi[keep], pj[keep]
+        rows = _angle_window(d_map, d_obs, tol)
+        i, j = pi[rows], pj[rows]
+        keep = (m_len[i] >= 0.5 * observed.lengths[a]) & (m_len[j] >= 0.5 * observed.lengths[b])
+        i, j = i[keep], j[keep]
         if i.size == 0:
             continue
         th = wrap_angle(linemap.alpha[i] - observed.alpha[a]
