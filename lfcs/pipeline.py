@@ -262,6 +262,7 @@ class Pipeline:
         from lfcs.localization.recovery import Recovery, RecoveryParams
 
         params = self.recovery_params
+        self._gate_override = None
         if global_start and (params is None or not params.enabled):
             params = (params or RecoveryParams()).model_copy(update={"enabled": True})
         self.recovery = None if params is None or not params.enabled else Recovery(
