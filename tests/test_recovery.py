@@ -171,28 +171,52 @@ def test_intel_kidnapped_robot_recovers_within_50_scans(intel):
 @pytest.mark.parametrize("lie", ["missed turn", "reversed"])
 def test_intel_odometry_lying_for_a_stretch_recovers_after_it(intel, lie):
     events, linemap, pose0, reference, _ = intel
-    k0, k1 = 200, 230
-    change = ((lambda inc: np.array([inc[0], inc[1], 0.0])) if lie == "missed turn" else
-              (lambda inc: np.array([-inc[0], -inc[1], inc[2]])))
+    if lie == "missed turn":        # the 30 scans where the robot turns most: odometry sees none
+        th = np.unwrap([r.theta for r in reference])
+        k0 = 100 + int(np.argmax(np.abs(th[130:350] - th[100:320])))
+        change = lambda inc: np.array([inc[0], inc[1], 0.0])             # noqa: E731
+    else:                           # driving read as reversing
+        k0 = 200
+        change = lambda inc: np.array([-inc[0], -inc[1], inc[2]])        # noqa: E731
+    k1 = k0 + 30
     t0, t1 = events[scan_index(events, k0)].t, events[scan_index(events, k1)].t
-    recs = list(pipeline(linemap).run(distort_odometry(events, t0, t1, change),
-                                      initial_pose=pose0))
+    pipe = pipeline(linemap)
+    recs = list(pipe.run(distort_odometry(events, t0, t1, change), initial_pose=pose0))
     d, a = against(recs, reference)
+    assert a[k0:k1 + 50].max() > math.radians(5) or d[k0:k1 + 50].max() > 0.5   # it did lie
+    assert "lost" in [kind for kind, _ in pipe.recovery.events]
     assert d[k1 + 50:].max() < 0.1 and a[k1 + 50:].max() < math.radians(2)
 
 
-@pytest.mark.realdata
-def test_intel_map_missing_a_wall_recovers_after_it(intel):
-    events, linemap, pose0, reference, _ = intel
-    # the longest walls the undisturbed run saw around scans 250..300 are gone from the map
-    from lfcs.geometry import signed_distance
+def walls_seen(events, reference, lo, hi, linemap):
+    """Map lines the undisturbed run matched on scans ``lo .. hi - 1``."""
+    extractor = REGS.extractors.create("split-and-merge")
+    matcher = REGS.matchers.create("mahalanobis-nn")
+    prepared = matcher.prepare(linemap)
+    scans = [e.scan for e in events if isinstance(e, ScanEvent)]
+    seen = set()
+    for k in range(lo, hi):
+        r = reference[k]
+        seen |= set(matcher.match(prepared, extractor.extract(scans[k]), (r.x, r.y, r.theta),
+                                  r.cov)[1].tolist())
+    return seen
 
-    pos = np.array([[r.x, r.y] for r in reference[250:300]])
-    near = np.abs(signed_distance(pos[:, None, :], linemap.rho, linemap.alpha)).min(axis=0) < 4.0
-    long = linemap.lengths >= np.sort(linemap.lengths[near])[-3]
-    recs = list(pipeline(linemap.select(~(near & long))).run(events, initial_pose=pose0))
+
+@pytest.mark.realdata
+def test_intel_map_missing_walls_for_a_stretch_recovers_after_it(intel):
+    events, linemap, pose0, reference, _ = intel
+    # the walls seen on scans 250..299 and not after 360 are gone from the map
+    gone = sorted(walls_seen(events, reference, 250, 300, linemap)
+                  - walls_seen(events, reference, 360, N_SCANS, linemap))
+    keep = np.ones(len(linemap), bool)
+    keep[gone] = False
+    recs = list(pipeline(linemap.select(keep)).run(events, initial_pose=pose0))
     d, a = against(recs, reference)
-    assert d[350:].max() < 0.1 and a[350:].max() < math.radians(2)
+    assert len(gone) >= 5
+    assert np.mean([r.n_matched for r in recs[250:300]]) < np.mean(
+        [r.n_matched for r in reference[250:300]]) - 0.5        # the map is wrong there...
+    assert d[250:360].max() > 0.1                               # ...and it shows
+    assert d[360:].max() < 0.05 and a[360:].max() < math.radians(2)
 
 
 @pytest.mark.realdata
