@@ -18,8 +18,9 @@ __all__ = ["localize"]
 
 
 def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None = None, *,
-             registries=None, initial_pose=None, initial_cov=None, stats: RunStats | None = None,
-             config_source=None, log_name=None) -> Iterator[Estimate]:
+             registries=None, initial_pose=None, initial_cov=None, global_start: bool = False,
+             stats: RunStats | None = None, config_source=None,
+             log_name=None) -> Iterator[Estimate]:
     """Localize along ``events`` against ``linemap``: a generator of estimates.
 
     Parameters
@@ -39,6 +40,9 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
         odometry pose).
     initial_cov : array_like, shape (3, 3), optional
         Default: ``[ekf] initial_covariance``.
+    global_start : bool
+        No known start pose: re-localize globally from the map first
+        (``[recovery]``, :mod:`lfcs.localization.recovery`).
     stats : RunStats, optional
         Updated in place while the generator runs (counters of the run).
     config_source, log_name : str, optional
@@ -56,4 +60,4 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
     pipeline = Pipeline.from_config(linemap, config or PipelineConfig(), registries,
                                     source=config_source, log_name=log_name)
     yield from pipeline.run(events, initial_pose=initial_pose, initial_cov=initial_cov,
-                            stats=stats)
+                            stats=stats, global_start=global_start)

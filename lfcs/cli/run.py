@@ -34,17 +34,19 @@ def _parse_pose(text):
 @height_option
 @click.option("--initial-pose", default=None, metavar="X,Y,THETA",
               help="Start pose in the map (metres, radians); default: the log's first odometry pose.")
+@click.option("--global", "global_start", is_flag=True,
+              help="No initial pose: re-localize globally from the map first ([recovery]).")
 @click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="Trajectory CSV (t,x,y,theta, covariance, per-scan statistics).")
 @click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
               help="Also draw the trajectory and covariance ellipses over the map.")
 @quiet_option
 @click.pass_obj
-def command(state, map_path, log_path, config_path, height, initial_pose, out_path, png_path,
-            quiet):
+def command(state, map_path, log_path, config_path, height, initial_pose, global_start, out_path,
+            png_path, quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
     from lfcs.components import Component
-    from lfcs.errors import InputError
+    from lfcs.errors import ConfigError, InputError
     from lfcs.facade import localize
     from lfcs.io.figures.runs import write_trajectory_png
     from lfcs.io.mapjson import read_map
@@ -53,6 +55,8 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
     from lfcs.localization.pipeline import RunStats, guarded_events
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
+    if global_start and pose0 is not None:
+        raise ConfigError(None, "--global and --initial-pose exclude each other")
     from lfcs.io.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[map_path, log_path, config_path],
@@ -70,7 +74,8 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
                             Component(reader_name, "log reader", plugin, reader))
     stats, track = RunStats(), []
     estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
-                         stats=stats, config_source=config_path, log_name=str(log_path))
+                         global_start=global_start, stats=stats, config_source=config_path,
+                         log_name=str(log_path))
     with guard.staged() as tmp, trajectory_writer(tmp[out_path]) as write, \
             progress_bar("localizing", None, quiet=quiet) as advance:
         for rec in estimates:
@@ -82,6 +87,11 @@ def command(state, map_path, log_path, config_path, height, initial_pose, out_pa
             write_trajectory_png(tmp[png_path], linemap, track)
     if not quiet:
         _summary(stats, out_path, png_path)
+        kinds = [k for k, _ in stats.recovery_events]
+        if kinds:
+            click.echo(f"recovery: lost {kinds.count('lost')} time(s) (widening or global "
+                       f"search), recovered {kinds.count('recovered')}, re-localized "
+                       f"{kinds.count('relocalized')}")
     return 0
 
 

@@ -3,7 +3,9 @@
 :mod:`.motion` and :mod:`.odometry_model` (odometry models; :mod:`.motionfit`
 fits one to a log with known poses), :mod:`.ekf` (Joseph-form updates on the
 linear (rho, alpha) model, Eqs. 6-8) -> :mod:`.matching` (data association)
--> :mod:`.monitor` (lost-track test) -> :mod:`.pipeline` (the per-scan loop,
+and :mod:`.jcbb` (joint compatibility)
+-> :mod:`.monitor` (lost-track test) -> :mod:`.recovery` (widening, then global
+re-localization, :mod:`.relocalize`) -> :mod:`.pipeline` (the per-scan loop, :mod:`.records`,
 :mod:`.timing` for the laser-odometry offset) configured by :mod:`.config`;
 beside it: :mod:`.mapbuild` and :mod:`.logmap` (line maps from logs with known
 poses), :mod:`.evaluation` (the Freiburg relation metric, ATE, RPE),

@@ -20,6 +20,7 @@ from lfcs.components import Component
 from lfcs.errors import InputError
 from lfcs.io.jsonfile import load_structured, validate_model
 from lfcs.localization.monitor import MonitorParams
+from lfcs.localization.recovery import RecoveryParams
 from lfcs.models import StrictModel
 
 __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "PipelineConfig",
@@ -47,7 +48,8 @@ class ExtractorConfig(ComponentConfig):
 class MatcherConfig(ComponentConfig):
     """The data-association matcher."""
 
-    name: str = Field("mahalanobis-nn", description="registered matcher name")
+    name: str = Field("jcbb", description="registered matcher name (mahalanobis-nn: "
+                      "per-line nearest neighbour)")
 
 
 class GateConfig(ComponentConfig):
@@ -127,6 +129,7 @@ class PipelineConfig(_Strict):
     ekf: EkfConfig = Field(default_factory=EkfConfig)
     sensor: SensorConfig = Field(default_factory=SensorConfig)
     monitor: MonitorParams = Field(default_factory=MonitorParams)
+    recovery: RecoveryParams = Field(default_factory=RecoveryParams)
 
 
 def load_config(path) -> PipelineConfig:

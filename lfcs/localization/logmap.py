@@ -15,9 +15,9 @@ from typing import NamedTuple
 import numpy as np
 
 from lfcs.geometry import angle_diff
-from lfcs.scans.scan import ScanEvent
 from lfcs.localization.mapbuild import MapBuildParams, build_line_map
 from lfcs.localization.se2 import compose, invert
+from lfcs.scans.scan import ScanEvent
 
 __all__ = ["Localized", "extract_scans", "keyframes", "odometry_to_map", "localize",
            "refine_map"]

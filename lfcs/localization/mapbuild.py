@@ -45,10 +45,18 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from lfcs.localization.ekf import sensor_pose
-from lfcs.geometry import (angle_diff, lines_from_frame, lines_to_frame, normals_from_alpha,
-                           project_on_line, signed_distance, transform_points, wrap_angle)
+from lfcs.geometry import (
+    angle_diff,
+    lines_from_frame,
+    lines_to_frame,
+    normals_from_alpha,
+    project_on_line,
+    signed_distance,
+    transform_points,
+    wrap_angle,
+)
 from lfcs.linemap import LineMap
+from lfcs.localization.ekf import sensor_pose
 
 __all__ = ["MapBuildParams", "FaceAccumulator", "place_lines", "build_line_map"]
 

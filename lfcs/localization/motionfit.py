@@ -26,8 +26,13 @@ import numpy as np
 
 from lfcs.gating import chi2_quantile
 from lfcs.geometry import angle_diff
-from lfcs.localization.odometry_model import (NOISE_COEFFICIENTS, OdometryParams, increment,
-                                              noise_basis, step_jacobians)
+from lfcs.localization.odometry_model import (
+    NOISE_COEFFICIENTS,
+    OdometryParams,
+    increment,
+    noise_basis,
+    step_jacobians,
+)
 
 __all__ = ["PosePairs", "pose_pairs", "consecutive_nees", "nees_band", "fit_odometry",
            "MotionFit"]

@@ -36,81 +36,24 @@ naming the component.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Iterable, Iterator, NamedTuple
+from typing import Iterable, Iterator
 
 import numpy as np
 
 from lfcs.components import Component, ScanContext, takes_context
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
-from lfcs.geometry import angle_diff
 from lfcs.linemap import LineMap
-from lfcs.noise import PolarNoise
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
+from lfcs.localization.records import Estimate, OdometryTrack, RunStats
+from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
 __all__ = ["Estimate", "RunStats", "Pipeline", "guarded_events"]
 
 #: Initial pose covariance when none is given: 0.5 m, 0.5 m, 0.26 rad standard deviations.
 DEFAULT_INITIAL_COV = (0.25, 0.25, 0.07)
-
-
-class Estimate(NamedTuple):
-    """The filter's state after one scan.
-
-    Attributes
-    ----------
-    t : float
-        Scan time, seconds.
-    x, y, theta : float
-        Robot pose in the map, metres and radians.
-    cov : ndarray, shape (3, 3)
-        Pose covariance.
-    n_extracted : int
-        Lines extracted from the scan.
-    n_matched : int
-        Lines associated with a map line by the matcher.
-    nis : float
-        Normalized innovation squared of the matched lines (``2 n_matched`` dof).
-    lost : bool
-        The lost-track monitor's flag.
-    n_used : int
-        Matched lines the gate accepted (those that corrected the pose).
-    """
-
-    t: float
-    x: float
-    y: float
-    theta: float
-    cov: np.ndarray
-    n_extracted: int
-    n_matched: int
-    nis: float
-    lost: bool
-    n_used: int = 0
-
-
-@dataclass
-class RunStats:
-    """Counters of a run (what was read, skipped and matched)."""
-
-    scans: int = 0
-    odometry: int = 0
-    skipped_backwards: int = 0
-    skipped_no_pose: int = 0
-    nan_beams: int = 0
-    extracted: int = 0
-    matched: int = 0
-    gate_rejected: int = 0
-    lost_scans: int = 0
-
-    @property
-    def mean_matched(self) -> float:
-        """Mean matched lines per processed scan."""
-        done = self.scans - self.skipped_no_pose
-        return self.matched / done if done > 0 else 0.0
 
 
 def guarded_events(events: Iterable, reader: Component) -> Iterator:
@@ -158,12 +101,14 @@ class Pipeline:
         :class:`~lfcs.components.ScanContext` (default: the paper's).
     source : str, optional
         The log's name for error messages.
+    recovery : lfcs.localization.recovery.RecoveryParams, optional
+        What to do when the monitor says lost (default: nothing).
     """
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
                  on_time_backwards: str = "skip", initial_cov=None, noise=None,
-                 time_offset: float | None = None, source=None):
+                 time_offset: float | None = None, source=None, recovery=None):
         self.filters = list(components.filters)
         self.extractor = components.extractor
         self.matcher = components.matcher
@@ -192,6 +137,9 @@ class Pipeline:
         self.stats = RunStats()
         self.time_offset = time_offset  # seconds; set: odometry interpolated at scan time + it
         self._uses_dt = bool(getattr(self.motion.obj, "uses_dt", False))
+        self.recovery_params = recovery
+        self.recovery = None        # the Recovery of the current run, if any
+        self._gate_override = None
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
@@ -204,11 +152,12 @@ class Pipeline:
                    monitor=config.monitor, on_time_backwards=config.log.on_time_backwards,
                    initial_cov=config.ekf.covariance(),
                    noise=PolarNoise(sigma_range=s.sigma_range, sigma_bearing=s.sigma_bearing),
-                   time_offset=config.log.time_offset, source=log_name)
+                   time_offset=config.log.time_offset, source=log_name,
+                   recovery=config.recovery)
 
     # ----------------------------------------------------------------- running
     def run(self, events: Iterable, initial_pose=None, initial_cov=None,
-            stats: RunStats | None = None) -> Iterator[Estimate]:
+            stats: RunStats | None = None, global_start: bool = False) -> Iterator[Estimate]:
         """Localize along ``events``; yields one record per processed scan.
 
         Parameters
@@ -220,17 +169,21 @@ class Pipeline:
             Default: the pipeline's ``initial_cov`` (``[ekf] initial_covariance``).
         stats : RunStats, optional
             Counters to update in place (default: a new one); also :attr:`stats`.
+        global_start : bool
+            No known start pose: re-localize globally from the map first
+            (needs ``recovery``; see :mod:`lfcs.localization.recovery`).
         """
         st = self.stats = RunStats() if stats is None else stats
         monitor = LostTrackMonitor(self.monitor_params)
         pose = None if initial_pose is None else np.array(initial_pose, float).reshape(3)
         P = self.initial_cov.copy() if initial_cov is None else np.array(initial_cov, float)
-        odo = _OdometryTrack()
+        odo = OdometryTrack()
         last_t = -math.inf
         if self.time_offset is not None:
             from lfcs.localization.timing import odometry_at_scans
 
             events = odometry_at_scans(events, self.time_offset)
+        recovery = self._start_recovery(global_start)
         for ev in events:
             t = float(ev.t)
             if not self._in_order(t, last_t):
@@ -259,6 +212,8 @@ class Pipeline:
             # (v, omega) for de-skewing, from the last two odometry messages
             velocity = odo.velocity() if self.filters else None
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
+            if recovery is not None:
+                pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -270,6 +225,38 @@ class Pipeline:
                                           f"t={last_t:.6f} s")
         self.stats.skipped_backwards += 1
         return False
+
+    # ---------------------------------------------------------------- recovery
+    def _start_recovery(self, global_start):
+        from lfcs.localization.recovery import Recovery, RecoveryParams
+
+        params = self.recovery_params
+        self._gate_override = None
+        if global_start and (params is None or not params.enabled):
+            params = (params or RecoveryParams()).model_copy(update={"enabled": True})
+        self.recovery = None if params is None or not params.enabled else Recovery(
+            params, self.linemap, self.offset)
+        if self.recovery is not None:
+            self.stats.recovery_events = self.recovery.events
+        if global_start:
+            self.recovery.start_global()
+        return self.recovery
+
+    def _recover(self, recovery, pose, P, record, odom, monitor):
+        """Let :class:`~lfcs.localization.recovery.Recovery` act on the scan's verdict."""
+        if recovery.mode == "tracking" and not record.lost:
+            return pose, P, record                   # the common case: nothing to do
+        scan, observed = self._seen
+        pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,
+                                                   record.n_used, observed, scan, odom)
+        self._gate_override = recovery.gate_threshold
+        if reset:
+            monitor.reset()
+        if lost != record.lost:
+            self.stats.lost_scans += int(lost) - int(record.lost)
+        record = record._replace(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2]),
+                                 cov=P, lost=lost)
+        return pose, P, record
 
     def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
         extra = {"dt": dt} if self._uses_dt else {}  # e.g. the odometry model's floor per second
@@ -313,6 +300,7 @@ class Pipeline:
             raise PluginError(self.extractor.plugin,
                               f"extractor {self.extractor.name!r} returned "
                               f"{type(observed).__name__}, not ObservedLines")
+        self._seen = (scan, observed)
         n_ext = len(observed)
         n_match = n_used = 0
         nis = 0.0
@@ -335,6 +323,8 @@ class Pipeline:
             return pose, P, 0, 0, 0.0
         gate = self.gate.obj
         threshold = getattr(gate, "threshold", None)
+        if threshold is not None and self._gate_override is not None:   # recovering
+            threshold = max(threshold, self._gate_override)
         sequential = self.update_mode == "sequential"
         if threshold is not None and sequential:
             # a chi-square gate: the compiled kernel compares distances directly; the most
@@ -363,32 +353,3 @@ class Pipeline:
         return up.x, up.P, len(oi), n_used, up.nis
 
 
-@dataclass
-class _OdometryTrack:
-    """The odometry a run has seen: the latest message, the one before, and the pose
-    (and scan time) the estimate was last propagated to."""
-
-    last: tuple | None = None
-    last_t: float | None = None
-    prev: tuple | None = None       # (t, pose) of the message before the latest
-    ref: tuple | None = None
-    ref_t: float | None = None
-
-    def observe(self, t: float, pose) -> None:
-        if self.last is not None and t > self.last_t:
-            self.prev = (self.last_t, self.last)
-        self.last, self.last_t = pose, t
-
-    def velocity(self):
-        """``(v, omega)`` between the last two messages, or ``None``."""
-        return None if self.prev is None else _velocity(self.prev, self.last_t, self.last)
-
-
-def _velocity(prev, t, pose):
-    """``(v, omega)`` (m/s, rad/s) between the previous odometry message and this one."""
-    t0, p0 = prev
-    dt = t - t0
-    c, s = math.cos(p0[2]), math.sin(p0[2])
-    v = ((pose[0] - p0[0]) * c + (pose[1] - p0[1]) * s) / dt      # signed: reversing < 0
-    dth = angle_diff(pose[2], p0[2])
-    return (v, dth / dt)

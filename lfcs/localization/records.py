@@ -1,0 +1,104 @@
+"""What a localization run produces and keeps: one :class:`Estimate` per scan, the
+:class:`RunStats` counters, and the odometry bookkeeping of the per-scan loop."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from lfcs.geometry import angle_diff
+
+__all__ = ["Estimate", "RunStats"]
+
+
+
+class Estimate(NamedTuple):
+    """The filter's state after one scan.
+
+    Attributes
+    ----------
+    t : float
+        Scan time, seconds.
+    x, y, theta : float
+        Robot pose in the map, metres and radians.
+    cov : ndarray, shape (3, 3)
+        Pose covariance.
+    n_extracted : int
+        Lines extracted from the scan.
+    n_matched : int
+        Lines associated with a map line by the matcher.
+    nis : float
+        Normalized innovation squared of the matched lines (``2 n_matched`` dof).
+    lost : bool
+        The lost-track monitor's flag.
+    n_used : int
+        Matched lines the gate accepted (those that corrected the pose).
+    """
+
+    t: float
+    x: float
+    y: float
+    theta: float
+    cov: np.ndarray
+    n_extracted: int
+    n_matched: int
+    nis: float
+    lost: bool
+    n_used: int = 0
+
+
+@dataclass
+class RunStats:
+    """Counters of a run (what was read, skipped and matched)."""
+
+    scans: int = 0
+    odometry: int = 0
+    skipped_backwards: int = 0
+    skipped_no_pose: int = 0
+    nan_beams: int = 0
+    extracted: int = 0
+    matched: int = 0
+    gate_rejected: int = 0
+    lost_scans: int = 0
+    #: ``(kind, detail)`` of every recovery transition ("lost", "recovered", "relocalized")
+    recovery_events: list = field(default_factory=list)
+
+    @property
+    def mean_matched(self) -> float:
+        """Mean matched lines per processed scan."""
+        done = self.scans - self.skipped_no_pose
+        return self.matched / done if done > 0 else 0.0
+
+
+@dataclass
+class OdometryTrack:
+    """The odometry a run has seen: the latest message, the one before, and the pose
+    (and scan time) the estimate was last propagated to."""
+
+    last: tuple | None = None
+    last_t: float | None = None
+    prev: tuple | None = None       # (t, pose) of the message before the latest
+    ref: tuple | None = None
+    ref_t: float | None = None
+
+    def observe(self, t: float, pose) -> None:
+        if self.last is not None and t > self.last_t:
+            self.prev = (self.last_t, self.last)
+        self.last, self.last_t = pose, t
+
+    def velocity(self):
+        """``(v, omega)`` between the last two messages, or ``None``."""
+        return None if self.prev is None else velocity_between(self.prev, self.last_t, self.last)
+
+
+def velocity_between(prev, t, pose):
+    """``(v, omega)`` (m/s, rad/s) between the previous odometry message and this one."""
+    t0, p0 = prev
+    dt = t - t0
+    c, s = math.cos(p0[2]), math.sin(p0[2])
+    v = ((pose[0] - p0[0]) * c + (pose[1] - p0[1]) * s) / dt      # signed: reversing < 0
+    dth = angle_diff(pose[2], p0[2])
+    return (v, dth / dt)
