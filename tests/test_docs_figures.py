@@ -568,7 +568,7 @@ def test_pipeline_defaults_of_localization_md():
     from lfcs.localization.config import PipelineConfig
 
     c = PipelineConfig().model_dump()
-    assert c["matcher"]["name"] == "mahalanobis-nn" and c["motion"]["name"] == "odometry"
+    assert c["matcher"]["name"] == "jcbb" and c["motion"]["name"] == "odometry"
     assert c["extractor"]["name"] == "split-and-merge" and c["gate"]["name"] == "chi2"
     assert [f["name"] for f in c["filters"]] == ["range-gate"]
     assert c["ekf"]["update"] == "sequential"

@@ -73,7 +73,8 @@ def test_sensor_offset_is_honoured(registries, events):
 
 
 def test_monitor_is_honoured(registries, events):
-    strict = run(registries, events, monitor={"probability": 1e-9, "consecutive": 1})
+    strict = run(registries, events, monitor={"probability": 1e-9, "consecutive": 1},
+                 recovery={"enabled": False})
     assert all(r.lost for r in strict[5:])
     assert not any(r.lost for r in run(registries, events)[5:])
 

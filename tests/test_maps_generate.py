@@ -72,7 +72,7 @@ def test_localizing_the_sample_walk_beats_odometry(tmp_path):
                f"(max {round(err.max() * 1000)} mm) against {odom_err.mean():.1f} m for odometry")
     assert figures in " ".join(readme.split()), figures
     assert (round(err.mean() * 1000), round(err.max() * 1000), round(odom_err.mean(), 1)) \
-        == (7, 27, 1.9)
+        == (7, 25, 1.9)
     matched = est["n_matched"].mean()
     assert round(matched) == 5 and "about 5 lines matched per scan" in " ".join(readme.split())
     assert f"mean matched lines: {matched:.2f} per scan" in r.out, r

@@ -101,7 +101,7 @@ def test_simulated_kidnap_recovers_by_global_search():
     k = scans[40]
     jump = np.array([3.0 * math.cos(0.5), 3.0 * math.sin(0.5), math.radians(40)])
     kidnapped = kidnap(events, events[k].t, jump)
-    pipe = pipeline(ROOM, filters=[], motion={"params": MOTION})
+    pipe = pipeline(ROOM, filters=[], motion={"name": "diff-drive", "params": MOTION})
     recs = list(pipe.run(kidnapped, initial_pose=truth[0]))
     d, a = errors(recs, truth)
     assert d[41] > 1.0                                      # the jump did throw it off
@@ -115,7 +115,7 @@ def test_simulated_global_start_finds_the_pose():
     shift = np.array([3.0, -1.0, math.pi / 2])
     events = [with_odometry(e, compose(shift, odometry_poses(e))) if odometry_poses(e) is not None else e
               for e in events]
-    pipe = pipeline(ROOM, filters=[], motion={"params": MOTION})
+    pipe = pipeline(ROOM, filters=[], motion={"name": "diff-drive", "params": MOTION})
     recs = list(pipe.run(events, global_start=True))
     d, a = errors(recs, truth)
     assert recs[0].lost and d[0] > 0.5                       # starts at the odometry pose
