@@ -17,6 +17,9 @@
    best is accepted when its mean score reaches ``min_score`` and beats the
    next distinct hypothesis by ``margin`` -- the filter restarts there with
    ``relocalized_sigma_*`` -- otherwise new hypotheses are drawn.  The
+   tracked pose is scored on the same scans: while it reaches ``min_score``
+   a hypothesis must beat it by ``track_margin`` (a corridor that repeats
+   further on must not make the robot jump), else the track is kept.  The
    filter keeps running meanwhile (its pose is reported, flagged lost); if
    the monitor accepts ``recovered_scans`` scans in a row first, the search
    is dropped.
@@ -63,6 +66,9 @@ class RecoveryParams(BaseModel):
     min_score: float = Field(0.6, gt=0, le=1, description="mean fraction of scan points on "
                              "map faces a confirmed hypothesis needs")
     margin: float = Field(0.05, ge=0, description="its lead over the next distinct hypothesis")
+    track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
+                                "when the track still explains the scans (min_score reached): "
+                                "a repetitive building must not make the robot jump")
     relocalized_sigma_xy: float = Field(0.1, gt=0, description="position std after "
                                         "re-localization, metres")
     relocalized_sigma_theta_deg: float = Field(3.0, gt=0, description="heading std, degrees")
@@ -104,6 +110,7 @@ class Recovery:
     def _reset(self, mode):
         self.mode, self.step, self.count, self.good = mode, 0, 0, 0
         self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
+        self.filter_total = 0.0         # the filter's own pose, scored like the hypotheses
         self.last_odom = None
         self.gate_threshold = (None if mode == "tracking"
                                else chi2_quantile(self.params.gate_probability, 2))
@@ -193,10 +200,13 @@ class Recovery:
             scorer = self.scorer
             sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
-            self.total, self.seen = np.zeros(len(self.hyps)), 0
+            self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
             return pose, P, True, False
         sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
         self.total = self.total + self.scorer.score(points, sensors)
+        if self.trust_filter:  # the track competes too: a jump must explain the scans better
+            own = np.array([sensor_pose(pose, self.offset)[0]])
+            self.filter_total += float(self.scorer.score(points, own)[0])
         self.seen += 1
         if self.seen < p.confirm_scans:
             return pose, P, True, False
@@ -204,6 +214,13 @@ class Recovery:
         order = np.argsort(-mean, kind="stable")
         best = order[0]
         second = mean[order[1]] if len(order) > 1 else 0.0
+        own = self.filter_total / self.seen
+        if self.trust_filter and own >= p.min_score:
+            if mean[best] - own < p.track_margin:
+                self.events.append(("recovered", "the track explains the scans as well as any "
+                                                 "hypothesis"))
+                self._reset("tracking")
+                return pose, P, False, True
         if mean[best] >= p.min_score and mean[best] - second >= p.margin:
             new_pose = self.hyps[best].copy()
             st = math.radians(p.relocalized_sigma_theta_deg)
