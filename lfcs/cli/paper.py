@@ -97,3 +97,12 @@ def correcting_power(json_out, samples, fractions, formulation, measure, sigma_r
         for name, table in tables.items():
             _echo_table(name, table)
     return 0
+
+
+def _add_experiments() -> None:
+    from lfcs.cli.paper_experiments import command as experiments
+
+    command.add_command(experiments)
+
+
+_add_experiments()

@@ -1,0 +1,134 @@
+"""The paper's §6 experiments on generated worlds: one task per (room, mode, seed).
+
+Every task is a pure function of its arguments (its ``seed`` makes its random
+streams), so the results do not depend on the executor that runs them.  The
+EKF is reached through the ``localize`` callable the caller passes
+(``localize(linemap, events, initial_pose=..., initial_cov=...)`` -> estimates,
+e.g. :func:`lfcs.localize`), which keeps this module free of the plugin layer.
+
+* :func:`table4_task` -- a moving robot with drifting odometry in a Fig. 7 room,
+  laser at 2.0 m (LFCS, map = the walls) or 0.5 m (not LFCS, map = walls + the
+  inner contour): mean |error| in x, y, theta and features per scan;
+* :func:`fig8_task` -- a still robot in the 40 x 40 m room starting with a pose
+  error: the error over time;
+* :func:`table1_task` -- scans at 0.1, 0.9 and 2.0 m from the same pose and time
+  in a cluttered room with people or a corridor with people: the unevenness
+  ratios ``Upsilon = U_i / U_j``.
+
+Metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfcs.scans.unevenness import laser_scan_profile, polyline_chord
+from lfcs.simulation.people import Crowd
+from lfcs.simulation.robot import LaserSpec, OdometrySpec, laser_scan, route_poses, simulate_run
+from lfcs.simulation.rooms import paper_corridor, paper_room
+from lfcs.simulation.world import make_world
+
+__all__ = ["LFCS_HEIGHT", "LOW_HEIGHT", "VIEW_HEIGHTS", "streams", "table4_task", "fig8_task",
+           "table1_task", "pose_errors"]
+
+#: Laser heights of the two cases ("LFCS" and "not LFCS"), metres.
+LFCS_HEIGHT, LOW_HEIGHT = 2.0, 0.5
+#: The bottom, mid and top views of §6.1, metres.
+VIEW_HEIGHTS = (0.1, 0.9, 2.0)
+
+
+def streams(seed: int, count: int):
+    """``count`` independent generators of task ``seed``."""
+    return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(count)]
+
+
+def pose_errors(estimates, truth) -> np.ndarray:
+    """Absolute errors ``|dx|, |dy|, |dtheta|`` (m, m, rad) of estimates at the truth's
+    times, shape (S, 3); ``truth`` maps time to ``(x, y, theta)``."""
+    from lfcs.geometry import angle_diff
+
+    rows = []
+    for e in estimates:
+        x, y, th = truth[e.t]
+        rows.append((abs(e.x - x), abs(e.y - y), abs(float(angle_diff(e.theta, th)))))
+    return np.array(rows).reshape(-1, 3)
+
+
+def _run(linemap, height, poses, rng, localize, *, seconds_odom=OdometrySpec(), **kw):
+    world = make_world(linemap)
+    laser = LaserSpec(height=height)
+    events, truth = [], {}
+    for event, row in simulate_run(world, None, poses, laser=laser, odometry=seconds_odom,
+                                   rng=rng):
+        events.append(event)
+        if row is not None:
+            truth[row[0]] = row[1:]
+    est = list(localize(linemap.at_height(height), events, **kw))
+    feats = np.array([(e.n_extracted, e.n_matched) for e in est]).reshape(-1, 2)
+    return pose_errors(est, truth), feats, sum(bool(e.lost) for e in est)
+
+
+def table4_task(size: float, lfcs: bool, seed: int, seconds: float, localize) -> dict:
+    """One Table 4 run: mean |error| x, y (m), theta (rad), features per scan, lost scans.
+
+    The room (its inner contour) and the route depend on ``seed`` only, so the
+    LFCS and not-LFCS runs of a seed share them.
+    """
+    room_rng, route_rng, sim_rng = streams(seed, 3)
+    linemap = paper_room(size, room_rng)
+    world = make_world(linemap)
+    poses = route_poses(world, "random", seconds, 1.0 / OdometrySpec().rate, route_rng,
+                        margin=1.5)
+    err, feats, lost = _run(linemap, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng, localize)
+    return {"size": size, "lfcs": lfcs, "seed": seed, "x": float(err[:, 0].mean()),
+            "y": float(err[:, 1].mean()), "theta": float(err[:, 2].mean()),
+            "extracted": float(feats[:, 0].mean()), "matched": float(feats[:, 1].mean()),
+            "lost": lost, "scans": int(err.shape[0])}
+
+
+def fig8_task(lfcs: bool, seed: int, seconds: float, localize, *, size: float = 40.0,
+              offset=(0.3, -0.3, 0.05)) -> dict:
+    """A still robot whose filter starts ``offset`` (m, m, rad) off: error over time."""
+    room_rng, route_rng, sim_rng = streams(seed, 3)
+    linemap = paper_room(size, room_rng)
+    world = make_world(linemap)
+    poses = route_poses(world, "still", seconds, 1.0 / OdometrySpec().rate, route_rng, margin=3.0)
+    start = poses[0] + np.asarray(offset)
+    cov = np.diag([offset[0] ** 2, offset[1] ** 2, offset[2] ** 2]) * 4.0
+    err, feats, lost = _run(linemap, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng,
+                            localize, initial_pose=start, initial_cov=cov)
+    return {"lfcs": lfcs, "seed": seed, "errors": err.tolist(),
+            "matched": float(feats[:, 1].mean()), "lost": lost}
+
+
+def _view_u(scans) -> np.ndarray:
+    out = []
+    for scan in scans:
+        points, valid = laser_scan_profile(scan)
+        P, C, _ = polyline_chord(points, valid)
+        out.append(P / C if C > 1e-3 else np.nan)
+    return np.array(out)
+
+
+def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: float = 5.0,
+                clutter_per_100m2: float = 8.0) -> dict:
+    """Upsilon ratios of ``scans`` scan triples (0.1, 0.9, 2.0 m) at one pose over time
+    (4 Hz) in a ``"room"`` (Fig. 7 room of 10 m with unmapped clutter and people) or a
+    ``"corridor"`` (30 x 2.5 m, people only)."""
+    world_rng, crowd_rng, robot_rng = streams(seed, 3)
+    if kind == "room":
+        world = make_world(paper_room(10.0, world_rng), clutter=clutter_per_100m2, rng=world_rng)
+    else:
+        world = make_world(paper_corridor())
+    crowd = Crowd(world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
+    pose = np.r_[world.sample_free(robot_rng, 1, margin=0.5)[0],
+                 robot_rng.uniform(-np.pi, np.pi)]
+    views = [[] for _ in VIEW_HEIGHTS]
+    for k in range(scans):
+        for _ in range(5):
+            crowd.step(0.05)
+        for v, h in zip(views, VIEW_HEIGHTS):
+            v.append(laser_scan(world, crowd, pose, LaserSpec(height=h), robot_rng, k * 0.25))
+    bottom, mid, top = (_view_u(v) for v in views)
+    return {"kind": kind, "seed": seed, "top_bottom": (top / bottom).tolist(),
+            "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
