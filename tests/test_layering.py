@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "lfcs"
 
 CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models"}
-CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels"}
+CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels", "simulation"}
 FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs",
                      "lfcs.facade", "pluggy", "click", "rich")
 FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs", "pluggy")

@@ -1,0 +1,36 @@
+"""lfcs paper experiments: the paper's shapes on a short sweep, JSON keys, executor independence."""
+
+import json
+
+import numpy as np
+
+from lfcs.facade import localize
+from lfcs.paper.experiments import table1_task, table4_task
+
+
+def test_table4_lfcs_sees_few_long_lines_and_localizes():
+    a = table4_task(20, True, 3, 15.0, localize)
+    b = table4_task(20, False, 3, 15.0, localize)
+    assert 2.0 <= a["matched"] <= 3.5                 # the paper: 2-3 in the LFCS
+    assert b["matched"] > 3 * a["matched"]            # many more below it
+    assert a["lost"] == 0 and a["x"] < 0.05 and a["y"] < 0.05
+
+
+def test_table1_room_top_view_is_smoother():
+    r = table1_task("room", 1, 8)
+    assert np.nanmean(r["top_bottom"]) < 1.0 and np.nanmean(r["top_mid"]) < 1.0
+
+
+def test_cli_json_and_jobs_do_not_change_results(cli, tmp_path):
+    args = ["paper", "experiments", "--runs", "1", "--seconds", "4", "--fig8-seconds", "2",
+            "--table1-scans", "2", "-q"]
+    one = cli(*args, "--json", tmp_path / "a.json", "--png", tmp_path / "figs")
+    two = cli(*args, "--jobs", "2", "--json", tmp_path / "b.json")
+    assert one.code == 0 and two.code == 0, (one, two)
+    a, b = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
+    assert a == b
+    assert a["table4"]["sizes_m"] == [10, 20, 40, 80]
+    assert set(a["table4"]) >= {"lfcs", "not_lfcs", "paper"}
+    assert set(a["table1"]["rooms"]) >= {"top_bottom", "top_mid", "mid_bottom"}
+    assert set(a["features_per_scan"]) >= {"lfcs", "not_lfcs"}
+    assert (tmp_path / "figs" / "fig8.png").stat().st_size > 1000

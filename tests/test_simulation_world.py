@@ -1,0 +1,50 @@
+"""The simulated world: people's cross-sections by height, clutter below the LFCS, walking."""
+
+import numpy as np
+
+from lfcs.localization.simulate import room_map
+from lfcs.simulation.people import Crowd, cross_section
+from lfcs.simulation.rooms import paper_room
+from lfcs.simulation.world import make_world
+
+
+def test_cross_section_by_height():
+    pos, th, s, ph = np.array([[1.0, 2.0]]), np.array([0.0]), np.array([1.8]), np.array([0.0])
+    c, r = cross_section(0.1, pos, th, s, ph)           # two legs 0.1 m either side
+    assert r.tolist() == [0.06, 0.06]
+    assert np.allclose(sorted(c[:, 1]), [1.9, 2.1])
+    c, r = cross_section(1.0, pos, th, s, ph)           # torso
+    assert r.tolist() == [0.18] and np.allclose(c, pos)
+    c, r = cross_section(1.7, pos, th, s, ph)           # head
+    assert r.tolist() == [0.09]
+    c, r = cross_section(2.0, pos, th, s, ph)           # above the head: invisible
+    assert r.size == 0
+
+
+def test_clutter_stands_below_the_cross_section_and_is_unmapped():
+    rng = np.random.default_rng(4)
+    world = make_world(room_map(12, 10, pillars=()), clutter=10, rng=rng)
+    n_boxes = len(world.clutter_top) // 4
+    assert n_boxes == round(10 * world.free_area / 100)
+    assert world.clutter_top.max() <= 1.2
+    assert len(world.at_height(2.0)[0]) == 4                      # walls only up there
+    assert len(world.at_height(0.3)[0]) == 4 + 4 * n_boxes
+
+
+def test_people_walk_in_free_space_and_never_through_walls():
+    rng = np.random.default_rng(2)
+    world = make_world(room_map(10, 8, pillars=()))
+    crowd = Crowd(world, 12, rng)
+    start = crowd.positions.copy()
+    for _ in range(200):
+        crowd.step(0.05)
+        assert (world.distance_to_obstacles(crowd.positions) > 0.2).all()
+        assert ((crowd.positions > 0) & (crowd.positions < (10, 8))).all()
+    moved = np.linalg.norm(crowd.positions - start, axis=1)
+    assert np.median(moved) > 1.0                                   # ~10 s of walking
+
+
+def test_paper_room_lfcs_map_is_the_walls_and_low_map_has_the_contour():
+    m = paper_room(20.0, np.random.default_rng(0))
+    assert len(m.at_height(2.0)) == 4
+    assert len(m.at_height(0.5)) > 20
