@@ -205,10 +205,11 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     lines = extract_scans([ev.scan for ev in raw_scans], [f.obj for f in comps.filters],
                           comps.extractor.obj)
     s = config.sensor
-    # a map is built from one continuous trajectory: widening may help the filter through a
-    # hard stretch, but a global jump (a repeating corridor) would smear walls across the map
+    # a map is built from the tracking filter's one continuous trajectory (lost scans are
+    # skipped): a widened gate admits wrong lines and a global jump (a repeating corridor)
+    # smears walls across the map, so recovery stays off while mapping
     mapping = config.model_copy(update={"recovery": config.recovery.model_copy(
-        update={"relocalize": False})})
+        update={"enabled": False})})
 
     def make(m):
         return Pipeline.from_config(m, mapping, state.registries, source=config_path,
