@@ -14,6 +14,7 @@ limit                  environment variable        default     what it bounds
 ``audit_cells``        ``LFCS_MAX_AUDIT_CELLS``    2,000,000   grid cells of one audit height
 ``grid_cells``         ``LFCS_MAX_GRID_CELLS``     100,000,000 pixels of an ``export-grid``
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
+``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
 =====================  ==========================  ==========  ===============================
 """
 
@@ -36,6 +37,7 @@ LIMITS = {
     "audit_cells": ("LFCS_MAX_AUDIT_CELLS", 2_000_000, "audit grid cells", "cells"),
     "grid_cells": ("LFCS_MAX_GRID_CELLS", 100_000_000, "occupancy-grid pixels", "pixels"),
     "map_extent": ("LFCS_MAX_MAP_EXTENT", 100_000, "map extent", "m"),
+    "area_vertices": ("LFCS_MAX_AREA_VERTICES", 1_000_000, "area polygon vertices", "vertices"),
 }
 
 

@@ -13,7 +13,7 @@ from lfcs.linemap import LineMap
 def test_room_with_pillar_cells_inside_room_outside_pillar():
     m = faces(rect(0, 0, 6, 4), rect(2, 1, 3, 2, inward=False))
     free = free_space(m, clearance=0.1)
-    assert free.source == "enclosed"
+    assert free.source == "envelope"
     cells = grid_cells(free.geometry, 0.25)
     x, y = cells.T
     assert ((x > 0) & (x < 6) & (y > 0) & (y < 4)).all()
@@ -31,7 +31,7 @@ def test_thick_outer_wall_body_is_not_free():
     inner = rect(0, 0, 5, 5)                              # inner face
     free = free_space(faces(outer, inner))
     cells = grid_cells(free.geometry, 0.1)
-    assert free.source == "enclosed"
+    assert free.source == "envelope"
     assert ((cells > 0) & (cells < 5)).all()
 
 
@@ -42,10 +42,13 @@ def test_a_door_gap_narrower_than_door_gap_is_closed():
     normals = np.array([[0, 1], [0, 1], [-1, 0], [0, -1], [1, 0]], float)
     m = LineMap.from_faces(starts, ends, normals)
     closed = free_space(m, door_gap=1.2)
-    assert closed.source == "enclosed"
+    assert closed.source == "envelope"
     assert grid_cells(closed.geometry, 0.25)[:, 1].min() > 0
+    # not closed at 0.5 m, but the room is bounded on most sides: still its inside only
     opened = free_space(m, door_gap=0.5)
-    assert opened.source == "convex-hull"
+    assert opened.source == "envelope"
+    cells = grid_cells(opened.geometry, 0.25)
+    assert ((cells > 0) & (cells < 4)).all() and len(cells) == len(grid_cells(closed.geometry, 0.25))
 
 
 def test_partition_drawn_as_one_line_leaves_both_sides_free_and_seeds_select():
@@ -60,11 +63,19 @@ def test_partition_drawn_as_one_line_leaves_both_sides_free_and_seeds_select():
     assert len(cells) and (cells[:, 0] < 3).all()
 
 
-def test_user_polygon_and_convex_hull_fallback():
+def test_user_polygon_and_the_inside_corner_of_an_l():
     wall = LineMap.from_faces([[0.0, 0.0], [10.0, 0.0]], [[10.0, 0.0], [10.0, 5.0]],
                               [[0.0, 1.0], [-1.0, 0.0]])
-    hull = free_space(wall)
-    assert hull.source == "convex-hull"
+    corner = free_space(wall)
+    assert corner.source == "envelope"
+    # the walls span more than 180 deg exactly from the points below the hull's diagonal
+    # (0, 0)-(10, 5): the envelope's 0.5 m squares there, minus the 0.25 m clearance
+    cells = grid_cells(corner.geometry, 0.25)
+    assert (cells[:, 1] < cells[:, 0] / 2 + 0.5).all()  # a square reaches 0.5 m past it
+    assert (cells[:, 1] < cells[:, 0] / 2).mean() > 0.9
+    assert {(5.125, 0.375), (9.625, 4.375), (1.125, 0.375)} <= set(map(tuple, cells))
+    straight = free_space(wall.select(np.array([True, False])))
+    assert straight.source == "convex-hull" and grid_cells(straight.geometry, 0.5).size == 0
     region = free_space(wall, polygon=[(1, 1), (3, 1), (3, 3), (1, 3)])
     assert region.source == "polygon"
     cells = grid_cells(region.geometry, 0.5)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfcs.audit.coverage import coverage, coverage_warning
 from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
 from lfcs.audit.observability import CLASSES, AuditOptions, HeadingResults
 from lfcs.audit.parallel import audit_cells
@@ -61,15 +62,33 @@ class AuditResult:
         """Class code of each cell (:data:`CLASSES`), shape (C,)."""
         return self.per_cell["klass"]
 
+    @property
+    def envelope_cells(self):
+        """Cells of the whole envelope's free space (same grid), shape (E, 2), or None."""
+        if self.free is None or self.free.whole is None:
+            return None
+        return grid_cells(self.free.whole, self.resolution)
+
     def report(self, *, map_info: dict | None = None, worst: int = 10) -> dict:
-        """The JSON-ready report (see :func:`lfcs.audit.report.audit_report`)."""
+        """The JSON-ready report (see :func:`lfcs.audit.report.audit_report`).
+
+        With a free space, the summary states ``audited_area_m2``,
+        ``envelope_area_m2`` and ``coverage`` (:func:`lfcs.audit.coverage.coverage`)
+        and ``warnings`` lists the coverage warning, if any.
+        """
         meta = {"map": {"lines_at_height": len(self.linemap), **(map_info or {})},
                 "sensor": self.sensor.model_dump(mode="json"),
                 "options": self.options.model_dump(mode="json"),
                 "resolution": self.resolution,
                 "free_space": self.free.source if self.free is not None else "cells"}
-        return audit_report(self.cells, self.results, meta=meta, worst=worst,
-                            per_cell=self.per_cell)
+        report = audit_report(self.cells, self.results, meta=meta, worst=worst,
+                              per_cell=self.per_cell)
+        envelope_cells = self.envelope_cells
+        if envelope_cells is not None:
+            report["summary"].update(coverage(self.cells, envelope_cells, self.resolution))
+        warning = coverage_warning(report["summary"])
+        report["warnings"] = [warning] if warning else []
+        return report
 
 
 def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),

@@ -11,16 +11,16 @@ the free space of one plane.  Free space is found from the map with shapely:
    behind the middle of each one-sided face votes "solid" for the polygon it
    falls in, a point just in front votes "free".  Faces of walls drawn as one
    line (``two_sided``) only vote "free": both their sides are free.
-2. **Enclosure** ("inside the outer walls", from the faces at every height
-   so that it is one region for all heights): the lines dilated by
-   ``door_gap / 2`` (which closes door and window gaps up to ``door_gap``),
-   with their holes filled, eroded back by as much.  When nothing is enclosed
-   (an open pavilion) the convex hull of the map is used, and
-   :attr:`FreeSpace.source` says so.
-3. ``free = enclosed - solids - lines.buffer(clearance)``.
+2. **Envelope** (:mod:`lfcs.audit.envelope`, from the faces at every height
+   so that it is one region for all heights): the inside of the outer walls
+   (closed at ``door_gap``) united with the squares bounded by faces on more
+   than half of the bearings (an open plan's podium).  When nothing is
+   bounded the convex hull of the map is used, and :attr:`FreeSpace.source`
+   says so.
+3. ``free = envelope - solids - lines.buffer(clearance)``.
 
-Instead of the enclosure the caller may give a polygon; seed points keep the
-connected parts of the free space that contain one.  Cells are the centres of a square grid
+Instead of the envelope the caller may give a polygon (solids and clearance
+still removed); seed points keep the connected parts of the free space that contain one.  Cells are the centres of a square grid
 of pitch ``resolution`` aligned on multiples of it (so translating the map
 by whole cells translates the cells).
 """
@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from lfcs.audit.envelope import envelope
 from lfcs.limits import LimitError, limit
 from lfcs.linemap import LineMap
 
@@ -49,14 +50,19 @@ class FreeSpace:
     geometry : shapely.Geometry
         (Multi)polygon, metres.
     source : str
-        ``"enclosed"``, ``"seeds"``, ``"polygon"`` or ``"convex-hull"``.
+        ``"envelope"``, ``"seeds"``, ``"polygon"`` or ``"convex-hull"``
+        (nothing bounded: the hull of the faces).
     solids : shapely.Geometry
         The union of solid polygons removed from it.
+    whole : shapely.Geometry
+        The free space of the whole envelope (equal to ``geometry`` unless
+        seeds or a polygon chose part of it): what coverage is measured against.
     """
 
     geometry: object
     source: str
     solids: object
+    whole: object = None
 
 
 def _lines(linemap: LineMap):
@@ -104,18 +110,6 @@ def solid_polygons(linemap: LineMap):
     return polygons[_votes(polygons, linemap) < 0]
 
 
-def _enclosed(linemap: LineMap, door_gap: float):
-    """The inside of the outer walls: the filled closing of the lines (or None)."""
-    r = door_gap / 2.0
-    walls = _dilated(linemap, r)
-    parts = [p for p in shapely.get_parts(walls) if p.geom_type == "Polygon"]  # a 0 m door
-    if not parts:                                                              # gap: lines
-        return None
-    filled = shapely.union_all([shapely.Polygon(part.exterior) for part in parts])
-    inside = shapely.buffer(filled, -r, join_style="mitre")
-    return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
-
-
 def _containing(region, seeds):
     """The connected parts of ``region`` that contain a seed point."""
     pts = shapely.points(np.asarray(seeds, float).reshape(-1, 2))
@@ -136,11 +130,11 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1
     door_gap : float
         Widest opening in the outer walls still closed for the enclosure, metres.
     polygon : shapely.Geometry or array_like, shape (K, 2), optional
-        The region to audit instead of the enclosure.
+        The region to audit instead of the envelope (minus solids and clearance).
     seeds : array_like, shape (S, 2), optional
         Points in the spaces to audit.
     outline : LineMap, optional
-        The faces that bound the building for the enclosure (default
+        The faces that bound the building for the envelope (default
         ``linemap``); pass the map at every height so that the audited
         region is the same at every scanning height.
 
@@ -150,20 +144,26 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1
     """
     solids = shapely.union_all(solid_polygons(linemap))
     outline = linemap if outline is None else outline
+    region = envelope(outline, door_gap=door_gap) if len(outline) else shapely.Polygon()
+    source = "envelope"
+    if shapely.is_empty(region) and len(outline):
+        region = shapely.convex_hull(shapely.union_all(_lines(outline)))
+        source = "convex-hull"
+    whole = _minus_faces(region, linemap, solids, clearance)
     if polygon is not None:
-        region, source = _as_polygon(polygon), "polygon"
-    else:
-        region = _enclosed(outline, door_gap) if len(outline) else None
-        source = "enclosed"
-        if region is None:
-            region = shapely.convex_hull(shapely.union_all(_lines(outline)))
-            source = "convex-hull"
-    if len(linemap):
-        region = shapely.difference(region, solids)
-        region = shapely.difference(region, _dilated(linemap, clearance))
-    if seeds is not None and polygon is None:
-        region, source = _containing(region, seeds), "seeds"
-    return FreeSpace(region, source, solids)
+        return FreeSpace(_minus_faces(_as_polygon(polygon), linemap, solids, clearance),
+                         "polygon", solids, whole)
+    if seeds is not None:
+        return FreeSpace(_containing(whole, seeds), "seeds", solids, whole)
+    return FreeSpace(whole, source, solids, whole)
+
+
+def _minus_faces(region, linemap: LineMap, solids, clearance: float):
+    """``region`` minus the solids and the faces' ``clearance`` buffer."""
+    if not len(linemap):
+        return region
+    region = shapely.difference(region, solids)
+    return shapely.difference(region, _dilated(linemap, clearance))
 
 
 def _as_polygon(polygon):

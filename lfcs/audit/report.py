@@ -190,7 +190,7 @@ def compare_heights(summaries: dict, *, tolerance: float = 0.01) -> dict:
     return {"best_height": best_h, "reason": reason,
             "heights": [{"height": h, **{k: s[k] for k in (
                 "cells", "observable_fraction", "degenerate_fraction", "blind_fraction",
-                "median_min_eigenvalue", "lines_at_height") if k in s}} for h, s in ranked]}
+                "median_min_eigenvalue", "lines_at_height", "coverage") if k in s}} for h, s in ranked]}
 
 
 def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10,

@@ -70,14 +70,14 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
 
 
 def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
-                path):
+                path, area=None):
     from lfcs.audit import audit, free_space, grid_cells
 
     plane = linemap.at_height(sensor.height)
     if not len(plane):
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
     free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
-                      clearance=clearance)
+                      clearance=clearance, polygon=area)
     try:
         cells = grid_cells(free.geometry, resolution)
     except InputError as exc:  # the cell limit: name the map
@@ -122,6 +122,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--seed", "seeds", multiple=True, metavar="X,Y",
               help="Free-space point (metres) selecting the spaces to audit; repeatable.")
+@click.option("--area", "area_path", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, metavar="FILE.geojson",
+              help="Audit exactly this (multi)polygon, map coordinates (minus solids).")
 @click.option("--door-gap", type=FiniteFloat(0, 100, unit="m"), default=1.2, show_default=True,
               metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
 @click.option("--clearance", type=FiniteFloat(0, 100, unit="m"), default=0.25, show_default=True,
@@ -133,7 +136,8 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
-            map_covariance, layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
+            map_covariance, layer_config, seeds, area_path, door_gap, clearance, reader, jobs,
+            quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5).
 
     MAP is a native line map or a floor plan (converted on the fly).  The
@@ -147,8 +151,9 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from lfcs.registry import format_validation_error
 
     heights = _heights(compare_heights) or [2.0 if height is None else height]
-    guard = _guard(map_path, layer_config, json_path, png_path, geojson_path, heights)
+    guard = _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, area_path)
     seed_points = [parse_seed(s) for s in seeds]
+    area = _read_area(area_path)
     try:
         sensors = [SensorModel(height=h, max_range=max_range, fov_deg=fov,
                                resolution_deg=beam_step,
@@ -159,7 +164,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
                              seeds=seed_points, quiet=quiet)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
-                                  clearance, jobs, quiet, map_path) for s in sensors}
+                                  clearance, jobs, quiet, map_path, area) for s in sensors}
     with guard.staged() as tmp:
         return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
                       quiet, len(linemap), tmp)
@@ -170,11 +175,21 @@ def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
     return png_path if best else png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
 
 
-def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights):
+def _read_area(area_path):
+    if area_path is None:
+        return None
+    from lfcs.io.area import read_area
+
+    if not area_path.exists():
+        raise InputError(area_path, "no such file")
+    return read_area(area_path)
+
+
+def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, area_path=None):
     """Every output (each height's heatmap name included) checked against the inputs."""
     from lfcs.io.outputs import OutputGuard
 
-    guard = OutputGuard(inputs=[map_path, layer_config],
+    guard = OutputGuard(inputs=[map_path, layer_config, area_path],
                         outputs={"--json": json_path, "--geojson": geojson_path,
                                  "--png": png_path})
     if png_path is not None and len(heights) > 1:
@@ -206,12 +221,16 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
             s = reports[h]["summary"]
             write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
                           r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
+                          unaudited=_unaudited(r),
                           title=f"{map_path.name} at {h:g} m: {100 * s['observable_fraction']:.1f}%"
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
-                                f"{100 * s['blind_fraction']:.1f}% blind")
+                                f"{100 * s['blind_fraction']:.1f}% blind; "
+                                f"{100 * s['coverage']:.0f}% of the free space audited")
         if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
             tmp.pop(_heatmap_path(png_path, best, False), None)
     summary = report["summary"]
+    for warning in report.get("warnings", []):  # even with -q: the report covers part only
+        click.echo(f"lfcs audit: warning: {warning}", err=True)
     if not quiet:
         _print_summary(reports, comparison if len(runs) > 1 else None, json_path)
     if require is not None and summary["observable_fraction"] < require:
@@ -221,6 +240,16 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     return 0
 
 
+def _unaudited(result):
+    """The envelope's free cells left out of the audit (hatched in the heatmap)."""
+    from lfcs.audit.coverage import unaudited_cells
+
+    envelope_cells = result.envelope_cells
+    if envelope_cells is None:
+        return None
+    return unaudited_cells(result.cells, envelope_cells, result.resolution)
+
+
 def _print_summary(reports, comparison, json_path):
     console = stderr_console()
     for h, rep in reports.items():
@@ -228,7 +257,9 @@ def _print_summary(reports, comparison, json_path):
         console.print(f"lfcs audit: height {h:g} m: {s['cells']} cells, observable "
                       f"{100 * s['observable_fraction']:.1f}%, degenerate "
                       f"{100 * s['degenerate_fraction']:.1f}%, blind "
-                      f"{100 * s['blind_fraction']:.1f}%", markup=False, soft_wrap=True)
+                      f"{100 * s['blind_fraction']:.1f}%; {s['audited_area_m2']:g} of "
+                      f"{s['envelope_area_m2']:g} m² of free space audited "
+                      f"({100 * s['coverage']:.1f}%)", markup=False, soft_wrap=True)
     if comparison is not None:
         console.print(f"lfcs audit: best {comparison['reason']}", markup=False, soft_wrap=True)
     console.print(f"lfcs audit: wrote {json_path}", markup=False)

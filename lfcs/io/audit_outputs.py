@@ -40,6 +40,11 @@ class SummaryModel(_Strict):
     mean_lines: Num = Field(None, description="mean lines extracted per scan")
     height: float = Field(description="scanning-plane height, metres")
     lines_at_height: int = Field(0, ge=0, description="map faces in the scanning plane")
+    audited_area_m2: Num = Field(None, ge=0, description="area of the audited cells, m²")
+    envelope_area_m2: Num = Field(None, ge=0,
+                                  description="area of the whole envelope's free cells, m²")
+    coverage: Num = Field(None, ge=0, le=1,
+                          description="fraction of the envelope's free cells audited")
 
 
 class WorstCellModel(_Strict):
@@ -83,6 +88,7 @@ class HeightRowModel(_Strict):
     blind_fraction: float
     median_min_eigenvalue: Num
     lines_at_height: int = 0
+    coverage: Num = None
 
 
 class ComparisonModel(_Strict):
@@ -107,6 +113,7 @@ class AuditReportModel(_Strict):
     summary: SummaryModel
     worst_cells: list[WorstCellModel]
     comparison: Optional[ComparisonModel] = None
+    warnings: list[str] = Field(default_factory=list, description="e.g. coverage below 0.8")
     per_cell: PerCellModel
 
 

@@ -53,8 +53,30 @@ def _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass, resolutio
     return extent
 
 
+def _hatch(ax, cells, resolution):
+    """Hatch the union of the cells' squares: free space not audited."""
+    import shapely
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    h = resolution / 2.0
+    boxes = shapely.box(cells[:, 0] - h, cells[:, 1] - h, cells[:, 0] + h, cells[:, 1] + h)
+    zone = shapely.union_all(boxes, grid_size=resolution / 1000.0)
+    label = "free space not audited"
+    for poly in shapely.get_parts(zone):
+        rings = [poly.exterior, *poly.interiors]
+        verts = np.concatenate([np.asarray(r.coords) for r in rings])
+        codes = np.concatenate([[Path.MOVETO] + [Path.LINETO] * (len(r.coords) - 2)
+                                + [Path.CLOSEPOLY] for r in rings])
+        ax.add_patch(PathPatch(Path(verts, codes), facecolor="none", edgecolor="0.45",
+                               hatch="////", linewidth=0.5, label=label))
+        label = None
+    ax.legend(loc="upper right", fontsize=7)
+
+
 def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution: float,
-                  linemap=None, *, title: str = "", floor: float = 1.0) -> None:
+                  linemap=None, *, title: str = "", floor: float = 1.0,
+                  unaudited=None) -> None:
     """Heatmap PNG of log10 of the smallest information eigenvalue, map on top.
 
     Parameters
@@ -72,6 +94,8 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
     title : str
     floor : float
         Eigenvalues below it are shown at it (log scale).
+    unaudited : ndarray, shape (U, 2), optional
+        Free cells of the envelope that were not audited: hatched.
     """
     from matplotlib.collections import LineCollection
 
@@ -82,6 +106,8 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
         if len(cells):
             extent = _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
                                  resolution, floor, LineCollection)
+        if unaudited is not None and len(unaudited):
+            _hatch(ax, unaudited, resolution)
         if linemap is not None and len(linemap):
             draw_map(ax, linemap, normals=False)
             if extent is not None:

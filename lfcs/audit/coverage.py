@@ -1,0 +1,77 @@
+"""How much of the building an audit covered: audited area, envelope area, coverage.
+
+An audit that silently covers part of a building misleads whoever signs off
+a deployment, so the report states it.  Both areas are counted on the same
+grid of cells (pitch ``resolution``, :func:`lfcs.audit.freespace.grid_cells`):
+``envelope_area_m2`` is the free space of the whole envelope
+(:attr:`lfcs.audit.freespace.FreeSpace.whole`), ``audited_area_m2`` the cells
+audited, and ``coverage`` the fraction of the envelope's cells audited (cells
+of a user's area outside the envelope count in the audited area, not in the
+coverage).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["COVERAGE_WARNING", "coverage", "coverage_warning", "unaudited_cells"]
+
+COVERAGE_WARNING = 0.8  # below this fraction the report warns
+
+
+def _keys(cells, resolution: float) -> np.ndarray:
+    ij = np.round(np.asarray(cells, float).reshape(-1, 2) / resolution - 0.5).astype(np.int64)
+    return ij[:, 0] * (1 << 32) + ij[:, 1]
+
+
+def unaudited_cells(cells, envelope_cells, resolution: float) -> np.ndarray:
+    """The envelope's cells that were not audited.
+
+    Parameters
+    ----------
+    cells, envelope_cells : array_like, shape (C, 2) and (E, 2)
+        Cell centres on the same grid, metres.
+    resolution : float
+        Metres.
+
+    Returns
+    -------
+    ndarray, shape (U, 2)
+    """
+    envelope_cells = np.asarray(envelope_cells, float).reshape(-1, 2)
+    missed = ~np.isin(_keys(envelope_cells, resolution), _keys(cells, resolution))
+    return envelope_cells[missed]
+
+
+def coverage(cells, envelope_cells, resolution: float) -> dict:
+    """The coverage numbers of the report's summary.
+
+    Parameters
+    ----------
+    cells, envelope_cells : array_like, shape (C, 2) and (E, 2)
+        Audited cells and the envelope's free cells (same grid), metres.
+    resolution : float
+        Metres.
+
+    Returns
+    -------
+    dict
+        ``audited_area_m2``, ``envelope_area_m2`` (square metres) and
+        ``coverage`` (in ``[0, 1]``; 1.0 for an empty envelope).
+    """
+    n_env = len(np.asarray(envelope_cells).reshape(-1, 2))
+    n_cells = len(np.asarray(cells).reshape(-1, 2))
+    missed = len(unaudited_cells(cells, envelope_cells, resolution))
+    cell_area = resolution**2
+    return {"audited_area_m2": float(f"{n_cells * cell_area:.6g}"),
+            "envelope_area_m2": float(f"{n_env * cell_area:.6g}"),
+            "coverage": (n_env - missed) / n_env if n_env else 1.0}
+
+
+def coverage_warning(summary: dict) -> str | None:
+    """The warning line when the coverage is below :data:`COVERAGE_WARNING`, else None."""
+    c = summary.get("coverage")
+    if c is None or c >= COVERAGE_WARNING:
+        return None
+    return (f"only {100 * c:.1f} % of the building's free space is audited "
+            f"({summary['audited_area_m2']:g} of {summary['envelope_area_m2']:g} m²)")

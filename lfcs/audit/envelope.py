@@ -1,0 +1,160 @@
+"""The building's envelope: where the floor is, for closed and open plans alike.
+
+A plan whose outer walls close is enclosed by them; an open plan (a pavilion,
+an open-plan office, a hall) is not, and its free-standing walls bound the
+floor only on most sides.  The envelope is the union of
+
+1. the **enclosed** regions: the lines dilated by ``door_gap / 2`` (closing
+   door and window gaps up to ``door_gap``), holes filled, eroded back;
+2. the **bounded** region: the squares of pitch ``step`` (inside the convex
+   hull of the faces) from whose centre faces lie (within ``reach``, by
+   default anywhere) on *more than* a fraction ``bound`` of all bearings.
+   Seen from outside a convex building the faces span less than half of the
+   bearings, so ``bound = 0.5`` ("walls on most sides") leaves the outside
+   out while a podium between free-standing walls is kept; a notch of a
+   non-convex building is kept where the walls around it span more than
+   half of the bearings (an inner court, the inside corner of an L).
+
+Every face counts, whatever its height, side or transparency: glass and a
+low parapet bound the floor as much as a wall does.  Pure geometry (numpy,
+shapely); :mod:`lfcs.audit.freespace` removes solids and a clearance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from lfcs.audit.visibility import Pieces, _angular_intervals
+from lfcs.linemap import LineMap
+
+__all__ = ["bounded_fraction", "enclosed_region", "envelope"]
+
+_BLOCK = 256  # cells per vectorised block
+
+
+def _pieces(linemap: LineMap) -> Pieces:
+    """Every face, both sides counting (no noding: only the angles matter)."""
+    n = len(linemap)
+    return Pieces(linemap.start, linemap.end, np.arange(n), linemap.rho, linemap.alpha,
+                  np.zeros(n, bool))
+
+
+def _union_length(lo, hi, usable) -> np.ndarray:
+    """Measure of the union of angular intervals per row, radians (0 to 2 pi)."""
+    hi = np.where(usable, hi, lo)
+    wrap_hi = np.where(hi > np.pi, hi - 2 * np.pi, -np.pi)  # the part past +pi, moved to -pi
+    lo = np.concatenate([lo, np.full_like(lo, -np.pi)], axis=1)
+    hi = np.concatenate([np.minimum(hi, np.pi), wrap_hi], axis=1)
+    order = np.argsort(lo, axis=1)
+    lo, hi = np.take_along_axis(lo, order, 1), np.take_along_axis(hi, order, 1)
+    reach = np.maximum.accumulate(hi, axis=1)
+    prev = np.concatenate([np.full((lo.shape[0], 1), -np.inf), reach[:, :-1]], axis=1)
+    return np.maximum(hi - np.maximum(lo, prev), 0.0).sum(axis=1)
+
+
+def bounded_fraction(linemap: LineMap, points, reach: float) -> np.ndarray:
+    """Fraction of bearings at which a face lies within ``reach`` of each point.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        Faces (every height).
+    points : array_like, shape (C, 2)
+        Metres.
+    reach : float
+        Metres.
+
+    Returns
+    -------
+    ndarray, shape (C,)
+        In ``[0, 1]``: 1 inside a closed room, below 0.5 outside a convex
+        building.
+    """
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.zeros(len(points))
+    if not len(linemap) or not len(points):
+        return out
+    pieces = _pieces(linemap)
+    for i in range(0, len(points), _BLOCK):
+        block = points[i:i + _BLOCK]
+        lo, hi, usable, _, _ = _angular_intervals(block, pieces, reach, True)
+        out[i:i + _BLOCK] = _union_length(lo, hi, usable) / (2 * np.pi)
+    return np.clip(out, 0.0, 1.0)
+
+
+def enclosed_region(linemap: LineMap, door_gap: float):
+    """The inside of the outer walls: the filled closing of the lines (or None).
+
+    Parameters
+    ----------
+    linemap : LineMap
+    door_gap : float
+        Widest gap closed, metres.
+
+    Returns
+    -------
+    shapely.Geometry or None
+    """
+    if not len(linemap):
+        return None
+    r = door_gap / 2.0
+    lines = shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
+    walls = (shapely.union_all(shapely.buffer(lines, r, quad_segs=4)) if r > 0
+             else shapely.union_all(lines))
+    parts = [p for p in shapely.get_parts(walls) if p.geom_type == "Polygon"]
+    if not parts:  # a 0 m door gap: bare lines enclose nothing
+        return None
+    filled = shapely.union_all([shapely.Polygon(part.exterior) for part in parts])
+    inside = shapely.buffer(filled, -r, join_style="mitre")
+    return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
+
+
+def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
+    """Union of the ``step`` squares of the convex hull bounded on ``bound`` of bearings."""
+    from lfcs.audit.freespace import grid_cells
+
+    lines = shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
+    hull = shapely.convex_hull(shapely.union_all(lines))
+    if shapely.area(hull) <= 0:
+        return shapely.Polygon()
+    centres = grid_cells(hull, step)
+    if reach is None:  # anywhere: the hull's diagonal
+        x0, y0, x1, y1 = shapely.bounds(hull)
+        reach = 2.0 * float(np.hypot(x1 - x0, y1 - y0)) + step
+    keep = centres[bounded_fraction(linemap, centres, reach) > bound]
+    h = step / 2.0
+    boxes = shapely.box(keep[:, 0] - h, keep[:, 1] - h, keep[:, 0] + h, keep[:, 1] + h)
+    return shapely.union_all(boxes, grid_size=step / 1000.0)
+
+
+def envelope(linemap: LineMap, *, door_gap: float = 1.2, step: float = 0.5,
+             reach: float | None = None, bound: float = 0.5):
+    """The building's envelope (see the module notes).
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The faces of every height.
+    door_gap : float
+        Widest gap closed for the enclosed regions, metres.
+    step : float
+        Pitch of the squares tested for the bounded region, metres.
+    reach : float, optional
+        How far a face may be and still bound a square, metres (default:
+        anywhere).
+    bound : float
+        Fraction of bearings to exceed, in ``[0, 1)``.
+
+    Returns
+    -------
+    shapely.Geometry
+        (Multi)polygon, metres; empty for an empty map.
+    """
+    if not len(linemap):
+        return shapely.Polygon()
+    parts = [_bounded_region(linemap, step, reach, bound)]
+    enclosed = enclosed_region(linemap, door_gap)
+    if enclosed is not None:
+        parts.append(enclosed)
+    return shapely.union_all(parts)
