@@ -224,7 +224,7 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
                           unaudited=_unaudited(r),
                           title=f"{map_path.name} at {h:g} m: {100 * s['observable_fraction']:.1f}%"
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
-                                f"{100 * s['blind_fraction']:.1f}% blind; "
+                                f"{100 * s['blind_fraction']:.1f}% blind\n"
                                 f"{100 * s['coverage']:.0f}% of the free space audited")
         if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
             tmp.pop(_heatmap_path(png_path, best, False), None)
