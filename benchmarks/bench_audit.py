@@ -3,13 +3,15 @@
 * a synthetic 1,000-line office floor (11 x 11 rooms of 5 m, single-line walls
   with doors, 8 pillars), 40,000 cells, 360 degree sensor, 0.5 degree beams,
   10 m range -- target: <= 10 s on one core (``taskset -c 0``), i.e.
-  >= 4,000 cells/s;
+  >= 4,000 cells/s; then the same with a 270 degree sensor at 8 headings
+  (the headings share each cell's visibility and beams), same target;
 * the largest real plans (``barcelona-pavilion.dxf``: most lines,
   ``ceco-house.dxf``: largest floor), via the DXF reader and the conversion
   with the layer configs of ``docs/audit-layers/``, at 0.25 m cells, at
   0.3 m and 2.0 m.
 
-Run: ``taskset -c 0 python benchmarks/bench_audit.py [--jobs N] [--fov DEG]``.
+Run: ``taskset -c 0 python benchmarks/bench_audit.py [--jobs N] [--fov DEG ...]``
+(default ``--fov 360 270``).
 Times are CPU seconds of this process (``--jobs 1``) and wall seconds.
 """
 
@@ -81,12 +83,13 @@ def synthetic(jobs: int, fov: float):
     side = 11 * 5.0
     g = (np.arange(200) + 0.5) * side / 200
     cells = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
-    sensor = SensorModel(height=1.0, max_range=10.0, fov_deg=fov)
+    sensor = SensorModel(height=1.0, max_range=10.0, fov_deg=fov,
+                         headings=None if fov >= 360 else 8)
     res, wall, cpu = timed(lambda: audit_cells(m, cells, sensor, jobs=jobs))
     klass = np.bincount(res.klass.min(axis=1), minlength=3) / len(cells)
     t = cpu if jobs == 1 else wall
     print(f"synthetic: {len(m)} lines, {len(cells)} cells, fov {fov:g} deg, "
-          f"{sensor.beams_per_turn} beams/turn, jobs {jobs}: {wall:.2f} s wall, {cpu:.2f} s cpu "
+          f"{sensor.n_headings} heading(s), {sensor.beams_per_turn} beams/turn, jobs {jobs}: {wall:.2f} s wall, {cpu:.2f} s cpu "
           f"-> {len(cells) / t:,.0f} cells/s (target >= 4,000 cells/s on one core); "
           f"observable {klass[2]:.3f}")
 
@@ -119,11 +122,12 @@ def real_plan(name: str, jobs: int, fov: float):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=1)
-    parser.add_argument("--fov", type=float, default=360.0)
+    parser.add_argument("--fov", type=float, nargs="+", default=[360.0, 270.0])
     args = parser.parse_args()
-    synthetic(args.jobs, args.fov)
+    for fov in args.fov:
+        synthetic(args.jobs, fov)
     for name in ("barcelona-pavilion", "ceco-house"):   # most lines / largest area
-        real_plan(name, args.jobs, args.fov)
+        real_plan(name, args.jobs, args.fov[0])
 
 
 if __name__ == "__main__":

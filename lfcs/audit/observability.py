@@ -171,6 +171,7 @@ def _prefix_window_sums(portions: VisiblePortions, sensor: SensorModel, k0, k1, 
     a difference of the pieces' prefix sums.
     """
     count = k1 - k0
+    count = np.where(np.isin(np.arange(len(portions)), owner), count, 0)  # beams of used ones
     offset = np.cumsum(count) - count
     total = int(count.sum())
     every = np.arange(len(portions))
@@ -334,23 +335,39 @@ def _with_map_covariance(obs: Observations, cells, map_covariance):
     return np.linalg.inv(R)
 
 
+_UPPER = np.triu_indices(3)  # the 6 distinct entries of a symmetric 3x3
+
+
 def _accumulate(obs: Observations, n_groups: int, n_headings: int, W=None):
-    """Information and H-row Gram matrices summed per (cell, heading)."""
+    """Information and H-row Gram matrices summed per (cell, heading).
+
+    Only the 6 distinct entries of each symmetric matrix are formed, and all
+    12 are summed per group by one sort and one ``np.add.reduceat`` (with
+    many headings there are many more rows than with one).
+    """
     group = obs.cell * n_headings + obs.heading
     H, _ = lines_to_frame_jacobians(obs.alpha, (0.0, 0.0, 0.0))
     if W is None:
-        W = np.empty(obs.A.shape + (2, 2))
-        W[:, 0, 0], W[:, 1, 1] = obs.A, obs.C
-        W[:, 0, 1] = W[:, 1, 0] = -obs.B
-    h0, h1 = H[:, 0, :], H[:, 1, :]
-    outer = lambda u, v: (u[:, :, None] * v[:, None, :]).reshape(-1, 9)  # noqa: E731
-    cross = outer(h0, h1) + outer(h1, h0)
-    info_rows = (W[:, 0, 0, None] * outer(h0, h0) + W[:, 0, 1, None] * cross
-                 + W[:, 1, 1, None] * outer(h1, h1))                      # H^T W H
-    gram_rows = outer(h0, h0) + outer(h1, h1)
-    info = np.stack([np.bincount(group, info_rows[:, j], n_groups) for j in range(9)], -1)
-    gram = np.stack([np.bincount(group, gram_rows[:, j], n_groups) for j in range(9)], -1)
-    return info.reshape(-1, 3, 3), gram.reshape(-1, 3, 3), group
+        w00, w01, w11 = obs.A, -obs.B, obs.C
+    else:
+        w00, w01, w11 = W[:, 0, 0], W[:, 0, 1], W[:, 1, 1]
+    i, j = _UPPER
+    h0i, h0j, h1i, h1j = H[:, 0, i], H[:, 0, j], H[:, 1, i], H[:, 1, j]
+    rows = np.empty((group.size, 12))
+    rows[:, :6] = (w00[:, None] * h0i * h0j + w01[:, None] * (h0i * h1j + h1i * h0j)
+                   + w11[:, None] * h1i * h1j)                           # H^T W H
+    rows[:, 6:] = h0i * h0j + h1i * h1j                                  # H^T H
+    sums = np.zeros((n_groups, 12))
+    if group.size:
+        order = np.argsort(group, kind="stable")
+        g = group[order]
+        first = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
+        sums[g[first]] = np.add.reduceat(rows[order], first, axis=0)
+    full = np.empty((n_groups, 2, 3, 3))
+    for k, part in enumerate((sums[:, :6], sums[:, 6:])):
+        full[:, k, i, j] = part
+        full[:, k, j, i] = part
+    return full[:, 0], full[:, 1], group
 
 
 def heading_results(obs: Observations, n_cells: int, n_headings: int,
