@@ -31,6 +31,7 @@ from lfcs.linemap import LineMap
 __all__ = ["bounded_fraction", "enclosed_region", "envelope"]
 
 _BLOCK = 256  # cells per vectorised block
+_MAX_SQUARES = 250_000  # a larger site is tested on coarser squares
 
 
 def _pieces(linemap: LineMap) -> Pieces:
@@ -118,13 +119,26 @@ def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
     hull = shapely.convex_hull(shapely.union_all(lines))
     if shapely.area(hull) <= 0:
         return shapely.Polygon()
+    x0, y0, x1, y1 = shapely.bounds(hull)
+    step = max(step, float(np.sqrt((x1 - x0) * (y1 - y0) / _MAX_SQUARES)))  # a large site
     centres = grid_cells(hull, step)
     if reach is None:  # anywhere: the hull's diagonal
-        x0, y0, x1, y1 = shapely.bounds(hull)
         reach = 2.0 * float(np.hypot(x1 - x0, y1 - y0)) + step
     keep = centres[bounded_fraction(linemap, centres, reach) > bound]
+    return _squares(keep, step)
+
+
+def _squares(centres, step: float):
+    """Union of the grid squares at ``centres`` (sorted by y then x), one box per row run."""
+    if not len(centres):
+        return shapely.Polygon()
+    ij = np.round(centres / step - 0.5).astype(np.int64)
+    new_run = np.r_[True, (ij[1:, 1] != ij[:-1, 1]) | (ij[1:, 0] != ij[:-1, 0] + 1)]
+    first = np.flatnonzero(new_run)
+    last = np.r_[first[1:] - 1, len(ij) - 1]
     h = step / 2.0
-    boxes = shapely.box(keep[:, 0] - h, keep[:, 1] - h, keep[:, 0] + h, keep[:, 1] + h)
+    boxes = shapely.box(centres[first, 0] - h, centres[first, 1] - h,
+                        centres[last, 0] + h, centres[last, 1] + h)
     return shapely.union_all(boxes, grid_size=step / 1000.0)
 
 
@@ -139,7 +153,8 @@ def envelope(linemap: LineMap, *, door_gap: float = 1.2, step: float = 0.5,
     door_gap : float
         Widest gap closed for the enclosed regions, metres.
     step : float
-        Pitch of the squares tested for the bounded region, metres.
+        Pitch of the squares tested for the bounded region, metres (coarser
+        when the hull's bounding box would hold more than 250,000 squares).
     reach : float, optional
         How far a face may be and still bound a square, metres (default:
         anywhere).

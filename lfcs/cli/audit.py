@@ -76,9 +76,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
     plane = linemap.at_height(sensor.height)
     if not len(plane):
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
-    free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
-                      clearance=clearance, polygon=area)
     try:
+        free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
+                          clearance=clearance, polygon=area)
         cells = grid_cells(free.geometry, resolution)
     except InputError as exc:  # the cell limit: name the map
         raise InputError(path, exc.problem) from None
