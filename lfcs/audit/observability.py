@@ -339,18 +339,12 @@ _UPPER = np.triu_indices(3)  # the 6 distinct entries of a symmetric 3x3
 
 
 def _accumulate(obs: Observations, n_groups: int, n_headings: int, W=None):
-    """Information and H-row Gram matrices summed per (cell, heading).
-
-    Only the 6 distinct entries of each symmetric matrix are formed, and all
-    12 are summed per group by one sort and one ``np.add.reduceat`` (with
-    many headings there are many more rows than with one).
-    """
+    """Information and H-row Gram matrices summed per (cell, heading): their 6
+    distinct entries each, all 12 summed by one sort and ``np.add.reduceat``."""
     group = obs.cell * n_headings + obs.heading
     H, _ = lines_to_frame_jacobians(obs.alpha, (0.0, 0.0, 0.0))
-    if W is None:
-        w00, w01, w11 = obs.A, -obs.B, obs.C
-    else:
-        w00, w01, w11 = W[:, 0, 0], W[:, 0, 1], W[:, 1, 1]
+    w00, w01, w11 = ((obs.A, -obs.B, obs.C) if W is None
+                     else (W[:, 0, 0], W[:, 0, 1], W[:, 1, 1]))
     i, j = _UPPER
     h0i, h0j, h1i, h1j = H[:, 0, i], H[:, 0, j], H[:, 1, i], H[:, 1, j]
     rows = np.empty((group.size, 12))
