@@ -61,6 +61,19 @@ def test_area_with_a_hole_audits_exactly_it_and_warns(cli, room, tmp_path):
     assert report["summary"]["coverage"] == pytest.approx(28 / 108)
     assert report["warnings"] and "25.9 %" in report["warnings"][0]
     assert "lfcs audit: warning: only 25.9 %" in res.err
+    assert report["summary"]["outside_envelope_m2"] == 0.0 and "outside" not in res.err
+
+
+def test_area_reaching_out_of_the_building_says_so(cli, room, tmp_path):
+    area = _area(tmp_path, [[[8, 1], [12, 1], [12, 3], [8, 3], [8, 1]]])
+    out = tmp_path / "r.json"
+    res = cli("audit", room, "--resolution", "0.5", "--area", area, "--json", out, "-q")
+    assert res.code == 0, res
+    s = json.loads(out.read_text())["summary"]
+    # rows y 1.25-2.75 (4); columns 8.25-9.25 inside the room, 10.75-11.75 outside it, and
+    # 9.75 / 10.25 within the 0.25 m clearance of the wall x = 10: 6 x 4 cells of 0.25 m²
+    assert (s["audited_area_m2"], s["outside_envelope_m2"]) == (6.0, 3.0)
+    assert "3 m² audited lie outside it" in res.err
 
 
 def test_bad_area_files_are_one_line_errors(cli, room, tmp_path):

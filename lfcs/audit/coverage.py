@@ -56,8 +56,10 @@ def coverage(cells, envelope_cells, resolution: float) -> dict:
     Returns
     -------
     dict
-        ``audited_area_m2``, ``envelope_area_m2`` (square metres) and
-        ``coverage`` (in ``[0, 1]``; 1.0 for an empty envelope).
+        ``audited_area_m2``, ``envelope_area_m2`` (square metres),
+        ``coverage`` (in ``[0, 1]``; 1.0 for an empty envelope) and
+        ``outside_envelope_m2`` (audited cells outside the envelope's free
+        space: a user's area reaching out of the building).
     """
     n_env = len(np.asarray(envelope_cells).reshape(-1, 2))
     n_cells = len(np.asarray(cells).reshape(-1, 2))
@@ -65,7 +67,8 @@ def coverage(cells, envelope_cells, resolution: float) -> dict:
     cell_area = resolution**2
     return {"audited_area_m2": float(f"{n_cells * cell_area:.6g}"),
             "envelope_area_m2": float(f"{n_env * cell_area:.6g}"),
-            "coverage": (n_env - missed) / n_env if n_env else 1.0}
+            "coverage": (n_env - missed) / n_env if n_env else 1.0,
+            "outside_envelope_m2": float(f"{(n_cells - n_env + missed) * cell_area:.6g}")}
 
 
 def coverage_warning(summary: dict) -> str | None:
@@ -73,5 +76,7 @@ def coverage_warning(summary: dict) -> str | None:
     c = summary.get("coverage")
     if c is None or c >= COVERAGE_WARNING:
         return None
+    outside = summary.get("outside_envelope_m2") or 0.0
     return (f"only {100 * c:.1f} % of the building's free space is audited "
-            f"({summary['audited_area_m2']:g} of {summary['envelope_area_m2']:g} m²)")
+            f"({summary['audited_area_m2']:g} of {summary['envelope_area_m2']:g} m²"
+            + (f"; {outside:g} m² audited lie outside it)" if outside > 0 else ")"))

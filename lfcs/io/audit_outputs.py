@@ -45,6 +45,8 @@ class SummaryModel(_Strict):
                                   description="area of the whole envelope's free cells, m²")
     coverage: Num = Field(None, ge=0, le=1,
                           description="fraction of the envelope's free cells audited")
+    outside_envelope_m2: Num = Field(None, ge=0,
+                                     description="audited area outside the envelope, m²")
 
 
 class WorstCellModel(_Strict):
