@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from map_builders import faces, rect
 
 from lfcs.audit.envelope import bounded_fraction, enclosed_region, envelope
@@ -51,3 +53,32 @@ def test_open_plan_between_free_standing_walls_is_enveloped():
     assert shapely.contains_xy(env, 5.0, 5.0) and shapely.contains_xy(env, 1.5, 8.5)
     assert not shapely.contains_xy(env, 5.0, -1.0)
     assert 80.0 < shapely.area(env) <= 100.0
+
+
+def _ray_fraction(linemap, point, reach, n=7200):
+    """Brute force: the fraction of n bearings whose ray meets a face within reach."""
+    phi = (np.arange(n) + 0.5) * 2 * np.pi / n
+    d = np.stack([np.cos(phi), np.sin(phi)], 1)[:, None, :]            # (n, 1, 2)
+    a, b = linemap.start[None] - point, linemap.end[None] - point       # (1, M, 2)
+    e = b - a
+    den = d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (a[..., 0] * e[..., 1] - a[..., 1] * e[..., 0]) / den        # along the ray
+        u = (a[..., 0] * d[..., 1] - a[..., 1] * d[..., 0]) / den        # along the face
+    hit = (t > 0) & (t <= reach) & (u >= 0) & (u <= 1)
+    return hit.any(axis=1).mean()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-5, 5, allow_nan=False)] * 4), min_size=1, max_size=8),
+       st.tuples(st.floats(-3, 3), st.floats(-3, 3)), st.floats(1.0, 12.0))
+def test_bounded_fraction_matches_ray_casting(segments, point, reach):
+    segs = [((x0, y0), (x1, y1)) for x0, y0, x1, y1 in segments if np.hypot(x1 - x0, y1 - y0) > 0.05]
+    assume(segs)
+    walls = _walls(segs)
+    p = np.array(point, float)
+    dist = shapely.distance(shapely.points(p), shapely.linestrings(
+        np.stack([walls.start, walls.end], 1)))
+    assume(dist.min() > 0.05)  # not on a face
+    exact = bounded_fraction(walls, p[None], reach)[0]
+    assert abs(exact - _ray_fraction(walls, p, reach)) < 2 * len(segs) / 7200 + 1e-9
