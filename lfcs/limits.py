@@ -15,6 +15,7 @@ limit                  environment variable        default     what it bounds
 ``grid_cells``         ``LFCS_MAX_GRID_CELLS``     100,000,000 pixels of an ``export-grid``
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
 ``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of one ``lfcs simulate``
+``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
 =====================  ==========================  ==========  ===============================
 """
 
@@ -38,6 +39,7 @@ LIMITS = {
     "grid_cells": ("LFCS_MAX_GRID_CELLS", 100_000_000, "occupancy-grid pixels", "pixels"),
     "map_extent": ("LFCS_MAX_MAP_EXTENT", 100_000, "map extent", "m"),
     "sim_scans": ("LFCS_MAX_SIM_SCANS", 1_000_000, "simulated scans", "scans"),
+    "area_vertices": ("LFCS_MAX_AREA_VERTICES", 1_000_000, "area polygon vertices", "vertices"),
 }
 
 
