@@ -1,4 +1,4 @@
-"""Built-in plugin ``lfcs-plan-readers``: the ``dxf`` and ``segments-json`` plan readers."""
+"""Built-in plugin ``lfcs-plan-readers``: the ``dxf``, ``segments-json`` and ``ifc`` plan readers."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from lfcs.hookspecs import hookimpl
 @hookimpl
 def lfcs_register_plan_readers(registry):
     from lfcs.io.dxf_reader import DxfPlanReader
+    from lfcs.io.ifc.reader import IfcPlanReader
     from lfcs.io.segments_json import SegmentsJsonReader
     from lfcs.registry import NoParams
 
@@ -16,3 +17,6 @@ def lfcs_register_plan_readers(registry):
                                   "ellipses, splines, blocks")
     registry.register("segments-json", SegmentsJsonReader, suffixes=(".json",),
                       description="segments JSON plans (start/end/faces/layer/z/transparent)")
+    registry.register("ifc", IfcPlanReader, params=NoParams, suffixes=(".ifc",),
+                      description="IFC building models (ifcopenshell, extra lfcs[ifc]): a "
+                                  "storey cut at scanning heights, glass transparent")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (CliState, height_option, input_path, output_option, parse_seed,
+from lfcs.cli.options import (COORDINATE, CliState, finite_floats, height_option, input_path, output_option, parse_seed,
                               plan_linemap, quiet_option, read_plan, stderr_console)
 from lfcs.errors import InputError
 
@@ -40,6 +40,8 @@ def _summary_lines(plan, report, linemap, units_report, height):
     ]
     if plan.counts.get("recovered"):  # a damaged DXF read with ezdxf.recover
         lines.append(f"repaired  {_counts_line(plan.counts, 'recovered')}")
+    if plan.counts.get("storey"):  # a building model
+        lines.append(f"storey    {plan.counts['storey']}")
     if plan.counts.get("excluded"):
         lines.append(f"excluded  {_counts_line(plan.counts, 'excluded')} (deselected layers)")
     lines += [
@@ -72,10 +74,15 @@ def _summary_lines(plan, report, linemap, units_report, height):
 @click.option("--seed", "seeds", multiple=True, metavar="X,Y",
               help="Free-space point (metres) where geometry is ambiguous; repeatable.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
+@click.option("--storey", default=None, metavar="NAME|INDEX",
+              help="Building models (IFC): the storey, by name or index (default: ground).")
+@click.option("--heights", "heights_text", default=None, metavar="H1,H2,...",
+              help="Building models (IFC): scanning heights above the storey floor, metres "
+                   "(default 0.3,1.0,2.0); each face keeps its true height interval.")
 @quiet_option
 @click.pass_obj
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
-            seeds, reader, quiet):
+            seeds, reader, storey, heights_text, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
     from lfcs.io.mapjson import write_map
     from lfcs.io.outputs import OutputGuard
@@ -83,8 +90,11 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
 
     guard = OutputGuard(inputs=[plan, layer_config], outputs={"-o": output}).check()
     seed_points = [parse_seed(s) for s in seeds]
+    heights = finite_floats(heights_text, "--heights", kind=COORDINATE) if heights_text else None
+    if height is not None:
+        heights = sorted(set((heights or []) + [height]))
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
-                       units=units, quiet=quiet)
+                       units=units, quiet=quiet, storey=storey, heights=heights)
     units_report = check_units(source)
     linemap, report = plan_linemap(plan, source, seeds=seed_points or None)
     if height is not None:

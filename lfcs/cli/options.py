@@ -202,7 +202,7 @@ def plan_reader(state: CliState, path: Path, name: str | None):
 
 
 def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
-              units=None, quiet=False):
+              units=None, quiet=False, storey=None, heights=None):
     """Read a plan with the registered reader (progress bar on stderr)."""
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
@@ -218,7 +218,8 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
             seen[0] = max(seen[0], int(done))
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
-                                  progress=progress)
+                                  progress=progress, storey=storey,
+                                  heights=list(heights) if heights else None)
         plan = reader_obj.read(path, options)
     from lfcs.limits import check_extent
 

@@ -68,6 +68,8 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
     size = pts.max(0) - pts.min(0)
     what = "segments plan" if kind == "segments" else "plan"
     warning = "" if units_report.plausible else f"; warning: {units_report.messages[-1]}"
+    if plan.counts.get("summary"):  # a building model: its structure first
+        what = f"building model {plan.counts['summary']}; storey {plan.counts.get('storey')}:"
     return (f"{what}, {len(plan)} segments on {len(set(plan.layer.tolist()))} layer(s), "
             f"units {plan.units} (from {plan.units_source}), extents {size[0]:.2f} x {size[1]:.2f} m"
             f", {len(linemap)} map lines after clean-up ({report.cleanup.dropped_short} short "

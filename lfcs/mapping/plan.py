@@ -122,6 +122,12 @@ class PlanReadOptions(BaseModel):
         Chord tolerance for flattening curves, metres.
     progress : callable or None
         ``progress(done, total)`` called while reading (entities).
+    storey : str or None
+        Building models (IFC): the storey, by name or index (``None``: the lowest
+        storey that is not a foundation).
+    heights : list of float or None
+        Building models: scanning heights above the storey floor, metres, at
+        which faces are wanted (``None``: every height of the storey).
     """
 
     model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
@@ -131,3 +137,5 @@ class PlanReadOptions(BaseModel):
     units: str | None = None
     sagitta: float = Field(0.01, gt=0)
     progress: object | None = None
+    storey: str | None = None
+    heights: list[float] | None = None

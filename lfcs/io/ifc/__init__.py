@@ -1,0 +1,8 @@
+"""IFC building models (ISO 16739) read with the optional ``ifcopenshell`` (``lfcs[ifc]``).
+
+:mod:`lfcs.io.ifc.model` opens a model and lists its storeys and elements;
+:mod:`lfcs.io.ifc.reader` cuts a storey at scanning heights into a
+:class:`~lfcs.mapping.plan.Plan` with exact per-face height intervals.
+"""
+
+__all__: list[str] = []

@@ -1,0 +1,201 @@
+"""IFC plan reader: a storey cut at scanning heights into oriented faces with height intervals.
+
+For a storey, every element that a 2D laser can see is meshed in world
+coordinates by the ifcopenshell geometry kernel (openings subtracted).  The
+heights where any element's section can change (vertex heights: sills,
+heads, tops) split the storey into *bands*; each band is cut once
+(:func:`lfcs.mapping.mesh_section.section_triangles`), faces touching an
+opposite face are removed (:func:`~lfcs.mapping.mesh_section.cancel_coincident`),
+and a face found unchanged in consecutive bands gets the union of their
+intervals.  Every face therefore carries its true height interval above the
+storey floor, and a door opening is a gap at the heights where it is open.
+
+Element policy (see ``docs/ifc.md``): walls, columns, curtain-wall members,
+railings, furniture, building-element proxies and plates are cut (opaque);
+windows and curtain-wall plates are cut as **transparent**; doors are not
+cut (a doorway is free space); slabs, coverings (ceilings), beams, roofs,
+stairs, members outside curtain walls, spaces and annotations are not cut.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfcs.errors import InputError
+from lfcs.io.ifc.model import find_storey, open_model, require_ifcopenshell, summary
+from lfcs.mapping.map_covariance import DEFAULT_SIGMA
+from lfcs.mapping.mesh_section import band_levels, cancel_coincident, section_triangles
+from lfcs.mapping.plan import Plan, PlanReadOptions
+
+__all__ = ["IfcPlanReader", "read_ifc_plan", "mesh_elements", "element_layer", "OPAQUE",
+           "TRANSPARENT", "DEFAULT_HEIGHTS"]
+
+#: Scanning heights above the floor cut when none are asked, metres.
+DEFAULT_HEIGHTS = (0.3, 1.0, 2.0)
+#: Classes cut as opaque faces (subtypes included).
+OPAQUE = ("IfcWall", "IfcColumn", "IfcRailing", "IfcFurnishingElement",
+          "IfcBuildingElementProxy", "IfcCurtainWall")
+#: Classes cut as transparent faces.
+TRANSPARENT = ("IfcWindow", "IfcPlate")
+
+
+def element_layer(e) -> tuple[str | None, bool]:
+    """``(layer, transparent)`` of an element, ``(None, False)`` when it is not cut."""
+    if e.is_a("IfcMember"):  # mullions of a curtain wall only
+        parent = [r.RelatingObject for r in getattr(e, "Decomposes", ()) or ()]
+        return ("IfcCurtainWall", False) if any(p.is_a("IfcCurtainWall") for p in parent) \
+            else (None, False)
+    for name in TRANSPARENT:
+        if e.is_a(name):
+            return name, True
+    for name in OPAQUE:
+        if e.is_a(name):
+            return name, False
+    return None, False
+
+
+def _settings():
+    import ifcopenshell.geom
+
+    s = ifcopenshell.geom.settings()
+    s.set("use-world-coords", True)
+    return s
+
+
+def mesh_elements(elements, path=None):
+    """World-coordinate triangles of each element (metres in the file's unit).
+
+    Returns a list of ``(element, triangles (T, 3, 3))``; elements without a
+    body are left out.
+    """
+    import ifcopenshell.geom
+
+    settings, out = _settings(), []
+    for e in elements:
+        if getattr(e, "Representation", None) is None:
+            continue
+        try:
+            shape = ifcopenshell.geom.create_shape(settings, e)
+        except RuntimeError:  # no body the kernel can mesh: not a section
+            continue
+        g = shape.geometry
+        v = np.asarray(g.verts, float).reshape(-1, 3)
+        f = np.asarray(g.faces, int).reshape(-1, 3)
+        if len(f):
+            out.append((e, v[f]))
+    return out
+
+
+def _cut_band(meshes, h, tol):
+    """Faces of all meshes at height ``h``, coincident ones merged, per transparency."""
+    segs, labels, glass = [], [], []
+    for transparent in (False, True):
+        parts = [(section_triangles(tri, h)[0], layer) for layer, t, tri in meshes
+                 if t == transparent]
+        if not parts:
+            continue
+        seg = np.concatenate([p for p, _ in parts])
+        lab = np.concatenate([np.full(len(p), layer, dtype=object) for p, layer in parts])
+        seg, lab = cancel_coincident(seg, lab, tol)
+        segs.append(seg)
+        labels.append(lab)
+        glass.append(np.full(len(seg), transparent))
+    if not segs:
+        return np.zeros((0, 2, 2)), np.zeros(0, object), np.zeros(0, bool)
+    return np.concatenate(segs), np.concatenate(labels), np.concatenate(glass)
+
+
+def _bands(meshes, floor, top, tol):
+    """``(lo, hi)`` height bands above ``floor`` between the meshes' vertex heights."""
+    zs = np.concatenate([tri[:, :, 2].ravel() for _, _, tri in meshes]) - floor
+    levels = band_levels(zs, 0.0, top - floor, tol)
+    return list(zip(levels[:-1], levels[1:]))
+
+
+def _at_heights(faces, heights, tol):
+    """The faces whose interval holds one of ``heights`` (all when ``None``)."""
+    if heights is None:
+        return faces
+    h = np.asarray(heights, float)
+    return [f for f in faces if np.any((f[1][0] - tol <= h) & (h <= f[1][1] + tol))]
+
+
+def _stack(band_results, tol):
+    """Join faces equal (to ``tol``) in consecutive bands: one face, one interval."""
+    open_faces, done = {}, []
+    for lo, hi, (seg, lab, glass) in band_results:
+        keys = np.round(seg.reshape(-1, 4) / tol).astype(np.int64)
+        now = {}
+        for i, k in enumerate(map(tuple, keys)):
+            key = (k, lab[i], bool(glass[i]))
+            prev = open_faces.pop(key, None)
+            if prev is not None and abs(prev[1] - lo) <= tol:
+                now[key] = (prev[0], hi, prev[2])
+            else:
+                if prev is not None:
+                    done.append((key, prev))
+                now[key] = (lo, hi, seg[i])
+        done.extend(open_faces.items())
+        open_faces = now
+    done.extend(open_faces.items())
+    return done
+
+
+def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
+    """Read one storey of an IFC model as a :class:`Plan` (metres, heights above its floor)."""
+    options = options or PlanReadOptions()
+    require_ifcopenshell(path)
+    model = open_model(path)
+    storey = find_storey(model, options.storey)
+    chosen = [(e, *element_layer(e)) for e in model.elements(storey)]
+    chosen = [(e, layer, t) for e, layer, t in chosen if layer is not None]
+    meshes = [(layer, t, tri * model.unit)
+              for (e, layer, t), (_, tri) in zip(chosen, _mesh_all([c[0] for c in chosen]))]
+    if not meshes:
+        raise InputError(path, f"storey {storey.name!r} has no wall, column, window or other "
+                               "element to cut")
+    tol = 1e-3
+    floor = storey.elevation
+    top = storey.top if storey.top is not None else max(float(tri[:, :, 2].max())
+                                                        for _, _, tri in meshes)
+    heights = options.heights or list(DEFAULT_HEIGHTS)
+    bands = _bands(meshes, floor, top, tol)
+    cut = sorted({(lo, hi) for lo, hi in bands for h in heights if lo - tol <= h <= hi + tol})
+    results = [(lo, hi, _cut_band(meshes, floor + 0.5 * (lo + hi), tol)) for lo, hi in cut]
+    faces = _at_heights(_stack(results, tol), heights, tol)
+    if not faces:
+        raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")
+    return _plan(path, model, storey, faces, chosen)
+
+
+def _mesh_all(elements):
+    meshed = dict((e.id(), tri) for e, tri in mesh_elements(elements))
+    return [(e, meshed.get(e.id(), np.zeros((0, 3, 3)))) for e in elements]
+
+
+def _plan(path, model, storey, faces, chosen) -> Plan:
+    n = len(faces)
+    seg = np.array([f[1][2] for f in faces], float).reshape(n, 2, 2)
+    z = np.array([[f[1][0], f[1][1]] for f in faces], float).reshape(n, 2)
+    layer = np.array([f[0][1] for f in faces], dtype=object)
+    glass = np.array([f[0][2] for f in faces], bool)
+    read = {}
+    for _, lay, _t in chosen:
+        read[lay] = read.get(lay, 0) + 1
+    counts = {"read": read, "skipped": {}, "storey": storey.name, "summary": summary(model)}
+    return Plan(segments=seg, layer=layer, handle=np.full(n, "", dtype=object), z=z,
+                transparent=glass, faces=np.full(n, "left", dtype=object),
+                sigma=np.full(n, DEFAULT_SIGMA), units="m" if model.unit == 1.0 else
+                model.unit_name, units_source="IfcUnitAssignment", scale=model.unit,
+                counts=counts, layers=sorted(set(read)), source=str(path))
+
+
+class IfcPlanReader:
+    """IFC building models (ifcopenshell): a storey's sections with true height intervals."""
+
+    def __init__(self, params=None):
+        self.params = params
+
+    def read(self, path, options: PlanReadOptions | None = None) -> Plan:
+        """See :func:`read_ifc_plan`."""
+        return read_ifc_plan(path, options)

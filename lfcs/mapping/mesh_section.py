@@ -1,0 +1,166 @@
+"""Horizontal sections of triangle meshes: oriented plan faces at a height.
+
+A building element (wall, column, window, ...) given as a closed triangle
+mesh in world coordinates (metres) is cut with the plane ``z = h``; every cut
+triangle gives one 2D segment, oriented so that the element's solid lies on
+its right and free space on its **left** (from the triangle's outward normal,
+i.e. its counter-clockwise winding).  :func:`cancel_coincident` then merges the
+fragments that lie on one line and removes the parts of faces that touch an
+opposite face (two abutting walls, a partition ending on an outer wall), so
+only the faces that border free space remain.
+
+Pure numpy; no file is touched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["section_triangles", "cancel_coincident", "band_levels", "DEFAULT_TOL"]
+
+#: Tolerance of coincidence (metres) and of direction (radians / metre).
+DEFAULT_TOL = 1e-3
+
+
+def section_triangles(tri, h: float):
+    """Cut triangles with the plane ``z = h``.
+
+    Parameters
+    ----------
+    tri : array_like, shape (T, 3, 3)
+        Triangle vertices ``tri[t, k] = (x, y, z)``, metres, counter-clockwise
+        seen from outside the solid.
+    h : float
+        Height of the plane, metres.
+
+    Returns
+    -------
+    segments : ndarray, shape (S, 2, 2)
+        ``[[x0, y0], [x1, y1]]`` with the solid on the right, free space on the
+        left; degenerate cuts (shorter than 1e-9 m) are dropped.
+    index : ndarray of int, shape (S,)
+        The triangle each segment came from.
+    """
+    tri = np.asarray(tri, float).reshape(-1, 3, 3)
+    s = tri[:, :, 2] - h
+    above = s >= 0.0
+    n_above = above.sum(axis=1)
+    cut = (n_above == 1) | (n_above == 2)
+    t, s = tri[cut], s[cut]
+    idx = np.flatnonzero(cut)
+    above = above[cut]
+    pts = np.empty((len(t), 2, 2))
+    fill = np.zeros(len(t), int)
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        edge = above[:, a] != above[:, b]
+        if not edge.any():
+            continue
+        w = s[edge, a] / (s[edge, a] - s[edge, b])
+        p = t[edge, a, :2] + w[:, None] * (t[edge, b, :2] - t[edge, a, :2])
+        rows = np.flatnonzero(edge)
+        pts[rows, fill[rows]] = p
+        fill[rows] += 1
+    normal = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])[:, :2]
+    d = pts[:, 1] - pts[:, 0]
+    left = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    flip = np.einsum("ij,ij->i", left, normal) < 0
+    pts[flip] = pts[flip, ::-1]
+    keep = np.hypot(*d.T) > 1e-9
+    return pts[keep], idx[keep]
+
+
+def band_levels(z, lo: float, hi: float, tol: float = DEFAULT_TOL) -> np.ndarray:
+    """Sorted distinct heights of ``z`` inside ``[lo, hi]``, with ``lo`` and ``hi``.
+
+    Between two consecutive levels a mesh with vertical sides has one
+    section; the levels are where it can change (sills, heads, tops).
+    """
+    z = np.asarray(z, float).ravel()
+    z = np.concatenate([[lo, hi], z[(z > lo) & (z < hi)]])
+    z = np.unique(np.round(z / tol) * tol)
+    return z[np.concatenate([[True], np.diff(z) > tol])]
+
+
+def _line_keys(seg, tol):
+    d = seg[:, 1] - seg[:, 0]
+    theta = np.arctan2(d[:, 1], d[:, 0])
+    a = np.mod(theta, np.pi)
+    sign = np.where(np.abs(np.mod(theta, 2 * np.pi) - a) < 1e-9, 1, -1)
+    wrap = a > np.pi - tol / 100  # nearly pi: the same line as nearly 0
+    a = np.where(wrap, a - np.pi, a)
+    sign = np.where(wrap, -sign, sign)
+    u = np.stack([np.cos(a), np.sin(a)], axis=1)
+    c = u[:, 0] * seg[:, 0, 1] - u[:, 1] * seg[:, 0, 0]  # offset: cross(u, p)
+    t = np.stack([np.einsum("ij,ij->i", seg[:, k], u) for k in (0, 1)], axis=1)
+    # One key per line: direction (tolerance scaled to metres over 100 m) and offset.
+    ka = np.round(a / (tol / 100)).astype(np.int64)
+    kc = np.round(c / tol).astype(np.int64)
+    return ka, kc, sign, np.sort(t, axis=1), a, c
+
+
+def _group_runs(t, sign, label, want):
+    """Maximal runs along a line covered by side ``want`` and not by the other side."""
+    edges = np.unique(t.ravel())
+    if len(edges) < 2:
+        return []
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    cover = (t[:, :1] <= mid[None, :]) & (mid[None, :] <= t[:, 1:])
+    mine = cover & (sign == want)[:, None]
+    other = (cover & (sign != want)[:, None]).any(axis=0)
+    keep = mine.any(axis=0) & ~other
+    first = np.where(keep, np.argmax(mine, axis=0), -1)
+    runs = []
+    for i in np.flatnonzero(keep):
+        lab = label[first[i]]
+        if runs and runs[-1][1] == edges[i] and runs[-1][2] == lab:
+            runs[-1][1] = edges[i + 1]
+        else:
+            runs.append([edges[i], edges[i + 1], lab])
+    return runs
+
+
+def cancel_coincident(segments, label=None, tol: float = DEFAULT_TOL):
+    """Merge collinear faces and remove the parts covered by an opposite face.
+
+    Parameters
+    ----------
+    segments : array_like, shape (N, 2, 2)
+        Oriented faces (free space on the left), metres.
+    label : array_like, shape (N,), optional
+        A label per face (e.g. the element's class); a merged face takes the
+        label of the first face covering it, and runs of different labels stay
+        separate.
+    tol : float
+        Coincidence tolerance, metres.
+
+    Returns
+    -------
+    segments : ndarray, shape (M, 2, 2)
+        Faces with free space on the left, one per maximal run.
+    label : ndarray, shape (M,)
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    label = np.zeros(len(seg), int) if label is None else np.asarray(label, dtype=object)
+    if not len(seg):
+        return np.zeros((0, 2, 2)), np.asarray(label)[:0]
+    ka, kc, sign, t, a, c = _line_keys(seg, tol)
+    order = np.lexsort((kc, ka))
+    keys = np.stack([ka[order], kc[order]], axis=1)
+    starts = np.flatnonzero(np.concatenate([[True], np.any(np.diff(keys, axis=0) != 0, axis=1)]))
+    ends = np.append(starts[1:], len(order))
+    out, labels = [], []
+    for s0, s1 in zip(starts, ends):
+        g = order[s0:s1]
+        ag, cg = float(np.mean(a[g])), float(np.mean(c[g]))
+        u = np.array([np.cos(ag), np.sin(ag)])
+        n = np.array([-u[1], u[0]])
+        for want in (1, -1):
+            for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want):
+                if t1 - t0 <= tol:
+                    continue
+                p, q = t0 * u + cg * n, t1 * u + cg * n
+                out.append((p, q) if want == 1 else (q, p))
+                labels.append(lab)
+    if not out:
+        return np.zeros((0, 2, 2)), np.asarray(label)[:0]
+    return np.asarray(out, float), np.asarray(labels, dtype=label.dtype)
