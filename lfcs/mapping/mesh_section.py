@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["section_triangles", "cancel_coincident", "band_levels", "DEFAULT_TOL"]
+__all__ = ["section_triangles", "outline_rectangle", "cancel_coincident", "band_levels", "DEFAULT_TOL"]
 
 #: Tolerance of coincidence (metres) and of direction (radians / metre).
 DEFAULT_TOL = 1e-3
@@ -98,7 +98,7 @@ def _line_keys(seg, tol):
     return ka, kc, sign, np.sort(t, axis=1), a, c
 
 
-def _group_runs(t, sign, label, want):
+def _group_runs(t, sign, label, want, tol):
     """Maximal runs along a line covered by side ``want`` and not by the other side."""
     edges = np.unique(t.ravel())
     if len(edges) < 2:
@@ -112,7 +112,7 @@ def _group_runs(t, sign, label, want):
     runs = []
     for i in np.flatnonzero(keep):
         lab = label[first[i]]
-        if runs and runs[-1][1] == edges[i] and runs[-1][2] == lab:
+        if runs and edges[i] - runs[-1][1] <= tol and runs[-1][2] == lab:
             runs[-1][1] = edges[i + 1]
         else:
             runs.append([edges[i], edges[i + 1], lab])
@@ -155,7 +155,7 @@ def cancel_coincident(segments, label=None, tol: float = DEFAULT_TOL):
         u = np.array([np.cos(ag), np.sin(ag)])
         n = np.array([-u[1], u[0]])
         for want in (1, -1):
-            for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want):
+            for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want, tol):
                 if t1 - t0 <= tol:
                     continue
                 p, q = t0 * u + cg * n, t1 * u + cg * n
@@ -164,3 +164,33 @@ def cancel_coincident(segments, label=None, tol: float = DEFAULT_TOL):
     if not out:
         return np.zeros((0, 2, 2)), np.asarray(label)[:0]
     return np.asarray(out, float), np.asarray(labels, dtype=label.dtype)
+
+
+def outline_rectangle(segments) -> np.ndarray:
+    """The four faces of the smallest rectangle along the principal axis of ``segments``.
+
+    Used for a window: its frame, sashes and panes cut into many small pieces,
+    while a laser meets one pane-sized obstacle.
+
+    Parameters
+    ----------
+    segments : array_like, shape (N, 2, 2)
+        A section of one element, metres (N >= 1).
+
+    Returns
+    -------
+    ndarray, shape (4, 2, 2)
+        Faces traversed clockwise, so free space (outside) is on their left;
+        empty when the section has no extent.
+    """
+    pts = np.asarray(segments, float).reshape(-1, 2)
+    centre = pts.mean(axis=0)
+    _, _, vt = np.linalg.svd(pts - centre, full_matrices=False)
+    u = vt[0] / np.linalg.norm(vt[0])
+    v = np.array([-u[1], u[0]])
+    a, b = (pts - centre) @ u, (pts - centre) @ v
+    if np.ptp(a) <= 1e-9 or np.ptp(b) <= 1e-9:
+        return np.zeros((0, 2, 2))
+    corners = [centre + x * u + y * v for x, y in ((a.min(), b.min()), (a.min(), b.max()),
+                                                  (a.max(), b.max()), (a.max(), b.min()))]
+    return np.array([[corners[k], corners[(k + 1) % 4]] for k in range(4)])

@@ -24,7 +24,8 @@ import numpy as np
 from lfcs.errors import InputError
 from lfcs.io.ifc.model import find_storey, open_model, require_ifcopenshell, summary
 from lfcs.mapping.map_covariance import DEFAULT_SIGMA
-from lfcs.mapping.mesh_section import band_levels, cancel_coincident, section_triangles
+from lfcs.mapping.mesh_section import (band_levels, cancel_coincident, outline_rectangle,
+                                       section_triangles)
 from lfcs.mapping.plan import Plan, PlanReadOptions
 
 __all__ = ["IfcPlanReader", "read_ifc_plan", "mesh_elements", "element_layer", "OPAQUE",
@@ -92,6 +93,8 @@ def _cut_band(meshes, h, tol):
     for transparent in (False, True):
         parts = [(section_triangles(tri, h)[0], layer) for layer, t, tri in meshes
                  if t == transparent]
+        if transparent:  # one pane-sized rectangle per window, not its frame pieces
+            parts = [(outline_rectangle(p), layer) for p, layer in parts if len(p)]
         if not parts:
             continue
         seg = np.concatenate([p for p, _ in parts])
