@@ -151,10 +151,15 @@ def cancel_coincident(segments, label=None, tol: float = DEFAULT_TOL):
     out, labels = [], []
     for s0, s1 in zip(starts, ends):
         g = order[s0:s1]
+        if s1 - s0 == 1:  # a face alone on its line: kept as it is
+            if np.hypot(*(seg[g[0], 1] - seg[g[0], 0])) > tol:
+                out.append((seg[g[0], 0], seg[g[0], 1]))
+                labels.append(label[g[0]])
+            continue
         ag, cg = float(np.mean(a[g])), float(np.mean(c[g]))
         u = np.array([np.cos(ag), np.sin(ag)])
         n = np.array([-u[1], u[0]])
-        for want in (1, -1):
+        for want in np.unique(sign[g]):
             for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want, tol):
                 if t1 - t0 <= tol:
                     continue

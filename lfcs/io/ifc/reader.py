@@ -87,18 +87,31 @@ def mesh_elements(elements, path=None):
     return out
 
 
-def _cut_band(meshes, h, tol):
+def _pack(meshes):
+    """All triangles of each transparency in one array, with their element and layer."""
+    packs = {}
+    for transparent in (False, True):
+        parts = [(k, layer, tri) for k, (layer, t, tri) in enumerate(meshes) if t == transparent]
+        if parts:
+            tri = np.concatenate([p[2] for p in parts])
+            elem = np.concatenate([np.full(len(p[2]), k) for k, p in enumerate(parts)])
+            packs[transparent] = (tri, elem, np.array([p[1] for p in parts], dtype=object))
+    return packs
+
+
+def _cut_band(packs, h, tol):
     """Faces of all meshes at height ``h``, coincident ones merged, per transparency."""
     segs, labels, glass = [], [], []
-    for transparent in (False, True):
-        parts = [(section_triangles(tri, h)[0], layer) for layer, t, tri in meshes
-                 if t == transparent]
+    for transparent, (tri, elem, layers) in packs.items():
+        seg, idx = section_triangles(tri, h)
+        lab = layers[elem[idx]]
         if transparent:  # one pane-sized rectangle per window, not its frame pieces
-            parts = [(outline_rectangle(p), layer) for p, layer in parts if len(p)]
-        if not parts:
-            continue
-        seg = np.concatenate([p for p, _ in parts])
-        lab = np.concatenate([np.full(len(p), layer, dtype=object) for p, layer in parts])
+            owner = elem[idx]
+            rects = [(outline_rectangle(seg[owner == k]), layers[k]) for k in np.unique(owner)]
+            rects = [(r, lay) for r, lay in rects if len(r)]
+            seg = np.concatenate([r for r, _ in rects]) if rects else np.zeros((0, 2, 2))
+            lab = np.concatenate([np.full(len(r), lay, dtype=object) for r, lay in rects]) \
+                if rects else np.zeros(0, object)
         seg, lab = cancel_coincident(seg, lab, tol)
         segs.append(seg)
         labels.append(lab)
@@ -164,7 +177,8 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     heights = options.heights or list(DEFAULT_HEIGHTS)
     bands = _bands(meshes, floor, top, tol)
     cut = sorted({(lo, hi) for lo, hi in bands for h in heights if lo - tol <= h <= hi + tol})
-    results = [(lo, hi, _cut_band(meshes, floor + 0.5 * (lo + hi), tol)) for lo, hi in cut]
+    packs = _pack(meshes)
+    results = [(lo, hi, _cut_band(packs, floor + 0.5 * (lo + hi), tol)) for lo, hi in cut]
     faces = _at_heights(_stack(results, tol), heights, tol)
     if not faces:
         raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")

@@ -1,0 +1,40 @@
+"""Conversion time per storey of the shared office IFC model (issue #9).
+
+Target: a storey of ~250 walls at three heights (0.3, 1.0, 2.0 m) in <= 3 s on
+one core, meshing by the geometry kernel included.  Run on one core:
+
+    taskset -c 0 python benchmarks/bench_ifc.py
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from lfcs.io.ifc.model import open_model
+from lfcs.io.ifc.reader import read_ifc_plan
+from lfcs.mapping.convert import plan_to_linemap
+from lfcs.mapping.plan import PlanReadOptions
+
+ROOT = Path(__file__).resolve().parents[1]
+MODEL = ROOT.parent / "shared" / "data" / "ifc" / "Office_A_20110811.ifc"
+
+
+def main() -> None:
+    if not MODEL.exists():
+        print(f"skipped: {MODEL} absent")
+        return
+    model = open_model(MODEL)
+    print(f"{'storey':<10} {'walls':>6} {'read+cut s':>11} {'convert s':>10} {'lines':>6}")
+    for i, storey in enumerate(model.storeys):
+        walls = sum(e.is_a("IfcWall") for e in model.elements(storey))
+        t0 = time.perf_counter()
+        plan = read_ifc_plan(MODEL, PlanReadOptions(storey=str(i), heights=[0.3, 1.0, 2.0]))
+        t1 = time.perf_counter()
+        linemap, _ = plan_to_linemap(plan)
+        t2 = time.perf_counter()
+        print(f"{storey.name:<10} {walls:>6} {t1 - t0:>11.2f} {t2 - t1:>10.2f} {len(linemap):>6}")
+
+
+if __name__ == "__main__":
+    main()
