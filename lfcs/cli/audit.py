@@ -49,7 +49,7 @@ def _heights(text: str | None):
 
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
-                   quiet=True):
+                   quiet=True, storey=None, heights=None):
     """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file."""
     if not path.exists():
         raise InputError(path, "no such file")
@@ -64,7 +64,8 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
             return map_from_data(data, path)
     from lfcs.cli.options import plan_linemap, read_plan
 
-    plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet)
+    plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet,
+                     storey=storey, heights=heights)
     linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
 
@@ -76,8 +77,11 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
     plane = linemap.at_height(sensor.height)
     if not len(plane):
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
-    free = free_space(linemap, seeds=list(seeds) or None, door_gap=door_gap,
-                      clearance=clearance)
+    from lfcs.mapping.rooms import rooms_region
+
+    rooms = linemap.meta.get("rooms") or None  # IFC spaces: the free space is the rooms
+    free = free_space(plane if rooms else linemap, seeds=list(seeds) or None, door_gap=door_gap,
+                      clearance=clearance, polygon=rooms_region(rooms) if rooms else None)
     try:
         cells = grid_cells(free.geometry, resolution)
     except InputError as exc:  # the cell limit: name the map
@@ -127,13 +131,15 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.option("--clearance", type=FiniteFloat(0, 100, unit="m"), default=0.25, show_default=True,
               metavar="M", help="Robot radius: cells nearer a face are not audited, metres.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
+@click.option("--storey", default=None, metavar="NAME|INDEX",
+              help="Building models (IFC): the storey audited; its spaces are the free space.")
 @click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
               help="Local worker processes.")
 @quiet_option
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
-            map_covariance, layer_config, seeds, door_gap, clearance, reader, jobs, quiet):
+            map_covariance, layer_config, seeds, door_gap, clearance, reader, storey, jobs, quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5).
 
     MAP is a native line map or a floor plan (converted on the fly).  The
@@ -157,7 +163,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
         raise InputError(None, format_validation_error(exc)) from None
     options = AuditOptions(min_angle_deg=min_angle, map_covariance=map_covariance)
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
-                             seeds=seed_points, quiet=quiet)
+                             seeds=seed_points, quiet=quiet, storey=storey, heights=heights)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
                                   clearance, jobs, quiet, map_path) for s in sensors}
     with guard.staged() as tmp:
@@ -189,7 +195,7 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     from lfcs.io.figures.audit import write_heatmap
 
     info = {"source": str(map_path), "lines": n_lines}
-    reports = {h: r.report(map_info=info) for h, (r, _) in runs.items()}
+    reports = {h: _with_rooms(r.report(map_info=info), r) for h, (r, _) in runs.items()}
     comparison = compare_heights({h: rep["summary"] for h, rep in reports.items()})
     best = comparison["best_height"]
     report = reports[best]
@@ -221,6 +227,17 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     return 0
 
 
+def _with_rooms(report: dict, result) -> dict:
+    """The report with ``rooms``: observable fraction per room (maps with IFC spaces)."""
+    from lfcs.audit.observability import OBSERVABLE
+    from lfcs.mapping.rooms import per_room_fractions
+
+    rooms = result.linemap.meta.get("rooms")
+    if rooms:
+        report["rooms"] = per_room_fractions(rooms, result.cells, result.klass, OBSERVABLE)
+    return report
+
+
 def _print_summary(reports, comparison, json_path):
     console = stderr_console()
     for h, rep in reports.items():
@@ -229,6 +246,10 @@ def _print_summary(reports, comparison, json_path):
                       f"{100 * s['observable_fraction']:.1f}%, degenerate "
                       f"{100 * s['degenerate_fraction']:.1f}%, blind "
                       f"{100 * s['blind_fraction']:.1f}%", markup=False, soft_wrap=True)
+        rooms = [r for r in rep.get("rooms", ()) if r["cells"]]
+        if rooms:
+            console.print("  rooms: " + ", ".join(f"{r['name']} {100 * r['fraction']:.0f} %"
+                                                  for r in rooms), markup=False, soft_wrap=True)
     if comparison is not None:
         console.print(f"lfcs audit: best {comparison['reason']}", markup=False, soft_wrap=True)
     console.print(f"lfcs audit: wrote {json_path}", markup=False)

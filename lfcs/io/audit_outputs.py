@@ -18,7 +18,7 @@ from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
 from lfcs.models import StrictModel
 
-__all__ = ["AuditReportModel", "write_report", "write_geojson"]
+__all__ = ["AuditReportModel", "RoomModel", "write_report", "write_geojson"]
 
 ClassName = Literal["blind", "degenerate", "observable"]
 Num = Optional[float]
@@ -93,6 +93,15 @@ class ComparisonModel(_Strict):
     heights: list[HeightRowModel]
 
 
+class RoomModel(_Strict):
+    """One room of the map (an IFC space): its audited cells and observable fraction."""
+
+    name: str
+    cells: int = Field(ge=0)
+    fraction: Optional[float] = Field(None, ge=0, le=1,
+                                      description="observable share of its cells; null if none")
+
+
 class AuditReportModel(_Strict):
     """The ``lfcs audit`` JSON report (one height, plus an optional comparison)."""
 
@@ -107,6 +116,7 @@ class AuditReportModel(_Strict):
     summary: SummaryModel
     worst_cells: list[WorstCellModel]
     comparison: Optional[ComparisonModel] = None
+    rooms: Optional[list[RoomModel]] = Field(None, description="per room, for maps with rooms")
     per_cell: PerCellModel
 
 

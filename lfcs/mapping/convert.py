@@ -135,7 +135,8 @@ def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_S
         z=faces.z, layer=label_array(cleaned.layer)[p], handle=label_array(cleaned.handle)[p],
         transparent=cleaned.transparent[p], two_sided=faces.two_sided,
         meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
-              "scale": float(plan.scale), "rules": dict(orientation.faces)})
+              "scale": float(plan.scale), "rules": dict(orientation.faces),
+              **({"rooms": plan.rooms} if plan.rooms else {})})
     per_layer = _lines_per_layer(cleaned.layer, p)
     report = ConversionReport(plan.counts, plan.units, plan.units_source, float(plan.scale),
                               cleanup, orientation, len(linemap), tuple(linemap.extents()),

@@ -54,6 +54,9 @@ class Plan:
         Free-space seed points given in the source, metres.
     source : str
         The file it came from.
+    rooms : list of dict
+        Named free-space polygons given by the source (IFC spaces):
+        ``{"name": str, "polygon": [[x, y], ...]}``, metres.
     """
 
     segments: np.ndarray
@@ -70,6 +73,7 @@ class Plan:
     layers: list = field(default_factory=list)
     seeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     source: str = ""
+    rooms: list = field(default_factory=list)
 
     def __len__(self) -> int:
         return int(self.segments.shape[0])
@@ -102,7 +106,7 @@ class Plan:
         per_seg = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
         out = {k: getattr(self, k)[mask] for k in per_seg}
         rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
-                                               "layers", "seeds", "source")}
+                                               "layers", "seeds", "source", "rooms")}
         return Plan(**out, **rest)
 
 

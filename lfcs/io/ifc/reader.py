@@ -27,6 +27,7 @@ from lfcs.mapping.map_covariance import DEFAULT_SIGMA
 from lfcs.mapping.mesh_section import (band_levels, cancel_coincident, outline_rectangle,
                                        section_triangles)
 from lfcs.mapping.plan import Plan, PlanReadOptions
+from lfcs.mapping.rooms import footprint
 
 __all__ = ["IfcPlanReader", "read_ifc_plan", "mesh_elements", "element_layer", "OPAQUE",
            "TRANSPARENT", "DEFAULT_HEIGHTS"]
@@ -182,7 +183,21 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     faces = _at_heights(_stack(results, tol), heights, tol)
     if not faces:
         raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")
-    return _plan(path, model, storey, faces, chosen)
+    plan = _plan(path, model, storey, faces, chosen)
+    plan.rooms = _rooms(model, storey)
+    return plan
+
+
+def _rooms(model, storey) -> list:
+    """``IfcSpace`` footprints: each space's mesh cut 0.5 m above its lowest point."""
+    out = []
+    for space, tri in mesh_elements(model.spaces(storey)):
+        tri = tri * model.unit
+        ring = footprint(section_triangles(tri, float(tri[:, :, 2].min()) + 0.5)[0])
+        if ring is not None:
+            name = str(space.LongName or space.Name or f"#{space.id()}")
+            out.append({"name": name, "polygon": np.round(ring, 4).tolist()})
+    return out
 
 
 def _mesh_all(elements):
