@@ -146,29 +146,90 @@ def cancel_coincident(segments, label=None, tol: float = DEFAULT_TOL):
     ka, kc, sign, t, a, c = _line_keys(seg, tol)
     order = np.lexsort((kc, ka))
     keys = np.stack([ka[order], kc[order]], axis=1)
-    starts = np.flatnonzero(np.concatenate([[True], np.any(np.diff(keys, axis=0) != 0, axis=1)]))
-    ends = np.append(starts[1:], len(order))
+    new = np.concatenate([[True], np.any(np.diff(keys, axis=0) != 0, axis=1)])
+    gid = np.empty(len(seg), int)
+    gid[order] = np.cumsum(new) - 1
+    lab_code = np.unique(label.astype(str), return_inverse=True)[1].ravel()
+    n_g = int(gid.max()) + 1
+    lo_lab = np.full(n_g, np.iinfo(np.int64).max)
+    hi_lab = np.full(n_g, -1)
+    np.minimum.at(lo_lab, gid, lab_code)
+    np.maximum.at(hi_lab, gid, lab_code)
+    slow = lo_lab != hi_lab
+    fast = ~slow[gid]
+    segs, labs = _fast_lines(t[fast], gid[fast], sign[fast], a[fast], c[fast], label[fast], tol)
+    out_seg, out_lab = [segs], [labs]
+    by = np.argsort(gid, kind="stable")
+    bounds = np.searchsorted(gid[by], np.arange(n_g + 1))
+    for gi in np.flatnonzero(slow):
+        sg, sl = _slow_group(by[bounds[gi]:bounds[gi + 1]], t, sign, label, a, c, tol)
+        out_seg.append(sg)
+        out_lab.append(sl)
+    return np.concatenate(out_seg), np.concatenate(out_lab).astype(label.dtype)
+
+
+def _slow_group(g, t, sign, label, a, c, tol):
+    """Runs of one line holding faces of both sides or several labels."""
+    ag, cg = float(np.mean(a[g])), float(np.mean(c[g]))
+    u = np.array([np.cos(ag), np.sin(ag)])
+    n = np.array([-u[1], u[0]])
     out, labels = [], []
-    for s0, s1 in zip(starts, ends):
-        g = order[s0:s1]
-        if s1 - s0 == 1:  # a face alone on its line: kept as it is
-            if np.hypot(*(seg[g[0], 1] - seg[g[0], 0])) > tol:
-                out.append((seg[g[0], 0], seg[g[0], 1]))
-                labels.append(label[g[0]])
+    for want in np.unique(sign[g]):
+        for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want, tol):
+            if t1 - t0 <= tol:
+                continue
+            p, q = t0 * u + cg * n, t1 * u + cg * n
+            out.append((p, q) if want == 1 else (q, p))
+            labels.append(lab)
+    return np.asarray(out, float).reshape(-1, 2, 2), np.asarray(labels, dtype=label.dtype)
+
+
+def _fast_lines(t, gid, sign, a, c, label, tol):
+    """Faces of lines with one label: each side's union minus the other side's.
+
+    All lines at once: line ``g`` is shifted to ``g * span`` on one axis, the
+    interval ends become +1/-1 events per side, and the elementary intervals
+    covered by one side only are kept and joined when they touch.
+    """
+    if not len(t):
+        return np.zeros((0, 2, 2)), label[:0]
+    span = float(np.abs(t).max()) * 2 + 10.0
+    off = gid * span
+    side = (sign == -1).astype(int)
+    x = np.concatenate([t[:, 0] + off, t[:, 1] + off])
+    delta = np.concatenate([np.ones(len(t)), -np.ones(len(t))])
+    sides = np.concatenate([side, side])
+    order = np.argsort(x, kind="stable")
+    x, delta, sides = x[order], delta[order], sides[order]
+    cover = np.stack([np.cumsum(delta * (sides == k)) for k in (0, 1)], axis=1)[:-1] > 0.5
+    lo, hi = x[:-1], x[1:]
+    segs, labs = [], []
+    n_g = int(gid.max()) + 1
+    count = np.bincount(gid, minlength=n_g)
+    a_g = np.bincount(gid, a, n_g) / np.maximum(count, 1)
+    c_g = np.bincount(gid, c, n_g) / np.maximum(count, 1)
+    lab_g = np.empty(n_g, dtype=label.dtype)
+    lab_g[gid] = label
+    for k, want in ((0, 1), (1, -1)):
+        keep = cover[:, k] & ~cover[:, 1 - k] & (hi - lo > 0)
+        l0, l1 = lo[keep], hi[keep]
+        if not len(l0):
             continue
-        ag, cg = float(np.mean(a[g])), float(np.mean(c[g]))
-        u = np.array([np.cos(ag), np.sin(ag)])
-        n = np.array([-u[1], u[0]])
-        for want in np.unique(sign[g]):
-            for t0, t1, lab in _group_runs(t[g], sign[g], label[g], want, tol):
-                if t1 - t0 <= tol:
-                    continue
-                p, q = t0 * u + cg * n, t1 * u + cg * n
-                out.append((p, q) if want == 1 else (q, p))
-                labels.append(lab)
-    if not out:
-        return np.zeros((0, 2, 2)), np.asarray(label)[:0]
-    return np.asarray(out, float), np.asarray(labels, dtype=label.dtype)
+        start = np.concatenate([[True], l0[1:] > l1[:-1] + tol])
+        first = np.flatnonzero(start)
+        r0, r1 = l0[first], np.maximum.reduceat(l1, first)
+        g = np.round(0.5 * (r0 + r1) / span).astype(int)
+        r0, r1 = r0 - g * span, r1 - g * span
+        ok = r1 - r0 > tol
+        g, r0, r1 = g[ok], r0[ok], r1[ok]
+        u = np.stack([np.cos(a_g[g]), np.sin(a_g[g])], axis=1)
+        n = np.stack([-u[:, 1], u[:, 0]], axis=1)
+        p, q = r0[:, None] * u + c_g[g][:, None] * n, r1[:, None] * u + c_g[g][:, None] * n
+        segs.append(np.stack([p, q] if want == 1 else [q, p], axis=1))
+        labs.append(lab_g[g])
+    if not segs:
+        return np.zeros((0, 2, 2)), label[:0]
+    return np.concatenate(segs), np.concatenate(labs)
 
 
 def outline_rectangle(segments) -> np.ndarray:

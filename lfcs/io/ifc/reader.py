@@ -65,7 +65,7 @@ def _settings():
 
 
 def mesh_elements(elements, path=None):
-    """World-coordinate triangles of each element (metres in the file's unit).
+    """World-coordinate triangles of each element, metres (the kernel converts units).
 
     Returns a list of ``(element, triangles (T, 3, 3))``; elements without a
     body are left out.
@@ -123,9 +123,18 @@ def _cut_band(packs, h, tol):
 
 
 def _bands(meshes, floor, top, tol):
-    """``(lo, hi)`` height bands above ``floor`` between the meshes' vertex heights."""
-    zs = np.concatenate([tri[:, :, 2].ravel() for _, _, tri in meshes]) - floor
-    levels = band_levels(zs, 0.0, top - floor, tol)
+    """``(lo, hi)`` height bands above ``floor`` between the meshes' horizontal facets.
+
+    A prism's section changes only at its horizontal facets (floor, sills,
+    heads, tops); sloped facets (a roof-clipped wall, a stair railing) change
+    it continuously and are cut at each band's middle.
+    """
+    levels = []
+    for _, _, tri in meshes:
+        n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+        flat = np.abs(n[:, 2]) >= 0.999 * np.linalg.norm(n, axis=1)
+        levels.append(tri[flat][:, :, 2].ravel())
+    levels = band_levels(np.concatenate(levels) - floor, 0.0, top - floor, tol)
     return list(zip(levels[:-1], levels[1:]))
 
 
@@ -166,7 +175,7 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     storey = find_storey(model, options.storey)
     chosen = [(e, *element_layer(e)) for e in model.elements(storey)]
     chosen = [(e, layer, t) for e, layer, t in chosen if layer is not None]
-    meshes = [(layer, t, tri * model.unit)
+    meshes = [(layer, t, tri)  # the kernel meshes in metres, whatever the file's unit
               for (e, layer, t), (_, tri) in zip(chosen, _mesh_all([c[0] for c in chosen]))]
     if not meshes:
         raise InputError(path, f"storey {storey.name!r} has no wall, column, window or other "
@@ -176,10 +185,9 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     top = storey.top if storey.top is not None else max(float(tri[:, :, 2].max())
                                                         for _, _, tri in meshes)
     heights = options.heights or list(DEFAULT_HEIGHTS)
-    bands = _bands(meshes, floor, top, tol)
-    cut = sorted({(lo, hi) for lo, hi in bands for h in heights if lo - tol <= h <= hi + tol})
     packs = _pack(meshes)
-    results = [(lo, hi, _cut_band(packs, floor + 0.5 * (lo + hi), tol)) for lo, hi in cut]
+    results = [(lo, hi, _cut_band(packs, floor + 0.5 * (lo + hi), tol))
+               for lo, hi in _bands(meshes, floor, top, tol)]
     faces = _at_heights(_stack(results, tol), heights, tol)
     if not faces:
         raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")
@@ -192,7 +200,6 @@ def _rooms(model, storey) -> list:
     """``IfcSpace`` footprints: each space's mesh cut 0.5 m above its lowest point."""
     out = []
     for space, tri in mesh_elements(model.spaces(storey)):
-        tri = tri * model.unit
         ring = footprint(section_triangles(tri, float(tri[:, :, 2].min()) + 0.5)[0])
         if ring is not None:
             name = str(space.LongName or space.Name or f"#{space.id()}")

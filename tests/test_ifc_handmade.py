@@ -1,0 +1,98 @@
+"""The IFC reader on models the tests write themselves (tests/ifc_models.py)."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
+
+from ifc_models import room_model  # noqa: E402
+
+from lfcs.io.ifc.model import open_model, summary  # noqa: E402
+from lfcs.io.ifc.reader import read_ifc_plan  # noqa: E402
+from lfcs.mapping.plan import PlanReadOptions  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def room(tmp_path_factory):
+    return room_model(tmp_path_factory.mktemp("ifc") / "room.ifc")
+
+
+def _at(plan, h):
+    return plan.select((plan.z[:, 0] <= h) & (h <= plan.z[:, 1]))
+
+
+def _covered(plan, y, x0, x1):
+    """Length of faces on the line y = const within x0..x1 (horizontal faces only)."""
+    s = plan.segments
+    on = np.all(np.abs(s[:, :, 1] - y) < 1e-6, axis=1)
+    lo, hi = np.minimum(s[on, 0, 0], s[on, 1, 0]), np.maximum(s[on, 0, 0], s[on, 1, 0])
+    return float(np.clip(np.minimum(hi, x1) - np.maximum(lo, x0), 0, None).sum())
+
+
+def test_structure_and_unit(room):
+    model = open_model(room)
+    assert model.schema == "IFC4" and model.unit == pytest.approx(0.001)
+    assert [(s.name, s.elevation) for s in model.storeys] == [("Ground", 0.0), ("Upper", 3.0)]
+    assert "Ground 0.000 m; Upper 3.000 m" in summary(model)
+
+
+def test_door_is_a_gap_and_the_wall_closes_above_it(room):
+    plan = read_ifc_plan(room, PlanReadOptions(storey="Ground", heights=[1.0, 2.5]))
+    plan = plan.select(plan.layer == "IfcWall")
+    # the south wall's inner face y = 0.2 between x = 0.2 and 6
+    assert _covered(_at(plan, 1.0), 0.2, 1.0, 2.0) == 0.0
+    assert _covered(_at(plan, 1.0), 0.2, 0.2, 6.0) == pytest.approx(4.8)
+    assert _covered(_at(plan, 2.5), 0.2, 0.2, 6.0) == pytest.approx(5.8)
+
+
+def test_window_is_wall_below_the_sill_and_glass_in_it(room):
+    plan = read_ifc_plan(room, PlanReadOptions(storey="Ground", heights=[0.5, 1.5]))
+    low, mid = _at(plan, 0.5), _at(plan, 1.5)
+    assert _covered(low, 3.8, 3.0, 5.0) == pytest.approx(2.0)  # wall face below the sill
+    assert _covered(mid, 3.8, 3.0, 5.0) == 0.0
+    glass = mid.select(mid.transparent & (mid.layer == "IfcWindow"))
+    assert _covered(glass, 3.85, 3.0, 5.0) == pytest.approx(2.0)
+    z = glass.z[0]
+    assert z[0] == pytest.approx(0.9) and z[1] == pytest.approx(2.1)
+    assert not (low.layer == "IfcWindow").any()
+
+
+def test_column_outline_faces_outwards(room):
+    plan = read_ifc_plan(room, PlanReadOptions(storey="Ground", heights=[1.0]))
+    col = plan.select(plan.layer == "IfcColumn")
+    assert len(col) == 4 and np.allclose(col.z, [0.0, 3.0])
+    d = col.segments[:, 1] - col.segments[:, 0]
+    left = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    out = col.segments.mean(axis=1) - [4.5, 1.5]
+    assert np.all(np.einsum("ij,ij->i", left, out) > 0)  # free space outside, on the left
+
+
+def test_wall_through_two_storeys_is_in_both(room):
+    for storey, z in (("Ground", (0.0, 3.0)), ("Upper", (0.0, 3.0))):
+        plan = read_ifc_plan(room, PlanReadOptions(storey=storey, heights=[1.0]))
+        face = plan.select(np.all(np.abs(plan.segments[:, :, 1] + 2.0) < 1e-6, axis=1))
+        assert len(face) == 1 and np.allclose(face.z[0], z)
+
+
+def test_curtain_wall_panel_is_transparent(room):
+    plan = read_ifc_plan(room, PlanReadOptions(storey="Ground", heights=[1.0]))
+    pane = plan.select(plan.layer == "IfcPlate")
+    assert len(pane) == 4 and pane.transparent.all()
+
+
+def test_space_is_a_named_room(room):
+    plan = read_ifc_plan(room, PlanReadOptions(storey="0", heights=[1.0]))
+    assert [r["name"] for r in plan.rooms] == ["LAB"]
+    ring = np.array(plan.rooms[0]["polygon"])
+    assert np.allclose(ring.min(0), [0.2, 0.2]) and np.allclose(ring.max(0), [5.98, 3.8])
+
+
+def test_audit_reports_per_room(room, cli, tmp_path):
+    out = tmp_path / "audit.json"
+    res = cli("audit", room, "--storey", "Ground", "--compare-heights", "0.5", "1.5",
+              "--json", out, "--resolution", "0.5")
+    assert res.code == 0 and "LAB" in res.err, res
+    import json
+
+    rooms = json.loads(out.read_text())["rooms"]
+    assert rooms[0]["name"] == "LAB" and rooms[0]["cells"] > 0
