@@ -34,6 +34,8 @@ __all__ = ["IfcPlanReader", "read_ifc_plan", "mesh_elements", "element_layer", "
 
 #: Scanning heights above the floor cut when none are asked, metres.
 DEFAULT_HEIGHTS = (0.3, 1.0, 2.0)
+#: Half-height of the band of its own each asked height gets, metres.
+THIN = 0.005
 #: Classes cut as opaque faces (subtypes included).
 OPAQUE = ("IfcWall", "IfcColumn", "IfcRailing", "IfcFurnishingElement",
           "IfcBuildingElementProxy", "IfcCurtainWall")
@@ -122,20 +124,32 @@ def _cut_band(packs, h, tol):
     return np.concatenate(segs), np.concatenate(labels), np.concatenate(glass)
 
 
-def _bands(meshes, floor, top, tol):
+def _bands(meshes, floor, top, heights, tol):
     """``(lo, hi)`` height bands above ``floor`` between the meshes' horizontal facets.
 
     A prism's section changes only at its horizontal facets (floor, sills,
     heads, tops); sloped facets (a roof-clipped wall, a stair railing) change
-    it continuously and are cut at each band's middle.
+    it continuously, so each asked height also gets a band of its own,
+    ``h -+ THIN``, cut at ``h`` exactly (its faces are joined to the
+    neighbouring bands' when equal, so prisms keep their whole interval).
     """
-    levels = []
+    levels = [np.asarray([h + d for h in heights for d in (-THIN, THIN)]) + floor]
+    # (a facet level within THIN of an asked height is dropped below)
     for _, _, tri in meshes:
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         flat = np.abs(n[:, 2]) >= 0.999 * np.linalg.norm(n, axis=1)
         levels.append(tri[flat][:, :, 2].ravel())
     levels = band_levels(np.concatenate(levels) - floor, 0.0, top - floor, tol)
+    h = np.asarray(heights, float)
+    inside = np.abs(levels[:, None] - h[None, :]) < THIN - tol / 2
+    levels = levels[~inside.any(axis=1)]  # the thin band is cut at h exactly, once
     return list(zip(levels[:-1], levels[1:]))
+
+
+def _cut_height(lo, hi, heights) -> float:
+    """Where a band is cut: at the asked height it holds (its own thin band), else mid-band."""
+    inside = [h for h in heights if lo < h < hi]
+    return float(inside[0]) if inside else 0.5 * (lo + hi)
 
 
 def _at_heights(faces, heights, tol):
@@ -186,8 +200,8 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
                                                         for _, _, tri in meshes)
     heights = options.heights or list(DEFAULT_HEIGHTS)
     packs = _pack(meshes)
-    results = [(lo, hi, _cut_band(packs, floor + 0.5 * (lo + hi), tol))
-               for lo, hi in _bands(meshes, floor, top, tol)]
+    results = [(lo, hi, _cut_band(packs, floor + _cut_height(lo, hi, heights), tol))
+               for lo, hi in _bands(meshes, floor, top, heights, tol)]
     faces = _at_heights(_stack(results, tol), heights, tol)
     if not faces:
         raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")
