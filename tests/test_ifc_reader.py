@@ -108,6 +108,7 @@ def test_truncated_ifc_is_one_line_exit_2(cli, tmp_path):
     assert not (tmp_path / "o.json").exists()
 
 
+@pytest.mark.realdata
 def test_unknown_storey_names_the_storeys(shared, cli, tmp_path):
     res = cli("convert", shared(HAUS), "-o", tmp_path / "o.json", "--storey", "Keller")
     assert res.code == 2 and "Erdgeschoss" in res.err, res
