@@ -25,3 +25,12 @@ def test_missing_ifcopenshell_through_the_cli(tmp_path, cli):
     res = cli("validate", model, env={"PYTHONPATH": str(shadow)})
     assert res.code == 2 and "lfcs[ifc]" in res.err and "m.ifc" in res.err, res
     assert "Traceback" not in res.err
+
+
+def test_storey_option_on_a_drawing_is_refused(cli, tmp_path):
+    plan = tmp_path / "p.json"
+    plan.write_text('{"segments": [{"start": [0, 0], "end": [4, 0]}, '
+                    '{"start": [4, 0], "end": [4, 3]}]}')
+    res = cli("convert", plan, "-o", tmp_path / "o.json", "--storey", "0")
+    assert res.code == 2 and "IFC" in res.err and "p.json" in res.err, res
+    assert not (tmp_path / "o.json").exists()

@@ -109,6 +109,14 @@ def test_truncated_ifc_is_one_line_exit_2(cli, tmp_path):
 
 
 @pytest.mark.realdata
+def test_a_real_model_cut_short_is_refused(shared, cli, tmp_path):
+    cut = tmp_path / "half.ifc"
+    cut.write_bytes(shared(HAUS).read_bytes()[:1_000_000])  # ifcopenshell would read half
+    res = cli("convert", cut, "-o", tmp_path / "o.json")
+    assert res.code == 2 and "half.ifc" in res.err and "truncated" in res.err, res
+
+
+@pytest.mark.realdata
 def test_unknown_storey_names_the_storeys(shared, cli, tmp_path):
     res = cli("convert", shared(HAUS), "-o", tmp_path / "o.json", "--storey", "Keller")
     assert res.code == 2 and "Erdgeschoss" in res.err, res

@@ -95,6 +95,8 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
         heights = sorted(set((heights or []) + [height]))
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
                        units=units, quiet=quiet, storey=storey, heights=heights)
+    if (storey is not None or heights_text) and not source.counts.get("storey"):
+        raise InputError(plan, "--storey and --heights apply to building models (IFC) only")
     units_report = check_units(source)
     linemap, report = plan_linemap(plan, source, seeds=seed_points or None)
     if height is not None:

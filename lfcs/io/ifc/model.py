@@ -143,10 +143,26 @@ def _storeys(f, scale) -> list:
     return out
 
 
+def _check_complete(path: Path) -> None:
+    """A STEP file ends with ``END-ISO-10303-21;``: a truncated one is refused, not half read."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, 2)
+            size = fh.tell()
+            fh.seek(max(size - 512, 0))
+            tail = fh.read().rstrip()
+    except OSError as exc:
+        raise InputError(path, f"cannot read ({exc.strerror or exc})") from None
+    if not tail.upper().endswith(b"END-ISO-10303-21;"):
+        raise InputError(path, "truncated or not an IFC-SPF file (no END-ISO-10303-21; at the "
+                               "end)")
+
+
 def open_model(path) -> IfcModel:
     """Open an IFC file, or :class:`InputError` naming it (missing, truncated, wrong schema)."""
     ifcopenshell = require_ifcopenshell(path)
     path = Path(path)
+    _check_complete(path)
     try:
         f = ifcopenshell.open(str(path))
     except (OSError, RuntimeError, ValueError, SyntaxError) as exc:
