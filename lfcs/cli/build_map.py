@@ -17,7 +17,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import FiniteFloat, input_path, output_option, quiet_option
+from lfcs.cli.options import (FiniteFloat, input_path, output_option, pose_pairing_options,
+                              quiet_option)
 
 
 def _read_log(state, config, path, source):
@@ -87,22 +88,20 @@ def scan_poses(state, config, scans, poses_path, match, offset, tolerance, sourc
 @click.option("--poses", "poses_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Poses: a trajectory CSV or another log of the same scans "
                                  "(default: the poses stored with LOG's scans).")
-@click.option("--match", type=click.Choice(["time", "ranges"]), default="time", show_default=True,
-              help="Pair --poses with LOG's scans by time or by identical ranges.")
-@click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
-              help="Seconds added to --poses stamps to put them on LOG's clock.")
-@click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=0.01, show_default=True, metavar="S",
-              help="Largest time difference when pairing by time, seconds.")
+@pose_pairing_options
 @click.option("--refine", type=click.IntRange(0, 20), default=0, show_default=True,
               help="Localize --log against the map and rebuild it, N times.")
 @click.option("--log", "raw_path", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="The raw log to localize with --refine.")
-@click.option("--log-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
+@click.option("--log-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0,
+              show_default=True, metavar="S",
               help="Seconds added to LOG's stamps to put them on RAW's clock (used to find "
                    "the first posed scan in RAW when no RAW scan has identical ranges).")
-@click.option("--keyframe", type=(FiniteFloat(0, 100, unit="m"), FiniteFloat(0, 7, unit="rad")), default=(0.1, 0.05), show_default=True,
+@click.option("--keyframe", type=(FiniteFloat(0, 100, unit="m"), FiniteFloat(0, 7, unit="rad")),
+              default=(0.1, 0.05), show_default=True,
               metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
-@click.option("--pose-sigma", type=(FiniteFloat(0, 10, unit="m"), FiniteFloat(0, 3.2, unit="rad")), default=None, metavar="M RAD",
+@click.option("--pose-sigma", type=(FiniteFloat(0, 10, unit="m"), FiniteFloat(0, 3.2, unit="rad")),
+              default=None, metavar="M RAD",
               help="Error of the poses the scans are placed with (added to every face's "
                    "covariance); default: lfcs.localization.mapbuild.MapBuildParams'.")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,

@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import FiniteFloat, input_path
+from lfcs.cli.options import input_path, pose_pairing_options
 
 
 def _snippet(params, source) -> str:
@@ -29,12 +29,7 @@ def _snippet(params, source) -> str:
 @click.option("--poses", "poses_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path),
               help="Known poses: a corrected log of the same scans or a trajectory CSV.")
-@click.option("--match", type=click.Choice(["time", "ranges"]), default="time", show_default=True,
-              help="Pair --poses with LOG's scans by time or by identical ranges.")
-@click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0, show_default=True, metavar="S",
-              help="Seconds added to --poses stamps to put them on LOG's clock.")
-@click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=0.01, show_default=True, metavar="S",
-              help="Largest time difference when pairing by time, seconds.")
+@pose_pairing_options
 @click.option("--no-bias", is_flag=True, help="Keep scale = 1 and drift = 0 (noise only).")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
               help="Pipeline config (log reader; its motion model is the 'before').")

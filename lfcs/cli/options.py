@@ -11,7 +11,7 @@ from lfcs.errors import InputError
 
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
            "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
-           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats"]
+           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options"]
 
 
 class CliState:
@@ -244,3 +244,22 @@ def plan_linemap(path: Path, plan, seeds=None):
         if exc.path is None:
             raise InputError(path, exc.problem) from None
         raise
+
+
+def pose_pairing_options(command):
+    """``--match``, ``--poses-offset``, ``--tolerance``: how ``--poses`` pairs with LOG's scans
+    (``lfcs build-map``, ``lfcs fit-motion``)."""
+    options = [
+        click.option("--match", type=click.Choice(["time", "ranges"]), default="time",
+                     show_default=True,
+                     help="Pair --poses with LOG's scans by time or by identical ranges."),
+        click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0,
+                     show_default=True, metavar="S",
+                     help="Seconds added to --poses stamps to put them on LOG's clock."),
+        click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=0.01,
+                     show_default=True, metavar="S",
+                     help="Largest time difference when pairing by time, seconds."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
