@@ -2,7 +2,7 @@
 
 An audit that silently covers part of a building misleads whoever signs off
 a deployment, so the report states it.  Both areas are counted on the same
-grid of cells (pitch ``resolution``, :func:`lfcs.audit.freespace.grid_cells`):
+grid of cells (pitch ``resolution``, :func:`grid_cells`, the one cell grid of the audit):
 ``envelope_area_m2`` is the free space of the whole envelope
 (:attr:`lfcs.audit.freespace.FreeSpace.whole`), ``audited_area_m2`` the cells
 audited, and ``coverage`` the fraction of the envelope's cells audited (cells
@@ -13,8 +13,11 @@ coverage).
 from __future__ import annotations
 
 import numpy as np
+import shapely
 
-__all__ = ["COVERAGE_WARNING", "coverage", "coverage_warning", "unaudited_cells"]
+from lfcs.limits import LimitError, limit
+
+__all__ = ["COVERAGE_WARNING", "coverage", "coverage_warning", "unaudited_cells", "grid_cells"]
 
 COVERAGE_WARNING = 0.8  # below this fraction the report warns
 
@@ -80,3 +83,35 @@ def coverage_warning(summary: dict) -> str | None:
     return (f"only {100 * c:.1f} % of the building's free space is audited "
             f"({summary['audited_area_m2']:g} of {summary['envelope_area_m2']:g} m²"
             + (f"; {outside:g} m² audited lie outside it)" if outside > 0 else ")"))
+
+
+def grid_cells(region, resolution: float) -> np.ndarray:
+    """Centres of the grid cells (pitch ``resolution``) inside ``region``.
+
+    Parameters
+    ----------
+    region : shapely.Geometry
+    resolution : float
+        Metres.
+
+    Returns
+    -------
+    ndarray, shape (C, 2)
+        Sorted by y then x, metres.
+    """
+    if region is None or shapely.is_empty(region):
+        return np.zeros((0, 2))
+    xmin, ymin, xmax, ymax = shapely.bounds(region)
+    i0, j0 = np.floor(xmin / resolution), np.floor(ymin / resolution)
+    n = (np.ceil(xmax / resolution) - i0) * (np.ceil(ymax / resolution) - j0)
+    if not n <= limit("audit_cells"):
+        raise LimitError(None, "audit_cells", int(n) if np.isfinite(n) else n,
+                         f"{xmax - xmin:.4g} x {ymax - ymin:.4g} m at {resolution:g} m; "
+                         "or a coarser --resolution")
+    xs = (np.arange(i0, np.ceil(xmax / resolution)) + 0.5) * resolution
+    ys = (np.arange(j0, np.ceil(ymax / resolution)) + 0.5) * resolution
+    xx, yy = np.meshgrid(xs, ys)
+    x, y = xx.ravel(), yy.ravel()
+    shapely.prepare(region)
+    inside = shapely.contains_xy(region, x, y)
+    return np.stack([x[inside], y[inside]], axis=1)

@@ -113,7 +113,7 @@ def enclosed_region(linemap: LineMap, door_gap: float):
 
 def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
     """Union of the ``step`` squares of the convex hull bounded on ``bound`` of bearings."""
-    from lfcs.audit.freespace import grid_cells
+    from lfcs.audit.coverage import grid_cells
 
     lines = shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
     hull = shapely.convex_hull(shapely.union_all(lines))

@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from lfcs.audit.coverage import grid_cells
 from lfcs.audit.envelope import envelope
-from lfcs.limits import LimitError, limit
 from lfcs.linemap import LineMap
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
@@ -172,33 +172,3 @@ def _as_polygon(polygon):
     return shapely.Polygon(np.asarray(polygon, float).reshape(-1, 2))
 
 
-def grid_cells(region, resolution: float) -> np.ndarray:
-    """Centres of the grid cells (pitch ``resolution``) inside ``region``.
-
-    Parameters
-    ----------
-    region : shapely.Geometry
-    resolution : float
-        Metres.
-
-    Returns
-    -------
-    ndarray, shape (C, 2)
-        Sorted by y then x, metres.
-    """
-    if region is None or shapely.is_empty(region):
-        return np.zeros((0, 2))
-    xmin, ymin, xmax, ymax = shapely.bounds(region)
-    i0, j0 = np.floor(xmin / resolution), np.floor(ymin / resolution)
-    n = (np.ceil(xmax / resolution) - i0) * (np.ceil(ymax / resolution) - j0)
-    if not n <= limit("audit_cells"):
-        raise LimitError(None, "audit_cells", int(n) if np.isfinite(n) else n,
-                         f"{xmax - xmin:.4g} x {ymax - ymin:.4g} m at {resolution:g} m; "
-                         "or a coarser --resolution")
-    xs = (np.arange(i0, np.ceil(xmax / resolution)) + 0.5) * resolution
-    ys = (np.arange(j0, np.ceil(ymax / resolution)) + 0.5) * resolution
-    xx, yy = np.meshgrid(xs, ys)
-    x, y = xx.ravel(), yy.ravel()
-    shapely.prepare(region)
-    inside = shapely.contains_xy(region, x, y)
-    return np.stack([x[inside], y[inside]], axis=1)
