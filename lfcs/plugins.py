@@ -102,7 +102,7 @@ class LfcsPluginManager(pluggy.PluginManager):
 
 def split_blocks(block=()) -> tuple[list[str], set[tuple[str, str]]]:
     """Plugin names and ``(plugin, component)`` pairs from ``block`` and the environment."""
-    names = list(block or ())
+    names = [n for n in (block or ()) if n.strip(" :")]
     names += [n.strip() for n in os.environ.get(BLOCK_ENV, "").split(",") if n.strip()]
     plugins = [n for n in names if ":" not in n]
     pairs = {tuple(n.split(":", 1)) for n in names if ":" in n}

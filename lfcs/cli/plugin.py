@@ -50,7 +50,10 @@ def new(name: str, kind: str, parent: Path):
         raise InputError(parent, "output folder does not exist")
     if target.exists():
         raise InputError(target, "already exists (choose another NAME or folder)")
-    staging = Path(tempfile.mkdtemp(prefix=f".lfcs-{name}.", dir=parent))
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".lfcs-{name}.", dir=parent))
+    except OSError as exc:
+        raise InputError(parent, f"cannot create a folder here ({exc.strerror or exc})") from None
     try:
         for rel, text in files(name, kind, __version__).items():
             (staging / rel).parent.mkdir(parents=True, exist_ok=True)
