@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -116,6 +116,10 @@ def test_u_at_least_one_and_scale_invariant(points, scale):
     U = unevenness(points)
     if np.isfinite(U):
         assert U >= 1 - 1e-9
+        # scale invariance holds while the scaled chord stays above the degenerate-chord
+        # policy's 1 mm (below it U is NaN by design)
+        _, chord, _ = polyline_chord(points)
+        assume(chord * min(scale, 1.0) > 2e-3)
         assert unevenness(points * scale) == pytest.approx(U, rel=1e-7)
 
 
