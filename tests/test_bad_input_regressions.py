@@ -13,12 +13,12 @@ import zlib
 import ezdxf
 import numpy as np
 import pytest
-from bag_builders import scan_bag
-from contract import check_contract, room_log, room_map, run_inprocess
 
 from lfcs.io.mapjson import write_map
 from lfcs.linemap import LineMap
 from lfcs.localization import simulate as sm
+from lfcs.testing.bags import scan_bag
+from lfcs.testing.contract import check_contract, room_log, room_map, run_inprocess
 
 ROOM = [([0, 0], [6, 0]), ([6, 0], [6, 4]), ([6, 4], [0, 4]), ([0, 4], [0, 0])]
 

@@ -4,11 +4,11 @@ import math
 
 import click
 import pytest
-from contract import check_contract, room_log, room_map
 from hypothesis import given
 from hypothesis import strategies as st
 
 from lfcs.cli.options import FiniteFloat, finite_floats
+from lfcs.testing.contract import check_contract, room_log, room_map
 
 
 def test_finite_float_known_answers():

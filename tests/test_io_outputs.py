@@ -9,10 +9,10 @@ from pathlib import Path
 
 import ezdxf
 import pytest
-from contract import check_contract, room_log, room_map, run_inprocess
 
 from lfcs.errors import InputError
 from lfcs.io.outputs import OutputGuard, check_writable, input_files, map_yaml_sidecars
+from lfcs.testing.contract import check_contract, room_log, room_map, run_inprocess
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from lfcs.audit.visibility import Pieces, _angular_intervals
+from lfcs.audit.visibility import Pieces, angular_intervals
 from lfcs.linemap import LineMap
 
 __all__ = ["bounded_fraction", "enclosed_region", "envelope"]
@@ -79,7 +79,7 @@ def bounded_fraction(linemap: LineMap, points, reach: float) -> np.ndarray:
     pieces = _pieces(linemap)
     for i in range(0, len(points), _BLOCK):
         block = points[i:i + _BLOCK]
-        lo, hi, usable, _, _ = _angular_intervals(block, pieces, reach, True)
+        lo, hi, usable, _, _ = angular_intervals(block, pieces, reach, True)
         out[i:i + _BLOCK] = _union_length(lo, hi, usable) / (2 * np.pi)
     return np.clip(out, 0.0, 1.0)
 

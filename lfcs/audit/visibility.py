@@ -42,7 +42,7 @@ from lfcs.geometry import angle_diff, signed_distance
 from lfcs.linemap import LineMap
 
 __all__ = ["Pieces", "VisiblePortions", "occluder_pieces", "cell_blocks", "block_portions",
-           "visible_portions", "OCCLUSION"]
+           "visible_portions", "angular_intervals", "OCCLUSION"]
 
 #: Policies of which faces occlude.
 OCCLUSION = ("all", "front")
@@ -245,7 +245,7 @@ def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int
     return [(members[b], np.sort(p_idx[split[b]:split[b + 1]])) for b in range(len(members))]
 
 
-def _angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bool):
+def angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bool):
     """Per cell and piece: clipped angular interval and the piece's distance."""
     rho_f = signed_distance(cells[:, None, :], pieces.rho[None, :], pieces.alpha[None, :])
     front = rho_f > _FACE_EPS
@@ -293,7 +293,7 @@ def block_portions(cells, pieces: Pieces, max_range: float, *,
     cells = np.asarray(cells, float).reshape(-1, 2)
     if len(pieces) == 0 or cells.shape[0] == 0:
         return VisiblePortions.concatenate([])
-    lo, hi, usable, front, rho_f = _angular_intervals(cells, pieces, max_range,
+    lo, hi, usable, front, rho_f = angular_intervals(cells, pieces, max_range,
                                                       occlusion == "all")
     edges, first_rank, count = sorted_events(lo, hi, usable)
     winner = nearest_per_interval(edges, first_rank, count, rho_f, front, pieces.alpha)

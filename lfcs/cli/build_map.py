@@ -19,68 +19,7 @@ import numpy as np
 
 from lfcs.cli.options import (FiniteFloat, input_path, output_option, pose_pairing_options,
                               quiet_option)
-
-
-def _read_log(state, config, path, source):
-    """``(events, scan_events)`` of a log, in memory."""
-    from lfcs.localization.config import make_log_reader
-    from lfcs.errors import InputError
-    from lfcs.localization.pipeline import guarded_events
-    from lfcs.scans.scan import ScanEvent
-
-    if not Path(path).is_file():
-        raise InputError(path, "no such file" if not Path(path).exists() else "not a file")
-    regs = state.registries
-    name, reader = make_log_reader(config, regs, path, source=source)
-    plugin = regs.log_readers.get(name).plugin or name
-    events = list(guarded_events(reader.read(path), (plugin, name)))
-    scans = [ev for ev in events if isinstance(ev, ScanEvent)]
-    if not scans:
-        raise InputError(path, "the log has no scans")
-    return events, scans
-
-
-def _pose_table(state, config, path, source):
-    """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
-    from lfcs.errors import InputError
-    from lfcs.io.trajectory import read_trajectory
-    from lfcs.localization.posematch import ranges_key
-
-    if str(path).endswith(".csv"):
-        tr = read_trajectory(path)
-        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
-        poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
-        if not (np.isfinite(poses).all() and np.isfinite(tr["t"]).all()):
-            raise InputError(path, "non-finite time or pose in the trajectory")
-        return tr["t"][keep], poses, None
-    _, scans = _read_log(state, config, path, source)
-    poses = np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
-                      for ev in scans])
-    return (np.array([ev.t for ev in scans]), poses,
-            [ranges_key(ev.scan.ranges) for ev in scans])
-
-
-def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
-    """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
-    from lfcs.errors import InputError
-    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
-
-    if poses_path is None:
-        return np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
-                         for ev in scans], float)
-    t, poses, keys = _pose_table(state, config, poses_path, source)
-    if match == "ranges":
-        if keys is None:
-            raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
-        idx = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans], keys)
-    else:
-        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance, unique=True)
-    out = np.full((len(scans), 3), np.nan)
-    out[idx >= 0] = poses[idx[idx >= 0]]
-    if not np.isfinite(out).all(axis=1).any():
-        raise InputError(poses_path, "no pose matches a scan of the log (check --match, "
-                                     "--poses-offset)")
-    return out
+from lfcs.cli.posed_logs import read_scans, scan_poses
 
 
 @click.command("build-map")
@@ -121,7 +60,7 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
     guard = _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
     params = MapBuildParams() if pose_sigma is None else _params(pose_sigma)
     config = PipelineConfig() if config_path is None else load_config(config_path)
-    _, scans = _read_log(state, config, log, config_path)
+    _, scans = read_scans(state, config, log, config_path)
     poses = scan_poses(state, config, scans, poses_path, match, poses_offset, tolerance,
                        config_path)
     linemap, comps = _first_map(state, config, config_path, scans, poses, log, params)
@@ -187,7 +126,7 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     from lfcs.localization.se2 import compose
     from lfcs.localization.pipeline import Pipeline
 
-    events, raw_scans = _read_log(state, config, raw_path, config_path)
+    events, raw_scans = read_scans(state, config, raw_path, config_path)
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
     raw_keys = [ranges_key(ev.scan.ranges) for ev in raw_scans]
     anchor = match_by_ranges([ranges_key(scans[i].scan.ranges) for i in ok], raw_keys)

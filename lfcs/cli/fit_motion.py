@@ -44,12 +44,12 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
     from lfcs.io.atomic import atomic_write_text
     from lfcs.localization.motionfit import consecutive_nees, fit_odometry, nees_band, pose_pairs
     from lfcs.localization.odometry_model import OdometryModel
-    from lfcs.cli.build_map import _read_log, scan_poses
+    from lfcs.cli.posed_logs import read_scans, scan_poses
     from lfcs.io.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[log, poses_path, config_path], outputs={"-o": output}).check()
     config = PipelineConfig() if config_path is None else load_config(config_path)
-    _, scans = _read_log(state, config, log, config_path)
+    _, scans = read_scans(state, config, log, config_path)
     keep = [k for k, ev in enumerate(scans) if ev.odom_pose is not None]
     scans = [scans[k] for k in keep]
     if len(scans) < 2:

@@ -42,11 +42,11 @@ def plugin_table(pm) -> list[dict]:
     pm : lfcs.plugins.LfcsPluginManager
         From :func:`lfcs.plugins.get_plugin_manager`.
     """
-    from lfcs.plugins import load_registries, plugin_versions
+    from lfcs.plugins import load_registries
 
     registries = load_registries(pm)
     broken = {**pm.broken, **registries.broken}
-    versions = {**pm.distributions, **{k: v for k, v in plugin_versions(pm).items() if v}}
+    versions = pm.distributions  # built-ins and every entry point, blocked ones too
     commands = _commands_by_plugin(pm, broken)
     names = {n for n, plugin in pm.list_name_plugin() if plugin is not None or n in pm.distributions}
     names |= set(broken)

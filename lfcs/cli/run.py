@@ -45,14 +45,13 @@ def _parse_pose(text):
 def command(state, map_path, log_path, config_path, height, initial_pose, global_start, out_path,
             png_path, quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
-    from lfcs.components import Component
     from lfcs.errors import ConfigError, InputError
     from lfcs.facade import localize
     from lfcs.io.figures.runs import write_trajectory_png
     from lfcs.io.mapjson import read_map
     from lfcs.io.trajectory import trajectory_writer
-    from lfcs.localization.config import PipelineConfig, load_config, make_log_reader
-    from lfcs.localization.pipeline import RunStats, guarded_events
+    from lfcs.localization.config import PipelineConfig, load_config, open_log
+    from lfcs.localization.pipeline import RunStats
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
     if global_start and pose0 is not None:
@@ -68,10 +67,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     regs = state.registries
     if not (log_path.is_file() or (log_path / "metadata.yaml").is_file()):  # ROS 2 bag dir
         raise InputError(log_path, "no such file" if not log_path.exists() else "not a file")
-    reader_name, reader = make_log_reader(config, regs, log_path, source=config_path)
-    plugin = regs.log_readers.get(reader_name).plugin or reader_name
-    events = guarded_events(reader.read(log_path),
-                            Component(reader_name, "log reader", plugin, reader))
+    events = open_log(config, regs, log_path, source=config_path)
     stats, track = RunStats(), []
     estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
                          global_start=global_start, stats=stats, config_source=config_path,

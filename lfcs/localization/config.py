@@ -24,7 +24,7 @@ from lfcs.localization.recovery import RecoveryParams
 from lfcs.models import StrictModel
 
 __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "PipelineConfig",
-           "Components", "load_config", "build_components", "make_log_reader"]
+           "Components", "load_config", "build_components", "make_log_reader", "open_log"]
 
 
 class _Strict(StrictModel):
@@ -179,3 +179,14 @@ def make_log_reader(config: PipelineConfig, registries, log_path, source=None):
     regs = registries.log_readers
     name = config.log.reader or regs.for_file(log_path, hint="set [log] reader in the config").name
     return name, regs.create(name, config.log.params, source=source, where="log.params")
+
+
+def open_log(config: PipelineConfig, registries, log_path, source=None):
+    """The events of ``log_path``, streamed by the reader :func:`make_log_reader` picks,
+    the reader's crashes named as its plugin's
+    (:func:`~lfcs.localization.pipeline.guarded_events`)."""
+    from lfcs.localization.pipeline import guarded_events
+
+    name, reader = make_log_reader(config, registries, log_path, source=source)
+    plugin = registries.log_readers.get(name).plugin or name
+    return guarded_events(reader.read(log_path), Component(name, "log reader", plugin, reader))

@@ -143,7 +143,8 @@ class Pipeline:
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
-        """Build from a :class:`~lfcs.localization.config.PipelineConfig` (``source``: the config file)."""
+        """Build from a :class:`~lfcs.localization.config.PipelineConfig` (``source``: its
+        file)."""
         from lfcs.localization.config import build_components
 
         comps = build_components(config, registries, source=source)
@@ -276,10 +277,10 @@ class Pipeline:
         s_pose, jac = sensor_pose(pose, self.offset)
         return s_pose, jac @ P @ jac.T
 
-    def _context(self, t, pose, P, velocity) -> ScanContext | None:
+    def _context(self, t, sensor, velocity) -> ScanContext | None:
         if not self._wants_context:
             return None
-        s_pose, s_cov = self._sensor(pose, P)
+        s_pose, s_cov = sensor
         return ScanContext(t, np.array(s_pose, float), np.array(s_cov, float), self.linemap,
                            self.noise, velocity)
 
@@ -287,7 +288,8 @@ class Pipeline:
         """Filter, extract, match, gate and update for one scan."""
         st = self.stats
         st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
-        context = self._context(t, pose, P, velocity)
+        sensor = self._sensor(pose, P)  # the predicted sensor pose: for the context and matching
+        context = self._context(t, sensor, velocity)
         for comp, with_context in zip(self.filters, self._context_filters):
             extra = {"context": context} if with_context else {}
             scan = comp.call("apply", scan, velocity, t=t, **extra)
@@ -305,7 +307,8 @@ class Pipeline:
         n_match = n_used = 0
         nis = 0.0
         if n_ext:
-            pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, context)
+            pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
+                                                               context)
         st.extracted += n_ext
         st.matched += n_match
         st.gate_rejected += n_match - n_used
@@ -315,8 +318,8 @@ class Pipeline:
                          nis, lost, n_used)
         return pose, P, rec
 
-    def _match_update(self, observed, t, pose, P, context=None):
-        s_pose, s_cov = self._sensor(pose, P)
+    def _match_update(self, observed, t, pose, P, sensor, context=None):
+        s_pose, s_cov = sensor
         extra = {"context": context} if self._context_matcher else {}
         oi, mi = self.matcher.call("match", self.prepared, observed, s_pose, s_cov, t=t, **extra)
         if len(oi) == 0:

@@ -41,6 +41,7 @@ from lfcs.gating import chi2_quantile
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion import apply_motion, relative_motion
 from lfcs.localization.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
+from lfcs.localization.se2 import invert
 
 __all__ = ["RecoveryParams", "Recovery"]
 
@@ -76,13 +77,6 @@ class RecoveryParams(BaseModel):
                                      description="hypothesis generation and scoring")
 
 
-def _invert(offset):
-    """The inverse of a rigid pose ``(x, y, theta)``."""
-    x, y, th = (float(v) for v in offset)
-    c, s = math.cos(th), math.sin(th)
-    return (-c * x - s * y, s * x - c * y, -th)
-
-
 class Recovery:
     """The recovery state machine of one run (see the module docstring).
 
@@ -98,7 +92,7 @@ class Recovery:
         self.params = params
         self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
         self.offset = tuple(float(v) for v in offset)
-        self._to_robot = _invert(self.offset)
+        self._to_robot = tuple(float(v) for v in invert(self.offset))
         self._scorer = None
         # global search needs two opaque faces to pair (and to score against)
         self.can_search = len(self.linemap) >= 2

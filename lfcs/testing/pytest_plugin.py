@@ -44,11 +44,10 @@ def lfcs_run(lfcs_registries):
     """
     from pathlib import Path
 
-    from lfcs.components import Component
     from lfcs.facade import localize
     from lfcs.io.mapjson import read_map
-    from lfcs.localization.config import PipelineConfig, load_config, make_log_reader
-    from lfcs.localization.pipeline import RunStats, guarded_events
+    from lfcs.localization.config import PipelineConfig, load_config, open_log
+    from lfcs.localization.pipeline import RunStats
 
     def run(linemap, log, config=None, *, registries=None, height=None, initial_pose=None):
         regs = registries or lfcs_registries()
@@ -61,10 +60,7 @@ def lfcs_run(lfcs_registries):
         elif isinstance(config, (str, Path)):
             config = load_config(config)
         if isinstance(log, (str, Path)):
-            name, reader = make_log_reader(config, regs, log)
-            spec = regs.log_readers.get(name)
-            log = guarded_events(reader.read(log), Component(name, "log reader", spec.plugin,
-                                                             reader))
+            log = open_log(config, regs, log)
         stats = RunStats()
         estimates = list(localize(linemap, log, config, registries=regs,
                                   initial_pose=initial_pose, stats=stats))

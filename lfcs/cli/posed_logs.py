@@ -1,0 +1,78 @@
+"""Logs of scans at known poses, shared by ``lfcs build-map`` and ``lfcs fit-motion``.
+
+:func:`read_scans` reads a whole log with the configured reader;
+:func:`scan_poses` gives each scan its pose: the one stored with it (a
+corrected CARMEN log), or one from ``--poses`` (a trajectory CSV or another
+log of the same scans) paired by time or by identical ranges.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["read_scans", "scan_poses", "stored_poses"]
+
+
+def stored_poses(scans) -> np.ndarray:
+    """The pose (N, 3) each scan event carries, NaN rows where it has none."""
+    return np.array([ev.odom_pose if ev.odom_pose is not None else (np.nan,) * 3
+                     for ev in scans], float).reshape(-1, 3)
+
+
+
+def read_scans(state, config, path, source):
+    """``(events, scan_events)`` of a log, in memory."""
+    from lfcs.errors import InputError
+    from lfcs.localization.config import open_log
+    from lfcs.scans.scan import ScanEvent
+
+    if not Path(path).is_file():
+        raise InputError(path, "no such file" if not Path(path).exists() else "not a file")
+    events = list(open_log(config, state.registries, path, source=source))
+    scans = [ev for ev in events if isinstance(ev, ScanEvent)]
+    if not scans:
+        raise InputError(path, "the log has no scans")
+    return events, scans
+
+
+def _pose_table(state, config, path, source):
+    """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
+    from lfcs.errors import InputError
+    from lfcs.io.trajectory import read_trajectory
+    from lfcs.localization.posematch import ranges_key
+
+    if str(path).endswith(".csv"):
+        tr = read_trajectory(path)
+        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
+        poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
+        if not (np.isfinite(poses).all() and np.isfinite(tr["t"]).all()):
+            raise InputError(path, "non-finite time or pose in the trajectory")
+        return tr["t"][keep], poses, None
+    _, scans = read_scans(state, config, path, source)
+    poses = stored_poses(scans)
+    return (np.array([ev.t for ev in scans]), poses,
+            [ranges_key(ev.scan.ranges) for ev in scans])
+
+
+def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
+    """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
+    from lfcs.errors import InputError
+    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
+
+    if poses_path is None:
+        return stored_poses(scans)
+    t, poses, keys = _pose_table(state, config, poses_path, source)
+    if match == "ranges":
+        if keys is None:
+            raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
+        idx = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans], keys)
+    else:
+        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance, unique=True)
+    out = np.full((len(scans), 3), np.nan)
+    out[idx >= 0] = poses[idx[idx >= 0]]
+    if not np.isfinite(out).all(axis=1).any():
+        raise InputError(poses_path, "no pose matches a scan of the log (check --match, "
+                                     "--poses-offset)")
+    return out
