@@ -24,7 +24,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "lfcs"
 
-CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models"}
+CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models", "parallel"}
 CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels", "simulation"}
 FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs",
                      "lfcs.facade", "pluggy", "click", "rich")

@@ -94,7 +94,7 @@ class AuditResult:
 def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
           options: AuditOptions = AuditOptions(), *, resolution: float = 0.25, cells=None,
           polygon=None, seeds=None, clearance: float = 0.25, door_gap: float = 1.2,
-          jobs: int = 1, progress=None) -> AuditResult:
+          jobs: int = 1, scheduler: str | None = None, progress=None) -> AuditResult:
     """Audit the observability of the pose over a map's free space.
 
     Parameters
@@ -114,6 +114,8 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
         See :func:`lfcs.audit.freespace.free_space`.
     jobs : int
         Local worker processes.
+    scheduler : str, optional
+        Address of a Dask scheduler to run on instead (:mod:`lfcs.parallel`).
     progress : callable, optional
         ``progress(n_cells_done)``.
 
@@ -128,6 +130,7 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
                           seeds=seeds)
         cells = grid_cells(free.geometry, resolution)
     cells = np.asarray(cells, float).reshape(-1, 2)
-    results = audit_cells(plane, cells, sensor, options, jobs=jobs, progress=progress)
+    results = audit_cells(plane, cells, sensor, options, jobs=jobs,
+                          scheduler=scheduler, progress=progress)
     return AuditResult(cells, results, cell_summary(results), plane, free, sensor, options,
                        float(resolution))

@@ -1,14 +1,14 @@
-"""Running an audit over cell blocks, in this process or in local worker processes.
+"""Running an audit over cell blocks, in this process, in local worker processes or on
+a Dask cluster.
 
 Cells are grouped into spatial blocks (:func:`lfcs.audit.visibility.cell_blocks`);
 each block is independent (visibility, observations, per-heading results), so
-chunks of blocks can go to a :class:`concurrent.futures.ProcessPoolExecutor`.
-Results are put back in cell order: the output does not depend on ``jobs``.
+chunks of blocks go to the executor of :mod:`lfcs.parallel` (``jobs`` local
+processes or a Dask ``scheduler``).  Results are put back in cell order: the
+output does not depend on the executor.
 """
 
 from __future__ import annotations
-
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -17,6 +17,7 @@ from lfcs.audit.observability import (AuditOptions, HeadingResults, heading_resu
 from lfcs.audit.sensor import SensorModel
 from lfcs.audit.visibility import Pieces, block_portions, cell_blocks, occluder_pieces
 from lfcs.linemap import LineMap
+from lfcs.parallel import iter_results
 
 __all__ = ["audit_cells", "run_block", "concatenate_results"]
 
@@ -66,8 +67,8 @@ def _chunks(tasks, jobs: int):
 
 
 def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
-                options: AuditOptions = AuditOptions(), *, jobs: int = 1, progress=None,
-                cells_per_block: int = 128) -> HeadingResults:
+                options: AuditOptions = AuditOptions(), *, jobs: int = 1, scheduler=None,
+                progress=None, cells_per_block: int = 128) -> HeadingResults:
     """Per-heading observability of ``cells`` against the faces of ``linemap``.
 
     Parameters
@@ -80,6 +81,8 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     options : AuditOptions
     jobs : int
         Worker processes (1: run here).
+    scheduler : str, optional
+        A Dask scheduler's address: the chunks run on its cluster (:mod:`lfcs.parallel`).
     progress : callable, optional
         ``progress(n_cells_done)`` after each chunk.
     cells_per_block : int
@@ -93,16 +96,11 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     pieces = occluder_pieces(linemap)
     blocks = cell_blocks(cells, pieces, sensor.max_range, cells_per_block=cells_per_block)
     tasks = [(cells[m], pieces.take(c)) for m, c in blocks]
-    chunks = _chunks(tasks, max(1, jobs))
+    chunks = _chunks(tasks, 4 if scheduler is not None else max(1, jobs))
     map_cov = linemap.covariance if options.map_covariance else None
-    if jobs <= 1:
-        outputs = (_run_chunk((chunk, sensor, options, map_cov)) for chunk in chunks)
-        parts = _collect(outputs, chunks, progress)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            outputs = pool.map(_run_chunk, [(chunk, sensor, options, map_cov)
-                                            for chunk in chunks])
-            parts = _collect(outputs, chunks, progress)
+    outputs = iter_results(_run_chunk, [(chunk, sensor, options, map_cov) for chunk in chunks],
+                           jobs=jobs, scheduler=scheduler)
+    parts = _collect(outputs, chunks, progress)
     if not parts:
         return _empty(sensor.n_headings)
     joined = concatenate_results(parts)

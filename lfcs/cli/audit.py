@@ -16,8 +16,9 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, finite_floats, height_option,
-                              input_path, progress_bar, quiet_option, stderr_console)
+from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, executor_options,
+                              finite_floats, height_option, input_path, progress_bar,
+                              quiet_option, stderr_console)
 from lfcs.errors import InputError
 from lfcs.io.textfile import is_number
 
@@ -70,8 +71,8 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
     return linemap.with_meta(source=str(path))
 
 
-def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, jobs, quiet,
-                path, area=None):
+def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, executor,
+                quiet, path, area=None):
     from lfcs.audit import audit, free_space, grid_cells
 
     plane = linemap.at_height(sensor.height)
@@ -93,8 +94,8 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
         raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
                                f"and height {sensor.height:g} m")
     with progress_bar(f"audit at {sensor.height:g} m", len(cells), quiet=quiet) as advance:
-        result = audit(linemap, sensor, options, resolution=resolution, cells=cells, jobs=jobs,
-                       progress=advance)
+        result = audit(linemap, sensor, options, resolution=resolution, cells=cells,
+                       jobs=executor[0], scheduler=executor[1], progress=advance)
     return replace(result, free=free), free
 
 
@@ -139,14 +140,13 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--storey", default=None, metavar="NAME|INDEX",
               help="Building models (IFC): the storey audited; its spaces are the free space.")
-@click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
-              help="Local worker processes.")
+@executor_options
 @quiet_option
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
             map_covariance, layer_config, seeds, area_path, door_gap, clearance, reader, storey,
-            jobs, quiet):
+            jobs, scheduler, quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5).
 
     MAP is a native line map or a floor plan (converted on the fly).  The
@@ -157,8 +157,10 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
 
     from lfcs.audit import AuditOptions, SensorModel
     from lfcs.cli.options import parse_seed
+    from lfcs.parallel import check_executor_options
     from lfcs.registry import format_validation_error
 
+    check_executor_options(jobs, scheduler)
     heights = _heights(compare_heights) or [2.0 if height is None else height]
     guard = _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, area_path)
     seed_points = [parse_seed(s) for s in seeds]
@@ -173,7 +175,8 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
                              seeds=seed_points, quiet=quiet, storey=storey, heights=heights)
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
-                                  clearance, jobs, quiet, map_path, area) for s in sensors}
+                                  clearance, (jobs, scheduler), quiet, map_path, area)
+            for s in sensors}
     with guard.staged() as tmp:
         return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
                       quiet, len(linemap), tmp)

@@ -11,7 +11,8 @@ from lfcs.errors import InputError
 
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
            "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
-           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options"]
+           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options",
+           "executor_options"]
 
 
 class CliState:
@@ -137,6 +138,17 @@ height_option = click.option(
     help="Scanning-plane height in metres: keep only the faces that exist at H.")
 
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+
+
+def executor_options(command):
+    """``--jobs N`` (local processes) and ``--scheduler ADDRESS`` (a Dask cluster, the
+    ``lfcs[dask]`` extra) of a command whose tasks go through :mod:`lfcs.parallel`."""
+    command = click.option(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="Run the tasks on this Dask distributed scheduler (tcp://host:8786; needs "
+             "lfcs[dask]) instead of local processes.")(command)
+    return click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
+                        help="Local worker processes.")(command)
 
 
 def stderr_console():

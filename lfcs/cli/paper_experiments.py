@@ -2,8 +2,9 @@
 
 Table 4 (moving robot, four room sizes), Fig. 8 (still robot), Table 1
 (Upsilon in rooms and corridors with people) and the features per scan.
-Tasks run on ``--jobs`` local processes (``concurrent.futures``); each is
-seeded by its index, so the results do not depend on the executor.
+Tasks run here, on ``--jobs`` local processes or on a Dask ``--scheduler``
+(:mod:`lfcs.parallel`); each is seeded by its index, so the results do not
+depend on the executor.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import FiniteFloat, quiet_option
+from lfcs.cli.options import FiniteFloat, executor_options, quiet_option
 
 
 def _localize(linemap, events, **kwargs):
@@ -26,15 +27,6 @@ def _localize(linemap, events, **kwargs):
 def _call(job):
     fn, args = job
     return fn(*args)
-
-
-def _run_all(jobs, n_jobs):
-    if n_jobs <= 1:
-        return [_call(j) for j in jobs]
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(max_workers=n_jobs) as pool:
-        return list(pool.map(_call, jobs))
 
 
 def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes):
@@ -84,26 +76,28 @@ def _echo(doc):
               show_default=True, help="Duration of each still-robot run.")
 @click.option("--table1-scans", type=click.IntRange(1, 100000), default=40, show_default=True,
               help="Scan triples per Table 1 run.")
-@click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
-              help="Local worker processes.")
+@executor_options
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None)
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Directory for fig8.png.")
 @quiet_option
-def command(runs, seconds, fig8_seconds, table1_scans, jobs, json_out, png_dir, quiet):
+def command(runs, seconds, fig8_seconds, table1_scans, jobs, scheduler, json_out, png_dir,
+            quiet):
     """Reproduce §6 (Tables 4 and 1, Fig. 8, features per scan) beside the paper's values."""
     from lfcs.io.figures.experiments import write_fig8_png
     from lfcs.io.jsonfile import dump_json
     from lfcs.io.atomic import atomic_write_text
     from lfcs.io.outputs import OutputGuard
     from lfcs.paper import experiment_tables as tables
+    from lfcs.parallel import check_executor_options, run_tasks
 
+    check_executor_options(jobs, scheduler)
     png = None if png_dir is None else png_dir / "fig8.png"
     guard = OutputGuard(outputs={"--json": json_out, "--png": png},
                         directories={"--png": png_dir}).check()
     todo = _jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES)
     flat = [j for part in todo.values() for j in part]
-    results = iter(_run_all(flat, jobs))
+    results = iter(run_tasks(_call, flat, jobs=jobs, scheduler=scheduler))
     res = {k: [next(results) for _ in v] for k, v in todo.items()}
     doc = {"setup": {"runs": runs, "seconds": seconds, "fig8_seconds": fig8_seconds,
                      "table1_scans": table1_scans, "lfcs_height_m": 2.0, "low_height_m": 0.5,
