@@ -59,6 +59,55 @@ def test_bad_inputs(cli, office_map, tmp_path):
     assert not out.exists() and not truth.exists()
 
 
+def test_second_laser_same_truth_and_odometry(cli, office_map, tmp_path):
+    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.scans.scan import OdometryEvent, ScanEvent
+
+    args = ["simulate", office_map, "--height", "2.0", "--people", "6", "--seconds", "6",
+            "--seed", "4", "--truth"]
+    two = [*args, tmp_path / "t.csv", "-o", tmp_path / "a.jsonl.gz", "--second-height", "0.3",
+           "--second-log"]
+    r = cli(*two, tmp_path / "b.jsonl.gz")
+    again = cli(*two[:-1], "--second-log", tmp_path / "b2.jsonl.gz", "-q")
+    alone = cli(*args, tmp_path / "t1.csv", "-o", tmp_path / "one.jsonl.gz", "-q")
+    assert r.code == again.code == alone.code == 0, (r, again, alone)
+    assert "records to" in r.out and str(tmp_path / "b.jsonl.gz") in r.out
+    assert (tmp_path / "b.jsonl.gz").read_bytes() == (tmp_path / "b2.jsonl.gz").read_bytes()
+    # the first laser's log and the truth do not change when a second laser is added
+    assert (tmp_path / "a.jsonl.gz").read_bytes() == (tmp_path / "one.jsonl.gz").read_bytes()
+    assert (tmp_path / "t.csv").read_bytes() == (tmp_path / "t1.csv").read_bytes()
+    a, b = (list(read_jsonl_log(tmp_path / n)) for n in ("a.jsonl.gz", "b.jsonl.gz"))
+    assert [e.pose for e in a if isinstance(e, OdometryEvent)] == \
+        [e.pose for e in b if isinstance(e, OdometryEvent)]
+    sa, sb = ([e for e in x if isinstance(e, ScanEvent)] for x in (a, b))
+    assert [e.t for e in sa] == [e.t for e in sb] and len(sa) == 25
+    # at 0.3 m the laser sees legs and the low furniture: other ranges
+    assert not np.allclose(np.nan_to_num(sa[10].scan.ranges), np.nan_to_num(sb[10].scan.ranges))
+    run = cli("run", "--map", office_map, "--log", tmp_path / "b.jsonl.gz", "--height", "0.3",
+              "--out", tmp_path / "e.csv", "-q")
+    assert run.code == 0, run
+    from lfcs.io.trajectory import read_trajectory
+
+    est, truth = read_trajectory(tmp_path / "e.csv"), read_trajectory(tmp_path / "t.csv")
+    assert np.hypot(est["x"] - truth["x"], est["y"] - truth["y"]).mean() < 0.1
+
+
+def test_second_laser_bad_options(cli, office_map, tmp_path):
+    base = ["simulate", office_map, "--height", "2", "--seconds", "2", "-o", tmp_path / "a.jsonl",
+            "--truth", tmp_path / "t.csv"]
+    assert_user_error(cli(*base, "--second-height", "0.3"), "--second-log")
+    assert_user_error(cli(*base, "--second-log", tmp_path / "b.jsonl"), "--second-height")
+    assert_user_error(cli(*base, "--second-height", "inf", "--second-log", tmp_path / "b.jsonl"),
+                      "--second-height")
+    assert_user_error(cli(*base, "--second-height", "0.3", "--second-log", tmp_path / "a.jsonl"),
+                      "a.jsonl")
+    assert_user_error(cli(*base, "--second-height", "0.3", "--second-log", office_map),
+                      "map.json")
+    assert_user_error(cli(*base, "--second-height", "0.3", "--second-log", tmp_path / "b.txt"),
+                      ".jsonl")
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.realdata
 def test_crowded_walk_on_a_real_plan(cli, shared, tmp_path):
     from conftest import ROOT

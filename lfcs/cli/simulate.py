@@ -3,7 +3,10 @@
 The world is MAP's faces with their height intervals, ``--clutter`` unmapped
 boxes per 100 m² and ``--people`` walkers (:mod:`lfcs.simulation`); the robot
 follows ``--route`` with drifting odometry starting at the true start pose
-and a laser at ``--height``.  The same ``--seed`` gives the same bytes.
+and a laser at ``--height``; ``--second-height H2 --second-log LOG2`` adds a
+second laser on the same robot (same truth, odometry and crowd; LOG2 is a log
+of its own that ``lfcs run --height H2`` reads, and LOG does not change).  The
+same ``--seed`` gives the same bytes.
 """
 
 from __future__ import annotations
@@ -35,30 +38,39 @@ def _spec(height, fov, beams, range_max, rate, sigma_range, sigma_bearing, odom_
                                heading_drift=heading_drift)
 
 
-def _build(map_path, linemap, route, people, clutter, seconds, seed, laser, odom, speed):
-    import numpy as np
-    import shapely
+def _check_log_name(option, path):
+    from lfcs.errors import ConfigError
 
-    from lfcs.errors import ConfigError, InputError
-    from lfcs.simulation.people import Crowd
-    from lfcs.simulation.robot import route_poses
-    from lfcs.simulation.world import make_world
+    if path is not None and not path.name.endswith((".jsonl", ".jsonl.gz")):
+        raise ConfigError(None, f"{option} {path}: the log must end in .jsonl or .jsonl.gz")
 
-    world_rng, crowd_rng, robot_rng = (np.random.default_rng(s)
-                                       for s in np.random.SeedSequence(seed).spawn(3))
-    try:
-        world = make_world(linemap, clutter=clutter, rng=world_rng)
-        crowd = Crowd(world, people, crowd_rng) if people else None
-    except ValueError as exc:
-        raise InputError(map_path, f"{exc} (--people {people}, --clutter {clutter})") from None
-    if not isinstance(route, str):
-        inside = shapely.contains_xy(world.free, *np.asarray(route, float).T)
-        if not inside.all():
-            bad = route[int(np.argmin(inside))]
-            raise ConfigError(None, f"--route: waypoint {bad[0]:g},{bad[1]:g} is not in the "
-                                    "map's free space")
-    poses = route_poses(world, route, seconds, 1.0 / odom.rate, robot_rng, speed=speed)
-    return world, crowd, poses, robot_rng
+
+def _check_second(second_height, second_log):
+    from lfcs.errors import ConfigError
+
+    if (second_height is None) != (second_log is None):
+        raise ConfigError(None, "--second-height and --second-log go together")
+    _check_log_name("--second-log", second_log)
+
+
+def _write(tmp, out_path, second_log, truth_path, streams):
+    """Stream the scenario's events into the log(s); the truth rows of the first laser."""
+    from contextlib import ExitStack
+
+    from lfcs.io.jsonl_log import jsonl_log_writer
+
+    truth, counts = [], [0, 0]
+    with ExitStack() as stack:
+        writers = [stack.enter_context(jsonl_log_writer(tmp[p]))
+                   for p in (out_path, second_log) if p is not None]
+        for k, event, row in streams:
+            for j, write in enumerate(writers):
+                if k is None or k == j:
+                    write(event)
+                    counts[j] += 1
+            if k == 0:
+                truth.append(row)
+    return counts, truth
 
 
 @click.command("simulate")
@@ -78,6 +90,10 @@ def _build(map_path, linemap, route, people, clutter, seconds, seed, laser, odom
               help="Output log (.jsonl or .jsonl.gz).")
 @click.option("--truth", "truth_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path), help="Ground-truth CSV (t,x,y,theta).")
+@click.option("--second-height", type=FiniteFloat(0, 100, unit="m"), default=None,
+              help="A second laser on the same robot at this height, metres.")
+@click.option("--second-log", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="The second laser's log (.jsonl or .jsonl.gz; same odometry and truth).")
 @click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=180.0, show_default=True)
 @click.option("--beams", type=click.IntRange(2, 100000), default=361, show_default=True)
 @click.option("--range-max", type=FiniteFloat(0, 1000, min_open=True, unit="m"), default=80.0,
@@ -96,41 +112,41 @@ def _build(map_path, linemap, route, people, clutter, seconds, seed, laser, odom
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
               show_default=True, help="Robot speed on a route.")
 @quiet_option
-def command(map_path, height, people, clutter, route, seconds, seed, out_path, truth_path, fov,
-            beams, range_max, rate, odom_rate, sigma_range, sigma_bearing, scale_error,
-            heading_drift, speed, quiet):
+def command(map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
+            second_height, second_log, fov, beams, range_max, rate, odom_rate, sigma_range,
+            sigma_bearing, scale_error, heading_drift, speed, quiet):
     """Simulate a robot in MAP with clutter and people: a log and its ground truth."""
-    from lfcs.errors import ConfigError
-    from lfcs.io.jsonl_log import write_jsonl_log
+    from dataclasses import replace
+
     from lfcs.io.mapjson import read_map
     from lfcs.io.outputs import OutputGuard
     from lfcs.io.truth import write_truth_csv
     from lfcs.limits import check_limit
-    from lfcs.simulation.robot import simulate_run
+    from lfcs.simulation.scenario import build_scenario
 
     route = _parse_route(route)
-    if not out_path.name.endswith((".jsonl", ".jsonl.gz")):
-        raise ConfigError(None, f"-o {out_path}: the log must end in .jsonl or .jsonl.gz")
-    guard = OutputGuard(inputs=[map_path], outputs={"-o": out_path, "--truth": truth_path}).check()
-    check_limit(out_path, "sim_scans", int(seconds * rate) + 1, "--seconds x --rate")
+    _check_log_name("-o", out_path)
+    _check_second(second_height, second_log)
+    guard = OutputGuard(inputs=[map_path], outputs={"-o": out_path, "--truth": truth_path,
+                                                    "--second-log": second_log}).check()
+    lasers = 1 if second_log is None else 2
+    check_limit(out_path, "sim_scans", lasers * (int(seconds * rate) + 1),
+                "--seconds x --rate x lasers")
     laser, odom = _spec(height, fov, beams, range_max, rate, sigma_range, sigma_bearing,
                         odom_rate, scale_error, heading_drift)
+    specs = [laser] if lasers == 1 else [laser, replace(laser, height=second_height)]
     linemap = read_map(map_path)
-    world, crowd, poses, rng = _build(map_path, linemap, route, people, clutter, seconds, seed,
-                                      laser, odom, speed)
-    truth = []
-
-    def events():
-        for event, row in simulate_run(world, crowd, poses, laser=laser, odometry=odom, rng=rng):
-            if row is not None:
-                truth.append(row)
-            yield event
-
+    scenario = build_scenario(linemap, seed=seed, seconds=seconds, route=route, people=people,
+                              clutter=clutter, lasers=lasers, odometry=odom, speed=speed,
+                              source=map_path)
     with guard.staged() as tmp:
-        n = write_jsonl_log(tmp[out_path], events())
+        counts, truth = _write(tmp, out_path, second_log, truth_path, scenario.streams(specs))
         write_truth_csv(tmp[truth_path], truth)
     if not quiet:
+        world = scenario.world
         click.echo(f"world: {len(linemap)} map faces, {len(world.clutter_top) // 4} clutter "
                    f"objects, {people} people, {world.free_area:.0f} m² free")
-        click.echo(f"wrote {n} records ({len(truth)} scans) to {out_path} and {truth_path}")
+        click.echo(f"wrote {counts[0]} records ({len(truth)} scans) to {out_path} and "
+                   f"{truth_path}" + (f", {counts[1]} records to {second_log}"
+                                      if second_log is not None else ""))
     return 0

@@ -25,6 +25,7 @@ import gzip
 import json
 import math
 import zlib
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Iterable, Iterator, Literal, Union
 
@@ -39,7 +40,7 @@ from lfcs.registry import format_validation_error
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "JsonlReaderParams", "JsonlReader",
-           "read_jsonl_log", "write_jsonl_log", "event_record"]
+           "read_jsonl_log", "write_jsonl_log", "jsonl_log_writer", "event_record"]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Pose = tuple[Finite, Finite, Finite]
@@ -165,6 +166,25 @@ def event_record(event: LogEvent) -> dict:
     return rec
 
 
+@contextmanager
+def jsonl_log_writer(path):
+    """A ``write(event)`` callable appending records to a JSON-lines log written atomically
+    (gzipped for ``.gz``, reproducible bytes: no gzip time stamp); the file appears when
+    the ``with`` block ends without an error.  Several can be open at once."""
+    path = Path(path)
+    with atomic_write(path, "wb") as raw:
+        gz = path.suffix == ".gz"
+        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if gz else raw
+
+        def write(event: LogEvent) -> None:
+            line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
+            stream.write(line.encode("utf-8") + b"\n")
+
+        yield write
+        if stream is not raw:
+            stream.close()
+
+
 def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     """Write events as a JSON-lines log, atomically (gzipped for ``.gz``).
 
@@ -173,17 +193,11 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     int
         Records written.
     """
-    path = Path(path)
     count = 0
-    with atomic_write(path, "wb") as raw:
-        gz = path.suffix == ".gz"
-        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if gz else raw
+    with jsonl_log_writer(path) as write:
         for event in events:
-            line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
-            stream.write(line.encode("utf-8") + b"\n")
+            write(event)
             count += 1
-        if stream is not raw:
-            stream.close()
     return count
 
 

@@ -3,7 +3,10 @@
 :func:`route_poses` turns a route (``"still"``, ``"random"`` or waypoints) into
 true poses at the odometry rate; :func:`simulate_run` streams the log events
 (odometry at every pose, a scan at the laser's rate) with the truth at every
-scan, stepping the crowd between poses.  Odometry is
+scan, stepping the crowd between poses; :func:`simulate_streams` does the same
+for several lasers on the same robot (the paper's Merry Porter: one above the
+people's heads, one near the floor), same truth, odometry and crowd, each
+laser's noise from its own generator.  Odometry is
 :func:`lfcs.localization.simulate.drifting_odometry` (random noise plus scale
 error and heading drift) starting at the true start pose.  Metres, radians,
 seconds; every draw comes from the ``rng`` passed in.
@@ -21,7 +24,8 @@ from lfcs.noise import PAPER_NOISE, PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.simulation.raycast import cast_rays
 
-__all__ = ["LaserSpec", "OdometrySpec", "route_poses", "simulate_run", "laser_scan"]
+__all__ = ["LaserSpec", "OdometrySpec", "route_poses", "simulate_run", "simulate_streams",
+           "laser_scan"]
 
 
 @dataclass(frozen=True)
@@ -104,15 +108,36 @@ def laser_scan(world, crowd, pose, laser: LaserSpec, rng, stamp: float) -> Laser
     return LaserScan(r, a0, inc, laser.range_min, laser.range_max, stamp)
 
 
-def simulate_run(world, crowd, true_poses, *, laser: LaserSpec, odometry: OdometrySpec, rng,
-                 odom_poses=None):
-    """Stream ``(event, truth)`` of a run: an :class:`OdometryEvent` at every pose (truth
-    ``None``) and a :class:`ScanEvent` every ``odometry.rate / laser.rate`` poses with the
-    true pose ``(t, x, y, theta)`` at its time.  The crowd (or ``None``) steps between poses."""
+def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec, rngs,
+                     odom_poses=None):
+    """Stream ``(stream, event, truth)`` of a run with several lasers on one robot.
+
+    Parameters
+    ----------
+    world : World
+    crowd : Crowd or None
+        Steps between poses (once for all lasers).
+    true_poses : ndarray, shape (T, 3)
+        At the odometry rate; every laser is at the robot's pose (metres, radians).
+    lasers : sequence of LaserSpec
+        Scanning at the same rate (``lasers[0].rate``).
+    odometry : OdometrySpec
+    rngs : sequence of numpy.random.Generator
+        One per laser; ``rngs[0]`` also draws the odometry, so laser 0's stream is
+        the one :func:`simulate_run` gives with ``rng = rngs[0]``.
+    odom_poses : ndarray, shape (T, 3), optional
+        Odometry readings (default: drifted from ``true_poses``).
+
+    Yields
+    ------
+    tuple
+        ``(None, OdometryEvent, None)`` at every pose (every stream's), then at a
+        scan time ``(k, ScanEvent, (t, x, y, theta))`` for each laser ``k``.
+    """
     dt = 1.0 / odometry.rate
-    every = max(int(round(odometry.rate / laser.rate)), 1)
+    every = max(int(round(odometry.rate / lasers[0].rate)), 1)
     if odom_poses is None:
-        odom_poses = drifting_odometry(true_poses, rng=rng, noise=odometry.noise,
+        odom_poses = drifting_odometry(true_poses, rng=rngs[0], noise=odometry.noise,
                                        scale_error=odometry.scale_error,
                                        heading_drift=odometry.heading_drift)
     for i, (p, o) in enumerate(zip(true_poses, odom_poses)):
@@ -120,7 +145,19 @@ def simulate_run(world, crowd, true_poses, *, laser: LaserSpec, odometry: Odomet
         if crowd is not None and i:
             crowd.step(dt)
         o = tuple(float(v) for v in o)
-        yield OdometryEvent(t, o), None
+        yield None, OdometryEvent(t, o), None
         if i % every == 0:
-            scan = laser_scan(world, crowd, p, laser, rng, t)
-            yield ScanEvent(t, scan, o), (t, float(p[0]), float(p[1]), float(p[2]))
+            truth = (t, float(p[0]), float(p[1]), float(p[2]))
+            for k, (laser, rng) in enumerate(zip(lasers, rngs)):
+                yield k, ScanEvent(t, laser_scan(world, crowd, p, laser, rng, t), o), truth
+
+
+def simulate_run(world, crowd, true_poses, *, laser: LaserSpec, odometry: OdometrySpec, rng,
+                 odom_poses=None):
+    """Stream ``(event, truth)`` of a run: an :class:`OdometryEvent` at every pose (truth
+    ``None``) and a :class:`ScanEvent` every ``odometry.rate / laser.rate`` poses with the
+    true pose ``(t, x, y, theta)`` at its time.  The crowd (or ``None``) steps between poses."""
+    for _, event, truth in simulate_streams(world, crowd, true_poses, lasers=[laser],
+                                            odometry=odometry, rngs=[rng],
+                                            odom_poses=odom_poses):
+        yield event, truth
