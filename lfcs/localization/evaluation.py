@@ -12,7 +12,9 @@ Against a truth trajectory: poses paired by time, the estimate rigidly
 aligned to the truth (2D Kabsch / Umeyama without scale, least squares on
 positions), the absolute trajectory error (ATE) of the aligned positions and
 headings, and the relative pose error (RPE) between consecutive paired
-poses.  Pure: arrays in, numbers out.
+poses; or, when the estimate is in the truth's frame already (a simulated
+run started at the true pose), the plain per-scan errors (:func:`pose_errors`).
+Pure: arrays in, numbers out.
 """
 
 from __future__ import annotations
@@ -22,12 +24,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lfcs.geometry import wrap_angle
+from lfcs.geometry import angle_diff, wrap_angle
 from lfcs.localization.posematch import match_by_time
 from lfcs.localization.se2 import between, compose
 
 __all__ = ["RelationErrors", "relation_errors", "summarize", "rigid_alignment",
-           "absolute_errors", "relative_errors"]
+           "absolute_errors", "relative_errors", "pose_errors"]
 
 
 class RelationErrors(NamedTuple):
@@ -126,3 +128,21 @@ def relative_errors(est, truth):
         return np.zeros(0), np.zeros(0)
     err = between(between(truth[:-1], truth[1:]), between(est[:-1], est[1:]))
     return np.hypot(err[:, 0], err[:, 1]), np.abs(err[:, 2])
+
+
+def pose_errors(estimates, truth) -> np.ndarray:
+    """Absolute errors ``|dx|, |dy|, |dtheta|`` (m, m, rad) of estimates at the truth's
+    times, no alignment, shape (S, 3).
+
+    Parameters
+    ----------
+    estimates : iterable of Estimate
+        Anything with ``t``, ``x``, ``y``, ``theta``.
+    truth : mapping
+        Time (s) -> ``(x, y, theta)``, holding every estimate's time.
+    """
+    rows = []
+    for e in estimates:
+        x, y, th = truth[e.t]
+        rows.append((abs(e.x - x), abs(e.y - y), abs(float(angle_diff(e.theta, th)))))
+    return np.array(rows, float).reshape(-1, 3)

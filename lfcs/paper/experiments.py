@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lfcs.localization.evaluation import pose_errors
 from lfcs.scans.unevenness import laser_scan_profile, polyline_chord
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.robot import LaserSpec, OdometrySpec, laser_scan, route_poses, simulate_run
@@ -40,18 +41,6 @@ VIEW_HEIGHTS = (0.1, 0.9, 2.0)
 def streams(seed: int, count: int):
     """``count`` independent generators of task ``seed``."""
     return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(count)]
-
-
-def pose_errors(estimates, truth) -> np.ndarray:
-    """Absolute errors ``|dx|, |dy|, |dtheta|`` (m, m, rad) of estimates at the truth's
-    times, shape (S, 3); ``truth`` maps time to ``(x, y, theta)``."""
-    from lfcs.geometry import angle_diff
-
-    rows = []
-    for e in estimates:
-        x, y, th = truth[e.t]
-        rows.append((abs(e.x - x), abs(e.y - y), abs(float(angle_diff(e.theta, th)))))
-    return np.array(rows).reshape(-1, 3)
 
 
 def _run(linemap, height, poses, rng, localize, *, seconds_odom=OdometrySpec(), **kw):
