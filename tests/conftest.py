@@ -60,3 +60,13 @@ def assert_user_error(result: CliResult, *needles: str) -> None:
     assert len(lines) == 1, result
     for needle in needles:
         assert needle in lines[0], (needle, result)
+
+
+@pytest.fixture(scope="module")
+def dask_scheduler():
+    """The address of a 2-worker ``dask.distributed.LocalCluster`` (worker threads, tcp, so
+    a CLI subprocess reaches it) for ``--scheduler`` tests."""
+    distributed = pytest.importorskip("distributed", reason="distributed is in lfcs's test extra")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  protocol="tcp://", dashboard_address=None) as cluster:
+        yield cluster.scheduler_address
