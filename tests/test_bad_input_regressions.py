@@ -48,7 +48,7 @@ def refused(args, inputs, *needles, outputs=(), max_seconds=120):
 # --- tracebacks --------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("command", ["validate", "convert", "audit", "render", "run-map",
-                                     "run-config", "export-grid"])
+                                     "run-config", "export-grid", "simulate", "signoff"])
 def test_json_nested_5000_deep(tmp_path, command):
     deep = tmp_path / "deep.json"
     deep.write_text('{"lines": ' + "[" * 5000 + "]" * 5000 + "}")
@@ -59,7 +59,10 @@ def test_json_nested_5000_deep(tmp_path, command):
             "run-map": ["run", "--map", deep, "--log", log, "--out", out],
             "run-config": ["run", "--map", m, "--log", log, "--config", deep, "--out", out],
             "export-grid": ["export-grid", deep, "--height", "1", "--resolution", "0.1",
-                            "-o", tmp_path / "g.yaml"]}[command]
+                            "-o", tmp_path / "g.yaml"],
+            "simulate": ["simulate", deep, "--height", "1", "-o", tmp_path / "o.jsonl",
+                         "--truth", tmp_path / "t.csv"],
+            "signoff": ["signoff", deep, "--json", out]}[command]
     refused(args, [tmp_path], str(deep), "LFCS_MAX_JSON_DEPTH", outputs=[out])
 
 

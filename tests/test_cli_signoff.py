@@ -68,6 +68,10 @@ def test_bad_inputs(cli, office_map, tmp_path):
     assert_user_error(cli(*base, out, "--seconds", "1e6", "--runs", "1000"), "LFCS_MAX_SIM_SCANS")
     assert_user_error(cli("signoff", tmp_path / "missing.json", "--json", out), "missing.json")
     assert list(tmp_path.iterdir()) == []
+    cut = tmp_path / "cut.json"
+    cut.write_bytes(office_map.read_bytes()[:2000])
+    assert_user_error(cli("signoff", cut, "--json", out), "cut.json")
+    assert not out.exists()
 
 
 @pytest.mark.realdata
