@@ -14,7 +14,7 @@ limit                  environment variable        default     what it bounds
 ``audit_cells``        ``LFCS_MAX_AUDIT_CELLS``    2,000,000   grid cells of one audit height
 ``grid_cells``         ``LFCS_MAX_GRID_CELLS``     100,000,000 pixels of an ``export-grid``
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
-``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of one ``lfcs simulate``
+``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of a ``simulate``/``signoff``
 ``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
 =====================  ==========================  ==========  ===============================
 """

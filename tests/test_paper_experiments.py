@@ -1,4 +1,5 @@
-"""lfcs paper experiments: the paper's shapes on a short sweep, JSON keys, executor independence."""
+"""lfcs paper experiments: the paper's shapes on a short sweep, JSON keys, executor independence
+(--jobs 1, --jobs 2, a 2-worker Dask LocalCluster)."""
 
 import json
 
@@ -21,14 +22,15 @@ def test_table1_room_top_view_is_smoother():
     assert np.nanmean(r["top_bottom"]) < 1.0 and np.nanmean(r["top_mid"]) < 1.0
 
 
-def test_cli_json_and_jobs_do_not_change_results(cli, tmp_path):
+def test_cli_json_and_executors_do_not_change_results(cli, tmp_path, dask_scheduler):
     args = ["paper", "experiments", "--runs", "1", "--seconds", "4", "--fig8-seconds", "2",
             "--table1-scans", "2", "-q"]
     one = cli(*args, "--json", tmp_path / "a.json", "--png", tmp_path / "figs")
     two = cli(*args, "--jobs", "2", "--json", tmp_path / "b.json")
-    assert one.code == 0 and two.code == 0, (one, two)
-    a, b = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
-    assert a == b
+    dask = cli(*args, "--scheduler", dask_scheduler, "--json", tmp_path / "c.json")
+    assert one.code == 0 and two.code == 0 and dask.code == 0, (one, two, dask)
+    a, b, c = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json", "c.json"))
+    assert a == b == c
     assert a["table4"]["sizes_m"] == [10, 20, 40, 80]
     assert set(a["table4"]) >= {"lfcs", "not_lfcs", "paper"}
     assert set(a["table1"]["rooms"]) >= {"top_bottom", "top_mid", "mid_bottom"}
