@@ -29,9 +29,25 @@ __all__ = [
 
 
 class LfcsError(Exception):
-    """Base class of all errors raised on purpose by lfcs."""
+    """Base class of all errors raised on purpose by lfcs.
+
+    Errors pickle with their message and attributes (not through ``__init__``),
+    so one raised in a worker process or on a Dask worker (:mod:`lfcs.parallel`)
+    is raised again, unchanged, in the caller.
+    """
 
     exit_code = 2
+
+    def __reduce__(self):
+        return _rebuild, (type(self), self.args, self.__dict__)
+
+
+def _rebuild(cls, args, state):
+    """Unpickle an :class:`LfcsError` without calling its ``__init__``."""
+    err = cls.__new__(cls)
+    Exception.__init__(err, *args)
+    err.__dict__.update(state)
+    return err
 
 
 class InputError(LfcsError):

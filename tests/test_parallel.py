@@ -29,13 +29,19 @@ def test_results_do_not_depend_on_the_executor(dask_scheduler):
     assert list(iter_results(fn, [], jobs=2)) == []
 
 
-def test_a_task_error_is_raised_here(dask_scheduler):
-    def boom(x):
-        raise ConfigError(None, f"bad task {x}")
+def _boom(x):
+    from lfcs.errors import InputError
 
-    for kw in ({}, {"scheduler": dask_scheduler}):
-        with pytest.raises(ConfigError, match="bad task 1"):
-            run_tasks(boom, [1, 2], **kw)
+    raise InputError(f"plan{x}.dxf", f"bad task {x}")
+
+
+def test_a_task_error_is_raised_here_unchanged(dask_scheduler):
+    from lfcs.errors import InputError
+
+    for kw in ({}, {"jobs": 2}, {"scheduler": dask_scheduler}):  # jobs 2: pickled back
+        with pytest.raises(InputError, match="plan1.dxf: bad task 1") as info:
+            run_tasks(_boom, [1, 2], **kw)
+        assert info.value.path == "plan1.dxf" and info.value.problem == "bad task 1"
 
 
 def test_unreachable_scheduler_is_one_error_after_the_timeout():

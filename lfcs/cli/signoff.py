@@ -120,7 +120,7 @@ def _report(linemap, map_path, heights, people, seconds, runs, seed, clutter, th
 
     task = functools.partial(signoff.signoff_task, linemap=linemap, heights=heights,
                              seconds=seconds, seed=seed, localize=localize, clutter=clutter,
-                             threshold=threshold)
+                             threshold=threshold, source=str(map_path))
     results = run_tasks(task, [(p, i) for p in people for i in range(runs)], jobs=jobs,
                         scheduler=scheduler)
     rows = signoff.signoff_rows(results, heights, people)

@@ -43,7 +43,7 @@ def _streams(scenario, heights):
 
 
 def signoff_task(task, *, linemap: LineMap, heights, seconds: float, seed: int, localize,
-                 clutter: float = 0.0, threshold: float = LOST_THRESHOLD) -> dict:
+                 clutter: float = 0.0, threshold: float = LOST_THRESHOLD, source=None) -> dict:
     """One crowded walk seen by a laser at each height: per-height scores.
 
     Parameters
@@ -62,6 +62,8 @@ def signoff_task(task, *, linemap: LineMap, heights, seconds: float, seed: int, 
         Unmapped boxes per 100 m² of free space.
     threshold : float
         Position error (m) above which a scan counts as off.
+    source : str, optional
+        The map's file name, for error messages.
 
     Returns
     -------
@@ -71,7 +73,7 @@ def signoff_task(task, *, linemap: LineMap, heights, seconds: float, seed: int, 
     """
     people, run = task
     scenario = build_scenario(linemap, seed=seed + run, seconds=seconds, people=people,
-                              clutter=clutter, lasers=len(heights))
+                              clutter=clutter, lasers=len(heights), source=source)
     events, truth = _streams(scenario, heights)
     out = []
     for h, stream in zip(heights, events):
