@@ -47,6 +47,12 @@ def test_table_json_csv_and_executors(cli, office_map, tmp_path, dask_scheduler)
     assert "best height in the densest crowd" in one.out and "mean pos m" in one.out
     rows = list(csv.DictReader((tmp_path / "a.csv").open()))
     assert [float(r["mean_position_m"]) for r in rows] == [r.mean_position_m for r in report.rows]
+    # a height's rows do not depend on the other heights asked for (noise keyed by height)
+    alone = cli("signoff", office_map, *ARGS[2:], "--heights", "2", "--json",
+                tmp_path / "d.json", "-q")
+    assert alone.code == 0, alone
+    rows2 = SignoffReport.model_validate_json((tmp_path / "d.json").read_text()).rows
+    assert rows2 == [by[2.0, 0], by[2.0, 6]]
 
 
 def test_bad_inputs(cli, office_map, tmp_path):

@@ -109,7 +109,7 @@ def laser_scan(world, crowd, pose, laser: LaserSpec, rng, stamp: float) -> Laser
 
 
 def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec, rngs,
-                     odom_poses=None):
+                     odom_poses=None, odometry_rng=None):
     """Stream ``(stream, event, truth)`` of a run with several lasers on one robot.
 
     Parameters
@@ -123,10 +123,13 @@ def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec
         Scanning at the same rate (``lasers[0].rate``).
     odometry : OdometrySpec
     rngs : sequence of numpy.random.Generator
-        One per laser; ``rngs[0]`` also draws the odometry, so laser 0's stream is
-        the one :func:`simulate_run` gives with ``rng = rngs[0]``.
+        One per laser; ``rngs[0]`` also draws the odometry unless ``odometry_rng`` is
+        given, so laser 0's stream is the one :func:`simulate_run` gives with
+        ``rng = rngs[0]``.
     odom_poses : ndarray, shape (T, 3), optional
         Odometry readings (default: drifted from ``true_poses``).
+    odometry_rng : numpy.random.Generator, optional
+        Draws the odometry instead of ``rngs[0]``.
 
     Yields
     ------
@@ -137,7 +140,8 @@ def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec
     dt = 1.0 / odometry.rate
     every = max(int(round(odometry.rate / lasers[0].rate)), 1)
     if odom_poses is None:
-        odom_poses = drifting_odometry(true_poses, rng=rngs[0], noise=odometry.noise,
+        odom_poses = drifting_odometry(true_poses, rng=rngs[0] if odometry_rng is None
+                                       else odometry_rng, noise=odometry.noise,
                                        scale_error=odometry.scale_error,
                                        heading_drift=odometry.heading_drift)
     for i, (p, o) in enumerate(zip(true_poses, odom_poses)):

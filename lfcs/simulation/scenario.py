@@ -4,7 +4,11 @@ streams, all from one seed -- what ``lfcs simulate`` and ``lfcs signoff`` run.
 The seed's :class:`numpy.random.SeedSequence` is spawned into independent
 streams: 0 the world (clutter), 1 the crowd, 2 the route, the odometry and the
 first laser, 3, 4, ... each further laser.  Adding a laser therefore changes
-nothing in the first laser's stream.  Metres, radians, seconds.
+nothing in the first laser's stream.  With ``keyed=True`` (:meth:`Scenario.streams`)
+each laser's noise stream is keyed by its height instead and the odometry keeps
+stream 2: a laser's log then does not depend on which other lasers are simulated
+(what ``lfcs signoff`` uses, so a height's row does not depend on the other
+heights).  Metres, radians, seconds.
 """
 
 from __future__ import annotations
@@ -22,6 +26,9 @@ from lfcs.simulation.world import World, make_world
 
 __all__ = ["Scenario", "build_scenario"]
 
+#: First spawn key of the height-keyed laser streams (far from the indexed ones).
+_KEYED = 1 << 20
+
 
 @dataclass
 class Scenario:
@@ -33,12 +40,21 @@ class Scenario:
     poses: np.ndarray
     rngs: list
     odometry: OdometrySpec
+    seed: int = 0
 
-    def streams(self, lasers):
+    def streams(self, lasers, *, keyed: bool = False):
         """:func:`~lfcs.simulation.robot.simulate_streams` of this scenario (run once: the
-        crowd and the generators advance)."""
-        return simulate_streams(self.world, self.crowd, self.poses, lasers=list(lasers),
-                                odometry=self.odometry, rngs=self.rngs[:len(lasers)])
+        crowd and the generators advance); ``keyed``: each laser's noise from a stream
+        of its own height (millimetres) and the odometry from ``rngs[0]``."""
+        lasers = list(lasers)
+        if not keyed:
+            return simulate_streams(self.world, self.crowd, self.poses, lasers=lasers,
+                                    odometry=self.odometry, rngs=self.rngs[:len(lasers)])
+        keys = [(_KEYED, int(round(laser.height * 1000))) for laser in lasers]
+        rngs = [np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=k))
+                for k in keys]
+        return simulate_streams(self.world, self.crowd, self.poses, lasers=lasers,
+                                odometry=self.odometry, rngs=rngs, odometry_rng=self.rngs[0])
 
 
 def _check_route(world: World, route) -> None:
@@ -94,5 +110,5 @@ def build_scenario(linemap: LineMap, *, seed: int, seconds: float, route="random
         raise InputError(source, f"{exc} (--people {people}, --clutter {clutter})") from None
     _check_route(world, route)
     poses = route_poses(world, route, seconds, 1.0 / odometry.rate, rngs[0], speed=speed)
-    return Scenario(world, crowd, poses, rngs, odometry)
+    return Scenario(world, crowd, poses, rngs, odometry, seed)
 

@@ -4,7 +4,9 @@ One task per (crowd, run): a seeded crowded walk (:func:`~lfcs.simulation.scenar
 build_scenario`) with one laser per height on the same robot -- same route, odometry
 and people for every height --, each laser's log localized against the map cut at
 its height, the estimates compared with the truth at every scan.  Run ``i`` uses
-seed ``seed + i`` for every crowd, so the crowds differ only in their people.
+seed ``seed + i`` for every crowd, so the crowds differ only in their people; each
+laser's noise is keyed by its height, so a height's scores do not depend on the
+other heights asked for.
 Every task is a pure function of its arguments: the results do not depend on the
 executor (:mod:`lfcs.parallel`).  The EKF is the ``localize`` callable passed in
 (``localize(linemap, events)`` -> estimates, e.g. :func:`lfcs.localize`).
@@ -33,7 +35,7 @@ def _streams(scenario, heights):
     """Per laser: its events (the shared odometry and its scans); the truth by time."""
     events = [[] for _ in heights]
     truth = {}
-    for k, event, row in scenario.streams([LaserSpec(height=h) for h in heights]):
+    for k, event, row in scenario.streams([LaserSpec(height=h) for h in heights], keyed=True):
         for j, stream in enumerate(events):
             if k is None or k == j:
                 stream.append(event)
@@ -73,7 +75,7 @@ def signoff_task(task, *, linemap: LineMap, heights, seconds: float, seed: int, 
     """
     people, run = task
     scenario = build_scenario(linemap, seed=seed + run, seconds=seconds, people=people,
-                              clutter=clutter, lasers=len(heights), source=source)
+                              clutter=clutter, source=source)
     events, truth = _streams(scenario, heights)
     out = []
     for h, stream in zip(heights, events):
