@@ -55,29 +55,33 @@ def test_table_json_csv_and_executors(cli, office_map, tmp_path, dask_scheduler)
     assert rows2 == [by[2.0, 0], by[2.0, 6]]
 
 
-def test_bad_inputs(cli, office_map, tmp_path):
-    out = tmp_path / "s.json"
-    base = ["signoff", office_map, "--seconds", "2", "--runs", "1", "--json"]
-    assert_user_error(cli(*base, out, "--heights", "nan"), "--heights")
-    assert_user_error(cli(*base, out, "--heights", "0.3,,2"), "--heights")
-    assert_user_error(cli(*base, out, "--heights", "60"), "no map line exists at height 60 m")
-    assert_user_error(cli(*base, out, "--people", "3,-1"), "--people")
-    assert_user_error(cli(*base, out, "--people", "1e9"), "--people")
-    assert_user_error(cli(*base, office_map), "map.json")
-    assert_user_error(cli(*base, out, "--csv", office_map), "map.json")
-    assert_user_error(cli(*base, out, "--csv", out), "s.json")
-    assert_user_error(cli(*base, tmp_path / "no" / "s.json"), "no")
-    assert_user_error(cli(*base, out, "--jobs", "2", "--scheduler", "tcp://h:1"), "not both")
-    assert_user_error(cli(*base, out, "--scheduler", "tcp://127.0.0.1:9",
-                          env={"LFCS_SCHEDULER_TIMEOUT": "0.5"}),
-                      "cannot reach the Dask scheduler within 0.5 s")
-    assert_user_error(cli(*base, out, "--seconds", "1e6", "--runs", "1000"), "LFCS_MAX_SIM_SCANS")
-    assert_user_error(cli("signoff", tmp_path / "missing.json", "--json", out), "missing.json")
-    assert list(tmp_path.iterdir()) == []
+def test_bad_inputs(office_map, tmp_path, monkeypatch):
+    from lfcs.testing.contract import check_contract
+
+    monkeypatch.setenv("LFCS_SCHEDULER_TIMEOUT", "0.5")
+    out, csv_out = tmp_path / "s.json", tmp_path / "s.csv"
     cut = tmp_path / "cut.json"
     cut.write_bytes(office_map.read_bytes()[:2000])
-    assert_user_error(cli("signoff", cut, "--json", out), "cut.json")
-    assert not out.exists()
+    base = ["signoff", office_map, "--seconds", "2", "--runs", "1", "--json"]
+    cases = [([*base, out, "--heights", "nan"], "--heights"),
+             ([*base, out, "--heights", "0.3,,2"], "--heights"),
+             ([*base, out, "--heights", "60"], "no map line exists at height 60 m"),
+             ([*base, out, "--people", "3,-1"], "--people"),
+             ([*base, out, "--people", "1e9"], "--people"),
+             ([*base, office_map], "map.json"),
+             ([*base, out, "--csv", office_map], "map.json"),
+             ([*base, out, "--csv", out], "s.json"),
+             ([*base, tmp_path / "no" / "s.json"], "no"),
+             ([*base, out, "--jobs", "2", "--scheduler", "tcp://h:1"], "not both"),
+             ([*base, out, "--scheduler", "tcp://127.0.0.1:9"],
+              "cannot reach the Dask scheduler within 0.5 s"),
+             ([*base, out, "--seconds", "1e6", "--runs", "1000"], "LFCS_MAX_SIM_SCANS"),
+             (["signoff", tmp_path / "missing.json", "--json", out], "missing.json"),
+             (["signoff", cut, "--json", out], "cut.json")]
+    for args, needle in cases:
+        res = check_contract(args, [office_map, cut], [out, csv_out], expect=2)
+        assert needle in res.err, (args, res)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.json"]
 
 
 @pytest.mark.realdata
