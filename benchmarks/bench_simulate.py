@@ -1,9 +1,15 @@
 """Simulated scans per second: 361 beams, a 200-face world with 30 people (one core).
 
-Run: ``taskset -c 0 python benchmarks/bench_simulate.py``.  Prints the ray
-casting rate alone (kernel, fixed world) and the whole scan (world at the
-laser height, crowd cross-section, noise, crowd step at 20 Hz odometry).
-Target of issue #12: >= 20,000 scans/s.
+Run: ``taskset -c 0 python benchmarks/bench_simulate.py``.  CPU time
+(``time.process_time``) of:
+
+* ray casting alone: the culled kernel (:func:`lfcs.simulation.raycast.cast_rays`)
+  and the brute-force one it replaced, fixed world and crowd;
+* the whole simulation step, batched (:func:`lfcs.simulation.scanner.scan_ranges`):
+  per scan 5 crowd steps (20 Hz odometry, 4 Hz scans), the crowd's cross-section,
+  the noisy beams and the range limits -- the figure of issue #12 (>= 20,000 scans/s);
+* the same scan by scan from Python (``Crowd.step`` x 5 + ``robot.laser_scan``,
+  a :class:`~lfcs.scans.scan.LaserScan` each), the path ``lfcs simulate`` takes.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from lfcs.localization.simulate import polygon_faces
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.raycast import cast_rays
 from lfcs.simulation.robot import LaserSpec, laser_scan
+from lfcs.simulation.scanner import scan_ranges
 from lfcs.simulation.world import make_world
 
 
@@ -31,31 +38,56 @@ def world_200():
     return LineMap.from_faces(s, e, n)
 
 
-def main(seconds: float = 3.0) -> None:
+def poses_on_a_loop(count: int) -> np.ndarray:
+    """Sensor poses on a 10 m circle around the room's centre, heading along it."""
+    a = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    return np.column_stack([20 + 10 * np.cos(a), 20 + 10 * np.sin(a), a + np.pi / 2])
+
+
+def rate(fn, seconds: float, per_call: int) -> float:
+    """Calls of ``fn`` per CPU second times ``per_call``."""
+    fn()
+    n, t0 = 0, time.process_time()
+    while time.process_time() - t0 < seconds:
+        fn()
+        n += per_call
+    return n / (time.process_time() - t0)
+
+
+def main(seconds: float = 3.0) -> dict:
+    from lfcs.kernels.raycast import cast_kernel
+
     rng = np.random.default_rng(0)
     world = make_world(world_200())
     crowd = Crowd(world, 30, rng)
     laser = LaserSpec(height=1.0)
     starts, ends = world.at_height(1.0)
     centers, radii = crowd.at_height(1.0)
-    angles = np.linspace(-np.pi / 2, np.pi / 2, 361)
-    pose = np.array([20.0, 20.0, 0.3])
-    cast_rays(pose[:2], angles, starts, ends, centers, radii)       # compile
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        cast_rays(pose[:2], angles, starts, ends, centers, radii)
-        n += 1
-    rate_cast = n / (time.perf_counter() - t0)
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        for _ in range(5):
-            crowd.step(0.05)
-        laser_scan(world, crowd, pose, laser, rng, 0.0)
-        n += 1
-    rate_scan = n / (time.perf_counter() - t0)
-    print(f"world: {len(starts)} faces, {len(radii)} people circles at 1.0 m, 361 beams")
-    print(f"ray casting only: {rate_cast:,.0f} scans/s")
-    print(f"whole scan incl. 5 crowd steps (20 Hz odometry, 4 Hz scans): {rate_scan:,.0f} scans/s")
+    angles = np.linspace(-np.pi / 2, np.pi / 2, 361) + 0.3
+    out = {"brute": rate(lambda: cast_kernel(20.0, 20.0, angles, starts, ends, centers, radii),
+                         seconds, 1),
+           "cast": rate(lambda: cast_rays((20.0, 20.0), angles, starts, ends, centers, radii),
+                        seconds, 1)}
+    poses = poses_on_a_loop(2000)
+    out["batch"] = rate(lambda: scan_ranges(world, crowd, poses, laser, rng, 5, 0.05),
+                        seconds, len(poses))
+
+    def one_by_one():
+        for p in poses[:200]:
+            for _ in range(5):
+                crowd.step(0.05)
+            laser_scan(world, crowd, p, laser, rng, 0.0)
+
+    out["scan_by_scan"] = rate(one_by_one, seconds, 200)
+    print(f"world: {len(starts)} faces, {len(radii)} people circles at 1.0 m, 361 beams "
+          f"(CPU time, one core)")
+    print(f"ray casting only, brute force (before): {out['brute']:,.0f} scans/s")
+    print(f"ray casting only, angular culling:      {out['cast']:,.0f} scans/s")
+    print(f"whole step, batched (5 crowd steps + noisy scan): {out['batch']:,.0f} scans/s "
+          f"(target 20,000)")
+    print(f"whole step, scan by scan from Python (LaserScan objects): "
+          f"{out['scan_by_scan']:,.0f} scans/s")
+    return out
 
 
 if __name__ == "__main__":

@@ -13,9 +13,15 @@ scanning height ``h`` and the person's stature ``s`` (metres):
 
 :class:`Crowd` walks people between random goals through the free space
 (straight lines of sight that cross no obstacle), at their own preferred
-speed, slowing and side-stepping to avoid each other; a person who reaches a
-goal leaves with probability ``leave_probability`` and a new one enters at a
-random free point.  Every draw comes from the ``rng`` passed in.
+speed, pushed away from each other (under ``personal_space``) and from walls
+and clutter (under ``wall_range``), never crossing an obstacle.  People enter
+and leave through the world's entrances (door gaps of the free space, else
+its whole boundary, :mod:`lfcs.simulation.navigation`): a person reaching a
+goal starts leaving with probability ``leave_probability`` (walks to an
+entrance in sight) and, once there, leaves while a new person (new stature
+and speed) enters at a random entrance, so the number of people, the
+density, stays.  The step is compiled (:mod:`lfcs.kernels.crowd`); every
+draw comes from the ``rng`` passed in.
 """
 
 from __future__ import annotations
@@ -43,13 +49,27 @@ class CrowdParams:
     personal_space : float
         Distance under which two people repel each other, metres.
     leave_probability : float
-        Probability that a person reaching a goal leaves (a new one enters).
+        Probability that a person reaching a goal walks out (a new one enters).
+    wall_range : float
+        Distance under which walls and clutter push a person away, metres.
+    clearance : float
+        Nearest a person's axis comes to an obstacle, metres.
+    margin : float
+        Goals and start points are this far from every obstacle, metres.
     """
 
     stature: tuple[float, float] = (1.55, 1.95)
     speed: tuple[float, float] = (0.9, 1.5)
     personal_space: float = 0.7
     leave_probability: float = 0.2
+    wall_range: float = 0.35
+    clearance: float = 0.25
+    margin: float = 0.4
+
+    def array(self) -> np.ndarray:
+        """The kernel's ``params`` vector (:mod:`lfcs.kernels.crowd`)."""
+        return np.array([self.personal_space, self.leave_probability, *self.stature,
+                         *self.speed, self.margin, self.clearance, self.wall_range], float)
 
 
 def cross_section(height: float, positions, headings, statures, phases):
@@ -88,69 +108,76 @@ class Crowd:
     Parameters
     ----------
     world : lfcs.simulation.world.World
-        Gives free points (``sample_free``) and line-of-sight checks (``clear_path``).
+        Gives free points (``sample_free``) and the walk geometry (``walk``).
     count : int
     rng : numpy.random.Generator
     params : CrowdParams
+
+    Attributes
+    ----------
+    positions, goals : ndarray, shape (P, 2)
+        Metres.
+    statures, speeds, phases : ndarray, shape (P,)
+        Metres, m/s, radians (gait).
+    heading : ndarray, shape (P, 2)
+        Unit walking directions (:attr:`headings` in radians).
+    leaving : ndarray, shape (P,), int
+        1 while walking out to an entrance.
+    ids : ndarray, shape (P,), int
+        Identity of each person (a new person entering gets a new id).
     """
 
     def __init__(self, world, count: int, rng, params: CrowdParams = CrowdParams()):
+        from lfcs.kernels.crowd import random_goal
+
         self.world, self.rng, self.params = world, rng, params
-        self.positions = world.sample_free(rng, count, margin=0.4)
+        self._geo = world.walk.kernel_args
+        self._params = params.array()
+        self.positions = np.ascontiguousarray(world.sample_free(rng, count, margin=params.margin))
         self.statures = rng.uniform(*params.stature, count)
         self.speeds = rng.uniform(*params.speed, count)
         self.phases = rng.uniform(0, 2 * math.pi, count)
-        self.headings = rng.uniform(-math.pi, math.pi, count)
-        self.goals = np.array([self._goal(p) for p in self.positions]).reshape(-1, 2)
+        th = rng.uniform(-math.pi, math.pi, count)
+        self.heading = np.ascontiguousarray(np.stack([np.cos(th), np.sin(th)], -1))
+        self.goals = np.array([random_goal(p[0], p[1], self._geo, self._params, rng)
+                               for p in self.positions], float).reshape(-1, 2)
+        self.leaving = np.zeros(count, np.int64)
+        self.ids = np.arange(count, dtype=np.int64)
+        self.next_id = count
+        self._centers, self._radii = np.zeros((2 * count, 2)), np.zeros(2 * count)
 
     def __len__(self) -> int:
         return self.positions.shape[0]
 
-    def _goal(self, position):
-        for _ in range(50):
-            goal = self.world.sample_free(self.rng, 1, margin=0.4)[0]
-            if self.world.clear_path(position, goal, clearance=0.3):
-                return goal
-        return np.asarray(position, float).copy()
+    @property
+    def state(self) -> tuple:
+        """The arrays the kernel updates in place (positions, goals, statures, speeds,
+        phases, heading, leaving, ids)."""
+        return (self.positions, self.goals, self.statures, self.speeds, self.phases,
+                self.heading, self.leaving, self.ids)
 
-    def _enter(self, i: int) -> None:
-        self.positions[i] = self.world.sample_free(self.rng, 1, margin=0.4)[0]
-        self.statures[i] = self.rng.uniform(*self.params.stature)
-        self.speeds[i] = self.rng.uniform(*self.params.speed)
+    @property
+    def headings(self) -> np.ndarray:
+        """Walking directions, radians, shape (P,)."""
+        return np.arctan2(self.heading[:, 1], self.heading[:, 0])
 
-    def _velocities(self):
-        to_goal = self.goals - self.positions
-        dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
-        v = self.speeds[:, None] * to_goal / np.maximum(dist, 1e-9)
-        if len(self) > 1:
-            diff = self.positions[:, None] - self.positions[None]          # (P, P, 2)
-            d = np.linalg.norm(diff, axis=-1)
-            np.fill_diagonal(d, np.inf)
-            push = np.clip(self.params.personal_space - d, 0.0, None) / np.maximum(d, 1e-6)
-            v = v + 2.0 * (push[..., None] * diff).sum(1)
-        return v, dist[:, 0]
+    @property
+    def entrances(self) -> np.ndarray:
+        """Where people enter and leave, shape (Q, 2), metres."""
+        return self.world.walk.entrances
 
     def step(self, dt: float) -> None:
         """Advance every person by ``dt`` seconds."""
-        if len(self) == 0:
-            return
-        v, dist = self._velocities()
-        speed = np.linalg.norm(v, axis=1)
-        cap = np.maximum(self.speeds * 1.2, 1e-9)
-        v = v * np.minimum(1.0, cap / np.maximum(speed, 1e-9))[:, None]
-        for i in range(len(self)):
-            nxt = self.positions[i] + v[i] * dt
-            if dist[i] < 0.3:
-                if self.rng.random() < self.params.leave_probability:
-                    self._enter(i)
-                self.goals[i] = self._goal(self.positions[i])
-            elif self.world.clear_path(self.positions[i], nxt, clearance=0.25):
-                self.positions[i] = nxt
-                self.headings[i] = math.atan2(v[i, 1], v[i, 0])
-                self.phases[i] += 2 * math.pi * np.linalg.norm(v[i]) * dt / 1.4
-            else:
-                self.goals[i] = self._goal(self.positions[i])
+        from lfcs.kernels.crowd import crowd_step
+
+        if len(self):
+            self.next_id = crowd_step(self.state, float(dt), self._geo, self.entrances,
+                                      self._params, self.rng, self.next_id)
 
     def at_height(self, height: float):
         """Circles ``(centers (C, 2), radii (C,))`` the crowd shows at ``height`` metres."""
-        return cross_section(height, self.positions, self.headings, self.statures, self.phases)
+        from lfcs.kernels.crowd import cross_section_kernel
+
+        n = cross_section_kernel(float(height), self.positions, self.heading, self.statures,
+                                 self.phases, self._centers, self._radii)
+        return self._centers[:n].copy(), self._radii[:n].copy()

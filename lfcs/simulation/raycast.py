@@ -1,6 +1,7 @@
 """Ray casting against segments and circles together (walls, clutter, people).
 
-:func:`cast_rays` runs the compiled kernel (:mod:`lfcs.kernels.raycast`);
+:func:`cast_rays` runs the compiled kernel (:mod:`lfcs.kernels.raycast`: each
+shape tested only against the rays of the angular interval it subtends);
 :func:`cast_rays_reference` is its vectorized numpy reference (segments as in
 :func:`lfcs.localization.simulate.raycast`, plus circles).  Both return the
 distance to the first hit of each ray, so occlusion is exact.
@@ -20,7 +21,7 @@ def _as_arrays(starts, ends, centers, radii):
 
 
 def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
-    """First-hit distance of each ray (compiled).
+    """First-hit distance of each ray (compiled, angular culling).
 
     Parameters
     ----------
@@ -40,11 +41,11 @@ def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
     ndarray, shape (n,)
         Metres; ``inf`` where the ray hits nothing.
     """
-    from lfcs.kernels.raycast import cast_kernel
+    from lfcs.kernels.raycast import cast_culled
 
     s, e, c, r = _as_arrays(starts, ends, centers, radii)
     a = np.ascontiguousarray(np.asarray(angles, float).reshape(-1))
-    return cast_kernel(float(origin[0]), float(origin[1]), a, s, e, c, r)
+    return cast_culled(float(origin[0]), float(origin[1]), a, s, e, c, r)
 
 
 def _segment_distances(o, d, starts, ends):

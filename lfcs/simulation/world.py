@@ -71,6 +71,22 @@ class World:
         self._obs_start = np.concatenate([self.linemap.start[low], self.clutter_start])
         self._obs_end = np.concatenate([self.linemap.end[low], self.clutter_end])
         self._bounds = shapely.bounds(self.free)
+        self._cache = {}
+
+    @property
+    def obstacles(self):
+        """Sides people avoid ``(starts (M, 2), ends (M, 2))``: map faces reaching below
+        :data:`BODY_HEIGHT` and the clutter, metres."""
+        return self._obs_start, self._obs_end
+
+    @property
+    def walk(self):
+        """The :class:`~lfcs.simulation.navigation.WalkGeometry` of this world (built once)."""
+        if "walk" not in self._cache:
+            from lfcs.simulation.navigation import walk_geometry
+
+            self._cache["walk"] = walk_geometry(self)
+        return self._cache["walk"]
 
     @property
     def free_area(self) -> float:
@@ -84,12 +100,19 @@ class World:
                      np.concatenate([self.clutter_top, tops]), self.free)
 
     def at_height(self, height: float):
-        """Opaque segments ``(starts (S, 2), ends (S, 2))`` a plane at ``height`` metres meets."""
-        lm = self.linemap.at_height(height)
-        lm = lm.select(~lm.transparent)
-        keep = self.clutter_top >= height
-        return (np.concatenate([lm.start, self.clutter_start[keep]]),
-                np.concatenate([lm.end, self.clutter_end[keep]]))
+        """Opaque segments ``(starts (S, 2), ends (S, 2))`` a plane at ``height`` metres meets
+        (computed once per height, read-only contiguous arrays)."""
+        key = ("at", float(height))
+        if key not in self._cache:
+            lm = self.linemap.at_height(height)
+            lm = lm.select(~lm.transparent)
+            keep = self.clutter_top >= height
+            out = (np.ascontiguousarray(np.concatenate([lm.start, self.clutter_start[keep]])),
+                   np.ascontiguousarray(np.concatenate([lm.end, self.clutter_end[keep]])))
+            for a in out:
+                a.setflags(write=False)
+            self._cache[key] = out
+        return self._cache[key]
 
     def distance_to_obstacles(self, points) -> np.ndarray:
         """Distance of each point ``(n, 2)`` to the nearest obstacle side, metres."""

@@ -1,0 +1,77 @@
+"""Many simulated scans at once: the crowd steps and the ray casting in one compiled loop.
+
+:func:`scan_ranges` gives the ranges of ``K`` scans from ``K`` sensor poses,
+stepping the crowd between them, without a Python call per scan or per step
+(:mod:`lfcs.kernels.scanner`); :func:`stream_scans` yields
+:class:`~lfcs.scans.scan.LaserScan` objects chunk by chunk, holding only one
+chunk in memory.  Both draw the noise in the order of
+:func:`lfcs.simulation.robot.laser_scan` (bearing noise, then range noise, per
+scan) and use the same arithmetic, so for the same generators they give the
+same bytes as scan-by-scan simulation (``tests/test_simulation_scanner.py``).
+Metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfcs.scans.scan import LaserScan
+
+__all__ = ["scan_ranges", "stream_scans"]
+
+
+def _crowd_args(world, crowd):
+    if crowd is None or len(crowd) == 0:
+        empty = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
+                 np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64))
+        geo = _NO_GEO
+        return empty, geo, np.zeros((0, 2)), np.zeros(9), np.random.default_rng(0), 0
+    return crowd.state, crowd._geo, crowd.entrances, crowd._params, crowd.rng, crowd.next_id
+
+
+_NO_GEO = (np.zeros((0, 2)), np.zeros((0, 2)), np.array([0.0, 0.0, 1.0, 1.0, 1.0]),
+           np.zeros(2, np.int64), np.zeros(0, np.int64), 1.0, np.zeros((0, 2)),
+           np.zeros((0, 2)), np.zeros(4), np.zeros((1, 1)), np.array([0.0, 0.0, 1.0, 1.0, 1.0]))
+
+
+def scan_ranges(world, crowd, poses, laser, rng, steps, dt: float) -> np.ndarray:
+    """Ranges (K, n) of ``K`` scans of ``laser`` from sensor ``poses`` (K, 3).
+
+    Before scan ``k`` the crowd (or ``None``) takes ``steps[k]`` steps of ``dt``
+    seconds; ``rng`` draws the sensor noise (``laser.noise``, none when ``None``).
+    Ranges outside ``[range_min, range_max]`` are ``inf``.
+    """
+    from lfcs.kernels.scanner import scan_batch
+
+    poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
+    K, n = poses.shape[0], laser.beams
+    inc = laser.fov / (laser.beams - 1)
+    beam0 = -laser.fov / 2 + inc * np.arange(n)
+    noise = laser.noise
+    sigmas = np.zeros(2) if noise is None else np.array([noise.sigma_bearing,
+                                                         noise.sigma_range], float)
+    seg_s, seg_e = world.at_height(laser.height)
+    state, geo, entrances, params, crng, next_id = _crowd_args(world, crowd)
+    steps = np.ascontiguousarray(np.broadcast_to(np.asarray(steps, np.int64), (K,)))
+    if crowd is None or len(crowd) == 0:
+        steps = np.zeros(K, np.int64)
+    out = np.empty((K, n))
+    next_id = scan_batch(poses, steps, float(dt), state, geo, entrances, params, crng, next_id,
+                         float(laser.height), seg_s, seg_e, beam0,
+                         None if noise is None else rng, sigmas,
+                         np.array([laser.range_min, laser.range_max], float), out)
+    if crowd is not None and len(crowd):
+        crowd.next_id = next_id
+    return out
+
+
+def stream_scans(world, crowd, poses, stamps, laser, rng, steps, dt: float, *, chunk: int = 256):
+    """Yield a :class:`LaserScan` per sensor pose (K, 3) at ``stamps`` (K,) seconds,
+    simulating ``chunk`` scans per compiled call (see :func:`scan_ranges`)."""
+    a0, inc = -laser.fov / 2, laser.fov / (laser.beams - 1)
+    steps = np.broadcast_to(np.asarray(steps, np.int64), (len(stamps),))
+    for k0 in range(0, len(stamps), chunk):
+        ranges = scan_ranges(world, crowd, poses[k0:k0 + chunk], laser, rng,
+                             steps[k0:k0 + chunk], dt)
+        for r, t in zip(ranges, stamps[k0:k0 + chunk]):
+            yield LaserScan(r, a0, inc, laser.range_min, laser.range_max, float(t))
