@@ -40,3 +40,37 @@ def test_kernel_agrees_with_reference(seed, n_seg, n_circ):
     assert np.array_equal(np.isinf(a), np.isinf(b))
     fin = np.isfinite(a)
     assert np.allclose(a[fin], b[fin], rtol=0, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(0, 40), st.integers(0, 20), st.sampled_from(
+    ["random", "scan", "on_segment", "in_circle", "short_segments"]))
+def test_culled_kernel_gives_the_brute_force_bytes(seed, n_seg, n_circ, case):
+    """Angular culling tests fewer shapes per ray but must find the very same first hits,
+    also from an origin on a segment, inside a circle, or against tiny segments."""
+    from lfcs.kernels.raycast import cast_culled, cast_kernel
+
+    rng = np.random.default_rng(seed)
+    starts = rng.uniform(-10, 10, (n_seg, 2))
+    ends = (starts + rng.uniform(-1e-6, 1e-6, (n_seg, 2)) if case == "short_segments"
+            else rng.uniform(-10, 10, (n_seg, 2)))
+    centers, radii = rng.uniform(-10, 10, (n_circ, 2)), rng.uniform(0.05, 1.0, n_circ)
+    origin = rng.uniform(-3, 3, 2)
+    if case == "on_segment" and n_seg:
+        origin = starts[0] + 0.3 * (ends[0] - starts[0])
+    if case == "in_circle" and n_circ:
+        origin = centers[0] + 0.5 * radii[0] * np.array([0.6, 0.8])
+    angles = (np.linspace(-math.pi, math.pi, 361) + rng.normal(0, 0.002, 361) if case == "scan"
+              else rng.uniform(-7, 7, 97))
+    a = cast_kernel(origin[0], origin[1], angles, starts, ends, centers, radii)
+    b = cast_culled(origin[0], origin[1], angles, starts, ends, centers, radii)
+    assert np.array_equal(a, b)
+
+
+def test_pseudo_angle_is_monotonic_in_the_angle():
+    from lfcs.kernels.raycast import pseudo_angle
+
+    a = np.linspace(0, 2 * math.pi, 10001)[:-1]
+    p = np.array([pseudo_angle(math.cos(x), math.sin(x)) for x in a])
+    assert p[0] == 0.0 and np.all(np.diff(p) > 0) and p[-1] < 4.0
+    assert [pseudo_angle(*d) for d in ((1, 0), (0, 1), (-1, 0), (0, -1))] == [0, 1, 2, 3]

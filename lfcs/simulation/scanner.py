@@ -23,7 +23,7 @@ __all__ = ["scan_ranges", "stream_scans"]
 def _crowd_args(world, crowd):
     if crowd is None or len(crowd) == 0:
         empty = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
-                 np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64))
+                 np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
         geo = _NO_GEO
         return empty, geo, np.zeros((0, 2)), np.zeros(9), np.random.default_rng(0), 0
     return crowd.state, crowd._geo, crowd.entrances, crowd._params, crowd.rng, crowd.next_id

@@ -24,16 +24,27 @@ from lfcs.simulation.scanner import scan_ranges
 __all__ = ["tour_chunks", "stream_tour"]
 
 
+def _clear_corridor(world, a, b, margin: float) -> bool:
+    """The walk ``a -> b`` (longer than 0.1 m) crosses nothing and stays ``margin`` metres
+    from every obstacle at points 0.1 m apart (so within 5 cm of ``margin`` in between)."""
+    length = float(np.hypot(*(b - a)))
+    if length < 0.1 or not world.clear_path(a, b, clearance=margin):
+        return False
+    f = np.linspace(0.0, 1.0, int(length / 0.1) + 2)[:, None]
+    return bool((world.distance_to_obstacles(a + f * (b - a)) >= margin).all())
+
+
 def tour_chunks(world, rng, dt: float, *, speed: float = 0.5, turn_rate: float = 0.8,
                 margin: float = 0.6, chunk: int = 2000):
-    """Endless true poses (C, 3) of a random tour, ``chunk`` at a time, every ``dt`` s."""
+    """Endless true poses (C, 3) of a random tour, ``chunk`` at a time, every ``dt`` s:
+    straight legs between random free points, each leg ``margin`` metres clear."""
     p = world.sample_free(rng, 1, margin=margin)[0]
     heading = float(rng.uniform(-math.pi, math.pi))
     buf = [np.array([[p[0], p[1], heading]])]
     size = 1
     while True:
         goal = world.sample_free(rng, 1, margin=margin)[0]
-        if not world.clear_path(p, goal, clearance=margin) or np.hypot(*(goal - p)) < 0.1:
+        if not _clear_corridor(world, p, goal, margin):
             continue
         leg = waypoint_trajectory(np.array([p, goal]), step=speed * dt, turn_step=turn_rate * dt,
                                   start_heading=heading)[1:]
