@@ -41,7 +41,7 @@ def test_distance_field_is_a_lower_bound_and_buckets_are_exact():
                                          w.cell_items, w.reach) for x, y in pts])
     assert (bound <= exact + 1e-12).all()
     assert np.allclose(bucket, np.minimum(exact, w.reach), rtol=0, atol=1e-12)
-    assert (bound > np.minimum(exact, w.reach) - 0.05).all()   # and a tight one (cell 5 cm)
+    assert (bound > np.minimum(exact, w.reach) - 0.075).all()  # and tight: 2 half-diagonals
 
 
 def test_entrances_are_the_door_gap_or_else_the_whole_boundary():
