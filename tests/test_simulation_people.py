@@ -34,7 +34,7 @@ def test_distance_field_is_a_lower_bound_and_buckets_are_exact():
     rng = np.random.default_rng(3)
     world = make_world(room_map(12, 9), clutter=6, rng=rng)
     w = world.walk
-    pts = rng.uniform(-0.5, 12.5, (3000, 2))
+    pts = rng.uniform((-0.5, -0.5), (12.5, 9.5), (3000, 2))
     exact = world.distance_to_obstacles(pts)
     bound = np.array([distance_bound(x, y, w.field, w.fgrid) for x, y in pts])
     bucket = np.array([obstacle_distance(x, y, w.obs_start, w.obs_end, w.grid, w.cell_start,
