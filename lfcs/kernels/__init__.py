@@ -24,6 +24,15 @@ motion
 segmentation
     ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
     (its beam preprocessing in ``beams``).
+raycast
+    ``cast_culled`` (angular culling) and ``cast_kernel`` (brute force): first hits of
+    rays on segments and circles behind :func:`lfcs.simulation.raycast.cast_rays`.
+crowd
+    ``crowd_step``: the walking, entering and leaving crowd of
+    :class:`lfcs.simulation.people.Crowd`, and its cross-section by height.
+scanner
+    ``scan_batch``: crowd steps and noisy scans of many poses in one call, behind
+    :func:`lfcs.simulation.scanner.scan_ranges`.
 
 Each kernel is tested against its numpy reference (``tests/test_ekf.py``,
 ``tests/test_matching.py``, ``tests/test_motion.py``, ``tests/test_extract.py``,
