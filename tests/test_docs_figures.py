@@ -715,3 +715,20 @@ def test_hal9k_extent_note_of_dxf_import_md():
     height = np.ptp(plan.segments[..., 1])
     assert_doc_says("docs/dxf-import.md", "The data README's 8.1 m for hal9k",
                     f"the geometry spans {height:.1f} m")
+
+
+# --- docs/simulation.md ------------------------------------------------------------------
+
+def test_soak_bands_of_simulation_md():
+    """The NEES bands quoted for the soak (72,000 scans) and its shortened test (2,000).
+
+    The soak's own figures take minutes (``benchmarks/soak.py``); ``tests/test_soak.py``
+    asserts the shortened run's claims."""
+    from lfcs.localization.motionfit import nees_band
+
+    (lo, hi), (lo2, hi2) = nees_band(72000), nees_band(2000)
+    assert_doc_says("docs/simulation.md", f"95 % band [{lo:.3f}, {hi:.3f}]: inside",
+                    f"NEES in its band [{lo2:.3f}, {hi2:.3f}]", "runs 2,000 scans (seed 1")
+    import test_soak
+
+    assert "soak(2000, seed=1)" in open(test_soak.__file__).read()

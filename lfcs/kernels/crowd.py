@@ -74,7 +74,8 @@ def distance_field(obs_s, obs_e, fgrid, reach):
 def distance_bound(px, py, field, fgrid):
     """A lower bound (m) of the distance from ``p`` to the obstacles: the field at ``p``'s
     cell minus the half diagonal of a cell (0 outside the grid)."""
-    ix, iy = int(math.floor((px - fgrid[0]) / fgrid[2])), int(math.floor((py - fgrid[1]) / fgrid[2]))
+    ix = int(math.floor((px - fgrid[0]) / fgrid[2]))
+    iy = int(math.floor((py - fgrid[1]) / fgrid[2]))
     if ix < 0 or iy < 0 or ix >= field.shape[0] or iy >= field.shape[1]:
         return 0.0
     return field[ix, iy] - 0.7072 * fgrid[2]

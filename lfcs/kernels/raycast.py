@@ -6,8 +6,9 @@ segment and circle.  ``cast_culled`` gives the same first hits faster: it
 bins the rays by a *pseudo-angle* (a monotonic, trigonometry-free function
 of the direction; a counting sort into ``4 n`` bins) and tests each segment
 or circle only against the rays of the bins its angular interval from the
-origin (widened by ``_EPS``) overlaps, so a ray meets few shapes; the hit tests are the same arithmetic
-as the brute force, so the distances are identical.  Occlusion between
+origin (widened by ``_EPS``) overlaps, so a ray meets few shapes; the hit
+tests are the same arithmetic as the brute force, so the distances are
+identical.  Occlusion between
 walls, clutter and people stays exact (``tests/test_simulation_raycast.py``
 checks both against the numpy reference, hypothesis).
 """
@@ -177,7 +178,8 @@ def _cast_circles(ox, oy, dx, dy, start, order, centers, radii, out):
             d = math.sqrt(d2)
             ux, uy, sb = px / d, py / d, r / d
             cb = math.sqrt(max(1.0 - sb * sb, 0.0))
-            lo, hi = _arc(ux * cb + uy * sb, uy * cb - ux * sb, ux * cb - uy * sb, uy * cb + ux * sb)
+            lo, hi = _arc(ux * cb + uy * sb, uy * cb - ux * sb,      # the two tangents
+                          ux * cb - uy * sb, uy * cb + ux * sb)
             a0, a1, b0, b1 = _windows(start, lo, hi)
         for j in range(a0, a1):
             i = order[j]

@@ -104,7 +104,8 @@ def _polygon_edges(geometry):
     for poly in shapely.get_parts(geometry):
         if shapely.get_type_id(poly) != 3:       # polygons only
             continue
-        holes = [shapely.get_interior_ring(poly, k) for k in range(shapely.get_num_interior_rings(poly))]
+        holes = [shapely.get_interior_ring(poly, k)
+                 for k in range(shapely.get_num_interior_rings(poly))]
         for ring in [shapely.get_exterior_ring(poly), *holes]:
             xy = shapely.get_coordinates(ring)
             starts.append(xy[:-1])
