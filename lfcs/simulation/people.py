@@ -162,6 +162,12 @@ class Crowd:
         return np.arctan2(self.heading[:, 1], self.heading[:, 0])
 
     @property
+    def kernel_args(self) -> tuple:
+        """``(state, geo, entrances, params, rng, next_id)`` for
+        :func:`lfcs.kernels.crowd.crowd_step`."""
+        return self.state, self._geo, self.entrances, self._params, self.rng, self.next_id
+
+    @property
     def entrances(self) -> np.ndarray:
         """Where people enter and leave, shape (Q, 2), metres."""
         return self.world.walk.entrances

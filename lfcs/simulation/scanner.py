@@ -20,15 +20,16 @@ from lfcs.scans.scan import LaserScan
 __all__ = ["scan_ranges", "stream_scans"]
 
 
-def _crowd_args(world, crowd):
+def _crowd_args(crowd):
+    """The crowd's kernel arguments, or those of an empty crowd."""
     if crowd is None or len(crowd) == 0:
         empty = (np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
                  np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
-        geo = _NO_GEO
-        return empty, geo, np.zeros((0, 2)), np.zeros(9), np.random.default_rng(0), 0
-    return crowd.state, crowd._geo, crowd.entrances, crowd._params, crowd.rng, crowd.next_id
+        return empty, _NO_GEO, np.zeros((0, 2)), np.zeros(9), np.random.default_rng(0), 0
+    return crowd.kernel_args
 
 
+#: Walk geometry of an empty world, for a run without people (never read).
 _NO_GEO = (np.zeros((0, 2)), np.zeros((0, 2)), np.array([0.0, 0.0, 1.0, 1.0, 1.0]),
            np.zeros(2, np.int64), np.zeros(0, np.int64), 1.0, np.zeros((0, 2)),
            np.zeros((0, 2)), np.zeros(4), np.zeros((1, 1)), np.array([0.0, 0.0, 1.0, 1.0, 1.0]))
@@ -51,7 +52,7 @@ def scan_ranges(world, crowd, poses, laser, rng, steps, dt: float) -> np.ndarray
     sigmas = np.zeros(2) if noise is None else np.array([noise.sigma_bearing,
                                                          noise.sigma_range], float)
     seg_s, seg_e = world.at_height(laser.height)
-    state, geo, entrances, params, crng, next_id = _crowd_args(world, crowd)
+    state, geo, entrances, params, crng, next_id = _crowd_args(crowd)
     steps = np.ascontiguousarray(np.broadcast_to(np.asarray(steps, np.int64), (K,)))
     if crowd is None or len(crowd) == 0:
         steps = np.zeros(K, np.int64)

@@ -63,7 +63,9 @@ def stream_tour(world, crowd, *, laser, odometry, rng, seconds: float, speed: fl
     at every pose (truth ``None``) and a :class:`ScanEvent` every ``odometry.rate /
     laser.rate`` poses with the true pose ``(t, x, y, theta)`` (as
     :func:`lfcs.simulation.robot.simulate_run`); the crowd (or ``None``) steps once per
-    pose.  The odometry starts at the true start pose."""
+    pose.  The odometry starts at the true start pose.  The same generators and
+    ``chunk`` give the same events (the draws of a chunk's odometry come before its
+    scans')."""
     dt = 1.0 / odometry.rate
     every = max(int(round(odometry.rate / laser.rate)), 1)
     count = int(round(seconds / dt)) + 1
