@@ -5,35 +5,77 @@ import pytest
 
 pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
 
+from lfcs.io.ifc.check import wall_figures  # noqa: E402
 from lfcs.io.ifc.model import find_storey, open_model  # noqa: E402
-from lfcs.io.ifc.reader import mesh_elements, read_ifc_plan  # noqa: E402
-from lfcs.mapping.mesh_section import section_triangles  # noqa: E402
+from lfcs.io.ifc.reader import mesh_elements, read_ifc_plan, read_storey  # noqa: E402
 from lfcs.mapping.plan import PlanReadOptions  # noqa: E402
 
 HAUS, OFFICE = "ifc/AC20-FZK-Haus.ifc", "ifc/Office_A_20110811.ifc"
 
 
-def raw_wall_section(path, storey, h):
-    """Total length and bbox of the plain triangle cut of the storey's walls (README method)."""
-    model = open_model(path)
-    st = find_storey(model, storey)
-    walls = [e for e in model.elements(st) if e.is_a("IfcWall")]
-    seg = np.concatenate([section_triangles(tri, st.elevation + h)[0]
-                          for _, tri in mesh_elements(walls)])
-    pts = seg.reshape(-1, 2)
-    return np.hypot(*(seg[:, 1] - seg[:, 0]).T).sum(), pts.min(0), pts.max(0)
+HEIGHTS = (0.3, 1.0, 2.0)
+_CUTS = {}
+
+
+def storey_cut(path, storey):
+    """The storey read once at 0.3 / 1.0 / 2.0 m for every test of this module."""
+    key = (str(path), storey)
+    if key not in _CUTS:
+        _CUTS[key] = read_storey(path, PlanReadOptions(storey=storey, heights=list(HEIGHTS)))
+    return _CUTS[key]
+
+
+#: The reference rows of ../shared/data/ifc/README.md "Wall sections" that give a total length
+#: (the plain cut wall by wall: each wall's closed outline, contacts between walls included).
+README_ROWS = [
+    (HAUS, "0", 1.0, 100.4, (0, 0, 12, 10)),
+    (HAUS, "0", 2.0, 100.4, (0, 0, 12, 10)),
+    (OFFICE, "0", 1.0, 1603.7, (-0.50, -36.32, 50.04, 0.50)),
+    (OFFICE, "0", 2.0, 1585.4, (-0.50, -36.32, 50.04, 0.50)),
+]
 
 
 @pytest.mark.realdata
-@pytest.mark.parametrize("name, h, length, lo, hi", [
-    (HAUS, 1.0, 100.4, (0, 0), (12, 10)),
-    (OFFICE, 1.0, 1603.7, (-0.50, -36.32), (50.04, 0.50)),
-    (OFFICE, 2.0, 1585.4, (-0.50, -36.32), (50.04, 0.50)),
-])
-def test_wall_sections_match_the_reference(shared, name, h, length, lo, hi):
-    total, pmin, pmax = raw_wall_section(shared(name), "0", h)
-    assert abs(total - length) <= 0.02 * length
-    assert np.allclose(pmin, lo, atol=0.01) and np.allclose(pmax, hi, atol=0.01)
+@pytest.mark.parametrize("name, storey, h, length, box", README_ROWS)
+def test_wall_figures_match_the_reference_sections(shared, name, storey, h, length, box):
+    f = wall_figures(storey_cut(shared(name), storey), h)
+    assert abs(f.cut_length - length) <= 0.02 * length  # the README's definition
+    assert np.allclose(f.cut_extent, box, atol=0.01) and np.allclose(f.map_extent, box, atol=0.01)
+    # like for like, the map's faces are the outline of the union of the same cuts; the
+    # README's total also holds the faces where walls touch (several metres: not within 2 %)
+    assert abs(f.map_length - f.outline_length) <= 0.02 * f.outline_length
+    assert f.cut_length - f.map_length > 0.02 * length
+
+
+def doc_rows():
+    """The rows of docs/ifc.md's table of wall figures, by (model, storey, height)."""
+    from conftest import ROOT
+
+    out = {}
+    for line in (ROOT / "docs" / "ifc.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 9 and cells[0] in ("FZK-Haus", "Office") and "×" in cells[8]:
+            out[(cells[0], cells[1], float(cells[2]))] = cells[3:]
+    return out
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name, label, storey", [
+    (HAUS, "FZK-Haus", "Erdgeschoss"), (HAUS, "FZK-Haus", "Dachgeschoss"),
+    (OFFICE, "Office", "Level 1"), (OFFICE, "Office", "Level 2"), (OFFICE, "Office", "Roof")])
+def test_map_wall_faces_are_the_outline_of_the_walls(shared, name, label, storey):
+    cut = storey_cut(shared(name), storey)
+    rows = doc_rows()
+    for h in HEIGHTS:
+        f = wall_figures(cut, h)
+        # no real wall face dropped: only where another element stands against a wall
+        assert f.outline_length * 0.995 <= f.map_length <= f.outline_length + 0.01
+        assert np.allclose(f.map_extent, f.cut_extent, atol=0.01)
+        row = rows[(label, storey, h)]
+        assert row[:3] == [f"{f.cut_length:.1f}", f"{f.outline_length:.1f}",
+                           f"{f.map_length:.1f}"], (storey, h)
+        x0, y0, x1, y1 = f.map_extent
+        assert row[5] == f"{x1 - x0:.2f} × {y1 - y0:.2f}"
 
 
 def _at(plan, h):
@@ -78,10 +120,14 @@ def test_doors_are_gaps_at_1_0(shared):
     meshes = mesh_elements(doors)
     assert len(meshes) == 5
     at1 = _at(plan, 1.0)
-    for _, tri in meshes:
+    solid = at1.select(~at1.transparent)
+    for door, tri in meshes:
         centre = tri.reshape(-1, 3)[:, :2].mean(axis=0)
-        assert _distance(at1.segments, centre).min() > 0.03  # no face across the doorway
-    assert not (_at(plan, 1.0).layer == "IfcDoor").any()
+        assert _distance(solid.segments, centre).min() > 0.03  # no wall across the doorway
+        glass = _near(at1.select(at1.layer == "IfcDoor"), centre, 0.4)
+        # the glazed terrace door (its panes styled "Glas", transparency 0.88) is glass
+        assert (len(glass) > 0) == (door.Name == "Terrassentuer"), door.Name
+        assert glass.transparent.all()
 
 
 @pytest.mark.realdata

@@ -3,7 +3,7 @@
 import numpy as np
 
 from lfcs.mapping.mesh_section import (band_levels, cancel_coincident, outline_rectangle,
-                                       section_triangles)
+                                       section_triangles, union_outline)
 
 
 def box(x0, y0, z0, x1, y1, z1):
@@ -58,3 +58,16 @@ def test_outline_rectangle_is_clockwise_around_the_pieces():
     rect = outline_rectangle(pieces)
     assert len(rect) == 4 and free_left(rect, np.array([2.0, 1.05])).all()
     assert np.isclose(np.hypot(*(rect[:, 1] - rect[:, 0]).T).sum(), 2 * (2 + 0.1))
+
+
+def test_union_outline_is_what_the_coincident_faces_leave():
+    # an L corner (5 x 0.2 and 0.2 x 3 abutting) and a T partition ending on the long wall
+    # a 0.3 mm slit: outline 2 * (5 + 3.2) + 2 * 1 = 18.4 m; each box's own outline: 19.2 m
+    boxes = [box(0, 0, 0, 5, 0.2, 3), box(0, 0.2, 0, 0.2, 3.2, 3), box(2, 0.2003, 0, 2.2, 1.2, 3)]
+    sections = [section_triangles(b, 1.0)[0] for b in boxes]
+    raw = sum(np.hypot(*(s[:, 1] - s[:, 0]).T).sum() for s in sections)
+    assert np.isclose(raw, 10.4 + 6.4 + 2.4, atol=2e-3)
+    outline = union_outline(sections).boundary.length
+    faces, _ = cancel_coincident(np.concatenate(sections))
+    assert np.isclose(outline, 2 * (5 + 3.2) + 2 * 1.0, atol=2e-3)
+    assert np.isclose(np.hypot(*(faces[:, 1] - faces[:, 0]).T).sum(), outline, atol=2e-3)

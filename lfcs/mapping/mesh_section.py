@@ -9,14 +9,19 @@ fragments that lie on one line and removes the parts of faces that touch an
 opposite face (two abutting walls, a partition ending on an outer wall), so
 only the faces that border free space remain.
 
-Pure numpy; no file is touched.
+:func:`union_outline` is the independent cross-check of that step: the
+outline of the union of the elements' section polygons (shapely), which is
+what the faces left by :func:`cancel_coincident` should add up to.
+
+Numpy (and shapely for :func:`union_outline`); no file is touched.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["section_triangles", "outline_rectangle", "cancel_coincident", "band_levels", "DEFAULT_TOL"]
+__all__ = ["section_triangles", "outline_rectangle", "cancel_coincident", "band_levels",
+           "union_outline", "DEFAULT_TOL"]
 
 #: Tolerance of coincidence (metres) and of direction (radians / metre).
 DEFAULT_TOL = 1e-3
@@ -260,3 +265,36 @@ def outline_rectangle(segments) -> np.ndarray:
     corners = [centre + x * u + y * v for x, y in ((a.min(), b.min()), (a.min(), b.max()),
                                                   (a.max(), b.max()), (a.max(), b.min()))]
     return np.array([[corners[k], corners[(k + 1) % 4]] for k in range(4)])
+
+
+def union_outline(sections, tol: float = DEFAULT_TOL):
+    """The outline of the union of several elements' sections (shapely).
+
+    Each element's section (its closed cut outline) is polygonized, the
+    polygons are united, and slits narrower than ``tol`` (two mitred wall ends
+    a hair apart) are closed.  Its boundary length is the total length of the
+    faces that border free space: the figure the faces left by
+    :func:`cancel_coincident` should reach, by another method.
+
+    Parameters
+    ----------
+    sections : iterable of array_like, shape (N_k, 2, 2)
+        One section per element, metres.
+    tol : float
+        Width of the slits closed, metres.
+
+    Returns
+    -------
+    shapely geometry
+        The union (a polygon or multipolygon, possibly empty).
+    """
+    import shapely
+
+    polys = []
+    for seg in sections:
+        seg = np.round(np.asarray(seg, float).reshape(-1, 2, 2), 9)
+        if len(seg):
+            parts = shapely.get_parts(shapely.polygonize(shapely.linestrings(seg)))
+            polys += [p for p in parts if p.area > tol * tol]
+    union = shapely.union_all(polys) if polys else shapely.Polygon()
+    return union.buffer(tol / 2, join_style="mitre").buffer(-tol / 2, join_style="mitre")

@@ -12,16 +12,21 @@ storey floor, and a door opening is a gap at the heights where it is open.
 
 Element policy (see ``docs/ifc.md``): walls, columns, curtain-wall members,
 railings, furniture, building-element proxies and plates are cut (opaque);
-windows and curtain-wall plates are cut as **transparent**; doors are not
-cut (a doorway is free space); slabs, coverings (ceilings), beams, roofs,
+windows and curtain-wall plates are cut as **transparent**; doors are cut
+only where they are glass (a glazed door: transparent faces at the heights of
+its glass, see :mod:`lfcs.io.ifc.meshing`), elsewhere a doorway is free
+space; slabs, coverings (ceilings), beams, roofs,
 stairs, members outside curtain walls, spaces and annotations are not cut.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from lfcs.errors import InputError
+from lfcs.io.ifc.meshing import mesh_elements, mesh_with_glass
 from lfcs.io.ifc.model import find_storey, open_model, require_ifcopenshell, summary
 from lfcs.mapping.map_covariance import DEFAULT_SIGMA
 from lfcs.mapping.mesh_section import (band_levels, cancel_coincident, outline_rectangle,
@@ -29,8 +34,8 @@ from lfcs.mapping.mesh_section import (band_levels, cancel_coincident, outline_r
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.rooms import footprint
 
-__all__ = ["IfcPlanReader", "read_ifc_plan", "mesh_elements", "element_layer", "OPAQUE",
-           "TRANSPARENT", "DEFAULT_HEIGHTS"]
+__all__ = ["IfcPlanReader", "read_ifc_plan", "read_storey", "StoreyCut", "mesh_elements",
+           "element_layer", "OPAQUE", "TRANSPARENT", "GLAZED_ONLY", "DEFAULT_HEIGHTS"]
 
 #: Scanning heights above the floor cut when none are asked, metres.
 DEFAULT_HEIGHTS = (0.3, 1.0, 2.0)
@@ -41,6 +46,8 @@ OPAQUE = ("IfcWall", "IfcColumn", "IfcRailing", "IfcFurnishingElement",
           "IfcBuildingElementProxy", "IfcCurtainWall")
 #: Classes cut as transparent faces.
 TRANSPARENT = ("IfcWindow", "IfcPlate")
+#: Classes cut only where they are glass, as transparent faces (a glazed door).
+GLAZED_ONLY = ("IfcDoor",)
 
 
 def element_layer(e) -> tuple[str | None, bool]:
@@ -49,45 +56,13 @@ def element_layer(e) -> tuple[str | None, bool]:
         parent = [r.RelatingObject for r in getattr(e, "Decomposes", ()) or ()]
         return ("IfcCurtainWall", False) if any(p.is_a("IfcCurtainWall") for p in parent) \
             else (None, False)
-    for name in TRANSPARENT:
+    for name in TRANSPARENT + GLAZED_ONLY:
         if e.is_a(name):
             return name, True
     for name in OPAQUE:
         if e.is_a(name):
             return name, False
     return None, False
-
-
-def _settings():
-    import ifcopenshell.geom
-
-    s = ifcopenshell.geom.settings()
-    s.set("use-world-coords", True)
-    return s
-
-
-def mesh_elements(elements, path=None):
-    """World-coordinate triangles of each element, metres (the kernel converts units).
-
-    Returns a list of ``(element, triangles (T, 3, 3))``; elements without a
-    body are left out.
-    """
-    import ifcopenshell.geom
-
-    settings, out = _settings(), []
-    for e in elements:
-        if getattr(e, "Representation", None) is None:
-            continue
-        try:
-            shape = ifcopenshell.geom.create_shape(settings, e)
-        except RuntimeError:  # no body the kernel can mesh: not a section
-            continue
-        g = shape.geometry
-        v = np.asarray(g.verts, float).reshape(-1, 3)
-        f = np.asarray(g.faces, int).reshape(-1, 3)
-        if len(f):
-            out.append((e, v[f]))
-    return out
 
 
 def _pack(meshes):
@@ -181,16 +156,37 @@ def _stack(band_results, tol):
     return done
 
 
+@dataclass
+class StoreyCut:
+    """A storey's plan with what it was cut from.
+
+    Attributes
+    ----------
+    plan : Plan
+        Faces with heights above the storey floor, metres.
+    storey : Storey
+    meshes : list of (str, bool, ndarray (T, 3, 3))
+        ``(layer, transparent, triangles)`` per element cut, world coordinates,
+        metres (a glazed door: its glass triangles only).
+    """
+
+    plan: Plan
+    storey: object
+    meshes: list
+
+
 def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     """Read one storey of an IFC model as a :class:`Plan` (metres, heights above its floor)."""
+    return read_storey(path, options).plan
+
+
+def read_storey(path, options: PlanReadOptions | None = None) -> StoreyCut:
+    """Read one storey: its :class:`Plan` and the element meshes it was cut from."""
     options = options or PlanReadOptions()
     require_ifcopenshell(path)
     model = open_model(path)
     storey = find_storey(model, options.storey)
-    chosen = [(e, *element_layer(e)) for e in model.elements(storey)]
-    chosen = [(e, layer, t) for e, layer, t in chosen if layer is not None]
-    meshes = [(layer, t, tri)  # the kernel meshes in metres, whatever the file's unit
-              for (e, layer, t), (_, tri) in zip(chosen, _mesh_all([c[0] for c in chosen]))]
+    meshes = _storey_meshes(model, storey)
     if not meshes:
         raise InputError(path, f"storey {storey.name!r} has no wall, column, window or other "
                                "element to cut")
@@ -205,9 +201,31 @@ def read_ifc_plan(path, options: PlanReadOptions | None = None) -> Plan:
     faces = _at_heights(_stack(results, tol), heights, tol)
     if not faces:
         raise InputError(path, f"storey {storey.name!r}: no face at the heights asked")
-    plan = _plan(path, model, storey, faces, chosen)
+    plan = _plan(path, model, storey, faces, meshes)
     plan.rooms = _rooms(model, storey)
-    return plan
+    return StoreyCut(plan, storey, meshes)
+
+
+def _storey_meshes(model, storey) -> list:
+    """``(layer, transparent, triangles)`` of the storey's elements that are cut."""
+    chosen = {}
+    for e in model.elements(storey):
+        layer, transparent = element_layer(e)
+        if layer is not None:
+            chosen[e.id()] = (layer, transparent)
+    elements = [model.file.by_id(i) for i in chosen]
+    out = []
+    for e, tri, glass in mesh_with_glass(elements, model.file, _glazed_only):
+        layer, transparent = chosen[e.id()]
+        if _glazed_only(e):  # a door: its glass only, the rest of a doorway is free
+            tri = tri[glass]
+        if len(tri):
+            out.append((layer, transparent, tri))
+    return out
+
+
+def _glazed_only(e) -> bool:
+    return any(e.is_a(name) for name in GLAZED_ONLY)
 
 
 def _rooms(model, storey) -> list:
@@ -221,19 +239,14 @@ def _rooms(model, storey) -> list:
     return out
 
 
-def _mesh_all(elements):
-    meshed = dict((e.id(), tri) for e, tri in mesh_elements(elements))
-    return [(e, meshed.get(e.id(), np.zeros((0, 3, 3)))) for e in elements]
-
-
-def _plan(path, model, storey, faces, chosen) -> Plan:
+def _plan(path, model, storey, faces, meshes) -> Plan:
     n = len(faces)
     seg = np.array([f[1][2] for f in faces], float).reshape(n, 2, 2)
     z = np.array([[f[1][0], f[1][1]] for f in faces], float).reshape(n, 2)
     layer = np.array([f[0][1] for f in faces], dtype=object)
     glass = np.array([f[0][2] for f in faces], bool)
     read = {}
-    for _, lay, _t in chosen:
+    for lay, _t, _tri in meshes:  # (a door is counted when it has glass)
         read[lay] = read.get(lay, 0) + 1
     counts = {"read": read, "skipped": {}, "storey": storey.name, "summary": summary(model)}
     return Plan(segments=seg, layer=layer, handle=np.full(n, "", dtype=object), z=z,
