@@ -113,3 +113,52 @@ def room_model(path, schema="IFC4"):
     space.LongName = "LAB"
     b.api.aggregate.assign_object(b.f, products=[space], relating_object=g)
     return b.write(path)
+
+
+def _solid(f, scale, x0, y0, z0, lx, ly, lz):
+    """An extruded box item ``[x0, x0+lx] x [y0, y0+ly] x [z0, z0+lz]`` (metres) in file units."""
+    centre = f.createIfcCartesianPoint(((x0 + lx / 2) / scale, (y0 + ly / 2) / scale))
+    profile = f.createIfcRectangleProfileDef("AREA", None, f.createIfcAxis2Placement2D(centre),
+                                             lx / scale, ly / scale)
+    at = f.createIfcAxis2Placement3D(f.createIfcCartesianPoint((0.0, 0.0, z0 / scale)))
+    return f.createIfcExtrudedAreaSolid(profile, at, f.createIfcDirection((0.0, 0.0, 1.0)),
+                                        lz / scale)
+
+
+def glazed_door_model(path, schema="IFC4"):
+    """A 7 m wall (0.2 m thick, 3 m high) with three doors 0-2.1 m high in openings:
+
+    * x 1-2.8: a glazed door: an opaque kick plate 0-0.4 m, a glass pane 0.4-1.9 m
+      (surface style "Pane", transparency 0.9) and an opaque top rail 1.9-2.1 m;
+    * x 3.5-4.5: a plain door (one opaque leaf);
+    * x 5.5-6.5: a door whose leaf has the material "Float glass" and no style.
+    """
+    import ifcopenshell.api.material  # noqa: F401
+    import ifcopenshell.api.style  # noqa: F401
+    import ifcopenshell.util.unit
+
+    b = ModelBuilder(schema)
+    f, api = b.f, b.api
+    scale = ifcopenshell.util.unit.calculate_unit_scale(f)
+    g = b.storey("Ground", 0.0)
+    wall = b.box("IfcWall", g, 0, 0, 0, 7, 0.2, 3, name="wall")
+    glazed = api.root.create_entity(f, ifc_class="IfcDoor", name="glazed")
+    items = [_solid(f, scale, 1, 0.05, z0, 1.8, 0.1, lz) for z0, lz in
+             ((0.0, 0.4), (0.4, 1.5), (1.9, 0.2))]
+    rep = f.createIfcShapeRepresentation(b.body, "Body", "SweptSolid", items)
+    api.geometry.assign_representation(f, product=glazed, representation=rep)
+    api.geometry.edit_object_placement(f, product=glazed, matrix=np.eye(4))
+    api.spatial.assign_container(f, products=[glazed], relating_structure=g)
+    style = api.style.add_style(f, name="Pane")
+    api.style.add_surface_style(f, style=style, ifc_class="IfcSurfaceStyleShading", attributes={
+        "SurfaceColour": {"Name": None, "Red": 0.6, "Green": 0.8, "Blue": 0.9},
+        "Transparency": 0.9})
+    api.style.assign_item_style(f, item=items[1], style=style)
+    b.opening(wall, 1, -0.1, 0, 1.8, 0.4, 2.1, filling=glazed)
+    plain = b.box("IfcDoor", g, 3.5, 0.05, 0, 1, 0.1, 2.1, name="plain")
+    b.opening(wall, 3.5, -0.1, 0, 1, 0.4, 2.1, filling=plain)
+    glass = b.box("IfcDoor", g, 5.5, 0.05, 0, 1, 0.1, 2.1, name="all glass")
+    b.opening(wall, 5.5, -0.1, 0, 1, 0.4, 2.1, filling=glass)
+    mat = api.material.add_material(f, name="Float glass")
+    api.material.assign_material(f, products=[glass], material=mat)
+    return b.write(path)

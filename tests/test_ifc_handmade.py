@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
 
-from ifc_models import room_model  # noqa: E402
+from ifc_models import glazed_door_model, room_model  # noqa: E402
 
 from lfcs.io.ifc.model import open_model, summary  # noqa: E402
 from lfcs.io.ifc.reader import read_ifc_plan  # noqa: E402
@@ -96,3 +96,23 @@ def test_audit_reports_per_room(room, cli, tmp_path):
 
     rooms = json.loads(out.read_text())["rooms"]
     assert rooms[0]["name"] == "LAB" and rooms[0]["cells"] > 0
+
+
+def test_glazed_door_is_glass_where_glazed_and_a_gap_elsewhere(tmp_path):
+    path = glazed_door_model(tmp_path / "doors.ifc")
+    plan = read_ifc_plan(path, PlanReadOptions(heights=[0.2, 1.0, 2.0]))
+    doors = plan.select(plan.layer == "IfcDoor")
+    assert doors.transparent.all()  # a door is never an opaque face
+    # the styled pane (x 1-2.8) only over its own heights, not the kick plate and top rail
+    pane = doors.select(doors.segments[:, :, 0].max(axis=1) < 3.0)
+    assert len(pane) == 4 and np.allclose(pane.z, [0.4, 1.9])
+    assert _covered(pane, 0.15, 0.0, 7.0) == pytest.approx(1.8)
+    # the leaf of material "Float glass" (no style): glass over the door's height
+    leaf = doors.select(doors.segments[:, :, 0].min(axis=1) > 5.0)
+    assert len(leaf) == 4 and np.allclose(leaf.z, [0.0, 2.1])
+    # the plain door is a gap, and no glass is left at 0.2 m in the glazed door
+    assert not len(doors.select((doors.segments[:, :, 0].mean(axis=1) > 3.4) &
+                                (doors.segments[:, :, 0].mean(axis=1) < 4.6)))
+    low = _at(plan, 0.2)
+    assert _covered(low, 0.0, 1.0, 2.8) == 0.0 and _covered(low, 0.2, 3.5, 4.5) == 0.0
+    assert plan.counts["read"]["IfcDoor"] == 2  # the doors with glass

@@ -95,19 +95,28 @@ def _element_is_glass(e) -> bool:
 
 
 def glazed_triangles(shape, file=None, element=None) -> np.ndarray:
-    """Per triangle of ``shape``: whether its style or material is glass (bool, shape (T,)).
+    """Per triangle of ``shape``: whether it is glass (bool, shape (T,)).
 
     A triangle is glass when its surface style is transparent or named like
-    glass; when the kernel gives no style, when ``element``'s own material is
-    named like glass, all its triangles are.
+    glass.  A triangle without a style of its own (the kernel's default
+    material, named after the class: "IfcDoor") is glass when ``element``'s
+    own material is named like glass ("Float glass").
     """
     g = shape.geometry
     ids = np.asarray(g.material_ids, int)
     n = len(np.asarray(g.faces)) // 3
+    own = element is not None and _element_is_glass(element)
     if len(ids) != n or not len(g.materials):
-        return np.full(n, element is not None and _element_is_glass(element))
-    glass = np.array([_is_glass_style(m, file) for m in g.materials], bool)
-    return np.where(ids >= 0, glass[np.clip(ids, 0, None)], False)
+        return np.full(n, own)
+    glass = np.array([_is_glass_style(m, file) or (own and _is_default(m))
+                      for m in g.materials], bool)
+    return np.where(ids >= 0, glass[np.clip(ids, 0, len(glass) - 1)], own)
+
+
+def _is_default(material) -> bool:
+    """The kernel's default material (named after a class, not after a style entity)."""
+    name = str(getattr(material, "name", "") or "")
+    return not name.rsplit("-", 1)[-1].isdigit()
 
 
 def mesh_with_glass(elements, file=None, glass_of=None):
