@@ -4,6 +4,10 @@ Target: a storey of ~250 walls at three heights (0.3, 1.0, 2.0 m) in <= 3 s on
 one core, meshing by the geometry kernel included.  Run on one core:
 
     taskset -c 0 python benchmarks/bench_ifc.py
+
+Times are CPU seconds (``time.process_time``: the shared machine's load moves
+wall-clock time, much less CPU time); each storey is read ``REPEAT`` times and
+the fastest is shown, with the wall-clock time of that run.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from lfcs.mapping.plan import PlanReadOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT.parent / "shared" / "data" / "ifc" / "Office_A_20110811.ifc"
+REPEAT = 3
 
 
 def main() -> None:
@@ -25,15 +30,21 @@ def main() -> None:
         print(f"skipped: {MODEL} absent")
         return
     model = open_model(MODEL)
-    print(f"{'storey':<10} {'walls':>6} {'read+cut s':>11} {'convert s':>10} {'lines':>6}")
+    print(f"{'storey':<10} {'walls':>6} {'read+cut CPU s':>15} {'(wall s)':>9} "
+          f"{'convert CPU s':>14} {'lines':>6}")
     for i, storey in enumerate(model.storeys):
         walls = sum(e.is_a("IfcWall") for e in model.elements(storey))
-        t0 = time.perf_counter()
-        plan = read_ifc_plan(MODEL, PlanReadOptions(storey=str(i), heights=[0.3, 1.0, 2.0]))
-        t1 = time.perf_counter()
+        runs = []
+        for _ in range(REPEAT):
+            w0, t0 = time.perf_counter(), time.process_time()
+            plan = read_ifc_plan(MODEL, PlanReadOptions(storey=str(i), heights=[0.3, 1.0, 2.0]))
+            runs.append((time.process_time() - t0, time.perf_counter() - w0))
+        cpu, wall = min(runs)
+        t1 = time.process_time()
         linemap, _ = plan_to_linemap(plan)
-        t2 = time.perf_counter()
-        print(f"{storey.name:<10} {walls:>6} {t1 - t0:>11.2f} {t2 - t1:>10.2f} {len(linemap):>6}")
+        t2 = time.process_time()
+        print(f"{storey.name:<10} {walls:>6} {cpu:>15.2f} {wall:>9.2f} {t2 - t1:>14.2f} "
+              f"{len(linemap):>6}")
 
 
 if __name__ == "__main__":
