@@ -116,3 +116,16 @@ def test_glazed_door_is_glass_where_glazed_and_a_gap_elsewhere(tmp_path):
     low = _at(plan, 0.2)
     assert _covered(low, 0.0, 1.0, 2.8) == 0.0 and _covered(low, 0.2, 3.5, 4.5) == 0.0
     assert plan.counts["read"]["IfcDoor"] == 2  # the doors with glass
+
+
+def test_simulated_robot_stays_in_the_rooms_of_a_converted_model(room, cli, tmp_path):
+    lmap, log, truth = tmp_path / "room.json", tmp_path / "run.jsonl", tmp_path / "truth.csv"
+    assert cli("convert", room, "--storey", "Ground", "-o", lmap).code == 0
+    res = cli("simulate", lmap, "--height", "1.0", "--seconds", "20", "--people", "2",
+              "--rate", "1", "-o", log, "--truth", truth)
+    assert res.code == 0, res
+    free = float(res.out.split(" m² free")[0].rsplit(",", 1)[1])
+    assert 17 < free < 21  # the LAB (5.78 x 3.6 m) less the column and the clearance
+    xy = np.loadtxt(truth, delimiter=",", skiprows=1, usecols=(1, 2))
+    assert len(xy) >= 20
+    assert ((xy > [0.2, 0.2]) & (xy < [5.98, 3.8])).all()  # never out through the door

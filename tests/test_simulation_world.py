@@ -48,3 +48,21 @@ def test_paper_room_lfcs_map_is_the_walls_and_low_map_has_the_contour():
     m = paper_room(20.0, np.random.default_rng(0))
     assert len(m.at_height(2.0)) == 4
     assert len(m.at_height(0.5)) > 20
+
+
+def test_rooms_in_the_map_are_the_walkable_area():
+    import shapely
+
+    lm = room_map(12, 10, pillars=())
+    rooms = [{"name": "WEST", "polygon": [[0, 0], [5, 0], [5, 10], [0, 10]]}]
+    world = make_world(lm.with_meta(rooms=rooms))
+    assert 40 < world.free_area < 50  # 5 x 10 m less the 5 cm clearance, not the whole room
+    pts = world.sample_free(np.random.default_rng(1), 200)
+    assert (pts[:, 0] < 5).all() and (pts[:, 0] > 0).all()
+    # the free space can also be given: it wins over the map's rooms
+    east = shapely.box(7, 1, 11, 9)
+    world = make_world(lm.with_meta(rooms=rooms), free=east)
+    assert world.free.equals(east)
+    assert (world.sample_free(np.random.default_rng(2), 50)[:, 0] > 7).all()
+    # without rooms: the enclosure of the walls
+    assert make_world(lm).free_area > 100

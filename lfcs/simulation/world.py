@@ -6,7 +6,11 @@
 * **clutter**: unmapped movable boxes (chairs, boxes, trolleys) below the
   cross-section, ``density`` per 100 m² of free space, half pushed against a
   wall face and half anywhere in the free space (:func:`place_clutter`);
-* **people**: :class:`~lfcs.simulation.people.Crowd`, added by the caller.
+* **people**: :class:`~lfcs.simulation.people.Crowd`, added by the caller;
+* the **free space** where people walk, clutter stands and a random route
+  goes (:func:`map_free_space`): the map's rooms when it has them (the
+  ``IfcSpace`` footprints of an IFC model, ``meta["rooms"]``), else the
+  enclosure of its faces; or any region the caller passes.
 
 :meth:`World.at_height` gives the opaque segments and the people's circles a
 scanning plane meets; :meth:`World.clear_path` is the walkers' line of sight.
@@ -23,7 +27,7 @@ import shapely
 
 from lfcs.linemap import LineMap
 
-__all__ = ["World", "place_clutter", "box_segments", "make_world"]
+__all__ = ["World", "place_clutter", "box_segments", "make_world", "map_free_space"]
 
 #: Obstacles a walker avoids are those reaching below this height (metres).
 BODY_HEIGHT = 1.5
@@ -51,7 +55,7 @@ class World:
     clutter_top : ndarray, shape (M,)
         Height of each clutter side's object, metres (they stand on the floor).
     free : shapely.Geometry
-        Where people walk and clutter stands (the enclosure minus the solids).
+        Where people walk and clutter stands; ``None``: :func:`map_free_space`.
     """
 
     linemap: LineMap
@@ -61,12 +65,8 @@ class World:
     free: object = None
 
     def __post_init__(self):
-        from lfcs.audit.freespace import free_space
-
         if self.free is None:
-            body = self.linemap.at_height(1.0)
-            self.free = free_space(body, clearance=0.05, door_gap=2.5,
-                                   outline=self.linemap).geometry
+            self.free = map_free_space(self.linemap)
         low = self.linemap.z[:, 0] < BODY_HEIGHT
         self._obs_start = np.concatenate([self.linemap.start[low], self.clutter_start])
         self._obs_end = np.concatenate([self.linemap.end[low], self.clutter_end])
@@ -168,9 +168,39 @@ def _against_wall(lm: LineMap, center, depth):
     return c, math.atan2(ab[k, 1], ab[k, 0])
 
 
-def make_world(linemap: LineMap, *, clutter: float = 0.0, rng=None) -> World:
-    """A :class:`World` of ``linemap`` with ``clutter`` unmapped boxes per 100 m²."""
-    world = World(linemap)
+def map_free_space(linemap: LineMap, rooms=None):
+    """Where people walk in ``linemap``: its rooms, else the enclosure of its faces.
+
+    Parameters
+    ----------
+    linemap : LineMap
+    rooms : list of dict, optional
+        Named room polygons (``{"name", "polygon"}``, metres); default the
+        map's ``meta["rooms"]`` (an IFC model's ``IfcSpace`` footprints).
+
+    Returns
+    -------
+    shapely.Geometry
+        The union of the rooms, or without rooms the enclosure of the faces
+        (door gaps up to 2.5 m closed), minus the solids at 1 m and 5 cm.
+    """
+    from lfcs.audit.freespace import free_space
+    from lfcs.mapping.rooms import rooms_region
+
+    body = linemap.at_height(1.0)
+    region = rooms_region(linemap.meta.get("rooms") if rooms is None else rooms)
+    if region is not None:
+        return free_space(body, clearance=0.05, polygon=region).geometry
+    return free_space(body, clearance=0.05, door_gap=2.5, outline=linemap).geometry
+
+
+def make_world(linemap: LineMap, *, clutter: float = 0.0, rng=None, free=None) -> World:
+    """A :class:`World` of ``linemap`` with ``clutter`` unmapped boxes per 100 m².
+
+    ``free``: the walkable region (a shapely geometry, metres); default
+    :func:`map_free_space` (the map's rooms when it has them).
+    """
+    world = World(linemap, free=free)
     if clutter > 0:
         world = world.with_clutter(*place_clutter(world, clutter, rng))
     return world
