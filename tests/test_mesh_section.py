@@ -71,3 +71,14 @@ def test_union_outline_is_what_the_coincident_faces_leave():
     faces, _ = cancel_coincident(np.concatenate(sections))
     assert np.isclose(outline, 2 * (5 + 3.2) + 2 * 1.0, atol=2e-3)
     assert np.isclose(np.hypot(*(faces[:, 1] - faces[:, 0]).T).sum(), outline, atol=2e-3)
+
+
+def test_outline_rectangle_of_staggered_panes_is_not_tilted():
+    # two sliding panes 0.9 m wide in planes 9 cm apart (a glazed sliding door)
+    pieces = np.concatenate([section_triangles(box(0, 0, 0, 0.9, 0.02, 2), 1.0)[0],
+                             section_triangles(box(0.9, 0.09, 0, 1.8, 0.11, 2), 1.0)[0]])
+    rect = outline_rectangle(pieces)
+    assert len(rect) == 4 and free_left(rect, np.array([0.9, 0.05])).all()
+    d = rect[:, 1] - rect[:, 0]
+    assert np.allclose(np.minimum(np.abs(d[:, 0]), np.abs(d[:, 1])), 0, atol=1e-9)  # axis-aligned
+    assert np.isclose(np.hypot(*d.T).sum(), 2 * (1.8 + 0.11))

@@ -238,10 +238,14 @@ def _fast_lines(t, gid, sign, a, c, label, tol):
 
 
 def outline_rectangle(segments) -> np.ndarray:
-    """The four faces of the smallest rectangle along the principal axis of ``segments``.
+    """The four faces of the rectangle around ``segments`` along their main direction.
 
-    Used for a window: its frame, sashes and panes cut into many small pieces,
-    while a laser meets one pane-sized obstacle.
+    Used for a window or a glazed door: its frame, sashes and panes cut into
+    many small pieces, while a laser meets one pane-sized obstacle.  The
+    rectangle's axis is the length-weighted main direction of the segments
+    (the mean of their doubled angles), so the long faces of the panes set it,
+    even for sliding panes in staggered planes, where the point cloud's
+    principal axis or the smallest rectangle would be tilted.
 
     Parameters
     ----------
@@ -254,11 +258,17 @@ def outline_rectangle(segments) -> np.ndarray:
         Faces traversed clockwise, so free space (outside) is on their left;
         empty when the section has no extent.
     """
-    pts = np.asarray(segments, float).reshape(-1, 2)
-    centre = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - centre, full_matrices=False)
-    u = vt[0] / np.linalg.norm(vt[0])
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    d = seg[:, 1] - seg[:, 0]
+    length = np.hypot(d[:, 0], d[:, 1])
+    if not len(seg) or length.sum() <= 1e-12:
+        return np.zeros((0, 2, 2))
+    doubled = 2 * np.arctan2(d[:, 1], d[:, 0])
+    angle = 0.5 * np.arctan2((length * np.sin(doubled)).sum(), (length * np.cos(doubled)).sum())
+    u = np.array([np.cos(angle), np.sin(angle)])
     v = np.array([-u[1], u[0]])
+    pts = seg.reshape(-1, 2)
+    centre = pts.mean(axis=0)
     a, b = (pts - centre) @ u, (pts - centre) @ v
     if np.ptp(a) <= 1e-9 or np.ptp(b) <= 1e-9:
         return np.zeros((0, 2, 2))

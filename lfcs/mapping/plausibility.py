@@ -260,7 +260,8 @@ def check_units(plan) -> UnitReport:
     ----------
     plan : lfcs.mapping.plan.Plan
         Uses ``segments`` (metres), ``units``, ``units_source`` and ``scale``
-        (metres per drawing unit).
+        (metres per drawing unit); the wall thickness is measured on the
+        opaque segments (``transparent`` false).
 
     Returns
     -------
@@ -273,7 +274,9 @@ def check_units(plan) -> UnitReport:
     lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(2), np.zeros(2))
     size = hi - lo
     measures = {"extent": float(size.max())} if 0 < size.max() < math.inf else {}
-    wall, pairs = wall_thickness(seg)
+    glass = getattr(plan, "transparent", None)
+    opaque = seg[~np.asarray(glass, bool)] if glass is not None and len(glass) == len(seg) else seg
+    wall, pairs = wall_thickness(opaque)  # panes and glazing are not walls
     if wall is not None:
         measures["wall"] = wall
     doors = door_swing_radii(seg)
