@@ -64,12 +64,22 @@ def doc_rows():
     (HAUS, "FZK-Haus", "Erdgeschoss"), (HAUS, "FZK-Haus", "Dachgeschoss"),
     (OFFICE, "Office", "Level 1"), (OFFICE, "Office", "Level 2"), (OFFICE, "Office", "Roof")])
 def test_map_wall_faces_are_the_outline_of_the_walls(shared, name, label, storey):
+    from lfcs.mapping.convert import plan_to_linemap
+
     cut = storey_cut(shared(name), storey)
+    linemap, _ = plan_to_linemap(cut.plan)
     rows = doc_rows()
+    if label == "Office":  # docs/ifc.md: no office door has glass, all are gaps
+        assert not (cut.plan.layer == "IfcDoor").any()
     for h in HEIGHTS:
         f = wall_figures(cut, h)
         # no real wall face dropped: only where another element stands against a wall
         assert f.outline_length * 0.995 <= f.map_length <= f.outline_length + 0.01
+        # and the conversion's clean-up keeps them (it drops railing-pipe crumbs only)
+        at = linemap.at_height(h)
+        wall = (at.layer == "IfcWall") & ~at.transparent
+        kept = np.hypot(*(at.end[wall] - at.start[wall]).T).sum()
+        assert abs(kept - f.map_length) <= 0.001 * f.map_length
         assert np.allclose(f.map_extent, f.cut_extent, atol=0.01)
         row = rows[(label, storey, h)]
         assert row[:3] == [f"{f.cut_length:.1f}", f"{f.outline_length:.1f}",
@@ -128,6 +138,10 @@ def test_doors_are_gaps_at_1_0(shared):
         # the glazed terrace door (its panes styled "Glas", transparency 0.88) is glass
         assert (len(glass) > 0) == (door.Name == "Terrassentuer"), door.Name
         assert glass.transparent.all()
+        if len(glass):  # docs/ifc.md: panes 0.25-2.275 m high, a face 1.81 m long
+            assert np.allclose(glass.z, [0.25, 2.275])
+            assert np.hypot(*(glass.segments[:, 1] - glass.segments[:, 0]).T).max() == \
+                pytest.approx(1.81, abs=0.005)
 
 
 @pytest.mark.realdata
