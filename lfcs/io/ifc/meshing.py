@@ -105,11 +105,16 @@ def glazed_triangles(shape, file=None, element=None) -> np.ndarray:
     g = shape.geometry
     ids = np.asarray(g.material_ids, int)
     n = len(np.asarray(g.faces)) // 3
-    own = element is not None and _element_is_glass(element)
-    if len(ids) != n or not len(g.materials):
+    materials = list(g.materials)
+    styled = len(ids) == n and len(materials)
+    if not styled or (ids < 0).any() or any(_is_default(m) for m in materials):
+        own = element is not None and _element_is_glass(element)  # only when needed
+    else:
+        own = False
+    if not styled:
         return np.full(n, own)
     glass = np.array([_is_glass_style(m, file) or (own and _is_default(m))
-                      for m in g.materials], bool)
+                      for m in materials], bool)
     return np.where(ids >= 0, glass[np.clip(ids, 0, len(glass) - 1)], own)
 
 

@@ -131,29 +131,41 @@ def _at_heights(faces, heights, tol):
     """The faces whose interval holds one of ``heights`` (all when ``None``)."""
     if heights is None:
         return faces
+    if not faces:
+        return faces
     h = np.asarray(heights, float)
-    return [f for f in faces if np.any((f[1][0] - tol <= h) & (h <= f[1][1] + tol))]
+    z = np.array([(f[1][0], f[1][1]) for f in faces], float)
+    keep = ((z[:, :1] - tol <= h[None]) & (h[None] <= z[:, 1:] + tol)).any(axis=1)
+    return [f for f, k in zip(faces, keep) if k]
 
 
 def _stack(band_results, tol):
-    """Join faces equal (to ``tol``) in consecutive bands: one face, one interval."""
-    open_faces, done = {}, []
-    for lo, hi, (seg, lab, glass) in band_results:
-        keys = np.round(seg.reshape(-1, 4) / tol).astype(np.int64)
-        now = {}
-        for i, k in enumerate(map(tuple, keys)):
-            key = (k, lab[i], bool(glass[i]))
-            prev = open_faces.pop(key, None)
-            if prev is not None and abs(prev[1] - lo) <= tol:
-                now[key] = (prev[0], hi, prev[2])
-            else:
-                if prev is not None:
-                    done.append((key, prev))
-                now[key] = (lo, hi, seg[i])
-        done.extend(open_faces.items())
-        open_faces = now
-    done.extend(open_faces.items())
-    return done
+    """Join faces equal (to ``tol``) in consecutive bands: one face, one interval.
+
+    Returns ``[((key, layer, transparent), (lo, hi, segment)), ...]``.
+    """
+    parts = [(k, lo, hi, r) for k, (lo, hi, r) in enumerate(band_results) if len(r[0])]
+    if not parts:
+        return []
+    seg = np.concatenate([r[0] for *_, r in parts])
+    lab = np.concatenate([r[1] for *_, r in parts])
+    glass = np.concatenate([r[2] for *_, r in parts]).astype(bool)
+    band = np.concatenate([np.full(len(r[0]), k) for k, *_, r in parts])
+    lo = np.concatenate([np.full(len(r[0]), b0) for _, b0, _, r in parts])
+    hi = np.concatenate([np.full(len(r[0]), b1) for _, _, b1, r in parts])
+    keys = np.round(seg.reshape(-1, 4) / tol).astype(np.int64)
+    lab_code = np.unique(lab.astype(str), return_inverse=True)[1].ravel()
+    gid = np.unique(np.column_stack([keys, lab_code, glass]), axis=0, return_inverse=True)[1]
+    gid = gid.ravel()
+    order = np.lexsort((band, gid))
+    g, b = gid[order], band[order]
+    order = order[np.r_[True, (g[1:] != g[:-1]) | (b[1:] != b[:-1])]]  # one per band
+    g, b = gid[order], band[order]
+    start = np.r_[True, (g[1:] != g[:-1]) | (b[1:] != b[:-1] + 1)]  # bands are contiguous
+    first = order[start]
+    last = order[np.r_[np.flatnonzero(start)[1:] - 1, len(order) - 1]]
+    return [((tuple(keys[i]), lab[i], bool(glass[i])), (float(lo[i]), float(hi[j]), seg[i]))
+            for i, j in zip(first, last)]
 
 
 @dataclass
