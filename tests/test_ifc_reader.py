@@ -180,3 +180,25 @@ def test_a_real_model_cut_short_is_refused(shared, cli, tmp_path):
 def test_unknown_storey_names_the_storeys(shared, cli, tmp_path):
     res = cli("convert", shared(HAUS), "-o", tmp_path / "o.json", "--storey", "Keller")
     assert res.code == 2 and "Erdgeschoss" in res.err, res
+
+
+@pytest.mark.realdata
+@pytest.mark.slow
+def test_office_audit_reports_per_room(shared, cli, tmp_path):
+    # the issue's `lfcs audit model.ifc --storey 0 --compare-heights 0.3 2.0`, on 1 m cells
+    out = tmp_path / "audit.json"
+    res = cli("audit", shared(OFFICE), "--storey", "0", "--compare-heights", "0.3", "2.0",
+              "--max-range", "5", "--resolution", "1.0", "--json", out)
+    assert res.code == 0, res
+    import json
+
+    report = json.loads(out.read_text())
+    rooms = report["rooms"]
+    assert len(rooms) == 60  # the 60 IfcSpace of Level 1, with their names
+    names = {r["name"] for r in rooms}
+    assert {"CORRIDOR", "OPEN OFFICE", "MECH RM", "BREAK RM"} <= names
+    audited = [r for r in rooms if r["cells"]]
+    assert len(audited) >= 55 and all(0 <= r["fraction"] <= 1 for r in audited)
+    assert any(r["fraction"] < 0.95 for r in audited if r["name"] == "CORRIDOR")
+    assert "CORRIDOR" in res.err and "OPEN OFFICE" in res.err  # printed per room too
+    assert [h["height"] for h in report["comparison"]["heights"]] == [0.3, 2.0]
