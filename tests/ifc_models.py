@@ -126,12 +126,13 @@ def _solid(f, scale, x0, y0, z0, lx, ly, lz):
 
 
 def glazed_door_model(path, schema="IFC4"):
-    """A 7 m wall (0.2 m thick, 3 m high) with three doors 0-2.1 m high in openings:
+    """A 9 m wall (0.2 m thick, 3 m high) with four doors 0-2.1 m high in openings:
 
     * x 1-2.8: a glazed door: an opaque kick plate 0-0.4 m, a glass pane 0.4-1.9 m
       (surface style "Pane", transparency 0.9) and an opaque top rail 1.9-2.1 m;
     * x 3.5-4.5: a plain door (one opaque leaf);
-    * x 5.5-6.5: a door whose leaf has the material "Float glass" and no style.
+    * x 5.5-6.5: a door whose leaf has the material "Float glass" and no style;
+    * x 7.5-8.5: a door whose leaf has an opaque style named "Glazing".
     """
     import ifcopenshell.api.material  # noqa: F401
     import ifcopenshell.api.style  # noqa: F401
@@ -141,7 +142,7 @@ def glazed_door_model(path, schema="IFC4"):
     f, api = b.f, b.api
     scale = ifcopenshell.util.unit.calculate_unit_scale(f)
     g = b.storey("Ground", 0.0)
-    wall = b.box("IfcWall", g, 0, 0, 0, 7, 0.2, 3, name="wall")
+    wall = b.box("IfcWall", g, 0, 0, 0, 9, 0.2, 3, name="wall")
     glazed = api.root.create_entity(f, ifc_class="IfcDoor", name="glazed")
     items = [_solid(f, scale, 1, 0.05, z0, 1.8, 0.1, lz) for z0, lz in
              ((0.0, 0.4), (0.4, 1.5), (1.9, 0.2))]
@@ -161,4 +162,11 @@ def glazed_door_model(path, schema="IFC4"):
     b.opening(wall, 5.5, -0.1, 0, 1, 0.4, 2.1, filling=glass)
     mat = api.material.add_material(f, name="Float glass")
     api.material.assign_material(f, products=[glass], material=mat)
+    named = b.box("IfcDoor", g, 7.5, 0.05, 0, 1, 0.1, 2.1, name="named glazing")
+    b.opening(wall, 7.5, -0.1, 0, 1, 0.4, 2.1, filling=named)
+    style = api.style.add_style(f, name="Glazing")
+    api.style.add_surface_style(f, style=style, ifc_class="IfcSurfaceStyleShading", attributes={
+        "SurfaceColour": {"Name": None, "Red": 0.5, "Green": 0.5, "Blue": 0.5}})
+    api.style.assign_representation_styles(f, shape_representation=named.Representation
+                                           .Representations[0], styles=[style])
     return b.write(path)

@@ -108,14 +108,18 @@ def test_glazed_door_is_glass_where_glazed_and_a_gap_elsewhere(tmp_path):
     assert len(pane) == 4 and np.allclose(pane.z, [0.4, 1.9])
     assert _covered(pane, 0.15, 0.0, 7.0) == pytest.approx(1.8)
     # the leaf of material "Float glass" (no style): glass over the door's height
-    leaf = doors.select(doors.segments[:, :, 0].min(axis=1) > 5.0)
+    leaf = doors.select((doors.segments[:, :, 0].min(axis=1) > 5.0) &
+                        (doors.segments[:, :, 0].max(axis=1) < 7.0))
     assert len(leaf) == 4 and np.allclose(leaf.z, [0.0, 2.1])
+    # the leaf whose (opaque) style is named "Glazing"
+    named = doors.select(doors.segments[:, :, 0].min(axis=1) > 7.0)
+    assert len(named) == 4 and np.allclose(named.z, [0.0, 2.1])
     # the plain door is a gap, and no glass is left at 0.2 m in the glazed door
     assert not len(doors.select((doors.segments[:, :, 0].mean(axis=1) > 3.4) &
                                 (doors.segments[:, :, 0].mean(axis=1) < 4.6)))
     low = _at(plan, 0.2)
     assert _covered(low, 0.0, 1.0, 2.8) == 0.0 and _covered(low, 0.2, 3.5, 4.5) == 0.0
-    assert plan.counts["read"]["IfcDoor"] == 2  # the doors with glass
+    assert plan.counts["read"]["IfcDoor"] == 3  # the doors with glass
 
 
 def test_simulated_robot_stays_in_the_rooms_of_a_converted_model(room, cli, tmp_path):
