@@ -43,10 +43,12 @@ def _shape(settings, e):
 
     if getattr(e, "Representation", None) is None:
         return None
-    for library in (GEOMETRY_LIBRARY, "opencascade"):
+    for library in (GEOMETRY_LIBRARY, "opencascade", None):
         try:
+            if library is None:  # an ifcopenshell without a choice of library (0.7)
+                return ifcopenshell.geom.create_shape(settings, e)
             return ifcopenshell.geom.create_shape(settings, e, geometry_library=library)
-        except RuntimeError:  # no body this library can mesh
+        except (RuntimeError, TypeError):  # no body this library can mesh / no such option
             continue
     return None
 
