@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
 
-from ifc_models import room_model  # noqa: E402
+from ifc_models import glazed_door_model, room_model  # noqa: E402
 
 from lfcs.io.ifc.model import open_model, summary  # noqa: E402
 from lfcs.io.ifc.reader import read_ifc_plan  # noqa: E402
@@ -96,3 +96,40 @@ def test_audit_reports_per_room(room, cli, tmp_path):
 
     rooms = json.loads(out.read_text())["rooms"]
     assert rooms[0]["name"] == "LAB" and rooms[0]["cells"] > 0
+
+
+def test_glazed_door_is_glass_where_glazed_and_a_gap_elsewhere(tmp_path):
+    path = glazed_door_model(tmp_path / "doors.ifc")
+    plan = read_ifc_plan(path, PlanReadOptions(heights=[0.2, 1.0, 2.0]))
+    doors = plan.select(plan.layer == "IfcDoor")
+    assert doors.transparent.all()  # a door is never an opaque face
+    # the styled pane (x 1-2.8) only over its own heights, not the kick plate and top rail
+    pane = doors.select(doors.segments[:, :, 0].max(axis=1) < 3.0)
+    assert len(pane) == 4 and np.allclose(pane.z, [0.4, 1.9])
+    assert _covered(pane, 0.15, 0.0, 7.0) == pytest.approx(1.8)
+    # the leaf of material "Float glass" (no style): glass over the door's height
+    leaf = doors.select((doors.segments[:, :, 0].min(axis=1) > 5.0) &
+                        (doors.segments[:, :, 0].max(axis=1) < 7.0))
+    assert len(leaf) == 4 and np.allclose(leaf.z, [0.0, 2.1])
+    # the leaf whose (opaque) style is named "Glazing"
+    named = doors.select(doors.segments[:, :, 0].min(axis=1) > 7.0)
+    assert len(named) == 4 and np.allclose(named.z, [0.0, 2.1])
+    # the plain door is a gap, and no glass is left at 0.2 m in the glazed door
+    assert not len(doors.select((doors.segments[:, :, 0].mean(axis=1) > 3.4) &
+                                (doors.segments[:, :, 0].mean(axis=1) < 4.6)))
+    low = _at(plan, 0.2)
+    assert _covered(low, 0.0, 1.0, 2.8) == 0.0 and _covered(low, 0.2, 3.5, 4.5) == 0.0
+    assert plan.counts["read"]["IfcDoor"] == 3  # the doors with glass
+
+
+def test_simulated_robot_stays_in_the_rooms_of_a_converted_model(room, cli, tmp_path):
+    lmap, log, truth = tmp_path / "room.json", tmp_path / "run.jsonl", tmp_path / "truth.csv"
+    assert cli("convert", room, "--storey", "Ground", "-o", lmap).code == 0
+    res = cli("simulate", lmap, "--height", "1.0", "--seconds", "20", "--people", "2",
+              "--rate", "1", "-o", log, "--truth", truth)
+    assert res.code == 0, res
+    free = float(res.out.split(" m² free")[0].rsplit(",", 1)[1])
+    assert 17 < free < 21  # the LAB (5.78 x 3.6 m) less the column and the clearance
+    xy = np.loadtxt(truth, delimiter=",", skiprows=1, usecols=(1, 2))
+    assert len(xy) >= 20
+    assert ((xy > [0.2, 0.2]) & (xy < [5.98, 3.8])).all()  # never out through the door

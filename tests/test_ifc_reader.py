@@ -5,35 +5,87 @@ import pytest
 
 pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
 
+from lfcs.io.ifc.check import wall_figures  # noqa: E402
 from lfcs.io.ifc.model import find_storey, open_model  # noqa: E402
-from lfcs.io.ifc.reader import mesh_elements, read_ifc_plan  # noqa: E402
-from lfcs.mapping.mesh_section import section_triangles  # noqa: E402
+from lfcs.io.ifc.reader import mesh_elements, read_ifc_plan, read_storey  # noqa: E402
 from lfcs.mapping.plan import PlanReadOptions  # noqa: E402
 
 HAUS, OFFICE = "ifc/AC20-FZK-Haus.ifc", "ifc/Office_A_20110811.ifc"
 
 
-def raw_wall_section(path, storey, h):
-    """Total length and bbox of the plain triangle cut of the storey's walls (README method)."""
-    model = open_model(path)
-    st = find_storey(model, storey)
-    walls = [e for e in model.elements(st) if e.is_a("IfcWall")]
-    seg = np.concatenate([section_triangles(tri, st.elevation + h)[0]
-                          for _, tri in mesh_elements(walls)])
-    pts = seg.reshape(-1, 2)
-    return np.hypot(*(seg[:, 1] - seg[:, 0]).T).sum(), pts.min(0), pts.max(0)
+HEIGHTS = (0.3, 1.0, 2.0)
+_CUTS = {}
+
+
+def storey_cut(path, storey):
+    """The storey read once at 0.3 / 1.0 / 2.0 m for every test of this module."""
+    key = (str(path), storey)
+    if key not in _CUTS:
+        _CUTS[key] = read_storey(path, PlanReadOptions(storey=storey, heights=list(HEIGHTS)))
+    return _CUTS[key]
+
+
+#: The reference rows of ../shared/data/ifc/README.md "Wall sections" that give a total length
+#: (the plain cut wall by wall: each wall's closed outline, contacts between walls included).
+README_ROWS = [
+    (HAUS, "0", 1.0, 100.4, (0, 0, 12, 10)),
+    (HAUS, "0", 2.0, 100.4, (0, 0, 12, 10)),
+    (OFFICE, "0", 1.0, 1603.7, (-0.50, -36.32, 50.04, 0.50)),
+    (OFFICE, "0", 2.0, 1585.4, (-0.50, -36.32, 50.04, 0.50)),
+]
 
 
 @pytest.mark.realdata
-@pytest.mark.parametrize("name, h, length, lo, hi", [
-    (HAUS, 1.0, 100.4, (0, 0), (12, 10)),
-    (OFFICE, 1.0, 1603.7, (-0.50, -36.32), (50.04, 0.50)),
-    (OFFICE, 2.0, 1585.4, (-0.50, -36.32), (50.04, 0.50)),
-])
-def test_wall_sections_match_the_reference(shared, name, h, length, lo, hi):
-    total, pmin, pmax = raw_wall_section(shared(name), "0", h)
-    assert abs(total - length) <= 0.02 * length
-    assert np.allclose(pmin, lo, atol=0.01) and np.allclose(pmax, hi, atol=0.01)
+@pytest.mark.parametrize("name, storey, h, length, box", README_ROWS)
+def test_wall_figures_match_the_reference_sections(shared, name, storey, h, length, box):
+    f = wall_figures(storey_cut(shared(name), storey), h)
+    assert abs(f.cut_length - length) <= 0.02 * length  # the README's definition
+    assert np.allclose(f.cut_extent, box, atol=0.01) and np.allclose(f.map_extent, box, atol=0.01)
+    # like for like, the map's faces are the outline of the union of the same cuts; the
+    # README's total also holds the faces where walls touch (several metres: not within 2 %)
+    assert abs(f.map_length - f.outline_length) <= 0.02 * f.outline_length
+    assert f.cut_length - f.map_length > 0.02 * length
+
+
+def doc_rows():
+    """The rows of docs/ifc.md's table of wall figures, by (model, storey, height)."""
+    from conftest import ROOT
+
+    out = {}
+    for line in (ROOT / "docs" / "ifc.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 9 and cells[0] in ("FZK-Haus", "Office") and "×" in cells[8]:
+            out[(cells[0], cells[1], float(cells[2]))] = cells[3:]
+    return out
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name, label, storey", [
+    (HAUS, "FZK-Haus", "Erdgeschoss"), (HAUS, "FZK-Haus", "Dachgeschoss"),
+    (OFFICE, "Office", "Level 1"), (OFFICE, "Office", "Level 2"), (OFFICE, "Office", "Roof")])
+def test_map_wall_faces_are_the_outline_of_the_walls(shared, name, label, storey):
+    from lfcs.mapping.convert import plan_to_linemap
+
+    cut = storey_cut(shared(name), storey)
+    linemap, _ = plan_to_linemap(cut.plan)
+    rows = doc_rows()
+    if label == "Office":  # docs/ifc.md: no office door has glass, all are gaps
+        assert not (cut.plan.layer == "IfcDoor").any()
+    for h in HEIGHTS:
+        f = wall_figures(cut, h)
+        # no real wall face dropped: only where another element stands against a wall
+        assert f.outline_length * 0.995 <= f.map_length <= f.outline_length + 0.01
+        # and the conversion's clean-up keeps them (it drops railing-pipe crumbs only)
+        at = linemap.at_height(h)
+        wall = (at.layer == "IfcWall") & ~at.transparent
+        kept = np.hypot(*(at.end[wall] - at.start[wall]).T).sum()
+        assert abs(kept - f.map_length) <= 0.001 * f.map_length
+        assert np.allclose(f.map_extent, f.cut_extent, atol=0.01)
+        row = rows[(label, storey, h)]
+        assert row[:3] == [f"{f.cut_length:.1f}", f"{f.outline_length:.1f}",
+                           f"{f.map_length:.1f}"], (storey, h)
+        x0, y0, x1, y1 = f.map_extent
+        assert row[5] == f"{x1 - x0:.2f} × {y1 - y0:.2f}"
 
 
 def _at(plan, h):
@@ -78,10 +130,18 @@ def test_doors_are_gaps_at_1_0(shared):
     meshes = mesh_elements(doors)
     assert len(meshes) == 5
     at1 = _at(plan, 1.0)
-    for _, tri in meshes:
+    solid = at1.select(~at1.transparent)
+    for door, tri in meshes:
         centre = tri.reshape(-1, 3)[:, :2].mean(axis=0)
-        assert _distance(at1.segments, centre).min() > 0.03  # no face across the doorway
-    assert not (_at(plan, 1.0).layer == "IfcDoor").any()
+        assert _distance(solid.segments, centre).min() > 0.03  # no wall across the doorway
+        glass = _near(at1.select(at1.layer == "IfcDoor"), centre, 0.4)
+        # the glazed terrace door (its panes styled "Glas", transparency 0.88) is glass
+        assert (len(glass) > 0) == (door.Name == "Terrassentuer"), door.Name
+        assert glass.transparent.all()
+        if len(glass):  # docs/ifc.md: panes 0.25-2.275 m high, a face 1.81 m long
+            assert np.allclose(glass.z, [0.25, 2.275])
+            assert np.hypot(*(glass.segments[:, 1] - glass.segments[:, 0]).T).max() == \
+                pytest.approx(1.81, abs=0.005)
 
 
 @pytest.mark.realdata
@@ -120,3 +180,25 @@ def test_a_real_model_cut_short_is_refused(shared, cli, tmp_path):
 def test_unknown_storey_names_the_storeys(shared, cli, tmp_path):
     res = cli("convert", shared(HAUS), "-o", tmp_path / "o.json", "--storey", "Keller")
     assert res.code == 2 and "Erdgeschoss" in res.err, res
+
+
+@pytest.mark.realdata
+@pytest.mark.slow
+def test_office_audit_reports_per_room(shared, cli, tmp_path):
+    # the issue's `lfcs audit model.ifc --storey 0 --compare-heights 0.3 2.0`, on 1 m cells
+    out = tmp_path / "audit.json"
+    res = cli("audit", shared(OFFICE), "--storey", "0", "--compare-heights", "0.3", "2.0",
+              "--max-range", "5", "--resolution", "1.0", "--json", out)
+    assert res.code == 0, res
+    import json
+
+    report = json.loads(out.read_text())
+    rooms = report["rooms"]
+    assert len(rooms) == 60  # the 60 IfcSpace of Level 1, with their names
+    names = {r["name"] for r in rooms}
+    assert {"CORRIDOR", "OPEN OFFICE", "MECH RM", "BREAK RM"} <= names
+    audited = [r for r in rooms if r["cells"]]
+    assert len(audited) >= 55 and all(0 <= r["fraction"] <= 1 for r in audited)
+    assert any(r["fraction"] < 0.95 for r in audited if r["name"] == "CORRIDOR")
+    assert "CORRIDOR" in res.err and "OPEN OFFICE" in res.err  # printed per room too
+    assert [h["height"] for h in report["comparison"]["heights"]] == [0.3, 2.0]

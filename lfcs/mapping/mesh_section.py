@@ -9,14 +9,19 @@ fragments that lie on one line and removes the parts of faces that touch an
 opposite face (two abutting walls, a partition ending on an outer wall), so
 only the faces that border free space remain.
 
-Pure numpy; no file is touched.
+:func:`union_outline` is the independent cross-check of that step: the
+outline of the union of the elements' section polygons (shapely), which is
+what the faces left by :func:`cancel_coincident` should add up to.
+
+Numpy (and shapely for :func:`union_outline`); no file is touched.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["section_triangles", "outline_rectangle", "cancel_coincident", "band_levels", "DEFAULT_TOL"]
+__all__ = ["section_triangles", "outline_rectangle", "cancel_coincident", "band_levels",
+           "union_outline", "DEFAULT_TOL"]
 
 #: Tolerance of coincidence (metres) and of direction (radians / metre).
 DEFAULT_TOL = 1e-3
@@ -233,10 +238,14 @@ def _fast_lines(t, gid, sign, a, c, label, tol):
 
 
 def outline_rectangle(segments) -> np.ndarray:
-    """The four faces of the smallest rectangle along the principal axis of ``segments``.
+    """The four faces of the rectangle around ``segments`` along their main direction.
 
-    Used for a window: its frame, sashes and panes cut into many small pieces,
-    while a laser meets one pane-sized obstacle.
+    Used for a window or a glazed door: its frame, sashes and panes cut into
+    many small pieces, while a laser meets one pane-sized obstacle.  The
+    rectangle's axis is the length-weighted main direction of the segments
+    (the mean of their doubled angles), so the long faces of the panes set it,
+    even for sliding panes in staggered planes, where the point cloud's
+    principal axis or the smallest rectangle would be tilted.
 
     Parameters
     ----------
@@ -249,14 +258,53 @@ def outline_rectangle(segments) -> np.ndarray:
         Faces traversed clockwise, so free space (outside) is on their left;
         empty when the section has no extent.
     """
-    pts = np.asarray(segments, float).reshape(-1, 2)
-    centre = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - centre, full_matrices=False)
-    u = vt[0] / np.linalg.norm(vt[0])
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    d = seg[:, 1] - seg[:, 0]
+    length = np.hypot(d[:, 0], d[:, 1])
+    if not len(seg) or length.sum() <= 1e-12:
+        return np.zeros((0, 2, 2))
+    doubled = 2 * np.arctan2(d[:, 1], d[:, 0])
+    angle = 0.5 * np.arctan2((length * np.sin(doubled)).sum(), (length * np.cos(doubled)).sum())
+    u = np.array([np.cos(angle), np.sin(angle)])
     v = np.array([-u[1], u[0]])
+    pts = seg.reshape(-1, 2)
+    centre = pts.mean(axis=0)
     a, b = (pts - centre) @ u, (pts - centre) @ v
     if np.ptp(a) <= 1e-9 or np.ptp(b) <= 1e-9:
         return np.zeros((0, 2, 2))
     corners = [centre + x * u + y * v for x, y in ((a.min(), b.min()), (a.min(), b.max()),
                                                   (a.max(), b.max()), (a.max(), b.min()))]
     return np.array([[corners[k], corners[(k + 1) % 4]] for k in range(4)])
+
+
+def union_outline(sections, tol: float = DEFAULT_TOL):
+    """The outline of the union of several elements' sections (shapely).
+
+    Each element's section (its closed cut outline) is polygonized, the
+    polygons are united, and slits narrower than ``tol`` (two mitred wall ends
+    a hair apart) are closed.  Its boundary length is the total length of the
+    faces that border free space: the figure the faces left by
+    :func:`cancel_coincident` should reach, by another method.
+
+    Parameters
+    ----------
+    sections : iterable of array_like, shape (N_k, 2, 2)
+        One section per element, metres.
+    tol : float
+        Width of the slits closed, metres.
+
+    Returns
+    -------
+    shapely geometry
+        The union (a polygon or multipolygon, possibly empty).
+    """
+    import shapely
+
+    polys = []
+    for seg in sections:
+        seg = np.round(np.asarray(seg, float).reshape(-1, 2, 2), 9)
+        if len(seg):
+            parts = shapely.get_parts(shapely.polygonize(shapely.linestrings(seg)))
+            polys += [p for p in parts if p.area > tol * tol]
+    union = shapely.union_all(polys) if polys else shapely.Polygon()
+    return union.buffer(tol / 2, join_style="mitre").buffer(-tol / 2, join_style="mitre")
