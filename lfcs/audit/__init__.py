@@ -18,7 +18,7 @@ from lfcs.audit.coverage import coverage, coverage_warning
 from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
 from lfcs.audit.observability import CLASSES, AuditOptions, HeadingResults
 from lfcs.audit.parallel import audit_cells
-from lfcs.audit.report import audit_report, cell_summary
+from lfcs.audit.report import audit_report, cell_summary, plane_faces
 from lfcs.audit.sensor import SensorModel
 from lfcs.linemap import LineMap
 
@@ -88,6 +88,7 @@ class AuditResult:
             report["summary"].update(coverage(self.cells, envelope_cells, self.resolution))
         warning = coverage_warning(report["summary"])
         report["warnings"] = [warning] if warning else []
+        report["faces"] = plane_faces(self.linemap)
         return report
 
 

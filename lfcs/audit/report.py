@@ -19,9 +19,9 @@ import shapely
 from lfcs.audit.observability import CLASSES, HeadingResults
 
 __all__ = ["REPORT_SCHEMA_ID", "cell_summary", "summarize", "zones_geojson", "compare_heights",
-           "audit_report"]
+           "audit_report", "plane_faces"]
 
-REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:1"
+REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:2"
 
 
 def cell_summary(results: HeadingResults) -> dict:
@@ -230,5 +230,25 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10,
         "weakest_eigenvector": [_list(row, 4) for row in per_cell["weakest_eigenvector"]],
         "observable_headings": _list(per_cell["observable_headings"], 4),
     }
-    return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 1, **meta,
+    return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 2, **meta,
             **head, "comparison": None, "per_cell": arrays}
+
+
+def plane_faces(linemap) -> dict:
+    """The faces of the scanning plane, to draw the map under a heatmap without the map file.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The map at the audited height.
+
+    Returns
+    -------
+    dict
+        ``segments`` (N lists ``[x0, y0, x1, y1]``, metres), ``layer`` (N
+        names) and ``transparent`` (N booleans).
+    """
+    seg = np.concatenate([linemap.start, linemap.end], axis=1) if len(linemap) else np.zeros((0, 4))
+    return {"segments": [_list(row) for row in seg],
+            "layer": [str(v) for v in linemap.layer],
+            "transparent": [bool(v) for v in linemap.transparent]}

@@ -216,9 +216,11 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     reports = {h: _with_rooms(r.report(map_info=info), r) for h, (r, _) in runs.items()}
     comparison = compare_heights({h: rep["summary"] for h, rep in reports.items()})
     best = comparison["best_height"]
-    report = reports[best]
+    report = _provenance(reports[best])
     if len(runs) > 1:
         report["comparison"] = comparison
+        report["other_heights"] = [{"height": h, **{k: rep[k] for k in _HEIGHT_KEYS if k in rep}}
+                                   for h, rep in reports.items() if h != best]
     write_report(report, tmp[json_path])
     if geojson_path is not None:
         features = [f for h, (r, _) in runs.items() for f in zones_geojson(
@@ -247,6 +249,19 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
                    f"is below the required {require:g}", err=True)
         return 1
     return 0
+
+
+#: What ``other_heights`` keeps of each other height's report.
+_HEIGHT_KEYS = ("summary", "worst_cells", "warnings", "rooms", "faces", "per_cell")
+
+
+def _provenance(report: dict) -> dict:
+    """The report with the command line and lfcs version after its format fields."""
+    from lfcs import __version__
+    from lfcs.cli.options import command_line
+
+    head = {k: report.pop(k) for k in ("$schema", "format", "version")}
+    return {**head, "command": command_line(), "lfcs_version": __version__, **report}
 
 
 def _unaudited(result):

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import FiniteFloat, input_path
+from lfcs.cli.options import FiniteFloat, command_line, input_path
 
 
 def _poses(tr, path):
@@ -95,7 +95,10 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     tr = read_trajectory(trajectory)
     t, poses = _poses(tr, trajectory)
     lost = int(np.count_nonzero(tr["lost"])) if "lost" in tr else 0
-    report = {"trajectory": str(trajectory), "scans": len(t), "lost": lost,
+    from lfcs import __version__
+
+    report = {"command": command_line(), "lfcs_version": __version__,
+              "trajectory": str(trajectory), "scans": len(t), "lost": lost,
               "lost_fraction": lost / len(t) if len(t) else 0.0}
     series = {}
     if relations_path is not None:
@@ -104,6 +107,8 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     if truth_path is not None:
         report["absolute"], report["relative"], series["absolute"] = _truth_scores(
             t, poses, truth_path, tolerance)
+    report["series"] = {name: {"t": ts.tolist(), "error": e.tolist()}
+                        for name, (ts, e) in series.items()}
     doc = EvaluationReport(**report)
     _echo(doc)
     _write(guard, doc, json_path, png_path, series, tr)

@@ -19,7 +19,7 @@ import warnings
 import click
 
 from lfcs import __version__
-from lfcs.cli.options import CliState
+from lfcs.cli.options import ARGV_KEY, CliState
 from lfcs.errors import LfcsError
 
 __all__ = ["COMMAND_MODULES", "build_cli", "main"]
@@ -79,13 +79,21 @@ def _check_blocks(pm, block) -> None:
             _warn(f"--block {plugin}:{component}: no plugin {plugin!r}")
 
 
+class _Root(click.Group):
+    """The root group; it records its arguments for the reports' ``command`` field."""
+
+    def parse_args(self, ctx, args):
+        ctx.meta[ARGV_KEY] = list(args)
+        return super().parse_args(ctx, args)
+
+
 def build_cli(block=()) -> click.Group:
     """The root group with the built-in commands and every plugin's commands."""
     from lfcs.plugins import get_plugin_manager
 
     pm = get_plugin_manager(block=block)
 
-    @click.group(context_settings={"help_option_names": ["-h", "--help"]})
+    @click.group(cls=_Root, context_settings={"help_option_names": ["-h", "--help"]})
     @click.version_option(__version__, prog_name="lfcs")
     @click.option("--block", "blocked", multiple=True, metavar="NAME",
                   help="Do not load this plugin, or PLUGIN:COMPONENT (repeatable, on any "

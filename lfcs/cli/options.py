@@ -11,7 +11,22 @@ from lfcs.errors import InputError
 
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
            "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
-           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options"]
+           "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options",
+           "ARGV_KEY", "command_line"]
+
+#: Where the root command keeps the words it was called with (``click.Context.meta``).
+ARGV_KEY = "lfcs.argv"
+
+
+def command_line() -> list[str]:
+    """The command line of this invocation, ``["lfcs", "audit", ...]``, for the reports.
+
+    Recorded by the root group as it parses (so also under click's test
+    runner); outside a command, just ``["lfcs"]``.
+    """
+    ctx = click.get_current_context(silent=True)
+    argv = ctx.meta.get(ARGV_KEY) if ctx is not None else None
+    return ["lfcs", *(argv or [])]
 
 
 class CliState:

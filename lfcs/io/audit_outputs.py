@@ -18,7 +18,8 @@ from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
 from lfcs.models import StrictModel
 
-__all__ = ["AuditReportModel", "RoomModel", "write_report", "write_geojson"]
+__all__ = ["AuditReportModel", "RoomModel", "FacesModel", "HeightAuditModel", "write_report",
+           "write_geojson"]
 
 ClassName = Literal["blind", "degenerate", "observable"]
 Num = Optional[float]
@@ -110,12 +111,39 @@ class RoomModel(_Strict):
                                       description="observable share of its cells; null if none")
 
 
-class AuditReportModel(_Strict):
-    """The ``lfcs audit`` JSON report (one height, plus an optional comparison)."""
+class FacesModel(_Strict):
+    """The faces of the scanning plane (to draw the map under the heatmap)."""
 
-    schema_: Literal["urn:lfcs:schema:audit-report:1"] = Field(REPORT_SCHEMA_ID, alias="$schema")
+    segments: list[tuple[float, float, float, float]] = Field(
+        description="x0, y0, x1, y1 of each face, metres")
+    layer: list[str] = Field(description="source layer of each face")
+    transparent: list[bool] = Field(description="glass: the laser passes")
+
+
+class HeightAuditModel(_Strict):
+    """``--compare-heights``: the results of one other height than the report's."""
+
+    height: float = Field(description="scanning-plane height, metres")
+    summary: SummaryModel
+    worst_cells: list[WorstCellModel]
+    warnings: list[str] = Field(default_factory=list)
+    rooms: Optional[list[RoomModel]] = None
+    faces: Optional[FacesModel] = None
+    per_cell: PerCellModel
+
+
+class AuditReportModel(_Strict):
+    """The ``lfcs audit`` JSON report (one height, plus an optional comparison).
+
+    Version 2 added ``command``, ``lfcs_version``, ``faces`` and ``other_heights``.
+    """
+
+    schema_: Literal["urn:lfcs:schema:audit-report:2"] = Field(REPORT_SCHEMA_ID, alias="$schema")
     format: Literal["lfcs-audit"] = "lfcs-audit"
-    version: Literal[1] = 1
+    version: Literal[2] = 2
+    command: list[str] = Field(default_factory=list,
+                               description="the command line that wrote the report")
+    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
     map: dict = Field(description="source and line counts")
     sensor: SensorModel
     options: AuditOptions
@@ -126,6 +154,9 @@ class AuditReportModel(_Strict):
     comparison: Optional[ComparisonModel] = None
     warnings: list[str] = Field(default_factory=list, description="e.g. coverage below 0.8")
     rooms: Optional[list[RoomModel]] = Field(None, description="per room, for maps with rooms")
+    faces: Optional[FacesModel] = None
+    other_heights: list[HeightAuditModel] = Field(
+        default_factory=list, description="--compare-heights: every other height's results")
     per_cell: PerCellModel
 
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["RelationScores", "AbsoluteScores", "RelativeScores", "EvaluationReport"]
+__all__ = ["RelationScores", "AbsoluteScores", "RelativeScores", "ErrorSeries", "ErrorOverTime",
+           "EvaluationReport"]
 
 
 class _Strict(BaseModel):
@@ -46,11 +47,37 @@ class RelativeScores(_Strict):
     rot_rmse_deg: float = Field(description="degrees")
 
 
+class ErrorSeries(_Strict):
+    """One error over time: ``t`` (seconds, the trajectory's stamps) and ``error`` (metres)."""
+
+    t: list[float]
+    error: list[float] = Field(description="translational error, metres")
+
+    @model_validator(mode="after")
+    def _same_length(self):
+        if len(self.t) != len(self.error):
+            raise ValueError(f"t has {len(self.t)} values but error {len(self.error)}")
+        return self
+
+
+class ErrorOverTime(_Strict):
+    """The errors behind ``lfcs evaluate --png``."""
+
+    relations: Optional[ErrorSeries] = Field(None, description="each used relation, at t1")
+    absolute: Optional[ErrorSeries] = Field(None, description="each paired pose, aligned")
+
+
 class EvaluationReport(_Strict):
-    """What ``lfcs evaluate --json`` writes."""
+    """What ``lfcs evaluate --json`` writes.
+
+    Version 2 added ``command``, ``lfcs_version`` and ``series``.
+    """
 
     format: Literal["lfcs-evaluation"] = "lfcs-evaluation"
-    version: Literal[1] = 1
+    version: Literal[2] = 2
+    command: list[str] = Field(default_factory=list,
+                               description="the command line that wrote the report")
+    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
     trajectory: str = Field(description="the evaluated trajectory CSV")
     scans: int = Field(ge=0, description="rows of the trajectory")
     lost: int = Field(ge=0, description="rows flagged lost")
@@ -58,3 +85,4 @@ class EvaluationReport(_Strict):
     relations: Optional[RelationScores] = None
     absolute: Optional[AbsoluteScores] = None
     relative: Optional[RelativeScores] = None
+    series: Optional[ErrorOverTime] = Field(None, description="the errors over time")

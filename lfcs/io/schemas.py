@@ -14,7 +14,7 @@ __all__ = ["SCHEMAS", "schema_documents"]
 #: file name -> "module:Model" of each published schema.
 SCHEMAS = {
     "lfcs-map.v1.schema.json": "lfcs.io.mapjson:MapFileModel",
-    "lfcs-audit-report.v1.schema.json": "lfcs.io.audit_outputs:AuditReportModel",
+    "lfcs-audit-report.v2.schema.json": "lfcs.io.audit_outputs:AuditReportModel",
     "lfcs-lines.v1.schema.json": "lfcs.io.lines_json:LinesFileModel",
     "lfcs-log-record.v1.schema.json": "lfcs.io.jsonl_log:LogRecordModel",
     "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
@@ -22,7 +22,7 @@ SCHEMAS = {
     "lfcs-pipeline.v1.schema.json": "lfcs.localization.config:PipelineConfig",
     "lfcs-unevenness.v1.schema.json": "lfcs.io.reports:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.io.reports:CorrectingPowerReport",
-    "lfcs-evaluation.v1.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
+    "lfcs-evaluation.v2.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
 }
 
 
