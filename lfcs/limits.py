@@ -16,6 +16,7 @@ limit                  environment variable        default     what it bounds
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
 ``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of one ``lfcs simulate``
 ``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
+``report_bytes``       ``LFCS_MAX_REPORT_BYTES``   5,000,000   size of an ``lfcs report`` HTML
 =====================  ==========================  ==========  ===============================
 """
 
@@ -40,6 +41,7 @@ LIMITS = {
     "map_extent": ("LFCS_MAX_MAP_EXTENT", 100_000, "map extent", "m"),
     "sim_scans": ("LFCS_MAX_SIM_SCANS", 1_000_000, "simulated scans", "scans"),
     "area_vertices": ("LFCS_MAX_AREA_VERTICES", 1_000_000, "area polygon vertices", "vertices"),
+    "report_bytes": ("LFCS_MAX_REPORT_BYTES", 5_000_000, "HTML report size", "bytes"),
 }
 
 

@@ -8,12 +8,27 @@ import numpy as np
 
 from lfcs.io.figures import draw_map, pyplot, save_figure
 
-__all__ = ["write_heatmap"]
+__all__ = ["write_heatmap", "draw_cells", "cell_image"]
 
 
 
-def _cell_image(cells, values, resolution):
-    """Cells on their grid as an image (NaN outside) and its extent."""
+def cell_image(cells, values, resolution):
+    """Cells on their grid as an image (NaN outside) and its extent.
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+        Cell centres, metres.
+    values : ndarray, shape (C,)
+    resolution : float
+        Pixel side, metres (cells sharing a pixel: the last one is shown).
+
+    Returns
+    -------
+    image : ndarray, shape (rows, columns)
+    extent : tuple
+        ``(x0, x1, y0, y1)``, metres, for ``imshow``.
+    """
     ij = np.round(cells / resolution - 0.5).astype(np.int64)
     lo = ij.min(axis=0)
     shape = tuple((ij.max(axis=0) - lo + 1)[::-1])
@@ -38,10 +53,14 @@ def _ticks(cells, direction, resolution, max_ticks: int = 2500):
     return np.stack([pts - half, pts + half], axis=1)
 
 
-def _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass, resolution, floor,
+def draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass, resolution, floor,
                 line_collection):
-    """The eigenvalue image and the weak-direction ticks; returns the image extent."""
-    image, extent = _cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)), resolution)
+    """The eigenvalue image and the weak-direction ticks on ``ax``; returns the image extent.
+
+    ``floor`` is the smallest eigenvalue shown (log10 colour scale);
+    ``line_collection`` is matplotlib's ``LineCollection`` class.
+    """
+    image, extent = cell_image(cells, np.log10(np.maximum(min_eigenvalue, floor)), resolution)
     shown = ax.imshow(image, origin="lower", extent=extent, cmap="magma",
                       interpolation="nearest")
     fig.colorbar(shown, ax=ax, label="log10 smallest eigenvalue of the information")
@@ -104,7 +123,7 @@ def write_heatmap(path, cells, min_eigenvalue, weak_direction, klass, resolution
     extent = None
     try:
         if len(cells):
-            extent = _draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
+            extent = draw_cells(fig, ax, cells, min_eigenvalue, weak_direction, klass,
                                  resolution, floor, LineCollection)
         if unaudited is not None and len(unaudited):
             _hatch(ax, unaudited, resolution)

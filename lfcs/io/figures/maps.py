@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MapArtists", "draw_map", "layer_colors", "height_values", "COLOR_BY",
+__all__ = ["MapArtists", "draw_map", "draw_faces", "layer_colors", "height_values", "COLOR_BY",
            "write_map_picture", "write_map_track_png"]
 
 #: Accepted values of ``color_by``.
@@ -118,6 +118,43 @@ def _line_colors(linemap, color_by):
     return mappable.to_rgba(top), [], mappable
 
 
+def draw_faces(ax, segments, colors, transparent, *, linewidth: float = 1.2):
+    """Draw faces as segments on ``ax``: opaque ones solid, transparent (glass) ones dashed.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    segments : array_like, shape (N, 2, 2)
+        End points, metres.
+    colors : colour or array_like of colours, shape (N, 4)
+    transparent : array_like of bool, shape (N,)
+    linewidth : float
+        Points.
+
+    Returns
+    -------
+    (LineCollection, LineCollection or None)
+        The opaque faces and the glass faces (``None`` when there are none).
+    """
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import to_rgba_array
+
+    segs = np.asarray(segments, float).reshape(-1, 2, 2)
+    colors = to_rgba_array(colors)
+    if len(colors) == 1:
+        colors = np.repeat(colors, len(segs), axis=0)
+    glass_mask = np.asarray(transparent, bool).reshape(-1)
+    opaque = LineCollection(segs[~glass_mask], colors=colors[~glass_mask],
+                            linewidths=linewidth, zorder=2)
+    ax.add_collection(opaque)
+    glass = None
+    if glass_mask.any():
+        glass = LineCollection(segs[glass_mask], colors=colors[glass_mask],
+                               linewidths=linewidth, linestyles="--", zorder=2)
+        ax.add_collection(glass)
+    return opaque, glass
+
+
 def draw_map(ax, linemap, *, color_by: str = "layer", normals: bool = True,
              normal_scale: float = 0.15, linewidth: float = 1.2) -> MapArtists:
     """Draw a line map's faces on ``ax``.
@@ -142,21 +179,11 @@ def draw_map(ax, linemap, *, color_by: str = "layer", normals: bool = True,
     -------
     MapArtists
     """
-    from matplotlib.collections import LineCollection
-
     if color_by not in COLOR_BY:
         raise ValueError(f"color_by must be one of {COLOR_BY}, not {color_by!r}")
     colors, legend, mappable = _line_colors(linemap, color_by)
     segs = np.stack([linemap.start, linemap.end], axis=1) if len(linemap) else np.zeros((0, 2, 2))
-    glass_mask = np.asarray(linemap.transparent, bool)
-    opaque = LineCollection(segs[~glass_mask], colors=colors[~glass_mask],
-                            linewidths=linewidth, zorder=2)
-    ax.add_collection(opaque)
-    glass = None
-    if glass_mask.any():
-        glass = LineCollection(segs[glass_mask], colors=colors[glass_mask],
-                               linewidths=linewidth, linestyles="--", zorder=2)
-        ax.add_collection(glass)
+    opaque, glass = draw_faces(ax, segs, colors, linemap.transparent, linewidth=linewidth)
     ticks = _normal_ticks(ax, linemap, normal_scale) if normals and len(linemap) else None
     ax.set_aspect("equal")
     if len(linemap):

@@ -8,7 +8,7 @@ import numpy as np
 
 from lfcs.io.figures import draw_map, pyplot, save_figure
 
-__all__ = ["write_trajectory_png", "write_error_png"]
+__all__ = ["write_trajectory_png", "write_error_png", "draw_error"]
 
 
 
@@ -37,24 +37,40 @@ def write_trajectory_png(png_path, linemap, track, every: int = 25):
         save_figure(fig, png_path)
 
 
+def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
+    """Relation and absolute errors over time on ``ax`` (symlog metres), lost scans marked.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    series : dict
+        ``"relations"`` and/or ``"absolute"`` -> ``(t, error)`` arrays (s, m).
+    t0 : float
+        Time origin of the axis, seconds.
+    lost_t : array_like, optional
+        Times of the scans flagged lost, seconds.
+    """
+    if "relations" in series:
+        ts, e = series["relations"]
+        ax.plot(np.asarray(ts) - t0, e, ".", ms=3, label="relation translational error (at t1)")
+    if "absolute" in series:
+        ts, e = series["absolute"]
+        ax.plot(np.asarray(ts) - t0, e, "-", lw=0.8, label="absolute error after alignment")
+    if lost_t is not None and len(lost_t):
+        lost_t = np.asarray(lost_t) - t0
+        ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
+    ax.set_yscale("symlog", linthresh=0.01)
+    ax.set_xlabel("time since the first scan (s)")
+    ax.set_ylabel("error (m)")
+    ax.legend(loc="upper left", fontsize=8)
+
+
 def write_error_png(path, series, tr) -> None:
     """``lfcs evaluate --png``: relation and absolute errors over time, lost scans marked."""
     fig, ax = pyplot().subplots(figsize=(10, 4), dpi=110)
     try:
-        t0 = float(tr["t"][0])
-        if "relations" in series:
-            ts, e = series["relations"]
-            ax.plot(ts - t0, e, ".", ms=3, label="relation translational error (at t1)")
-        if "absolute" in series:
-            ts, e = series["absolute"]
-            ax.plot(ts - t0, e, "-", lw=0.8, label="absolute error after alignment")
-        if "lost" in tr and np.any(tr["lost"]):
-            lost_t = tr["t"][tr["lost"] != 0] - t0
-            ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
-        ax.set_yscale("symlog", linthresh=0.01)
-        ax.set_xlabel("time since the first scan (s)")
-        ax.set_ylabel("error (m)")
-        ax.legend(loc="upper left", fontsize=8)
+        lost_t = tr["t"][tr["lost"] != 0] if "lost" in tr else None
+        draw_error(ax, series, float(tr["t"][0]), lost_t)
         ax.set_title("lfcs evaluate: error over time")
         fig.tight_layout()
     finally:

@@ -1,0 +1,79 @@
+"""``lfcs report``: one self-contained HTML deployment report of an audit and of runs.
+
+Reads an ``lfcs audit --json`` report (every compared height, rooms when the
+plan has them), optionally ``lfcs evaluate --json`` reports and ``lfcs run
+--out`` trajectories; assembles the report (:func:`lfcs.io.deployment.assemble_report`),
+draws it (:mod:`lfcs.io.figures.deployment`) and writes one HTML file that
+loads nothing from the network (:mod:`lfcs.io.html_report`).  Exit 2 with
+one line naming the file on bad input, before anything is written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from lfcs.cli.options import command_line, quiet_option
+
+__all__ = ["command"]
+
+_FILE = click.Path(dir_okay=False, path_type=Path)
+
+
+@click.command("report")
+@click.option("--audit", "audit_path", type=_FILE, required=True, metavar="AUDIT.json",
+              help="lfcs audit --json report (with --compare-heights: every height).")
+@click.option("--evaluation", "evaluation_paths", type=_FILE, multiple=True,
+              metavar="EVAL.json", help="lfcs evaluate --json report; repeatable.")
+@click.option("--trajectory", "trajectory_paths", type=_FILE, multiple=True,
+              metavar="TRAJ.csv", help="lfcs run --out trajectory; repeatable.")
+@click.option("-o", "--output", type=_FILE, required=True, metavar="OUT.html",
+              help="The HTML report to write.")
+@quiet_option
+def command(audit_path, evaluation_paths, trajectory_paths, output, quiet):
+    """Write a self-contained HTML deployment report (no network needed to read it).
+
+    Heatmaps per height, degenerate and blind zones, rooms, the best height
+    and why, errors over time, every figure with the command that produced
+    it, the lfcs version and the inputs' SHA-256.  Prints to PDF.
+    """
+    from lfcs.io.outputs import OutputGuard
+
+    guard = OutputGuard(inputs=[audit_path, *evaluation_paths, *trajectory_paths],
+                        outputs={"-o": output}).check()
+    html = _html(audit_path, evaluation_paths, trajectory_paths, output)
+    from lfcs.io.html_report import write_report_html
+
+    with guard.staged() as tmp:
+        write_report_html(tmp[output], html)
+    if not quiet:
+        size = len(html.encode("utf-8"))
+        click.echo(f"lfcs report: wrote {output} ({size / 1e6:.2f} MB)", err=True)
+    return 0
+
+
+def _html(audit_path, evaluation_paths, trajectory_paths, output) -> str:
+    """Read and check every input, then assemble and draw the report."""
+    from lfcs import __version__
+    from lfcs.errors import InputError
+    from lfcs.io.deployment import assemble_report
+    from lfcs.io.deployment_inputs import (read_audit_input, read_evaluation_input,
+                                           read_trajectory_input)
+    from lfcs.io.figures.deployment import figure_png
+    from lfcs.io.html_report import render_report_html
+    from lfcs.limits import LimitError
+
+    for path in (audit_path, *evaluation_paths, *trajectory_paths):
+        if not path.exists():
+            raise InputError(path, "no such file")
+    audit, audit_file = read_audit_input(audit_path)
+    evaluations = [read_evaluation_input(p)[::-1] for p in evaluation_paths]
+    trajectories = [read_trajectory_input(p)[::-1] for p in trajectory_paths]
+    report = assemble_report(audit, audit_file, evaluations=evaluations,
+                             trajectories=trajectories, version=__version__,
+                             command=command_line())
+    try:
+        return render_report_html(report, figure_png)
+    except LimitError as exc:
+        raise InputError(output, exc.problem) from None

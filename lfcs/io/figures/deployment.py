@@ -1,0 +1,158 @@
+"""The pictures of ``lfcs report``: one PNG (bytes) per :class:`~lfcs.io.deployment.FigureSpec`.
+
+Heatmaps reuse the audit heatmap's drawing (:func:`lfcs.io.figures.audit.draw_cells`),
+the map faces :func:`lfcs.io.figures.maps.draw_faces`, the error over time
+:func:`lfcs.io.figures.runs.draw_error`.  ``dpi`` sets the size (the report
+lowers it to stay under its size limit).  Text from input files (room names)
+is drawn literally: mathtext ``$`` is escaped.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lfcs.io.figures import png_bytes, pyplot
+
+__all__ = ["figure_png", "MAX_PIXELS_PER_SIDE"]
+
+#: A heatmap's cell image is coarsened to at most this many pixels per side.
+MAX_PIXELS_PER_SIDE = 1500
+
+_CLASS_COLOURS = ("#d62728", "#ff9f1c", "#2ca02c")  # blind, degenerate, observable
+
+
+def _plain(text: str, width: int = 40) -> str:
+    """Input text as a literal matplotlib label (no mathtext), shortened."""
+    text = str(text) if len(str(text)) <= width else str(text)[:width - 1] + "…"
+    return text.replace("\\", "\\\\").replace("$", r"\$")
+
+
+def _pitch(cells, resolution: float) -> float:
+    """The image pitch: the cell pitch, coarser when the cells span too many pixels."""
+    if not len(cells):
+        return resolution
+    side = float((cells.max(axis=0) - cells.min(axis=0)).max())
+    return max(resolution, side / MAX_PIXELS_PER_SIDE)
+
+
+def _frame(ax, data, extent) -> None:
+    from lfcs.io.figures.maps import draw_faces
+
+    segs = data["segments"]
+    if len(segs):
+        draw_faces(ax, segs, "0.1", data["transparent"], linewidth=0.9)
+    pts = [segs.reshape(-1, 2)] if len(segs) else []
+    if extent is not None:
+        pts.append(np.array([[extent[0], extent[2]], [extent[1], extent[3]]]))
+    if pts:
+        allp = np.concatenate(pts)
+        pad = 2 * data["resolution"]
+        ax.set_xlim(allp[:, 0].min() - pad, allp[:, 0].max() + pad)
+        ax.set_ylim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def _heatmap(fig, ax, data) -> None:
+    from matplotlib.collections import LineCollection
+
+    from lfcs.io.figures.audit import draw_cells
+
+    cells = data["cells"]
+    extent = None
+    if len(cells):
+        lam = np.nan_to_num(data["min_eigenvalue"], nan=1.0)
+        extent = draw_cells(fig, ax, cells, lam, data["weak_direction"], data["klass"],
+                            _pitch(cells, data["resolution"]), 1.0, LineCollection)
+    _frame(ax, data, extent)
+
+
+def _zones(fig, ax, data) -> None:
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from lfcs.io.figures.audit import cell_image
+
+    cells = data["cells"]
+    extent = None
+    if len(cells):
+        image, extent = cell_image(cells, data["klass"].astype(float),
+                                   _pitch(cells, data["resolution"]))
+        ax.imshow(image, origin="lower", extent=extent, cmap=ListedColormap(_CLASS_COLOURS),
+                  vmin=-0.5, vmax=2.5, interpolation="nearest")
+    _frame(ax, data, extent)
+    ax.legend(handles=[Patch(color=c, label=n) for c, n in zip(
+        _CLASS_COLOURS, ("blind", "degenerate", "observable"))], loc="upper left",
+        bbox_to_anchor=(1.01, 1.0), fontsize=8)
+
+
+def _rooms(fig, ax, data) -> None:
+    names, heights = data["names"], data["heights"]
+    y = np.arange(len(names))
+    width = 0.8 / max(len(heights), 1)
+    for k, (h, fractions) in enumerate(zip(heights, data["fractions"])):
+        values = [100 * f if f is not None else 0.0 for f in fractions]
+        ax.barh(y + (k - (len(heights) - 1) / 2) * width, values, height=width,
+                label=f"{h:g} m")
+    ax.set_yticks(y, [_plain(n) for n in names], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, 100)
+    ax.set_xlabel("observable cells (%)")
+    ax.legend(loc="lower right", fontsize=8)
+
+
+def _error(fig, ax, data) -> None:
+    from lfcs.io.figures.runs import draw_error
+
+    series = data["series"]
+    t0 = min(float(ts[0]) for ts, _ in series.values())
+    draw_error(ax, series, t0)
+
+
+def _track(fig, ax, data) -> None:
+    t = data["t"] - data["t"][0]
+    if data["std"] is not None:
+        ax.plot(t, data["std"], lw=0.8, color="tab:purple", label="position std (m)")
+        ax.set_ylabel("position std (m)")
+    if np.any(data["lost"]):
+        ax.plot(t[data["lost"]], np.zeros(int(np.sum(data["lost"]))), "|", color="tab:red",
+                label="lost scans")
+    ax.set_xlabel("time since the first scan (s)")
+    if data["matched"] is not None:
+        twin = ax.twinx()
+        twin.plot(t, data["matched"], lw=0.5, color="tab:green", alpha=0.7)
+        twin.set_ylabel("lines matched", color="tab:green")
+    ax.legend(loc="upper left", fontsize=8)
+
+
+_DRAW = {"heatmap": (_heatmap, (10, 7)), "zones": (_zones, (10, 7)), "rooms": (_rooms, None),
+         "error": (_error, (10, 3.6)), "track": (_track, (10, 3.6))}
+
+
+def figure_png(spec, dpi: float = 90) -> bytes:
+    """The PNG of one figure.
+
+    Parameters
+    ----------
+    spec : FigureSpec
+    dpi : float
+        Dots per inch (a 10-inch-wide figure is ``10 * dpi`` pixels wide).
+
+    Returns
+    -------
+    bytes
+    """
+    draw, size = _DRAW[spec.kind]
+    if size is None:  # the rooms chart grows with the rooms
+        size = (10, min(2.0 + 0.22 * len(spec.data["names"]) * len(spec.data["heights"]), 60))
+    fig, ax = pyplot().subplots(figsize=size, dpi=dpi)
+    try:
+        draw(fig, ax, spec.data)
+        fig.tight_layout()
+    except BaseException:
+        pyplot().close(fig)
+        raise
+    return png_bytes(fig, dpi=max(10, math.floor(dpi)), metadata={"Software": None})
