@@ -190,7 +190,7 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
                    fmt(c.weak_direction_deg, 3, "°"), fmt(c.weak_std, 3, " m"), fmt(c.n_lines))
                   for c in view.worst_cells)
     tables = (Table(f"Zones at {view.height:g} m", ("class", "cells", "area", "share"),
-                    zone_rows),
+                    zone_rows), _layers_table(view),
               Table(f"Worst cells at {view.height:g} m (class, then smallest eigenvalue)",
                     ("x", "y", "class", "smallest eigenvalue", "weak direction", "weak std",
                      "lines seen"), worst))
@@ -198,6 +198,22 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
             f"{_pct(s.degenerate_fraction)} degenerate (one direction weak), "
             f"{_pct(s.blind_fraction)} blind; {_pct(s.coverage)} of the free space audited.",)
     return Section(f"height-{tag}", f"Audit at {view.height:g} m", text, (heat, zones), tables)
+
+
+def _layers_table(view: HeightView) -> Table:
+    """The faces of the scanning plane by layer: count, length, how many are glass."""
+    rows = []
+    if view.faces is not None and len(view.faces.segments):
+        seg = np.asarray(view.faces.segments, float)
+        length = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
+        layers = np.asarray(view.faces.layer, dtype=object)
+        glass = np.asarray(view.faces.transparent, bool)
+        for name in sorted(set(view.faces.layer)):
+            m = layers == name
+            rows.append((name, fmt(int(m.sum())), fmt(float(length[m].sum()), 4, " m"),
+                         fmt(int(glass[m].sum()))))
+    return Table(f"Faces in the scanning plane at {view.height:g} m, by layer",
+                 ("layer", "faces", "length", "glass"), tuple(rows))
 
 
 def _rooms_section(views, source: InputFile) -> Section | None:
