@@ -38,11 +38,12 @@ def find_chromium() -> str | None:
 
 @dataclass
 class PageRender:
-    """What the page did: every request URL, the screenshot (PNG bytes), the PDF print."""
+    """What the page did: every request URL, the screenshots (PNG bytes), the PDF print."""
 
     requests: list = field(default_factory=list)
     blocked: list = field(default_factory=list)
     screenshot: bytes = b""
+    elements: dict = field(default_factory=dict)
     pdf: bytes = b""
     console_errors: list = field(default_factory=list)
 
@@ -52,7 +53,7 @@ def _local(url: str, page_url: str) -> bool:
 
 
 def render_page(path, *, width: int = 1100, height: int = 900, full_page: bool = False,
-                pdf: bool = False, executable: str | None = None) -> PageRender:
+                pdf: bool = False, elements=(), executable: str | None = None) -> PageRender:
     """Load ``path`` (an HTML file) and take a screenshot (and, with ``pdf``, print it).
 
     Parameters
@@ -64,6 +65,8 @@ def render_page(path, *, width: int = 1100, height: int = 900, full_page: bool =
         Screenshot the whole page instead of the viewport.
     pdf : bool
         Also print the page to PDF (A4, print CSS).
+    elements : sequence of str
+        CSS selectors of elements to screenshot too (``PageRender.elements``).
     executable : str, optional
         Chromium to run (default :func:`find_chromium`).
 
@@ -93,6 +96,8 @@ def render_page(path, *, width: int = 1100, height: int = 900, full_page: bool =
             page.route("**/*", guard)
             page.goto(url, wait_until="load")
             out.screenshot = page.screenshot(full_page=full_page)
+            for selector in elements:
+                out.elements[selector] = page.locator(selector).screenshot()
             if pdf:
                 out.pdf = page.pdf(format="A4", print_background=True)
         finally:
