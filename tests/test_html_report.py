@@ -201,3 +201,13 @@ def test_an_output_that_is_an_input_is_refused(inputs, which):
                           "--trajectory", inputs["traj"], "-o", victim], [inputs["dir"]], [],
                          expect=2)
     assert "overwrite the input" in res.err and str(victim) in res.err
+
+
+def test_unwritable_or_linked_outputs_are_refused(inputs, tmp_path):
+    link = tmp_path / "link.html"
+    link.symlink_to(inputs["audit"])
+    for out, needle in ((tmp_path / "missing" / "r.html", "missing"), (link, "overwrite"),
+                        (tmp_path, "directory")):
+        res = check_contract(["report", "--audit", inputs["audit"], "-o", out],
+                             [inputs["dir"], tmp_path], [], expect=2)
+        assert needle in res.err, res

@@ -149,6 +149,10 @@ CASES = {
                                                f["dir"] / "g.yaml"], f["pgm"]),
     "render m.svg -o m.svg": lambda f: (["render", f["svg"], "-o", f["svg"]], f["svg"]),
     "convert PLAN -o PLAN": lambda f: (["convert", f["dxf"], "-o", f["dxf"]], f["dxf"]),
+    "report --audit A -o A": lambda f: (["report", "--audit", f["map"], "-o", f["map"]],
+                                        f["map"]),
+    "report --trajectory T -o T": lambda f: (["report", "--audit", f["map"], "--trajectory",
+                                              f["log"], "-o", f["log"]], f["log"]),
 }
 
 

@@ -187,7 +187,7 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
     zone_rows = tuple((name, fmt(counts[name]), fmt(counts[name] * area, 4, " m²"),
                        _pct(getattr(s, f"{name}_fraction"))) for name in reversed(CLASSES))
     worst = tuple((fmt(c.x, 4), fmt(c.y, 4), c.class_, fmt(c.min_eigenvalue),
-                   fmt(c.weak_direction_deg, 3, "°"), fmt(c.weak_std, 3, " m"), fmt(c.n_lines))
+                   fmt(c.weak_direction_deg, 4, "°"), fmt(c.weak_std, 3, " m"), fmt(c.n_lines))
                   for c in view.worst_cells)
     tables = (Table(f"Zones at {view.height:g} m", ("class", "cells", "area", "share"),
                     zone_rows), _layers_table(view),

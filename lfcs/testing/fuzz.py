@@ -38,10 +38,10 @@ TOKENS = [b"[", b"{", b"]]]]", b"\x00", b"\xff\xfe", b"nan", b"\n", b"\"", b"1e9
           b"  0\nEOF\n", b"  0\nINSERT\n", b"#", b",", b"\r\n", b"\t"]
 
 FORMATS = ("dxf", "segments", "map", "layers", "pipeline", "carmen", "jsonl", "jsonl.gz",
-           "scantext", "bag")
+           "scantext", "bag", "audit", "trajectory")
 SUFFIX = {"dxf": ".dxf", "segments": ".json", "map": ".json", "layers": ".toml",
           "pipeline": ".toml", "carmen": ".clf", "jsonl": ".jsonl", "jsonl.gz": ".jsonl.gz",
-          "scantext": ".scans.txt", "bag": ""}
+          "scantext": ".scans.txt", "bag": "", "audit": ".json", "trajectory": ".csv"}
 #: Hostile LaserScan field values of bag messages.
 BAG_FIELDS = {"ranges": [[], [float("nan")] * 181, [1e30] * 181, [-1.0] * 181, [2.0]],
               "angle_min": [float("nan"), float("inf"), -1e30], "angle_increment": [0.0, -0.01,
@@ -141,6 +141,16 @@ def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
 
         write_map(sm.room_map(rng.uniform(3, 12), rng.uniform(3, 9), pillars=((2.0, 2.0, 0.5),)),
                   path)
+    elif fmt == "audit":  # an lfcs audit report of a small room, two heights
+        write_seed("map", path.with_name(path.stem + "-map.json"), rng)
+        res = run_inprocess("audit", path.with_name(path.stem + "-map.json"), "--json", path,
+                            "--resolution", "1.0", "--compare-heights", "0.5", "2.0", "-q")
+        assert res.code == 0, res
+    elif fmt == "trajectory":
+        rows = ["t,x,y,theta,cov_xx,cov_xy,cov_xt,cov_yy,cov_yt,cov_tt,n_extracted,n_matched,"
+                "nis,lost"] + [f"{0.2 * k},{0.1 * k},1.0,0.0,1e-4,0,0,1e-4,0,1e-5,5,3,1.2,0"
+                               for k in range(rng.randint(1, 8))]
+        path.write_text("\n".join(rows) + "\n")
     elif fmt == "layers":
         path.write_text('[defaults]\ninclude = true\nsigma = 0.02\n\n[[layer]]\npattern = "walls"'
                         '\nz = [0.0, 3.0]\n\n[[layer]]\npattern = "furniture"\nz = [0.0, 0.75]\n')
@@ -200,7 +210,7 @@ def mutate_bytes(data: bytes, rng: random.Random, fmt: str) -> tuple[bytes, str]
         return data[:j] + data[k:j] * rng.choice([2, 10]) + data[j:], "dup"
     if kind == "delete":
         return data[:k] + data[min(len(data), k + rng.randrange(1, 200)):], "delete"
-    if kind == "json" and fmt in ("segments", "map"):
+    if kind == "json" and fmt in ("segments", "map", "audit"):
         return json.dumps(_json_mutation(json.loads(data), rng)).encode(), "json"
     numbers = list(_NUMBER.finditer(data))
     for m in rng.sample(numbers, min(len(numbers), rng.choice([1, 1, 3]))):
@@ -251,6 +261,9 @@ def _commands(fmt: str, src: Path, d: Path, rng: random.Random):
                     [o / "m.json"])],
         "pipeline": [(["run", "--map", m, "--log", log, "--config", src, "--out", o / "t.csv",
                        "-q"], [o / "t.csv"])],
+        "audit": [(["report", "--audit", src, "-o", o / "r.html", "-q"], [o / "r.html"])],
+        "trajectory": [(["report", "--audit", d / "room-audit.json", "--trajectory", src, "-o",
+                         o / "r.html", "-q"], [o / "r.html"])],
     }.get(fmt, logs)
 
 
@@ -298,9 +311,12 @@ def make_case(seed: int, index: int, workdir: Path) -> FuzzCase:
         write_seed(fmt, src, rng)
         data, mutation = mutate_bytes(src.read_bytes(), rng, fmt)
         src.write_bytes(data)
+    if fmt == "trajectory":
+        write_seed("audit", d / "room-audit.json", fixed)
     args, outputs = rng.choice(_commands(fmt, src, d, rng))
     args, outputs = _aim_outputs(list(args), list(outputs), src, d, rng)
     inputs = [src, d / "room-map.json", d / "room.clf", d / "room.dxf"]
+    inputs += [p for p in (d / "room-audit.json",) if p.exists()]
     return FuzzCase(fmt, mutation, [str(a) for a in args], inputs, outputs)
 
 

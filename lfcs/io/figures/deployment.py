@@ -128,8 +128,22 @@ def _track(fig, ax, data) -> None:
     ax.legend(loc="upper left", fontsize=8)
 
 
-_DRAW = {"heatmap": (_heatmap, (10, 7)), "zones": (_zones, (10, 7)), "rooms": (_rooms, None),
-         "error": (_error, (10, 3.6)), "track": (_track, (10, 3.6))}
+def _plan_size(data) -> tuple:
+    """Figure size (inches) of a plan picture: 10 wide, as tall as the plan's aspect needs."""
+    pts = [data["cells"]] + ([data["segments"].reshape(-1, 2)] if len(data["segments"]) else [])
+    pts = np.concatenate(pts) if sum(len(p) for p in pts) else np.zeros((1, 2))
+    dx, dy = np.ptp(pts, axis=0) + 1e-9
+    return (10, float(np.clip(1.2 + 7.6 * dy / dx, 3.0, 9.0)))
+
+
+def _rooms_size(data) -> tuple:
+    """The rooms chart grows with the rooms."""
+    return (10, min(2.0 + 0.22 * len(data["names"]) * len(data["heights"]), 60))
+
+
+_DRAW = {"heatmap": (_heatmap, _plan_size), "zones": (_zones, _plan_size),
+         "rooms": (_rooms, _rooms_size), "error": (_error, lambda _: (10, 3.6)),
+         "track": (_track, lambda _: (10, 3.6))}
 
 
 def figure_png(spec, dpi: float = 90) -> bytes:
@@ -146,9 +160,7 @@ def figure_png(spec, dpi: float = 90) -> bytes:
     bytes
     """
     draw, size = _DRAW[spec.kind]
-    if size is None:  # the rooms chart grows with the rooms
-        size = (10, min(2.0 + 0.22 * len(spec.data["names"]) * len(spec.data["heights"]), 60))
-    fig, ax = pyplot().subplots(figsize=size, dpi=dpi)
+    fig, ax = pyplot().subplots(figsize=size(spec.data), dpi=dpi)
     try:
         draw(fig, ax, spec.data)
         fig.tight_layout()
