@@ -64,6 +64,22 @@ def text(inputs):
     return out.read_text("utf-8")
 
 
+def test_audit_and_evaluate_record_their_command_line(inputs):
+    from lfcs import __version__
+
+    audit = json.loads(inputs["audit"].read_text())
+    assert audit["command"] == ["lfcs", "audit", str(inputs["dir"] / "room.json"),
+                                "--compare-heights", "0.3", "2.0", "--resolution", "0.5",
+                                "--json", str(inputs["audit"]), "-q"]
+    assert audit["version"] == 2 and audit["lfcs_version"] == __version__
+    best = audit["comparison"]["best_height"]
+    assert audit["summary"]["height"] == best  # the report is of the best height ...
+    assert [o["height"] for o in audit["other_heights"]] == [{0.3: 2.0, 2.0: 0.3}[best]]
+    ev = json.loads(inputs["eval"].read_text())
+    assert ev["command"][:3] == ["lfcs", "evaluate", str(inputs["traj"])]
+    assert len(ev["series"]["absolute"]["t"]) == ev["absolute"]["matched"] == 40
+
+
 def test_sections_figures_and_tables_are_present(text):
     for key in ("summary", "height-0_3", "height-2", "rooms", "runs", "provenance"):
         assert f'<section id="{key}">' in text, key
