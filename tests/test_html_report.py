@@ -51,7 +51,13 @@ def inputs(tmp_path_factory):
     evaluation = d / "eval.json"
     res = run_inprocess("evaluate", traj, "--truth", traj, "--json", evaluation)
     assert res.code == 0, res
-    return {"dir": d, "audit": audit, "evil": evil_audit, "traj": traj, "eval": evaluation}
+    relations = d / "walk.relations"  # consecutive poses 0.5 s apart, 0.1 m along x
+    relations.write_text("".join(f"{0.5 * k} {0.5 * (k + 1)} 0.1 0 0 0 0 0\n" for k in range(39)))
+    eval_rel = d / "eval-relations.json"
+    res = run_inprocess("evaluate", traj, "--relations", relations, "--json", eval_rel)
+    assert res.code == 0, res
+    return {"dir": d, "audit": audit, "evil": evil_audit, "traj": traj, "eval": evaluation,
+            "eval_rel": eval_rel}
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +125,18 @@ def test_the_policy_allows_only_the_inline_style_and_data_images(text):
     assert text.index("Content-Security-Policy") < text.index("<style>")
     assert f"<style>{STYLE}</style>" in text and "@media print" in STYLE
     assert "<script" not in text and "<link" not in text
+
+
+def test_several_evaluations_are_compared_side_by_side(inputs, tmp_path):
+    out = tmp_path / "r.html"
+    check_contract(["report", "--audit", inputs["audit"], "--evaluation", inputs["eval"],
+                    "--evaluation", inputs["eval_rel"], "-o", out], [inputs["dir"]], [out],
+                   expect=0)
+    text = out.read_text()
+    assert re.findall(r'<figure id="([^"]+)"', text)[4:] == ["scores", "error-1", "error-2"]
+    ev = json.loads(inputs["eval_rel"].read_text())
+    assert ev["relations"]["used"] == len(ev["series"]["relations"]["t"]) == 39
+    assert f"{ev['relations']['trans_mean']:.3g} ± " in text
 
 
 def test_a_single_height_audit_says_how_to_compare(tmp_path):

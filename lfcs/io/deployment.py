@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import shlex
 from dataclasses import dataclass, field
+from pathlib import PurePath as Path
 
 import numpy as np
 
@@ -42,7 +43,7 @@ class FigureSpec:
     """A figure to draw: ``kind`` selects the drawing, ``data`` holds its arrays."""
 
     key: str
-    kind: str  # "heatmap", "zones", "rooms", "error", "track"
+    kind: str  # "heatmap", "zones", "rooms", "error", "track", "scores"
     caption: str
     source: InputFile
     data: dict = field(default_factory=dict, compare=False)
@@ -255,6 +256,15 @@ def _evaluation_parts(evaluations):
             figures.append(FigureSpec(f"error-{k + 1}", "error",
                                       f"Error over time of {ev.trajectory} ({src.path}).", src,
                                       {"series": series}))
+    if len(evaluations) > 1:  # e.g. one simulated run per height and crowd density
+        figures.insert(0, FigureSpec("scores", "scores", "Errors of every evaluated run side by "
+                                     "side (ATE RMSE against a truth, mean relation error "
+                                     "against benchmark relations).", evaluations[0][0],
+                                     {"labels": [Path(src.path).name for src, _ in evaluations],
+                                      "ate": [ev.absolute.trans_rmse if ev.absolute else None
+                                              for _, ev in evaluations],
+                                      "relation": [ev.relations.trans_mean if ev.relations
+                                                   else None for _, ev in evaluations]}))
     table = Table("Evaluations (lfcs evaluate)", ("file", "trajectory", "scans", "lost",
                                                   "ATE RMSE", "ATE max", "RPE RMSE",
                                                   "relation error"), tuple(rows))

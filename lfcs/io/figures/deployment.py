@@ -112,6 +112,22 @@ def _error(fig, ax, data) -> None:
     draw_error(ax, series, t0)
 
 
+def _scores(fig, ax, data) -> None:
+    labels = [_plain(n, 30) for n in data["labels"]]
+    y = np.arange(len(labels))
+    shown = [(key, name) for key, name in (("ate", "ATE RMSE"), ("relation", "mean relation "
+                                                                            "error"))
+             if any(v is not None for v in data[key])]
+    width = 0.8 / max(len(shown), 1)
+    for k, (key, name) in enumerate(shown):
+        values = [np.nan if v is None else v for v in data[key]]
+        ax.barh(y + (k - (len(shown) - 1) / 2) * width, values, height=width, label=name)
+    ax.set_yticks(y, labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("translational error (m)")
+    ax.legend(loc="lower right", fontsize=8)
+
+
 def _track(fig, ax, data) -> None:
     t = data["t"] - data["t"][0]
     if data["std"] is not None:
@@ -143,7 +159,8 @@ def _rooms_size(data) -> tuple:
 
 _DRAW = {"heatmap": (_heatmap, _plan_size), "zones": (_zones, _plan_size),
          "rooms": (_rooms, _rooms_size), "error": (_error, lambda _: (10, 3.6)),
-         "track": (_track, lambda _: (10, 3.6))}
+         "track": (_track, lambda _: (10, 3.6)),
+         "scores": (_scores, lambda d: (10, min(1.8 + 0.35 * len(d["labels"]), 40)))}
 
 
 def figure_png(spec, dpi: float = 90) -> bytes:
