@@ -47,6 +47,12 @@ class FigureSpec:
     caption: str
     source: InputFile
     data: dict = field(default_factory=dict, compare=False)
+    more_sources: tuple = ()  # further inputs drawn in the same figure
+
+    @property
+    def sources(self) -> tuple:
+        """Every input the figure is drawn from."""
+        return (self.source, *self.more_sources)
 
 
 @dataclass(frozen=True)
@@ -264,7 +270,8 @@ def _evaluation_parts(evaluations):
                                       "ate": [ev.absolute.trans_rmse if ev.absolute else None
                                               for _, ev in evaluations],
                                       "relation": [ev.relations.trans_mean if ev.relations
-                                                   else None for _, ev in evaluations]}))
+                                                   else None for _, ev in evaluations]},
+                                     tuple(src for src, _ in evaluations[1:])))
     table = Table("Evaluations (lfcs evaluate)", ("file", "trajectory", "scans", "lost",
                                                   "ATE RMSE", "ATE max", "RPE RMSE",
                                                   "relation error"), tuple(rows))
@@ -314,7 +321,8 @@ def _runs_section(evaluations, trajectories) -> Section | None:
 
 
 def _provenance_section(figures, inputs, version: str) -> Section:
-    fig_rows = tuple((f"Fig. {k + 1}", f.caption, f.source.path, command_text(f.source.command))
+    fig_rows = tuple((f"Fig. {k + 1}", f.caption, "; ".join(i.path for i in f.sources),
+                      "; ".join(command_text(i.command) for i in f.sources))
                      for k, f in enumerate(figures))
     in_rows = tuple((i.path, i.kind, fmt(i.size), i.sha256, i.lfcs_version or "—",
                      command_text(i.command)) for i in inputs)

@@ -79,9 +79,10 @@ def _table(table) -> str:
 
 def _figure(number: int, spec, png: bytes) -> str:
     src = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+    data = ", ".join(f"<code>{escape(i.path)}</code>" for i in spec.sources)
     return (f'<figure id="{escape(spec.key)}"><img src="{src}" alt="{escape(spec.caption)}">'
-            f"<figcaption>Fig. {number}. {escape(spec.caption)} Data: "
-            f"<code>{escape(spec.source.path)}</code>.</figcaption></figure>")
+            f"<figcaption>Fig. {number}. {escape(spec.caption)} Data: {data}.</figcaption>"
+            "</figure>")
 
 
 def _section(section, images, first: int) -> str:

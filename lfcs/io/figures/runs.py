@@ -38,7 +38,10 @@ def write_trajectory_png(png_path, linemap, track, every: int = 25):
 
 
 def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
-    """Relation and absolute errors over time on ``ax`` (symlog metres), lost scans marked.
+    """Relation and absolute errors over time on ``ax``, lost scans marked.
+
+    The error axis is linear (metres) up to 0.1 m, symmetric-log (linear below
+    1 cm) when a larger error is drawn.
 
     Parameters
     ----------
@@ -59,7 +62,9 @@ def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
     if lost_t is not None and len(lost_t):
         lost_t = np.asarray(lost_t) - t0
         ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
-    ax.set_yscale("symlog", linthresh=0.01)
+    largest = max((float(np.max(e)) for _, e in series.values() if len(e)), default=0.0)
+    if largest > 0.1:  # metres: a log scale above 1 cm once errors span decades
+        ax.set_yscale("symlog", linthresh=0.01)
     ax.set_xlabel("time since the first scan (s)")
     ax.set_ylabel("error (m)")
     ax.legend(loc="upper left", fontsize=8)
