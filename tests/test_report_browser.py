@@ -78,7 +78,7 @@ def test_office_report_size_is_what_the_docs_say(office):
         (ROOT / "docs" / "report.md").read_text().split())
 
 
-def test_office_report_renders_offline(office, chromium):
+def test_office_report_renders_offline(chromium, office):
     size = office.stat().st_size
     assert size < LIMIT
     text = office.read_text()
@@ -88,7 +88,7 @@ def test_office_report_renders_offline(office, chromium):
 
 
 @pytest.mark.realdata
-def test_real_plan_report_with_rooms_renders_offline(shared, chromium, tmp_path):
+def test_real_plan_report_with_rooms_renders_offline(chromium, shared, tmp_path):
     pytest.importorskip("ifcopenshell", reason="IFC needs the optional extra lfcs[ifc]")
     plan = shared("ifc/AC20-FZK-Haus.ifc")
     audit, out = tmp_path / "haus.json", tmp_path / "haus.html"
