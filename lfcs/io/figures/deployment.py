@@ -130,17 +130,23 @@ def _scores(fig, ax, data) -> None:
 
 def _track(fig, ax, data) -> None:
     t = data["t"] - data["t"][0]
+    if data["matched"] is not None:  # behind the std trace, on its own axis
+        twin = ax.twinx()
+        twin.plot(t, data["matched"], lw=0.5, color="tab:green", alpha=0.45)
+        twin.set_ylabel("lines matched", color="tab:green")
+        ax.set_zorder(twin.get_zorder() + 1)
+        ax.patch.set_visible(False)
     if data["std"] is not None:
-        ax.plot(t, data["std"], lw=0.8, color="tab:purple", label="position std (m)")
+        std = data["std"]
+        ax.plot(t, std, lw=0.8, color="tab:purple", label="position std (m)")
         ax.set_ylabel("position std (m)")
+        finite = std[np.isfinite(std) & (std > 0)]
+        if len(finite) and finite.max() > 20 * np.median(finite):  # a spike: log scale
+            ax.set_yscale("log")
     if np.any(data["lost"]):
         ax.plot(t[data["lost"]], np.zeros(int(np.sum(data["lost"]))), "|", color="tab:red",
                 label="lost scans")
     ax.set_xlabel("time since the first scan (s)")
-    if data["matched"] is not None:
-        twin = ax.twinx()
-        twin.plot(t, data["matched"], lw=0.5, color="tab:green", alpha=0.7)
-        twin.set_ylabel("lines matched", color="tab:green")
     ax.legend(loc="upper left", fontsize=8)
 
 
