@@ -2,13 +2,14 @@
 
 Screenshot non-blank (pixel variance), no request leaves the page (only the
 page itself, ``data:`` and ``about:``), printable to PDF, size under 5 MB.
-Skips with the reason when Chromium or playwright is missing (``.ci/run``
-installs Debian's chromium when it can).
+Skips with the reason when Chromium or playwright is missing; ``.ci/run`` installs
+Debian's chromium and sets ``LFCS_REQUIRE_BROWSER=1``, which makes a skip a failure.
 """
 
 from __future__ import annotations
 
 import io
+import os
 import time
 
 import numpy as np
@@ -18,8 +19,19 @@ from conftest import ROOT
 from lfcs.testing.browser import find_chromium, pixel_variance, render_page
 from lfcs.testing.contract import check_contract, run_inprocess
 
-pytest.importorskip("playwright", reason="the browser tests need the playwright package "
-                                         "(pip install -e '.[test]')")
+REQUIRED = os.environ.get("LFCS_REQUIRE_BROWSER") == "1"  # set by .ci/run: skip = failure
+
+
+def _skip(reason: str) -> None:
+    if REQUIRED:
+        pytest.fail(f"LFCS_REQUIRE_BROWSER=1 but {reason}")
+    pytest.skip(reason, allow_module_level=True)
+
+
+try:
+    import playwright  # noqa: F401
+except ImportError:
+    _skip("the browser tests need the playwright package (pip install -e '.[test]')")
 
 MAPS = ROOT / "maps"
 LIMIT = 5_000_000
@@ -29,7 +41,7 @@ LIMIT = 5_000_000
 def chromium():
     path = find_chromium()
     if path is None:
-        pytest.skip("no Chromium found (apt-get install chromium, or set LFCS_CHROMIUM)")
+        _skip("no Chromium found (apt-get install chromium, or set LFCS_CHROMIUM)")
     return path
 
 
