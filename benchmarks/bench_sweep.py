@@ -12,6 +12,7 @@ JSON reports are identical (the results do not depend on the executor).
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -45,8 +46,9 @@ def main() -> None:
                  for i, (name, extra) in enumerate(cases.items())}
         texts = {(tmp / f"{i}.json").read_text() for i in range(len(cases))}
     tasks = opts.runs * (2 * 4 + 2 + 2)
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     print(f"paper experiments sweep: {tasks} tasks (--runs {opts.runs}, --seconds "
-          f"{opts.seconds:g}); wall time")
+          f"{opts.seconds:g}); wall time ({os.cpu_count()} cores, load average {load})")
     for name, t in times.items():
         print(f"  {name:<36} {t:7.1f} s")
     print("  JSON identical across executors:", "yes" if len(texts) == 1 else "NO")
