@@ -43,8 +43,8 @@ def streams(seed: int, count: int):
     return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(count)]
 
 
-def _run(linemap, height, poses, rng, localize, *, seconds_odom=OdometrySpec(), **kw):
-    world = make_world(linemap)
+def _run(world, height, poses, rng, localize, *, seconds_odom=OdometrySpec(), **kw):
+    linemap = world.linemap
     laser = LaserSpec(height=height)
     events, truth = [], {}
     for event, row in simulate_run(world, None, poses, laser=laser, odometry=seconds_odom,
@@ -68,7 +68,7 @@ def table4_task(size: float, lfcs: bool, seed: int, seconds: float, localize) ->
     world = make_world(linemap)
     poses = route_poses(world, "random", seconds, 1.0 / OdometrySpec().rate, route_rng,
                         margin=1.5)
-    err, feats, lost = _run(linemap, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng, localize)
+    err, feats, lost = _run(world, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng, localize)
     return {"size": size, "lfcs": lfcs, "seed": seed, "x": float(err[:, 0].mean()),
             "y": float(err[:, 1].mean()), "theta": float(err[:, 2].mean()),
             "extracted": float(feats[:, 0].mean()), "matched": float(feats[:, 1].mean()),
@@ -84,7 +84,7 @@ def fig8_task(lfcs: bool, seed: int, seconds: float, localize, *, size: float = 
     poses = route_poses(world, "still", seconds, 1.0 / OdometrySpec().rate, route_rng, margin=3.0)
     start = poses[0] + np.asarray(offset)
     cov = np.diag([offset[0] ** 2, offset[1] ** 2, offset[2] ** 2]) * 4.0
-    err, feats, lost = _run(linemap, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng,
+    err, feats, lost = _run(world, LFCS_HEIGHT if lfcs else LOW_HEIGHT, poses, sim_rng,
                             localize, initial_pose=start, initial_cov=cov)
     return {"lfcs": lfcs, "seed": seed, "errors": err.tolist(),
             "matched": float(feats[:, 1].mean()), "lost": lost}
