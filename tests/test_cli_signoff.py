@@ -32,9 +32,17 @@ def test_table_json_csv_and_executors(cli, office_map, tmp_path, dask_scheduler)
     dask = cli("signoff", office_map, *ARGS, "--json", tmp_path / "c.json", "--scheduler",
                dask_scheduler, "-q")
     assert one.code == two.code == dask.code == 0, (one, two, dask)
-    texts = [(tmp_path / n).read_text() for n in ("a.json", "b.json", "c.json")]
-    assert texts[0] == texts[1] == texts[2]
-    report = SignoffReport.model_validate(json.loads(texts[0]))
+    docs = [json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json", "c.json")]
+    from lfcs import __version__
+
+    assert docs[0]["command"] == ["lfcs", "signoff", str(office_map), *ARGS, "--json",
+                                  str(tmp_path / "a.json"), "--csv", str(tmp_path / "a.csv")]
+    assert docs[1]["command"][-4:] == [str(tmp_path / "b.json"), "--jobs", "2", "-q"]
+    assert docs[0]["version"] == 2 and docs[0]["lfcs_version"] == __version__
+    for doc in docs:
+        del doc["command"]
+    assert docs[0] == docs[1] == docs[2]  # the executor changes nothing but the command
+    report = SignoffReport.model_validate(docs[0])
     assert [(r.height_m, r.people) for r in report.rows] == [(0.3, 0), (0.3, 6), (2.0, 0),
                                                              (2.0, 6)]
     assert all(r.runs == 2 and r.scans == 34 for r in report.rows)

@@ -23,7 +23,7 @@ SCHEMAS = {
     "lfcs-unevenness.v1.schema.json": "lfcs.io.reports:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.io.reports:CorrectingPowerReport",
     "lfcs-evaluation.v2.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
-    "lfcs-signoff.v1.schema.json": "lfcs.io.signoff_json:SignoffReport",
+    "lfcs-signoff.v2.schema.json": "lfcs.io.signoff_json:SignoffReport",
 }
 
 

@@ -1,5 +1,5 @@
 """The ``lfcs signoff`` report (JSON and CSV), a pydantic model with a published schema
-(``schemas/lfcs-signoff.v1.schema.json``)."""
+(``schemas/lfcs-signoff.v2.schema.json``)."""
 
 from __future__ import annotations
 
@@ -56,10 +56,16 @@ class SignoffRow(StrictModel):
 
 
 class SignoffReport(StrictModel):
-    """What ``lfcs signoff --json`` writes."""
+    """What ``lfcs signoff --json`` writes.
+
+    Version 2 added ``command`` and ``lfcs_version``.
+    """
 
     format: Literal["lfcs-signoff"] = "lfcs-signoff"
-    version: Literal[1] = 1
+    version: Literal[2] = 2
+    command: list[str] = Field(default_factory=list,
+                               description="the command line that wrote the report")
+    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
     setup: SignoffSetup
     rows: list[SignoffRow]
     best_height_m: Optional[float] = Field(None, description="the height with the least "
