@@ -1,8 +1,8 @@
 """``lfcs report``: one self-contained HTML deployment report of an audit and of runs.
 
 Reads an ``lfcs audit --json`` report (every compared height, rooms when the
-plan has them), optionally ``lfcs evaluate --json`` reports and ``lfcs run
---out`` trajectories; assembles the report (:func:`lfcs.io.deployment.assemble_report`),
+plan has them), optionally ``lfcs evaluate --json`` reports, ``lfcs run
+--out`` trajectories and ``lfcs signoff --json`` reports; assembles the report (:func:`lfcs.io.deployment.assemble_report`),
 draws it (:mod:`lfcs.io.figures.deployment`) and writes one HTML file that
 loads nothing from the network (:mod:`lfcs.io.html_report`).  Exit 2 with
 one line naming the file on bad input, before anything is written.
@@ -28,21 +28,25 @@ _FILE = click.Path(dir_okay=False, path_type=Path)
               metavar="EVAL.json", help="lfcs evaluate --json report; repeatable.")
 @click.option("--trajectory", "trajectory_paths", type=_FILE, multiple=True,
               metavar="TRAJ.csv", help="lfcs run --out trajectory; repeatable.")
+@click.option("--signoff", "signoff_paths", type=_FILE, multiple=True, metavar="SIGNOFF.json",
+              help="lfcs signoff --json report (error per height and crowd); repeatable.")
 @click.option("-o", "--output", type=_FILE, required=True, metavar="OUT.html",
               help="The HTML report to write.")
 @quiet_option
-def command(audit_path, evaluation_paths, trajectory_paths, output, quiet):
+def command(audit_path, evaluation_paths, trajectory_paths, signoff_paths, output, quiet):
     """Write a self-contained HTML deployment report (no network needed to read it).
 
     Heatmaps per height, degenerate and blind zones, rooms, the best height
-    and why, errors over time, every figure with the command that produced
+    and why, errors over time, the sign-offs per height and crowd, every figure with the command that produced
     it, the lfcs version and the inputs' SHA-256.  Prints to PDF.
     """
     from lfcs.io.outputs import OutputGuard
 
-    guard = OutputGuard(inputs=[audit_path, *evaluation_paths, *trajectory_paths],
+    inputs = {"evaluations": evaluation_paths, "trajectories": trajectory_paths,
+              "signoffs": signoff_paths}
+    guard = OutputGuard(inputs=[audit_path, *(p for v in inputs.values() for p in v)],
                         outputs={"-o": output}).check()
-    html = _html(audit_path, evaluation_paths, trajectory_paths, output)
+    html = _html(audit_path, inputs, output)
     from lfcs.io.html_report import write_report_html
 
     with guard.staged() as tmp:
@@ -53,25 +57,25 @@ def command(audit_path, evaluation_paths, trajectory_paths, output, quiet):
     return 0
 
 
-def _html(audit_path, evaluation_paths, trajectory_paths, output) -> str:
+def _html(audit_path, inputs: dict, output) -> str:
     """Read and check every input, then assemble and draw the report."""
     from lfcs import __version__
     from lfcs.errors import InputError
     from lfcs.io.deployment import assemble_report
     from lfcs.io.deployment_inputs import (read_audit_input, read_evaluation_input,
-                                           read_trajectory_input)
+                                           read_signoff_input, read_trajectory_input)
     from lfcs.io.figures.deployment import figure_png
     from lfcs.io.html_report import render_report_html
     from lfcs.limits import LimitError
 
-    for path in (audit_path, *evaluation_paths, *trajectory_paths):
+    for path in (audit_path, *(p for v in inputs.values() for p in v)):
         if not path.exists():
             raise InputError(path, "no such file")
     audit, audit_file = read_audit_input(audit_path)
-    evaluations = [read_evaluation_input(p)[::-1] for p in evaluation_paths]
-    trajectories = [read_trajectory_input(p)[::-1] for p in trajectory_paths]
-    report = assemble_report(audit, audit_file, evaluations=evaluations,
-                             trajectories=trajectories, version=__version__,
+    readers = {"evaluations": read_evaluation_input, "trajectories": read_trajectory_input,
+               "signoffs": read_signoff_input}
+    parts = {key: [readers[key](p)[::-1] for p in paths] for key, paths in inputs.items()}
+    report = assemble_report(audit, audit_file, **parts, version=__version__,
                              command=command_line())
     try:
         return render_report_html(report, figure_png)

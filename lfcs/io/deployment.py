@@ -28,7 +28,7 @@ __all__ = ["InputFile", "FigureSpec", "Table", "Section", "DeploymentReport", "H
 
 @dataclass(frozen=True)
 class InputFile:
-    """One input of the report: ``kind`` is ``audit``, ``evaluation`` or ``trajectory``."""
+    """One input of the report: ``audit``, ``evaluation``, ``trajectory`` or ``signoff``."""
 
     path: str
     kind: str
@@ -43,7 +43,7 @@ class FigureSpec:
     """A figure to draw: ``kind`` selects the drawing, ``data`` holds its arrays."""
 
     key: str
-    kind: str  # "heatmap", "zones", "rooms", "error", "track", "scores"
+    kind: str  # "heatmap", "zones", "rooms", "error", "track", "scores", "signoff"
     caption: str
     source: InputFile
     data: dict = field(default_factory=dict, compare=False)
@@ -334,7 +334,7 @@ def _provenance_section(figures, inputs, version: str) -> Section:
 
 
 def assemble_report(audit, audit_file: InputFile, *, evaluations=(), trajectories=(),
-                    version: str, command=()) -> DeploymentReport:
+                    signoffs=(), version: str, command=()) -> DeploymentReport:
     """The deployment report of an audit and, optionally, of runs.
 
     Parameters
@@ -344,6 +344,8 @@ def assemble_report(audit, audit_file: InputFile, *, evaluations=(), trajectorie
     evaluations : sequence of (InputFile, EvaluationReport)
     trajectories : sequence of (InputFile, dict of ndarray)
         Trajectory columns (:func:`lfcs.io.trajectory.read_trajectory`).
+    signoffs : sequence of (InputFile, SignoffReport)
+        ``lfcs signoff`` reports (:mod:`lfcs.io.deployment_signoff`).
     version : str
         lfcs version writing the report.
     command : sequence of str
@@ -353,14 +355,18 @@ def assemble_report(audit, audit_file: InputFile, *, evaluations=(), trajectorie
     -------
     DeploymentReport
     """
+    from lfcs.io.deployment_signoff import signoff_section
+
     views = height_views(audit)
     sections = [_summary_section(audit, audit_file, views),
                 *(_height_section(v, audit, audit_file) for v in views)]
-    for extra in (_rooms_section(views, audit_file), _runs_section(evaluations, trajectories)):
+    for extra in (_rooms_section(views, audit_file), _runs_section(evaluations, trajectories),
+                  signoff_section(signoffs)):
         if extra is not None:
             sections.append(extra)
     figures = [f for s in sections for f in s.figures]
-    inputs = [audit_file, *(e[0] for e in evaluations), *(t[0] for t in trajectories)]
+    inputs = [audit_file, *(e[0] for e in evaluations), *(t[0] for t in trajectories),
+              *(s[0] for s in signoffs)]
     sections.append(_provenance_section(figures, inputs, version))
     title = f"Deployment report: {audit.map.get('source', audit_file.path)}"
     return DeploymentReport(title, version, command_text(command), tuple(sections))

@@ -20,7 +20,8 @@ from lfcs.io.deployment import InputFile
 from lfcs.io.jsonfile import load_json, validate_model
 from lfcs.limits import check_extent, check_limit
 
-__all__ = ["file_sha256", "read_audit_input", "read_evaluation_input", "read_trajectory_input"]
+__all__ = ["file_sha256", "read_audit_input", "read_evaluation_input", "read_trajectory_input",
+           "read_signoff_input"]
 
 _PER_CELL = ("x", "y", "class_", "min_eigenvalue", "mean_min_eigenvalue", "weak_direction_deg",
              "weak_std", "std_x", "std_y", "std_theta", "n_lines", "observable_headings",
@@ -93,6 +94,33 @@ def read_evaluation_input(path) -> tuple:
     doc = _document(path, "lfcs-evaluation", 2, "lfcs evaluate")
     model = validate_model(EvaluationReport, doc, path)
     return model, _input(path, "evaluation", model.command, model.lfcs_version)
+
+
+def read_signoff_input(path) -> tuple:
+    """``(SignoffReport, InputFile)`` of an ``lfcs signoff --json`` report (version 2).
+
+    Its rows must be the grid of its heights and crowds, each once, each with
+    scans; their scans are held to the ``sim_scans`` limit, as ``lfcs signoff``.
+    """
+    from lfcs.io.signoff_json import SignoffReport
+
+    path = Path(path)
+    model = validate_model(SignoffReport, _document(path, "lfcs-signoff", 2, "lfcs signoff"),
+                           path)
+    s = model.setup
+    keys = [(r.height_m, r.people) for r in model.rows]
+    if len(set(keys)) != len(keys):
+        raise InputError(path, "rows repeat a height and crowd")
+    if set(keys) != {(h, p) for h in s.heights_m for p in s.people}:
+        raise InputError(path, "rows are not one per height and crowd of setup.heights_m and "
+                               "setup.people")
+    if any(r.scans == 0 for r in model.rows):
+        raise InputError(path, "a row has no scans")
+    check_limit(path, "sim_scans", sum(r.scans for r in model.rows), "scans of the rows")
+    if model.best_height_m is not None and model.best_height_m not in s.heights_m:
+        raise InputError(path, f"best_height_m {model.best_height_m:g} is not one of "
+                               "setup.heights_m")
+    return model, _input(path, "signoff", model.command, model.lfcs_version)
 
 
 def read_trajectory_input(path) -> tuple:

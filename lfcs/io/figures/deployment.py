@@ -2,8 +2,9 @@
 
 Heatmaps reuse the audit heatmap's drawing (:func:`lfcs.io.figures.audit.draw_cells`),
 the map faces :func:`lfcs.io.figures.maps.draw_faces`, the error over time
-:func:`lfcs.io.figures.runs.draw_error`.  ``dpi`` sets the size (the report
-lowers it to stay under its size limit).  Text from input files (room names)
+:func:`lfcs.io.figures.runs.draw_error`; a sign-off is drawn as lines of error
+against crowd density.  ``dpi`` sets the size (the report lowers it to stay
+under its size limit).  Text from input files (room names)
 is drawn literally: mathtext ``$`` is escaped.
 """
 
@@ -150,6 +151,35 @@ def _track(fig, ax, data) -> None:
     ax.legend(loc="upper left", fontsize=8)
 
 
+def _signoff(fig, ax, data) -> None:
+    """Mean position error against crowd density, a line per height; off and lost marked."""
+    ys = []
+    for line in data["lines"]:
+        x, y = np.asarray(line["density"], float), np.asarray(line["mean"], float)
+        colour = f"C{len(ys) % 10}"
+        ax.plot(x, y, "o-", ms=4, lw=1.2, color=colour, label=f"{line['height']:g} m")
+        off, lost = np.asarray(line["off"], bool), np.asarray(line["lost"], bool)
+        if off.any():
+            ax.plot(x[off], y[off], "o", ms=11, mfc="none", mec="tab:red", mew=1.5)
+        if lost.any():
+            ax.plot(x[lost], y[lost], "x", ms=9, color="black", mew=1.5)
+        ys.append(y)
+    if any(np.any(line["off"]) for line in data["lines"]):
+        ax.plot([], [], "o", ms=11, mfc="none", mec="tab:red", mew=1.5,
+                label=f"off > {data['threshold']:g} m")
+    if any(np.any(line["lost"]) for line in data["lines"]):
+        ax.plot([], [], "x", ms=9, color="black", mew=1.5, label="lost")
+    finite = np.concatenate(ys) if ys else np.zeros(0)
+    finite = finite[np.isfinite(finite) & (finite > 0)]
+    if len(finite) and finite.max() > 20 * finite.min():  # errors over decades: log scale
+        ax.set_yscale("log")
+    else:
+        ax.set_ylim(bottom=0)
+    ax.set_xlabel("people per 100 m² of free space")
+    ax.set_ylabel("mean position error (m)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, title="laser height")
+
+
 def _plan_size(data) -> tuple:
     """Figure size (inches) of a plan picture: 10 wide, as tall as the plan's aspect needs."""
     pts = [data["cells"]] + ([data["segments"].reshape(-1, 2)] if len(data["segments"]) else [])
@@ -165,7 +195,7 @@ def _rooms_size(data) -> tuple:
 
 _DRAW = {"heatmap": (_heatmap, _plan_size), "zones": (_zones, _plan_size),
          "rooms": (_rooms, _rooms_size), "error": (_error, lambda _: (10, 3.6)),
-         "track": (_track, lambda _: (10, 3.6)),
+         "track": (_track, lambda _: (10, 3.6)), "signoff": (_signoff, lambda _: (10, 3.6)),
          "scores": (_scores, lambda d: (10, min(1.8 + 0.35 * len(d["labels"]), 40)))}
 
 
