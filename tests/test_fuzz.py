@@ -32,7 +32,7 @@ def test_fuzz_cases_keep_the_contract(tmp_path, seed, index):  # make_case empti
 def test_mutate_bytes_changes_only_what_it_says(fmt, data, seed):
     import random
 
-    if fmt in ("segments", "map", "audit"):
+    if fmt in ("segments", "map", "audit", "signoff"):
         data = json.dumps({"lines": [1, 2, {"a": [3.5]}]}).encode()
     if fmt.endswith(".gz"):
         import gzip

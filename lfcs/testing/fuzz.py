@@ -2,7 +2,8 @@
 
 :func:`make_case` turns ``(seed, index)`` into one :class:`FuzzCase`: a valid
 input of one format (plan as DXF or segments JSON, native map, layer config,
-pipeline config, CARMEN / JSON-lines / scan-text log), mutated (bytes flipped,
+pipeline config, CARMEN / JSON-lines / scan-text log, reports read by
+``lfcs report``), mutated (bytes flipped,
 cut, numbers replaced by extreme values, JSON values replaced, tokens
 inserted), a command that reads it and command-line options drawn from a
 pool of valid and hostile values (``nan``, ``inf``, ``-1``, ``1e20``...), with
@@ -38,10 +39,11 @@ TOKENS = [b"[", b"{", b"]]]]", b"\x00", b"\xff\xfe", b"nan", b"\n", b"\"", b"1e9
           b"  0\nEOF\n", b"  0\nINSERT\n", b"#", b",", b"\r\n", b"\t"]
 
 FORMATS = ("dxf", "segments", "map", "layers", "pipeline", "carmen", "jsonl", "jsonl.gz",
-           "scantext", "bag", "audit", "trajectory")
+           "scantext", "bag", "audit", "trajectory", "signoff")
 SUFFIX = {"dxf": ".dxf", "segments": ".json", "map": ".json", "layers": ".toml",
           "pipeline": ".toml", "carmen": ".clf", "jsonl": ".jsonl", "jsonl.gz": ".jsonl.gz",
-          "scantext": ".scans.txt", "bag": "", "audit": ".json", "trajectory": ".csv"}
+          "scantext": ".scans.txt", "bag": "", "audit": ".json", "trajectory": ".csv",
+          "signoff": ".json"}
 #: Hostile LaserScan field values of bag messages.
 BAG_FIELDS = {"ranges": [[], [float("nan")] * 181, [1e30] * 181, [-1.0] * 181, [2.0]],
               "angle_min": [float("nan"), float("inf"), -1e30], "angle_increment": [0.0, -0.01,
@@ -151,6 +153,8 @@ def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
                 "nis,lost"] + [f"{0.2 * k},{0.1 * k},1.0,0.0,1e-4,0,0,1e-4,0,1e-5,5,3,1.2,0"
                                for k in range(rng.randint(1, 8))]
         path.write_text("\n".join(rows) + "\n")
+    elif fmt == "signoff":
+        _signoff_seed(path, rng)
     elif fmt == "layers":
         path.write_text('[defaults]\ninclude = true\nsigma = 0.02\n\n[[layer]]\npattern = "walls"'
                         '\nz = [0.0, 3.0]\n\n[[layer]]\npattern = "furniture"\nz = [0.0, 0.75]\n')
@@ -162,6 +166,24 @@ def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
         text = _log_text(fmt, scans=rng.randint(1, 4))
         data = text.encode()
         path.write_bytes(gzip.compress(data, mtime=0) if fmt.endswith(".gz") else data)
+
+
+def _signoff_seed(path: Path, rng: random.Random) -> None:
+    """An lfcs signoff report of made-up rows (two heights, two crowds; no simulation)."""
+    from lfcs.io.signoff_json import SignoffReport
+
+    heights, people = [0.3, 2.0], [0, rng.randint(1, 20)]
+    rows = [{"height_m": h, "people": p, "people_per_100m2": round(p * 2.5, 3), "runs": 1,
+             "scans": 9, "mean_position_m": rng.uniform(0, 0.1), "max_position_m": 0.2,
+             "mean_heading_deg": 0.5, "max_heading_deg": 2.0, "matched_per_scan": 4.0,
+             "lost_s": 0.0, "lost_fraction": 0.0, "off_s": 0.25 * (h < 1), "off_fraction":
+             round(1 / 9 * (h < 1), 5)} for h in heights for p in people]
+    setup = {"map": "room.json", "heights_m": heights, "people": people, "runs": 1,
+             "seconds": 2.0, "seed": 0, "clutter_per_100m2": 0.0, "off_threshold_m": 0.5,
+             "laser": "180 deg", "route": "random"}
+    report = SignoffReport(command=["lfcs", "signoff", "room.json"], lfcs_version="0",
+                           setup=setup, rows=rows, best_height_m=2.0)
+    path.write_text(json.dumps(report.model_dump(mode="json"), indent=1))
 
 
 _NUMBER = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
@@ -210,7 +232,7 @@ def mutate_bytes(data: bytes, rng: random.Random, fmt: str) -> tuple[bytes, str]
         return data[:j] + data[k:j] * rng.choice([2, 10]) + data[j:], "dup"
     if kind == "delete":
         return data[:k] + data[min(len(data), k + rng.randrange(1, 200)):], "delete"
-    if kind == "json" and fmt in ("segments", "map", "audit"):
+    if kind == "json" and fmt in ("segments", "map", "audit", "signoff"):
         return json.dumps(_json_mutation(json.loads(data), rng)).encode(), "json"
     numbers = list(_NUMBER.finditer(data))
     for m in rng.sample(numbers, min(len(numbers), rng.choice([1, 1, 3]))):
@@ -264,6 +286,8 @@ def _commands(fmt: str, src: Path, d: Path, rng: random.Random):
         "audit": [(["report", "--audit", src, "-o", o / "r.html", "-q"], [o / "r.html"])],
         "trajectory": [(["report", "--audit", d / "room-audit.json", "--trajectory", src, "-o",
                          o / "r.html", "-q"], [o / "r.html"])],
+        "signoff": [(["report", "--audit", d / "room-audit.json", "--signoff", src, "-o",
+                      o / "r.html", "-q"], [o / "r.html"])],
     }.get(fmt, logs)
 
 
@@ -311,7 +335,7 @@ def make_case(seed: int, index: int, workdir: Path) -> FuzzCase:
         write_seed(fmt, src, rng)
         data, mutation = mutate_bytes(src.read_bytes(), rng, fmt)
         src.write_bytes(data)
-    if fmt == "trajectory":
+    if fmt in ("trajectory", "signoff"):
         write_seed("audit", d / "room-audit.json", fixed)
     args, outputs = rng.choice(_commands(fmt, src, d, rng))
     args, outputs = _aim_outputs(list(args), list(outputs), src, d, rng)
