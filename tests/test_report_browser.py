@@ -53,17 +53,20 @@ def _ok(*args):
 
 @pytest.fixture(scope="module")
 def office(tmp_path_factory):
-    """The README tour: convert, audit at 0.3 and 2 m, run and evaluate the walk, report."""
+    """The README tour: convert, audit at 0.3 and 2 m, run and evaluate the walk, a short
+    sign-off (two heights, three crowds, one 20 s walk), report."""
     d = tmp_path_factory.mktemp("office")
-    m, audit, traj, ev, out = (d / n for n in ("map.json", "audit.json", "walk.csv",
-                                               "eval.json", "office.html"))
+    m, audit, traj, ev, so, out = (d / n for n in ("map.json", "audit.json", "walk.csv",
+                                                   "eval.json", "signoff.json", "office.html"))
     _ok("convert", MAPS / "office.dxf", "--layer-config", MAPS / "office-layers.toml", "-o", m)
     _ok("audit", m, "--compare-heights", "0.3", "2.0", "--json", audit, "-q")
     _ok("run", "--map", m, "--log", MAPS / "office-walk.jsonl.gz", "--height", "2.0",
         "--config", MAPS / "pipeline.toml", "--out", traj)
     _ok("evaluate", traj, "--truth", MAPS / "office-walk-truth.csv", "--json", ev)
+    _ok("signoff", m, "--heights", "0.3,2.0", "--people", "0,10,30", "--seconds", "20",
+        "--runs", "1", "--clutter", "4", "--json", so, "-q")
     check_contract(["report", "--audit", audit, "--evaluation", ev, "--trajectory", traj,
-                    "-o", out], [d], [out], expect=0)
+                    "--signoff", so, "-o", out], [d], [out], expect=0)
     return out
 
 
@@ -94,7 +97,9 @@ def test_office_report_renders_offline(chromium, office):
     size = office.stat().st_size
     assert size < LIMIT
     text = office.read_text()
-    assert text.count("<figure ") == 6  # two per height, error and track of the walk
+    assert text.count("<figure ") == 7  # two per height, error and track of the walk, sign-off
+    signoff = text[text.index('<section id="signoff">'):text.index('<section id="provenance">')]
+    assert '<figure id="signoff-1">' in signoff and signoff.count("<tr><td>0.3 m</td>") == 3
     seconds = _check_rendered(office, chromium)
     print(f"office report {size / 1e6:.2f} MB, rendered in {seconds:.1f} s")
 
