@@ -3,10 +3,11 @@
     python scripts/report_screenshot.py [OUT_DIR]
 
 Runs the README tour (convert the office, audit it at 0.3 and 2.0 m, localize
-and evaluate the walk), writes ``lfcs report`` of it in a temporary folder,
-opens it with :func:`lfcs.testing.browser.render_page` (system Chromium, no
-network) and saves the top of the page and the runs section, downscaled, to
-``docs/report-figures/`` (or OUT_DIR).  Prints the report's size.
+and evaluate the walk, a short sign-off at both heights in three crowds),
+writes ``lfcs report`` of it in a temporary folder, opens it with
+:func:`lfcs.testing.browser.render_page` (system Chromium, no network) and
+saves the top of the page, the runs section and the sign-off section,
+downscaled, to ``docs/report-figures/`` (or OUT_DIR).  Prints the report's size.
 """
 
 from __future__ import annotations
@@ -35,8 +36,10 @@ def _tour(d: Path) -> Path:
           "2.0", "--config", MAPS / "pipeline.toml", "--out", "walk.csv")
     _lfcs(d, "evaluate", "walk.csv", "--truth", MAPS / "office-walk-truth.csv", "--json",
           "eval.json")
+    _lfcs(d, "signoff", "map.json", "--heights", "0.3,2.0", "--people", "0,10,30", "--seconds",
+          "20", "--runs", "1", "--clutter", "4", "--json", "signoff.json", "-q")
     _lfcs(d, "report", "--audit", "audit.json", "--evaluation", "eval.json", "--trajectory",
-          "walk.csv", "-o", "office-report.html")
+          "walk.csv", "--signoff", "signoff.json", "-o", "office-report.html")
     return d / "office-report.html"
 
 
@@ -60,10 +63,11 @@ def main(out_dir: Path) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         html = _tour(Path(tmp))
         print(f"report: {html.stat().st_size / 1e6:.2f} MB")
-        page = render_page(html, full_page=True, elements=("#runs",))
+        page = render_page(html, full_page=True, elements=("#runs", "#signoff"))
     out_dir.mkdir(parents=True, exist_ok=True)
     _save(page.screenshot, out_dir / "office-report-top.png", height=1450)
     _save(page.elements["#runs"], out_dir / "office-report-runs.png")
+    _save(page.elements["#signoff"], out_dir / "office-report-signoff.png")
 
 
 if __name__ == "__main__":
