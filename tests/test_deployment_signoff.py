@@ -89,7 +89,7 @@ def test_the_command_and_hash_are_in_the_inputs_table(inputs, text):
     cmd = " ".join(["lfcs", "signoff", str(inputs["map"]), "--heights", "0.3,2.0", "--people",
                     "0,3", "--seconds", "2", "--runs", "1", "--json", str(inputs["signoff"]),
                     "-q"])
-    assert f"<td>signoff</td>" in prov and digest in prov
+    assert "<td>signoff</td>" in prov and digest in prov
     assert html.escape(cmd) in prov
 
 

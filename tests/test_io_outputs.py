@@ -153,6 +153,8 @@ CASES = {
                                         f["map"]),
     "report --trajectory T -o T": lambda f: (["report", "--audit", f["map"], "--trajectory",
                                               f["log"], "-o", f["log"]], f["log"]),
+    "report --signoff S -o S": lambda f: (["report", "--audit", f["map"], "--signoff",
+                                           f["cfg"], "-o", f["cfg"]], f["cfg"]),
 }
 
 

@@ -42,8 +42,10 @@ def _setup_text(report, path: str) -> str:
 
 def _best_text(report) -> str:
     """The sign-off's best height and the densest crowd's figures that decided it."""
-    if report.best_height_m is None or not report.rows:
+    if not report.rows:
         return "No best height: the sign-off has no rows."
+    if report.best_height_m is None:
+        return "No best height recorded in the file."
     densest = max(r.people for r in report.rows)
     rows = sorted((r for r in report.rows if r.people == densest), key=lambda r: r.height_m)
     best = next((r for r in rows if r.height_m == report.best_height_m), None)
