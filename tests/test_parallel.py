@@ -78,7 +78,9 @@ def test_audit_on_the_cluster_equals_local(cli, tmp_path, dask_scheduler):
     dask = cli(*base, tmp_path / "c.json", "--scheduler", dask_scheduler)
     assert one.code == two.code == dask.code == 0, (one, two, dask)
     a, b, c = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json", "c.json"))
-    assert a == b == c and a["summary"]["cells"] > 10
+    assert [d.pop("command")[-1] for d in (a, b, c)] == [str(tmp_path / "a.json"), "2",
+                                                          dask_scheduler]
+    assert a == b == c and a["summary"]["cells"] > 10  # the executor changes only the command
     assert_user_error(cli(*base, tmp_path / "d.json", "--jobs", "2", "--scheduler",
                           dask_scheduler), "--jobs or --scheduler")
     bad = cli(*base, tmp_path / "d.json", "--scheduler", "tcp://127.0.0.1:9",
