@@ -20,7 +20,7 @@ __all__ = ["localize"]
 def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None = None, *,
              registries=None, initial_pose=None, initial_cov=None, global_start: bool = False,
              stats: RunStats | None = None, config_source=None,
-             log_name=None) -> Iterator[Estimate]:
+             log_name=None, keep_detail: bool = False) -> Iterator[Estimate]:
     """Localize along ``events`` against ``linemap``: a generator of estimates.
 
     Parameters
@@ -47,6 +47,9 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
         Updated in place while the generator runs (counters of the run).
     config_source, log_name : str, optional
         Names for error messages (the config file, the log).
+    keep_detail : bool
+        Attach the scan, its lines and matches to every estimate
+        (:class:`~lfcs.localization.records.ScanDetail`; for recordings).
 
     Yields
     ------
@@ -58,6 +61,7 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
 
         registries = load_registries()
     pipeline = Pipeline.from_config(linemap, config or PipelineConfig(), registries,
-                                    source=config_source, log_name=log_name)
+                                    source=config_source, log_name=log_name,
+                                    keep_detail=keep_detail)
     yield from pipeline.run(events, initial_pose=initial_pose, initial_cov=initial_cov,
                             stats=stats, global_start=global_start)

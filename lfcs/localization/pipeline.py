@@ -46,7 +46,7 @@ from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.records import Estimate, OdometryTrack, RunStats
+from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
@@ -103,12 +103,18 @@ class Pipeline:
         The log's name for error messages.
     recovery : lfcs.localization.recovery.RecoveryParams, optional
         What to do when the monitor says lost (default: nothing).
+    keep_detail : bool
+        Attach a :class:`~lfcs.localization.records.ScanDetail` (the filtered
+        scan, its lines, the matched pairs, the odometry pose) to every
+        :class:`Estimate` (for recordings: ``lfcs run --mcap``); off by default,
+        at no cost.
     """
 
     def __init__(self, linemap: LineMap, components, *, update: str = "sequential",
                  sensor_offset=(0.0, 0.0, 0.0), monitor: MonitorParams | None = None,
                  on_time_backwards: str = "skip", initial_cov=None, noise=None,
-                 time_offset: float | None = None, source=None, recovery=None):
+                 time_offset: float | None = None, source=None, recovery=None,
+                 keep_detail: bool = False):
         self.filters = list(components.filters)
         self.extractor = components.extractor
         self.matcher = components.matcher
@@ -140,11 +146,14 @@ class Pipeline:
         self.recovery_params = recovery
         self.recovery = None        # the Recovery of the current run, if any
         self._gate_override = None
+        self.keep_detail = bool(keep_detail)
+        self._pairs = None          # (observed index, map index, accepted) when keep_detail
 
     @classmethod
-    def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None):
+    def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None,
+                    keep_detail: bool = False):
         """Build from a :class:`~lfcs.localization.config.PipelineConfig` (``source``: its
-        file)."""
+        file; ``keep_detail``: see the class)."""
         from lfcs.localization.config import build_components
 
         comps = build_components(config, registries, source=source)
@@ -154,7 +163,7 @@ class Pipeline:
                    initial_cov=config.ekf.covariance(),
                    noise=PolarNoise(sigma_range=s.sigma_range, sigma_bearing=s.sigma_bearing),
                    time_offset=config.log.time_offset, source=log_name,
-                   recovery=config.recovery)
+                   recovery=config.recovery, keep_detail=keep_detail)
 
     # ----------------------------------------------------------------- running
     def run(self, events: Iterable, initial_pose=None, initial_cov=None,
@@ -215,6 +224,8 @@ class Pipeline:
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
+            if self.keep_detail:
+                record = record._replace(detail=self._detail(odom_now))
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -226,6 +237,17 @@ class Pipeline:
                                           f"t={last_t:.6f} s")
         self.stats.skipped_backwards += 1
         return False
+
+    def _detail(self, odom) -> ScanDetail:
+        """The :class:`ScanDetail` of the scan just corrected (then forgets its pairs)."""
+        scan, observed = self._seen
+        pairs, self._pairs = self._pairs, None
+        if pairs is None:
+            none = np.zeros(0, np.int64)
+            pairs = (none, none, np.zeros(0, bool))
+        odom = None if odom is None else tuple(float(v) for v in odom)
+        return ScanDetail(scan, observed, np.asarray(pairs[0]), np.asarray(pairs[1]),
+                          np.asarray(pairs[2], bool), odom)
 
     # ---------------------------------------------------------------- recovery
     def _start_recovery(self, global_start):
@@ -352,6 +374,8 @@ class Pipeline:
                 raise
             except Exception as exc:  # the gate's accept() raised inside the update
                 raise self.gate.error(exc, t) from exc
+        if self.keep_detail:
+            self._pairs = (oi, mi, up.accepted)
         n_used = int(np.count_nonzero(up.accepted))
         return up.x, up.P, len(oi), n_used, up.nis
 

@@ -11,8 +11,34 @@ import numpy as np
 
 from lfcs.geometry import angle_diff
 
-__all__ = ["Estimate", "RunStats"]
+__all__ = ["Estimate", "ScanDetail", "RunStats"]
 
+
+class ScanDetail(NamedTuple):
+    """What the filter saw and did in one scan (kept only when asked: ``lfcs run --mcap``).
+
+    Attributes
+    ----------
+    scan : LaserScan
+        The scan after the scan filters (what the extractor saw), sensor frame.
+    observed : ObservedLines
+        The lines extracted from it, sensor frame.
+    observed_index, map_index : ndarray of int, shape (M,)
+        The matched pairs: observed line ``observed_index[i]`` with map line
+        ``map_index[i]``.
+    accepted : ndarray of bool, shape (M,)
+        Which pairs the gate accepted (those that corrected the pose).
+    odometry : tuple of float or None
+        The odometry pose ``(x, y, theta)`` (odometry frame, metres and
+        radians) the estimate was propagated to, ``None`` before any.
+    """
+
+    scan: object
+    observed: object
+    observed_index: np.ndarray
+    map_index: np.ndarray
+    accepted: np.ndarray
+    odometry: tuple | None
 
 
 class Estimate(NamedTuple):
@@ -36,6 +62,8 @@ class Estimate(NamedTuple):
         The lost-track monitor's flag.
     n_used : int
         Matched lines the gate accepted (those that corrected the pose).
+    detail : ScanDetail or None
+        The scan, its lines and matches (only when the pipeline keeps them).
     """
 
     t: float
@@ -48,6 +76,7 @@ class Estimate(NamedTuple):
     nis: float
     lost: bool
     n_used: int = 0
+    detail: ScanDetail | None = None
 
 
 @dataclass
