@@ -64,6 +64,39 @@ class ObservedLines:
         d = self.end - self.start
         return np.hypot(d[:, 0], d[:, 1])
 
+    def band(self, sigmas: float = 2.0, samples: int = 24, gain: float = 1.0):
+        """The edges of each line's ``sigmas`` band along its segment.
+
+        At a point ``s`` along line ``k`` (metres from the foot of the
+        perpendicular) the line's position across itself has variance
+        ``R_rr - 2 s R_ra + s^2 R_aa`` (residual ``d_rho - s d_alpha``).
+
+        Parameters
+        ----------
+        sigmas : float
+            Half-width in standard deviations.
+        samples : int
+            Points along each segment, from ``start`` to ``end``.
+        gain : float
+            Widening for pictures (1: true width).
+
+        Returns
+        -------
+        outer, inner : ndarray, shape (K, samples, 2)
+            The two edges, sensor frame, metres (``outer`` on the far side).
+        """
+        u = np.stack([np.cos(self.alpha), np.sin(self.alpha)], 1)
+        v = np.stack([-u[:, 1], u[:, 0]], 1)
+        a = np.einsum("ki,ki->k", self.start, v)
+        b = np.einsum("ki,ki->k", self.end, v)
+        s = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, samples)[None, :]
+        R = self.covariance
+        var = R[:, None, 0, 0] - 2 * s * R[:, None, 0, 1] + s * s * R[:, None, 1, 1]
+        half = sigmas * gain * np.sqrt(np.maximum(var, 0))
+        centre = self.rho[:, None, None] * u[:, None, :] + s[:, :, None] * v[:, None, :]
+        off = half[:, :, None] * u[:, None, :]
+        return centre + off, centre - off
+
     def select(self, mask) -> "ObservedLines":
         """The lines where ``mask`` holds."""
         return ObservedLines(self.rho[mask], self.alpha[mask], self.covariance[mask],

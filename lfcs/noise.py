@@ -28,6 +28,7 @@ __all__ = [
     "line_covariances",
     "line_information",
     "covariance_from_information",
+    "covariance_ellipse",
 ]
 
 
@@ -164,3 +165,25 @@ def covariance_from_information(A, B, C, *, on_degenerate: str = "inf"):
     R[..., 1, 1] = A * inv
     R[..., 0, 1] = R[..., 1, 0] = np.where(np.isfinite(inv), B * inv, 0.0)
     return R
+
+
+def covariance_ellipse(cov, sigmas: float = 2.0, samples: int = 64) -> np.ndarray:
+    """Points of the ``sigmas`` ellipse of a 2x2 covariance, centred at 0.
+
+    Parameters
+    ----------
+    cov : array_like, shape (2, 2)
+        Covariance (e.g. of a position, m²).
+    sigmas : float
+        Scale (2: the 2-sigma ellipse).
+    samples : int
+        Points; the first and the last coincide (a closed curve).
+
+    Returns
+    -------
+    ndarray, shape (samples, 2)
+    """
+    evals, evecs = np.linalg.eigh(np.asarray(cov, float))
+    t = np.linspace(0, 2 * np.pi, samples)
+    circle = np.stack([np.cos(t), np.sin(t)], 1) * sigmas * np.sqrt(np.maximum(evals, 0))
+    return circle @ evecs.T

@@ -10,7 +10,7 @@ import click
 from lfcs.errors import InputError
 
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
-           "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
+           "mcap_option", "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
            "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options"]
 
 
@@ -137,6 +137,10 @@ height_option = click.option(
     help="Scanning-plane height in metres: keep only the faces that exist at H.")
 
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress bar or summary.")
+mcap_option = click.option(
+    "--mcap", "mcap_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
+    help="Also record the run for Foxglove: map, scans, lines, matches, poses, frames, "
+         "statistics (MCAP; extra lfcs[mcap]; docs/mcap.md).")
 
 
 def stderr_console():

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from pathlib import Path
 
 import click
 
-from lfcs.cli.options import height_option, progress_bar, quiet_option
+from lfcs.cli.options import height_option, mcap_option, progress_bar, quiet_option
 
 
 def _parse_pose(text):
@@ -40,10 +41,13 @@ def _parse_pose(text):
               help="Trajectory CSV (t,x,y,theta, covariance, per-scan statistics).")
 @click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
               help="Also draw the trajectory and covariance ellipses over the map.")
+@mcap_option
+@click.option("--truth", "truth_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
+              help="True poses (CSV t,x,y,theta, e.g. simulate's) for the --mcap recording.")
 @quiet_option
 @click.pass_obj
 def command(state, map_path, log_path, config_path, height, initial_pose, global_start, out_path,
-            png_path, quiet):
+            png_path, mcap_path, truth_path, quiet):
     """Localize LOG against MAP: odometry predicts, matched lines correct (EKF)."""
     from lfcs.errors import ConfigError, InputError
     from lfcs.facade import localize
@@ -58,8 +62,12 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
         raise ConfigError(None, "--global and --initial-pose exclude each other")
     from lfcs.io.outputs import OutputGuard
 
-    guard = OutputGuard(inputs=[map_path, log_path, config_path],
-                        outputs={"--out": out_path, "--png": png_path}).check()
+    if truth_path is not None and mcap_path is None:
+        raise ConfigError(None, "--truth is for the recording: give --mcap FILE too")
+    guard = OutputGuard(inputs=[map_path, log_path, config_path, truth_path],
+                        outputs={"--out": out_path, "--png": png_path,
+                                 "--mcap": mcap_path}).check()
+    truth = _truth(truth_path, mcap_path)
     config = PipelineConfig() if config_path is None else load_config(config_path)
     linemap = read_map(map_path)
     if height is not None:
@@ -71,18 +79,21 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     stats, track = RunStats(), []
     estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
                          global_start=global_start, stats=stats, config_source=config_path,
-                         log_name=str(log_path))
+                         log_name=str(log_path), keep_detail=mcap_path is not None)
     with guard.staged() as tmp, trajectory_writer(tmp[out_path]) as write, \
+            _recording(tmp, mcap_path, linemap, config, height, truth) as record, \
             progress_bar("localizing", None, quiet=quiet) as advance:
         for rec in estimates:
             write(rec)
+            if record is not None:
+                record(rec, None if truth is None else truth(rec.t))
             if png_path is not None:
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
             advance()
         if png_path is not None:
             write_trajectory_png(tmp[png_path], linemap, track)
     if not quiet:
-        _summary(stats, out_path, png_path)
+        _summary(stats, out_path, png_path, mcap_path)
         kinds = [k for k, _ in stats.recovery_events]
         if kinds:
             click.echo(f"recovery: lost {kinds.count('lost')} time(s) (widening or global "
@@ -91,13 +102,45 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     return 0
 
 
-def _summary(st, out_path, png_path):
+def _truth(truth_path, mcap_path):
+    """``truth(t) -> (x, y, theta) or None`` from the --truth CSV; checks the mcap extra."""
+    if mcap_path is None:
+        return None
+    from lfcs.io.mcap_writer import require_mcap
+
+    require_mcap()
+    if truth_path is None:
+        return None
+    from lfcs.io.truth import read_truth
+    from lfcs.localization.timing import pose_at
+
+    times, poses = read_truth(truth_path)
+    times = times.tolist()
+    return lambda t: pose_at(times, poses, t, tolerance=1e-3)
+
+
+@contextlib.contextmanager
+def _recording(tmp, mcap_path, linemap, config, height, truth):
+    """Yield ``record(estimate, truth_pose)`` writing the --mcap file, or ``None``."""
+    if mcap_path is None:
+        yield None
+        return
+    from lfcs.io.mcap_writer import mcap_recorder
+
+    s = config.sensor
+    with mcap_recorder(tmp[mcap_path], linemap, sensor_offset=(s.x, s.y, s.theta), height=height,
+                       truth=truth is not None) as recorder:
+        yield recorder.write
+
+
+def _summary(st, out_path, png_path, mcap_path=None):
     click.echo(f"scans read: {st.scans}, odometry messages read: {st.odometry}")
     click.echo(f"mean matched lines: {st.mean_matched:.2f} per scan "
                f"({st.gate_rejected} rejected by the gate), lost scans: {st.lost_scans}")
     if st.skipped_backwards or st.skipped_no_pose or st.nan_beams:
         click.echo(f"skipped: {st.skipped_backwards} event(s) going back in time, "
                    f"{st.skipped_no_pose} scan(s) before any pose; NaN beams: {st.nan_beams}")
-    click.echo(f"wrote {out_path}" + (f" and {png_path}" if png_path else ""))
+    extra = [str(p) for p in (png_path, mcap_path) if p is not None]
+    click.echo(f"wrote {out_path}" + "".join(f" and {p}" for p in extra))
 
 

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import math
 
-from lfcs.errors import LfcsError
+import numpy as np
+
+from lfcs.errors import InputError, LfcsError
 from lfcs.io.atomic import atomic_write
 
-__all__ = ["write_truth_csv"]
+__all__ = ["write_truth_csv", "read_truth"]
 
 
 def write_truth_csv(path, rows) -> int:
@@ -26,3 +28,25 @@ def write_truth_csv(path, rows) -> int:
             fh.write(",".join(repr(float(v)) for v in row) + "\n")
             n += 1
     return n
+
+
+def read_truth(path):
+    """Times (n,) and poses (n, 3) of a truth (or trajectory) CSV, sorted by time.
+
+    :class:`InputError` naming ``path`` when it has no row, a non-finite
+    value or times that go backwards.
+    """
+    from lfcs.io.trajectory import read_trajectory
+
+    cols = read_trajectory(path)
+    if not {"x", "y", "theta"} <= set(cols):
+        raise InputError(path, "a truth CSV needs the columns t,x,y,theta")
+    t = cols["t"]
+    poses = np.stack([cols["x"], cols["y"], cols["theta"]], axis=1)
+    if t.size == 0:
+        raise InputError(path, "no truth pose (header only)")
+    if not (np.isfinite(t).all() and np.isfinite(poses).all()):
+        raise InputError(path, "a truth time or pose is not finite (NaN or infinity)")
+    if (np.diff(t) < 0).any():
+        raise InputError(path, "truth times go backwards (must be sorted)")
+    return t, poses

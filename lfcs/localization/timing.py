@@ -21,7 +21,7 @@ from typing import Iterable, Iterator
 from lfcs.geometry import angle_diff, wrap_angle
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 
-__all__ = ["interpolate_pose", "odometry_at_scans"]
+__all__ = ["interpolate_pose", "pose_at", "odometry_at_scans"]
 
 
 def interpolate_pose(times, poses, t: float) -> tuple:
@@ -36,6 +36,13 @@ def interpolate_pose(times, poses, t: float) -> tuple:
     w = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
     return (p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1]),
             float(wrap_angle(p0[2] + w * angle_diff(p1[2], p0[2]))))
+
+
+def pose_at(times, poses, t: float, tolerance: float = 0.0):
+    """Pose at ``t`` (s) interpolated in sorted ``times``, ``None`` outside them (± ``tolerance``)."""
+    if len(times) == 0 or t < times[0] - tolerance or t > times[-1] + tolerance:
+        return None
+    return interpolate_pose(times, poses, t)
 
 
 def odometry_at_scans(events: Iterable, offset: float = 0.0) -> Iterator:

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.io.figures import png_bytes, pyplot, save_figure
+from lfcs.noise import covariance_ellipse
 
 __all__ = ["scan_lines_png", "write_unevenness_png"]
 
@@ -16,21 +17,13 @@ __all__ = ["scan_lines_png", "write_unevenness_png"]
 
 def _band(lines, k, gain, samples=24):
     """Polygon (m, 2) of the 2-sigma band of line ``k`` along its segment, widened ``gain`` x."""
-    u = np.array([np.cos(lines.alpha[k]), np.sin(lines.alpha[k])])
-    v = np.array([-u[1], u[0]])
-    s = np.linspace(lines.start[k] @ v, lines.end[k] @ v, samples)
-    R = lines.covariance[k]
-    half = 2.0 * gain * np.sqrt(np.maximum(R[0, 0] - 2 * s * R[0, 1] + s * s * R[1, 1], 0))
-    centre = lines.rho[k] * u + s[:, None] * v  # across-line offset d(rho) - s d(alpha)
-    return np.vstack([centre + half[:, None] * u, (centre - half[:, None] * u)[::-1]])
+    outer, inner = lines.select(np.arange(len(lines)) == k).band(2.0, samples, gain)
+    return np.vstack([outer[0], inner[0][::-1]])
 
 
 def _ellipse(R, sigmas=2.0, samples=64):
     """Points (samples, 2) of the ``sigmas`` ellipse of a 2x2 covariance, centred at 0."""
-    evals, evecs = np.linalg.eigh(R)
-    t = np.linspace(0, 2 * np.pi, samples)
-    circle = np.stack([np.cos(t), np.sin(t)], 1) * sigmas * np.sqrt(np.maximum(evals, 0))
-    return circle @ evecs.T
+    return covariance_ellipse(R, sigmas, samples)
 
 
 def scan_lines_png(scan, lines, t: float, index: int) -> bytes:

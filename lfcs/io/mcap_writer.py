@@ -1,0 +1,336 @@
+"""MCAP recordings of a localization run for Foxglove (``lfcs run --mcap``, ``simulate --mcap``).
+
+One file, streamed while the run goes (memory bounded: one scan at a time,
+plus at most :data:`PATH_POSES` poses per track for the paths), with the
+Foxglove schemas in protobuf (bytes from :mod:`lfcs.io.foxglove_proto`) and
+the per-scan statistics in JSON.  Topics (:data:`TOPICS`): per scan
+
+* ``/scan`` ``foxglove.LaserScan`` (frame ``laser``; the scan after the scan
+  filters, what the extractor saw; invalid beams are NaN, "no return");
+* ``/lines`` ``foxglove.SceneUpdate`` (``laser``): extracted segments and
+  their 2σ bands;
+* ``/matches`` ``foxglove.SceneUpdate`` (``map``): the matched map faces and
+  a link from each observed segment's middle to its map face (green:
+  accepted by the gate, red: rejected);
+* ``/estimate/covariance`` ``foxglove.SceneUpdate`` (``map``): the 2σ
+  position ellipse and the ±2σ heading wedge;
+* ``/estimate``, ``/odometry``, ``/truth`` ``foxglove.PoseInFrame`` (``map``;
+  odometry aligned by the first scan's ``map -> odom``; truth when known);
+* ``/tf`` ``foxglove.FrameTransforms``: ``map -> odom`` (the correction,
+  estimate (+) odometry⁻¹) and ``odom -> base_link`` (the odometry pose),
+  REP-105;
+* ``/stats`` JSON: extracted, matched, used, NIS, NIS per degree of freedom, lost;
+
+once: ``/map`` (``foxglove.SceneUpdate``, the map's faces at the scanning
+height), ``/tf_static`` (``base_link -> laser``: the sensor offset, at the
+laser height) and ``/estimate/path``, ``/odometry/path``, ``/truth/path``
+(``foxglove.PosesInFrame``, the whole track thinned to at most
+:data:`PATH_POSES` poses), all stamped at the first scan.
+
+Needs the optional extra ``lfcs[mcap]`` (``mcap``, ``foxglove-schemas-protobuf``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+
+import numpy as np
+
+from lfcs.errors import ConfigError, LfcsError
+from lfcs.geometry import transform_points
+from lfcs.io import foxglove_proto as fp
+from lfcs.localization.se2 import compose_pose, invert_pose
+from lfcs.noise import covariance_ellipse
+
+__all__ = ["TOPICS", "PATH_POSES", "MISSING", "require_mcap", "McapRecorder", "mcap_recorder"]
+
+MISSING = "--mcap needs the optional extra: pip install 'lfcs[mcap]'"
+#: Most poses kept per track for the ``*/path`` topics.
+PATH_POSES = 2000
+#: topic -> schema name (``lfcs.ScanStats`` is JSON, the others Foxglove protobuf).
+TOPICS = {"/map": "foxglove.SceneUpdate", "/tf_static": "foxglove.FrameTransforms",
+          "/tf": "foxglove.FrameTransforms", "/scan": "foxglove.LaserScan",
+          "/lines": "foxglove.SceneUpdate", "/matches": "foxglove.SceneUpdate",
+          "/estimate/covariance": "foxglove.SceneUpdate", "/estimate": "foxglove.PoseInFrame",
+          "/odometry": "foxglove.PoseInFrame", "/truth": "foxglove.PoseInFrame",
+          "/stats": "lfcs.ScanStats", "/estimate/path": "foxglove.PosesInFrame",
+          "/odometry/path": "foxglove.PosesInFrame", "/truth/path": "foxglove.PosesInFrame"}
+STATS_SCHEMA = {
+    "title": "lfcs.ScanStats", "type": "object",
+    "description": "Per-scan statistics of an lfcs localization run",
+    "properties": {
+        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"},
+                                                       "nsec": {"type": "integer"}}},
+        "extracted": {"type": "integer", "description": "lines extracted"},
+        "matched": {"type": "integer", "description": "lines matched to the map"},
+        "used": {"type": "integer", "description": "matched lines the gate accepted"},
+        "nis": {"type": "number", "description": "normalized innovation squared"},
+        "nis_per_dof": {"type": "number", "description": "NIS / (2 matched)"},
+        "lost": {"type": "boolean", "description": "the lost-track monitor's flag"}}}
+
+_MAP_COLOUR, _SEGMENT, _BAND = fp.color(0.55, 0.6, 0.7), fp.color(1.0, 0.55, 0.0), \
+    fp.color(1.0, 0.55, 0.0, 0.35)
+_ACCEPTED, _REJECTED, _ELLIPSE = fp.color(0.1, 0.8, 0.2), fp.color(0.9, 0.1, 0.1), \
+    fp.color(0.2, 0.4, 1.0)
+_BAND_SAMPLES = 6
+_ELLIPSE_SAMPLES = 33
+
+
+def require_mcap():
+    """The ``mcap`` writer module, or a one-line :class:`ConfigError` naming the extra."""
+    try:
+        import foxglove_schemas_protobuf  # noqa: F401
+        import mcap.writer
+    except ImportError:
+        raise ConfigError(None, MISSING) from None
+    return mcap.writer
+
+
+def _schema_data(name: str) -> bytes:
+    """Serialized ``FileDescriptorSet`` of ``foxglove.NAME`` and its dependencies."""
+    import importlib
+
+    from google.protobuf import descriptor_pb2
+
+    short = name.split(".", 1)[1]
+    cls = getattr(importlib.import_module(f"foxglove_schemas_protobuf.{short}_pb2"), short)
+    files, seen, todo = descriptor_pb2.FileDescriptorSet(), set(), [cls.DESCRIPTOR.file]
+    while todo:                          # dependencies first, each file once
+        fd = todo.pop()
+        if fd.name in seen:
+            continue
+        seen.add(fd.name)
+        proto = descriptor_pb2.FileDescriptorProto()
+        fd.CopyToProto(proto)
+        files.file.insert(0, proto)
+        todo.extend(fd.dependencies)
+    return files.SerializeToString()
+
+
+class _Track:
+    """At most ``cap`` poses of a track: every ``stride``-th, the stride doubling when full."""
+
+    def __init__(self, cap: int = PATH_POSES):
+        self.cap, self.stride, self.seen, self.poses = cap, 1, 0, []
+
+    def add(self, pose) -> None:
+        if self.seen % self.stride == 0:
+            self.poses.append(pose)
+            if len(self.poses) >= self.cap:
+                self.poses, self.stride = self.poses[::2], self.stride * 2
+        self.seen += 1
+
+
+class McapRecorder:
+    """Writes one run into an open MCAP writer; :meth:`write` once per estimate.
+
+    Parameters
+    ----------
+    writer : mcap.writer.Writer
+        Started writer (its stream is the caller's).
+    linemap : LineMap
+        The map the run localizes against (already cut at the height).
+    sensor_offset : array_like, shape (3,)
+        Laser pose on the robot (metres, radians).
+    height : float, optional
+        Laser height, metres: the ``z`` of ``laser`` and of the map lines.
+    truth : bool
+        Whether truth poses will be given (the ``/truth`` topics).
+    """
+
+    def __init__(self, writer, linemap, *, sensor_offset=(0.0, 0.0, 0.0), height=None,
+                 truth: bool = False):
+        self.writer, self.linemap = writer, linemap
+        self.offset = tuple(float(v) for v in sensor_offset)
+        self.z = 0.0 if height is None else float(height)
+        self.channels, self.align, self.first_t = {}, None, None
+        self.tracks = {"/estimate/path": _Track(), "/odometry/path": _Track()}
+        if truth:
+            self.tracks["/truth/path"] = _Track()
+        schemas = {}
+        for topic, name in TOPICS.items():
+            if topic.startswith("/truth") and not truth:
+                continue
+            if name not in schemas:
+                schemas[name] = self._register_schema(name)
+            encoding = "json" if name == "lfcs.ScanStats" else "protobuf"
+            self.channels[topic] = writer.register_channel(topic, encoding, schemas[name])
+        self.counts = dict.fromkeys(self.channels, 0)
+
+    def _register_schema(self, name: str) -> int:
+        if name == "lfcs.ScanStats":
+            return self.writer.register_schema(name, "jsonschema",
+                                               json.dumps(STATS_SCHEMA).encode())
+        return self.writer.register_schema(name, "protobuf", _schema_data(name))
+
+    def _put(self, topic: str, ns: int, data: bytes) -> None:
+        self.writer.add_message(self.channels[topic], log_time=ns, data=data, publish_time=ns)
+        self.counts[topic] += 1
+
+    # --------------------------------------------------------------- per scan
+    def write(self, est, truth=None) -> None:
+        """Record one :class:`~lfcs.localization.records.Estimate` (with its ``detail``).
+
+        ``truth``: the true pose ``(x, y, theta)`` at the scan, when known.
+        """
+        t = float(est.t)
+        sec, nanos = fp.split_time(t)
+        if sec < 0:
+            raise LfcsError(f"t={t!r}: MCAP log times cannot be before 1970 (negative); "
+                            "nothing written")
+        ns = sec * 1_000_000_000 + nanos
+        pose = (est.x, est.y, est.theta)
+        if not all(math.isfinite(v) for v in pose) or not np.isfinite(est.cov).all():
+            raise LfcsError(f"t={t!r}: the pose estimate or its covariance is not finite; "
+                            "nothing written")
+        detail = est.detail
+        odom = None if detail is None else detail.odometry
+        if self.first_t is None:
+            self._start(t, ns, pose, odom)
+        self._frames(t, ns, pose, odom)
+        self._poses(t, ns, pose, odom, truth)
+        if detail is not None:
+            self._scan(t, ns, detail)
+            self._matches(t, ns, pose, detail)
+        self._covariance(t, ns, pose, est.cov)
+        self._stats(sec, nanos, ns, est)
+
+    def _start(self, t, ns, pose, odom) -> None:
+        self.first_t = (t, ns)
+        self.align = compose_pose(pose, invert_pose(odom)) if odom is not None else None
+        lm = self.linemap
+        pts = np.empty((2 * len(lm), 3))
+        pts[0::2, :2], pts[1::2, :2], pts[:, 2] = lm.start, lm.end, self.z
+        entity = fp.scene_entity(t, "map", "map", lines=[
+            fp.line_primitive(fp.LINE_LIST, pts, _MAP_COLOUR, 0.04)])
+        self._put("/map", ns, fp.scene_update([entity]))
+        self._put("/tf_static", ns, fp.frame_transforms(t, [("base_link", "laser", *self.offset[:2],
+                                                             self.z, self.offset[2])]))
+
+    def _frames(self, t, ns, pose, odom) -> None:
+        if odom is None:
+            correction, odom = (0.0, 0.0, 0.0), pose
+        else:
+            correction = compose_pose(pose, invert_pose(odom))
+        self._put("/tf", ns, fp.frame_transforms(t, [("map", "odom", correction[0], correction[1],
+                                                      0.0, correction[2]),
+                                                     ("odom", "base_link", odom[0], odom[1],
+                                                      0.0, odom[2])]))
+
+    def _poses(self, t, ns, pose, odom, truth) -> None:
+        self._put("/estimate", ns, fp.pose_in_frame(t, "map", fp.pose(pose[0], pose[1], 0.0,
+                                                                      pose[2])))
+        self.tracks["/estimate/path"].add(pose)
+        if odom is not None and self.align is not None:
+            o = compose_pose(self.align, odom)
+            self._put("/odometry", ns, fp.pose_in_frame(t, "map", fp.pose(o[0], o[1], 0.0, o[2])))
+            self.tracks["/odometry/path"].add(o)
+        if truth is not None and "/truth" in self.channels:
+            x, y, th = (float(v) for v in truth)
+            self._put("/truth", ns, fp.pose_in_frame(t, "map", fp.pose(x, y, 0.0, th)))
+            self.tracks["/truth/path"].add((x, y, th))
+
+    def _scan(self, t, ns, detail) -> None:
+        scan, lines = detail.scan, detail.observed
+        ranges = np.where(scan.valid(), scan.ranges, np.nan)
+        self._put("/scan", ns, fp.laser_scan(t, "laser", float(scan.angle_min),
+                                             float(scan.angle_max), ranges))
+        prims, tris = [], []
+        if len(lines):
+            seg = np.zeros((2 * len(lines), 3))
+            seg[0::2, :2], seg[1::2, :2] = lines.start, lines.end
+            prims.append(fp.line_primitive(fp.LINE_LIST, seg, _SEGMENT, 0.03))
+            tris.append(fp.triangle_primitive(_band_triangles(lines), _BAND))
+        entity = fp.scene_entity(t, "laser", "lines", lines=prims, triangles=tris)
+        self._put("/lines", ns, fp.scene_update([entity]))
+
+    def _matches(self, t, ns, pose, detail) -> None:
+        prims = []
+        oi, mi, ok = detail.observed_index, detail.map_index, detail.accepted
+        if len(oi):
+            lines, lm = detail.observed, self.linemap
+            laser = compose_pose(pose, self.offset)
+            mid = transform_points(0.5 * (lines.start[oi] + lines.end[oi]), laser)
+            foot = _closest_on_segments(mid, lm.start[mi], lm.end[mi])
+            for mask, rgba in ((ok, _ACCEPTED), (~ok, _REJECTED)):
+                if mask.any():
+                    k = int(mask.sum())
+                    faces = np.full((4 * k, 3), self.z)
+                    faces[0:2 * k:2, :2], faces[1:2 * k:2, :2] = lm.start[mi[mask]], lm.end[mi[mask]]
+                    faces[2 * k::2, :2], faces[2 * k + 1::2, :2] = mid[mask], foot[mask]
+                    prims.append(fp.line_primitive(fp.LINE_LIST, faces, rgba, 0.06))
+        entity = fp.scene_entity(t, "map", "matches", lines=prims)
+        self._put("/matches", ns, fp.scene_update([entity]))
+
+    def _covariance(self, t, ns, pose, cov) -> None:
+        ring = np.zeros((_ELLIPSE_SAMPLES, 3))
+        ring[:, :2] = covariance_ellipse(cov[:2, :2], 2.0, _ELLIPSE_SAMPLES) + pose[:2]
+        spread = 2.0 * math.sqrt(max(float(cov[2, 2]), 0.0))
+        wedge = np.zeros((4, 3))
+        wedge[:, :2] = pose[:2]
+        for i, a in enumerate((pose[2] - spread, pose[2] + spread)):
+            wedge[2 * i + 1, :2] += (0.5 * math.cos(a), 0.5 * math.sin(a))
+        entity = fp.scene_entity(t, "map", "covariance", lines=[
+            fp.line_primitive(fp.LINE_STRIP, ring, _ELLIPSE, 0.02),
+            fp.line_primitive(fp.LINE_LIST, wedge, _ELLIPSE, 0.02)])
+        self._put("/estimate/covariance", ns, fp.scene_update([entity]))
+
+    def _stats(self, sec, nanos, ns, est) -> None:
+        nis = float(est.nis)
+        dof = 2 * est.n_matched
+        per = nis / dof if dof else 0.0
+        text = (f'{{"timestamp":{{"sec":{sec},"nsec":{nanos}}},"extracted":{est.n_extracted},'
+                f'"matched":{est.n_matched},"used":{est.n_used},"nis":{nis!r},'
+                f'"nis_per_dof":{per!r},"lost":{"true" if est.lost else "false"}}}')
+        if not (math.isfinite(nis)):
+            raise LfcsError(f"NIS not finite at t={est.t!r}; nothing written")
+        self._put("/stats", ns, text.encode())
+
+    # ------------------------------------------------------------------ end
+    def finish(self) -> dict:
+        """Write the paths; returns the message count per topic."""
+        if self.first_t is not None:
+            t, ns = self.first_t
+            for topic, track in self.tracks.items():
+                if track.poses:
+                    self._put(topic, ns, fp.poses_in_frame(t, "map", np.asarray(track.poses)))
+        return dict(self.counts)
+
+
+def _band_triangles(lines) -> np.ndarray:
+    """Triangles (6 K (S-1), 3) filling each line's 2σ band (sensor frame, z = 0)."""
+    outer, inner = lines.band(2.0, _BAND_SAMPLES)
+    a, b = outer[:, :-1], outer[:, 1:]
+    c, d = inner[:, :-1], inner[:, 1:]
+    tri = np.stack([a, c, b, c, d, b], axis=2).reshape(-1, 2)
+    out = np.zeros((tri.shape[0], 3))
+    out[:, :2] = tri
+    return out
+
+
+def _closest_on_segments(points, start, end) -> np.ndarray:
+    """The point of each segment ``start[i] - end[i]`` closest to ``points[i]`` (n, 2)."""
+    d = end - start
+    den = np.einsum("ij,ij->i", d, d)
+    s = np.einsum("ij,ij->i", points - start, d) / np.where(den > 0, den, 1.0)
+    return start + np.clip(s, 0.0, 1.0)[:, None] * d
+
+
+@contextlib.contextmanager
+def mcap_recorder(path, linemap, **options):
+    """Open ``path`` and yield a :class:`McapRecorder` (``options``: its keywords).
+
+    The file is complete (summary, indexes) when the block ends without an
+    error; on an error it is left incomplete -- write into a staged
+    temporary (:meth:`lfcs.io.outputs.OutputGuard.staged`).
+    """
+    writer_mod = require_mcap()
+    with open(path, "wb") as fh:
+        writer = writer_mod.Writer(fh, compression=writer_mod.CompressionType.ZSTD)
+        writer.start(profile="", library="lfcs")
+        recorder = McapRecorder(writer, linemap, **options)
+        yield recorder
+        recorder.finish()
+        writer.finish()
