@@ -11,19 +11,25 @@ field numbers are those of the Foxglove schemas (``foxglove.LaserScan``,
 ``PoseInFrame``, ``PosesInFrame``, ``FrameTransforms``, ``SceneUpdate``).
 
 Every function returns the bytes of a message (not of a field) unless its
-name says ``field``.  Lengths in metres, angles in radians, times in seconds.
+name says ``field``; ``stamp`` is the bytes of a ``google.protobuf.Timestamp``
+(:func:`timestamp`, encoded once per scan).  Lengths in metres, angles in
+radians, times in seconds.  Points go through the compiled
+:func:`lfcs.kernels.scene.encode_points` (numpy fallback: :func:`points_field`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
+import sys
 
 import numpy as np
 
-__all__ = ["split_time", "timestamp", "pose", "identity_pose", "color", "laser_scan", "pose_in_frame",
-           "poses_in_frame", "frame_transforms", "line_primitive", "triangle_primitive",
-           "scene_entity", "scene_update", "LINE_STRIP", "LINE_LOOP", "LINE_LIST"]
+__all__ = ["split_time", "timestamp", "pose", "color", "points_field", "laser_scan",
+           "pose_in_frame", "poses_in_frame", "frame_transforms", "line_primitive",
+           "triangle_primitive", "scene_entity", "scene_update", "LINE_STRIP", "LINE_LOOP",
+           "LINE_LIST"]
 
 #: ``foxglove.LinePrimitive.Type`` values.
 LINE_STRIP, LINE_LOOP, LINE_LIST = 0, 1, 2
@@ -36,9 +42,9 @@ _QUAT = struct.Struct("<BdBdBdBd")
 
 def _varint(value: int) -> bytes:
     """Base-128 varint of a non-negative int (negative: 64-bit two's complement)."""
+    if 0 <= value < 0x80:
+        return _SMALL[value]
     value &= 0xFFFFFFFFFFFFFFFF
-    if value < 0x80:
-        return bytes((value,))
     out = bytearray()
     while value >= 0x80:
         out.append((value & 0x7F) | 0x80)
@@ -47,21 +53,20 @@ def _varint(value: int) -> bytes:
     return bytes(out)
 
 
-def _key(field: int, wire: int) -> bytes:
-    return _varint((field << 3) | wire)
+_SMALL = [bytes((i,)) for i in range(0x80)]
 
 
-def _len_field(field: int, payload: bytes) -> bytes:
-    """A length-delimited field (sub-message, string, packed array)."""
-    return _key(field, 2) + _varint(len(payload)) + payload
+def _len_field(key: bytes, payload: bytes) -> bytes:
+    """A length-delimited field (sub-message, string, packed array); ``key`` its key byte."""
+    n = len(payload)
+    return key + (_SMALL[n] if n < 0x80 else _varint(n)) + payload
 
 
-def _double_field(field: int, value: float) -> bytes:
-    return _key(field, 1) + _F64.pack(value)
-
-
-def _string_field(field: int, text: str) -> bytes:
-    return _len_field(field, text.encode("utf-8"))
+@functools.lru_cache(maxsize=256)
+def _str(text: str) -> bytes:
+    """Length and UTF-8 bytes of a string field's value (frame and entity names repeat)."""
+    data = text.encode("utf-8")
+    return _varint(len(data)) + data
 
 
 def split_time(t: float) -> tuple[int, int]:
@@ -73,10 +78,10 @@ def split_time(t: float) -> tuple[int, int]:
     return sec, nanos
 
 
-def timestamp(t: float) -> bytes:
-    """``google.protobuf.Timestamp`` of ``t`` seconds (nanoseconds rounded)."""
-    sec, nanos = split_time(t)
-    return (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nanos) if nanos else b"")
+def timestamp(sec: int, nanos: int) -> bytes:
+    """``google.protobuf.Timestamp`` (seconds, nanoseconds) as the field 1 of a message."""
+    body = (b"\x08" + _varint(sec) if sec else b"") + (b"\x10" + _varint(nanos) if nanos else b"")
+    return _len_field(b"\x0a", body)
 
 
 def pose(x: float, y: float, z: float, theta: float) -> bytes:
@@ -86,12 +91,8 @@ def pose(x: float, y: float, z: float, theta: float) -> bytes:
             + _QUAT.pack(0x09, 0.0, 0x11, 0.0, 0x19, math.sin(half), 0x21, math.cos(half)))
 
 
-def identity_pose() -> bytes:
-    """``foxglove.Pose`` of the identity (unit quaternion)."""
-    return _IDENTITY
-
-
 _IDENTITY = pose(0.0, 0.0, 0.0, 0.0)
+_IDENTITY_FIELD = {key: _len_field(key, _IDENTITY) for key in (b"\x0a", b"\x12", b"\x1a")}
 
 
 def color(r: float, g: float, b: float, a: float = 1.0) -> bytes:
@@ -99,8 +100,8 @@ def color(r: float, g: float, b: float, a: float = 1.0) -> bytes:
     return _QUAT.pack(0x09, r, 0x11, g, 0x19, b, 0x21, a)
 
 
-def _points_field(field: int, xyz: np.ndarray) -> bytes:
-    """Repeated ``foxglove.Point3`` field from an (n, 3) array, in one numpy pass."""
+def points_field(field: int, xyz: np.ndarray) -> bytes:
+    """Repeated ``foxglove.Point3`` field from an (n, 3) array (numpy; the reference)."""
     xyz = np.ascontiguousarray(xyz, dtype="<f8").reshape(-1, 3)
     n = xyz.shape[0]
     buf = np.empty((n, 29), np.uint8)
@@ -112,58 +113,81 @@ def _points_field(field: int, xyz: np.ndarray) -> bytes:
     return buf.tobytes()
 
 
-def laser_scan(t: float, frame: str, start_angle: float, end_angle: float,
+def _points(field: int, xyz: np.ndarray) -> bytes:
+    """:func:`points_field` through the compiled kernel when it applies."""
+    global _encode
+    if _encode is None:
+        from lfcs.kernels.scene import encode_points
+
+        _encode = encode_points
+    if _LITTLE and xyz.dtype == np.float64 and xyz.ndim == 2 and xyz.flags.c_contiguous:
+        return _encode((field << 3) | 2, xyz).tobytes()
+    return points_field(field, xyz)
+
+
+_LITTLE = sys.byteorder == "little"
+_encode = None
+
+
+def laser_scan(stamp: bytes, frame: str, start_angle: float, end_angle: float,
                ranges: np.ndarray) -> bytes:
     """``foxglove.LaserScan`` in ``frame`` (at its origin); ranges in metres, shape (n,)."""
     data = np.ascontiguousarray(ranges, dtype="<f8").tobytes()
-    return (_len_field(1, timestamp(t)) + _string_field(2, frame) + _len_field(3, _IDENTITY)
-            + _double_field(4, start_angle) + _double_field(5, end_angle) + _len_field(6, data))
+    return (stamp + b"\x12" + _str(frame) + _IDENTITY_FIELD[b"\x1a"]
+            + _DOUBLE_KEYS[4] + _F64.pack(start_angle) + _DOUBLE_KEYS[5] + _F64.pack(end_angle)
+            + _len_field(b"\x32", data))
 
 
-def pose_in_frame(t: float, frame: str, pose_bytes: bytes) -> bytes:
+_DOUBLE_KEYS = {f: bytes(((f << 3) | 1,)) for f in range(1, 8)}
+
+
+def pose_in_frame(stamp: bytes, frame: str, pose_bytes: bytes) -> bytes:
     """``foxglove.PoseInFrame`` (``pose_bytes`` from :func:`pose`)."""
-    return _len_field(1, timestamp(t)) + _string_field(2, frame) + _len_field(3, pose_bytes)
+    return stamp + b"\x12" + _str(frame) + _len_field(b"\x1a", pose_bytes)
 
 
-def poses_in_frame(t: float, frame: str, poses: np.ndarray, z: float = 0.0) -> bytes:
+def poses_in_frame(stamp: bytes, frame: str, poses: np.ndarray, z: float = 0.0) -> bytes:
     """``foxglove.PosesInFrame`` of ``poses`` (n, 3) ``x, y, theta``."""
-    body = b"".join(_len_field(3, pose(float(x), float(y), z, float(th))) for x, y, th in poses)
-    return _len_field(1, timestamp(t)) + _string_field(2, frame) + body
+    body = b"".join(_len_field(b"\x1a", pose(float(x), float(y), z, float(th)))
+                    for x, y, th in poses)
+    return stamp + b"\x12" + _str(frame) + body
 
 
-def frame_transforms(t: float, transforms) -> bytes:
+def frame_transforms(stamp: bytes, transforms) -> bytes:
     """``foxglove.FrameTransforms`` of ``(parent, child, x, y, z, theta)`` tuples."""
-    stamp = _len_field(1, timestamp(t))
     out = []
     for parent, child, x, y, z, theta in transforms:
         half = 0.5 * theta
-        body = (stamp + _string_field(2, parent) + _string_field(3, child)
+        body = (stamp + b"\x12" + _str(parent) + b"\x1a" + _str(child)
                 + b"\x22\x1b" + _VEC3.pack(0x09, x, 0x11, y, 0x19, z) + b"\x2a\x24"
                 + _QUAT.pack(0x09, 0.0, 0x11, 0.0, 0x19, math.sin(half), 0x21, math.cos(half)))
-        out.append(_len_field(1, body))
+        out.append(_len_field(b"\x0a", body))
     return b"".join(out)
 
 
 def line_primitive(kind: int, points: np.ndarray, rgba: bytes, thickness: float,
                    scale_invariant: bool = False) -> bytes:
     """``foxglove.LinePrimitive`` through ``points`` (n, 3), one colour (:func:`color`)."""
-    return (b"\x08" + _varint(kind) + _len_field(2, _IDENTITY) + _double_field(3, thickness)
-            + (b"\x20\x01" if scale_invariant else b"") + _points_field(5, points)
-            + _len_field(6, rgba))
+    return (_SMALL[8] + _SMALL[kind] + _IDENTITY_FIELD[b"\x12"] + _DOUBLE_KEYS[3]
+            + _F64.pack(thickness) + (b"\x20\x01" if scale_invariant else b"")
+            + _points(5, points) + b"\x32\x24" + rgba)
 
 
-def triangle_primitive(points: np.ndarray, rgba: bytes) -> bytes:
-    """``foxglove.TriangleListPrimitive``: every 3 rows of ``points`` (3m, 3) a triangle."""
-    return _len_field(1, _IDENTITY) + _points_field(2, points) + _len_field(3, rgba)
+def triangle_primitive(points: np.ndarray, rgba: bytes, indices=None) -> bytes:
+    """``foxglove.TriangleListPrimitive``: every 3 rows of ``points`` (n, 3) a triangle,
+    or every 3 ``indices`` (uint32 into ``points``) when given."""
+    tail = b"" if indices is None else _len_field(
+        b"\x2a", np.ascontiguousarray(indices, dtype="<u4").tobytes())
+    return _IDENTITY_FIELD[b"\x0a"] + _points(2, points) + b"\x1a\x24" + rgba + tail
 
 
-def scene_entity(t: float, frame: str, entity_id: str, lines=(), triangles=()) -> bytes:
+def scene_entity(stamp: bytes, frame: str, entity_id: str, lines=(), triangles=()) -> bytes:
     """``foxglove.SceneEntity`` with line and triangle primitives (bytes of each)."""
-    return (_len_field(1, timestamp(t)) + _string_field(2, frame) + _string_field(3, entity_id)
-            + b"".join(_len_field(11, p) for p in lines)
-            + b"".join(_len_field(12, p) for p in triangles))
+    return (stamp + b"\x12" + _str(frame) + b"\x1a" + _str(entity_id)
+            + b"".join(_len_field(b"\x5a", p) for p in lines)
+            + b"".join(_len_field(b"\x62", p) for p in triangles))
 
 
 def scene_update(entities) -> bytes:
     """``foxglove.SceneUpdate`` of entities (bytes of each, :func:`scene_entity`)."""
-    return b"".join(_len_field(2, e) for e in entities)
+    return b"".join(_len_field(b"\x12", e) for e in entities)

@@ -39,10 +39,8 @@ import math
 import numpy as np
 
 from lfcs.errors import ConfigError, LfcsError
-from lfcs.geometry import transform_points
 from lfcs.io import foxglove_proto as fp
 from lfcs.localization.se2 import compose_pose, invert_pose
-from lfcs.noise import covariance_ellipse
 
 __all__ = ["TOPICS", "PATH_POSES", "MISSING", "require_mcap", "McapRecorder", "mcap_recorder"]
 
@@ -74,18 +72,18 @@ _MAP_COLOUR, _SEGMENT, _BAND = fp.color(0.55, 0.6, 0.7), fp.color(1.0, 0.55, 0.0
     fp.color(1.0, 0.55, 0.0, 0.35)
 _ACCEPTED, _REJECTED, _ELLIPSE = fp.color(0.1, 0.8, 0.2), fp.color(0.9, 0.1, 0.1), \
     fp.color(0.2, 0.4, 1.0)
-_BAND_SAMPLES = 6
+_BAND_SAMPLES = 4
 _ELLIPSE_SAMPLES = 33
 
 
-def require_mcap():
-    """The ``mcap`` writer module, or a one-line :class:`ConfigError` naming the extra."""
+def require_mcap() -> None:
+    """Nothing, or a one-line :class:`ConfigError` naming the extra when it is missing."""
     try:
         import foxglove_schemas_protobuf  # noqa: F401
-        import mcap.writer
+        import mcap.records  # noqa: F401
+        import zstandard  # noqa: F401
     except ImportError:
         raise ConfigError(None, MISSING) from None
-    return mcap.writer
 
 
 def _schema_data(name: str) -> bytes:
@@ -128,8 +126,8 @@ class McapRecorder:
 
     Parameters
     ----------
-    writer : mcap.writer.Writer
-        Started writer (its stream is the caller's).
+    writer : lfcs.io.mcap_file.McapFile
+        The open file (its stream is the caller's).
     linemap : LineMap
         The map the run localizes against (already cut at the height).
     sensor_offset : array_like, shape (3,)
@@ -166,7 +164,7 @@ class McapRecorder:
         return self.writer.register_schema(name, "protobuf", _schema_data(name))
 
     def _put(self, topic: str, ns: int, data: bytes) -> None:
-        self.writer.add_message(self.channels[topic], log_time=ns, data=data, publish_time=ns)
+        self.writer.add(self.channels[topic], ns, data)
         self.counts[topic] += 1
 
     # --------------------------------------------------------------- per scan
@@ -180,99 +178,98 @@ class McapRecorder:
         if sec < 0:
             raise LfcsError(f"t={t!r}: MCAP log times cannot be before 1970 (negative); "
                             "nothing written")
-        ns = sec * 1_000_000_000 + nanos
+        ns, stamp = sec * 1_000_000_000 + nanos, fp.timestamp(sec, nanos)
         pose = (est.x, est.y, est.theta)
-        if not all(math.isfinite(v) for v in pose) or not np.isfinite(est.cov).all():
-            raise LfcsError(f"t={t!r}: the pose estimate or its covariance is not finite; "
-                            "nothing written")
+        if not (all(math.isfinite(v) for v in pose) and np.isfinite(est.cov).all()
+                and math.isfinite(est.nis)):
+            raise LfcsError(f"t={t!r}: the pose estimate, its covariance or the NIS is not "
+                            "finite; nothing written")
         detail = est.detail
         odom = None if detail is None else detail.odometry
         if self.first_t is None:
-            self._start(t, ns, pose, odom)
-        self._frames(t, ns, pose, odom)
-        self._poses(t, ns, pose, odom, truth)
+            self._start(stamp, ns, pose, odom)
+        self._frames(stamp, ns, pose, odom)
+        self._poses(stamp, ns, pose, odom, truth)
         if detail is not None:
-            self._scan(t, ns, detail)
-            self._matches(t, ns, pose, detail)
-        self._covariance(t, ns, pose, est.cov)
+            self._scan(stamp, ns, detail)
+            self._matches(stamp, ns, pose, detail)
+        self._covariance(stamp, ns, pose, est.cov)
         self._stats(sec, nanos, ns, est)
 
-    def _start(self, t, ns, pose, odom) -> None:
-        self.first_t = (t, ns)
+    def _start(self, stamp, ns, pose, odom) -> None:
+        self.first_t = (stamp, ns)
         self.align = compose_pose(pose, invert_pose(odom)) if odom is not None else None
         lm = self.linemap
         pts = np.empty((2 * len(lm), 3))
         pts[0::2, :2], pts[1::2, :2], pts[:, 2] = lm.start, lm.end, self.z
-        entity = fp.scene_entity(t, "map", "map", lines=[
+        entity = fp.scene_entity(stamp, "map", "map", lines=[
             fp.line_primitive(fp.LINE_LIST, pts, _MAP_COLOUR, 0.04)])
         self._put("/map", ns, fp.scene_update([entity]))
-        self._put("/tf_static", ns, fp.frame_transforms(t, [("base_link", "laser", *self.offset[:2],
-                                                             self.z, self.offset[2])]))
+        x, y, th = self.offset
+        self._put("/tf_static", ns, fp.frame_transforms(stamp, [("base_link", "laser", x, y,
+                                                                 self.z, th)]))
 
-    def _frames(self, t, ns, pose, odom) -> None:
+    def _frames(self, stamp, ns, pose, odom) -> None:
         if odom is None:
             correction, odom = (0.0, 0.0, 0.0), pose
         else:
             correction = compose_pose(pose, invert_pose(odom))
-        self._put("/tf", ns, fp.frame_transforms(t, [("map", "odom", correction[0], correction[1],
-                                                      0.0, correction[2]),
-                                                     ("odom", "base_link", odom[0], odom[1],
-                                                      0.0, odom[2])]))
+        cx, cy, cth = correction
+        self._put("/tf", ns, fp.frame_transforms(stamp, [
+            ("map", "odom", cx, cy, 0.0, cth), ("odom", "base_link", odom[0], odom[1], 0.0,
+                                                odom[2])]))
 
-    def _poses(self, t, ns, pose, odom, truth) -> None:
-        self._put("/estimate", ns, fp.pose_in_frame(t, "map", fp.pose(pose[0], pose[1], 0.0,
-                                                                      pose[2])))
+    def _poses(self, stamp, ns, pose, odom, truth) -> None:
+        self._put("/estimate", ns, fp.pose_in_frame(stamp, "map", fp.pose(pose[0], pose[1], 0.0,
+                                                                          pose[2])))
         self.tracks["/estimate/path"].add(pose)
         if odom is not None and self.align is not None:
             o = compose_pose(self.align, odom)
-            self._put("/odometry", ns, fp.pose_in_frame(t, "map", fp.pose(o[0], o[1], 0.0, o[2])))
+            self._put("/odometry", ns, fp.pose_in_frame(stamp, "map",
+                                                        fp.pose(o[0], o[1], 0.0, o[2])))
             self.tracks["/odometry/path"].add(o)
         if truth is not None and "/truth" in self.channels:
             x, y, th = (float(v) for v in truth)
-            self._put("/truth", ns, fp.pose_in_frame(t, "map", fp.pose(x, y, 0.0, th)))
+            self._put("/truth", ns, fp.pose_in_frame(stamp, "map", fp.pose(x, y, 0.0, th)))
             self.tracks["/truth/path"].add((x, y, th))
 
-    def _scan(self, t, ns, detail) -> None:
+    def _scan(self, stamp, ns, detail) -> None:
         scan, lines = detail.scan, detail.observed
-        ranges = np.where(scan.valid(), scan.ranges, np.nan)
-        self._put("/scan", ns, fp.laser_scan(t, "laser", float(scan.angle_min),
+        ranges = kernels().invalid_to_nan(scan.ranges, float(scan.range_min),
+                                          float(scan.range_max))
+        self._put("/scan", ns, fp.laser_scan(stamp, "laser", float(scan.angle_min),
                                              float(scan.angle_max), ranges))
         prims, tris = [], []
         if len(lines):
             seg = np.zeros((2 * len(lines), 3))
             seg[0::2, :2], seg[1::2, :2] = lines.start, lines.end
             prims.append(fp.line_primitive(fp.LINE_LIST, seg, _SEGMENT, 0.03))
-            tris.append(fp.triangle_primitive(_band_triangles(lines), _BAND))
-        entity = fp.scene_entity(t, "laser", "lines", lines=prims, triangles=tris)
+            vertices, indices = kernels().band_mesh(lines.rho, lines.alpha, lines.covariance,
+                                                    lines.start, lines.end, _BAND_SAMPLES, 2.0)
+            tris.append(fp.triangle_primitive(vertices, _BAND, indices))
+        entity = fp.scene_entity(stamp, "laser", "lines", lines=prims, triangles=tris)
         self._put("/lines", ns, fp.scene_update([entity]))
 
-    def _matches(self, t, ns, pose, detail) -> None:
+    def _matches(self, stamp, ns, pose, detail) -> None:
         prims = []
         oi, mi, ok = detail.observed_index, detail.map_index, detail.accepted
         if len(oi):
-            lines, lm = detail.observed, self.linemap
-            laser = compose_pose(pose, self.offset)
-            mid = transform_points(0.5 * (lines.start[oi] + lines.end[oi]), laser)
-            foot = _closest_on_segments(mid, lm.start[mi], lm.end[mi])
-            for mask, rgba in ((ok, _ACCEPTED), (~ok, _REJECTED)):
-                if mask.any():
-                    k = int(mask.sum())
-                    faces = np.full((4 * k, 3), self.z)
-                    faces[0:2 * k:2, :2], faces[1:2 * k:2, :2] = lm.start[mi[mask]], lm.end[mi[mask]]
-                    faces[2 * k::2, :2], faces[2 * k + 1::2, :2] = mid[mask], foot[mask]
-                    prims.append(fp.line_primitive(fp.LINE_LIST, faces, rgba, 0.06))
-        entity = fp.scene_entity(t, "map", "matches", lines=prims)
+            lines, lm, k = detail.observed, self.linemap, kernels()
+            laser = np.array(compose_pose(pose, self.offset))
+            for want, rgba in ((True, _ACCEPTED), (False, _REJECTED)):
+                pts = k.match_segments(lines.start, lines.end, oi, mi, ok, want, lm.start,
+                                       lm.end, laser, self.z)
+                if len(pts):
+                    prims.append(fp.line_primitive(fp.LINE_LIST, pts, rgba, 0.06))
+        entity = fp.scene_entity(stamp, "map", "matches", lines=prims)
         self._put("/matches", ns, fp.scene_update([entity]))
 
-    def _covariance(self, t, ns, pose, cov) -> None:
-        ring = np.zeros((_ELLIPSE_SAMPLES, 3))
-        ring[:, :2] = covariance_ellipse(cov[:2, :2], 2.0, _ELLIPSE_SAMPLES) + pose[:2]
+    def _covariance(self, stamp, ns, pose, cov) -> None:
+        ring = kernels().ellipse_ring(float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1]),
+                                      pose[0], pose[1], 0.0, 2.0, _ELLIPSE_SAMPLES)
         spread = 2.0 * math.sqrt(max(float(cov[2, 2]), 0.0))
-        wedge = np.zeros((4, 3))
-        wedge[:, :2] = pose[:2]
-        for i, a in enumerate((pose[2] - spread, pose[2] + spread)):
-            wedge[2 * i + 1, :2] += (0.5 * math.cos(a), 0.5 * math.sin(a))
-        entity = fp.scene_entity(t, "map", "covariance", lines=[
+        wedge = kernels().heading_wedge(pose[0], pose[1], pose[2], spread, 0.5)
+        entity = fp.scene_entity(stamp, "map", "covariance", lines=[
             fp.line_primitive(fp.LINE_STRIP, ring, _ELLIPSE, 0.02),
             fp.line_primitive(fp.LINE_LIST, wedge, _ELLIPSE, 0.02)])
         self._put("/estimate/covariance", ns, fp.scene_update([entity]))
@@ -280,42 +277,34 @@ class McapRecorder:
     def _stats(self, sec, nanos, ns, est) -> None:
         nis = float(est.nis)
         dof = 2 * est.n_matched
-        per = nis / dof if dof else 0.0
         text = (f'{{"timestamp":{{"sec":{sec},"nsec":{nanos}}},"extracted":{est.n_extracted},'
                 f'"matched":{est.n_matched},"used":{est.n_used},"nis":{nis!r},'
-                f'"nis_per_dof":{per!r},"lost":{"true" if est.lost else "false"}}}')
-        if not (math.isfinite(nis)):
-            raise LfcsError(f"NIS not finite at t={est.t!r}; nothing written")
+                f'"nis_per_dof":{nis / dof if dof else 0.0!r},'
+                f'"lost":{"true" if est.lost else "false"}}}')
         self._put("/stats", ns, text.encode())
 
     # ------------------------------------------------------------------ end
     def finish(self) -> dict:
         """Write the paths; returns the message count per topic."""
         if self.first_t is not None:
-            t, ns = self.first_t
+            stamp, ns = self.first_t
             for topic, track in self.tracks.items():
                 if track.poses:
-                    self._put(topic, ns, fp.poses_in_frame(t, "map", np.asarray(track.poses)))
+                    self._put(topic, ns, fp.poses_in_frame(stamp, "map", np.asarray(track.poses)))
         return dict(self.counts)
 
 
-def _band_triangles(lines) -> np.ndarray:
-    """Triangles (6 K (S-1), 3) filling each line's 2σ band (sensor frame, z = 0)."""
-    outer, inner = lines.band(2.0, _BAND_SAMPLES)
-    a, b = outer[:, :-1], outer[:, 1:]
-    c, d = inner[:, :-1], inner[:, 1:]
-    tri = np.stack([a, c, b, c, d, b], axis=2).reshape(-1, 2)
-    out = np.zeros((tri.shape[0], 3))
-    out[:, :2] = tri
-    return out
+def kernels():
+    """:mod:`lfcs.kernels.scene` (numba, imported on first use)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from lfcs.kernels import scene
+
+        _KERNELS = scene
+    return _KERNELS
 
 
-def _closest_on_segments(points, start, end) -> np.ndarray:
-    """The point of each segment ``start[i] - end[i]`` closest to ``points[i]`` (n, 2)."""
-    d = end - start
-    den = np.einsum("ij,ij->i", d, d)
-    s = np.einsum("ij,ij->i", points - start, d) / np.where(den > 0, den, 1.0)
-    return start + np.clip(s, 0.0, 1.0)[:, None] * d
+_KERNELS = None
 
 
 @contextlib.contextmanager
@@ -326,10 +315,12 @@ def mcap_recorder(path, linemap, **options):
     error; on an error it is left incomplete -- write into a staged
     temporary (:meth:`lfcs.io.outputs.OutputGuard.staged`).
     """
-    writer_mod = require_mcap()
+    require_mcap()
+    from lfcs import __version__
+    from lfcs.io.mcap_file import McapFile
+
     with open(path, "wb") as fh:
-        writer = writer_mod.Writer(fh, compression=writer_mod.CompressionType.ZSTD)
-        writer.start(profile="", library="lfcs")
+        writer = McapFile(fh, library=f"lfcs {__version__}")
         recorder = McapRecorder(writer, linemap, **options)
         yield recorder
         recorder.finish()
