@@ -13,8 +13,8 @@ field numbers are those of the Foxglove schemas (``foxglove.LaserScan``,
 Every function returns the bytes of a message (not of a field) unless its
 name says ``field``; ``stamp`` is the bytes of a ``google.protobuf.Timestamp``
 (:func:`timestamp`, encoded once per scan).  Lengths in metres, angles in
-radians, times in seconds.  Points go through the compiled
-:func:`lfcs.kernels.scene.encode_points` (numpy fallback: :func:`points_field`).
+radians, times in seconds.  Points are passed encoded: :func:`points_field`
+here, or the compiled :func:`lfcs.kernels.scene.scene_points` for a whole scan.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from __future__ import annotations
 import functools
 import math
 import struct
-import sys
 
 import numpy as np
 
@@ -44,6 +43,8 @@ def _varint(value: int) -> bytes:
     """Base-128 varint of a non-negative int (negative: 64-bit two's complement)."""
     if 0 <= value < 0x80:
         return _SMALL[value]
+    if 0 < value < 0x4000:
+        return bytes(((value & 0x7F) | 0x80, value >> 7))
     value &= 0xFFFFFFFFFFFFFFFF
     out = bytearray()
     while value >= 0x80:
@@ -59,7 +60,11 @@ _SMALL = [bytes((i,)) for i in range(0x80)]
 def _len_field(key: bytes, payload: bytes) -> bytes:
     """A length-delimited field (sub-message, string, packed array); ``key`` its key byte."""
     n = len(payload)
-    return key + (_SMALL[n] if n < 0x80 else _varint(n)) + payload
+    if n < 0x80:
+        return key + _SMALL[n] + payload
+    if n < 0x4000:
+        return key + bytes(((n & 0x7F) | 0x80, n >> 7)) + payload
+    return key + _varint(n) + payload
 
 
 @functools.lru_cache(maxsize=256)
@@ -113,22 +118,6 @@ def points_field(field: int, xyz: np.ndarray) -> bytes:
     return buf.tobytes()
 
 
-def _points(field: int, xyz: np.ndarray) -> bytes:
-    """:func:`points_field` through the compiled kernel when it applies."""
-    global _encode
-    if _encode is None:
-        from lfcs.kernels.scene import encode_points
-
-        _encode = encode_points
-    if _LITTLE and xyz.dtype == np.float64 and xyz.ndim == 2 and xyz.flags.c_contiguous:
-        return _encode((field << 3) | 2, xyz).tobytes()
-    return points_field(field, xyz)
-
-
-_LITTLE = sys.byteorder == "little"
-_encode = None
-
-
 def laser_scan(stamp: bytes, frame: str, start_angle: float, end_angle: float,
                ranges: np.ndarray) -> bytes:
     """``foxglove.LaserScan`` in ``frame`` (at its origin); ranges in metres, shape (n,)."""
@@ -158,34 +147,49 @@ def frame_transforms(stamp: bytes, transforms) -> bytes:
     out = []
     for parent, child, x, y, z, theta in transforms:
         half = 0.5 * theta
-        body = (stamp + b"\x12" + _str(parent) + b"\x1a" + _str(child)
-                + b"\x22\x1b" + _VEC3.pack(0x09, x, 0x11, y, 0x19, z) + b"\x2a\x24"
+        body = (stamp + _frames_head(parent, child) + b"\x22\x1b" + _VEC3.pack(0x09, x, 0x11, y, 0x19, z) + b"\x2a\x24"
                 + _QUAT.pack(0x09, 0.0, 0x11, 0.0, 0x19, math.sin(half), 0x21, math.cos(half)))
         out.append(_len_field(b"\x0a", body))
     return b"".join(out)
 
 
-def line_primitive(kind: int, points: np.ndarray, rgba: bytes, thickness: float,
+@functools.lru_cache(maxsize=64)
+def _frames_head(parent: str, child: str) -> bytes:
+    return b"\x12" + _str(parent) + b"\x1a" + _str(child)
+
+
+def line_primitive(kind: int, points: bytes, rgba: bytes, thickness: float,
                    scale_invariant: bool = False) -> bytes:
-    """``foxglove.LinePrimitive`` through ``points`` (n, 3), one colour (:func:`color`)."""
+    """``foxglove.LinePrimitive`` through ``points`` (the field 5 bytes from
+    :func:`points_field`), one colour (:func:`color`)."""
+    return _line_head(kind, thickness, scale_invariant) + points + b"\x32\x24" + rgba
+
+
+@functools.lru_cache(maxsize=64)
+def _line_head(kind: int, thickness: float, scale_invariant: bool) -> bytes:
     return (_SMALL[8] + _SMALL[kind] + _IDENTITY_FIELD[b"\x12"] + _DOUBLE_KEYS[3]
-            + _F64.pack(thickness) + (b"\x20\x01" if scale_invariant else b"")
-            + _points(5, points) + b"\x32\x24" + rgba)
+            + _F64.pack(thickness) + (b"\x20\x01" if scale_invariant else b""))
 
 
-def triangle_primitive(points: np.ndarray, rgba: bytes, indices=None) -> bytes:
-    """``foxglove.TriangleListPrimitive``: every 3 rows of ``points`` (n, 3) a triangle,
-    or every 3 ``indices`` (uint32 into ``points``) when given."""
+def triangle_primitive(points: bytes, rgba: bytes, indices=None) -> bytes:
+    """``foxglove.TriangleListPrimitive``: every 3 ``points`` (the field 2 bytes from
+    :func:`points_field`) a triangle, or every 3 ``indices`` (uint32) when given."""
     tail = b"" if indices is None else _len_field(
         b"\x2a", np.ascontiguousarray(indices, dtype="<u4").tobytes())
-    return _IDENTITY_FIELD[b"\x0a"] + _points(2, points) + b"\x1a\x24" + rgba + tail
+    return _IDENTITY_FIELD[b"\x0a"] + points + b"\x1a\x24" + rgba + tail
 
 
 def scene_entity(stamp: bytes, frame: str, entity_id: str, lines=(), triangles=()) -> bytes:
     """``foxglove.SceneEntity`` with line and triangle primitives (bytes of each)."""
-    return (stamp + b"\x12" + _str(frame) + b"\x1a" + _str(entity_id)
-            + b"".join(_len_field(b"\x5a", p) for p in lines)
-            + b"".join(_len_field(b"\x62", p) for p in triangles))
+    parts = [stamp, _entity_head(frame, entity_id)]
+    parts.extend(_len_field(b"\x5a", p) for p in lines)
+    parts.extend(_len_field(b"\x62", p) for p in triangles)
+    return b"".join(parts)
+
+
+@functools.lru_cache(maxsize=64)
+def _entity_head(frame: str, entity_id: str) -> bytes:
+    return b"\x12" + _str(frame) + b"\x1a" + _str(entity_id)
 
 
 def scene_update(entities) -> bytes:

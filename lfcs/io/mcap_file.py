@@ -42,7 +42,7 @@ class McapFile:
 
         self.stream, self.chunk_size = stream, chunk_size
         self._records = RecordBuilder
-        self._compress = zstandard.ZstdCompressor(level=1).compress
+        self._compress = zstandard.ZstdCompressor(level=-1).compress
         self.schemas, self.channels, self.chunk_indexes = [], [], []
         self.counts = defaultdict(int)
         self.start_time = self.end_time = None

@@ -39,6 +39,7 @@ import math
 import numpy as np
 
 from lfcs.errors import ConfigError, LfcsError
+from lfcs.features import ObservedLines
 from lfcs.io import foxglove_proto as fp
 from lfcs.localization.se2 import compose_pose, invert_pose
 
@@ -73,7 +74,9 @@ _MAP_COLOUR, _SEGMENT, _BAND = fp.color(0.55, 0.6, 0.7), fp.color(1.0, 0.55, 0.0
 _ACCEPTED, _REJECTED, _ELLIPSE = fp.color(0.1, 0.8, 0.2), fp.color(0.9, 0.1, 0.1), \
     fp.color(0.2, 0.4, 1.0)
 _BAND_SAMPLES = 4
-_ELLIPSE_SAMPLES = 33
+_NO_LINES = ObservedLines.empty()
+_NO_INDEX, _NO_FLAGS = np.zeros(0, np.int64), np.zeros(0, bool)
+_ELLIPSE_SAMPLES = 25
 
 
 def require_mcap() -> None:
@@ -142,6 +145,7 @@ class McapRecorder:
                  truth: bool = False):
         self.writer, self.linemap = writer, linemap
         self.offset = tuple(float(v) for v in sensor_offset)
+        self._offset = np.array(self.offset)
         self.z = 0.0 if height is None else float(height)
         self.channels, self.align, self.first_t = {}, None, None
         self.tracks = {"/estimate/path": _Track(), "/odometry/path": _Track()}
@@ -180,8 +184,8 @@ class McapRecorder:
                             "nothing written")
         ns, stamp = sec * 1_000_000_000 + nanos, fp.timestamp(sec, nanos)
         pose = (est.x, est.y, est.theta)
-        if not (all(math.isfinite(v) for v in pose) and np.isfinite(est.cov).all()
-                and math.isfinite(est.nis)):
+        if not (math.isfinite(est.x + est.y + est.theta + est.nis)
+                and math.isfinite(float(est.cov.sum()))):
             raise LfcsError(f"t={t!r}: the pose estimate, its covariance or the NIS is not "
                             "finite; nothing written")
         detail = est.detail
@@ -192,8 +196,7 @@ class McapRecorder:
         self._poses(stamp, ns, pose, odom, truth)
         if detail is not None:
             self._scan(stamp, ns, detail)
-            self._matches(stamp, ns, pose, detail)
-        self._covariance(stamp, ns, pose, est.cov)
+        self._scenes(stamp, ns, pose, est.cov, detail)
         self._stats(sec, nanos, ns, est)
 
     def _start(self, stamp, ns, pose, odom) -> None:
@@ -203,7 +206,7 @@ class McapRecorder:
         pts = np.empty((2 * len(lm), 3))
         pts[0::2, :2], pts[1::2, :2], pts[:, 2] = lm.start, lm.end, self.z
         entity = fp.scene_entity(stamp, "map", "map", lines=[
-            fp.line_primitive(fp.LINE_LIST, pts, _MAP_COLOUR, 0.04)])
+            fp.line_primitive(fp.LINE_LIST, fp.points_field(5, pts), _MAP_COLOUR, 0.04)])
         self._put("/map", ns, fp.scene_update([entity]))
         x, y, th = self.offset
         self._put("/tf_static", ns, fp.frame_transforms(stamp, [("base_link", "laser", x, y,
@@ -234,45 +237,42 @@ class McapRecorder:
             self.tracks["/truth/path"].add((x, y, th))
 
     def _scan(self, stamp, ns, detail) -> None:
-        scan, lines = detail.scan, detail.observed
+        scan = detail.scan
         ranges = kernels().invalid_to_nan(scan.ranges, float(scan.range_min),
                                           float(scan.range_max))
         self._put("/scan", ns, fp.laser_scan(stamp, "laser", float(scan.angle_min),
                                              float(scan.angle_max), ranges))
-        prims, tris = [], []
-        if len(lines):
-            seg = np.zeros((2 * len(lines), 3))
-            seg[0::2, :2], seg[1::2, :2] = lines.start, lines.end
-            prims.append(fp.line_primitive(fp.LINE_LIST, seg, _SEGMENT, 0.03))
-            vertices, indices = kernels().band_mesh(lines.rho, lines.alpha, lines.covariance,
-                                                    lines.start, lines.end, _BAND_SAMPLES, 2.0)
-            tris.append(fp.triangle_primitive(vertices, _BAND, indices))
-        entity = fp.scene_entity(stamp, "laser", "lines", lines=prims, triangles=tris)
-        self._put("/lines", ns, fp.scene_update([entity]))
 
-    def _matches(self, stamp, ns, pose, detail) -> None:
-        prims = []
-        oi, mi, ok = detail.observed_index, detail.map_index, detail.accepted
-        if len(oi):
-            lines, lm, k = detail.observed, self.linemap, kernels()
-            laser = np.array(compose_pose(pose, self.offset))
-            for want, rgba in ((True, _ACCEPTED), (False, _REJECTED)):
-                pts = k.match_segments(lines.start, lines.end, oi, mi, ok, want, lm.start,
-                                       lm.end, laser, self.z)
-                if len(pts):
-                    prims.append(fp.line_primitive(fp.LINE_LIST, pts, rgba, 0.06))
-        entity = fp.scene_entity(stamp, "map", "matches", lines=prims)
-        self._put("/matches", ns, fp.scene_update([entity]))
-
-    def _covariance(self, stamp, ns, pose, cov) -> None:
-        ring = kernels().ellipse_ring(float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1]),
-                                      pose[0], pose[1], 0.0, 2.0, _ELLIPSE_SAMPLES)
-        spread = 2.0 * math.sqrt(max(float(cov[2, 2]), 0.0))
-        wedge = kernels().heading_wedge(pose[0], pose[1], pose[2], spread, 0.5)
-        entity = fp.scene_entity(stamp, "map", "covariance", lines=[
-            fp.line_primitive(fp.LINE_STRIP, ring, _ELLIPSE, 0.02),
-            fp.line_primitive(fp.LINE_LIST, wedge, _ELLIPSE, 0.02)])
-        self._put("/estimate/covariance", ns, fp.scene_update([entity]))
+    def _scenes(self, stamp, ns, pose, cov, detail) -> None:
+        """``/lines``, ``/matches`` and ``/estimate/covariance``: one kernel call for all points."""
+        if detail is None:
+            lines, oi, mi, ok = _NO_LINES, _NO_INDEX, _NO_INDEX, _NO_FLAGS
+        else:
+            lines, oi, mi, ok = (detail.observed, detail.observed_index, detail.map_index,
+                                 detail.accepted)
+        lm = self.linemap
+        blob, counts, indices = kernels().scene_points(
+            lines.start, lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, 2.0,
+            oi, mi, ok, lm.start, lm.end, self._offset, self.z, np.array(pose), cov,
+            _ELLIPSE_SAMPLES, 0.5)
+        data, parts, at = blob.tobytes(), [], 0
+        for n in counts.tolist():
+            parts.append(data[at:at + 29 * n])
+            at += 29 * n
+        seg, band, good, bad, ring, wedge = parts
+        if detail is not None:
+            prims = [fp.line_primitive(fp.LINE_LIST, seg, _SEGMENT, 0.03)] if seg else []
+            tris = [fp.triangle_primitive(band, _BAND, indices)] if band else []
+            self._put("/lines", ns, fp.scene_update([fp.scene_entity(
+                stamp, "laser", "lines", lines=prims, triangles=tris)]))
+            prims = [fp.line_primitive(fp.LINE_LIST, pts, rgba, 0.06)
+                     for pts, rgba in ((good, _ACCEPTED), (bad, _REJECTED)) if pts]
+            self._put("/matches", ns, fp.scene_update([fp.scene_entity(
+                stamp, "map", "matches", lines=prims)]))
+        self._put("/estimate/covariance", ns, fp.scene_update([fp.scene_entity(
+            stamp, "map", "covariance", lines=[fp.line_primitive(fp.LINE_STRIP, ring, _ELLIPSE, 0.02),
+                                               fp.line_primitive(fp.LINE_LIST, wedge, _ELLIPSE,
+                                                                 0.02)])]))
 
     def _stats(self, sec, nanos, ns, est) -> None:
         nis = float(est.nis)

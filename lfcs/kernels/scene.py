@@ -9,6 +9,7 @@
   segment's middle to the closest point of its map face, map frame;
 * ``invalid_to_nan``: the ranges with the beams that
   :meth:`lfcs.scans.scan.LaserScan.valid` masks set to NaN;
+* ``scene_points``: all of the above for one scan in one call;
 * ``encode_points``: the protobuf bytes of a repeated ``foxglove.Point3``
   field (the numpy reference is ``lfcs.io.foxglove_proto._points_field``).
 
@@ -23,7 +24,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["band_mesh", "ellipse_ring", "match_segments", "encode_points",
-           "invalid_to_nan", "heading_wedge"]
+           "invalid_to_nan", "heading_wedge", "scene_points"]
 
 
 @njit(cache=True)
@@ -147,3 +148,43 @@ def invalid_to_nan(ranges, lo, hi):
         if not (math.isfinite(r) and r > 0.0 and r >= lo and r <= hi):
             out[i] = np.nan
     return out
+
+
+@njit(cache=True)
+def scene_points(start, end, rho, alpha, lcov, samples, sigmas, oi, mi, accepted, mstart, mend,
+                 offset, z, pose, cov, ring_samples, wedge_length):
+    """Every point of one scan's scenes, encoded at once (one kernel call per scan).
+
+    ``pose`` is the robot's (map frame), ``offset`` the laser's on it.
+    Returns ``blob`` (uint8: the repeated-``Point3`` fields one after the other,
+    29 bytes a point), ``counts`` (points of each: observed segments, band
+    vertices, accepted pairs, rejected pairs, ellipse ring, heading wedge) and
+    the band's triangle ``indices`` (uint32).  Keys: field 2 for the band
+    (``TriangleListPrimitive.points``), field 5 (``LinePrimitive.points``) for
+    the others.
+    """
+    k = rho.shape[0]
+    seg = np.zeros((2 * k, 3))
+    for i in range(k):
+        seg[2 * i, 0], seg[2 * i, 1] = start[i, 0], start[i, 1]
+        seg[2 * i + 1, 0], seg[2 * i + 1, 1] = end[i, 0], end[i, 1]
+    band, indices = band_mesh(rho, alpha, lcov, start, end, samples, sigmas)
+    c, s = math.cos(pose[2]), math.sin(pose[2])          # the laser pose: pose (+) offset
+    laser = np.array([pose[0] + c * offset[0] - s * offset[1],
+                      pose[1] + s * offset[0] + c * offset[1], pose[2] + offset[2]])
+    good = match_segments(start, end, oi, mi, accepted, True, mstart, mend, laser, z)
+    bad = match_segments(start, end, oi, mi, accepted, False, mstart, mend, laser, z)
+    ring = ellipse_ring(cov[0, 0], cov[0, 1], cov[1, 1], pose[0], pose[1], 0.0, sigmas,
+                        ring_samples)
+    spread = sigmas * math.sqrt(max(cov[2, 2], 0.0))
+    wedge = heading_wedge(pose[0], pose[1], pose[2], spread, wedge_length)
+    counts = np.array([seg.shape[0], band.shape[0], good.shape[0], bad.shape[0],
+                       ring.shape[0], wedge.shape[0]], np.int64)
+    blob = np.empty(29 * counts.sum(), np.uint8)
+    o = 0
+    for part, key in ((seg, 0x2A), (band, 0x12), (good, 0x2A), (bad, 0x2A), (ring, 0x2A),
+                      (wedge, 0x2A)):
+        n = 29 * part.shape[0]
+        blob[o:o + n] = encode_points(key, part)
+        o += n
+    return blob, counts, indices
