@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import COORDINATE, FiniteFloat, finite_floats, quiet_option
+from lfcs.cli.options import COORDINATE, FiniteFloat, finite_floats, mcap_option, quiet_option
 
 
 def _parse_route(text: str):
@@ -95,11 +95,21 @@ def _build(map_path, linemap, route, people, clutter, seconds, seed, laser, odom
               show_default=True, help="Odometry's heading drift per metre.")
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
               show_default=True, help="Robot speed on a route.")
+@mcap_option
+@click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
+              help="With --mcap: the pipeline config of the recorded localization "
+                   "(default: the defaults).")
 @quiet_option
-def command(map_path, height, people, clutter, route, seconds, seed, out_path, truth_path, fov,
-            beams, range_max, rate, odom_rate, sigma_range, sigma_bearing, scale_error,
-            heading_drift, speed, quiet):
-    """Simulate a robot in MAP with clutter and people: a log and its ground truth."""
+@click.pass_obj
+def command(state, map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
+            fov, beams, range_max, rate, odom_rate, sigma_range, sigma_bearing, scale_error,
+            heading_drift, speed, mcap_path, config_path, quiet):
+    """Simulate a robot in MAP with clutter and people: a log and its ground truth.
+
+    With --mcap, also localize the simulated log against MAP at --height (the
+    pipeline of ``lfcs run``, from the true start pose) and record it with the
+    truth for Foxglove.
+    """
     from lfcs.errors import ConfigError
     from lfcs.io.jsonl_log import write_jsonl_log
     from lfcs.io.mapjson import read_map
@@ -111,7 +121,16 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
     route = _parse_route(route)
     if not out_path.name.endswith((".jsonl", ".jsonl.gz")):
         raise ConfigError(None, f"-o {out_path}: the log must end in .jsonl or .jsonl.gz")
-    guard = OutputGuard(inputs=[map_path], outputs={"-o": out_path, "--truth": truth_path}).check()
+    if config_path is not None and mcap_path is None:
+        raise ConfigError(None, "--config is for the recorded localization: give --mcap FILE too")
+    guard = OutputGuard(inputs=[map_path, config_path],
+                        outputs={"-o": out_path, "--truth": truth_path,
+                                 "--mcap": mcap_path}).check()
+    if mcap_path is not None:
+        from lfcs.io.mcap_writer import require_mcap
+
+        require_mcap()
+    config = _pipeline_config(config_path) if mcap_path is not None else None
     check_limit(out_path, "sim_scans", int(seconds * rate) + 1, "--seconds x --rate")
     laser, odom = _spec(height, fov, beams, range_max, rate, sigma_range, sigma_bearing,
                         odom_rate, scale_error, heading_drift)
@@ -127,10 +146,49 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
             yield event
 
     with guard.staged() as tmp:
-        n = write_jsonl_log(tmp[out_path], events())
+        if mcap_path is None:
+            n = write_jsonl_log(tmp[out_path], events())
+        else:
+            n = _localize_and_record(state, tmp[out_path], tmp[mcap_path], events(), truth,
+                                     linemap.at_height(height), config, height)
         write_truth_csv(tmp[truth_path], truth)
     if not quiet:
         click.echo(f"world: {len(linemap)} map faces, {len(world.clutter_top) // 4} clutter "
                    f"objects, {people} people, {world.free_area:.0f} m² free")
-        click.echo(f"wrote {n} records ({len(truth)} scans) to {out_path} and {truth_path}")
+        also = f" and {mcap_path}" if mcap_path is not None else ""
+        click.echo(f"wrote {n} records ({len(truth)} scans) to {out_path}, {truth_path}{also}")
     return 0
+
+
+def _pipeline_config(config_path):
+    from lfcs.localization.config import PipelineConfig, load_config
+
+    return PipelineConfig() if config_path is None else load_config(config_path)
+
+
+def _localize_and_record(state, log_path, mcap_path, events, truth, linemap, config, height):
+    """Write the log while localizing it and recording the run; returns the records written.
+
+    The pipeline pulls the simulated events through a tap that writes each to
+    the log; every estimate comes right after its scan, whose true pose is
+    then the last truth row.
+    """
+    from lfcs.facade import localize
+    from lfcs.io.jsonl_log import jsonl_log_writer
+    from lfcs.io.mcap_writer import mcap_recorder
+
+    count = [0]
+    s = config.sensor
+    with jsonl_log_writer(log_path) as write_event, \
+            mcap_recorder(mcap_path, linemap, sensor_offset=(s.x, s.y, s.theta), height=height,
+                          truth=True) as recorder:
+        def tap():
+            for event in events:
+                write_event(event)
+                count[0] += 1
+                yield event
+
+        for est in localize(linemap, tap(), config, registries=state.registries,
+                            keep_detail=True, log_name=str(log_path)):
+            recorder.write(est, truth[-1][1:] if truth else None)
+    return count[0]

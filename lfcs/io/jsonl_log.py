@@ -21,6 +21,7 @@ on to the consumer (counted).
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import json
 import math
@@ -39,7 +40,7 @@ from lfcs.registry import format_validation_error
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "JsonlReaderParams", "JsonlReader",
-           "read_jsonl_log", "write_jsonl_log", "event_record"]
+           "read_jsonl_log", "write_jsonl_log", "jsonl_log_writer", "event_record"]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Pose = tuple[Finite, Finite, Finite]
@@ -165,6 +166,26 @@ def event_record(event: LogEvent) -> dict:
     return rec
 
 
+@contextlib.contextmanager
+def jsonl_log_writer(path):
+    """Stream events into a JSON-lines log atomically (gzipped for ``.gz``).
+
+    Yields ``write(event)``; the file appears only when the block succeeds.
+    """
+    path = Path(path)
+    with atomic_write(path, "wb") as raw:
+        gz = path.suffix == ".gz"
+        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if gz else raw
+
+        def write(event) -> None:
+            line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
+            stream.write(line.encode("utf-8") + b"\n")
+
+        yield write
+        if stream is not raw:
+            stream.close()
+
+
 def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     """Write events as a JSON-lines log, atomically (gzipped for ``.gz``).
 
@@ -173,17 +194,11 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     int
         Records written.
     """
-    path = Path(path)
     count = 0
-    with atomic_write(path, "wb") as raw:
-        gz = path.suffix == ".gz"
-        stream = gzip.GzipFile(fileobj=raw, mode="wb", mtime=0, compresslevel=6) if gz else raw
+    with jsonl_log_writer(path) as write:
         for event in events:
-            line = json.dumps(event_record(event), allow_nan=False, separators=(",", ":"))
-            stream.write(line.encode("utf-8") + b"\n")
+            write(event)
             count += 1
-        if stream is not raw:
-            stream.close()
     return count
 
 

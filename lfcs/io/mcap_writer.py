@@ -27,7 +27,9 @@ laser height) and ``/estimate/path``, ``/odometry/path``, ``/truth/path``
 (``foxglove.PosesInFrame``, the whole track thinned to at most
 :data:`PATH_POSES` poses), all stamped at the first scan.
 
-Needs the optional extra ``lfcs[mcap]`` (``mcap``, ``foxglove-schemas-protobuf``).
+Needs the optional extra ``lfcs[mcap]`` (``mcap``, ``zstandard``,
+``foxglove-schemas-protobuf``, ``mcap-protobuf-support``); read back with
+:mod:`lfcs.io.mcap_reader`.
 """
 
 from __future__ import annotations
@@ -84,6 +86,7 @@ def require_mcap() -> None:
     try:
         import foxglove_schemas_protobuf  # noqa: F401
         import mcap.records  # noqa: F401
+        import mcap_protobuf  # noqa: F401
         import zstandard  # noqa: F401
     except ImportError:
         raise ConfigError(None, MISSING) from None
