@@ -138,6 +138,14 @@ CASES = {
                                  f["dir"] / "new.csv", "--png", f["map"]], f["map"]),
     "run --config C --out C": lambda f: (["run", "--map", f["map"], "--log", f["log"], "--config",
                                           f["cfg"], "--out", f["cfg"]], f["cfg"]),
+    "run --mcap LOG": lambda f: (["run", "--map", f["map"], "--log", f["log"], "--out",
+                                  f["dir"] / "new.csv", "--mcap", f["log"]], f["log"]),
+    "run --mcap CONFIG": lambda f: (["run", "--map", f["map"], "--log", f["log"], "--config",
+                                     f["cfg"], "--out", f["dir"] / "new.csv", "--mcap",
+                                     f["cfg"]], f["cfg"]),
+    "simulate --mcap MAP": lambda f: (["simulate", f["map"], "--height", "1", "-o",
+                                       f["dir"] / "s.jsonl", "--truth", f["dir"] / "s.csv",
+                                       "--mcap", f["map"]], f["map"]),
     "audit MAP --json MAP": lambda f: (["audit", f["map"], "--json", f["map"]], f["map"]),
     "audit PLAN.dxf --json PLAN.dxf": lambda f: (["audit", f["dxf"], "--json", f["dxf"]], f["dxf"]),
     "audit --png MAP": lambda f: (["audit", f["map"], "--json", f["dir"] / "r.json", "--png",
@@ -181,6 +189,7 @@ def test_run_output_inside_a_bag_directory(files, tmp_path):
     ["extract", "{log}", "--json", "{out}/l.json", "--png", "{log}"],
     ["unevenness", "{log}", "--json", "{out}/u.json", "--png", "{out}/no/u.png"],
     ["run", "--map", "{map}", "--log", "{log}", "--out", "{out}/t.csv", "--png", "{out}"],
+    ["run", "--map", "{map}", "--log", "{log}", "--out", "{out}/t.csv", "--mcap", "{out}/no/r.mcap"],
     ["audit", "{map}", "--json", "{out}/a.json", "--geojson", "{out}/a.json"],
 ])
 def test_unwritable_second_output_leaves_no_first_output(files, tmp_path, args):
@@ -198,6 +207,20 @@ def test_a_writer_failing_late_leaves_no_output(files, tmp_path, monkeypatch):
     monkeypatch.setattr(ao, "write_geojson", broken)
     res = run_inprocess("audit", files["map"], "--json", tmp_path / "a.json", "--geojson",
                         tmp_path / "z.geojson", "--resolution", "0.5", "-q")
+    assert res.code == 2 and "disk full" in res.err, res
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_recording_failing_late_leaves_no_output(files, tmp_path, monkeypatch):
+    pytest.importorskip("mcap")
+    import lfcs.io.mcap_writer as mw
+
+    def broken(self, est, truth=None):
+        raise InputError(None, "disk full (simulated)")
+
+    monkeypatch.setattr(mw.McapRecorder, "write", broken)
+    res = run_inprocess("run", "--map", files["map"], "--log", files["log"], "--out",
+                        tmp_path / "t.csv", "--mcap", tmp_path / "r.mcap", "-q")
     assert res.code == 2 and "disk full" in res.err, res
     assert list(tmp_path.iterdir()) == []
 

@@ -231,7 +231,9 @@ def _commands(fmt: str, src: Path, d: Path, rng: random.Random):
               _opt(rng, "1"), "--png-count", _opt(rng, "2")], [o / "l.json", o / "pics"]),
             (["unevenness", src, "--json", o / "u.json", "-q", "--window", _opt(rng, "16")],
              [o / "u.json"]),
-            (["run", "--map", m, "--log", src, "--out", o / "t.csv", "-q"], [o / "t.csv"])]
+            (["run", "--map", m, "--log", src, "--out", o / "t.csv", "-q"], [o / "t.csv"]),
+            (["run", "--map", m, "--log", src, "--out", o / "t.csv", "--mcap", o / "t.mcap", "-q"],
+             [o / "t.csv", o / "t.mcap"])]
     return {
         "dxf": plan_like, "segments": plan_like,
         "map": [(["validate", src], []),
