@@ -42,6 +42,7 @@ import numpy as np
 
 from lfcs.errors import ConfigError, LfcsError
 from lfcs.features import ObservedLines
+from lfcs.scans.scan import LaserScan
 from lfcs.io import foxglove_proto as fp
 from lfcs.localization.se2 import compose_pose, invert_pose
 
@@ -71,12 +72,12 @@ STATS_SCHEMA = {
         "nis_per_dof": {"type": "number", "description": "NIS / (2 matched)"},
         "lost": {"type": "boolean", "description": "the lost-track monitor's flag"}}}
 
-_MAP_COLOUR, _SEGMENT, _BAND = fp.color(0.55, 0.6, 0.7), fp.color(1.0, 0.55, 0.0), \
-    fp.color(1.0, 0.55, 0.0, 0.35)
-_ACCEPTED, _REJECTED, _ELLIPSE = fp.color(0.1, 0.8, 0.2), fp.color(0.9, 0.1, 0.1), \
-    fp.color(0.2, 0.4, 1.0)
+_MAP_COLOUR = fp.color(0.55, 0.6, 0.7)   # the others: lfcs.kernels.protowire._COLOURS
 _BAND_SAMPLES = 4
 _NO_LINES = ObservedLines.empty()
+_NO_SCAN = LaserScan(np.zeros(0), 0.0, 0.0)
+_ZERO = np.zeros(3)
+
 _NO_INDEX, _NO_FLAGS = np.zeros(0, np.int64), np.zeros(0, bool)
 _ELLIPSE_SAMPLES = 25
 
@@ -195,11 +196,7 @@ class McapRecorder:
         odom = None if detail is None else detail.odometry
         if self.first_t is None:
             self._start(stamp, ns, pose, odom)
-        self._frames(stamp, ns, pose, odom)
-        self._poses(stamp, ns, pose, odom, truth)
-        if detail is not None:
-            self._scan(stamp, ns, detail)
-        self._scenes(stamp, ns, pose, est.cov, detail)
+        self._scan_messages(sec, nanos, ns, est, odom, truth)
         self._stats(sec, nanos, ns, est)
 
     def _start(self, stamp, ns, pose, odom) -> None:
@@ -215,67 +212,35 @@ class McapRecorder:
         self._put("/tf_static", ns, fp.frame_transforms(stamp, [("base_link", "laser", x, y,
                                                                  self.z, th)]))
 
-    def _frames(self, stamp, ns, pose, odom) -> None:
-        if odom is None:
-            correction, odom = (0.0, 0.0, 0.0), pose
-        else:
-            correction = compose_pose(pose, invert_pose(odom))
-        cx, cy, cth = correction
-        self._put("/tf", ns, fp.frame_transforms(stamp, [
-            ("map", "odom", cx, cy, 0.0, cth), ("odom", "base_link", odom[0], odom[1], 0.0,
-                                                odom[2])]))
-
-    def _poses(self, stamp, ns, pose, odom, truth) -> None:
-        self._put("/estimate", ns, fp.pose_in_frame(stamp, "map", fp.pose(pose[0], pose[1], 0.0,
-                                                                          pose[2])))
-        self.tracks["/estimate/path"].add(pose)
-        if odom is not None and self.align is not None:
-            o = compose_pose(self.align, odom)
-            self._put("/odometry", ns, fp.pose_in_frame(stamp, "map",
-                                                        fp.pose(o[0], o[1], 0.0, o[2])))
-            self.tracks["/odometry/path"].add(o)
-        if truth is not None and "/truth" in self.channels:
-            x, y, th = (float(v) for v in truth)
-            self._put("/truth", ns, fp.pose_in_frame(stamp, "map", fp.pose(x, y, 0.0, th)))
-            self.tracks["/truth/path"].add((x, y, th))
-
-    def _scan(self, stamp, ns, detail) -> None:
-        scan = detail.scan
-        ranges = kernels().invalid_to_nan(scan.ranges, float(scan.range_min),
-                                          float(scan.range_max))
-        self._put("/scan", ns, fp.laser_scan(stamp, "laser", float(scan.angle_min),
-                                             float(scan.angle_max), ranges))
-
-    def _scenes(self, stamp, ns, pose, cov, detail) -> None:
-        """``/lines``, ``/matches`` and ``/estimate/covariance``: one kernel call for all points."""
+    def _scan_messages(self, sec, nanos, ns, est, odom, truth) -> None:
+        """The eight per-scan messages, encoded by one compiled call
+        (:func:`lfcs.kernels.protowire.scan_messages`)."""
+        detail = est.detail
+        pose = (est.x, est.y, est.theta)
         if detail is None:
-            lines, oi, mi, ok = _NO_LINES, _NO_INDEX, _NO_INDEX, _NO_FLAGS
+            scan, lines, oi, mi, ok = _NO_SCAN, _NO_LINES, _NO_INDEX, _NO_INDEX, _NO_FLAGS
         else:
-            lines, oi, mi, ok = (detail.observed, detail.observed_index, detail.map_index,
-                                 detail.accepted)
-        lm = self.linemap
-        blob, counts, indices = kernels().scene_points(
-            lines.start, lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, 2.0,
-            oi, mi, ok, lm.start, lm.end, self._offset, self.z, np.array(pose), cov,
-            _ELLIPSE_SAMPLES, 0.5)
-        data, parts, at = blob.tobytes(), [], 0
-        for n in counts.tolist():
-            parts.append(data[at:at + 29 * n])
-            at += 29 * n
-        seg, band, good, bad, ring, wedge = parts
-        if detail is not None:
-            prims = [fp.line_primitive(fp.LINE_LIST, seg, _SEGMENT, 0.03)] if seg else []
-            tris = [fp.triangle_primitive(band, _BAND, indices)] if band else []
-            self._put("/lines", ns, fp.scene_update([fp.scene_entity(
-                stamp, "laser", "lines", lines=prims, triangles=tris)]))
-            prims = [fp.line_primitive(fp.LINE_LIST, pts, rgba, 0.06)
-                     for pts, rgba in ((good, _ACCEPTED), (bad, _REJECTED)) if pts]
-            self._put("/matches", ns, fp.scene_update([fp.scene_entity(
-                stamp, "map", "matches", lines=prims)]))
-        self._put("/estimate/covariance", ns, fp.scene_update([fp.scene_entity(
-            stamp, "map", "covariance", lines=[fp.line_primitive(fp.LINE_STRIP, ring, _ELLIPSE, 0.02),
-                                               fp.line_primitive(fp.LINE_LIST, wedge, _ELLIPSE,
-                                                                 0.02)])]))
+            scan, lines = detail.scan, detail.observed
+            oi, mi, ok = detail.observed_index, detail.map_index, detail.accepted
+        has_truth = truth is not None and "/truth" in self.channels
+        lm, align = self.linemap, self.align
+        buf, offsets = _wire().scan_messages(
+            sec, nanos, np.array(pose), _ZERO if odom is None else np.array(odom),
+            odom is not None, _ZERO if align is None else np.array(align), align is not None,
+            np.array(truth, float) if has_truth else _ZERO, has_truth, self._offset, self.z,
+            est.cov, detail is not None, scan.ranges, float(scan.range_min),
+            float(scan.range_max), float(scan.angle_min), float(scan.angle_max), lines.start,
+            lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, oi, mi, ok,
+            lm.start, lm.end, _ELLIPSE_SAMPLES)
+        data, ends = buf.tobytes(), offsets.tolist()
+        for i, topic in enumerate(_wire().MESSAGES):
+            if ends[i + 1] > ends[i]:
+                self._put(topic, ns, data[ends[i]:ends[i + 1]])
+        self.tracks["/estimate/path"].add(pose)
+        if odom is not None and align is not None:
+            self.tracks["/odometry/path"].add(compose_pose(align, odom))
+        if has_truth:
+            self.tracks["/truth/path"].add(tuple(float(v) for v in truth))
 
     def _stats(self, sec, nanos, ns, est) -> None:
         nis = float(est.nis)
@@ -297,13 +262,13 @@ class McapRecorder:
         return dict(self.counts)
 
 
-def kernels():
-    """:mod:`lfcs.kernels.scene` (numba, imported on first use)."""
+def _wire():
+    """:mod:`lfcs.kernels.protowire` (numba, imported on first use)."""
     global _KERNELS
     if _KERNELS is None:
-        from lfcs.kernels import scene
+        from lfcs.kernels import protowire
 
-        _KERNELS = scene
+        _KERNELS = protowire
     return _KERNELS
 
 
