@@ -64,7 +64,6 @@ def test_frame_transforms_round_trip():
 def test_scene_update_round_trip_and_kernel_encoding():
     pts = np.arange(12.0).reshape(4, 3)
     field = fp.points_field(5, pts)
-    assert scene.encode_points(0x2A, pts).tobytes() == field
     line = fp.line_primitive(fp.LINE_LIST, field, fp.color(1, 0, 0, 0.5), 0.05)
     tri = fp.triangle_primitive(fp.points_field(2, pts), fp.color(0, 1, 0), [0, 1, 2, 1, 2, 3])
     entity = fp.scene_entity(fp.timestamp(1, 0), "laser", "lines", lines=[line], triangles=[tri])
@@ -127,14 +126,71 @@ def test_match_segments_links_to_the_closest_point_of_the_face():
     np.testing.assert_allclose(bad[:2, :2], [[-1, -1], [-1, 1]])
 
 
-def test_invalid_beams_become_nan():
-    ranges = np.array([0.0, 0.5, np.inf, np.nan, 3.0, 90.0])
-    got = scene.invalid_to_nan(ranges, 0.1, 80.0)
+def _reference(sec, nanos, pose, odom, align, truth, offset, z, cov, scan, lines, oi, mi, ok,
+               lm_start, lm_end):
+    """The eight messages of a scan built with foxglove_proto and the numpy geometry."""
+    from lfcs.kernels.protowire import _COLOURS
+    from lfcs.localization.se2 import compose_pose, invert_pose
+
+    stamp = fp.timestamp(sec, nanos)
+    col = [fp.color(*c) for c in _COLOURS]
+    corr = compose_pose(pose, invert_pose(odom))
+    tf = fp.frame_transforms(stamp, [("map", "odom", corr[0], corr[1], 0.0, corr[2]),
+                                     ("odom", "base_link", odom[0], odom[1], 0.0, odom[2])])
+    pif = [fp.pose_in_frame(stamp, "map", fp.pose(p[0], p[1], 0.0, p[2]))
+           for p in (pose, compose_pose(align, odom), truth)]
+    valid = scan.valid()
+    ls = fp.laser_scan(stamp, "laser", scan.angle_min, scan.angle_max,
+                       np.where(valid, scan.ranges, np.nan))
+    seg = np.zeros((2 * len(lines), 3))
+    seg[0::2, :2], seg[1::2, :2] = lines.start, lines.end
+    vert, idx = scene.band_mesh(lines.rho, lines.alpha, lines.covariance, lines.start, lines.end,
+                                4, 2.0)
+    lines_msg = fp.scene_update([fp.scene_entity(stamp, "laser", "lines", lines=[
+        fp.line_primitive(2, fp.points_field(5, seg), col[0], 0.03)], triangles=[
+        fp.triangle_primitive(fp.points_field(2, vert), col[1], idx)])])
+    laser = np.array(compose_pose(pose, offset))
+    prims = []
+    for want, c in ((True, col[2]), (False, col[3])):
+        pts = scene.match_segments(lines.start, lines.end, oi, mi, ok, want, lm_start, lm_end,
+                                   laser, z)
+        if len(pts):
+            prims.append(fp.line_primitive(2, fp.points_field(5, pts), c, 0.06))
+    matches = fp.scene_update([fp.scene_entity(stamp, "map", "matches", lines=prims)])
+    ring = scene.ellipse_ring(cov[0, 0], cov[0, 1], cov[1, 1], pose[0], pose[1], 0.0, 2.0, 25)
+    wedge = scene.heading_wedge(pose[0], pose[1], pose[2], 2.0 * math.sqrt(cov[2, 2]), 0.5)
+    ell = fp.scene_update([fp.scene_entity(stamp, "map", "covariance", lines=[
+        fp.line_primitive(0, fp.points_field(5, ring), col[4], 0.02),
+        fp.line_primitive(2, fp.points_field(5, wedge), col[4], 0.02)])])
+    return [tf, *pif, ls, lines_msg, matches, ell]
+
+
+def test_compiled_scan_messages_equal_the_python_encoding():
+    from lfcs.kernels.protowire import MESSAGES, scan_messages
     from lfcs.scans.scan import LaserScan as Scan
 
-    valid = Scan(ranges, -1.0, 0.4, range_min=0.1, range_max=80.0).valid()
-    np.testing.assert_array_equal(np.isnan(got), ~valid)
-    np.testing.assert_array_equal(got[valid], ranges[valid])
+    rng = np.random.default_rng(4)
+    ranges = rng.uniform(0.5, 9.0, 200)      # > 127 doubles: two-byte lengths
+    ranges[[3, 50]] = np.nan, 95.0           # invalid: NaN, beyond range_max
+    scan = Scan(ranges, -1.5, 3.0 / 199, range_min=0.1, range_max=80.0)
+    lines = _lines()
+    pose, odom, align = (1.0, 2.0, 0.3), (5.0, -1.0, 2.0), (0.5, 0.2, -0.1)
+    truth, offset = (1.01, 1.99, 0.31), (0.1, 0.0, 0.05)
+    cov = np.array([[4e-4, 1e-5, 0], [1e-5, 2e-4, 0], [0, 0, 1e-4]])
+    oi, mi, ok = np.array([0, 1]), np.array([1, 0]), np.array([True, False])
+    lm_start, lm_end = np.array([[0.0, 5.0], [-1.0, -1.0]]), np.array([[4.0, 5.0], [-1.0, 1.0]])
+    buf, off = scan_messages(976052857, 123456789, np.array(pose), np.array(odom), True,
+                             np.array(align), True, np.array(truth), True, np.array(offset), 2.0,
+                             cov, True, scan.ranges, 0.1, 80.0, scan.angle_min, scan.angle_max,
+                             lines.start, lines.end, lines.rho, lines.alpha, lines.covariance, 4,
+                             oi, mi, ok, lm_start, lm_end, 25)
+    want = _reference(976052857, 123456789, pose, odom, align, truth, offset, 2.0, cov, scan,
+                      lines, oi, mi, ok, lm_start, lm_end)
+    data = buf.tobytes()
+    for i, topic in enumerate(MESSAGES):
+        assert data[off[i]:off[i + 1]] == want[i], topic
+    msg = LaserScan.FromString(data[off[4]:off[5]])
+    np.testing.assert_array_equal(np.isnan(msg.ranges), ~scan.valid())
 
 
 def test_mcap_file_reads_back_seeking_and_streaming():

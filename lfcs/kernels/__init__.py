@@ -21,6 +21,10 @@ matching
 motion
     ``predict_kernel``: odometry prediction behind
     :meth:`lfcs.localization.motion.DiffDriveModel.predict`.
+protowire, scene
+    ``scan_messages``: one scan's Foxglove messages as protobuf bytes, with the
+    geometry of its scenes (bands, matches, ellipse), behind
+    :class:`lfcs.io.mcap_writer.McapRecorder`.
 segmentation
     ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
     (its beam preprocessing in ``beams``).

@@ -1,4 +1,4 @@
-"""Compiled geometry and point encoding of the per-scan Foxglove scenes (:mod:`lfcs.io.mcap_writer`).
+"""Compiled geometry of the per-scan Foxglove scenes of a recording (:mod:`lfcs.io.mcap_writer`).
 
 * ``band_mesh``: a triangle mesh filling each observed line's ``sigmas`` band,
   the compiled twin of :meth:`lfcs.features.ObservedLines.band`;
@@ -7,11 +7,9 @@
   (same curve, another start point);
 * ``match_segments``: matched map faces and the links from each observed
   segment's middle to the closest point of its map face, map frame;
-* ``invalid_to_nan``: the ranges with the beams that
-  :meth:`lfcs.scans.scan.LaserScan.valid` masks set to NaN;
-* ``scene_points``: all of the above for one scan in one call;
-* ``encode_points``: the protobuf bytes of a repeated ``foxglove.Point3``
-  field (the numpy reference is ``lfcs.io.foxglove_proto._points_field``).
+* ``heading_wedge``: the ±2σ heading wedge;
+
+all used by :func:`lfcs.kernels.protowire.scan_messages`.
 
 All lengths in metres, angles in radians; point arrays are ``(n, 3)``.
 """
@@ -23,8 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["band_mesh", "ellipse_ring", "match_segments", "encode_points",
-           "invalid_to_nan", "heading_wedge", "scene_points"]
+__all__ = ["band_mesh", "ellipse_ring", "match_segments", "heading_wedge"]
 
 
 @njit(cache=True)
@@ -111,23 +108,6 @@ def match_segments(ostart, oend, oi, mi, accepted, want, mstart, mend, laser, z)
 
 
 @njit(cache=True)
-def encode_points(key, xyz):
-    """Bytes (uint8, 29 per point) of a repeated ``Point3`` field with wire key ``key``
-    from C-contiguous little-endian float64 ``xyz`` (n, 3)."""
-    n = xyz.shape[0]
-    raw = xyz.reshape(-1).view(np.uint8)
-    out = np.empty(n * 29, np.uint8)
-    for i in range(n):
-        o, r = 29 * i, 24 * i
-        out[o], out[o + 1] = key, 27
-        for c in range(3):
-            out[o + 2 + 9 * c] = 0x09 + 8 * c      # keys of x, y, z: fields 1-3, 64-bit
-            for b in range(8):
-                out[o + 3 + 9 * c + b] = raw[r + 8 * c + b]
-    return out
-
-
-@njit(cache=True)
 def heading_wedge(x, y, theta, spread, length):
     """``(4, 3)`` two segments from ``(x, y)`` at headings ``theta -/+ spread``, ``length`` long."""
     out = np.zeros((4, 3))
@@ -136,55 +116,3 @@ def heading_wedge(x, y, theta, spread, length):
         out[2 * i, 0], out[2 * i, 1] = x, y
         out[2 * i + 1, 0], out[2 * i + 1, 1] = x + length * math.cos(a), y + length * math.sin(a)
     return out
-
-
-@njit(cache=True)
-def invalid_to_nan(ranges, lo, hi):
-    """Copy of ``ranges`` with NaN where a beam is not finite, not positive or out of
-    ``[lo, hi]`` (as :meth:`lfcs.scans.scan.LaserScan.valid`)."""
-    out = ranges.copy()
-    for i in range(out.shape[0]):
-        r = out[i]
-        if not (math.isfinite(r) and r > 0.0 and r >= lo and r <= hi):
-            out[i] = np.nan
-    return out
-
-
-@njit(cache=True)
-def scene_points(start, end, rho, alpha, lcov, samples, sigmas, oi, mi, accepted, mstart, mend,
-                 offset, z, pose, cov, ring_samples, wedge_length):
-    """Every point of one scan's scenes, encoded at once (one kernel call per scan).
-
-    ``pose`` is the robot's (map frame), ``offset`` the laser's on it.
-    Returns ``blob`` (uint8: the repeated-``Point3`` fields one after the other,
-    29 bytes a point), ``counts`` (points of each: observed segments, band
-    vertices, accepted pairs, rejected pairs, ellipse ring, heading wedge) and
-    the band's triangle ``indices`` (uint32).  Keys: field 2 for the band
-    (``TriangleListPrimitive.points``), field 5 (``LinePrimitive.points``) for
-    the others.
-    """
-    k = rho.shape[0]
-    seg = np.zeros((2 * k, 3))
-    for i in range(k):
-        seg[2 * i, 0], seg[2 * i, 1] = start[i, 0], start[i, 1]
-        seg[2 * i + 1, 0], seg[2 * i + 1, 1] = end[i, 0], end[i, 1]
-    band, indices = band_mesh(rho, alpha, lcov, start, end, samples, sigmas)
-    c, s = math.cos(pose[2]), math.sin(pose[2])          # the laser pose: pose (+) offset
-    laser = np.array([pose[0] + c * offset[0] - s * offset[1],
-                      pose[1] + s * offset[0] + c * offset[1], pose[2] + offset[2]])
-    good = match_segments(start, end, oi, mi, accepted, True, mstart, mend, laser, z)
-    bad = match_segments(start, end, oi, mi, accepted, False, mstart, mend, laser, z)
-    ring = ellipse_ring(cov[0, 0], cov[0, 1], cov[1, 1], pose[0], pose[1], 0.0, sigmas,
-                        ring_samples)
-    spread = sigmas * math.sqrt(max(cov[2, 2], 0.0))
-    wedge = heading_wedge(pose[0], pose[1], pose[2], spread, wedge_length)
-    counts = np.array([seg.shape[0], band.shape[0], good.shape[0], bad.shape[0],
-                       ring.shape[0], wedge.shape[0]], np.int64)
-    blob = np.empty(29 * counts.sum(), np.uint8)
-    o = 0
-    for part, key in ((seg, 0x2A), (band, 0x12), (good, 0x2A), (bad, 0x2A), (ring, 0x2A),
-                      (wedge, 0x2A)):
-        n = 29 * part.shape[0]
-        blob[o:o + n] = encode_points(key, part)
-        o += n
-    return blob, counts, indices
