@@ -219,8 +219,7 @@ class Pipeline:
                     dt = 0.0 if odo.ref_t is None else t - odo.ref_t
                     pose, P = self._predict(pose, P, odo.ref, odom_now, t, dt)
                 odo.ref, odo.ref_t = odom_now, t
-            # (v, omega) for de-skewing, from the last two odometry messages
-            velocity = odo.velocity() if self.filters else None
+            velocity = odo.velocity() if self.filters else None   # (v, omega): de-skewing
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
