@@ -42,7 +42,7 @@ class McapFile:
 
         self.stream, self.chunk_size = stream, chunk_size
         self._records = RecordBuilder
-        self._compress = zstandard.ZstdCompressor(level=-1).compress
+        self._compress = zstandard.ZstdCompressor(level=-3).compress
         self.schemas, self.channels, self.chunk_indexes = [], [], []
         self.counts = defaultdict(int)
         self.start_time = self.end_time = None
@@ -95,6 +95,28 @@ class McapFile:
         if self._hi is None or log_time > self._hi:
             self._hi = log_time
         if self._size >= self.chunk_size:
+            self._flush_chunk()
+
+    def add_many(self, log_time: int, channel_ids, data: bytes, bounds) -> None:
+        """Messages at one ``log_time``: message ``i`` on ``channel_ids[i]`` is
+        ``data[bounds[i]:bounds[i + 1]]`` (one scan's messages, from one buffer)."""
+        parts, index, counts = self._parts, self._index, self.counts
+        size = self._size
+        for i, cid in enumerate(channel_ids):
+            a, b = bounds[i], bounds[i + 1]
+            if b <= a:
+                continue
+            index[cid].append((log_time, size))
+            parts.append(_MESSAGE.pack(0x05, 22 + b - a, cid, 0, log_time, log_time))
+            parts.append(data[a:b])
+            size += 31 + b - a
+            counts[cid] += 1
+        self._size = size
+        if self._lo is None or log_time < self._lo:
+            self._lo = log_time
+        if self._hi is None or log_time > self._hi:
+            self._hi = log_time
+        if size >= self.chunk_size:
             self._flush_chunk()
 
     def _flush_chunk(self) -> None:

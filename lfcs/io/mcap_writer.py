@@ -164,6 +164,7 @@ class McapRecorder:
             encoding = "json" if name == "lfcs.ScanStats" else "protobuf"
             self.channels[topic] = writer.register_channel(topic, encoding, schemas[name])
         self.counts = dict.fromkeys(self.channels, 0)
+        self._scan_channels = [self.channels.get(t, 0) for t in _wire().MESSAGES]
 
     def _register_schema(self, name: str) -> int:
         if name == "lfcs.ScanStats":
@@ -232,10 +233,11 @@ class McapRecorder:
             float(scan.range_max), float(scan.angle_min), float(scan.angle_max), lines.start,
             lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, oi, mi, ok,
             lm.start, lm.end, _ELLIPSE_SAMPLES)
-        data, ends = buf.tobytes(), offsets.tolist()
-        for i, topic in enumerate(_wire().MESSAGES):
-            if ends[i + 1] > ends[i]:
-                self._put(topic, ns, data[ends[i]:ends[i + 1]])
+        ends = offsets.tolist()
+        self.writer.add_many(ns, self._scan_channels, buf.tobytes(), ends)
+        for topic, a, b in zip(_wire().MESSAGES, ends, ends[1:]):
+            if b > a:
+                self.counts[topic] += 1
         self.tracks["/estimate/path"].add(pose)
         if odom is not None and align is not None:
             self.tracks["/odometry/path"].add(compose_pose(align, odom))
