@@ -1,6 +1,6 @@
 """Foxglove messages encoded straight to protobuf bytes (vectorised, no message objects).
 
-The recordings of :mod:`lfcs.io.mcap_writer` hold tens of messages per scan;
+The recordings of :mod:`lfcs.io.mcap_writer` hold eight messages per scan;
 building them as protobuf objects costs more than the localization itself,
 so they are written here from the wire format: a field is its key (field
 number and wire type) and its value -- a varint, 8 little-endian bytes of a
@@ -14,7 +14,9 @@ Every function returns the bytes of a message (not of a field) unless its
 name says ``field``; ``stamp`` is the bytes of a ``google.protobuf.Timestamp``
 (:func:`timestamp`, encoded once per scan).  Lengths in metres, angles in
 radians, times in seconds.  Points are passed encoded: :func:`points_field`
-here, or the compiled :func:`lfcs.kernels.scene.scene_points` for a whole scan.
+here.  The per-scan messages of a recording are written by the compiled
+:func:`lfcs.kernels.protowire.scan_messages`; these functions are its reference
+(the tests compare the bytes) and write the once-only messages.
 """
 
 from __future__ import annotations
