@@ -52,6 +52,8 @@ from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
 __all__ = ["Estimate", "RunStats", "Pipeline", "guarded_events"]
 
+_NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
+
 #: Initial pose covariance when none is given: 0.5 m, 0.5 m, 0.26 rad standard deviations.
 DEFAULT_INITIAL_COV = (0.25, 0.25, 0.07)
 
@@ -224,7 +226,7 @@ class Pipeline:
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             if self.keep_detail:
-                record = record._replace(detail=self._detail(odom_now))
+                record = Estimate(*record[:10], self._detail(odom_now))
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -242,11 +244,10 @@ class Pipeline:
         scan, observed = self._seen
         pairs, self._pairs = self._pairs, None
         if pairs is None:
-            none = np.zeros(0, np.int64)
-            pairs = (none, none, np.zeros(0, bool))
-        odom = None if odom is None else tuple(float(v) for v in odom)
-        return ScanDetail(scan, observed, np.asarray(pairs[0]), np.asarray(pairs[1]),
-                          np.asarray(pairs[2], bool), odom)
+            pairs = _NO_PAIRS
+        if odom is not None and type(odom) is not tuple:
+            odom = tuple(float(v) for v in odom)
+        return ScanDetail(scan, observed, pairs[0], pairs[1], pairs[2], odom)
 
     # ---------------------------------------------------------------- recovery
     def _start_recovery(self, global_start):
@@ -374,7 +375,7 @@ class Pipeline:
             except Exception as exc:  # the gate's accept() raised inside the update
                 raise self.gate.error(exc, t) from exc
         if self.keep_detail:
-            self._pairs = (oi, mi, up.accepted)
+            self._pairs = (np.asarray(oi), np.asarray(mi), np.asarray(up.accepted, bool))
         n_used = int(np.count_nonzero(up.accepted))
         return up.x, up.P, len(oi), n_used, up.nis
 
