@@ -187,7 +187,7 @@ class McapRecorder:
         if sec < 0:
             raise LfcsError(f"t={t!r}: MCAP log times cannot be before 1970 (negative); "
                             "nothing written")
-        ns, stamp = sec * 1_000_000_000 + nanos, fp.timestamp(sec, nanos)
+        ns = sec * 1_000_000_000 + nanos
         pose = (est.x, est.y, est.theta)
         if not (math.isfinite(est.x + est.y + est.theta + est.nis)
                 and math.isfinite(float(est.cov.sum()))):
@@ -196,7 +196,7 @@ class McapRecorder:
         detail = est.detail
         odom = None if detail is None else detail.odometry
         if self.first_t is None:
-            self._start(stamp, ns, pose, odom)
+            self._start(fp.timestamp(sec, nanos), ns, pose, odom)
         self._scan_messages(sec, nanos, ns, est, odom, truth)
         self._stats(sec, nanos, ns, est)
 
