@@ -6,7 +6,9 @@ follows ``--route`` with drifting odometry starting at the true start pose
 and a laser at ``--height``; ``--second-height H2 --second-log LOG2`` adds a
 second laser on the same robot (same truth, odometry and crowd; LOG2 is a log
 of its own that ``lfcs run --height H2`` reads, and LOG does not change).  The
-same ``--seed`` gives the same bytes.
+same ``--seed`` gives the same bytes.  ``--mcap`` also localizes the first
+laser's log as it is written (the pipeline of ``lfcs run``, from the true start
+pose) and records the run with the truth for Foxglove.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import COORDINATE, FiniteFloat, finite_floats, quiet_option
+from lfcs.cli.options import COORDINATE, FiniteFloat, finite_floats, mcap_option, quiet_option
 
 
 def _parse_route(text: str):
@@ -53,8 +55,23 @@ def _check_second(second_height, second_log):
     _check_log_name("--second-log", second_log)
 
 
-def _write(tmp, out_path, second_log, truth_path, streams):
-    """Stream the scenario's events into the log(s); the truth rows of the first laser."""
+def _tap(writers, streams, truth, counts):
+    """Write every event of the scenario to its log(s), keep the first laser's truth rows,
+    and yield the events of the first laser's log."""
+    for k, event, row in streams:
+        for j, write in enumerate(writers):
+            if k is None or k == j:
+                write(event)
+                counts[j] += 1
+        if k == 0:
+            truth.append(row)
+        if k is None or k == 0:
+            yield event
+
+
+def _write(tmp, out_path, second_log, streams, record=None):
+    """Stream the scenario's events into the log(s), through ``record(events, truth)`` when
+    recording; returns the records written per log and the truth rows of the first laser."""
     from contextlib import ExitStack
 
     from lfcs.io.jsonl_log import jsonl_log_writer
@@ -63,14 +80,36 @@ def _write(tmp, out_path, second_log, truth_path, streams):
     with ExitStack() as stack:
         writers = [stack.enter_context(jsonl_log_writer(tmp[p]))
                    for p in (out_path, second_log) if p is not None]
-        for k, event, row in streams:
-            for j, write in enumerate(writers):
-                if k is None or k == j:
-                    write(event)
-                    counts[j] += 1
-            if k == 0:
-                truth.append(row)
+        events = _tap(writers, streams, truth, counts)
+        if record is None:
+            for _ in events:
+                pass
+        else:
+            record(events, truth)
     return counts, truth
+
+
+def _pipeline_config(config_path):
+    from lfcs.localization.config import PipelineConfig, load_config
+
+    return PipelineConfig() if config_path is None else load_config(config_path)
+
+
+def _localize_and_record(state, mcap_path, linemap, config, height, log_name, events, truth):
+    """Localize the first laser's events as they are written and record the run.
+
+    Every estimate comes right after its scan, whose true pose is then the
+    last truth row.
+    """
+    from lfcs.facade import localize
+    from lfcs.io.mcap_writer import mcap_recorder
+
+    s = config.sensor
+    with mcap_recorder(mcap_path, linemap, sensor_offset=(s.x, s.y, s.theta), height=height,
+                       truth=True) as recorder:
+        for est in localize(linemap, events, config, registries=state.registries,
+                            keep_detail=True, log_name=log_name):
+            recorder.write(est, truth[-1][1:] if truth else None)
 
 
 @click.command("simulate")
@@ -111,12 +150,25 @@ def _write(tmp, out_path, second_log, truth_path, streams):
               show_default=True, help="Odometry's heading drift per metre.")
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
               show_default=True, help="Robot speed on a route.")
+@mcap_option
+@click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
+              help="With --mcap: the pipeline config of the recorded localization "
+                   "(default: the defaults).")
 @quiet_option
-def command(map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
+@click.pass_obj
+def command(state, map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
             second_height, second_log, fov, beams, range_max, rate, odom_rate, sigma_range,
-            sigma_bearing, scale_error, heading_drift, speed, quiet):
-    """Simulate a robot in MAP with clutter and people: a log and its ground truth."""
+            sigma_bearing, scale_error, heading_drift, speed, mcap_path, config_path, quiet):
+    """Simulate a robot in MAP with clutter and people: a log and its ground truth.
+
+    With --mcap, also localize the simulated log against MAP at --height (the
+    pipeline of ``lfcs run``, from the true start pose) and record it with the
+    truth for Foxglove.
+    """
     from dataclasses import replace
+    from functools import partial
+
+    from lfcs.errors import ConfigError
 
     from lfcs.io.mapjson import read_map
     from lfcs.io.outputs import OutputGuard
@@ -127,8 +179,16 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
     route = _parse_route(route)
     _check_log_name("-o", out_path)
     _check_second(second_height, second_log)
-    guard = OutputGuard(inputs=[map_path], outputs={"-o": out_path, "--truth": truth_path,
-                                                    "--second-log": second_log}).check()
+    if config_path is not None and mcap_path is None:
+        raise ConfigError(None, "--config is for the recorded localization: give --mcap FILE too")
+    guard = OutputGuard(inputs=[map_path, config_path],
+                        outputs={"-o": out_path, "--truth": truth_path, "--second-log": second_log,
+                                 "--mcap": mcap_path}).check()
+    if mcap_path is not None:
+        from lfcs.io.mcap_writer import require_mcap
+
+        require_mcap()
+    config = _pipeline_config(config_path) if mcap_path is not None else None
     lasers = 1 if second_log is None else 2
     check_limit(out_path, "sim_scans", lasers * (int(seconds * rate) + 1),
                 "--seconds x --rate x lasers")
@@ -140,7 +200,10 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
                               clutter=clutter, lasers=lasers, odometry=odom, speed=speed,
                               source=map_path)
     with guard.staged() as tmp:
-        counts, truth = _write(tmp, out_path, second_log, truth_path, scenario.streams(specs))
+        record = None if mcap_path is None else partial(
+            _localize_and_record, state, tmp[mcap_path], linemap.at_height(height), config, height,
+            str(out_path))
+        counts, truth = _write(tmp, out_path, second_log, scenario.streams(specs), record)
         write_truth_csv(tmp[truth_path], truth)
     if not quiet:
         world = scenario.world
@@ -148,5 +211,6 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
                    f"objects, {people} people, {world.free_area:.0f} m² free")
         click.echo(f"wrote {counts[0]} records ({len(truth)} scans) to {out_path} and "
                    f"{truth_path}" + (f", {counts[1]} records to {second_log}"
-                                      if second_log is not None else ""))
+                                      if second_log is not None else "")
+                   + (f"; recorded the run in {mcap_path}" if mcap_path is not None else ""))
     return 0
