@@ -2,7 +2,7 @@ import itertools
 import math
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from lfcs.features import ObservedLines
@@ -121,6 +121,8 @@ def exhaustive(p_obs, data, k, P, probability):
 
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.floats(0.05, 0.6), st.integers(2, 5))
+# a tie in pairs (one each) where the smaller NIS lies behind the null branch of the first level
+@example(seed=531, sigma=0.5, k=3)
 def test_jcbb_finds_the_best_jointly_compatible_hypothesis(seed, sigma, k):
     rng = np.random.default_rng(seed)
     # a cluttered room: 8 walls of random orientation near the origin, all facing it

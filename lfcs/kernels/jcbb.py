@@ -147,8 +147,11 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
                 pos[lv + 1] = 0
                 lv += 1
             continue
-        if opt <= counts[k] and cnt[lv] + (levels - lv - 1) > best_n:
-            pos[lv] = counts[k] + 1                # the null branch, once
+        reach_null = cnt[lv] + levels - lv - 1      # most pairs without this observation
+        if opt <= counts[k] and (reach_null > best_n or (
+                reach_null == best_n and nis[lv] < best_nis)):
+            pos[lv] = counts[k] + 1                # the null branch, once (also on a tie:
+                                                   # it may hold the smaller NIS)
             dx[lv + 1] = dx[lv]
             Ps[lv + 1] = Ps[lv]
             nis[lv + 1] = nis[lv]
