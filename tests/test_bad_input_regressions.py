@@ -47,6 +47,26 @@ def refused(args, inputs, *needles, outputs=(), max_seconds=120):
 
 # --- tracebacks --------------------------------------------------------------------------------
 
+def test_layer_name_with_bytes_invalid_in_its_encoding(tmp_path):
+    """A byte UTF-8 cannot decode in a layer name (fuzz: a flipped byte) was kept by ezdxf as
+    a lone surrogate and crashed the UTF-8 map writer; it is U+FFFD in the map now."""
+    doc = dxf_doc()
+    doc.layers.add("walls")
+    for e in doc.modelspace():
+        e.dxf.layer = "walls"
+    plain = tmp_path / "plain.dxf"
+    doc.saveas(plain)
+    data = plain.read_bytes()
+    assert b"\n  8\nwalls\n" in data
+    bad = tmp_path / "bad.dxf"
+    bad.write_bytes(data.replace(b"\n  8\nwalls\n", b"\n  8\nw\xbclls\n", 1))
+    out = tmp_path / "m.json"
+    res = check_contract(["convert", bad, "-o", out], [bad], [out], expect=0)
+    assert res.code == 0, res
+    layers = {f["layer"] for f in json.loads(out.read_text(encoding="utf-8"))["lines"]}
+    assert "w\ufffdlls" in layers and "walls" in layers
+
+
 @pytest.mark.parametrize("command", ["validate", "convert", "audit", "render", "run-map",
                                      "run-config", "export-grid", "simulate", "signoff"])
 def test_json_nested_5000_deep(tmp_path, command):

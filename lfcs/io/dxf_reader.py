@@ -27,7 +27,7 @@ from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
 
-__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units"]
+__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units", "valid_text"]
 
 
 #: ``$INSUNITS`` code -> (unit name, metres per unit).
@@ -68,6 +68,15 @@ def resolve_units(insunits, override, path=None) -> tuple[str, str, float]:
         name, scale = INSUNITS[insunits]
         return name, "$INSUNITS", scale
     return "m", "default", 1.0
+
+
+def valid_text(text: str) -> str:
+    """``text`` with the bytes its file's encoding could not decode as U+FFFD.
+
+    ezdxf keeps such bytes as lone surrogates (``surrogateescape``), which no
+    UTF-8 output can hold; a layer name ``w\\xbclls`` becomes ``w\ufffdlls``.
+    """
+    return text.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
 
 
 def _recover(path: Path, reason: str):
@@ -257,6 +266,7 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
         kinds = sorted({s[0] for s in prims.skipped})
         listed = ", ".join(f"{k} {sum(s[0] == k for s in prims.skipped)}" for k in kinds)
         raise InputError(path, f"no line geometry in the modelspace (skipped: {listed or 'none'})")
+    prims.layer = np.array([valid_text(n) for n in prims.layer.tolist()], dtype=object)
     table = _layer_table(prims, options)
     keep, z, transparent, sigma = _per_segment(prims, table, scale)
     layers = sorted(set(prims.layer.tolist()), key=str.lower)
@@ -264,7 +274,7 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
         listed = ", ".join(layers) or "none"
         raise InputError(path, f"no entities on the selected layers (available: {listed})")
     segments = np.stack([prims.start[keep, :2], prims.end[keep, :2]], axis=1) * scale
-    handles = np.asarray(prims.ent_handle, dtype=object)[prims.ent[keep]]
+    handles = np.asarray([valid_text(h) for h in prims.ent_handle], dtype=object)[prims.ent[keep]]
     return Plan(segments=segments, layer=prims.layer[keep].astype(object), handle=handles,
                 z=z[keep], transparent=transparent[keep],
                 faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
