@@ -9,12 +9,19 @@ Run: ``taskset -c 0 python benchmarks/bench_simulate.py``.  CPU time
   per scan 5 crowd steps (20 Hz odometry, 4 Hz scans), the crowd's cross-section,
   the noisy beams and the range limits -- the figure of issue #12 (>= 20,000 scans/s);
 * the same scan by scan from Python (``Crowd.step`` x 5 + ``robot.laser_scan``,
-  a :class:`~lfcs.scans.scan.LaserScan` each), the path ``lfcs simulate`` takes.
+  a :class:`~lfcs.scans.scan.LaserScan` each), the path ``lfcs simulate`` took before
+  it was batched;
+* the path ``lfcs simulate`` takes (:meth:`lfcs.simulation.scenario.Scenario.streams`,
+  batched in chunks): a 120 s random walk at 4 Hz with 20 Hz odometry, 30 people,
+  built from its seed (:func:`~lfcs.simulation.scenario.build_scenario`), every event
+  made and written to a plain ``.jsonl`` log; and the same without writing.
 """
 
 from __future__ import annotations
 
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +31,7 @@ from lfcs.simulation.people import Crowd
 from lfcs.simulation.raycast import cast_rays
 from lfcs.simulation.robot import LaserSpec, laser_scan
 from lfcs.simulation.scanner import scan_ranges
+from lfcs.simulation.scenario import build_scenario
 from lfcs.simulation.world import make_world
 
 
@@ -54,6 +62,28 @@ def rate(fn, seconds: float, per_call: int) -> float:
     return n / (time.process_time() - t0)
 
 
+def simulate_command_rate(linemap, seconds: float, *, write: bool, walk: float = 120.0):
+    """``(scans per CPU second, CPU seconds to build a scenario)`` of ``lfcs simulate``'s
+    path (see the module docstring); the rate leaves the building out."""
+    from lfcs.io.jsonl_log import jsonl_log_writer
+
+    laser = LaserSpec(height=1.0)
+    build = stream = 0.0
+    runs = 0
+    while stream < seconds or runs < 2:
+        t0 = time.process_time()
+        scenario = build_scenario(linemap, seed=runs, seconds=walk, people=30)
+        t1 = time.process_time()
+        with tempfile.TemporaryDirectory() as d, jsonl_log_writer(Path(d) / "s.jsonl") as put:
+            for _, event, _ in scenario.streams([laser]):
+                if write:
+                    put(event)
+        if runs:                                # the first run compiles
+            build, stream = build + t1 - t0, stream + time.process_time() - t1
+        runs += 1
+    return (int(walk * laser.rate) + 1) * (runs - 1) / stream, build / (runs - 1)
+
+
 def main(seconds: float = 3.0) -> dict:
     from lfcs.kernels.raycast import cast_kernel
 
@@ -79,6 +109,8 @@ def main(seconds: float = 3.0) -> dict:
             laser_scan(world, crowd, p, laser, rng, 0.0)
 
     out["scan_by_scan"] = rate(one_by_one, seconds, 200)
+    out["simulate_events"] = simulate_command_rate(world_200(), seconds, write=False)
+    out["simulate_log"] = simulate_command_rate(world_200(), seconds, write=True)
     print(f"world: {len(starts)} faces, {len(radii)} people circles at 1.0 m, 361 beams "
           f"(CPU time, one core)")
     print(f"ray casting only, brute force (before): {out['brute']:,.0f} scans/s")
@@ -87,6 +119,10 @@ def main(seconds: float = 3.0) -> dict:
           f"(target 20,000)")
     print(f"whole step, scan by scan from Python (LaserScan objects): "
           f"{out['scan_by_scan']:,.0f} scans/s")
+    (events, build), (logged, _) = out["simulate_events"], out["simulate_log"]
+    print(f"lfcs simulate's path (Scenario.streams, 20 Hz odometry events, batched scans): "
+          f"{events:,.0f} scans/s, with the .jsonl log written {logged:,.0f} scans/s "
+          f"(+ {build:.2f} s CPU to build the scenario)")
     return out
 
 

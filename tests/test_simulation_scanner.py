@@ -70,3 +70,39 @@ def test_stream_tour_events_seeded_and_bounded():
     xy = np.array([t[1:3] for _, t in scans])
     assert (world.distance_to_obstacles(xy) >= 0.55).all()           # the tour keeps its margin
     assert np.ptp(xy[:, 0]) > 2.0                                    # and goes somewhere
+
+
+def _scan_by_scan(world, crowd, poses, lasers, rngs, every, dt):
+    """The unbatched loop ``simulate_streams`` replaced: the crowd stepped at every pose,
+    every laser scanning the same crowd at a scan time."""
+    out = []
+    for i, p in enumerate(poses):
+        if i:
+            crowd.step(dt)
+        if i % every == 0:
+            out.append([laser_scan(world, crowd, p, laser, rng, round(i * dt, 9)).ranges
+                        for laser, rng in zip(lasers, rngs)])
+    return out
+
+
+def test_simulate_streams_chunked_gives_the_scan_by_scan_bytes():
+    from lfcs.simulation.robot import route_poses, simulate_streams
+
+    lasers = [LaserSpec(height=0.4), LaserSpec(height=1.2, noise=None, beams=91)]
+    world, crowd = _world_and_crowd(people=8)
+    poses = route_poses(world, "random", 12.1, 0.05, np.random.default_rng(4))
+    ref = _scan_by_scan(world, crowd, poses, lasers, [np.random.default_rng(5), None], 5, 0.05)
+    ref_crowd = crowd.positions.copy()
+    for chunk in (3, 256):
+        world, crowd = _world_and_crowd(people=8)
+        events = list(simulate_streams(world, crowd, poses, lasers=lasers,
+                                       odometry=OdometrySpec(), rngs=[np.random.default_rng(5),
+                                                                      None],
+                                       odom_poses=poses, chunk=chunk))
+        scans = [e for k, e, _ in events if k is not None]
+        assert len(scans) == 2 * len(ref) == 2 * 49
+        assert all(np.array_equal(s.scan.ranges, ref[j // 2][j % 2]) for j, s in
+                   enumerate(scans))
+        assert [e.t for k, e, _ in events if k is None] == [round(i * 0.05, 9)
+                                                                for i in range(len(poses))]
+        assert np.array_equal(crowd.positions, ref_crowd)     # stepped to the last pose

@@ -6,7 +6,10 @@ true poses at the odometry rate; :func:`simulate_run` streams the log events
 scan, stepping the crowd between poses; :func:`simulate_streams` does the same
 for several lasers on the same robot (the paper's Merry Porter: one above the
 people's heads, one near the floor), same truth, odometry and crowd, each
-laser's noise from its own generator.  Odometry is
+laser's noise from its own generator.  The scans are simulated in chunks of
+scan times, one compiled call each (:func:`lfcs.simulation.scanner.scan_ranges_multi`:
+the crowd stepped once per pose, every laser scanning the same crowd), with
+the bytes of :func:`laser_scan` called scan by scan.  Odometry is
 :func:`lfcs.localization.simulate.drifting_odometry` (random noise plus scale
 error and heading drift) starting at the true start pose.  Metres, radians,
 seconds; every draw comes from the ``rng`` passed in.
@@ -23,6 +26,7 @@ from lfcs.localization.simulate import drifting_odometry, waypoint_trajectory
 from lfcs.noise import PAPER_NOISE, PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.simulation.raycast import cast_rays
+from lfcs.simulation.scanner import scan_ranges_multi
 
 __all__ = ["LaserSpec", "OdometrySpec", "route_poses", "simulate_run", "simulate_streams",
            "laser_scan"]
@@ -109,7 +113,7 @@ def laser_scan(world, crowd, pose, laser: LaserSpec, rng, stamp: float) -> Laser
 
 
 def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec, rngs,
-                     odom_poses=None, odometry_rng=None):
+                     odom_poses=None, odometry_rng=None, chunk: int = 256):
     """Stream ``(stream, event, truth)`` of a run with several lasers on one robot.
 
     Parameters
@@ -130,6 +134,10 @@ def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec
         Odometry readings (default: drifted from ``true_poses``).
     odometry_rng : numpy.random.Generator, optional
         Draws the odometry instead of ``rngs[0]``.
+    chunk : int
+        Scan times simulated per compiled call
+        (:func:`lfcs.simulation.scanner.scan_ranges_multi`): the memory held is
+        ``chunk`` scans per laser; the events do not depend on it.
 
     Yields
     ------
@@ -144,16 +152,26 @@ def simulate_streams(world, crowd, true_poses, *, lasers, odometry: OdometrySpec
                                        else odometry_rng, noise=odometry.noise,
                                        scale_error=odometry.scale_error,
                                        heading_drift=odometry.heading_drift)
-    for i, (p, o) in enumerate(zip(true_poses, odom_poses)):
-        t = round(i * dt, 9)
-        if crowd is not None and i:
+    T = len(true_poses)
+    for i0 in range(0, T, every * chunk):
+        i1 = min(i0 + every * chunk, T)
+        at = np.arange(i0, i1, every)
+        steps = np.where(at == 0, 0, every)
+        scans = scan_ranges_multi(world, crowd, true_poses[at], lasers, rngs, steps, dt)
+        for i in range(i0, i1):
+            t = round(i * dt, 9)
+            o = tuple(float(v) for v in odom_poses[i])
+            yield None, OdometryEvent(t, o), None
+            if (i - i0) % every == 0:
+                j, p = (i - i0) // every, true_poses[i]
+                truth = (t, float(p[0]), float(p[1]), float(p[2]))
+                for k, laser in enumerate(lasers):
+                    scan = LaserScan(scans[k][j], -laser.fov / 2, laser.fov / (laser.beams - 1),
+                                     laser.range_min, laser.range_max, t)
+                    yield k, ScanEvent(t, scan, o), truth
+    if crowd is not None:
+        for _ in range((T - 1) % every):
             crowd.step(dt)
-        o = tuple(float(v) for v in o)
-        yield None, OdometryEvent(t, o), None
-        if i % every == 0:
-            truth = (t, float(p[0]), float(p[1]), float(p[2]))
-            for k, (laser, rng) in enumerate(zip(lasers, rngs)):
-                yield k, ScanEvent(t, laser_scan(world, crowd, p, laser, rng, t), o), truth
 
 
 def simulate_run(world, crowd, true_poses, *, laser: LaserSpec, odometry: OdometrySpec, rng,

@@ -17,7 +17,7 @@ import numpy as np
 
 from lfcs.scans.scan import LaserScan
 
-__all__ = ["scan_ranges", "stream_scans"]
+__all__ = ["scan_ranges", "scan_ranges_multi", "stream_scans"]
 
 
 def _crowd_args(crowd):
@@ -42,28 +42,58 @@ def scan_ranges(world, crowd, poses, laser, rng, steps, dt: float) -> np.ndarray
     seconds; ``rng`` draws the sensor noise (``laser.noise``, none when ``None``).
     Ranges outside ``[range_min, range_max]`` are ``inf``.
     """
+    return scan_ranges_multi(world, crowd, poses, [laser], [rng], steps, dt)[0]
+
+
+def _laser_args(world, lasers, rngs):
+    """The kernel's per-laser arrays (see :func:`lfcs.kernels.scanner.scan_batch`)."""
+    segs = [world.at_height(laser.height) for laser in lasers]
+    beam0 = [-laser.fov / 2 + laser.fov / (laser.beams - 1) * np.arange(laser.beams)
+             for laser in lasers]
+    offsets = [np.cumsum([0] + [len(a) for a in arrays]).astype(np.int64)
+               for arrays in ([s for s, _ in segs], beam0)]
+    sigmas = np.array([(0.0, 0.0) if laser.noise is None else
+                       (laser.noise.sigma_bearing, laser.noise.sigma_range) for laser in lasers],
+                      float).reshape(-1, 2)
+    noisy = np.array([laser.noise is not None for laser in lasers], np.int64)
+    gens = tuple(r if laser.noise is not None else _NO_NOISE for laser, r in zip(lasers, rngs))
+    return (np.array([laser.height for laser in lasers], float),
+            np.ascontiguousarray(np.concatenate([s for s, _ in segs]).reshape(-1, 2)),
+            np.ascontiguousarray(np.concatenate([e for _, e in segs]).reshape(-1, 2)),
+            offsets[0], np.concatenate(beam0), offsets[1], gens, noisy, sigmas,
+            np.array([(laser.range_min, laser.range_max) for laser in lasers], float))
+
+
+#: Stands in for the generator of a laser without noise (never drawn from).
+_NO_NOISE = np.random.default_rng(0)
+
+
+def scan_ranges_multi(world, crowd, poses, lasers, rngs, steps, dt: float) -> list:
+    """Ranges of ``K`` scan times from sensor ``poses`` (K, 3) by several lasers on one
+    robot, all seeing the same crowd: one array (K, ``lasers[l].beams``) per laser.
+
+    Before scan time ``k`` the crowd (or ``None``) takes ``steps[k]`` steps of
+    ``dt`` seconds; ``rngs[l]`` draws laser ``l``'s noise (none when its
+    ``noise`` is ``None``), in the order of scan-by-scan simulation (at each
+    time laser 0's scan, then laser 1's, ...).  Ranges outside
+    ``[range_min, range_max]`` are ``inf``.
+    """
     from lfcs.kernels.scanner import scan_batch
 
     poses = np.ascontiguousarray(np.asarray(poses, float).reshape(-1, 3))
-    K, n = poses.shape[0], laser.beams
-    inc = laser.fov / (laser.beams - 1)
-    beam0 = -laser.fov / 2 + inc * np.arange(n)
-    noise = laser.noise
-    sigmas = np.zeros(2) if noise is None else np.array([noise.sigma_bearing,
-                                                         noise.sigma_range], float)
-    seg_s, seg_e = world.at_height(laser.height)
+    K = poses.shape[0]
+    args = _laser_args(world, lasers, rngs)
     state, geo, entrances, params, crng, next_id = _crowd_args(crowd)
     steps = np.ascontiguousarray(np.broadcast_to(np.asarray(steps, np.int64), (K,)))
     if crowd is None or len(crowd) == 0:
         steps = np.zeros(K, np.int64)
-    out = np.empty((K, n))
+    beam_off = args[5]
+    out = np.empty((K, int(beam_off[-1])))
     next_id = scan_batch(poses, steps, float(dt), state, geo, entrances, params, crng, next_id,
-                         float(laser.height), seg_s, seg_e, beam0,
-                         None if noise is None else rng, sigmas,
-                         np.array([laser.range_min, laser.range_max], float), out)
+                         *args, out)
     if crowd is not None and len(crowd):
         crowd.next_id = next_id
-    return out
+    return [out[:, beam_off[j]:beam_off[j + 1]] for j in range(len(lasers))]
 
 
 def stream_scans(world, crowd, poses, stamps, laser, rng, steps, dt: float, *, chunk: int = 256):
