@@ -133,3 +133,39 @@ def test_simulated_robot_stays_in_the_rooms_of_a_converted_model(room, cli, tmp_
     xy = np.loadtxt(truth, delimiter=",", skiprows=1, usecols=(1, 2))
     assert len(xy) >= 20
     assert ((xy > [0.2, 0.2]) & (xy < [5.98, 3.8])).all()  # never out through the door
+
+
+def test_simulate_reads_the_model_like_audit(room, cli, tmp_path):
+    """``lfcs simulate MODEL.ifc --storey``: the spaces are the free space, and the bytes are
+    those of simulating the model converted at the laser height."""
+    lmap = tmp_path / "room.json"
+    assert cli("convert", room, "--storey", "Ground", "--heights", "1.0", "-o", lmap).code == 0
+    args = ["--height", "1.0", "--seconds", "10", "--people", "2", "--rate", "2"]
+    direct = cli("simulate", room, "--storey", "0", *args, "-o", tmp_path / "a.jsonl",
+                 "--truth", tmp_path / "a.csv")
+    assert direct.code == 0, direct
+    free = float(direct.out.split(" m² free")[0].rsplit(",", 1)[1])
+    assert 17 < free < 21  # the LAB (5.78 x 3.6 m) less the column and the clearance
+    xy = np.loadtxt(tmp_path / "a.csv", delimiter=",", skiprows=1, usecols=(1, 2))
+    assert ((xy > [0.2, 0.2]) & (xy < [5.98, 3.8])).all()
+    assert cli("simulate", lmap, *args, "-o", tmp_path / "b.jsonl", "--truth",
+               tmp_path / "b.csv").code == 0
+    assert (tmp_path / "a.jsonl").read_bytes() == (tmp_path / "b.jsonl").read_bytes()
+    bad = cli("simulate", room, "--storey", "Attic", *args, "-o", tmp_path / "c.jsonl",
+              "--truth", tmp_path / "c.csv")
+    assert bad.code == 2 and "no storey 'Attic'" in bad.err
+    bad = cli("simulate", lmap, "--storey", "0", *args, "-o", tmp_path / "c.jsonl",
+              "--truth", tmp_path / "c.csv")
+    assert bad.code == 2 and "--storey applies to building models" in bad.err
+    assert not (tmp_path / "c.jsonl").exists()
+
+
+def test_signoff_walks_the_spaces_of_a_storey(room, cli, tmp_path):
+    import json
+
+    res = cli("signoff", room, "--storey", "Ground", "--heights", "1.0", "--people", "2",
+              "--seconds", "5", "--runs", "1", "--json", tmp_path / "s.json", "-q")
+    assert res.code == 0, res
+    row = json.loads((tmp_path / "s.json").read_text())["rows"][0]
+    assert 2 / 21 * 100 < row["people_per_100m2"] < 2 / 17 * 100   # 2 people in the LAB
+    assert row["scans"] == 21 and row["mean_position_m"] < 0.05

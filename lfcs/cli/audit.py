@@ -51,7 +51,8 @@ def _heights(text: str | None):
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
                    quiet=True, storey=None, heights=None):
-    """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file."""
+    """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file (``storey``: of a
+    building model, which any other file refuses)."""
     if not path.exists():
         raise InputError(path, "no such file")
     if path.is_dir():
@@ -62,13 +63,20 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
 
         data = load_json(path)  # parsed once: detection and reading
         if is_map_document(data):
+            _no_storey(path, storey, {})
             return map_from_data(data, path)
     from lfcs.cli.options import plan_linemap, read_plan
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet,
                      storey=storey, heights=heights)
+    _no_storey(path, storey, plan.counts)
     linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
+
+
+def _no_storey(path, storey, counts) -> None:
+    if storey is not None and not counts.get("storey"):
+        raise InputError(path, "--storey applies to building models (IFC) only")
 
 
 def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, executor,

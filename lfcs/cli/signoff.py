@@ -78,6 +78,8 @@ def _echo(report):
 @click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
+@click.option("--storey", default=None, metavar="NAME|INDEX",
+              help="Building models (IFC): the storey walked; its spaces are the free space.")
 @click.option("--json", "json_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path), help="The report (lfcs-signoff).")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False, path_type=Path),
@@ -86,7 +88,8 @@ def _echo(report):
 @quiet_option
 @click.pass_obj
 def command(state: CliState, map_path, heights, people_text, seconds, runs, seed, clutter,
-            off_threshold, layer_config, reader, json_path, csv_path, jobs, scheduler, quiet):
+            off_threshold, layer_config, reader, storey, json_path, csv_path, jobs, scheduler,
+            quiet):
     """Error and lost time of a crowded walk in MAP per laser height and crowd."""
     from lfcs.cli.audit import load_audit_map
     from lfcs.io.outputs import OutputGuard
@@ -101,7 +104,7 @@ def command(state: CliState, map_path, heights, people_text, seconds, runs, seed
     check_limit(map_path, "sim_scans", len(heights) * len(people) * runs * (int(seconds * 4) + 1),
                 "heights x crowds x --runs x --seconds x 4 Hz")
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
-                             quiet=True, heights=heights)
+                             quiet=True, heights=heights, storey=storey)
     _check_heights(linemap, heights, map_path)
     report = _report(linemap, map_path, heights, people, seconds, runs, seed, clutter,
                      off_threshold, jobs, scheduler)

@@ -6,7 +6,9 @@ follows ``--route`` with drifting odometry starting at the true start pose
 and a laser at ``--height``; ``--second-height H2 --second-log LOG2`` adds a
 second laser on the same robot (same truth, odometry and crowd; LOG2 is a log
 of its own that ``lfcs run --height H2`` reads, and LOG does not change).  The
-same ``--seed`` gives the same bytes.
+same ``--seed`` gives the same bytes.  MAP may also be a plan or a building
+model, read as ``lfcs audit`` reads it (:func:`lfcs.cli.audit.load_audit_map`;
+``--storey`` of an IFC model, whose spaces become the free space).
 """
 
 from __future__ import annotations
@@ -111,14 +113,22 @@ def _write(tmp, out_path, second_log, truth_path, streams):
               show_default=True, help="Odometry's heading drift per metre.")
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
               show_default=True, help="Robot speed on a route.")
+@click.option("--storey", default=None, metavar="NAME|INDEX",
+              help="Building models (IFC): the storey simulated; its spaces are where people "
+                   "and the robot walk.")
 @quiet_option
-def command(map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
-            second_height, second_log, fov, beams, range_max, rate, odom_rate, sigma_range,
-            sigma_bearing, scale_error, heading_drift, speed, quiet):
-    """Simulate a robot in MAP with clutter and people: a log and its ground truth."""
+@click.pass_obj
+def command(state, map_path, height, people, clutter, route, seconds, seed, out_path,
+            truth_path, second_height, second_log, fov, beams, range_max, rate, odom_rate,
+            sigma_range, sigma_bearing, scale_error, heading_drift, speed, storey, quiet):
+    """Simulate a robot in MAP with clutter and people: a log and its ground truth.
+
+    MAP is a native line map or a floor plan or building model (converted on
+    the fly, as ``lfcs audit`` does).
+    """
     from dataclasses import replace
 
-    from lfcs.io.mapjson import read_map
+    from lfcs.cli.audit import load_audit_map
     from lfcs.io.outputs import OutputGuard
     from lfcs.io.truth import write_truth_csv
     from lfcs.limits import check_limit
@@ -135,7 +145,8 @@ def command(map_path, height, people, clutter, route, seconds, seed, out_path, t
     laser, odom = _spec(height, fov, beams, range_max, rate, sigma_range, sigma_bearing,
                         odom_rate, scale_error, heading_drift)
     specs = [laser] if lasers == 1 else [laser, replace(laser, height=second_height)]
-    linemap = read_map(map_path)
+    linemap = load_audit_map(state, map_path, storey=storey,
+                             heights=[spec.height for spec in specs])
     scenario = build_scenario(linemap, seed=seed, seconds=seconds, route=route, people=people,
                               clutter=clutter, lasers=lasers, odometry=odom, speed=speed,
                               source=map_path)
