@@ -36,3 +36,15 @@ def test_cli_json_and_executors_do_not_change_results(cli, tmp_path, dask_schedu
     assert set(a["table1"]["rooms"]) >= {"top_bottom", "top_mid", "mid_bottom"}
     assert set(a["features_per_scan"]) >= {"lfcs", "not_lfcs"}
     assert (tmp_path / "figs" / "fig8.png").stat().st_size > 1000
+
+
+def test_table4_mean_and_spread_across_seeds():
+    from lfcs.paper.experiment_tables import table4
+
+    runs = [{"size": s, "lfcs": f, "seed": k, "x": x, "y": 2 * x, "theta": 0.1, "lost": k}
+            for s in (10, 20) for f in (True, False) for k, x in enumerate((0.01, 0.03))]
+    t = table4(runs, sizes=(10, 20))
+    assert t["lfcs"]["x"] == [0.02, 0.02] and t["not_lfcs"]["y"] == [0.04, 0.04]
+    assert t["lfcs"]["std"]["x"] == [0.01, 0.01] and t["lfcs"]["std"]["y"] == [0.02, 0.02]
+    assert t["not_lfcs"]["std"]["theta"] == [0.0, 0.0]
+    assert t["lfcs"]["seeds"] == [2, 2] and t["lfcs"]["lost_scans"] == [1, 1]

@@ -45,12 +45,14 @@ def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes):
 
 def _echo(doc):
     t4 = doc["table4"]
-    click.echo("Table 4: mean positioning error during motion, simulated (paper)")
-    click.echo("            " + "".join(f"{f'{s} x {s}':>20}" for s in t4["sizes_m"]))
+    click.echo("Table 4: mean positioning error during motion, simulated mean ± std over "
+               f"{t4['lfcs']['seeds'][0]} seed(s) (paper)")
+    click.echo("               " + "".join(f"{f'{s} x {s}':>24}" for s in t4["sizes_m"]))
     for c in ("x", "y", "theta"):
         for key in ("not_lfcs", "lfcs"):
-            cells = "".join(f"{f'{v:.4f} ({p:.3f})':>20}"
-                            for v, p in zip(t4[key][c], t4["paper"][key][c]))
+            cells = "".join(f"{f'{v:.4f} ± {d:.4f} ({p:.3f})':>24}"
+                            for v, d, p in zip(t4[key][c], t4[key]["std"][c],
+                                               t4["paper"][key][c]))
             click.echo(f"{c:<6}{key.replace('_', ' '):<9}{cells}")
     t1 = doc["table1"]
     click.echo("\nTable 1: Upsilon mean/std, simulated (paper)")

@@ -35,13 +35,18 @@ def _r(v) -> float:
 
 
 def table4(results, sizes=SIZES) -> dict:
-    """Mean over seeds of each run's mean |error| per size, LFCS vs not."""
+    """Mean over seeds of each run's mean |error| per size, LFCS vs not; ``std``: the
+    spread of the runs' means across seeds (population std, 0 with one seed), ``seeds``:
+    the runs per size."""
     out = {"sizes_m": list(sizes), "paper": PAPER_TABLE4}
     for key, flag in (("lfcs", True), ("not_lfcs", False)):
-        out[key] = {c: [_r(np.mean([r[c] for r in results if r["size"] == s and r["lfcs"] == flag]))
-                        for s in sizes] for c in ("x", "y", "theta")}
-        out[key]["lost_scans"] = [int(sum(r["lost"] for r in results
-                                          if r["size"] == s and r["lfcs"] == flag)) for s in sizes]
+        runs = [[r for r in results if r["size"] == s and r["lfcs"] == flag] for s in sizes]
+        out[key] = {c: [_r(np.mean([r[c] for r in rs])) for rs in runs]
+                    for c in ("x", "y", "theta")}
+        out[key]["std"] = {c: [_r(np.std([r[c] for r in rs])) for rs in runs]
+                           for c in ("x", "y", "theta")}
+        out[key]["seeds"] = [len(rs) for rs in runs]
+        out[key]["lost_scans"] = [int(sum(r["lost"] for r in rs)) for rs in runs]
     return out
 
 
