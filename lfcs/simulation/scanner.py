@@ -2,9 +2,11 @@
 
 :func:`scan_ranges` gives the ranges of ``K`` scans from ``K`` sensor poses,
 stepping the crowd between them, without a Python call per scan or per step
-(:mod:`lfcs.kernels.scanner`); :func:`stream_scans` yields
-:class:`~lfcs.scans.scan.LaserScan` objects chunk by chunk, holding only one
-chunk in memory.  Both draw the noise in the order of
+(:mod:`lfcs.kernels.scanner`); :func:`scan_ranges_multi` does the same for
+several lasers on one robot, all scanning the same crowd at each scan time
+(what :func:`lfcs.simulation.robot.simulate_streams` calls chunk by chunk);
+:func:`stream_scans` yields :class:`~lfcs.scans.scan.LaserScan` objects chunk
+by chunk, holding only one chunk in memory.  All draw the noise in the order of
 :func:`lfcs.simulation.robot.laser_scan` (bearing noise, then range noise, per
 scan) and use the same arithmetic, so for the same generators they give the
 same bytes as scan-by-scan simulation (``tests/test_simulation_scanner.py``).
