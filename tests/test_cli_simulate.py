@@ -56,6 +56,8 @@ def test_bad_inputs(cli, office_map, tmp_path):
                           "--truth", truth), "free space")
     assert_user_error(cli("simulate", office_map, "--height", "1", "-o", tmp_path / "o.txt",
                           "--truth", truth), ".jsonl")
+    assert_user_error(cli("simulate", office_map, "--height", "1", "--sigma-range", "0", "-o",
+                          out, "--truth", truth), "--sigma-range")   # was an internal error
     assert not out.exists() and not truth.exists()
 
 

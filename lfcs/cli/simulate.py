@@ -104,7 +104,8 @@ def _write(tmp, out_path, second_log, truth_path, streams):
               show_default=True, help="Scan rate.")
 @click.option("--odom-rate", type=FiniteFloat(0, 1000, min_open=True, unit="Hz"), default=20.0,
               show_default=True)
-@click.option("--sigma-range", type=FiniteFloat(0, 10, unit="m"), default=0.026, show_default=True)
+@click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
+              show_default=True)
 @click.option("--sigma-bearing", type=FiniteFloat(0, 45, unit="deg"), default=0.125,
               show_default=True)
 @click.option("--scale-error", type=FiniteFloat(-0.5, 0.5), default=0.02, show_default=True,
