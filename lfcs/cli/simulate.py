@@ -8,7 +8,10 @@ second laser on the same robot (same truth, odometry and crowd; LOG2 is a log
 of its own that ``lfcs run --height H2`` reads, and LOG does not change).  The
 same ``--seed`` gives the same bytes.  ``--mcap`` also localizes the first
 laser's log as it is written (the pipeline of ``lfcs run``, from the true start
-pose) and records the run with the truth for Foxglove.
+pose) and records the run with the truth for Foxglove.  MAP may also be a plan
+or a building model, read as ``lfcs audit`` reads it
+(:func:`lfcs.cli.audit.load_audit_map`; ``--storey`` of an IFC model, whose
+spaces become the free space).
 """
 
 from __future__ import annotations
@@ -141,7 +144,8 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
               show_default=True, help="Scan rate.")
 @click.option("--odom-rate", type=FiniteFloat(0, 1000, min_open=True, unit="Hz"), default=20.0,
               show_default=True)
-@click.option("--sigma-range", type=FiniteFloat(0, 10, unit="m"), default=0.026, show_default=True)
+@click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
+              show_default=True)
 @click.option("--sigma-bearing", type=FiniteFloat(0, 45, unit="deg"), default=0.125,
               show_default=True)
 @click.option("--scale-error", type=FiniteFloat(-0.5, 0.5), default=0.02, show_default=True,
@@ -150,6 +154,9 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
               show_default=True, help="Odometry's heading drift per metre.")
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
               show_default=True, help="Robot speed on a route.")
+@click.option("--storey", default=None, metavar="NAME|INDEX",
+              help="Building models (IFC): the storey simulated; its spaces are where people "
+                   "and the robot walk.")
 @mcap_option
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
               help="With --mcap: the pipeline config of the recorded localization "
@@ -158,19 +165,20 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
 @click.pass_obj
 def command(state, map_path, height, people, clutter, route, seconds, seed, out_path, truth_path,
             second_height, second_log, fov, beams, range_max, rate, odom_rate, sigma_range,
-            sigma_bearing, scale_error, heading_drift, speed, mcap_path, config_path, quiet):
+            sigma_bearing, scale_error, heading_drift, speed, storey, mcap_path, config_path,
+            quiet):
     """Simulate a robot in MAP with clutter and people: a log and its ground truth.
 
-    With --mcap, also localize the simulated log against MAP at --height (the
-    pipeline of ``lfcs run``, from the true start pose) and record it with the
-    truth for Foxglove.
+    MAP is a native line map or a floor plan or building model (converted on
+    the fly, as ``lfcs audit`` does).  With --mcap, also localize the simulated
+    log against MAP at --height (the pipeline of ``lfcs run``, from the true
+    start pose) and record it with the truth for Foxglove.
     """
     from dataclasses import replace
     from functools import partial
 
+    from lfcs.cli.audit import load_audit_map
     from lfcs.errors import ConfigError
-
-    from lfcs.io.mapjson import read_map
     from lfcs.io.outputs import OutputGuard
     from lfcs.io.truth import write_truth_csv
     from lfcs.limits import check_limit
@@ -195,7 +203,8 @@ def command(state, map_path, height, people, clutter, route, seconds, seed, out_
     laser, odom = _spec(height, fov, beams, range_max, rate, sigma_range, sigma_bearing,
                         odom_rate, scale_error, heading_drift)
     specs = [laser] if lasers == 1 else [laser, replace(laser, height=second_height)]
-    linemap = read_map(map_path)
+    linemap = load_audit_map(state, map_path, storey=storey,
+                             heights=[spec.height for spec in specs])
     scenario = build_scenario(linemap, seed=seed, seconds=seconds, route=route, people=people,
                               clutter=clutter, lasers=lasers, odometry=odom, speed=speed,
                               source=map_path)
