@@ -3,10 +3,17 @@
 :func:`jcbb_kernel` searches the pairings of one scan (Neira & Tardos 2001):
 each observed line takes one of its individually compatible map lines or
 none, a partial hypothesis is extended only while it stays **jointly**
-compatible, and the hypothesis with the most pairings (then the smallest
-joint NIS) wins.  A branch is cut when it cannot reach more pairings than
-the best so far, or only as many with a NIS already no smaller (the NIS of
-a hypothesis only grows as pairs are added).  The joint test uses the linear ``(rho, alpha)`` model of
+compatible, and the hypothesis with the most pairings wins.  The observed
+lines are searched fewest candidates first, and an observed line is left
+unpaired only when that can *add* pairings: among hypotheses with as many
+pairings, the one that pairs the least ambiguous lines is kept, and for the
+lines it pairs, the map lines with the smallest joint NIS.  (Taking the
+smallest NIS over every hypothesis with as many pairings instead was tried:
+it matches the wrong map lines when the prediction is wrong -- the smallest
+NIS agrees best with the wrong prior -- and the intel log did not recover
+from a missed turn; ``tests/test_recovery.py``.)  A branch is cut when it
+cannot reach more pairings than the best so far, or only as many with a NIS
+already no smaller (the NIS of a hypothesis only grows as pairs are added).  The joint test uses the linear ``(rho, alpha)`` model of
 :mod:`lfcs.localization.ekf` at the predicted pose: the joint NIS of a set of pairs equals
 the sum of the sequential NIS of linear Kalman updates of a pose correction
 ``delta`` (prior ``0``, covariance ``P``) by those pairs, so adding one pair
@@ -147,11 +154,8 @@ def jcbb_kernel(p_obs, p_map, data, k_n, m_n, P, thresholds, max_nodes, shared):
                 pos[lv + 1] = 0
                 lv += 1
             continue
-        reach_null = cnt[lv] + levels - lv - 1      # most pairs without this observation
-        if opt <= counts[k] and (reach_null > best_n or (
-                reach_null == best_n and nis[lv] < best_nis)):
-            pos[lv] = counts[k] + 1                # the null branch, once (also on a tie:
-                                                   # it may hold the smaller NIS)
+        if opt <= counts[k] and cnt[lv] + (levels - lv - 1) > best_n:
+            pos[lv] = counts[k] + 1                # the null branch, once
             dx[lv + 1] = dx[lv]
             Ps[lv + 1] = Ps[lv]
             nis[lv + 1] = nis[lv]
