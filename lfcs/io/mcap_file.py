@@ -2,8 +2,10 @@
 
 ``mcap.writer.Writer`` builds a record object and makes a dozen calls per
 message -- more than the whole encoding of a Foxglove message here -- so
-the recordings of :mod:`lfcs.io.mcap_writer` use this writer: a message is
-one ``struct.pack`` of its header appended to the open chunk, and each
+the recordings of :mod:`lfcs.io.mcap_writer` use this writer: the records of
+one scan's messages are framed into the open chunk (a preallocated buffer,
+with the message index rows) by one compiled call
+(:func:`lfcs.kernels.mcapframe.frame_messages`), and each
 full chunk (:data:`CHUNK_SIZE` bytes) is compressed and written with its
 message indexes.  The file layout is the one ``mcap.writer.Writer`` writes
 (MCAP v0: header; schemas and channels; chunks each followed by their
@@ -19,11 +21,14 @@ import struct
 import zlib
 from collections import defaultdict
 
+import numpy as np
+
 __all__ = ["McapFile", "CHUNK_SIZE"]
 
 #: Uncompressed bytes of messages per chunk.
 CHUNK_SIZE = 1 << 20
-_MESSAGE = struct.Struct("<BQHIQQ")    # opcode, record length, channel, sequence, times
+_HEADER = 31                           # opcode, record length, channel, sequence, times
+_EMPTY = np.zeros(0, np.uint8)
 _INDEX = struct.Struct("<BQHI")        # opcode, record length, channel, array bytes
 _MAGIC = b"\x89MCAP0\r\n"
 
@@ -40,7 +45,12 @@ class McapFile:
         from mcap.data_stream import RecordBuilder
         from mcap.records import Header
 
+        from lfcs.kernels.mcapframe import frame_messages
+
         self.stream, self.chunk_size = stream, chunk_size
+        self._frame = frame_messages
+        self._chunk = np.empty(chunk_size + (1 << 16), np.uint8)
+        self._rows = np.empty((1 << 14, 3), np.int64)     # channel, log time, offset
         self._records = RecordBuilder
         self._compress = zstandard.ZstdCompressor(level=-3).compress
         self.schemas, self.channels, self.chunk_indexes = [], [], []
@@ -51,8 +61,19 @@ class McapFile:
         self._write(Header(profile="", library=library))
 
     def _reset(self) -> None:
-        self._parts, self._size, self._index = [], 0, defaultdict(list)
-        self._lo = self._hi = None
+        self._size, self._n = 0, 0
+
+    def _room(self, nbytes: int, messages: int) -> None:
+        """Grow the chunk buffer and the index rows to take ``nbytes``, ``messages`` more."""
+        need = self._size + nbytes + _HEADER * messages
+        if need > self._chunk.shape[0]:
+            grown = np.empty(max(need, 2 * self._chunk.shape[0]), np.uint8)
+            grown[:self._size] = self._chunk[:self._size]
+            self._chunk = grown
+        if self._n + messages > self._rows.shape[0]:
+            rows = np.empty((2 * (self._n + messages), 3), np.int64)
+            rows[:self._n] = self._rows[:self._n]
+            self._rows = rows
 
     def _write(self, *records) -> int:
         """Write records at the top level; returns the offset of the first."""
@@ -84,68 +105,68 @@ class McapFile:
 
     def add(self, channel_id: int, log_time: int, data: bytes) -> None:
         """One message (``log_time`` = publish time, nanoseconds)."""
-        self._index[channel_id].append((log_time, self._size))
-        self._parts.append(_MESSAGE.pack(0x05, 22 + len(data), channel_id, 0, log_time,
-                                         log_time))
-        self._parts.append(data)
-        self._size += 31 + len(data)
-        self.counts[channel_id] += 1
-        if self._lo is None or log_time < self._lo:
-            self._lo = log_time
-        if self._hi is None or log_time > self._hi:
-            self._hi = log_time
-        if self._size >= self.chunk_size:
-            self._flush_chunk()
+        payload = np.frombuffer(data, np.uint8)
+        self._append(log_time, np.array([channel_id], np.int64), payload,
+                     np.array([0, payload.shape[0]], np.int64), True, _EMPTY, 0)
 
-    def add_many(self, log_time: int, channel_ids, data: bytes, bounds) -> None:
+    def add_many(self, log_time: int, channel_ids, data, bounds, extra=None,
+                 extra_channel: int = 0) -> None:
         """Messages at one ``log_time``: message ``i`` on ``channel_ids[i]`` is
-        ``data[bounds[i]:bounds[i + 1]]`` (one scan's messages, from one buffer)."""
-        parts, index, counts = self._parts, self._index, self.counts
-        size = self._size
-        for i, cid in enumerate(channel_ids):
-            a, b = bounds[i], bounds[i + 1]
-            if b <= a:
-                continue
-            index[cid].append((log_time, size))
-            parts.append(_MESSAGE.pack(0x05, 22 + b - a, cid, 0, log_time, log_time))
-            parts.append(data[a:b])
-            size += 31 + b - a
-            counts[cid] += 1
-        self._size = size
-        if self._lo is None or log_time < self._lo:
-            self._lo = log_time
-        if self._hi is None or log_time > self._hi:
-            self._hi = log_time
-        if size >= self.chunk_size:
+        ``data[bounds[i]:bounds[i + 1]]`` (one scan's messages, from one buffer;
+        empty ones skipped), then ``extra`` (bytes) on ``extra_channel`` when given."""
+        ids = np.asarray(channel_ids, np.int64)
+        payload = data if isinstance(data, np.ndarray) else np.frombuffer(data, np.uint8)
+        tail = _EMPTY if extra is None else np.frombuffer(extra, np.uint8)
+        self._append(log_time, ids, payload, np.asarray(bounds, np.int64), False, tail,
+                     extra_channel if extra is not None else 0)
+
+    def _append(self, log_time, ids, payload, bounds, keep_empty, tail, tail_channel) -> None:
+        self._room(payload.shape[0] + tail.shape[0], ids.shape[0] + 1)
+        self._size, self._n = self._frame(self._chunk, self._size, self._rows, self._n,
+                                          log_time, ids, payload, bounds, keep_empty, tail,
+                                          tail_channel)
+        if self._size >= self.chunk_size:
             self._flush_chunk()
 
     def _flush_chunk(self) -> None:
         from mcap.records import Chunk, ChunkIndex
 
-        if not self._parts:
+        if not self._n:
             return
-        raw = b"".join(self._parts)
+        raw = self._chunk[:self._size]
+        rows = self._rows[:self._n]
+        lo, hi = int(rows[:, 1].min()), int(rows[:, 1].max())
         packed = self._compress(raw)
-        chunk = Chunk(message_start_time=self._lo, message_end_time=self._hi,
-                      uncompressed_size=len(raw), uncompressed_crc=zlib.crc32(raw),
+        chunk = Chunk(message_start_time=lo, message_end_time=hi,
+                      uncompressed_size=self._size, uncompressed_crc=zlib.crc32(raw),
                       compression="zstd", data=packed)
         start = self._write(chunk)
         index_start = self.stream.tell()
         offsets, blobs, at = {}, [], index_start
-        for cid, entries in self._index.items():
-            body = struct.pack(f"<{2 * len(entries)}Q", *(v for e in entries for v in e))
+        ids, first = np.unique(rows[:, 0], return_index=True)
+        for cid in ids[np.argsort(first)].tolist():     # channels in order of first message
+            body = rows[rows[:, 0] == cid, 1:].astype("<u8").tobytes()
             blob = _INDEX.pack(0x07, 6 + len(body), cid, len(body)) + body
             offsets[cid], at = at, at + len(blob)
             blobs.append(blob)
+            self.counts[cid] += len(body) // 16
         self.stream.write(b"".join(blobs))
         self.chunk_indexes.append(ChunkIndex(
-            message_start_time=self._lo, message_end_time=self._hi, chunk_start_offset=start,
+            message_start_time=lo, message_end_time=hi, chunk_start_offset=start,
             chunk_length=index_start - start, message_index_offsets=offsets,
             message_index_length=at - index_start, compression="zstd",
-            compressed_size=len(packed), uncompressed_size=len(raw)))
-        self.start_time = self._lo if self.start_time is None else min(self.start_time, self._lo)
-        self.end_time = self._hi if self.end_time is None else max(self.end_time, self._hi)
+            compressed_size=len(packed), uncompressed_size=self._size))
+        self.start_time = lo if self.start_time is None else min(self.start_time, lo)
+        self.end_time = hi if self.end_time is None else max(self.end_time, hi)
         self._reset()
+
+    def message_counts(self) -> dict:
+        """Messages added so far per channel id (those of the open chunk too)."""
+        counts = defaultdict(int, self.counts)
+        ids, n = np.unique(self._rows[:self._n, 0], return_counts=True)
+        for cid, k in zip(ids.tolist(), n.tolist()):
+            counts[cid] += k
+        return dict(counts)
 
     def finish(self) -> None:
         """Write the last chunk, the summary and the footer."""

@@ -163,8 +163,9 @@ class McapRecorder:
                 schemas[name] = self._register_schema(name)
             encoding = "json" if name == "lfcs.ScanStats" else "protobuf"
             self.channels[topic] = writer.register_channel(topic, encoding, schemas[name])
-        self.counts = dict.fromkeys(self.channels, 0)
-        self._scan_channels = [self.channels.get(t, 0) for t in _wire().MESSAGES]
+        self._scan_channels = np.array([self.channels.get(t, 0) for t in _wire().MESSAGES],
+                                       np.int64)
+        self._align = _ZERO
 
     def _register_schema(self, name: str) -> int:
         if name == "lfcs.ScanStats":
@@ -174,7 +175,6 @@ class McapRecorder:
 
     def _put(self, topic: str, ns: int, data: bytes) -> None:
         self.writer.add(self.channels[topic], ns, data)
-        self.counts[topic] += 1
 
     # --------------------------------------------------------------- per scan
     def write(self, est, truth=None) -> None:
@@ -198,11 +198,12 @@ class McapRecorder:
         if self.first_t is None:
             self._start(fp.timestamp(sec, nanos), ns, pose, odom)
         self._scan_messages(sec, nanos, ns, est, odom, truth)
-        self._stats(sec, nanos, ns, est)
 
     def _start(self, stamp, ns, pose, odom) -> None:
         self.first_t = (stamp, ns)
         self.align = compose_pose(pose, invert_pose(odom)) if odom is not None else None
+        if self.align is not None:
+            self._align = np.array(self.align, float)
         lm = self.linemap
         pts = np.empty((2 * len(lm), 3))
         pts[0::2, :2], pts[1::2, :2], pts[:, 2] = lm.start, lm.end, self.z
@@ -215,7 +216,8 @@ class McapRecorder:
 
     def _scan_messages(self, sec, nanos, ns, est, odom, truth) -> None:
         """The eight per-scan messages, encoded by one compiled call
-        (:func:`lfcs.kernels.protowire.scan_messages`)."""
+        (:func:`lfcs.kernels.protowire.scan_messages`), and ``/stats``, framed
+        into the chunk by another (:meth:`lfcs.io.mcap_file.McapFile.add_many`)."""
         detail = est.detail
         pose = (est.x, est.y, est.theta)
         if detail is None:
@@ -227,31 +229,30 @@ class McapRecorder:
         lm, align = self.linemap, self.align
         buf, offsets = _wire().scan_messages(
             sec, nanos, np.array(pose), _ZERO if odom is None else np.array(odom),
-            odom is not None, _ZERO if align is None else np.array(align), align is not None,
+            odom is not None, self._align, align is not None,
             np.array(truth, float) if has_truth else _ZERO, has_truth, self._offset, self.z,
             est.cov, detail is not None, scan.ranges, float(scan.range_min),
             float(scan.range_max), float(scan.angle_min), float(scan.angle_max), lines.start,
             lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, oi, mi, ok,
             lm.start, lm.end, _ELLIPSE_SAMPLES)
-        ends = offsets.tolist()
-        self.writer.add_many(ns, self._scan_channels, buf.tobytes(), ends)
-        for topic, a, b in zip(_wire().MESSAGES, ends, ends[1:]):
-            if b > a:
-                self.counts[topic] += 1
+        self.writer.add_many(ns, self._scan_channels, buf, offsets, self._stats(sec, nanos, est),
+                             self.channels["/stats"])
         self.tracks["/estimate/path"].add(pose)
         if odom is not None and align is not None:
             self.tracks["/odometry/path"].add(compose_pose(align, odom))
         if has_truth:
             self.tracks["/truth/path"].add(tuple(float(v) for v in truth))
 
-    def _stats(self, sec, nanos, ns, est) -> None:
+    @staticmethod
+    def _stats(sec, nanos, est) -> bytes:
+        """The ``/stats`` JSON of one scan."""
         nis = float(est.nis)
         dof = 2 * est.n_matched
         text = (f'{{"timestamp":{{"sec":{sec},"nsec":{nanos}}},"extracted":{est.n_extracted},'
                 f'"matched":{est.n_matched},"used":{est.n_used},"nis":{nis!r},'
                 f'"nis_per_dof":{nis / dof if dof else 0.0!r},'
                 f'"lost":{"true" if est.lost else "false"}}}')
-        self._put("/stats", ns, text.encode())
+        return text.encode()
 
     # ------------------------------------------------------------------ end
     def finish(self) -> dict:
@@ -261,7 +262,8 @@ class McapRecorder:
             for topic, track in self.tracks.items():
                 if track.poses:
                     self._put(topic, ns, fp.poses_in_frame(stamp, "map", np.asarray(track.poses)))
-        return dict(self.counts)
+        counts = self.writer.message_counts()
+        return {topic: counts.get(cid, 0) for topic, cid in self.channels.items()}
 
 
 def _wire():

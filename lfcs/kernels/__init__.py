@@ -25,6 +25,9 @@ protowire, scene
     ``scan_messages``: one scan's Foxglove messages as protobuf bytes, with the
     geometry of its scenes (bands, matches, ellipse), behind
     :class:`lfcs.io.mcap_writer.McapRecorder`.
+mcapframe
+    ``frame_messages``: MCAP message records and their index rows appended to an
+    open chunk, behind :meth:`lfcs.io.mcap_file.McapFile.add_many`.
 segmentation
     ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
     (its beam preprocessing in ``beams``).
