@@ -8,7 +8,7 @@ alternately, ``--repeats`` times each after one warm-up of each (numba
 kernels compiled and cached), in this process (``lfcs.cli.main._run``), against
 a quick line map of the SLAM-corrected scans (``tests/log_slices.quick_map``,
 as ``bench_pipeline.py``).  Measures CPU time (``time.process_time``; the
-process pins itself to CPU 0, as ``taskset -c 0``) and prints the medians,
+process pins itself to CPU 0, as ``taskset -c 0``; the wall time too) and prints the medians,
 the extra time per scan and the ratio.  Target: the recording costs at most
 30 % of the run's time.  Run: ``python benchmarks/bench_mcap.py [--repeats N]
 [--scans N]``.
@@ -58,13 +58,15 @@ def make_inputs(d: Path, scans: int):
     return d / "map.json", d / "start.toml", d / "log.clf"
 
 
-def run_once(args) -> float:
-    """CPU seconds of one ``lfcs run ARGS`` in this process."""
+def run_once(args, walls=None) -> float:
+    """CPU seconds of one ``lfcs run ARGS`` in this process (wall seconds appended to ``walls``)."""
     from lfcs.cli.main import _run
 
-    t0 = time.process_time()
+    w0, t0 = time.perf_counter(), time.process_time()
     code = _run(args)
     elapsed = time.process_time() - t0
+    if walls is not None:
+        walls.append(time.perf_counter() - w0)
     if code != 0:
         raise SystemExit(f"lfcs {' '.join(map(str, args))} failed ({code})")
     return elapsed
@@ -87,10 +89,10 @@ def main(argv=None):
                 f"--initial-pose={START}", "--out", d / "t.csv", "-q"]
         plain, recorded = [*map(str, base)], [*map(str, base), "--mcap", str(d / "r.mcap")]
         run_once(plain), run_once(recorded)                      # warm-up (JIT, caches)
-        times = {"plain": [], "mcap": []}
+        times, walls = {"plain": [], "mcap": []}, {"plain": [], "mcap": []}
         for _ in range(args.repeats):
-            times["plain"].append(run_once(plain))
-            times["mcap"].append(run_once(recorded))
+            times["plain"].append(run_once(plain, walls["plain"]))
+            times["mcap"].append(run_once(recorded, walls["mcap"]))
         size = (d / "r.mcap").stat().st_size
         scans = sum(1 for line in open(d / "t.csv")) - 1
     t0, t1 = statistics.median(times["plain"]), statistics.median(times["mcap"])
@@ -104,6 +106,9 @@ def main(argv=None):
           f"{100 * extra:.1f} % of the run (target <= {100 * TARGET:.0f} %: "
           f"{'met' if extra <= TARGET else 'NOT met'}); MCAP {size / 1e6:.1f} MB "
           f"({size / scans / 1e3:.1f} kB/scan)")
+    w0, w1 = statistics.median(walls["plain"]), statistics.median(walls["mcap"])
+    print(f"  wall time (median): {w0:.2f} s plain, {w1:.2f} s --mcap: "
+          f"{100 * (w1 - w0) / w0:.1f} % (one thread: no work is moved off the clock)")
     return 0
 
 

@@ -239,7 +239,7 @@ class McapRecorder:
                              self.channels["/stats"])
         self.tracks["/estimate/path"].add(pose)
         if odom is not None and align is not None:
-            self.tracks["/odometry/path"].add(compose_pose(align, odom))
+            self.tracks["/odometry/path"].add(odom)      # in the map frame at finish
         if has_truth:
             self.tracks["/truth/path"].add(tuple(float(v) for v in truth))
 
@@ -260,8 +260,11 @@ class McapRecorder:
         if self.first_t is not None:
             stamp, ns = self.first_t
             for topic, track in self.tracks.items():
-                if track.poses:
-                    self._put(topic, ns, fp.poses_in_frame(stamp, "map", np.asarray(track.poses)))
+                poses = track.poses
+                if topic == "/odometry/path":           # kept in the odometry frame
+                    poses = [compose_pose(self.align, p) for p in poses]
+                if poses:
+                    self._put(topic, ns, fp.poses_in_frame(stamp, "map", np.asarray(poses)))
         counts = self.writer.message_counts()
         return {topic: counts.get(cid, 0) for topic, cid in self.channels.items()}
 
