@@ -268,11 +268,10 @@ _HEIGHT_KEYS = ("summary", "worst_cells", "warnings", "rooms", "faces", "per_cel
 
 def _provenance(report: dict) -> dict:
     """The report with the command line and lfcs version after its format fields."""
-    from lfcs import __version__
-    from lfcs.cli.options import command_line
+    from lfcs.cli.options import provenance
 
     head = {k: report.pop(k) for k in ("$schema", "format", "version")}
-    return {**head, "command": command_line(), "lfcs_version": __version__, **report}
+    return {**head, **provenance(), **report}
 
 
 def _unaudited(result):

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import FiniteFloat, command_line, input_path
+from lfcs.cli.options import FiniteFloat, input_path, provenance
 
 
 def _poses(tr, path):
@@ -95,9 +95,7 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     tr = read_trajectory(trajectory)
     t, poses = _poses(tr, trajectory)
     lost = int(np.count_nonzero(tr["lost"])) if "lost" in tr else 0
-    from lfcs import __version__
-
-    report = {"command": command_line(), "lfcs_version": __version__,
+    report = {**provenance(),
               "trajectory": str(trajectory), "scans": len(t), "lost": lost,
               "lost_fraction": lost / len(t) if len(t) else 0.0}
     series = {}

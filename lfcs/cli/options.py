@@ -12,7 +12,7 @@ from lfcs.errors import InputError
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
            "mcap_option", "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
            "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options",
-           "executor_options", "ARGV_KEY", "command_line"]
+           "executor_options", "ARGV_KEY", "command_line", "provenance"]
 
 #: Where the root command keeps the words it was called with (``click.Context.meta``).
 ARGV_KEY = "lfcs.argv"
@@ -27,6 +27,14 @@ def command_line() -> list[str]:
     ctx = click.get_current_context(silent=True)
     argv = ctx.meta.get(ARGV_KEY) if ctx is not None else None
     return ["lfcs", *(argv or [])]
+
+
+def provenance() -> dict:
+    """``{"command": ..., "lfcs_version": ...}`` of this invocation, for the reports that
+    record what wrote them (:data:`lfcs.io.reports.CommandLine`, ``LfcsVersion``)."""
+    from lfcs import __version__
+
+    return {"command": command_line(), "lfcs_version": __version__}
 
 
 class CliState:

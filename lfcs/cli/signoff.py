@@ -18,8 +18,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (CliState, FiniteFloat, command_line, executor_options,
-                              finite_floats, input_path, quiet_option)
+from lfcs.cli.options import (CliState, FiniteFloat, executor_options, finite_floats,
+                              input_path, provenance, quiet_option)
 
 __all__ = ["command"]
 
@@ -116,7 +116,6 @@ def command(state: CliState, map_path, heights, people_text, seconds, runs, seed
 
 def _report(linemap, map_path, heights, people, seconds, runs, seed, clutter, threshold, jobs,
             scheduler):
-    from lfcs import __version__
     from lfcs.facade import localize
     from lfcs.io.signoff_json import SignoffReport
     from lfcs.parallel import run_tasks
@@ -132,7 +131,7 @@ def _report(linemap, map_path, heights, people, seconds, runs, seed, clutter, th
              "seconds": seconds, "seed": seed, "clutter_per_100m2": clutter,
              "off_threshold_m": threshold, "route": "random",
              "laser": "180 deg, 361 beams, 80 m, 26 mm, 0.125 deg, 4 Hz"}
-    return SignoffReport(command=command_line(), lfcs_version=__version__, setup=setup,
+    return SignoffReport(**provenance(), setup=setup,
                          rows=rows, best_height_m=signoff.best_height(rows))
 
 

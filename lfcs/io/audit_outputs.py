@@ -16,6 +16,7 @@ from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
 from lfcs.io.atomic import atomic_write_text
 from lfcs.io.jsonfile import dump_json
+from lfcs.io.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
 
 __all__ = ["AuditReportModel", "RoomModel", "FacesModel", "HeightAuditModel", "write_report",
@@ -141,9 +142,8 @@ class AuditReportModel(_Strict):
     schema_: Literal["urn:lfcs:schema:audit-report:2"] = Field(REPORT_SCHEMA_ID, alias="$schema")
     format: Literal["lfcs-audit"] = "lfcs-audit"
     version: Literal[2] = 2
-    command: list[str] = Field(default_factory=list,
-                               description="the command line that wrote the report")
-    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
+    command: CommandLine
+    lfcs_version: LfcsVersion = None
     map: dict = Field(description="source and line counts")
     sensor: SensorModel
     options: AuditOptions

@@ -6,6 +6,8 @@ from typing import Literal, Optional
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from lfcs.io.reports import CommandLine, LfcsVersion
+
 __all__ = ["RelationScores", "AbsoluteScores", "RelativeScores", "ErrorSeries", "ErrorOverTime",
            "EvaluationReport"]
 
@@ -75,9 +77,8 @@ class EvaluationReport(_Strict):
 
     format: Literal["lfcs-evaluation"] = "lfcs-evaluation"
     version: Literal[2] = 2
-    command: list[str] = Field(default_factory=list,
-                               description="the command line that wrote the report")
-    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
+    command: CommandLine
+    lfcs_version: LfcsVersion = None
     trajectory: str = Field(description="the evaluated trajectory CSV")
     scans: int = Field(ge=0, description="rows of the trajectory")
     lost: int = Field(ge=0, description="rows flagged lost")

@@ -7,15 +7,23 @@ pydantic models at the file boundary (``extra="forbid"``), published as
 
 from __future__ import annotations
 
-from typing import Literal, Optional, Union
+from typing import Annotated, Literal, Optional, Union
 
 from pydantic import Field
 
 from lfcs.models import StrictModel
 
-__all__ = ["IndicatorSummary", "ScanIndicators", "UnevennessInput", "HeightRankEntry",
+__all__ = ["CommandLine", "LfcsVersion", "IndicatorSummary", "ScanIndicators", "UnevennessInput", "HeightRankEntry",
            "UpsilonTable", "UnevennessReport", "RecomputedTable", "CorrectingPowerSetup",
            "CorrectingPowerReport"]
+
+#: The command line that wrote a report (``["lfcs", "audit", ...]``), of every report that
+#: records its provenance (audit, evaluation, sign-off).
+CommandLine = Annotated[list[str], Field(default_factory=list,
+                                         description="the command line that wrote the report")]
+#: The version of lfcs that wrote a report (``None`` when unknown).
+LfcsVersion = Annotated[Optional[str], Field(description="version of lfcs that wrote it")]
+
 
 
 # ------------------------------------------------------------------ unevenness

@@ -9,6 +9,7 @@ from typing import Literal, Optional
 
 from pydantic import ConfigDict, Field
 
+from lfcs.io.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
 
 __all__ = ["SignoffSetup", "SignoffRow", "SignoffReport", "signoff_csv"]
@@ -63,9 +64,8 @@ class SignoffReport(StrictModel):
 
     format: Literal["lfcs-signoff"] = "lfcs-signoff"
     version: Literal[2] = 2
-    command: list[str] = Field(default_factory=list,
-                               description="the command line that wrote the report")
-    lfcs_version: Optional[str] = Field(None, description="version of lfcs that wrote it")
+    command: CommandLine
+    lfcs_version: LfcsVersion = None
     setup: SignoffSetup
     rows: list[SignoffRow]
     best_height_m: Optional[float] = Field(None, description="the height with the least "
