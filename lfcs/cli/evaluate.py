@@ -11,17 +11,6 @@ import numpy as np
 from lfcs.cli.options import FiniteFloat, input_path, provenance
 
 
-def _poses(tr, path):
-    from lfcs.errors import InputError
-
-    P = np.stack([tr["t"], tr["x"], tr["y"], tr["theta"]], 1)
-    if not np.isfinite(P).all():
-        raise InputError(path, "non-finite time or pose in the trajectory")
-    if np.any(np.diff(P[:, 0]) < 0):
-        raise InputError(path, "trajectory times go backwards")
-    return P[:, 0], P[:, 1:]
-
-
 def _relation_scores(t, poses, rel_path, tolerance):
     from lfcs.io.evaluation_json import RelationScores
     from lfcs.io.relations import read_relations
@@ -45,11 +34,11 @@ def _relation_scores(t, poses, rel_path, tolerance):
 def _truth_scores(t, poses, truth_path, tolerance):
     from lfcs.errors import InputError
     from lfcs.io.evaluation_json import AbsoluteScores, RelativeScores
-    from lfcs.io.trajectory import read_trajectory
+    from lfcs.io.truth import read_truth
     from lfcs.localization.evaluation import absolute_errors, relative_errors, summarize
     from lfcs.localization.posematch import match_by_time
 
-    tt, tp = _poses(read_trajectory(truth_path), truth_path)
+    tt, tp = read_truth(truth_path)
     idx = match_by_time(t, tt, 0.0, tolerance)
     ok = np.flatnonzero(idx >= 0)
     if len(ok) < 2:
@@ -85,6 +74,7 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     from lfcs.errors import ConfigError
     from lfcs.io.evaluation_json import EvaluationReport
     from lfcs.io.trajectory import read_trajectory
+    from lfcs.io.truth import pose_columns
 
     if relations_path is None and truth_path is None:
         raise ConfigError(None, "give --relations FILE and/or --truth TRAJ.csv")
@@ -93,7 +83,7 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     guard = OutputGuard(inputs=[trajectory, relations_path, truth_path],
                         outputs={"--json": json_path, "--png": png_path}).check()
     tr = read_trajectory(trajectory)
-    t, poses = _poses(tr, trajectory)
+    t, poses = pose_columns(tr, trajectory)
     lost = int(np.count_nonzero(tr["lost"])) if "lost" in tr else 0
     report = {**provenance(),
               "trajectory": str(trajectory), "scans": len(t), "lost": lost,

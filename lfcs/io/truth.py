@@ -14,7 +14,7 @@ import numpy as np
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.atomic import atomic_write
 
-__all__ = ["write_truth_csv", "read_truth"]
+__all__ = ["write_truth_csv", "read_truth", "pose_columns"]
 
 
 def write_truth_csv(path, rows) -> int:
@@ -30,23 +30,32 @@ def write_truth_csv(path, rows) -> int:
     return n
 
 
+def pose_columns(cols, path):
+    """Times (n,) and poses (n, 3) of a trajectory CSV's columns (``read_trajectory``).
+
+    :class:`InputError` naming ``path`` when a column of ``t,x,y,theta`` is
+    missing, a value is not finite or the times go backwards.
+    """
+    if not {"t", "x", "y", "theta"} <= set(cols):
+        raise InputError(path, "a trajectory CSV needs the columns t,x,y,theta")
+    t = cols["t"]
+    poses = np.stack([cols["x"], cols["y"], cols["theta"]], axis=1)
+    if not (np.isfinite(t).all() and np.isfinite(poses).all()):
+        raise InputError(path, "non-finite time or pose (NaN or infinity)")
+    if (np.diff(t) < 0).any():
+        raise InputError(path, "times go backwards (must be sorted)")
+    return t, poses
+
+
 def read_truth(path):
     """Times (n,) and poses (n, 3) of a truth (or trajectory) CSV, sorted by time.
 
-    :class:`InputError` naming ``path`` when it has no row, a non-finite
-    value or times that go backwards.
+    :class:`InputError` naming ``path`` when it has no row, or as
+    :func:`pose_columns`.
     """
     from lfcs.io.trajectory import read_trajectory
 
-    cols = read_trajectory(path)
-    if not {"x", "y", "theta"} <= set(cols):
-        raise InputError(path, "a truth CSV needs the columns t,x,y,theta")
-    t = cols["t"]
-    poses = np.stack([cols["x"], cols["y"], cols["theta"]], axis=1)
+    t, poses = pose_columns(read_trajectory(path), path)
     if t.size == 0:
         raise InputError(path, "no truth pose (header only)")
-    if not (np.isfinite(t).all() and np.isfinite(poses).all()):
-        raise InputError(path, "a truth time or pose is not finite (NaN or infinity)")
-    if (np.diff(t) < 0).any():
-        raise InputError(path, "truth times go backwards (must be sorted)")
     return t, poses
