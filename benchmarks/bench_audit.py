@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.audit import SensorModel, audit
-from lfcs.audit.parallel import audit_cells
+from lfcs.audit.distribute import audit_cells
 from lfcs.linemap import LineMap
 
 ROOT = Path(__file__).resolve().parents[1]

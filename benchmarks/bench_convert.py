@@ -21,7 +21,7 @@ from pathlib import Path
 
 import ezdxf
 
-from lfcs.io.dxf_reader import read_dxf_plan
+from lfcs.io.plans.dxf_reader import read_dxf_plan
 from lfcs.mapping.convert import plan_to_linemap
 from lfcs.mapping.plan import PlanReadOptions
 from lfcs.mapping.plausibility import check_units

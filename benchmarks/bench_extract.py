@@ -20,7 +20,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from lfcs.io.carmen import iter_carmen  # noqa: E402
+from lfcs.io.logs.carmen import iter_carmen  # noqa: E402
 from lfcs.scans.extract import SplitMergeParams, extract_lines  # noqa: E402
 from lfcs.scans.scan import LaserScan, ScanEvent  # noqa: E402
 

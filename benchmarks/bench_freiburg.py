@@ -47,9 +47,9 @@ def lfcs(*args) -> str:
 
 def initial_pose(name: str):
     """Map pose at the first raw scan: corrected pose (+) odometry^-1 of the identical scan."""
-    from lfcs.io.carmen import iter_carmen
-    from lfcs.localization.logmap import odometry_to_map
-    from lfcs.localization.posematch import ranges_key
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.localization.mapbuild.logmap import odometry_to_map
+    from lfcs.localization.mapbuild.posematch import ranges_key
     from lfcs.localization.se2 import compose
     from lfcs.scans.scan import ScanEvent
 
@@ -68,8 +68,8 @@ def odometry_trajectory(name: str, pose0, path: Path) -> None:
     """The raw odometry of every scan, in the map frame, as a trajectory CSV."""
     import numpy as np
 
-    from lfcs.io.carmen import iter_carmen
-    from lfcs.io.trajectory import write_trajectory
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.trajectories.trajectory import write_trajectory
     from lfcs.localization.se2 import between, compose
     from lfcs.localization.pipeline import Estimate
     from lfcs.scans.scan import ScanEvent

@@ -15,8 +15,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from lfcs.io.ifc.model import open_model
-from lfcs.io.ifc.reader import read_ifc_plan
+from lfcs.io.plans.ifc.model import open_model
+from lfcs.io.plans.ifc.reader import read_ifc_plan
 from lfcs.mapping.convert import plan_to_linemap
 from lfcs.mapping.plan import PlanReadOptions
 

@@ -3,7 +3,7 @@
 The whole command, as a user runs it -- reading the raw CARMEN log
 (``../shared/data/logs/intel.clf.gz``, 13,631 scans; Haehnel, Freiburg SLAM
 benchmark), localizing every scan, writing the trajectory CSV -- once
-without and once with ``--mcap`` (the recording of :mod:`lfcs.io.mcap_writer`),
+without and once with ``--mcap`` (the recording of :mod:`lfcs.io.recording.mcap_writer`),
 alternately, ``--repeats`` times each after one warm-up of each (numba
 kernels compiled and cached), in this process (``lfcs.cli.main._run``), against
 a quick line map of the SLAM-corrected scans (``tests/log_slices.quick_map``,
@@ -39,7 +39,7 @@ def make_inputs(d: Path, scans: int):
 
     from log_slices import corrected_scans, quick_map
 
-    from lfcs.io.mapjson import write_map
+    from lfcs.io.maps.mapjson import write_map
     from lfcs.plugins import load_registries
 
     regs = load_registries()

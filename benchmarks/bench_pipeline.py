@@ -43,7 +43,7 @@ def load(regs, map_path, limit):
     sys.path.insert(0, str(ROOT / "tests"))
     from log_slices import corrected_scans, quick_map, raw_slice
 
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     scans = corrected_scans(CORRECTED, math.inf)
     linemap = (read_map(map_path) if map_path else

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.linemap import LineMap
-from lfcs.localization.simulate import polygon_faces
+from lfcs.simulation.simple import polygon_faces
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.raycast import cast_rays
 from lfcs.simulation.robot import LaserSpec, laser_scan
@@ -65,7 +65,7 @@ def rate(fn, seconds: float, per_call: int) -> float:
 def simulate_command_rate(linemap, seconds: float, *, write: bool, walk: float = 120.0):
     """``(scans per CPU second, CPU seconds to build a scenario)`` of ``lfcs simulate``'s
     path (see the module docstring); the rate leaves the building out."""
-    from lfcs.io.jsonl_log import jsonl_log_writer
+    from lfcs.io.logs.jsonl_log import jsonl_log_writer
 
     laser = LaserSpec(height=1.0)
     build = stream = 0.0

@@ -3,7 +3,7 @@ as a stream in the 40 x 40 m paper room with 30 people, laser at 2.0 m.
 
 Run: ``python benchmarks/soak.py [--scans 72000] [--seed 0]``.  Prints the scans
 localized, the lost ones (no estimate, or the lost-track monitor's flag), the mean
-NEES of the pose with its 95 % band (:func:`lfcs.localization.motionfit.nees_band`,
+NEES of the pose with its 95 % band (:func:`lfcs.localization.motion.fit.nees_band`,
 the band of a mean of independent chi-square(3) terms), the process's resident
 memory (RSS) after the first 1,000 scans and at the end, and the wall and CPU time.
 The simulator (:func:`lfcs.simulation.stream.stream_tour`) holds one chunk of
@@ -34,10 +34,10 @@ def soak(scans: int = 72000, seed: int = 0, *, people: int = 30, height: float =
     """Simulate and localize ``scans`` scans; returns the figures (see the module docstring)."""
     import lfcs
     from lfcs.geometry import angle_diff
-    from lfcs.localization.motionfit import nees_band
+    from lfcs.localization.motion.fit import nees_band
     from lfcs.simulation.people import Crowd
     from lfcs.simulation.robot import LaserSpec, OdometrySpec
-    from lfcs.simulation.rooms import paper_room
+    from lfcs.simulation.paper_rooms import paper_room
     from lfcs.simulation.stream import stream_tour
     from lfcs.simulation.world import make_world
 

@@ -42,7 +42,7 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
         Default: ``[ekf] initial_covariance``.
     global_start : bool
         No known start pose: re-localize globally from the map first
-        (``[recovery]``, :mod:`lfcs.localization.recovery`).
+        (``[recovery]``, :mod:`lfcs.localization.recovery.recover`).
     stats : RunStats, optional
         Updated in place while the generator runs (counters of the run).
     config_source, log_name : str, optional

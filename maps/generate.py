@@ -191,7 +191,7 @@ def _office_linemap(dxf: bytes):
     """``office.dxf`` converted with its layer config, as ``lfcs convert`` does."""
     import tempfile
 
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
@@ -211,8 +211,8 @@ def office_walk(dxf: bytes) -> tuple[bytes, bytes]:
 
     import numpy as np
 
-    from lfcs.io.jsonl_log import write_jsonl_log
-    from lfcs.localization.simulate import drifting_odometry, simulate_log, waypoint_trajectory
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+    from lfcs.simulation.simple import drifting_odometry, simulate_log, waypoint_trajectory
     from lfcs.scans.scan import ScanEvent
 
     rng = np.random.default_rng(20261213)

@@ -2,7 +2,7 @@
 
     python scripts/ifc_sections.py
 
-Per storey and height (see lfcs.io.ifc.check for the definitions): the plain
+Per storey and height (see lfcs.io.plans.ifc.check for the definitions): the plain
 cut of the storey's walls summed wall by wall (the method and definition of
 ../shared/data/ifc/README.md's reference rows), the outline of the union of
 those cuts (the faces that border free space), the map's wall faces, the
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lfcs.io.ifc.check import wall_figures
-from lfcs.io.ifc.model import open_model
-from lfcs.io.ifc.reader import read_storey
+from lfcs.io.plans.ifc.check import wall_figures
+from lfcs.io.plans.ifc.model import open_model
+from lfcs.io.plans.ifc.reader import read_storey
 from lfcs.mapping.plan import PlanReadOptions
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "ifc"

@@ -9,13 +9,18 @@ change that must not alter behaviour and compare the two listings::
     python scripts/output_digest.py > after.txt && diff before.txt after.txt
 
 Commands that use ``../shared/data`` are left out (with a note on stderr)
-when that folder is absent.  PNG/SVG pictures are not digested (matplotlib
+when that folder is absent.  ``tests/data/output-digests.txt`` pins the listing
+(``tests/test_output_digest.py``): after a change that is *meant* to alter an
+output, regenerate it with ``python scripts/output_digest.py --pin`` and say so
+in the commit.  Its first line is the platform fingerprint the digests hold for
+(float results may differ in the last bit elsewhere; the test skips there).  PNG/SVG pictures are not digested (matplotlib
 embeds its version); none are made here.
 """
 
 from __future__ import annotations
 
 import hashlib
+import platform
 import shutil
 import subprocess
 import sys
@@ -57,6 +62,18 @@ COMMANDS = [
 ]
 
 
+PINNED = ROOT / "tests" / "data" / "output-digests.txt"
+
+
+def fingerprint() -> str:
+    """The platform the digests hold for: machine, Python, numpy and numba versions."""
+    import numba
+    import numpy
+
+    return (f"# {platform.machine()} python {platform.python_version()} numpy {numpy.__version__}"
+            f" numba {numba.__version__}")
+
+
 def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -86,7 +103,10 @@ def main() -> int:
                 lines.append(f"{shown}  {label}/{f.name}")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    print("\n".join(lines))
+    if "--pin" in sys.argv[1:]:
+        PINNED.write_text(fingerprint() + "\n" + "\n".join(lines) + "\n")
+    else:
+        print("\n".join(lines))
     return 1 if failed else 0
 
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from lfcs.geometry import lines_from_frame, project_on_line, transform_points, wrap_angle
-from lfcs.io.carmen import iter_carmen
+from lfcs.io.logs.carmen import iter_carmen
 from lfcs.linemap import LineMap
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfcs.linemap import LineMap
-from lfcs.localization.simulate import polygon_faces
+from lfcs.simulation.simple import polygon_faces
 
 
 def polygon(vertices, inward=True):

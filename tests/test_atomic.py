@@ -2,7 +2,7 @@ import os
 
 import pytest
 
-from lfcs.io.atomic import atomic_outputs, atomic_write_text
+from lfcs.io.files.atomic import atomic_outputs, atomic_write_text
 
 
 def test_failed_write_leaves_nothing(tmp_path):

@@ -142,7 +142,7 @@ def test_rigid_motion_rotates_the_information(angle, tx, ty):
 def _simulated_posterior(linemap, pose, prior, rng):
     """EKF posterior after one scan simulated at ``pose`` (E's raycast + line fit + EKF)."""
     from lfcs.localization.ekf import update_lines
-    from lfcs.localization.simulate import raycast
+    from lfcs.simulation.simple import raycast
     from lfcs.scans.linefit import fit_lines
 
     n = SENSOR.beams_per_turn
@@ -179,14 +179,14 @@ def _simulated_posterior(linemap, pose, prior, rng):
 def test_predicted_covariance_agrees_with_the_ekf_after_simulated_scans(pose):
     """Audit prediction vs EKF posterior, within 20% on each eigenvalue.
 
-    Uses helper E's ``lfcs.localization.simulate.raycast`` (noisy 360 degree scan on the
+    Uses helper E's ``lfcs.simulation.simple.raycast`` (noisy 360 degree scan on the
     audit's beam grid), ``lfcs.scans.linefit.fit_lines`` (one line per run of
     consecutive beams on one map line, each point given to the nearest map
     line) and ``lfcs.localization.ekf.update_lines`` (sequential Joseph-form updates from
     the stated prior ``AuditOptions().prior()``), averaged over 20 simulated
     scans.  Measured agreement: within 3%.
     """
-    from lfcs.localization.simulate import room_map
+    from lfcs.simulation.simple import room_map
 
     room = room_map(10.0, 8.0, pillars=((6.5, 5.0, 0.6),))
     options = AuditOptions(min_points=2)
@@ -200,7 +200,7 @@ def test_predicted_covariance_agrees_with_the_ekf_after_simulated_scans(pose):
 
 
 def test_parallel_jobs_give_the_same_results():
-    from lfcs.audit.parallel import audit_cells
+    from lfcs.audit.distribute import audit_cells
 
     room = polygon([(0, 0), (12, 0), (12, 3), (6, 3), (6, 9), (0, 9)])
     g = np.arange(0.25, 12, 0.5)
@@ -218,7 +218,7 @@ def test_posterior_is_sequential_kalman_updates_with_the_audited_lines(with_map)
     """The one-scan posterior equals E's sequential EKF updates (``lfcs.localization.ekf.update_lines``)
     with the audit's own lines and covariances, with and without map covariances."""
     from lfcs.localization.ekf import update_lines
-    from lfcs.localization.simulate import room_map
+    from lfcs.simulation.simple import room_map
 
     room = room_map(10.0, 8.0, sigma_rho=0.01 if with_map else 0.0,
                     sigma_alpha=0.002 if with_map else 0.0)

@@ -10,8 +10,8 @@ import shapely
 
 from lfcs.audit import SensorModel, audit
 from lfcs.audit.report import compare_heights, summarize, zones_geojson
-from lfcs.io.audit_outputs import AuditReportModel
-from lfcs.io.jsonfile import dump_json
+from lfcs.io.results.audit_outputs import AuditReportModel
+from lfcs.io.files.jsonfile import dump_json
 from lfcs.linemap import LineMap
 
 

@@ -14,9 +14,9 @@ import ezdxf
 import numpy as np
 import pytest
 
-from lfcs.io.mapjson import write_map
+from lfcs.io.maps.mapjson import write_map
 from lfcs.linemap import LineMap
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.testing.bags import scan_bag
 from lfcs.testing.contract import check_contract, room_log, room_map, run_inprocess
 
@@ -332,7 +332,7 @@ def test_damaged_dxf_is_recovered_and_truncated_only_when_it_ends_early(tmp_path
 
 
 def test_an_unexpected_exception_is_one_line_exit_70(tmp_path, monkeypatch):
-    import lfcs.io.mapjson as mapjson
+    import lfcs.io.maps.mapjson as mapjson
 
     def bug(*args, **kwargs):
         raise TypeError("simulated bug")
@@ -352,7 +352,7 @@ def test_a_disk_error_while_writing_is_one_line_and_leaves_nothing(tmp_path, mon
     import errno
     import os
 
-    import lfcs.io.outputs as outputs
+    import lfcs.io.files.outputs as outputs
 
     def full(src, dst):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))

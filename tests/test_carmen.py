@@ -8,7 +8,7 @@ import pytest
 from conftest import shared_file
 
 from lfcs.errors import InputError
-from lfcs.io.carmen import CarmenReader, iter_carmen
+from lfcs.io.logs.carmen import CarmenReader, iter_carmen
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import ROOT, assert_user_error, shared_file
 
-from lfcs.io.mapjson import write_map
+from lfcs.io.maps.mapjson import write_map
 from lfcs.linemap import LineMap
 
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from conftest import assert_user_error, run_cli
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.geometry import angle_diff, signed_distance
-from lfcs.io.jsonl_log import write_jsonl_log
-from lfcs.io.mapjson import read_map
-from lfcs.io.trajectory import write_trajectory
+from lfcs.io.logs.jsonl_log import write_jsonl_log
+from lfcs.io.maps.mapjson import read_map
+from lfcs.io.trajectories.trajectory import write_trajectory
 from lfcs.localization.pipeline import Estimate
 
 

@@ -3,7 +3,7 @@ import pytest
 from conftest import ROOT, assert_user_error, run_cli, shared_file
 
 from lfcs.geometry import lines_to_frame
-from lfcs.io.mapjson import read_map
+from lfcs.io.maps.mapjson import read_map
 
 OFFICE = ROOT / "maps" / "office.dxf"
 LAYERS = ROOT / "maps" / "office-layers.toml"

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from conftest import assert_user_error, run_cli
-from lfcs.io.evaluation_json import EvaluationReport
+from lfcs.io.results.evaluation_json import EvaluationReport
 from lfcs.localization.se2 import between
 from lfcs.localization.pipeline import Estimate
-from lfcs.io.trajectory import write_trajectory
+from lfcs.io.trajectories.trajectory import write_trajectory
 
 
 def _traj(path, t, poses, lost=None):

@@ -2,14 +2,14 @@ import pytest
 import yaml
 from conftest import ROOT, assert_user_error, run_cli
 
-from lfcs.io.rosmap import read_ros_map
+from lfcs.io.maps.rosmap import read_ros_map
 from lfcs.mapping.grid import OCCUPIED
 
 
 @pytest.fixture(scope="module")
 def office_map(tmp_path_factory):
-    from lfcs.io.dxf_reader import read_dxf_plan
-    from lfcs.io.mapjson import write_map
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
+    from lfcs.io.maps.mapjson import write_map
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import assert_user_error, run_cli, shared_file
 
-from lfcs.io.lines_json import read_lines_json
+from lfcs.io.results.lines_json import read_lines_json
 
 
 def room_log(path, scans=3, nan_line=None, truncate_line=None):

@@ -14,10 +14,10 @@ pytest.importorskip("foxglove_schemas_protobuf")
 
 from conftest import ROOT, assert_user_error, run_cli, shared_file  # noqa: E402
 
-from lfcs.io.foxglove_proto import split_time  # noqa: E402
-from lfcs.io.mcap_reader import read_recording, recording_summary  # noqa: E402
-from lfcs.io.mcap_writer import TOPICS  # noqa: E402
-from lfcs.io.trajectory import read_trajectory  # noqa: E402
+from lfcs.io.recording.foxglove_proto import split_time  # noqa: E402
+from lfcs.io.recording.mcap_reader import read_recording, recording_summary  # noqa: E402
+from lfcs.io.recording.mcap_writer import TOPICS  # noqa: E402
+from lfcs.io.trajectories.trajectory import read_trajectory  # noqa: E402
 
 WALK = ROOT / "maps" / "office-walk.jsonl.gz"
 WALK_TRUTH = ROOT / "maps" / "office-walk-truth.csv"
@@ -103,7 +103,7 @@ def test_walk_scan_and_pose_equal_the_log_and_the_csv(walk):
 
 
 def test_walk_map_and_paths(walk):
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     linemap = read_map(walk / "map.json").at_height(2.0)
     got = {topic: msg for topic, _, msg in read_recording(
@@ -153,8 +153,8 @@ def test_intel_slice_recording(tmp_path):
     sys.path.insert(0, str(ROOT / "tests"))
     from log_slices import corrected_scans, quick_map
 
-    from lfcs.io.carmen import iter_carmen
-    from lfcs.io.mapjson import write_map
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.maps.mapjson import write_map
     from lfcs.plugins import load_registries
     from lfcs.scans.scan import ScanEvent
 

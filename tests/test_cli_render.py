@@ -6,8 +6,8 @@ SEGMENTS = ROOT / "maps" / "office-segments.json"
 
 @pytest.fixture(scope="module")
 def map_file(tmp_path_factory):
-    from lfcs.io.mapjson import write_map
-    from lfcs.io.segments_json import read_segments_json
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.io.plans.segments_json import read_segments_json
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.plan import PlanReadOptions
 
@@ -29,7 +29,7 @@ def test_png_and_svg(map_file, tmp_path):
 
 def test_svg_is_reproducible(map_file, tmp_path):
     from lfcs.io.figures.maps import write_map_picture
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     a, b = tmp_path / "a.svg", tmp_path / "b.svg"
     for out in (a, b):

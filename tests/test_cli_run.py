@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from conftest import assert_user_error, run_cli, shared_file
 
-from lfcs.io.jsonl_log import write_jsonl_log
-from lfcs.io.mapjson import write_map
-from lfcs.io.trajectory import TRAJECTORY_COLUMNS, read_trajectory
+from lfcs.io.logs.jsonl_log import write_jsonl_log
+from lfcs.io.maps.mapjson import write_map
+from lfcs.io.trajectories.trajectory import TRAJECTORY_COLUMNS, read_trajectory
 from lfcs.linemap import LineMap
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from conftest import assert_user_error
-from lfcs.io.signoff_json import SignoffReport
+from lfcs.io.results.signoff_json import SignoffReport
 
 
 @pytest.fixture(scope="module")

@@ -36,7 +36,7 @@ def test_same_seed_same_bytes_and_localizes(cli, office_map, tmp_path):
     e = cli("evaluate", tmp_path / "t.csv", "--truth", tmp_path / "a.csv", "--json",
             tmp_path / "e.json")
     assert e.code == 0, e
-    from lfcs.io.trajectory import read_trajectory
+    from lfcs.io.trajectories.trajectory import read_trajectory
 
     est, truth = read_trajectory(tmp_path / "t.csv"), read_trajectory(tmp_path / "a.csv")
     assert np.array_equal(est["t"], truth["t"])
@@ -62,7 +62,7 @@ def test_bad_inputs(cli, office_map, tmp_path):
 
 
 def test_second_laser_same_truth_and_odometry(cli, office_map, tmp_path):
-    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
     from lfcs.scans.scan import OdometryEvent, ScanEvent
 
     args = ["simulate", office_map, "--height", "2.0", "--people", "6", "--seconds", "6",
@@ -88,7 +88,7 @@ def test_second_laser_same_truth_and_odometry(cli, office_map, tmp_path):
     run = cli("run", "--map", office_map, "--log", tmp_path / "b.jsonl.gz", "--height", "0.3",
               "--out", tmp_path / "e.csv", "-q")
     assert run.code == 0, run
-    from lfcs.io.trajectory import read_trajectory
+    from lfcs.io.trajectories.trajectory import read_trajectory
 
     est, truth = read_trajectory(tmp_path / "e.csv"), read_trajectory(tmp_path / "t.csv")
     assert np.hypot(est["x"] - truth["x"], est["y"] - truth["y"]).mean() < 0.1
@@ -125,7 +125,7 @@ def test_crowded_walk_on_a_real_plan(cli, shared, tmp_path):
     r = cli("run", "--map", m, "--log", tmp_path / "w.jsonl.gz", "--height", "2.0", "--out",
             tmp_path / "t.csv")
     assert r.code == 0, r
-    from lfcs.io.trajectory import read_trajectory
+    from lfcs.io.trajectories.trajectory import read_trajectory
 
     est, truth = read_trajectory(tmp_path / "t.csv"), read_trajectory(tmp_path / "w.csv")
     assert np.hypot(est["x"] - truth["x"], est["y"] - truth["y"]).mean() < 0.1

@@ -5,8 +5,8 @@ MAPS = ROOT / "maps"
 
 
 def test_ok_lines(tmp_path):
-    from lfcs.io.mapjson import write_map
-    from lfcs.io.segments_json import read_segments_json
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.io.plans.segments_json import read_segments_json
     from lfcs.mapping.convert import plan_to_linemap
 
     out = tmp_path / "map.json"

@@ -42,10 +42,10 @@ def test_the_docs_people_filter_honours_the_kit():
 
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
-    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 
     options = PlanReadOptions(layer_config=read_layer_config(ROOT / "maps" / "office-layers.toml"))

@@ -10,8 +10,8 @@ import re
 
 import pytest
 
-from lfcs.io.deployment_inputs import read_signoff_input
-from lfcs.io.deployment_signoff import signoff_section
+from lfcs.report.inputs import read_signoff_input
+from lfcs.report.signoff import signoff_section
 from lfcs.testing.contract import check_contract, room_map, run_inprocess
 
 EVIL = '<script>alert("x")</script><img src=https://evil.example/p.png onerror=alert(1)>'
@@ -105,7 +105,7 @@ def test_lost_and_off_rows_are_warned_and_marked(inputs, tmp_path):
     line = next(x for x in fig.data["lines"] if x["height"] == 0.3)
     assert line["off"] == [False, True] and line["lost"] == [False, True]
     assert line["mean"][1] == 0.8
-    from lfcs.io.figures.deployment import figure_png
+    from lfcs.report.figures import figure_png
 
     assert figure_png(fig, 40).startswith(b"\x89PNG")
     warn = [p for p in section.paragraphs if p.startswith("Warning")]

@@ -168,7 +168,7 @@ def test_real_plan_rows_of_maps_md(tmp_path, name, layers, label):
 
 @pytest.mark.realdata
 def test_plant_lines_and_segment_counts_of_maps_md():
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 
     counts = {}
@@ -485,7 +485,7 @@ def test_json_example_of_extraction_md(tmp_path):
 @pytest.mark.realdata
 def test_intel_line_statistics_of_extraction_md():
     """Lines per scan and points per line over the whole intel log, as bench_extract counts."""
-    from lfcs.io.carmen import iter_carmen
+    from lfcs.io.logs.carmen import iter_carmen
     from lfcs.scans.extract import SplitMergeParams, extract_lines
     from lfcs.scans.scan import ScanEvent
 
@@ -591,7 +591,7 @@ PLAUSIBILITY = [("ceco-house", None, "`ceco-house.dxf`"),
 @pytest.mark.realdata
 @pytest.mark.parametrize("name, units, label", PLAUSIBILITY)
 def test_plausibility_rows_of_dxf_import_md(name, units, label):
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
     from lfcs.mapping.plausibility import check_units
 
@@ -615,7 +615,7 @@ def test_plausibility_rows_of_dxf_import_md(name, units, label):
 
 @pytest.mark.realdata
 def test_counts_example_of_dxf_import_md():
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 
     counts = read_dxf_plan(shared_file("dxf/ceco-house.dxf"), PlanReadOptions()).counts
@@ -626,7 +626,7 @@ def test_counts_example_of_dxf_import_md():
 
 
 def test_curve_defaults_of_dxf_import_md():
-    from lfcs.io.dxf_curves import MAX_ARC_STEP
+    from lfcs.io.plans.dxf_curves import MAX_ARC_STEP
     from lfcs.mapping.plan import PlanReadOptions
 
     assert PlanReadOptions().sagitta == 0.01 and math.degrees(MAX_ARC_STEP) == 22.5
@@ -706,7 +706,7 @@ def test_plugin_listing_of_plugins_md():
 @pytest.mark.realdata
 def test_hal9k_extent_note_of_dxf_import_md():
     """The data README's 8.1 m includes text below the plan; the geometry spans 7.4 m."""
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 
     readme = " ".join(shared_file("README.md").read_text().split())
@@ -724,7 +724,7 @@ def test_soak_bands_of_simulation_md():
 
     The soak's own figures take minutes (``benchmarks/soak.py``); ``tests/test_soak.py``
     asserts the shortened run's claims."""
-    from lfcs.localization.motionfit import nees_band
+    from lfcs.localization.motion.fit import nees_band
 
     (lo, hi), (lo2, hi2) = nees_band(72000), nees_band(2000)
     assert_doc_says("docs/simulation.md", f"95 % band [{lo:.3f}, {hi:.3f}]: inside",

@@ -12,8 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.errors import InputError
-from lfcs.io.dxf_curves import MAX_ARC_STEP, arc_points, bulge_arcs
-from lfcs.io.dxf_reader import read_dxf_plan, resolve_units
+from lfcs.io.plans.dxf_curves import MAX_ARC_STEP, arc_points, bulge_arcs
+from lfcs.io.plans.dxf_reader import read_dxf_plan, resolve_units
 from lfcs.mapping.layers import LayerConfig
 from lfcs.mapping.plan import PlanReadOptions
 
@@ -512,7 +512,7 @@ def test_reading_prints_nothing(tmp_path):
     doc = new_doc()
     room(doc)
     path = save(doc, tmp_path)
-    code = ("import sys; from lfcs.io.dxf_reader import read_dxf_plan; "
+    code = ("import sys; from lfcs.io.plans.dxf_reader import read_dxf_plan; "
             f"read_dxf_plan(sys.argv[1])")
     proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout == "" and proc.stderr == ""
@@ -606,7 +606,7 @@ def test_non_finite_spline_is_an_input_error(tmp_path):
 def test_blocks_at_several_scales_lines_shared_arcs_refined(tmp_path):
     """A block of LINEs is walked once whatever the insert scale; one with an
     arc is flattened again at a finer tolerance when inserted bigger."""
-    from lfcs.io.dxf_entities import EntityWalker
+    from lfcs.io.plans.dxf_entities import EntityWalker
 
     doc = new_doc()
     lines = doc.blocks.new("LINES")

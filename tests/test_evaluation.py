@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lfcs.errors import InputError
-from lfcs.io.relations import read_relations
+from lfcs.io.trajectories.relations import read_relations
 from lfcs.localization.evaluation import (absolute_errors, relation_errors, relative_errors,
                                           rigid_alignment, summarize)
 from lfcs.localization.se2 import between, compose

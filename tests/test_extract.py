@@ -185,7 +185,7 @@ def test_params_are_validated_and_component_extracts():
 
 @pytest.mark.realdata
 def test_every_tenth_intel_scan_extracts():
-    from lfcs.io.carmen import iter_carmen
+    from lfcs.io.logs.carmen import iter_carmen
     from lfcs.scans.scan import ScanEvent
 
     path = shared_file("logs/intel.clf.gz")

@@ -6,9 +6,9 @@ import pytest
 
 import lfcs
 from lfcs.errors import InputError
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig
-from lfcs.localization.motion import DiffDriveParams
+from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import RunStats
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import OdometryEvent

@@ -1,4 +1,4 @@
-"""lfcs.io.foxglove_proto, lfcs.kernels.scene and lfcs.io.mcap_file: hand-written protobuf
+"""lfcs.io.recording.foxglove_proto, lfcs.kernels.scene and lfcs.io.recording.mcap_file: hand-written protobuf
 bytes decode with Foxglove's own classes to the values written; the compiled scene geometry
 equals its numpy reference; the lean MCAP writer's files pass the mcap reader's checks."""
 
@@ -17,7 +17,7 @@ from foxglove_schemas_protobuf.PosesInFrame_pb2 import PosesInFrame  # noqa: E40
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate  # noqa: E402
 
 from lfcs.features import ObservedLines  # noqa: E402
-from lfcs.io import foxglove_proto as fp  # noqa: E402
+from lfcs.io.recording import foxglove_proto as fp  # noqa: E402
 from lfcs.kernels import scene  # noqa: E402
 from lfcs.noise import covariance_ellipse  # noqa: E402
 
@@ -196,7 +196,7 @@ def test_compiled_scan_messages_equal_the_python_encoding():
 def test_mcap_file_reads_back_seeking_and_streaming():
     from mcap.reader import NonSeekingReader, SeekingReader
 
-    from lfcs.io.mcap_file import McapFile
+    from lfcs.io.recording.mcap_file import McapFile
 
     buf = io.BytesIO()
     f = McapFile(buf, chunk_size=300)           # several chunks
@@ -221,7 +221,7 @@ def test_mcap_file_reads_back_seeking_and_streaming():
 def test_empty_mcap_file_is_valid():
     from mcap.reader import SeekingReader
 
-    from lfcs.io.mcap_file import McapFile
+    from lfcs.io.recording.mcap_file import McapFile
 
     buf = io.BytesIO()
     McapFile(buf).finish()

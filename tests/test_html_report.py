@@ -10,9 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from lfcs.io.deployment import assemble_report
-from lfcs.io.deployment_inputs import read_audit_input
-from lfcs.io.html_report import STYLE, content_security_policy, report_html
+from lfcs.report.assemble import assemble_report
+from lfcs.report.inputs import read_audit_input
+from lfcs.report.html import STYLE, content_security_policy, report_html
 from lfcs.testing.contract import check_contract, room_map, run_inprocess
 
 EVIL = '<script>alert("x")</script><img src=https://evil.example/p.png onerror=alert(1)>'

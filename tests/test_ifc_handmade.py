@@ -7,8 +7,8 @@ pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lf
 
 from ifc_models import glazed_door_model, room_model  # noqa: E402
 
-from lfcs.io.ifc.model import open_model, summary  # noqa: E402
-from lfcs.io.ifc.reader import read_ifc_plan  # noqa: E402
+from lfcs.io.plans.ifc.model import open_model, summary  # noqa: E402
+from lfcs.io.plans.ifc.reader import read_ifc_plan  # noqa: E402
 from lfcs.mapping.plan import PlanReadOptions  # noqa: E402
 
 

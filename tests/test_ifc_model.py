@@ -1,11 +1,11 @@
-"""lfcs.io.ifc.model without ifcopenshell: the one-line error naming the extra."""
+"""lfcs.io.plans.ifc.model without ifcopenshell: the one-line error naming the extra."""
 
 import sys
 
 import pytest
 
 from lfcs.errors import InputError
-from lfcs.io.ifc.model import require_ifcopenshell
+from lfcs.io.plans.ifc.model import require_ifcopenshell
 
 
 def test_missing_ifcopenshell_names_the_extra(monkeypatch, tmp_path):

@@ -5,9 +5,9 @@ import pytest
 
 pytest.importorskip("ifcopenshell", reason="IFC tests need the optional extra lfcs[ifc]")
 
-from lfcs.io.ifc.check import wall_figures  # noqa: E402
-from lfcs.io.ifc.model import find_storey, open_model  # noqa: E402
-from lfcs.io.ifc.reader import mesh_elements, read_ifc_plan, read_storey  # noqa: E402
+from lfcs.io.plans.ifc.check import wall_figures  # noqa: E402
+from lfcs.io.plans.ifc.model import find_storey, open_model  # noqa: E402
+from lfcs.io.plans.ifc.reader import mesh_elements, read_ifc_plan, read_storey  # noqa: E402
 from lfcs.mapping.plan import PlanReadOptions  # noqa: E402
 
 HAUS, OFFICE = "ifc/AC20-FZK-Haus.ifc", "ifc/Office_A_20110811.ifc"
@@ -150,7 +150,7 @@ def test_convert_and_validate_through_the_cli(shared, cli, tmp_path):
     out = tmp_path / "haus.json"
     res = cli("convert", path, "-o", out, "--storey", "Erdgeschoss", "--heights", "0.3,1.0,2.0")
     assert res.code == 0, res
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     m = read_map(out)
     assert m.transparent.any() and len(m.at_height(0.3)) and len(m.at_height(1.0))

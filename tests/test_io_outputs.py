@@ -1,4 +1,4 @@
-"""lfcs.io.outputs: an output never overwrites an input; outputs are published together or not at all.
+"""lfcs.io.files.outputs: an output never overwrites an input; outputs are published together or not at all.
 
 Unit tests of :class:`OutputGuard`, then every case of issue #14 through the
 CLI (in-process: exit 2, one line, the input byte-identical, no output).
@@ -11,7 +11,7 @@ import ezdxf
 import pytest
 
 from lfcs.errors import InputError
-from lfcs.io.outputs import OutputGuard, check_writable, input_files, map_yaml_sidecars
+from lfcs.io.files.outputs import OutputGuard, check_writable, input_files, map_yaml_sidecars
 from lfcs.testing.contract import check_contract, room_log, room_map, run_inprocess
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -205,7 +205,7 @@ def test_unwritable_second_output_leaves_no_first_output(files, tmp_path, args):
 
 
 def test_a_writer_failing_late_leaves_no_output(files, tmp_path, monkeypatch):
-    import lfcs.io.audit_outputs as ao
+    import lfcs.io.results.audit_outputs as ao
 
     def broken(*args, **kwargs):
         raise InputError(None, "disk full (simulated)")
@@ -219,7 +219,7 @@ def test_a_writer_failing_late_leaves_no_output(files, tmp_path, monkeypatch):
 
 def test_a_recording_failing_late_leaves_no_output(files, tmp_path, monkeypatch):
     pytest.importorskip("mcap")
-    import lfcs.io.mcap_writer as mw
+    import lfcs.io.recording.mcap_writer as mw
 
     def broken(self, est, truth=None):
         raise InputError(None, "disk full (simulated)")
@@ -255,7 +255,7 @@ def test_the_documented_plugin_command_follows_the_contract(files, tmp_path):
     with pytest.raises(InputError, match="overwrite the input"):
         command.main([str(files["map"]), "--out", str(files["map"])], standalone_mode=False)
     empty = tmp_path / "empty.json"
-    from lfcs.io.mapjson import write_map
+    from lfcs.io.maps.mapjson import write_map
     from lfcs.linemap import LineMap
 
     write_map(LineMap.empty(), empty)

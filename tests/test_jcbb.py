@@ -9,8 +9,8 @@ from lfcs.features import ObservedLines
 from lfcs.gating import chi2_quantile, mahalanobis2
 from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
-from lfcs.localization.jcbb import JcbbMatcher, JcbbParams, joint_thresholds
-from lfcs.localization.matching import MahalanobisMatcher, MatcherParams
+from lfcs.localization.matching.jcbb import JcbbMatcher, JcbbParams, joint_thresholds
+from lfcs.localization.matching.nearest import MahalanobisMatcher, MatcherParams
 from lfcs.plugins import load_registries
 
 R_OBS = np.diag([1e-4, 1e-5])

@@ -1,4 +1,4 @@
-"""lfcs.io.jsonfile: the nesting limit is checked before parsing, exactly."""
+"""lfcs.io.files.jsonfile: the nesting limit is checked before parsing, exactly."""
 
 import json
 
@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.errors import InputError, LfcsError
-from lfcs.io.jsonfile import check_depth, dump_json, load_json, loads_json, nesting_depth
+from lfcs.io.files.jsonfile import check_depth, dump_json, load_json, loads_json, nesting_depth
 
 
 def _depth(value) -> int:

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.errors import InputError
-from lfcs.io.jsonl_log import TimeOrder, event_record, read_jsonl_log, write_jsonl_log
+from lfcs.io.logs.jsonl_log import TimeOrder, event_record, read_jsonl_log, write_jsonl_log
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.testing import check_log_reader
@@ -148,8 +148,8 @@ def test_reader_plugin_conforms_and_counts_skips(tmp_path):
 
 
 def test_lfcs_run_skips_and_counts_backwards_records(tmp_path, cli):
-    from lfcs.io.mapjson import write_map
-    from lfcs.localization.simulate import room_map
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.simulation.simple import room_map
 
     scan = LaserScan(np.full(181, 3.0), -math.pi / 2, math.pi / 180, 0.0, 30.0)
     events = [OdometryEvent(0.0, (2.0, 2.0, 0.0)), ScanEvent(0.5, scan),
@@ -170,7 +170,7 @@ def test_lfcs_run_skips_and_counts_backwards_records(tmp_path, cli):
 def test_schema_published():
     from lfcs.io.schemas import SCHEMAS, schema_documents
 
-    assert SCHEMAS["lfcs-log-record.v1.schema.json"] == "lfcs.io.jsonl_log:LogRecordModel"
+    assert SCHEMAS["lfcs-log-record.v1.schema.json"] == "lfcs.io.logs.jsonl_log:LogRecordModel"
     doc = json.loads(schema_documents()["lfcs-log-record.v1.schema.json"])
     assert {"OdomRecord", "ScanRecord"} <= set(doc["$defs"])
 

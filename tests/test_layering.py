@@ -31,8 +31,8 @@ FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspec
 FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs", "pluggy")
 #: core module -> the io modules it may import (a file is its input)
 CORE_IO_ALLOWED = {
-    "lfcs.mapping.layers": {"lfcs.io.jsonfile"},          # the layer config file
-    "lfcs.localization.config": {"lfcs.io.jsonfile"},     # the pipeline config file
+    "lfcs.mapping.layers": {"lfcs.io.files.jsonfile"},          # the layer config file
+    "lfcs.localization.config": {"lfcs.io.files.jsonfile"},     # the pipeline config file
 }
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 60
@@ -57,6 +57,13 @@ def _imports(path: Path) -> set[str]:
     return names
 
 
+def _module_of(name: str) -> str:
+    """The module an imported dotted name lives in (``pkg.mod.func`` -> ``pkg.mod``)."""
+    while name not in MODULE_NAMES and "." in name:
+        name = name.rsplit(".", 1)[0]
+    return name
+
+
 def _is_core(module: str) -> bool:
     parts = module.split(".")
     return len(parts) > 1 and (parts[1] in CORE_PACKAGES or
@@ -68,6 +75,7 @@ def _hits(imported: set[str], prefixes) -> list[str]:
 
 
 MODULES = list(_modules())
+MODULE_NAMES = {m for m, _ in MODULES}
 
 
 @pytest.mark.parametrize("module, path", [m for m in MODULES if _is_core(m[0])],
@@ -75,8 +83,7 @@ MODULES = list(_modules())
 def test_core_never_imports_the_cli_plugins_or_pluggy(module, path):
     imported = _imports(path)
     assert _hits(imported, FORBIDDEN_IN_CORE) == [], module
-    io_used = {n.rsplit(".", 1)[0] if n.count(".") > 2 else n for n in _hits(imported, ["lfcs.io"])}
-    io_used = {n for n in io_used if n != "lfcs.io"}
+    io_used = {_module_of(n) for n in _hits(imported, ["lfcs.io"])} - {"lfcs.io"}
     assert io_used <= CORE_IO_ALLOWED.get(module, set()), module
 
 

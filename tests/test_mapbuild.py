@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig, build_components
 from lfcs.features import ObservedLines
 from lfcs.geometry import angle_diff
-from lfcs.localization.mapbuild import (FaceAccumulator, MapBuildParams, build_line_map,
+from lfcs.localization.mapbuild.build import (FaceAccumulator, MapBuildParams, build_line_map,
                                         fuse_faces, place_lines)
 from lfcs.plugins import get_plugin_manager, load_registries
 

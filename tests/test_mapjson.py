@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lfcs.errors import InputError
-from lfcs.io.mapjson import dumps_map, read_map, write_map
+from lfcs.io.maps.mapjson import dumps_map, read_map, write_map
 from lfcs.linemap import LineMap
 
 

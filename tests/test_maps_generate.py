@@ -31,7 +31,7 @@ def test_generator_script_writes_the_samples(tmp_path):
 
 
 def test_samples_are_valid():
-    from lfcs.io.segments_json import read_segments_json
+    from lfcs.io.plans.segments_json import read_segments_json
     from lfcs.mapping.layers import read_layer_config
 
     assert len(read_layer_config(ROOT / "maps" / "office-layers.toml").rules) == 6
@@ -44,7 +44,7 @@ def test_localizing_the_sample_walk_beats_odometry(tmp_path):
     """The README tour: convert the office, run the EKF on the simulated walk at 2 m."""
     import numpy as np
 
-    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
     from lfcs.scans.scan import OdometryEvent, ScanEvent
 
     m = tmp_path / "office.json"
@@ -82,7 +82,7 @@ def test_readme_describes_the_sample_walk():
     """84 s, 180-degree scans, 420 scans and 840 odometry messages (README tour)."""
     import numpy as np
 
-    from lfcs.io.jsonl_log import read_jsonl_log
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
     from lfcs.scans.scan import OdometryEvent, ScanEvent
 
     events = list(read_jsonl_log(ROOT / "maps" / "office-walk.jsonl.gz"))

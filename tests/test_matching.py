@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from lfcs.features import ObservedLines
 from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
-from lfcs.localization.matching import MahalanobisMatcher, MatcherParams, SegmentGrid
-from lfcs.localization.simulate import room_map
+from lfcs.localization.matching.nearest import MahalanobisMatcher, MatcherParams, SegmentGrid
+from lfcs.simulation.simple import room_map
 
 R_OBS = np.diag([1e-4, 1e-5])
 

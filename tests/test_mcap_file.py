@@ -1,4 +1,4 @@
-"""The lean MCAP chunk writer (lfcs.io.mcap_file) and its compiled framing (kernels.mcapframe)."""
+"""The lean MCAP chunk writer (lfcs.io.recording.mcap_file) and its compiled framing (kernels.mcapframe)."""
 
 import io
 import struct
@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("mcap")
 pytest.importorskip("zstandard")
 
-from lfcs.io.mcap_file import McapFile  # noqa: E402
+from lfcs.io.recording.mcap_file import McapFile  # noqa: E402
 from lfcs.kernels.mcapframe import frame_messages  # noqa: E402
 
 

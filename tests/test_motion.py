@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.localization.motion import (DiffDriveModel, DiffDriveParams, apply_motion,
+from lfcs.localization.motion.diffdrive import (DiffDriveModel, DiffDriveParams, apply_motion,
                                       motion_jacobians, relative_motion)
 
 poses = st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-3.1, 3.1))
@@ -72,7 +72,7 @@ def test_params_forbid_unknown_keys():
 @settings(max_examples=60, deadline=None)
 @given(poses, poses, poses, st.booleans())
 def test_compiled_prediction_equals_the_reference_functions(est, a, b, still):
-    from lfcs.localization.motion import motion_noise
+    from lfcs.localization.motion.diffdrive import motion_noise
 
     b = a if still else b
     params = DiffDriveParams(alpha1=0.1, alpha2=0.01, alpha3=0.02, alpha4=0.003)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from lfcs.localization.motionfit import consecutive_nees, fit_odometry, nees_band, pose_pairs
-from lfcs.localization.odometry_model import OdometryModel, OdometryParams
+from lfcs.localization.motion.fit import consecutive_nees, fit_odometry, nees_band, pose_pairs
+from lfcs.localization.motion.odometry import OdometryModel, OdometryParams
 from lfcs.localization.se2 import compose
 
 

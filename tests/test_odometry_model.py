@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.localization.odometry_model import OdometryModel, OdometryParams, increment
+from lfcs.localization.motion.odometry import OdometryModel, OdometryParams, increment
 from lfcs.localization.se2 import between, compose, invert
 from lfcs.testing import check_motion_model
 

@@ -8,9 +8,9 @@ import pytest
 from lfcs.components import Component
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig, build_components
-from lfcs.localization.motion import DiffDriveParams
+from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline, guarded_events
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import OdometryEvent, ScanEvent

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.io.dxf_curves import arc_points
+from lfcs.io.plans.dxf_curves import arc_points
 from lfcs.mapping.plan import Plan
 from lfcs.mapping.plausibility import (UNITS, check_units, door_swing_radii, flattened_arcs,
                                        parallel_gaps, wall_thickness)
@@ -121,7 +121,7 @@ def test_empty_plan_is_not_judged_plausible():
 # --- real plans -----------------------------------------------------------------------
 
 def _read(path, units=None):
-    from lfcs.io.dxf_reader import read_dxf_plan
+    from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 
     return read_dxf_plan(path, PlanReadOptions(units=units))

@@ -17,11 +17,11 @@ from log_slices import (
 )
 
 from lfcs.geometry import wrap_angle
-from lfcs.localization import simulate as sm
+from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig
-from lfcs.localization.motion import DiffDriveParams
+from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline
-from lfcs.localization.recovery import Recovery, RecoveryParams
+from lfcs.localization.recovery.recover import Recovery, RecoveryParams
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import ScanEvent
 
@@ -240,8 +240,8 @@ def test_intel_global_start_reaches_the_same_error(intel):
 def test_global_start_on_the_bundled_office_walk(tmp_path):
     from conftest import ROOT, run_cli
 
-    from lfcs.io.jsonl_log import read_jsonl_log
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
+    from lfcs.io.maps.mapjson import read_map
 
     m = tmp_path / "office.json"
     assert run_cli("convert", ROOT / "maps" / "office.dxf", "--layer-config",

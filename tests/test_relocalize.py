@@ -6,8 +6,8 @@ from hypothesis import strategies as st
 
 from lfcs.features import ObservedLines
 from lfcs.geometry import lines_to_frame, wrap_angle
-from lfcs.localization import simulate as sm
-from lfcs.localization.relocalize import (
+from lfcs.simulation import simple as sm
+from lfcs.localization.recovery.relocalize import (
     MapScorer,
     RelocalizeParams,
     distinct_best,
@@ -93,7 +93,7 @@ def test_the_true_pose_is_among_the_hypotheses_of_a_real_scan(x, y, th):
 
 def test_neighbour_pairs_dense_and_grid_agree_and_skip_far_copies():
     from lfcs.linemap import LineMap
-    from lfcs.localization.relocalize import neighbour_pairs
+    from lfcs.localization.recovery.relocalize import neighbour_pairs
 
     far = LineMap.concatenate([ROOM] + [LineMap.from_faces(ROOM.start + (100.0 * k, 0.0),
                                                            ROOM.end + (100.0 * k, 0.0),

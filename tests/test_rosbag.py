@@ -9,7 +9,7 @@ import pytest
 from conftest import shared_file
 
 from lfcs.errors import InputError
-from lfcs.io.rosbag import bag_topics, is_ros2_bag_dir, quaternion_yaw, read_bag
+from lfcs.io.logs.rosbag import bag_topics, is_ros2_bag_dir, quaternion_yaw, read_bag
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 from lfcs.testing import check_log_reader
@@ -174,8 +174,8 @@ def test_intel_bag_every_scan_and_odometry():
 def test_lfcs_run_reads_a_ros2_bag_directory(tmp_path):
     from conftest import run_cli
 
-    from lfcs.io.mapjson import write_map
-    from lfcs.localization.simulate import room_map
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.simulation.simple import room_map
 
     write_map(room_map(), tmp_path / "room.json")
     bag = write_bag(tmp_path / "bagdir")

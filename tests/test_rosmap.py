@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import yaml
 
-from lfcs.io.rosmap import pgm_bytes, read_ros_map, write_ros_map
+from lfcs.io.maps.rosmap import pgm_bytes, read_ros_map, write_ros_map
 from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 
@@ -35,7 +35,7 @@ def test_yaml_is_nav2_compatible_and_round_trips(tmp_path):
 
 
 def test_failed_write_leaves_nothing(tmp_path, monkeypatch):
-    import lfcs.io.rosmap as rosmap
+    import lfcs.io.maps.rosmap as rosmap
 
     def boom(grid, image):
         raise RuntimeError("disk full")

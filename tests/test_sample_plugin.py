@@ -123,9 +123,9 @@ def test_installed_plugin_can_be_blocked(venv_python):
 @pytest.fixture(scope="module")
 def simulated_run(tmp_path_factory):
     """A room map, a short drive's JSON-lines log and the true final pose."""
-    from lfcs.io.jsonl_log import write_jsonl_log
-    from lfcs.io.mapjson import write_map
-    from lfcs.localization.simulate import (drifting_odometry, room_map, simulate_log,
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.simulation.simple import (drifting_odometry, room_map, simulate_log,
                                             waypoint_trajectory)
 
     where = tmp_path_factory.mktemp("sim")

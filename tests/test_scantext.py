@@ -10,7 +10,7 @@ import pytest
 from conftest import shared_file
 
 from lfcs.errors import InputError
-from lfcs.io.scantext import ScanTextReader, parse_scan_line, read_scans_text
+from lfcs.io.logs.scantext import ScanTextReader, parse_scan_line, read_scans_text
 from lfcs.plugins import get_plugin_manager, load_registries
 
 GOOD = ("# stamp angle_min angle_increment range_min range_max n ranges\n"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lfcs.errors import InputError
-from lfcs.io.segments_json import UNIT_SCALE, read_segments_json
+from lfcs.io.plans.segments_json import UNIT_SCALE, read_segments_json
 from lfcs.mapping.plan import PlanReadOptions
 from lfcs.plugins import load_registries
 

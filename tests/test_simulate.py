@@ -5,7 +5,7 @@ import pytest
 
 from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
-from lfcs.localization.simulate import (corridor_map, drifting_odometry, raycast, room_map,
+from lfcs.simulation.simple import (corridor_map, drifting_odometry, raycast, room_map,
                                         simulate_log, waypoint_trajectory)
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lfcs.linemap import LineMap
-from lfcs.localization.simulate import polygon_faces, room_map
+from lfcs.simulation.simple import polygon_faces, room_map
 from lfcs.simulation.people import Crowd, cross_section
 from lfcs.simulation.world import make_world
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from lfcs.localization.simulate import room_map
+from lfcs.simulation.simple import room_map
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.robot import LaserSpec, OdometrySpec, laser_scan
 from lfcs.simulation.scanner import scan_ranges, stream_scans

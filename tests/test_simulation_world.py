@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from lfcs.localization.simulate import room_map
+from lfcs.simulation.simple import room_map
 from lfcs.simulation.people import Crowd, cross_section
-from lfcs.simulation.rooms import paper_room
+from lfcs.simulation.paper_rooms import paper_room
 from lfcs.simulation.world import make_world
 
 

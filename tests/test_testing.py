@@ -11,7 +11,7 @@ from conftest import shared_file
 from lfcs import testing as kit
 from lfcs.errors import InputError
 from lfcs.features import ObservedLines
-from lfcs.io.jsonl_log import write_jsonl_log
+from lfcs.io.logs.jsonl_log import write_jsonl_log
 from lfcs.plugins import load_registries
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
@@ -141,7 +141,7 @@ def small_log(tmp_path):
 
 class ListReader:
     def read(self, path):
-        from lfcs.io.jsonl_log import read_jsonl_log
+        from lfcs.io.logs.jsonl_log import read_jsonl_log
 
         return list(read_jsonl_log(path))
 
@@ -322,7 +322,7 @@ def test_synthetic_scans_are_seeded():
 def test_builtin_extractors_pass_on_real_scans(name):
     from itertools import islice
 
-    from lfcs.io.rosbag import read_bag
+    from lfcs.io.logs.rosbag import read_bag
 
     events = read_bag(shared_file("bags/intel.bag"))
     scans = [e.scan for e in islice((e for e in events if isinstance(e, ScanEvent)), 60)]

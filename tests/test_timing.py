@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
+from lfcs.localization.mapbuild.posematch import match_by_ranges, match_by_time, ranges_key
 from lfcs.localization.timing import interpolate_pose, odometry_at_scans
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfcs.audit.coverage import coverage, coverage_warning
+from lfcs.audit.distribute import audit_cells
 from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
 from lfcs.audit.observability import CLASSES, AuditOptions, HeadingResults
-from lfcs.audit.parallel import audit_cells
 from lfcs.audit.report import audit_report, cell_summary, plane_faces
 from lfcs.audit.sensor import SensorModel
 from lfcs.linemap import LineMap

@@ -7,7 +7,7 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_log_readers(registry):
-    from lfcs.io.rosbag import BagReader, BagReaderParams
+    from lfcs.io.logs.rosbag import BagReader, BagReaderParams
 
     registry.register("ros1-bag", BagReader, params=BagReaderParams, suffixes=(".bag",),
                       description="ROS 1 bags: sensor_msgs/LaserScan + nav_msgs/Odometry")

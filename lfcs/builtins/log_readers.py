@@ -7,9 +7,9 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_log_readers(registry):
-    from lfcs.io.carmen import CarmenParams, CarmenReader
-    from lfcs.io.jsonl_log import JsonlReader, JsonlReaderParams
-    from lfcs.io.scantext import SUFFIXES, ScanTextReader
+    from lfcs.io.logs.carmen import CarmenParams, CarmenReader
+    from lfcs.io.logs.jsonl_log import JsonlReader, JsonlReaderParams
+    from lfcs.io.logs.scantext import SUFFIXES, ScanTextReader
 
     registry.register("carmen", CarmenReader.from_params, params=CarmenParams,
                       suffixes=(".clf", ".clf.gz", ".log", ".log.gz"),

@@ -7,9 +7,9 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_matchers(registry):
-    from lfcs.localization.matching import MahalanobisMatcher, MatcherParams
+    from lfcs.localization.matching.nearest import MahalanobisMatcher, MatcherParams
 
-    from lfcs.localization.jcbb import JcbbMatcher, JcbbParams
+    from lfcs.localization.matching.jcbb import JcbbMatcher, JcbbParams
 
     registry.register("mahalanobis-nn", MahalanobisMatcher, params=MatcherParams,
                       description="Mahalanobis nearest neighbour with facing-side, overlap and "

@@ -7,8 +7,8 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_motion_models(registry):
-    from lfcs.localization.motion import DiffDriveModel, DiffDriveParams
-    from lfcs.localization.odometry_model import OdometryModel, OdometryParams
+    from lfcs.localization.motion.diffdrive import DiffDriveModel, DiffDriveParams
+    from lfcs.localization.motion.odometry import OdometryModel, OdometryParams
 
     registry.register("diff-drive", DiffDriveModel, params=DiffDriveParams,
                       description="Differential-drive odometry model with noise growing with "

@@ -7,9 +7,9 @@ from lfcs.hookspecs import hookimpl
 
 @hookimpl
 def lfcs_register_plan_readers(registry):
-    from lfcs.io.dxf_reader import DxfPlanReader
-    from lfcs.io.ifc.reader import IfcPlanReader
-    from lfcs.io.segments_json import SegmentsJsonReader
+    from lfcs.io.plans.dxf_reader import DxfPlanReader
+    from lfcs.io.plans.ifc.reader import IfcPlanReader
+    from lfcs.io.plans.segments_json import SegmentsJsonReader
     from lfcs.registry import NoParams
 
     registry.register("dxf", DxfPlanReader, params=NoParams, suffixes=(".dxf",),

@@ -20,7 +20,7 @@ from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, executor_option
                               finite_floats, height_option, input_path, progress_bar,
                               quiet_option, stderr_console)
 from lfcs.errors import InputError
-from lfcs.io.textfile import is_number
+from lfcs.io.files.textfile import is_number
 
 __all__ = ["command", "load_audit_map"]
 
@@ -58,8 +58,8 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
     if path.is_dir():
         raise InputError(path, "is a directory, expected a map or plan file")
     if reader is None and path.suffix.lower() == ".json":
-        from lfcs.io.jsonfile import load_json
-        from lfcs.io.mapjson import is_map_document, map_from_data
+        from lfcs.io.files.jsonfile import load_json
+        from lfcs.io.maps.mapjson import is_map_document, map_from_data
 
         data = load_json(path)  # parsed once: detection and reading
         if is_map_document(data):
@@ -198,7 +198,7 @@ def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
 def _read_area(area_path):
     if area_path is None:
         return None
-    from lfcs.io.area import read_area
+    from lfcs.io.plans.area import read_area
 
     if not area_path.exists():
         raise InputError(area_path, "no such file")
@@ -207,7 +207,7 @@ def _read_area(area_path):
 
 def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, area_path=None):
     """Every output (each height's heatmap name included) checked against the inputs."""
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[map_path, layer_config, area_path],
                         outputs={"--json": json_path, "--geojson": geojson_path,
@@ -220,7 +220,7 @@ def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, a
 
 def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines, tmp):
     from lfcs.audit.report import compare_heights, zones_geojson
-    from lfcs.io.audit_outputs import write_geojson, write_report
+    from lfcs.io.results.audit_outputs import write_geojson, write_report
     from lfcs.io.figures.audit import write_heatmap
 
     info = {"source": str(map_path), "lines": n_lines}

@@ -42,7 +42,7 @@ from lfcs.cli.posed_logs import read_scans, scan_poses
 @click.option("--pose-sigma", type=(FiniteFloat(0, 10, unit="m"), FiniteFloat(0, 3.2, unit="rad")),
               default=None, metavar="M RAD",
               help="Error of the poses the scans are placed with (added to every face's "
-                   "covariance); default: lfcs.localization.mapbuild.MapBuildParams'.")
+                   "covariance); default: lfcs.localization.mapbuild.build.MapBuildParams'.")
 @click.option("--config", "config_path", type=click.Path(path_type=Path), default=None,
               help="Pipeline config: filters, extractor, sensor and the --refine run.")
 @output_option(help="Output map JSON (lfcs-map).")
@@ -52,10 +52,10 @@ from lfcs.cli.posed_logs import read_scans, scan_poses
 @click.pass_obj
 def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_path, log_offset,
             keyframe, pose_sigma, config_path, output, png_path, quiet):
-    """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild)."""
+    """A line map from LOG's scans at known poses (see lfcs.localization.mapbuild.build)."""
     from lfcs.localization.config import PipelineConfig, load_config
     from lfcs.errors import InputError
-    from lfcs.localization.mapbuild import MapBuildParams
+    from lfcs.localization.mapbuild.build import MapBuildParams
 
     guard = _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine)
     params = MapBuildParams() if pose_sigma is None else _params(pose_sigma)
@@ -81,7 +81,7 @@ def command(state, log, poses_path, match, poses_offset, tolerance, refine, raw_
 def _check_paths(log, poses_path, raw_path, config_path, output, png_path, refine):
     """The one output guard: no output may be an input; both are written together."""
     from lfcs.errors import ConfigError
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     if refine and raw_path is None:
         raise ConfigError(None, "--refine needs --log RAW (the raw log to localize)")
@@ -93,7 +93,7 @@ def _params(pose_sigma):
     from pydantic import ValidationError
 
     from lfcs.errors import ConfigError
-    from lfcs.localization.mapbuild import MapBuildParams
+    from lfcs.localization.mapbuild.build import MapBuildParams
 
     try:
         return MapBuildParams(pose_sigma_xy=pose_sigma[0], pose_sigma_theta=pose_sigma[1])
@@ -104,8 +104,8 @@ def _params(pose_sigma):
 
 def _first_map(state, config, config_path, scans, poses, log, params):
     from lfcs.localization.config import build_components
-    from lfcs.localization.logmap import extract_scans
-    from lfcs.localization.mapbuild import build_line_map
+    from lfcs.localization.mapbuild.logmap import extract_scans
+    from lfcs.localization.mapbuild.build import build_line_map
 
     comps = build_components(config, state.registries, source=config_path)
     ok = np.flatnonzero(np.isfinite(poses).all(axis=1))
@@ -121,8 +121,8 @@ def _first_map(state, config, config_path, scans, poses, log, params):
 def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, n, keyframe,
             quiet, log_offset, tolerance, params):
     from lfcs.errors import InputError
-    from lfcs.localization.logmap import extract_scans, odometry_to_map, refine_map
-    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
+    from lfcs.localization.mapbuild.logmap import extract_scans, odometry_to_map, refine_map
+    from lfcs.localization.mapbuild.posematch import match_by_ranges, match_by_time, ranges_key
     from lfcs.localization.se2 import compose
     from lfcs.localization.pipeline import Pipeline
 
@@ -168,7 +168,7 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
 
 def _write(guard, linemap, output, png_path, track):
     from lfcs.io.figures.maps import write_map_track_png
-    from lfcs.io.mapjson import dumps_map
+    from lfcs.io.maps.mapjson import dumps_map
 
     with guard.staged() as tmp:
         Path(tmp[output]).write_text(dumps_map(linemap), encoding="utf-8")

@@ -84,8 +84,8 @@ def _summary_lines(plan, report, linemap, units_report, height):
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
             seeds, reader, storey, heights_text, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
-    from lfcs.io.mapjson import write_map
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.io.files.outputs import OutputGuard
     from lfcs.mapping.plausibility import check_units
 
     guard = OutputGuard(inputs=[plan, layer_config], outputs={"-o": output}).check()

@@ -12,8 +12,8 @@ from lfcs.cli.options import FiniteFloat, input_path, provenance
 
 
 def _relation_scores(t, poses, rel_path, tolerance):
-    from lfcs.io.evaluation_json import RelationScores
-    from lfcs.io.relations import read_relations
+    from lfcs.io.results.evaluation_json import RelationScores
+    from lfcs.io.trajectories.relations import read_relations
     from lfcs.localization.evaluation import relation_errors, summarize
 
     rel = read_relations(rel_path)
@@ -33,10 +33,10 @@ def _relation_scores(t, poses, rel_path, tolerance):
 
 def _truth_scores(t, poses, truth_path, tolerance):
     from lfcs.errors import InputError
-    from lfcs.io.evaluation_json import AbsoluteScores, RelativeScores
-    from lfcs.io.truth import read_truth
+    from lfcs.io.results.evaluation_json import AbsoluteScores, RelativeScores
+    from lfcs.io.trajectories.truth import read_truth
     from lfcs.localization.evaluation import absolute_errors, relative_errors, summarize
-    from lfcs.localization.posematch import match_by_time
+    from lfcs.localization.mapbuild.posematch import match_by_time
 
     tt, tp = read_truth(truth_path)
     idx = match_by_time(t, tt, 0.0, tolerance)
@@ -72,13 +72,13 @@ def _truth_scores(t, poses, truth_path, tolerance):
 def command(state, trajectory, relations_path, truth_path, tolerance, json_path, png_path):
     """Score TRAJECTORY (lfcs run's CSV): relation metric and/or error against a truth."""
     from lfcs.errors import ConfigError
-    from lfcs.io.evaluation_json import EvaluationReport
-    from lfcs.io.trajectory import read_trajectory
-    from lfcs.io.truth import pose_columns
+    from lfcs.io.results.evaluation_json import EvaluationReport
+    from lfcs.io.trajectories.trajectory import read_trajectory
+    from lfcs.io.trajectories.truth import pose_columns
 
     if relations_path is None and truth_path is None:
         raise ConfigError(None, "give --relations FILE and/or --truth TRAJ.csv")
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[trajectory, relations_path, truth_path],
                         outputs={"--json": json_path, "--png": png_path}).check()
@@ -123,7 +123,7 @@ def _echo(doc):
 
 def _write(guard, doc, json_path, png_path, series, tr):
     from lfcs.io.figures.runs import write_error_png
-    from lfcs.io.jsonfile import dump_json
+    from lfcs.io.files.jsonfile import dump_json
 
     paths = [p for p in (json_path, png_path) if p is not None]
     if not paths:

@@ -30,13 +30,13 @@ __all__ = ["command"]
 def command(map_path: Path, height: float, resolution: float, output: Path, margin: float,
             include_glass: bool, quiet: bool):
     """Export a line map at height H as map.yaml + map.pgm (nav2 / AMCL)."""
-    from lfcs.io.mapjson import read_map
-    from lfcs.io.rosmap import write_ros_map
+    from lfcs.io.maps.mapjson import read_map
+    from lfcs.io.maps.rosmap import write_ros_map
     from lfcs.mapping.grid import rasterize
 
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise InputError(output, "the output must be a .yaml file (the .pgm goes beside it)")
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     OutputGuard(inputs=[map_path], outputs={"-o": output, "PGM": output.with_suffix(".pgm")}
                 ).check()

@@ -2,7 +2,7 @@
 
 The log reader is chosen by the file suffix (``--reader`` to force one); the
 extractor by name (``--extractor``, default ``split-and-merge``).  The JSON
-(:mod:`lfcs.io.lines_json`) is streamed to a temporary file and renamed on
+(:mod:`lfcs.io.results.lines_json`) is streamed to a temporary file and renamed on
 success; ``--png DIR`` pictures (points, lines with their magnified 2-sigma
 bands, and the 2-sigma ellipses of each line's ``(rho, alpha)``) are rendered
 in memory and written only when the whole log was read.
@@ -38,7 +38,7 @@ def _picture_name(count: int) -> str:
 
 def _guard(scans, json_out, png_dir, png_count, png_every):
     """The JSON and every picture --png may write, checked against the input."""
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     pictures = [] if png_dir is None else [png_dir / _picture_name(k * png_every)
                                           for k in range(png_count)]
@@ -79,7 +79,7 @@ def _write_pictures(directory: Path, pictures, tmp) -> None:
 def command(state: CliState, scans, json_out, png_dir, png_count, png_every, extractor,
             reader, fov_deg, limit, quiet):
     """Extract lines with (rho, alpha) covariances from every scan of SCANS."""
-    from lfcs.io.lines_json import LinesJsonWriter
+    from lfcs.io.results.lines_json import LinesJsonWriter
     from lfcs.scans.scan import ScanEvent
 
     guard = _guard(scans, json_out, png_dir, png_count, png_every)

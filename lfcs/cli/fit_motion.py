@@ -41,11 +41,11 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
     """Fit the odometry model's noise to LOG's odometry and known POSES."""
     from lfcs.localization.config import PipelineConfig, build_components, load_config
     from lfcs.errors import InputError
-    from lfcs.io.atomic import atomic_write_text
-    from lfcs.localization.motionfit import consecutive_nees, fit_odometry, nees_band, pose_pairs
-    from lfcs.localization.odometry_model import OdometryModel
+    from lfcs.io.files.atomic import atomic_write_text
+    from lfcs.localization.motion.fit import consecutive_nees, fit_odometry, nees_band, pose_pairs
+    from lfcs.localization.motion.odometry import OdometryModel
     from lfcs.cli.posed_logs import read_scans, scan_poses
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[log, poses_path, config_path], outputs={"-o": output}).check()
     config = PipelineConfig() if config_path is None else load_config(config_path)

@@ -31,7 +31,7 @@ def command_line() -> list[str]:
 
 def provenance() -> dict:
     """``{"command": ..., "lfcs_version": ...}`` of this invocation, for the reports that
-    record what wrote them (:data:`lfcs.io.reports.CommandLine`, ``LfcsVersion``)."""
+    record what wrote them (:data:`lfcs.io.results.reports.CommandLine`, ``LfcsVersion``)."""
     from lfcs import __version__
 
     return {"command": command_line(), "lfcs_version": __version__}
@@ -188,9 +188,9 @@ def ensure_output_dir(path: Path) -> None:
     """Fail with a clear error (exit 2) when an output cannot be written.
 
     Kept for plugin commands; new code declares inputs and outputs to
-    :class:`lfcs.io.outputs.OutputGuard`, which also refuses an output that is an input.
+    :class:`lfcs.io.files.outputs.OutputGuard`, which also refuses an output that is an input.
     """
-    from lfcs.io.outputs import check_writable
+    from lfcs.io.files.outputs import check_writable
 
     check_writable(path)
 

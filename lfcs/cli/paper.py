@@ -12,9 +12,9 @@ from pathlib import Path
 import click
 
 from lfcs.cli.options import FiniteFloat, quiet_option
-from lfcs.io.atomic import atomic_write_text
-from lfcs.io.jsonfile import dump_json
-from lfcs.io.reports import CorrectingPowerReport
+from lfcs.io.files.atomic import atomic_write_text
+from lfcs.io.files.jsonfile import dump_json
+from lfcs.io.results.reports import CorrectingPowerReport
 
 
 @click.group("paper")
@@ -81,7 +81,7 @@ def _echo_table(name: str, table: dict) -> None:
 def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,
                      sigma_bearing, quiet):
     """Recompute Tables 2 and 3 (R_j/j1,j2, §6.2) beside the paper's values."""
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(outputs={"--json": json_out}).check()
     setup = {"scan": "180 deg at 0.5 deg (361 beams)", "sigma_range_m": sigma_range,

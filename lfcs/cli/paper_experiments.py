@@ -87,9 +87,9 @@ def command(runs, seconds, fig8_seconds, table1_scans, jobs, scheduler, json_out
             quiet):
     """Reproduce §6 (Tables 4 and 1, Fig. 8, features per scan) beside the paper's values."""
     from lfcs.io.figures.experiments import write_fig8_png
-    from lfcs.io.jsonfile import dump_json
-    from lfcs.io.atomic import atomic_write_text
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.jsonfile import dump_json
+    from lfcs.io.files.atomic import atomic_write_text
+    from lfcs.io.files.outputs import OutputGuard
     from lfcs.paper import experiment_tables as tables
     from lfcs.parallel import check_executor_options, run_tasks
 

@@ -124,7 +124,7 @@ CONFIG = {{"filters": [], "extractor": {{"name": "{name}"}}}}
     neighbour (replace with your own).  ``pose`` is the predicted *sensor* pose."""
 
     def __init__(self, params: {cls}Params):
-        from lfcs.localization.matching import MahalanobisMatcher, MatcherParams
+        from lfcs.localization.matching.nearest import MahalanobisMatcher, MatcherParams
 
         self.params = params
         self._inner = MahalanobisMatcher(MatcherParams(probability=params.probability))
@@ -179,7 +179,7 @@ CONFIG = {{"filters": [], "gate": {{"name": "{name}"}}}}
     differential-drive model (replace with your own)."""
 
     def __init__(self, params: {cls}Params):
-        from lfcs.localization.motion import DiffDriveModel, DiffDriveParams
+        from lfcs.localization.motion.diffdrive import DiffDriveModel, DiffDriveParams
 
         self.params = params
         self._inner = DiffDriveModel(DiffDriveParams(**params.model_dump()))
@@ -259,7 +259,7 @@ KINDS["command"] = (
 @click.argument("map_path", metavar="MAP", type=click.Path(exists=True, dir_okay=False))
 def {cls}Command(map_path):
     """Print how many lines MAP has (replace with your command)."""
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     click.echo(f"{{map_path}}: {{len(read_map(map_path))}} lines")
 ''',
@@ -267,8 +267,8 @@ def {cls}Command(map_path):
     '''def test_the_command_counts_the_lines(tmp_path):
     from click.testing import CliRunner
 
-    from lfcs.io.mapjson import write_map
-    from lfcs.localization.simulate import room_map
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.simulation.simple import room_map
 
     write_map(room_map(), tmp_path / "room.json")
     result = CliRunner().invoke({cls}Command, [str(tmp_path / "room.json")])

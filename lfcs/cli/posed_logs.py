@@ -40,8 +40,8 @@ def read_scans(state, config, path, source):
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
     from lfcs.errors import InputError
-    from lfcs.io.trajectory import read_trajectory
-    from lfcs.localization.posematch import ranges_key
+    from lfcs.io.trajectories.trajectory import read_trajectory
+    from lfcs.localization.mapbuild.posematch import ranges_key
 
     if str(path).endswith(".csv"):
         tr = read_trajectory(path)
@@ -59,7 +59,7 @@ def _pose_table(state, config, path, source):
 def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
     """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
     from lfcs.errors import InputError
-    from lfcs.localization.posematch import match_by_ranges, match_by_time, ranges_key
+    from lfcs.localization.mapbuild.posematch import match_by_ranges, match_by_time, ranges_key
 
     if poses_path is None:
         return stored_poses(scans)

@@ -30,11 +30,11 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
     if fmt is None:
         raise InputError(output, f"unknown picture format {output.suffix!r} "
                                  f"(use {', '.join(FORMATS)})")
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(inputs=[map_path], outputs={"-o": output}).check()
     from lfcs.io.figures.maps import write_map_picture
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
 
     linemap = read_map(map_path)
     if height is not None:

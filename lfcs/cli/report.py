@@ -2,9 +2,9 @@
 
 Reads an ``lfcs audit --json`` report (every compared height, rooms when the
 plan has them), optionally ``lfcs evaluate --json`` reports, ``lfcs run
---out`` trajectories and ``lfcs signoff --json`` reports; assembles the report (:func:`lfcs.io.deployment.assemble_report`),
-draws it (:mod:`lfcs.io.figures.deployment`) and writes one HTML file that
-loads nothing from the network (:mod:`lfcs.io.html_report`).  Exit 2 with
+--out`` trajectories and ``lfcs signoff --json`` reports; assembles the report (:func:`lfcs.report.assemble.assemble_report`),
+draws it (:mod:`lfcs.report.figures`) and writes one HTML file that
+loads nothing from the network (:mod:`lfcs.report.html`).  Exit 2 with
 one line naming the file on bad input, before anything is written.
 """
 
@@ -40,14 +40,14 @@ def command(audit_path, evaluation_paths, trajectory_paths, signoff_paths, outpu
     and why, errors over time, the sign-offs per height and crowd, every figure with the command that produced
     it, the lfcs version and the inputs' SHA-256.  Prints to PDF.
     """
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     inputs = {"evaluations": evaluation_paths, "trajectories": trajectory_paths,
               "signoffs": signoff_paths}
     guard = OutputGuard(inputs=[audit_path, *(p for v in inputs.values() for p in v)],
                         outputs={"-o": output}).check()
     html = _html(audit_path, inputs, output)
-    from lfcs.io.html_report import write_report_html
+    from lfcs.report.html import write_report_html
 
     with guard.staged() as tmp:
         write_report_html(tmp[output], html)
@@ -61,11 +61,11 @@ def _html(audit_path, inputs: dict, output) -> str:
     """Read and check every input, then assemble and draw the report."""
     from lfcs import __version__
     from lfcs.errors import InputError
-    from lfcs.io.deployment import assemble_report
-    from lfcs.io.deployment_inputs import (read_audit_input, read_evaluation_input,
+    from lfcs.report.assemble import assemble_report
+    from lfcs.report.inputs import (read_audit_input, read_evaluation_input,
                                            read_signoff_input, read_trajectory_input)
-    from lfcs.io.figures.deployment import figure_png
-    from lfcs.io.html_report import render_report_html
+    from lfcs.report.figures import figure_png
+    from lfcs.report.html import render_report_html
     from lfcs.limits import LimitError
 
     for path in (audit_path, *(p for v in inputs.values() for p in v)):

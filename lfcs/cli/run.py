@@ -52,15 +52,15 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     from lfcs.errors import ConfigError, InputError
     from lfcs.facade import localize
     from lfcs.io.figures.runs import write_trajectory_png
-    from lfcs.io.mapjson import read_map
-    from lfcs.io.trajectory import trajectory_writer
+    from lfcs.io.maps.mapjson import read_map
+    from lfcs.io.trajectories.trajectory import trajectory_writer
     from lfcs.localization.config import PipelineConfig, load_config, open_log
     from lfcs.localization.pipeline import RunStats
 
     pose0 = None if initial_pose is None else _parse_pose(initial_pose)
     if global_start and pose0 is not None:
         raise ConfigError(None, "--global and --initial-pose exclude each other")
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     if truth_path is not None and mcap_path is None:
         raise ConfigError(None, "--truth is for the recording: give --mcap FILE too")
@@ -106,12 +106,12 @@ def _truth(truth_path, mcap_path):
     """``truth(t) -> (x, y, theta) or None`` from the --truth CSV; checks the mcap extra."""
     if mcap_path is None:
         return None
-    from lfcs.io.mcap_writer import require_mcap
+    from lfcs.io.recording.mcap_writer import require_mcap
 
     require_mcap()
     if truth_path is None:
         return None
-    from lfcs.io.truth import read_truth
+    from lfcs.io.trajectories.truth import read_truth
     from lfcs.localization.timing import pose_at
 
     times, poses = read_truth(truth_path)
@@ -125,7 +125,7 @@ def _recording(tmp, mcap_path, linemap, config, height, truth):
     if mcap_path is None:
         yield None
         return
-    from lfcs.io.mcap_writer import mcap_recorder
+    from lfcs.io.recording.mcap_writer import mcap_recorder
 
     s = config.sensor
     with mcap_recorder(tmp[mcap_path], linemap, sensor_offset=(s.x, s.y, s.theta), height=height,

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.io.atomic import atomic_write_text
+from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.schemas import schema_documents
 
 
@@ -23,7 +23,7 @@ def command(directory: Path, check: bool):
         for name in stale:
             click.echo(f"stale: {directory / name}", err=True)
         return 1 if stale else 0
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     if directory.exists() and not directory.is_dir():
         from lfcs.errors import InputError

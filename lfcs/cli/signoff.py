@@ -92,7 +92,7 @@ def command(state: CliState, map_path, heights, people_text, seconds, runs, seed
             quiet):
     """Error and lost time of a crowded walk in MAP per laser height and crowd."""
     from lfcs.cli.audit import load_audit_map
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
     from lfcs.limits import check_limit
     from lfcs.parallel import check_executor_options
 
@@ -117,7 +117,7 @@ def command(state: CliState, map_path, heights, people_text, seconds, runs, seed
 def _report(linemap, map_path, heights, people, seconds, runs, seed, clutter, threshold, jobs,
             scheduler):
     from lfcs.facade import localize
-    from lfcs.io.signoff_json import SignoffReport
+    from lfcs.io.results.signoff_json import SignoffReport
     from lfcs.parallel import run_tasks
     from lfcs.simulation import signoff
 
@@ -136,9 +136,9 @@ def _report(linemap, map_path, heights, people, seconds, runs, seed, clutter, th
 
 
 def _write(guard, report, json_path, csv_path):
-    from lfcs.io.atomic import atomic_write_text
-    from lfcs.io.jsonfile import dump_json
-    from lfcs.io.signoff_json import signoff_csv
+    from lfcs.io.files.atomic import atomic_write_text
+    from lfcs.io.files.jsonfile import dump_json
+    from lfcs.io.results.signoff_json import signoff_csv
 
     with guard.staged() as tmp:
         atomic_write_text(tmp[json_path], dump_json(report.model_dump(mode="json")))

@@ -77,7 +77,7 @@ def _write(tmp, out_path, second_log, streams, record=None):
     recording; returns the records written per log and the truth rows of the first laser."""
     from contextlib import ExitStack
 
-    from lfcs.io.jsonl_log import jsonl_log_writer
+    from lfcs.io.logs.jsonl_log import jsonl_log_writer
 
     truth, counts = [], [0, 0]
     with ExitStack() as stack:
@@ -105,7 +105,7 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
     last truth row.
     """
     from lfcs.facade import localize
-    from lfcs.io.mcap_writer import mcap_recorder
+    from lfcs.io.recording.mcap_writer import mcap_recorder
 
     s = config.sensor
     with mcap_recorder(mcap_path, linemap, sensor_offset=(s.x, s.y, s.theta), height=height,
@@ -179,8 +179,8 @@ def command(state, map_path, height, people, clutter, route, seconds, seed, out_
 
     from lfcs.cli.audit import load_audit_map
     from lfcs.errors import ConfigError
-    from lfcs.io.outputs import OutputGuard
-    from lfcs.io.truth import write_truth_csv
+    from lfcs.io.files.outputs import OutputGuard
+    from lfcs.io.trajectories.truth import write_truth_csv
     from lfcs.limits import check_limit
     from lfcs.simulation.scenario import build_scenario
 
@@ -193,7 +193,7 @@ def command(state, map_path, height, people, clutter, route, seconds, seed, out_
                         outputs={"-o": out_path, "--truth": truth_path, "--second-log": second_log,
                                  "--mcap": mcap_path}).check()
     if mcap_path is not None:
-        from lfcs.io.mcap_writer import require_mcap
+        from lfcs.io.recording.mcap_writer import require_mcap
 
         require_mcap()
     config = _pipeline_config(config_path) if mcap_path is not None else None

@@ -17,10 +17,10 @@ import numpy as np
 
 from lfcs.cli.options import COORDINATE, CliState, finite_floats, progress_bar, quiet_option
 from lfcs.errors import InputError
-from lfcs.io.atomic import atomic_write_text
+from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.figures.scans import write_unevenness_png
-from lfcs.io.jsonfile import dump_json
-from lfcs.io.reports import UnevennessReport
+from lfcs.io.files.jsonfile import dump_json
+from lfcs.io.results.reports import UnevennessReport
 
 
 def _reader_for(state: CliState, path: Path, name: str | None):
@@ -136,7 +136,7 @@ def _echo_summary(records):
 @click.pass_obj
 def command(state: CliState, scans, json_out, png, window, heights, invalid, reader, quiet):
     """U = P/C (paper §3) and roughness indicators of SCANS, per scan and over time."""
-    from lfcs.io.outputs import OutputGuard
+    from lfcs.io.files.outputs import OutputGuard
 
     guard = OutputGuard(inputs=scans, outputs={"--json": json_out, "--png": png}).check()
     height_values = _parse_heights(heights, len(scans))

@@ -21,8 +21,8 @@ __all__ = ["command", "detect_kind"]
 
 def detect_kind(path: Path) -> str:
     """``"map"``, ``"segments"``, ``"layers"`` or ``"plan"`` (by suffix, then content)."""
-    from lfcs.io.jsonfile import load_json
-    from lfcs.io.mapjson import is_map_document
+    from lfcs.io.files.jsonfile import load_json
+    from lfcs.io.maps.mapjson import is_map_document
 
     suffix = path.suffix.lower()
     if suffix in (".toml", ".yaml", ".yml"):
@@ -43,7 +43,7 @@ def detect_kind(path: Path) -> str:
 
 def _summary(state: CliState, path: Path, kind: str) -> str:
     if kind == "map":
-        from lfcs.io.mapjson import read_map
+        from lfcs.io.maps.mapjson import read_map
 
         m = read_map(path)
         x0, y0, x1, y1 = m.extents()

@@ -13,17 +13,17 @@ __all__ = ["SCHEMAS", "schema_documents"]
 
 #: file name -> "module:Model" of each published schema.
 SCHEMAS = {
-    "lfcs-map.v1.schema.json": "lfcs.io.mapjson:MapFileModel",
-    "lfcs-audit-report.v2.schema.json": "lfcs.io.audit_outputs:AuditReportModel",
-    "lfcs-lines.v1.schema.json": "lfcs.io.lines_json:LinesFileModel",
-    "lfcs-log-record.v1.schema.json": "lfcs.io.jsonl_log:LogRecordModel",
-    "lfcs-segments.v1.schema.json": "lfcs.io.segments_json:SegmentsFileModel",
+    "lfcs-map.v1.schema.json": "lfcs.io.maps.mapjson:MapFileModel",
+    "lfcs-audit-report.v2.schema.json": "lfcs.io.results.audit_outputs:AuditReportModel",
+    "lfcs-lines.v1.schema.json": "lfcs.io.results.lines_json:LinesFileModel",
+    "lfcs-log-record.v1.schema.json": "lfcs.io.logs.jsonl_log:LogRecordModel",
+    "lfcs-segments.v1.schema.json": "lfcs.io.plans.segments_json:SegmentsFileModel",
     "lfcs-layers.v1.schema.json": "lfcs.mapping.layers:LayerConfig",
     "lfcs-pipeline.v1.schema.json": "lfcs.localization.config:PipelineConfig",
-    "lfcs-unevenness.v1.schema.json": "lfcs.io.reports:UnevennessReport",
-    "lfcs-correcting-power.v1.schema.json": "lfcs.io.reports:CorrectingPowerReport",
-    "lfcs-evaluation.v2.schema.json": "lfcs.io.evaluation_json:EvaluationReport",
-    "lfcs-signoff.v2.schema.json": "lfcs.io.signoff_json:SignoffReport",
+    "lfcs-unevenness.v1.schema.json": "lfcs.io.results.reports:UnevennessReport",
+    "lfcs-correcting-power.v1.schema.json": "lfcs.io.results.reports:CorrectingPowerReport",
+    "lfcs-evaluation.v2.schema.json": "lfcs.io.results.evaluation_json:EvaluationReport",
+    "lfcs-signoff.v2.schema.json": "lfcs.io.results.signoff_json:SignoffReport",
 }
 
 

@@ -3,7 +3,7 @@
 Every ``@njit`` function of lfcs lives in this package, so that importing
 :mod:`lfcs` (and loading the plugin registries, ``lfcs --help``, ``lfcs
 plugins``) never imports numba: the public modules (:mod:`lfcs.localization.ekf`,
-:mod:`lfcs.localization.matching`, :mod:`lfcs.localization.motion`, :mod:`lfcs.scans.extract`) import their
+:mod:`lfcs.localization.matching.nearest`, :mod:`lfcs.localization.motion.diffdrive`, :mod:`lfcs.scans.extract`) import their
 kernel module on the first call that needs it.  This ``__init__`` imports
 only the standard library.
 
@@ -17,17 +17,17 @@ ekf
     :func:`lfcs.localization.ekf.update_indexed`.
 matching
     ``match_kernel``: grid-indexed Mahalanobis nearest neighbour behind
-    :meth:`lfcs.localization.matching.MahalanobisMatcher.match`.
+    :meth:`lfcs.localization.matching.nearest.MahalanobisMatcher.match`.
 motion
     ``predict_kernel``: odometry prediction behind
-    :meth:`lfcs.localization.motion.DiffDriveModel.predict`.
+    :meth:`lfcs.localization.motion.diffdrive.DiffDriveModel.predict`.
 protowire, scene
     ``scan_messages``: one scan's Foxglove messages as protobuf bytes, with the
     geometry of its scenes (bands, matches, ellipse), behind
-    :class:`lfcs.io.mcap_writer.McapRecorder`.
+    :class:`lfcs.io.recording.mcap_writer.McapRecorder`.
 mcapframe
     ``frame_messages``: MCAP message records and their index rows appended to an
-    open chunk, behind :meth:`lfcs.io.mcap_file.McapFile.add_many`.
+    open chunk, behind :meth:`lfcs.io.recording.mcap_file.McapFile.add_many`.
 segmentation
     ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
     (its beam preprocessing in ``beams``).

@@ -1,4 +1,4 @@
-"""Compiled joint compatibility branch and bound (the kernel of :mod:`lfcs.localization.jcbb`).
+"""Compiled joint compatibility branch and bound (the kernel of :mod:`lfcs.localization.matching.jcbb`).
 
 :func:`jcbb_kernel` searches the pairings of one scan (Neira & Tardos 2001):
 each observed line takes one of its individually compatible map lines or

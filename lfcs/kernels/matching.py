@@ -1,11 +1,11 @@
-"""Compiled Mahalanobis nearest-neighbour matching (the kernel of :mod:`lfcs.localization.matching`).
+"""Compiled Mahalanobis nearest-neighbour matching (the kernel of :mod:`lfcs.localization.matching.nearest`).
 
 :func:`gated_pairs` places the observed segments with the predicted sensor
 pose, collects the candidate map lines from the grid cells around them and
 returns every valid pair inside the gate (with what a joint test needs);
 :func:`match_kernel` keeps, per observed line, the one at the smallest
 squared Mahalanobis distance; ``tests/test_matching.py`` checks it against
-:meth:`lfcs.localization.matching.MahalanobisMatcher.match_numpy`.
+:meth:`lfcs.localization.matching.nearest.MahalanobisMatcher.match_numpy`.
 """
 
 from __future__ import annotations
@@ -92,9 +92,9 @@ def _candidates(kmap, geometry, offsets, items, ends):
 def gated_pairs(kmap, geometry, offsets, items, o_rho, o_alpha, o_cov, o_start, o_end, state):
     """Every (observed, map) pair passing the checks and the gate.
 
-    The checks and ``d^2`` of :func:`lfcs.localization.matching.pair_scores` over the
+    The checks and ``d^2`` of :func:`lfcs.localization.matching.nearest.pair_scores` over the
     candidates of the map grid.  ``kmap, geometry, offsets, items`` are
-    :attr:`lfcs.localization.matching.PreparedMap.columns`; ``state`` is the sensor pose
+    :attr:`lfcs.localization.matching.nearest.PreparedMap.columns`; ``state`` is the sensor pose
     (3), its covariance (9, row-major), the overlap tolerance, the maximum
     distance (metres) and the gate threshold.
 

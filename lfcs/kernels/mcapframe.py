@@ -1,10 +1,10 @@
-"""Compiled framing of MCAP message records into an open chunk (:mod:`lfcs.io.mcap_file`).
+"""Compiled framing of MCAP message records into an open chunk (:mod:`lfcs.io.recording.mcap_file`).
 
 ``frame_messages`` appends, in one call, the records of one time's messages
 (MCAP ``Message``: opcode ``0x05``, record length, channel id, sequence 0,
 log and publish time, the data; little-endian) to the chunk buffer, and
 their ``(channel, log time, offset in the chunk)`` to the message index
-arrays.  What :meth:`lfcs.io.mcap_file.McapFile.add_many` did as a Python
+arrays.  What :meth:`lfcs.io.recording.mcap_file.McapFile.add_many` did as a Python
 loop of ``struct.pack`` and slices, message by message.
 """
 

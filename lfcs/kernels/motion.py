@@ -1,8 +1,8 @@
-"""Compiled differential-drive odometry prediction (the kernel of :mod:`lfcs.localization.motion`).
+"""Compiled differential-drive odometry prediction (the kernel of :mod:`lfcs.localization.motion.diffdrive`).
 
-:func:`predict_kernel` is :meth:`lfcs.localization.motion.DiffDriveModel.predict` in
+:func:`predict_kernel` is :meth:`lfcs.localization.motion.diffdrive.DiffDriveModel.predict` in
 scalars; ``tests/test_motion.py`` checks it against the numpy functions of
-:mod:`lfcs.localization.motion`.
+:mod:`lfcs.localization.motion.diffdrive`.
 """
 
 from __future__ import annotations
@@ -21,12 +21,12 @@ __all__ = ["predict_kernel"]
 def predict_kernel(x, y, th, P, fx, fy, ft, tx, ty, tt, a1, a2, a3, a4, min_trans):
     """Odometry prediction of the pose ``(x, y, th)`` and covariance ``P`` (3, 3).
 
-    The arithmetic of :func:`lfcs.localization.motion.relative_motion`,
-    :func:`lfcs.localization.motion.apply_motion`, :func:`lfcs.localization.motion.motion_noise` and
-    :func:`lfcs.localization.motion.motion_jacobians` for the odometry move ``(fx, fy,
+    The arithmetic of :func:`lfcs.localization.motion.diffdrive.relative_motion`,
+    :func:`lfcs.localization.motion.diffdrive.apply_motion`, :func:`lfcs.localization.motion.diffdrive.motion_noise` and
+    :func:`lfcs.localization.motion.diffdrive.motion_jacobians` for the odometry move ``(fx, fy,
     ft) -> (tx, ty, tt)`` (metres, radians) with the noise coefficients
     ``a1..a4`` and ``min_trans`` (metres) of
-    :class:`lfcs.localization.motion.DiffDriveParams`.
+    :class:`lfcs.localization.motion.diffdrive.DiffDriveParams`.
 
     Returns
     -------

@@ -1,9 +1,9 @@
-"""Compiled protobuf encoding of one scan's Foxglove messages (:mod:`lfcs.io.mcap_writer`).
+"""Compiled protobuf encoding of one scan's Foxglove messages (:mod:`lfcs.io.recording.mcap_writer`).
 
 ``scan_messages`` writes, in one call, the bytes of the eight per-scan messages
 of a recording -- ``/tf``, ``/estimate``, ``/odometry``, ``/truth``, ``/scan``,
 ``/lines``, ``/matches``, ``/estimate/covariance`` -- into one buffer, the same
-bytes as :mod:`lfcs.io.foxglove_proto` (the reference; the tests compare
+bytes as :mod:`lfcs.io.recording.foxglove_proto` (the reference; the tests compare
 them byte for byte).  A length-delimited field is written with 3 bytes reserved
 for its length and moved left once the length is known, so every varint is
 minimal.  Geometry from :mod:`lfcs.kernels.scene`.  Metres, radians; keys are

@@ -1,4 +1,4 @@
-"""Compiled geometry of the per-scan Foxglove scenes of a recording (:mod:`lfcs.io.mcap_writer`).
+"""Compiled geometry of the per-scan Foxglove scenes of a recording (:mod:`lfcs.io.recording.mcap_writer`).
 
 * ``band_mesh``: a triangle mesh filling each observed line's ``sigmas`` band,
   the compiled twin of :meth:`lfcs.features.ObservedLines.band`;

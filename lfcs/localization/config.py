@@ -18,9 +18,9 @@ from pydantic import ConfigDict, Field, field_validator
 
 from lfcs.components import Component
 from lfcs.errors import InputError
-from lfcs.io.jsonfile import load_structured, validate_model
+from lfcs.io.files.jsonfile import load_structured, validate_model
 from lfcs.localization.monitor import MonitorParams
-from lfcs.localization.recovery import RecoveryParams
+from lfcs.localization.recovery.recover import RecoveryParams
 from lfcs.models import StrictModel
 
 __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "PipelineConfig",

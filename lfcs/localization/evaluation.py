@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lfcs.geometry import angle_diff, wrap_angle
-from lfcs.localization.posematch import match_by_time
+from lfcs.localization.mapbuild.posematch import match_by_time
 from lfcs.localization.se2 import between, compose
 
 __all__ = ["RelationErrors", "relation_errors", "summarize", "rigid_alignment",

@@ -103,7 +103,7 @@ class Pipeline:
         :class:`~lfcs.components.ScanContext` (default: the paper's).
     source : str, optional
         The log's name for error messages.
-    recovery : lfcs.localization.recovery.RecoveryParams, optional
+    recovery : lfcs.localization.recovery.recover.RecoveryParams, optional
         What to do when the monitor says lost (default: nothing).
     keep_detail : bool
         Attach a :class:`~lfcs.localization.records.ScanDetail` (the filtered
@@ -183,7 +183,7 @@ class Pipeline:
             Counters to update in place (default: a new one); also :attr:`stats`.
         global_start : bool
             No known start pose: re-localize globally from the map first
-            (needs ``recovery``; see :mod:`lfcs.localization.recovery`).
+            (needs ``recovery``; see :mod:`lfcs.localization.recovery.recover`).
         """
         st = self.stats = RunStats() if stats is None else stats
         monitor = LostTrackMonitor(self.monitor_params)
@@ -251,7 +251,7 @@ class Pipeline:
 
     # ---------------------------------------------------------------- recovery
     def _start_recovery(self, global_start):
-        from lfcs.localization.recovery import Recovery, RecoveryParams
+        from lfcs.localization.recovery.recover import Recovery, RecoveryParams
 
         params = self.recovery_params
         self._gate_override = None
@@ -266,7 +266,7 @@ class Pipeline:
         return self.recovery
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
-        """Let :class:`~lfcs.localization.recovery.Recovery` act on the scan's verdict."""
+        """Let :class:`~lfcs.localization.recovery.recover.Recovery` act on the scan's verdict."""
         if recovery.mode == "tracking" and not record.lost:
             return pose, P, record                   # the common case: nothing to do
         scan, observed = self._seen

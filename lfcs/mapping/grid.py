@@ -3,7 +3,7 @@
 The grid is what a ROS ``map_server`` / nav2 AMCL expects: square cells of
 ``resolution`` metres, an ``origin`` (the map-frame position of the lower-left
 corner of cell ``[0, 0]``) and a value per cell.  Row 0 is the *bottom* row
-(lowest y); :mod:`lfcs.io.rosmap` flips it when writing the image.
+(lowest y); :mod:`lfcs.io.maps.rosmap` flips it when writing the image.
 """
 
 from __future__ import annotations

@@ -175,6 +175,6 @@ def read_layer_config(path) -> LayerConfig:
         Unreadable file, bad syntax, or a value that fails validation (the
         message names the key and the value).
     """
-    from lfcs.io.jsonfile import load_structured, validate_model
+    from lfcs.io.files.jsonfile import load_structured, validate_model
 
     return validate_model(LayerConfig, load_structured(path), path)

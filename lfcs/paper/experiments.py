@@ -26,7 +26,7 @@ from lfcs.localization.evaluation import pose_errors
 from lfcs.scans.unevenness import laser_scan_profile, polyline_chord
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.robot import LaserSpec, OdometrySpec, laser_scan, route_poses, simulate_run
-from lfcs.simulation.rooms import paper_corridor, paper_room
+from lfcs.simulation.paper_rooms import paper_corridor, paper_room
 from lfcs.simulation.world import make_world
 
 __all__ = ["LFCS_HEIGHT", "LOW_HEIGHT", "VIEW_HEIGHTS", "streams", "table4_task", "fig8_task",

@@ -3,7 +3,7 @@
 :func:`cast_rays` runs the compiled kernel (:mod:`lfcs.kernels.raycast`: each
 shape tested only against the rays of the angular interval it subtends);
 :func:`cast_rays_reference` is its vectorized numpy reference (segments as in
-:func:`lfcs.localization.simulate.raycast`, plus circles).  Both return the
+:func:`lfcs.simulation.simple.raycast`, plus circles).  Both return the
 distance to the first hit of each ray, so occlusion is exact.
 """
 

@@ -10,7 +10,7 @@ laser's noise from its own generator.  The scans are simulated in chunks of
 scan times, one compiled call each (:func:`lfcs.simulation.scanner.scan_ranges_multi`:
 the crowd stepped once per pose, every laser scanning the same crowd), with
 the bytes of :func:`laser_scan` called scan by scan.  Odometry is
-:func:`lfcs.localization.simulate.drifting_odometry` (random noise plus scale
+:func:`lfcs.simulation.simple.drifting_odometry` (random noise plus scale
 error and heading drift) starting at the true start pose.  Metres, radians,
 seconds; every draw comes from the ``rng`` passed in.
 """
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfcs.localization.simulate import drifting_odometry, waypoint_trajectory
+from lfcs.simulation.simple import drifting_odometry, waypoint_trajectory
 from lfcs.noise import PAPER_NOISE, PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.simulation.raycast import cast_rays
@@ -50,7 +50,7 @@ class LaserSpec:
 @dataclass(frozen=True)
 class OdometrySpec:
     """Odometry at ``rate`` Hz: random ``noise`` (a1..a4 variances, see
-    :mod:`lfcs.localization.motion`), ``scale_error`` (relative) and
+    :mod:`lfcs.localization.motion.diffdrive`), ``scale_error`` (relative) and
     ``heading_drift`` (rad/m)."""
 
     rate: float = 20.0

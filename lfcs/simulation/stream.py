@@ -3,7 +3,7 @@
 :func:`stream_tour` is the streaming counterpart of
 :func:`lfcs.simulation.robot.simulate_run` on a random tour: it draws the
 tour leg by leg (random free goals in line of sight), the drifting odometry
-chunk by chunk (:func:`lfcs.localization.simulate.drifting_odometry`
+chunk by chunk (:func:`lfcs.simulation.simple.drifting_odometry`
 continued from the last pose) and the scans of a chunk in one compiled call
 (:func:`lfcs.simulation.scanner.scan_ranges`, the crowd stepping at every
 odometry pose), and yields the same ``(event, truth)`` pairs.  Only one chunk
@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from lfcs.localization.simulate import drifting_odometry, waypoint_trajectory
+from lfcs.simulation.simple import drifting_odometry, waypoint_trajectory
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.simulation.scanner import scan_ranges
 

@@ -27,7 +27,7 @@ def _check(component, condition, problem: str):
 
 def synthetic_linemap() -> LineMap:
     """A 10 m x 8 m room with one square pillar (free space inside the room)."""
-    from lfcs.localization.simulate import room_map
+    from lfcs.simulation.simple import room_map
 
     return room_map(10.0, 8.0, pillars=((6.5, 5.0, 0.6),))
 
@@ -58,7 +58,7 @@ def synthetic_scans(seed: int = 0) -> dict[str, LaserScan]:
     ``no-returns`` (every beam invalid) and ``three-beams``.  All carry a
     ``time_increment`` so de-skewing filters have work to do.
     """
-    from lfcs.localization.simulate import raycast
+    from lfcs.simulation.simple import raycast
 
     rng = np.random.default_rng(seed)
     room = synthetic_linemap()

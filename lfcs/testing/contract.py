@@ -152,8 +152,8 @@ def room_log(path, scans=3):
 
 def room_map(path):
     """The simulator's room (10 x 8 m with a pillar) as a native map."""
-    from lfcs.io.mapjson import write_map
-    from lfcs.localization import simulate as sm
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.simulation import simple as sm
 
     write_map(sm.room_map(), path)
     return Path(path)

@@ -138,8 +138,8 @@ def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
         segs.append({"start": [1, 1], "end": [2, 1], "layer": "desk", "z": [0, 0.75]})
         path.write_text(json.dumps({"units": "m", "segments": segs}, indent=1))
     elif fmt == "map":
-        from lfcs.io.mapjson import write_map
-        from lfcs.localization import simulate as sm
+        from lfcs.io.maps.mapjson import write_map
+        from lfcs.simulation import simple as sm
 
         write_map(sm.room_map(rng.uniform(3, 12), rng.uniform(3, 9), pillars=((2.0, 2.0, 0.5),)),
                   path)
@@ -170,7 +170,7 @@ def write_seed(fmt: str, path: Path, rng: random.Random) -> None:
 
 def _signoff_seed(path: Path, rng: random.Random) -> None:
     """An lfcs signoff report of made-up rows (two heights, two crowds; no simulation)."""
-    from lfcs.io.signoff_json import SignoffReport
+    from lfcs.io.results.signoff_json import SignoffReport
 
     heights, people = [0.3, 2.0], [0, rng.randint(1, 20)]
     rows = [{"height_m": h, "people": p, "people_per_100m2": round(p * 2.5, 3), "runs": 1,

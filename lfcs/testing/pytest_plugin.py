@@ -45,7 +45,7 @@ def lfcs_run(lfcs_registries):
     from pathlib import Path
 
     from lfcs.facade import localize
-    from lfcs.io.mapjson import read_map
+    from lfcs.io.maps.mapjson import read_map
     from lfcs.localization.config import PipelineConfig, load_config, open_log
     from lfcs.localization.pipeline import RunStats
 

@@ -33,7 +33,7 @@ def save_figure(fig, path, fmt: str = "png", *, metadata: bool = False, **savefi
 
     ``metadata=True`` strips the timestamps matplotlib would embed.
     """
-    from lfcs.io.atomic import atomic_outputs
+    from lfcs.io.files.atomic import atomic_outputs
 
     try:
         if metadata:

@@ -3,7 +3,7 @@
 What a Foxglove 3D panel shows at that time -- the map, the scan, the extracted
 lines with their 2σ bands, the matched pairs, the estimate with its 2σ ellipse,
 odometry and truth -- and what a Plot panel of ``/stats`` shows, everything taken
-from the file's messages (:mod:`lfcs.io.mcap_reader`), the laser-frame ones placed
+from the file's messages (:mod:`lfcs.io.recording.mcap_reader`), the laser-frame ones placed
 through the recorded ``/tf`` and ``/tf_static`` transforms.
 """
 
@@ -50,7 +50,7 @@ def recording_frame(path, index: int) -> dict:
     ``estimate``, ``odometry``, ``truth`` (poses or ``None``), ``paths`` and
     ``stats`` (the ``/stats`` series: arrays ``t, matched, nis_per_dof``).
     """
-    from lfcs.io.mcap_reader import read_recording
+    from lfcs.io.recording.mcap_reader import read_recording
 
     once = {topic: msg for topic, _, msg in read_recording(path, topics=_ONCE)}
     stats = [(ns, m) for _, ns, m in read_recording(path, topics=["/stats"])]

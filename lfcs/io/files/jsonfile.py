@@ -1,0 +1,153 @@
+"""Strict JSON/TOML/YAML loading shared by every file reader.
+
+Errors become :class:`~lfcs.errors.InputError` naming the file; NaN and
+infinity literals are rejected (JSON has none; Python's parser accepts them).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ValidationError
+
+from lfcs.errors import InputError, LfcsError
+from lfcs.io.files.textfile import read_bytes
+from lfcs.limits import LimitError, limit
+from lfcs.registry import format_validation_error
+
+__all__ = ["read_text", "load_json", "loads_json", "nesting_depth", "check_depth", "load_structured", "validate_model", "dump_json"]
+
+
+def _no_constants(name):
+    raise ValueError(f"{name} is not valid JSON")
+
+
+def read_text(path) -> str:
+    """File text as UTF-8, or :class:`InputError`."""
+    path = Path(path)
+    data = read_bytes(path)
+    if not data.strip():
+        raise InputError(path, "file is empty")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"not UTF-8 text (byte {exc.start}); binary file?") from None
+
+
+_STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
+
+
+def nesting_depth(text: str) -> int:
+    """Deepest ``[``/``{`` nesting of JSON text (string contents ignored), without parsing it."""
+    codes = np.frombuffer(_STRINGS.sub('""', text).encode("utf-8", "surrogatepass"), np.uint8)
+    step = (np.isin(codes, (0x5B, 0x7B)).astype(np.int64)
+            - np.isin(codes, (0x5D, 0x7D)).astype(np.int64))
+    return int(np.cumsum(step).max(initial=0))
+
+
+def check_depth(data, path=None) -> None:
+    """:class:`~lfcs.limits.LimitError` when parsed data (YAML, TOML) nests too deeply.
+
+    Shared nodes (YAML aliases) are measured once but counted as often as
+    they occur, so an alias bomb (a few lines that expand to billions of
+    values) is refused instead of expanded.
+    """
+    cap, budget = limit("json_depth"), 1_000_000
+    sizes: dict = {}
+
+    def size(item, depth: int) -> int:
+        if depth > cap:
+            raise LimitError(path, "json_depth", depth, "nested lists/objects")
+        if id(item) in sizes:
+            return sizes[id(item)]
+        children = item.values() if isinstance(item, dict) else item
+        total = len(item) + sum(size(c, depth + 1) for c in children
+                                if isinstance(c, (dict, list)))
+        if total > budget:
+            raise InputError(path, f"more than {budget:,} values once YAML aliases are "
+                                   "expanded; refusing to expand them")
+        sizes[id(item)] = total
+        return total
+
+    if isinstance(data, (dict, list)):
+        size(data, 1)
+
+
+def loads_json(text: str, path=None):
+    """Parse JSON text strictly (``NaN``/``Infinity`` literals are ``ValueError``).
+
+    Text nested deeper than the ``json_depth`` limit (:mod:`lfcs.limits`) is
+    refused before parsing (:class:`~lfcs.limits.LimitError`).
+    """
+    cap = limit("json_depth")
+    if text.count("[") + text.count("{") > cap:  # else it cannot be nested deeper than cap
+        depth = nesting_depth(text)
+        if depth > cap:
+            raise LimitError(path, "json_depth", depth, "nested lists/objects")
+    return json.loads(text, parse_constant=_no_constants)
+
+
+def load_json(path):
+    """Parse a JSON file strictly."""
+    text = read_text(path)
+    try:
+        return loads_json(text, path)
+    except ValueError as exc:
+        msg = exc.msg if isinstance(exc, json.JSONDecodeError) else str(exc)
+        where = f" at line {exc.lineno} column {exc.colno}" if isinstance(exc, json.JSONDecodeError) else ""
+        raise InputError(path, f"invalid JSON{where}: {msg}") from None
+
+
+def load_structured(path):
+    """Parse TOML (``.toml``), YAML (``.yaml``/``.yml``) or JSON by suffix."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib
+        try:
+            data = tomllib.loads(read_text(path))
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(path, f"invalid TOML: {' '.join(str(exc).split())}") from None
+        except RecursionError:
+            raise LimitError(path, "json_depth", limit("json_depth") + 1, "TOML") from None
+        check_depth(data, path)
+        return data
+    if suffix in (".yaml", ".yml"):
+        import yaml
+
+        try:
+            data = yaml.safe_load(read_text(path))
+        except yaml.YAMLError as exc:
+            raise InputError(path, f"invalid YAML: {' '.join(str(exc).split())}") from None
+        except RecursionError:
+            raise LimitError(path, "json_depth", limit("json_depth") + 1, "YAML") from None
+        check_depth(data, path)
+        return data
+    return load_json(path)
+
+
+def validate_model(model: type[BaseModel], data, path):
+    """Validate parsed data against ``model``; errors name the JSON path and value."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        raise InputError(path, format_validation_error(err)) from None
+
+
+def dump_json(data) -> str:
+    """Deterministic JSON text: 2-space indent, keys in given order, trailing newline.
+
+    Floats are written with ``repr`` (shortest round-trip form), so
+    write -> read -> write is byte-identical.
+    """
+    try:
+        return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+    except ValueError as exc:  # never write NaN/inf: a one-line error, not a traceback
+        raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
+                        f"output ({exc}); the input's values overflow") from None

@@ -1,0 +1,1 @@
+"""Plan readers: DXF, segments JSON, area polygons, IFC building models."""

@@ -1,0 +1,1 @@
+"""MCAP recordings for Foxglove: protobuf wire bytes, the chunked file, the writer and the reader."""

@@ -1,0 +1,1 @@
+"""Trajectory, ground-truth and relation files."""

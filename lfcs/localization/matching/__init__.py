@@ -1,0 +1,1 @@
+"""Data association of observed lines with map lines."""

@@ -1,0 +1,1 @@
+"""Odometry motion models and their fit to a log with known poses."""

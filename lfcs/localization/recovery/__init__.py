@@ -1,0 +1,1 @@
+"""Recovery of a lost track: widening, then global re-localization."""

@@ -1,0 +1,227 @@
+"""Recovery of a lost track: widen step by step, then re-localize globally.
+
+:class:`Recovery` watches the lost-track monitor's verdict after every scan
+(:class:`lfcs.localization.monitor.LostTrackMonitor`) and acts on the filter's state:
+
+1. **tracking**: nothing to do while the monitor is satisfied;
+2. **widening**: once lost, the pose covariance is inflated by
+   ``diag(sigma_xy^2, sigma_xy^2, sigma_theta^2)`` times the step number
+   squared (``k sigma`` at step ``k``) and the observation gate widened to
+   ``gate_probability``; each step lasts ``scans_per_step`` scans; the track
+   is back once the monitor has accepted ``recovered_scans`` judged scans in
+   a row, each using at least ``min_lines`` lines (one plausible line at a
+   wrong pose is easy with a wide covariance);
+3. **global**: after ``widen_steps`` steps, pose hypotheses come from the map
+   (:func:`lfcs.localization.recovery.relocalize.relocalize`), are moved with the
+   odometry and scored on each new scan; after ``confirm_scans`` scans the
+   best is accepted when its mean score reaches ``min_score`` and beats the
+   next distinct hypothesis by ``margin`` -- the filter restarts there with
+   ``relocalized_sigma_*`` -- otherwise new hypotheses are drawn.  The
+   tracked pose is scored on the same scans: while it reaches ``min_score``
+   a hypothesis must beat it by ``track_margin`` (a corridor that repeats
+   further on must not make the robot jump), else the track is kept.  The
+   filter keeps running meanwhile (its pose is reported, flagged lost); if
+   the monitor accepts ``recovered_scans`` scans in a row first, the search
+   is dropped.
+
+``lfcs run --global`` starts in the global state, with no initial pose:
+then the filter's own pose counts for nothing until a hypothesis is
+confirmed.  Pure numerics: poses and covariances in and out; metres,
+radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from lfcs.gating import chi2_quantile
+from lfcs.localization.ekf import sensor_pose
+from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
+from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
+from lfcs.localization.se2 import invert
+
+__all__ = ["RecoveryParams", "Recovery"]
+
+
+class RecoveryParams(BaseModel):
+    """Parameters of lost-track recovery (``[recovery]`` in the pipeline config)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    enabled: bool = Field(True, description="act on the monitor's lost flag")
+    widen_steps: int = Field(2, ge=0, description="covariance inflation steps before "
+                             "global re-localization")
+    scans_per_step: int = Field(8, ge=1, description="scans each inflation step lasts")
+    sigma_xy: float = Field(0.3, ge=0, description="position std added per step, metres")
+    sigma_theta_deg: float = Field(10.0, ge=0, description="heading std added per step, degrees")
+    recovered_scans: int = Field(5, ge=1, description="judged scans in a row the monitor "
+                                 "must accept to end a recovery")
+    min_lines: int = Field(2, ge=1, description="lines a scan must use to count as accepted")
+    gate_probability: float = Field(0.9999, gt=0, lt=1,
+                                    description="observation gate while recovering (2 dof)")
+    relocalize: bool = Field(True, description="global re-localization after the steps")
+    confirm_scans: int = Field(5, ge=1, description="scans scoring the hypotheses")
+    min_score: float = Field(0.6, gt=0, le=1, description="mean fraction of scan points on "
+                             "map faces a confirmed hypothesis needs")
+    margin: float = Field(0.05, ge=0, description="its lead over the next distinct hypothesis")
+    track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
+                                "when the track still explains the scans (min_score reached): "
+                                "a repetitive building must not make the robot jump")
+    relocalized_sigma_xy: float = Field(0.1, gt=0, description="position std after "
+                                        "re-localization, metres")
+    relocalized_sigma_theta_deg: float = Field(3.0, gt=0, description="heading std, degrees")
+    search: RelocalizeParams = Field(default_factory=RelocalizeParams,
+                                     description="hypothesis generation and scoring")
+
+
+class Recovery:
+    """The recovery state machine of one run (see the module docstring).
+
+    Parameters
+    ----------
+    params : RecoveryParams
+    linemap : LineMap
+    offset : tuple of float
+        Laser pose on the robot (hypotheses are sensor poses).
+    """
+
+    def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0)):
+        self.params = params
+        self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
+        self.offset = tuple(float(v) for v in offset)
+        self._to_robot = tuple(float(v) for v in invert(self.offset))
+        self._scorer = None
+        # global search needs two opaque faces to pair (and to score against)
+        self.can_search = len(self.linemap) >= 2
+        self.gate_threshold = None      # a widened gate while recovering, else None
+        self.events = []                # (kind, detail) of every transition, for reports
+        self._reset("tracking")
+        self.trust_filter = True
+
+    def _reset(self, mode):
+        self.mode, self.step, self.count, self.good = mode, 0, 0, 0
+        self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
+        self.filter_total = 0.0         # the filter's own pose, scored like the hypotheses
+        self.last_odom = None
+        self.gate_threshold = (None if mode == "tracking"
+                               else chi2_quantile(self.params.gate_probability, 2))
+
+    def start_global(self) -> None:
+        """Search the whole map from the next scan on (``lfcs run --global``)."""
+        self._reset("global")
+        self.trust_filter = False
+
+    @property
+    def scorer(self) -> MapScorer:
+        """The map's scoring grid, built on first use (with the map's line pairs)."""
+        if self._scorer is None:
+            s = self.params.search
+            self._scorer = MapScorer.build(self.linemap, s.resolution, s.hit_distance)
+            self._pairs = neighbour_pairs(self.linemap, s.max_pair_distance)
+        return self._scorer
+
+    def after_scan(self, pose, P, lost, suspect, n_used, observed, scan, odom):
+        """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
+
+        Parameters
+        ----------
+        pose : ndarray, shape (3,)
+            The filter's robot pose after the scan.
+        P : ndarray, shape (3, 3)
+        lost : bool
+            The monitor's verdict on the track.
+        suspect : bool or None
+            Its verdict on this scan (``None``: not judged).
+        n_used : int
+            Lines that updated the pose on this scan.
+        observed : ObservedLines
+            The scan's lines, sensor frame.
+        scan : LaserScan
+            The (filtered) scan: its valid points score the hypotheses.
+        odom : array_like, shape (3,) or None
+            Odometry pose of the scan.
+        """
+        if not self.params.enabled:
+            return pose, P, lost, False
+        if self.mode == "tracking":
+            if not lost:
+                return pose, P, lost, False
+        elif self.mode != "global" or self.trust_filter:
+            accepted = suspect is False and n_used >= self.params.min_lines
+            self.good = 0 if suspect else self.good + accepted
+            if self.good >= self.params.recovered_scans:
+                self.events.append(("recovered", self.mode))
+                self._reset("tracking")
+                return pose, P, False, False
+        if self.mode == "tracking":
+            self._reset("widening")
+            self.events.append(("lost", "widening"))
+        if self.mode == "widening":
+            return self._widen(pose, P)
+        return self._search(pose, P, observed, scan, odom)
+
+    def _widen(self, pose, P):
+        p = self.params
+        self.count -= 1
+        if self.count > 0:
+            return pose, P, True, False
+        self.step += 1
+        if self.step > p.widen_steps:
+            if p.relocalize and self.can_search:
+                self._reset("global")
+                self.events.append(("lost", "global"))
+                return pose, P, True, False
+            self.step = max(p.widen_steps, 1)
+        self.count = p.scans_per_step
+        k = self.step
+        sig_t = math.radians(p.sigma_theta_deg)
+        P = P + np.diag([(k * p.sigma_xy) ** 2, (k * p.sigma_xy) ** 2, (k * sig_t) ** 2])
+        return pose, P, True, False
+
+    def _search(self, pose, P, observed, scan, odom):
+        p = self.params
+        points = scan.points()
+        if odom is not None and self.last_odom is not None and len(self.hyps):
+            motion = relative_motion(self.last_odom, odom)
+            self.hyps = np.array([apply_motion(h, motion) for h in self.hyps])
+        self.last_odom = None if odom is None else np.array(odom, float)
+        if not self.can_search:
+            return pose, P, True, False
+        if len(self.hyps) == 0:
+            scorer = self.scorer
+            sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
+            self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
+            self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
+            return pose, P, True, False
+        sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
+        self.total = self.total + self.scorer.score(points, sensors)
+        if self.trust_filter:  # the track competes too: a jump must explain the scans better
+            own = np.array([sensor_pose(pose, self.offset)[0]])
+            self.filter_total += float(self.scorer.score(points, own)[0])
+        self.seen += 1
+        if self.seen < p.confirm_scans:
+            return pose, P, True, False
+        mean = self.total / self.seen
+        order = np.argsort(-mean, kind="stable")
+        best = order[0]
+        second = mean[order[1]] if len(order) > 1 else 0.0
+        own = self.filter_total / self.seen
+        if self.trust_filter and own >= p.min_score:
+            if mean[best] - own < p.track_margin:
+                self.events.append(("recovered", "the track explains the scans as well as any "
+                                                 "hypothesis"))
+                self._reset("tracking")
+                return pose, P, False, True
+        if mean[best] >= p.min_score and mean[best] - second >= p.margin:
+            new_pose = self.hyps[best].copy()
+            st = math.radians(p.relocalized_sigma_theta_deg)
+            new_P = np.diag([p.relocalized_sigma_xy ** 2, p.relocalized_sigma_xy ** 2, st ** 2])
+            self.events.append(("relocalized", f"score {mean[best]:.2f} vs {second:.2f}"))
+            self._reset("tracking")
+            self.trust_filter = True
+            return new_pose, new_P, False, True
+        self.hyps = np.zeros((0, 3))                  # ambiguous or poor: draw again
+        return pose, P, True, False

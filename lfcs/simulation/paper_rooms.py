@@ -1,0 +1,75 @@
+"""The paper's simulated worlds (§6.3, Fig. 7; §6.1).
+
+:func:`paper_room`: a square room whose walls (0-3 m) are all a laser sees in
+the LFCS, with an *inner contour* of objects close to the walls below it
+(boxes 0-1 m tall, 0.2-0.5 m from the wall, separated by gaps) that a laser
+at a lower height sees and that the "not LFCS" map contains.
+:func:`paper_corridor`: a straight corridor, walls only.  Metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfcs.linemap import LineMap
+from lfcs.simulation.simple import polygon_faces
+
+__all__ = ["WALL_HEIGHT", "CONTOUR_HEIGHT", "paper_room", "paper_corridor"]
+
+WALL_HEIGHT, CONTOUR_HEIGHT = 3.0, 1.0
+
+
+def _contour_boxes(size: float, rng):
+    """Boxes ``(x0, y0, x1, y1)`` along the four walls of a ``size`` room."""
+    boxes = []
+    for side in range(4):
+        u = rng.uniform(0.3, 1.0)
+        while True:
+            length, depth = rng.uniform(0.8, 2.5), rng.uniform(0.4, 0.8)
+            if u + length > size - 1.5:
+                break
+            off = rng.uniform(0.2, 0.5)
+            a, b = (u, off), (u + length, off + depth)      # along the bottom wall
+            boxes.append(_rotate_box(a, b, side, size))
+            u += length + rng.uniform(0.4, 1.5)
+    return boxes
+
+
+def _rotate_box(a, b, side, size):
+    """The box ``a-b`` placed along the bottom wall, turned to wall ``side`` (0..3)."""
+    pts = np.array([a, b], float)
+    for _ in range(side):
+        pts = np.stack([size - pts[:, 1], pts[:, 0]], -1)
+    lo, hi = pts.min(0), pts.max(0)
+    return (*lo, *hi)
+
+
+def paper_room(size: float, rng) -> LineMap:
+    """A ``size`` x ``size`` room (metres) with the inner contour of Fig. 7.
+
+    Faces carry their height intervals: walls ``[0, 3]``, contour objects
+    ``[0, 1]`` (``at_height(2.0)`` is the LFCS map, ``at_height(0.5)`` the
+    not-LFCS one); map covariance zero (the world is the map).
+    """
+    parts = [(polygon_faces([(0, 0), (size, 0), (size, size), (0, size)]), WALL_HEIGHT)]
+    for x0, y0, x1, y1 in _contour_boxes(size, rng):
+        box = polygon_faces([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], inward=False)
+        parts.append((box, CONTOUR_HEIGHT))
+    return _faces(parts, f"paper room {size:g} m")
+
+
+def paper_corridor(length: float = 30.0, width: float = 2.5) -> LineMap:
+    """A closed corridor ``[0, length] x [0, width]`` (metres), walls 0-3 m."""
+    parts = [(polygon_faces([(0, 0), (length, 0), (length, width), (0, width)]), WALL_HEIGHT)]
+    return _faces(parts, f"paper corridor {length:g} x {width:g} m")
+
+
+def _faces(parts, name) -> LineMap:
+    start = np.concatenate([p[0][0] for p in parts])
+    end = np.concatenate([p[0][1] for p in parts])
+    normal = np.concatenate([p[0][2] for p in parts])
+    z = np.concatenate([np.tile((0.0, h), (p[0][0].shape[0], 1)) for p, h in
+                        [(p, p[1]) for p in parts]])
+    cov = np.zeros((start.shape[0], 2, 2))
+    return LineMap.from_faces(start, end, normal, covariance=cov, z=z,
+                              meta={"source": f"simulated {name}"})
