@@ -37,8 +37,28 @@ class CliResult:
         return f"CliResult(code={self.code}, out={self.out[-500:]!r}, err={self.err[-500:]!r})"
 
 
-def run_cli(*args, cwd=None, timeout=300, env=None) -> CliResult:
-    """Run ``lfcs ARGS`` in a subprocess, as a user would."""
+#: hang guard of a CLI subprocess, seconds: a command of the suite takes well under a minute
+#: on a quiet machine once the kernels are compiled (:func:`pytest_configure`)
+CLI_HANG_GUARD_S = 1800
+
+
+def pytest_configure(config):
+    """Compile every numba kernel once, before any test (or xdist worker) needs it.
+
+    On a fresh checkout the workers and every CLI subprocess would otherwise compile
+    the same kernels at once; on a loaded machine that takes minutes.
+    """
+    if hasattr(config, "workerinput") or os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):
+        return
+    from lfcs.testing.warmup import warm_kernels
+
+    seconds = warm_kernels()
+    if seconds is not None:
+        sys.stderr.write(f"lfcs tests: compiled the numba kernels once ({seconds:.0f} s)\n")
+
+
+def run_cli(*args, cwd=None, timeout=CLI_HANG_GUARD_S, env=None) -> CliResult:
+    """Run ``lfcs ARGS`` in a subprocess, as a user would (``timeout``: a hang guard only)."""
     proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *map(str, args)],
                           capture_output=True, text=True, cwd=cwd, timeout=timeout,
                           env={**os.environ, "COLUMNS": "200", **(env or {})},

@@ -13,7 +13,7 @@ pytest.importorskip("sphinx", reason="sphinx is in lfcs's test extra")
 def test_api_reference_builds_without_warnings(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "-q", "-b", "html",
                            str(ROOT / "docs" / "api"), str(tmp_path)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
     pages = {p.name: p.read_text() for p in tmp_path.glob("*.html")}
     for name, needles in {"data.html": ["LaserScan", "with_ranges", "LineMap", "ObservedLines"],

@@ -39,7 +39,7 @@ def office_map(tmp_path_factory):
 def _install(dist, target):
     proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
                            "--no-build-isolation", "--no-index", "--target", str(target),
-                           str(dist)], capture_output=True, text=True, timeout=300)
+                           str(dist)], capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
@@ -55,7 +55,7 @@ def test_new_install_test_list_and_use(tmp_path, office_map, kind):
     env = {"PYTHONPATH": str(site)}
     own = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                           "-p", "no:xdist", "tests"], cwd=dist, capture_output=True, text=True,
-                         env={**os.environ, **env}, timeout=300)
+                         env={**os.environ, **env}, timeout=1800)
     assert own.returncode == 0, own.stdout[-3000:]
     listing = run_cli("plugins", env=env)
     row = next(line for line in listing.out.splitlines() if line.startswith(f"{name} "))

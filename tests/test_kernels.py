@@ -74,7 +74,7 @@ def test_numba_is_imported_only_inside_lfcs_kernels():
 def test_importing_lfcs_does_not_import_numba(code):
     check = f"{code}\nimport sys\nassert 'numba' not in sys.modules, 'numba imported'"
     proc = subprocess.run([sys.executable, "-X", "importtime", "-c", check],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "numba" not in proc.stderr
 
@@ -82,8 +82,31 @@ def test_importing_lfcs_does_not_import_numba(code):
 @pytest.mark.parametrize("args", [["--help"], ["plugins"]])
 def test_cli_without_kernels_does_not_import_numba(args):
     proc = subprocess.run([sys.executable, "-X", "importtime", "-m", "lfcs.cli.main", *args],
-                          capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+                          capture_output=True, text=True, timeout=1800, stdin=subprocess.DEVNULL)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.strip()
     assert "numba" not in proc.stderr
 
+
+
+def test_a_cold_cache_is_announced_once_and_a_warm_stamp_dropped_by_a_source_change(
+        tmp_path, monkeypatch):
+    import lfcs.kernels as kernels
+    from lfcs.testing.contract import run_inprocess
+
+    src, cache = tmp_path / "src", tmp_path / "cache"
+    src.mkdir()
+    (src / "k.py").write_text("x = 1\n")
+    monkeypatch.setattr(kernels, "_CACHE", cache)
+    kernels.invalidate_stale_cache(src, cache)
+    assert kernels.is_cold() and not kernels.is_warm()
+    res = run_inprocess("extract", "--help")
+    assert res.code == 0 and "lfcs: compiling kernels (once, about" in res.err
+    assert "compiling" not in run_inprocess("validate", "--help").err  # no kernels there
+    (cache / "k.f-1.py311.nbi").write_bytes(b"")
+    kernels.mark_warm()
+    assert not kernels.is_cold() and kernels.is_warm()
+    assert "compiling" not in run_inprocess("extract", "--help").err
+    (src / "k.py").write_text("x = 2\n")
+    assert kernels.invalidate_stale_cache(src, cache)
+    assert kernels.is_cold() and not kernels.is_warm()

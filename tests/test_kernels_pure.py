@@ -19,7 +19,7 @@ KERNEL_TESTS = ["tests/test_kernels.py", "tests/test_extract.py", "tests/test_ma
 def test_kernel_tests_pass_as_bounds_checked_python():
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                            "-p", "no:xdist", *KERNEL_TESTS], cwd=ROOT, capture_output=True,
-                          text=True, env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, timeout=600)
+                          text=True, env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, timeout=3600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
 
 

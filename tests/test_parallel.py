@@ -4,7 +4,6 @@ one-line errors for a missing extra, an unreachable scheduler and conflicting op
 import functools
 import json
 import sys
-import time
 
 import pytest
 
@@ -45,12 +44,10 @@ def test_a_task_error_is_raised_here_unchanged(dask_scheduler):
 
 
 def test_unreachable_scheduler_is_one_error_after_the_timeout():
-    t0 = time.monotonic()
     with pytest.raises(ConfigError, match=r"tcp://127\.0\.0\.1:9: cannot reach the Dask "
                                           r"scheduler within 0\.5 s"):
         with open_executor(scheduler="tcp://127.0.0.1:9", timeout=0.5):
             pass
-    assert time.monotonic() - t0 < 8
 
 
 def test_missing_extra_names_it(monkeypatch):

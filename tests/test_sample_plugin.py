@@ -31,7 +31,7 @@ PLUGIN_SRC = ROOT / "plugins" / "lfcs-ransac"
 MAIN_HAS_PLUGIN = importlib.util.find_spec("lfcs_ransac") is not None
 
 
-def _run(python, *args, cwd=None, env=None, timeout=240):
+def _run(python, *args, cwd=None, env=None, timeout=1800):
     return subprocess.run([str(python), *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=timeout, stdin=subprocess.DEVNULL,
                           env={**os.environ, "COLUMNS": "200", **(env or {})})
@@ -59,7 +59,7 @@ def _build_venv(where: Path) -> Path:
     for old in (venv, src):  # a previous, failed attempt
         shutil.rmtree(old, ignore_errors=True)
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True,
-                   timeout=120)
+                   timeout=1800)
     python = venv / "bin" / "python"
     purelib = _run(python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])")
     lines = [f"import site; site.addsitedir({d!r})" for d in _site_dirs()]

@@ -106,6 +106,7 @@ def build_cli(block=()) -> click.Group:
         observability audits for robots with a 2D laser (LFCS)."""
         listing = ctx.invoked_subcommand == "plugins"
         ctx.obj = CliState(pm, warn=None if listing else _warn)
+        _announce_compile(ctx.invoked_subcommand)
         _check_blocks(pm, block)
         if not listing:
             for name, reason in sorted(pm.broken.items()):
@@ -117,6 +118,21 @@ def build_cli(block=()) -> click.Group:
     for command in cli.commands.values():
         _block_option(command)
     return cli
+
+
+#: the commands whose first run compiles numba kernels
+KERNEL_COMMANDS = {"run", "extract", "unevenness", "simulate", "signoff", "build-map",
+                   "fit-motion", "paper", "ros2"}
+
+
+def _announce_compile(command: str | None) -> None:
+    """Say so before a first run spends a minute compiling (nothing once cached)."""
+    from lfcs import kernels
+
+    jit = os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
+    if command in KERNEL_COMMANDS and jit and kernels.is_cold():
+        click.echo(f"lfcs: compiling kernels (once, about {kernels.COMPILE_SECONDS} s of CPU; "
+                   "cached afterwards)", err=True)
 
 
 def _pre_parse(args) -> tuple[list[str], bool]:

@@ -61,9 +61,14 @@ import hashlib
 import os
 from pathlib import Path
 
-__all__ = ["invalidate_stale_cache"]
+__all__ = ["invalidate_stale_cache", "is_cold", "is_warm", "mark_warm", "COMPILE_SECONDS"]
 
 _DIGEST_NAME = "lfcs-kernels.digest"
+_WARM_NAME = "lfcs-kernels.warm"
+
+#: CPU seconds compiling every kernel takes once on the development machine (a 2-core
+#: x86-64; measured with ``NUMBA_CACHE_DIR`` empty); wall time grows with the load.
+COMPILE_SECONDS = 75
 
 
 def invalidate_stale_cache(source_dir: Path, cache_dir: Path) -> bool:
@@ -86,6 +91,7 @@ def invalidate_stale_cache(source_dir: Path, cache_dir: Path) -> bool:
         cache_dir.mkdir(exist_ok=True)
         for cached in (*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")):
             cached.unlink(missing_ok=True)
+        (cache_dir / _WARM_NAME).unlink(missing_ok=True)
         stamp.write_text(digest.hexdigest())
     except OSError:
         return False
@@ -93,4 +99,26 @@ def invalidate_stale_cache(source_dir: Path, cache_dir: Path) -> bool:
 
 
 _HERE = Path(__file__).resolve().parent
-invalidate_stale_cache(_HERE, Path(os.environ.get("NUMBA_CACHE_DIR") or _HERE / "__pycache__"))
+_CACHE = Path(os.environ.get("NUMBA_CACHE_DIR") or _HERE / "__pycache__")
+invalidate_stale_cache(_HERE, _CACHE)
+
+
+def is_cold() -> bool:
+    """Whether no kernel is compiled in the cache yet (the first run compiles them)."""
+    return not any(_CACHE.rglob("*.nbi"))
+
+
+def is_warm() -> bool:
+    """Whether every kernel was compiled into the cache (:func:`mark_warm` since the sources
+    last changed)."""
+    return (_CACHE / _WARM_NAME).is_file()
+
+
+def mark_warm() -> None:
+    """Stamp the cache as holding every kernel (:mod:`lfcs.testing.warmup` does, after
+    running them all); a change of any kernel source removes the stamp."""
+    try:
+        _CACHE.mkdir(parents=True, exist_ok=True)
+        (_CACHE / _WARM_NAME).write_text("every kernel compiled\n")
+    except OSError:
+        pass

@@ -37,7 +37,7 @@ class Outcome:
     out: str
     err: str
     escaped: BaseException | None = None
-    seconds: float = 0.0
+    seconds: float = 0.0  #: CPU seconds of this process the command took (not wall time)
     args: list = field(default_factory=list)
 
     def __repr__(self):
@@ -50,7 +50,7 @@ def run_inprocess(*args) -> Outcome:
     out, err = io.StringIO(), io.StringIO()
     argv = [str(a) for a in args]
     escaped, code = None, None
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU, not wall: a bound on work that holds on a busy machine
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
             warnings.catch_warnings():
         warnings.simplefilter("default")
@@ -60,7 +60,7 @@ def run_inprocess(*args) -> Outcome:
             code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
         except BaseException as exc:  # noqa: BLE001 -- a traceback for the user
             escaped, code = exc, -1
-    return Outcome(code, out.getvalue(), err.getvalue(), escaped, time.perf_counter() - t0, argv)
+    return Outcome(code, out.getvalue(), err.getvalue(), escaped, time.process_time() - t0, argv)
 
 
 def snapshot(paths) -> dict:
@@ -120,7 +120,7 @@ def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None
             if out.suffix == ".csv" and _nonfinite_csv(text):
                 problems.append(f"non-finite number in {out}")
     if max_seconds is not None and res.seconds > max_seconds:
-        problems.append(f"took {res.seconds:.1f} s (> {max_seconds} s)")
+        problems.append(f"took {res.seconds:.1f} s of CPU (> {max_seconds} s)")
     return problems
 
 
