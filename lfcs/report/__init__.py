@@ -1,6 +1,6 @@
 """The HTML deployment report (``lfcs report``), whole in one package.
 
-:mod:`.inputs` reads, checks and hashes the audit, evaluation, trajectory and
+:mod:`.model` is its plain data (inputs, sections, tables, figure specs); :mod:`.inputs` reads, checks and hashes the audit, evaluation, trajectory and
 sign-off files; :mod:`.assemble` turns them into plain data (sections, tables,
 figure specs); :mod:`.signoff` is its sign-off section; :mod:`.figures` draws
 its pictures; :mod:`.html` writes the self-contained HTML (no script, images

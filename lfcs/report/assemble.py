@@ -13,81 +13,17 @@ data).  :mod:`lfcs.report.figures` draws the figures and
 
 from __future__ import annotations
 
-import math
-import shlex
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import PurePath as Path
 
 import numpy as np
 
 from lfcs.audit.observability import CLASSES
+from lfcs.report.model import (DeploymentReport, FigureSpec, InputFile, Section, Table,
+                               command_text, fmt, pct)
+from lfcs.report.signoff import signoff_section
 
-__all__ = ["InputFile", "FigureSpec", "Table", "Section", "DeploymentReport", "HeightView",
-           "assemble_report", "height_views", "command_text", "fmt"]
-
-
-@dataclass(frozen=True)
-class InputFile:
-    """One input of the report: ``audit``, ``evaluation``, ``trajectory`` or ``signoff``."""
-
-    path: str
-    kind: str
-    sha256: str
-    size: int = 0  # bytes
-    command: tuple = ()  # the command line recorded in the file (empty: none recorded)
-    lfcs_version: str | None = None
-
-
-@dataclass(frozen=True)
-class FigureSpec:
-    """A figure to draw: ``kind`` selects the drawing, ``data`` holds its arrays."""
-
-    key: str
-    kind: str  # "heatmap", "zones", "rooms", "error", "track", "scores", "signoff"
-    caption: str
-    source: InputFile
-    data: dict = field(default_factory=dict, compare=False)
-    more_sources: tuple = ()  # further inputs drawn in the same figure
-
-    @property
-    def sources(self) -> tuple:
-        """Every input the figure is drawn from."""
-        return (self.source, *self.more_sources)
-
-
-@dataclass(frozen=True)
-class Table:
-    """A table of text cells."""
-
-    caption: str
-    columns: tuple
-    rows: tuple  # of tuples of str
-
-
-@dataclass(frozen=True)
-class Section:
-    """One section: a title, paragraphs, then its figures and tables."""
-
-    key: str
-    title: str
-    paragraphs: tuple = ()
-    figures: tuple = ()
-    tables: tuple = ()
-
-
-@dataclass(frozen=True)
-class DeploymentReport:
-    """Everything the HTML shows, in order."""
-
-    title: str
-    lfcs_version: str
-    command: str
-    sections: tuple
-
-    @property
-    def figures(self) -> list:
-        """Every figure, in the order shown."""
-        return [f for s in self.sections for f in s.figures]
+__all__ = ["HeightView", "assemble_report", "height_views"]
 
 
 @dataclass(frozen=True)
@@ -101,24 +37,6 @@ class HeightView:
     rooms: list | None
     faces: object
     per_cell: object
-
-
-def fmt(value, digits: int = 3, unit: str = "") -> str:
-    """A number as text (``—`` when missing or not finite)."""
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "—"
-    if isinstance(value, int) and not isinstance(value, bool):
-        return f"{value:,}{unit}"
-    return f"{float(value):.{digits}g}{unit}"
-
-
-def _pct(value) -> str:
-    return "—" if value is None else f"{100 * float(value):.1f} %"
-
-
-def command_text(command) -> str:
-    """A recorded command line as one shell-quoted string (``not recorded`` when empty)."""
-    return shlex.join(command) if command else "not recorded in the file"
 
 
 def height_views(audit) -> list[HeightView]:
@@ -159,9 +77,9 @@ def _summary_section(audit, source: InputFile, views) -> Section:
     else:
         why = (f"One height audited ({audit.summary.height:g} m): give lfcs audit "
                "--compare-heights H1 H2 ... to choose the best.")
-    rows = tuple((f"{v.height:g} m", fmt(v.summary.cells), _pct(v.summary.observable_fraction),
-                  _pct(v.summary.degenerate_fraction), _pct(v.summary.blind_fraction),
-                  _pct(v.summary.coverage), fmt(v.summary.lines_at_height),
+    rows = tuple((f"{v.height:g} m", fmt(v.summary.cells), pct(v.summary.observable_fraction),
+                  pct(v.summary.degenerate_fraction), pct(v.summary.blind_fraction),
+                  pct(v.summary.coverage), fmt(v.summary.lines_at_height),
                   fmt(v.summary.mean_lines), fmt(v.summary.median_weak_std, 3, " m"))
                  for v in views)
     table = Table(f"Every audited height (from {source.path})",
@@ -192,7 +110,7 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
     area = audit.resolution ** 2
     counts = {name: int(np.sum(data["klass"] == code)) for code, name in enumerate(CLASSES)}
     zone_rows = tuple((name, fmt(counts[name]), fmt(counts[name] * area, 4, " m²"),
-                       _pct(getattr(s, f"{name}_fraction"))) for name in reversed(CLASSES))
+                       pct(getattr(s, f"{name}_fraction"))) for name in reversed(CLASSES))
     worst = tuple((fmt(c.x, 4), fmt(c.y, 4), c.class_, fmt(c.min_eigenvalue),
                    fmt(c.weak_direction_deg, 4, "°"), fmt(c.weak_std, 3, " m"), fmt(c.n_lines))
                   for c in view.worst_cells)
@@ -201,9 +119,9 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
               Table(f"Worst cells at {view.height:g} m (class, then smallest eigenvalue)",
                     ("x", "y", "class", "smallest eigenvalue", "weak direction", "weak std",
                      "lines seen"), worst))
-    text = (f"{fmt(s.cells)} cells: {_pct(s.observable_fraction)} observable, "
-            f"{_pct(s.degenerate_fraction)} degenerate (one direction weak), "
-            f"{_pct(s.blind_fraction)} blind; {_pct(s.coverage)} of the free space audited.",)
+    text = (f"{fmt(s.cells)} cells: {pct(s.observable_fraction)} observable, "
+            f"{pct(s.degenerate_fraction)} degenerate (one direction weak), "
+            f"{pct(s.blind_fraction)} blind; {pct(s.coverage)} of the free space audited.",)
     return Section(f"height-{tag}", f"Audit at {view.height:g} m", text, (heat, zones), tables)
 
 
@@ -231,7 +149,7 @@ def _rooms_section(views, source: InputFile) -> Section | None:
     by = {(v.height, r.name): r for v in with_rooms for r in v.rooms}
     rows = tuple((name, *(x for v in with_rooms for x in (
         fmt(by[v.height, name].cells) if (v.height, name) in by else "—",
-        _pct(by[v.height, name].fraction) if (v.height, name) in by else "—")))
+        pct(by[v.height, name].fraction) if (v.height, name) in by else "—")))
         for name in names)
     columns = ("room", *(x for v in with_rooms for x in (f"cells at {v.height:g} m",
                                                           f"observable at {v.height:g} m")))
@@ -248,7 +166,7 @@ def _evaluation_parts(evaluations):
     figures, rows = [], []
     for k, (src, ev) in enumerate(evaluations):
         a, r, rel = ev.absolute, ev.relations, ev.relative
-        rows.append((src.path, ev.trajectory, fmt(ev.scans), _pct(ev.lost_fraction),
+        rows.append((src.path, ev.trajectory, fmt(ev.scans), pct(ev.lost_fraction),
                      fmt(a.trans_rmse, 3, " m") if a else "—",
                      fmt(a.trans_max, 3, " m") if a else "—",
                      fmt(rel.trans_rmse, 3, " m") if rel else "—",
@@ -355,7 +273,6 @@ def assemble_report(audit, audit_file: InputFile, *, evaluations=(), trajectorie
     -------
     DeploymentReport
     """
-    from lfcs.report.signoff import signoff_section
 
     views = height_views(audit)
     sections = [_summary_section(audit, audit_file, views),

@@ -1,4 +1,4 @@
-"""The pictures of ``lfcs report``: one PNG (bytes) per :class:`~lfcs.report.assemble.FigureSpec`.
+"""The pictures of ``lfcs report``: one PNG (bytes) per :class:`~lfcs.report.model.FigureSpec`.
 
 Heatmaps reuse the audit heatmap's drawing (:func:`lfcs.io.figures.audit.draw_cells`),
 the map faces :func:`lfcs.io.figures.maps.draw_faces`, the error over time

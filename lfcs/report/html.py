@@ -98,7 +98,7 @@ def _section(section, images, first: int) -> str:
 
 
 def report_html(report, images: dict) -> str:
-    """The HTML text of a :class:`~lfcs.report.assemble.DeploymentReport`.
+    """The HTML text of a :class:`~lfcs.report.model.DeploymentReport`.
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Reading the inputs of ``lfcs report``: validated models, hashes, one-line errors.
 
 Each reader returns the validated content and an
-:class:`~lfcs.report.assemble.InputFile` (path, SHA-256, size, the command line
+:class:`~lfcs.report.model.InputFile` (path, SHA-256, size, the command line
 and lfcs version the file records).  A malformed file is an
 :class:`~lfcs.errors.InputError` naming it; the cell count and coordinates
 of an audit are held to the ``audit_cells`` and ``map_extent`` limits
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.errors import InputError
-from lfcs.report.assemble import InputFile
+from lfcs.report.model import InputFile
 from lfcs.io.files.jsonfile import load_json, validate_model
 from lfcs.limits import check_extent, check_limit
 

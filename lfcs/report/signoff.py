@@ -2,7 +2,7 @@
 
 :func:`signoff_section` is a pure function of the validated reports
 (:class:`~lfcs.io.results.signoff_json.SignoffReport`) and their identities
-(:class:`~lfcs.report.assemble.InputFile`): per report a paragraph of what was
+(:class:`~lfcs.report.model.InputFile`): per report a paragraph of what was
 simulated, the best height and why (the sign-off's own rule, with the
 figures of the densest crowd that decided it), warnings for every row with
 lost or off time, a table of every row and a figure (``kind="signoff"``:
@@ -12,7 +12,7 @@ string is plain text (escaped when written).  Metres, degrees, seconds.
 
 from __future__ import annotations
 
-from lfcs.report.assemble import FigureSpec, Section, Table, fmt
+from lfcs.report.model import FigureSpec, Section, Table, fmt
 
 __all__ = ["SIGNOFF_COLUMNS", "signoff_section"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cast_rays", "cast_rays_reference"]
+__all__ = ["cast_rays", "cast_rays_reference", "segment_distances"]
 
 
 def _as_arrays(starts, ends, centers, radii):
@@ -48,7 +48,24 @@ def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
     return cast_culled(float(origin[0]), float(origin[1]), a, s, e, c, r)
 
 
-def _segment_distances(o, d, starts, ends):
+def segment_distances(o, d, starts, ends):
+    """Distance along each ray to the nearest segment, ``inf`` when none: the one
+    ray-segment intersection of lfcs (numpy; the kernel's twin is compiled).
+
+    Parameters
+    ----------
+    o : ndarray, shape (2,)
+        Ray origin, metres.
+    d : ndarray, shape (n, 2)
+        Unit ray directions.
+    starts, ends : ndarray, shape (N, 2)
+        Segment end points, metres.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Metres; a hit needs ``t > 1e-9`` (in front of the origin).
+    """
     if starts.shape[0] == 0:
         return np.full(d.shape[0], np.inf)
     p, e = (starts - o)[None], (ends - starts)[None]
@@ -79,4 +96,4 @@ def cast_rays_reference(origin, angles, starts, ends, centers, radii) -> np.ndar
     a = np.asarray(angles, float).reshape(-1)
     o = np.asarray(origin, float)
     d = np.stack([np.cos(a), np.sin(a)], -1)
-    return np.minimum(_segment_distances(o, d, s, e), _circle_distances(o, d, c, r))
+    return np.minimum(segment_distances(o, d, s, e), _circle_distances(o, d, c, r))

@@ -26,6 +26,7 @@ from lfcs.linemap import LineMap
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.noise import PAPER_NOISE, PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
+from lfcs.simulation.raycast import segment_distances
 
 __all__ = ["raycast", "polygon_faces", "room_map", "corridor_map", "waypoint_trajectory",
            "drifting_odometry", "simulate_log"]
@@ -67,26 +68,12 @@ def raycast(linemap: LineMap, pose, *, n_beams: int = 181, angle_min: float = -m
     if noise is not None:
         rng = np.random.default_rng(0) if rng is None else rng
         cast = cast + rng.normal(0.0, noise.sigma_bearing, n_beams)
-    ranges = _first_hits(lm.start, lm.end, (x, y), th + cast)
+    directions = np.stack([np.cos(th + cast), np.sin(th + cast)], -1)
+    ranges = segment_distances(np.array([x, y], float), directions, lm.start, lm.end)
     if noise is not None:
         ranges = ranges + rng.normal(0.0, noise.sigma_range, n_beams)
     ranges = np.where((ranges > range_max) | (ranges < range_min), np.inf, ranges)
     return LaserScan(ranges, angle_min, angle_increment, range_min, range_max, stamp)
-
-
-def _first_hits(starts, ends, origin, directions):
-    """Distance along each ray to the nearest segment (``inf`` when none), shape (n,)."""
-    if starts.shape[0] == 0:
-        return np.full(directions.shape, np.inf)
-    d = np.stack([np.cos(directions), np.sin(directions)], -1)[:, None, :]   # (n, 1, 2)
-    p = (starts - np.asarray(origin))[None]                                    # (1, N, 2)
-    e = (ends - starts)[None]
-    denom = d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (p[..., 0] * e[..., 1] - p[..., 1] * e[..., 0]) / denom
-        u = (p[..., 0] * d[..., 1] - p[..., 1] * d[..., 0]) / denom
-    hit = (np.abs(denom) > 1e-12) & (t > 1e-9) & (u >= 0.0) & (u <= 1.0)
-    return np.where(hit, t, np.inf).min(axis=1)
 
 
 def polygon_faces(vertices, *, inward: bool = True):
