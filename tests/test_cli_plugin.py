@@ -82,3 +82,12 @@ def test_new_refuses_an_existing_folder_and_bad_names(tmp_path):
     assert_user_error(run_cli("plugin", "new", "y", "--kind", "gate", "-o", tmp_path / "no"),
                       "output folder does not exist")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lfcs-x"]
+
+
+def test_new_never_doubles_the_prefix(tmp_path):
+    res = run_cli("plugin", "new", "lfcs-spike", "--kind", "filter", "-o", tmp_path)
+    assert res.code == 0, res
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lfcs-spike"]
+    assert 'name = "lfcs-spike"' in (tmp_path / "lfcs-spike" / "pyproject.toml").read_text()
+    assert (tmp_path / "lfcs-spike" / "lfcs_spike" / "__init__.py").is_file()
+    assert run_cli("plugin", "new", "lfcs-", "--kind", "filter", "-o", tmp_path).code == 2

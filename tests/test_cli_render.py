@@ -23,6 +23,7 @@ def test_png_and_svg(map_file, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     result = run_cli("render", map_file, "-o", svg, "--color-by", "height", "--height", "0.5")
     assert result.code == 0, result
+    assert result.out.strip().startswith(f"wrote {svg} (") and "at 0.5 m)" in result.out
     text = svg.read_text()
     assert text.lstrip().startswith("<?xml") and "<svg" in text and "at 0.5 m" in text
 

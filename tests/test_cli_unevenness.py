@@ -30,6 +30,7 @@ def test_flat_wall_and_a_person(tmp_path):
     out = tmp_path / "u.json"
     result = run_cli("unevenness", scans, "--json", out, "--png", tmp_path / "u.png")
     assert result.code == 0, result
+    assert f"wrote {out} and {tmp_path / 'u.png'}" in result.out
     doc = json.loads(out.read_text())
     [record] = doc["inputs"]
     U = [s["U"] for s in record["scans"]]

@@ -38,9 +38,11 @@ def command():
 @click.option("-o", "--output", "parent", type=click.Path(file_okay=False, path_type=Path),
               default=Path("."), show_default=True, help="Folder to create lfcs-NAME/ in.")
 def new(name: str, kind: str, parent: Path):
-    """Write lfcs-NAME/: a plugin distribution with one KIND component called NAME."""
+    """Write lfcs-NAME/: a plugin distribution with one KIND component called NAME
+    (a NAME given as lfcs-NAME is the same NAME: the prefix is never doubled)."""
     from lfcs.cli.plugin_templates import files
 
+    name = name.removeprefix("lfcs-")
     if not NAME.match(name) or len(name) > 40:
         raise click.BadParameter("lower-case letters and digits, words joined by '-', "
                                  "at most 40 characters (e.g. 'people-filter')",

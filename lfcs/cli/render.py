@@ -44,6 +44,8 @@ def command(map_path: Path, output: Path, height, color_by: str, no_normals: boo
     with guard.staged() as tmp:
         write_map_picture(linemap, tmp[output], fmt, color_by, not no_normals, dpi, map_path,
                           height)
+    shown = f" at {height:g} m" if height is not None else ""
+    click.echo(f"wrote {output} ({len(linemap)} faces{shown})")
     return 0
 
 

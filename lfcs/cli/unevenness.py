@@ -156,6 +156,7 @@ def command(state: CliState, scans, json_out, png, window, heights, invalid, rea
         atomic_write_text(tmp[json_out], dump_json(doc))
     if not quiet:
         _echo_summary(records)
+        click.echo(f"wrote {json_out}" + (f" and {png}" if png is not None else ""))
     return 0
 
 
