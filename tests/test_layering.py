@@ -127,3 +127,10 @@ def test_readme_layout_table_matches_the_folders():
         assert (ROOT / folder).is_dir(), f"README layout names {folder}, which does not exist"
     packages = {f"lfcs/{p.parent.relative_to(PACKAGE)}/" for p in PACKAGE.glob("*/__init__.py")}
     assert packages <= named, f"README layout misses {sorted(packages - named)}"
+
+
+@pytest.mark.parametrize("module, path", [m for m in MODULES if m[0].startswith("lfcs.testing")],
+                         ids=lambda v: v if isinstance(v, str) else "")
+def test_the_testing_kit_never_imports_the_cli(module, path):
+    """The conformance kit drives the installed command (its entry point), not cli modules."""
+    assert _hits(_imports(path), ["lfcs.cli"]) == [], module

@@ -3,7 +3,8 @@
 Used by the regression and fuzz tests and by ``scripts/fuzz.py``; plugin
 authors can check their own commands with it.
 
-``run_inprocess("convert", plan, "-o", out)`` runs :func:`lfcs.cli.main.main`
+``run_inprocess("convert", plan, "-o", out)`` runs the installed ``lfcs`` command (its
+entry point)
 with captured stdout/stderr and returns a :class:`Outcome`; an exception
 escaping ``main`` (a traceback for a user) is kept in ``Outcome.escaped``.
 :func:`contract_violations` lists what breaks the promise of the README:
@@ -25,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lfcs.cli.main import main
 
 __all__ = ["Outcome", "run_inprocess", "snapshot", "contract_violations", "room_log", "room_map",
            "check_contract"]
@@ -45,8 +45,21 @@ class Outcome:
                 f"err={self.err[-500:]!r}, escaped={self.escaped!r})")
 
 
+def _lfcs_command():
+    """The ``lfcs`` command as installed (its ``console_scripts`` entry point): the kit
+    drives the CLI as a user's shell does, through its one public entry, and imports none
+    of its modules itself."""
+    from importlib.metadata import entry_points
+
+    found = entry_points(group="console_scripts", name="lfcs")
+    if not found:
+        raise RuntimeError("the lfcs command is not installed (pip install -e .)")
+    return next(iter(found)).load()
+
+
 def run_inprocess(*args) -> Outcome:
     """``lfcs ARGS`` in this process; never raises."""
+    main = _lfcs_command()
     out, err = io.StringIO(), io.StringIO()
     argv = [str(a) for a in args]
     escaped, code = None, None
