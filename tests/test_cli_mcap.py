@@ -106,8 +106,14 @@ def test_walk_map_and_paths(walk):
     from lfcs.io.maps.mapjson import read_map
 
     linemap = read_map(walk / "map.json").at_height(2.0)
-    got = {topic: msg for topic, _, msg in read_recording(
-        walk / "walk.mcap", topics=["/map", "/estimate/path", "/tf_static"])}
+    read = list(read_recording(walk / "walk.mcap",
+                               topics=["/map", "/estimate/path", "/tf_static", "/scan"]))
+    got = {topic: msg for topic, _, msg in read}
+    last_scan_ns = max(ns for topic, ns, _ in read if topic == "/scan")
+    for topic, ns, msg in read:  # the paths hold the whole run: stamped at its end
+        if topic == "/estimate/path":
+            assert ns == last_scan_ns
+            assert msg.timestamp.seconds * 10**9 + msg.timestamp.nanos == last_scan_ns
     (entity,) = got["/map"].entities
     pts = entity.lines[0].points
     assert len(pts) == 2 * len(linemap) and {p.z for p in pts} == {2.0}

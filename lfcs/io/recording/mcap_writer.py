@@ -151,7 +151,7 @@ class McapRecorder:
         self.offset = tuple(float(v) for v in sensor_offset)
         self._offset = np.array(self.offset)
         self.z = 0.0 if height is None else float(height)
-        self.channels, self.align, self.first_t = {}, None, None
+        self.channels, self.align, self.first_t, self.last_t = {}, None, None, None
         self.tracks = {"/estimate/path": _Track(), "/odometry/path": _Track()}
         if truth:
             self.tracks["/truth/path"] = _Track()
@@ -197,6 +197,7 @@ class McapRecorder:
         odom = None if detail is None else detail.odometry
         if self.first_t is None:
             self._start(fp.timestamp(sec, nanos), ns, pose, odom)
+        self.last_t = (sec, nanos, ns)
         self._scan_messages(sec, nanos, ns, est, odom, truth)
 
     def _start(self, stamp, ns, pose, odom) -> None:
@@ -256,9 +257,11 @@ class McapRecorder:
 
     # ------------------------------------------------------------------ end
     def finish(self) -> dict:
-        """Write the paths; returns the message count per topic."""
-        if self.first_t is not None:
-            stamp, ns = self.first_t
+        """Write the paths, stamped with the last scan's time (they hold the whole run, and
+        log time never goes back in file order); returns the message count per topic."""
+        if self.last_t is not None:
+            sec, nanos, ns = self.last_t
+            stamp = fp.timestamp(sec, nanos)
             for topic, track in self.tracks.items():
                 poses = track.poses
                 if topic == "/odometry/path":           # kept in the odometry frame
