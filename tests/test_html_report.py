@@ -89,10 +89,13 @@ def test_audit_and_evaluate_record_their_command_line(inputs):
 def test_sections_figures_and_tables_are_present(text):
     for key in ("summary", "height-0_3", "height-2", "rooms", "runs", "provenance"):
         assert f'<section id="{key}">' in text, key
-    for key in ("heatmap-0_3", "zones-0_3", "heatmap-2", "zones-2", "rooms", "error-1", "track-1"):
+    for key in ("heatmap-0_3", "zones-0_3", "heatmap-2", "zones-2", "rooms", "error-1", "route-1",
+                "track-1"):
         assert re.search(rf'<figure id="{key}"><img src="data:image/png;base64,', text), key
-    assert text.count("<figure ") == 7
-    assert text.count("Fig. 7.") == 1 and "Fig. 8." not in text
+    assert text.count("<figure ") == 8
+    assert text.count("Fig. 8.") == 1 and "Fig. 9." not in text
+    assert "coloured by the filter&#x27;s own position std (cm)" in text or \
+        "coloured by the filter's own position std (cm)" in text
     assert "Best scanning height:" in text
     assert "lfcs audit " in text and "lfcs evaluate " in text  # the recorded commands
     assert "lfcs report --audit" in text

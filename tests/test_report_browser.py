@@ -97,7 +97,7 @@ def test_office_report_renders_offline(chromium, office):
     size = office.stat().st_size
     assert size < LIMIT
     text = office.read_text()
-    assert text.count("<figure ") == 7  # two per height, error and track of the walk, sign-off
+    assert text.count("<figure ") == 8  # two per height, error, route and track of the walk, sign-off
     signoff = text[text.index('<section id="signoff">'):text.index('<section id="provenance">')]
     assert '<figure id="signoff-1">' in signoff and signoff.count("<tr><td>0.3 m</td>") == 3
     seconds = _check_rendered(office, chromium)

@@ -65,6 +65,16 @@ def _cells(view: HeightView, resolution: float) -> dict:
     }
 
 
+def _map_frame(audit) -> dict:
+    """The faces at the report's own height, to draw runs on the map."""
+    faces = audit.faces
+    segs = (np.asarray(faces.segments, float).reshape(-1, 2, 2) if faces is not None
+            else np.zeros((0, 2, 2)))
+    return {"segments": segs, "height": float(audit.summary.height),
+            "transparent": np.asarray(faces.transparent if faces is not None else [], bool),
+            "resolution": float(audit.resolution)}
+
+
 def _summary_section(audit, source: InputFile, views) -> Section:
     comp = audit.comparison
     if comp is not None:
@@ -196,7 +206,17 @@ def _evaluation_parts(evaluations):
     return figures, table
 
 
-def _trajectory_parts(trajectories):
+def _route_figure(k: int, src, tr, frame: dict, std, lost) -> FigureSpec:
+    """The trajectory drawn on the map, coloured by the filter's position std (cm)."""
+    xy = np.column_stack([np.asarray(tr["x"], float), np.asarray(tr["y"], float)])
+    data = {**frame, "cells": xy, "std_cm": None if std is None else 100.0 * std, "lost": lost}
+    return FigureSpec(f"route-{k + 1}", "route",
+                      f"The trajectory on the map at {frame['height']:g} m, coloured by the "
+                      f"filter's own position std (cm); lost or unconfirmed scans in red "
+                      f"({src.path}).", src, data)
+
+
+def _trajectory_parts(trajectories, frame: dict):
     figures, rows = [], []
     for k, (src, tr) in enumerate(trajectories):
         t = np.asarray(tr["t"], float)
@@ -210,6 +230,7 @@ def _trajectory_parts(trajectories):
                      fmt(float(np.median(std)) if std is not None and len(t) else None, 3, " m"),
                      fmt(float(np.max(std)) if std is not None and len(t) else None, 3, " m")))
         if len(t):
+            figures.append(_route_figure(k, src, tr, frame, std, lost))
             figures.append(FigureSpec(f"track-{k + 1}", "track",
                                       f"The filter's own position uncertainty and matched lines "
                                       f"over time ({src.path}).", src,
@@ -220,7 +241,7 @@ def _trajectory_parts(trajectories):
     return figures, table
 
 
-def _runs_section(evaluations, trajectories) -> Section | None:
+def _runs_section(evaluations, trajectories, frame: dict) -> Section | None:
     if not evaluations and not trajectories:
         return None
     figures, tables = [], []
@@ -229,7 +250,7 @@ def _runs_section(evaluations, trajectories) -> Section | None:
         figures += figs
         tables.append(table)
     if trajectories:
-        figs, table = _trajectory_parts(trajectories)
+        figs, table = _trajectory_parts(trajectories, frame)
         figures += figs
         tables.append(table)
     text = ("Errors against the truth or the benchmark relations (lfcs evaluate), and the "
@@ -277,7 +298,7 @@ def assemble_report(audit, audit_file: InputFile, *, evaluations=(), trajectorie
     views = height_views(audit)
     sections = [_summary_section(audit, audit_file, views),
                 *(_height_section(v, audit, audit_file) for v in views)]
-    for extra in (_rooms_section(views, audit_file), _runs_section(evaluations, trajectories),
+    for extra in (_rooms_section(views, audit_file), _runs_section(evaluations, trajectories, _map_frame(audit)),
                   signoff_section(signoffs)):
         if extra is not None:
             sections.append(extra)

@@ -151,6 +151,22 @@ def _track(fig, ax, data) -> None:
     ax.legend(loc="upper left", fontsize=8)
 
 
+def _route(fig, ax, data) -> None:
+    """The trajectory over the map's faces, coloured by position std (cm); lost in red."""
+    xy, lost = data["cells"], np.asarray(data["lost"], bool)
+    if data["std_cm"] is not None:
+        shown = ax.scatter(xy[:, 0], xy[:, 1], c=data["std_cm"], s=3, cmap="viridis", zorder=3)
+        fig.colorbar(shown, ax=ax, label="position std (cm), the filter's own", shrink=0.8)
+    else:
+        ax.plot(xy[:, 0], xy[:, 1], lw=0.8, color="tab:purple", zorder=3)
+    if lost.any():
+        ax.plot(xy[lost, 0], xy[lost, 1], "x", ms=3, color="tab:red", zorder=4,
+                label="lost or unconfirmed scans")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.25, 1.0), fontsize=8)
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    _frame(ax, data, (lo[0], hi[0], lo[1], hi[1]))
+
+
 def _signoff(fig, ax, data) -> None:
     """Mean position error against crowd density, a line per height; off and lost marked."""
     ys = []
@@ -195,7 +211,7 @@ def _rooms_size(data) -> tuple:
 
 _DRAW = {"heatmap": (_heatmap, _plan_size), "zones": (_zones, _plan_size),
          "rooms": (_rooms, _rooms_size), "error": (_error, lambda _: (10, 3.6)),
-         "track": (_track, lambda _: (10, 3.6)), "signoff": (_signoff, lambda _: (10, 3.6)),
+         "track": (_track, lambda _: (10, 3.6)), "route": (_route, _plan_size), "signoff": (_signoff, lambda _: (10, 3.6)),
          "scores": (_scores, lambda d: (10, min(1.8 + 0.35 * len(d["labels"]), 40)))}
 
 
