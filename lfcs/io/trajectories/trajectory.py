@@ -9,6 +9,10 @@ Header::
 ``n_extracted`` lines extracted, ``n_matched`` lines matched to the map,
 ``nis`` their normalized innovation squared, ``lost`` 0/1 (lost-track
 monitor).  Floats are written in their shortest round-trip form.
+
+A path ending ``.tum`` is written (and any TUM file read) in the TUM format
+instead (:mod:`lfcs.io.trajectories.tum`: ``t x y z qx qy qz qw``, what evo reads):
+:func:`trajectory_writer` chooses by suffix, :func:`read_trajectory` by content.
 """
 
 from __future__ import annotations
@@ -21,20 +25,32 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.io.trajectories.tum import read_tum, tum_writer
 
-__all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory"]
+__all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory",
+           "is_tum_path"]
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "cov_xx", "cov_xy", "cov_xt", "cov_yy", "cov_yt",
                       "cov_tt", "n_extracted", "n_matched", "nis", "lost")
 _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
 
 
+def is_tum_path(path) -> bool:
+    """Whether ``path`` names a TUM trajectory (suffix ``.tum``)."""
+    return str(path).lower().endswith(".tum")
+
+
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically.
+    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically:
+    the lfcs CSV, or TUM when ``path`` ends ``.tum``.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """
+    if is_tum_path(path):
+        with tum_writer(path) as write:
+            yield write
+        return
     with atomic_write(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
 
@@ -64,13 +80,23 @@ def write_trajectory(path, records) -> int:
     return n
 
 
+def _looks_tum(lines) -> bool:
+    """A ``#`` comment first, or a first line of 8 space-separated fields (no commas)."""
+    first = next((line.strip() for line in lines if line.strip()), "")
+    return first.startswith("#") or ("," not in first and len(first.split()) == 8)
+
+
 def read_trajectory(path) -> dict:
-    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad)."""
+    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad); a
+    TUM file gives ``t, x, y, theta``."""
     try:
         with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+            lines = fh.readlines()
     except OSError as exc:
         raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
+    if is_tum_path(path) or _looks_tum(lines):
+        return read_tum(path, lines)
+    rows = list(csv.reader(lines))
     if not rows or tuple(rows[0][:4]) != TRAJECTORY_COLUMNS[:4]:
         raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
     header = rows[0]
