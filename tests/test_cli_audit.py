@@ -66,7 +66,9 @@ def test_compare_heights_picks_the_best(cli, corridor_map, tmp_path):
     assert [r["height"] for r in cmp["heights"]] == [0.3, 2.0]
     zones = json.loads((tmp_path / "z.geojson").read_text())
     assert sorted({f["properties"]["height"] for f in zones["features"]}) == [0.3, 2.0]
-    assert (tmp_path / "h.png").exists() and (tmp_path / "h.2m.png").exists()
+    # one picture per height, named by it (never the best one under another's name)
+    assert (tmp_path / "h.0.3m.png").exists() and (tmp_path / "h.2m.png").exists()
+    assert not (tmp_path / "h.png").exists()
 
 
 def test_narrow_fov_headings(cli, corridor_map, tmp_path):

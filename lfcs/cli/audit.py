@@ -4,8 +4,7 @@ MAP is a native line map (``lfcs-map`` JSON) or a floor plan read by the
 plan reader registered for its suffix and converted with
 :func:`lfcs.mapping.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
 optionally the GeoJSON zones and the heatmap PNG (with ``--compare-heights``,
-``HEATMAP.png`` is the best height and ``HEATMAP.<h>m.png`` each other one),
-all atomically.  Exit 1
+one per height, named by it: ``HEATMAP.<h>m.png``), all atomically.  Exit 1
 when ``--require-observable F`` is not met, 2 on bad input.
 """
 
@@ -190,9 +189,11 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
                       quiet, len(linemap), tmp)
 
 
-def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
-    """``HEATMAP.png`` for the best height, ``HEATMAP.<h>m.png`` for the others."""
-    return png_path if best else png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
+def _heatmap_path(png_path: Path, height: float, compared: bool) -> Path:
+    """``HEATMAP.png`` for one height; ``HEATMAP.<h>m.png`` for each compared height."""
+    if not compared:
+        return png_path
+    return png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
 
 
 def _read_area(area_path):
@@ -209,12 +210,13 @@ def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, a
     """Every output (each height's heatmap name included) checked against the inputs."""
     from lfcs.io.files.outputs import OutputGuard
 
+    compared = len(heights) > 1
     guard = OutputGuard(inputs=[map_path, layer_config, area_path],
                         outputs={"--json": json_path, "--geojson": geojson_path,
-                                 "--png": png_path})
-    if png_path is not None and len(heights) > 1:
+                                 "--png": None if compared else png_path})
+    if png_path is not None and compared:
         for h in heights:
-            guard.add_output(_heatmap_path(png_path, h, best=False), "--png")
+            guard.add_output(_heatmap_path(png_path, h, compared=True), "--png")
     return guard.check()
 
 
@@ -239,7 +241,7 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
         write_geojson({"type": "FeatureCollection", "features": features}, tmp[geojson_path])
     if png_path is not None:
         for h, (r, _) in runs.items():
-            target = tmp[_heatmap_path(png_path, h, h == best)]
+            target = tmp[_heatmap_path(png_path, h, len(runs) > 1)]
             s = reports[h]["summary"]
             write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
                           r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
@@ -248,8 +250,6 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
                                 f"{100 * s['blind_fraction']:.1f}% blind\n"
                                 f"{100 * s['coverage']:.0f}% of the free space audited")
-        if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
-            tmp.pop(_heatmap_path(png_path, best, False), None)
     summary = report["summary"]
     for warning in report.get("warnings", []):  # even with -q: the report covers part only
         click.echo(f"lfcs audit: warning: {warning}", err=True)
