@@ -15,7 +15,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import CliState, FiniteFloat, progress_bar, quiet_option
+from lfcs.cli.options import CliState, FiniteFloat, progress_bar, quiet_option, scan_total
 from lfcs.errors import InputError
 from lfcs.io.figures.scans import scan_lines_png
 
@@ -57,6 +57,12 @@ def _write_pictures(directory: Path, pictures, tmp) -> None:
         del tmp[path]  # fewer scans than pictures asked for
 
 
+def _total(path, limit, quiet):
+    """The progress total: the log's scans, at most ``--limit``."""
+    total = scan_total(path, quiet)
+    return limit if total is None else (total if limit is None else min(total, limit))
+
+
 @click.command("extract")
 @click.argument("scans", type=click.Path(path_type=Path))
 @click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
@@ -87,7 +93,8 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
     line_extractor = state.registries.extractors.create(extractor)
     pictures, n_lines, elapsed = [], 0, 0.0
     with guard.staged() as tmp, LinesJsonWriter(tmp[json_out]) as out, \
-            progress_bar("extract", limit, quiet=quiet) as advance:
+            progress_bar("extract", _total(scans, limit, quiet), quiet=quiet,
+                         unit="scans") as advance:
         for event in log_reader.read(scans):
             if not isinstance(event, ScanEvent):
                 continue

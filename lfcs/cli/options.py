@@ -195,9 +195,25 @@ def ensure_output_dir(path: Path) -> None:
     check_writable(path)
 
 
+def _rate_column(unit: str):
+    from rich.progress import ProgressColumn
+    from rich.text import Text
+
+    class RateColumn(ProgressColumn):
+        """Items per second (``-`` until known)."""
+
+        def render(self, task):
+            speed = task.finished_speed or task.speed
+            return Text("-" if speed is None else f"{speed:,.0f} {unit}/s")
+
+    return RateColumn()
+
+
 @contextlib.contextmanager
-def progress_bar(description: str, total: float | None, *, quiet: bool = False):
-    """A rich progress bar on stderr (silent when ``quiet`` or not a terminal).
+def progress_bar(description: str, total: float | None, *, quiet: bool = False,
+                 unit: str = "items"):
+    """A rich progress bar on stderr (silent when ``quiet`` or not a terminal): done of
+    ``total`` (when known), rate in ``unit`` per second, elapsed time and ETA.
 
     Yields a callable ``advance(n=1)``.
     """
@@ -206,16 +222,27 @@ def progress_bar(description: str, total: float | None, *, quiet: bool = False):
         MofNCompleteColumn,
         Progress,
         TextColumn,
+        TimeElapsedColumn,
         TimeRemainingColumn,
     )
 
     console = stderr_console()
     disable = quiet or not console.is_terminal
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  _rate_column(unit), TimeElapsedColumn(), TextColumn("ETA"),
                   TimeRemainingColumn(), console=console, disable=disable,
                   transient=True) as progress:
         task = progress.add_task(description, total=total)
         yield lambda n=1: progress.advance(task, n)
+
+
+def scan_total(path, quiet: bool) -> int | None:
+    """The scans of a log, for a progress total (``None``: not counted, or quiet)."""
+    if quiet or not stderr_console().is_terminal:
+        return None
+    from lfcs.io.logs.counting import count_scans
+
+    return count_scans(path)
 
 
 def parse_seed(text: str):

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import height_option, mcap_option, progress_bar, quiet_option
+from lfcs.cli.options import (height_option, mcap_option, progress_bar, quiet_option,
+                              scan_total)
 
 
 def _parse_pose(text):
@@ -82,7 +83,8 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
                          log_name=str(log_path), keep_detail=mcap_path is not None)
     with guard.staged() as tmp, trajectory_writer(tmp[out_path]) as write, \
             _recording(tmp, mcap_path, linemap, config, height, truth) as record, \
-            progress_bar("localizing", None, quiet=quiet) as advance:
+            progress_bar("localizing", scan_total(log_path, quiet), quiet=quiet,
+                         unit="scans") as advance:
         for rec in estimates:
             write(rec)
             if record is not None:

@@ -15,7 +15,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from lfcs.cli.options import COORDINATE, CliState, finite_floats, progress_bar, quiet_option
+from lfcs.cli.options import (COORDINATE, CliState, finite_floats, progress_bar, quiet_option,
+                              scan_total)
 from lfcs.errors import InputError
 from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.figures.scans import write_unevenness_png
@@ -47,7 +48,8 @@ def _scan_rows(path: Path, reader, options: dict, quiet: bool, chunk: int = 256)
             points.clear()
             valid.clear()
 
-    with progress_bar(f"unevenness {path.name}", None, quiet=quiet) as advance:
+    with progress_bar(f"unevenness {path.name}", scan_total(path, quiet), quiet=quiet,
+                      unit="scans") as advance:
         for event in reader.read(path):
             if not isinstance(event, ScanEvent):
                 continue
