@@ -17,7 +17,7 @@ import click
 
 from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, executor_options,
                               finite_floats, height_option, input_path, progress_bar,
-                              quiet_option, stderr_console)
+                              quiet_option, renamed, stderr_console)
 from lfcs.errors import InputError
 from lfcs.io.files.textfile import is_number
 
@@ -111,15 +111,18 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @height_option
 @click.option("--resolution", type=FiniteFloat(0.01, 100, unit="m"), default=0.25, show_default=True,
               metavar="R", help="Cell pitch, metres.")
-@click.option("--max-range", type=FiniteFloat(0.1, 1000, unit="m"), default=10.0, show_default=True,
+@renamed("--range-max", "max_range", old=("--max-range",), type=FiniteFloat(0.1, 1000, unit="m"),
+         default=10.0, show_default=True,
               metavar="R", help="Sensor maximum range, metres.")
-@click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=360.0, show_default=True,
+@renamed("--fov-deg", "fov", old=("--fov",), type=FiniteFloat(1, 360, unit="deg"), default=360.0,
+         show_default=True,
               metavar="DEG", help="Field of view, degrees.")
-@click.option("--beam-step", type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
+@renamed("--beam-step-deg", "beam_step", old=("--beam-step",),
+         type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
               show_default=True, metavar="DEG", help="Angular resolution of the beams, degrees.")
 @click.option("--headings", type=click.IntRange(1, 360), default=None, metavar="N",
               help="Headings tested (default 1 for 360 deg, else 8).")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
               required=True, metavar="REPORT.json", help="JSON report to write.")
 @click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, metavar="HEATMAP.png", help="Heatmap of the smallest eigenvalue.")
@@ -129,8 +132,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               help="Exit 1 when the observable fraction is below F.")
 @click.option("--compare-heights", cls=_FloatList, default=None, metavar="H1 H2 ...",
               help="Audit several heights; the report is of the best one.")
-@click.option("--min-angle", type=FiniteFloat(0.1, 90, unit="deg"), default=15.0, show_default=True,
-              metavar="DEG", help="Least angle between two lines for observability.")
+@renamed("--min-angle-deg", "min_angle", old=("--min-angle",), type=FiniteFloat(0.1, 90, unit="deg"),
+         default=15.0, show_default=True, metavar="DEG",
+         help="Least angle between two lines for observability, degrees.")
 @click.option("--map-covariance", is_flag=True,
               help="Add the map lines' own covariance to the sensor's (as the EKF does).")
 @click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,

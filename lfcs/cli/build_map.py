@@ -38,7 +38,7 @@ from lfcs.cli.posed_logs import read_scans, scan_poses
                    "the first posed scan in RAW when no RAW scan has identical ranges).")
 @click.option("--keyframe", type=(FiniteFloat(0, 100, unit="m"), FiniteFloat(0, 7, unit="rad")),
               default=(0.1, 0.05), show_default=True,
-              metavar="M RAD", help="With --refine: map from the raw scans that moved this far.")
+              metavar="M RAD", help="With --refine: map from the raw scans that moved this far (metres, radians).")
 @click.option("--pose-sigma", type=(FiniteFloat(0, 10, unit="m"), FiniteFloat(0, 3.2, unit="rad")),
               default=None, metavar="M RAD",
               help="Error of the poses the scans are placed with (added to every face's "

@@ -64,7 +64,7 @@ def _truth_scores(t, poses, truth_path, tolerance):
               default=None, help="Truth trajectory CSV (header t,x,y,theta,...).")
 @click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=1e-3, show_default=True, metavar="S",
               help="Largest time difference when pairing stamps, seconds.")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the scores as JSON (lfcs-evaluation).")
 @click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Draw the error over time.")

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import CliState, FiniteFloat, progress_bar, quiet_option, scan_total
+from lfcs.cli.options import (CliState, FiniteFloat, progress_bar, quiet_option, renamed,
+                              scan_total)
 from lfcs.errors import InputError
 from lfcs.io.figures.scans import scan_lines_png
 
@@ -65,7 +66,7 @@ def _total(path, limit, quiet):
 
 @click.command("extract")
 @click.argument("scans", type=click.Path(path_type=Path))
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON: the lines of every scan.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Directory for pictures of some scans.")
@@ -76,7 +77,8 @@ def _total(path, limit, quiet):
 @click.option("--extractor", default="split-and-merge", show_default=True,
               help="Registered line extractor.")
 @click.option("--reader", default=None, help="Log reader name (default: by file suffix).")
-@click.option("--fov", "fov_deg", type=FiniteFloat(1, 360, unit="deg"), default=None, metavar="DEG",
+@renamed("--fov-deg", "fov_deg", old=("--fov",), type=FiniteFloat(1, 360, unit="deg"),
+         default=None, metavar="DEG",
               help="Field of view of CARMEN FLASER scans, degrees (default 180).")
 @click.option("--limit", type=click.IntRange(min=1), default=None, metavar="N",
               help="Only the first N scans.")

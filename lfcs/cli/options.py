@@ -74,6 +74,29 @@ def input_path(name: str = "path", **kwargs):
     return click.argument(name, type=click.Path(dir_okay=True, path_type=Path), **kwargs)
 
 
+class AliasedOption(click.Option):
+    """An option with old names kept for existing command lines but not shown in the help
+    (``old_names``): one name per concept in the help, nothing broken."""
+
+    def __init__(self, *args, old_names: tuple = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.old_names = tuple(old_names)
+
+    def get_help_record(self, ctx):
+        shown, self.opts = self.opts, [o for o in self.opts if o not in self.old_names]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts = shown
+
+
+def renamed(*names, old: tuple, **kwargs):
+    """``click.option(*names, ...)`` that also accepts the ``old`` names, unlisted."""
+    decls = [n for n in names if n.startswith("-")]
+    dest = [n for n in names if not n.startswith("-")]
+    return click.option(*decls, *old, *dest, cls=AliasedOption, old_names=old, **kwargs)
+
+
 def output_option(*names, required=True, help="Output file."):
     """An output file option (``-o/--output`` by default)."""
     names = names or ("-o", "--output")

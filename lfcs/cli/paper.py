@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import FiniteFloat, quiet_option
+from lfcs.cli.options import FiniteFloat, quiet_option, renamed
 from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.files.jsonfile import dump_json
 from lfcs.io.results.reports import CorrectingPowerReport
@@ -62,7 +62,7 @@ def _echo_table(name: str, table: dict) -> None:
 
 
 @command.command("correcting-power")
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON with both tables and the paper's values.")
 @click.option("--samples", type=click.IntRange(2, 51), default=11, show_default=True,
               help="Values of rho_j1 and of sigma_j per cell (uniform, end points included).")
@@ -75,7 +75,8 @@ def _echo_table(name: str, table: dict) -> None:
               help="det R_j / det R_j1,j2, or its square root (ellipse area ratio).")
 @click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
               show_default=True, help="Range noise std, metres (paper: 26 mm).")
-@click.option("--sigma-bearing", type=FiniteFloat(0, 45, min_open=True, unit="deg"), default=0.125,
+@renamed("--sigma-bearing-deg", "sigma_bearing", old=("--sigma-bearing",),
+         type=FiniteFloat(0, 45, min_open=True, unit="deg"), default=0.125,
               show_default=True, help="Bearing noise std, degrees (paper: 0.125).")
 @quiet_option
 def correcting_power(json_out, samples, fractions, formulation, measure, sigma_range,

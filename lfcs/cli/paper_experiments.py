@@ -73,13 +73,14 @@ def _echo(doc):
 @click.option("--runs", type=click.IntRange(1, 1000), default=3, show_default=True,
               help="Seeds per room size and case.")
 @click.option("--seconds", type=FiniteFloat(1, 3600, unit="s"), default=60.0, show_default=True,
-              help="Duration of each moving-robot run.")
+              help="Duration of each moving-robot run, seconds.")
 @click.option("--fig8-seconds", type=FiniteFloat(1, 3600, unit="s"), default=15.0,
-              show_default=True, help="Duration of each still-robot run.")
+              show_default=True, help="Duration of each still-robot run, seconds.")
 @click.option("--table1-scans", type=click.IntRange(1, 100000), default=40, show_default=True,
               help="Scan triples per Table 1 run.")
 @executor_options
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write every table and figure's numbers as JSON.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Directory for fig8.png.")
 @quiet_option

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from lfcs.cli.options import (height_option, mcap_option, progress_bar, quiet_option,
-                              scan_total)
+                              renamed, scan_total)
 
 
 def _parse_pose(text):
@@ -38,7 +38,7 @@ def _parse_pose(text):
               help="Start pose in the map (metres, radians); default: the log's first odometry pose.")
 @click.option("--global", "global_start", is_flag=True,
               help="No initial pose: re-localize globally from the map first ([recovery]).")
-@click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+@renamed("-o", "--output", "out_path", old=("--out",), required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="Trajectory CSV (t,x,y,theta, covariance, per-scan statistics).")
 @click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
               help="Also draw the trajectory and covariance ellipses over the map.")
@@ -66,7 +66,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     if truth_path is not None and mcap_path is None:
         raise ConfigError(None, "--truth is for the recording: give --mcap FILE too")
     guard = OutputGuard(inputs=[map_path, log_path, config_path, truth_path],
-                        outputs={"--out": out_path, "--png": png_path,
+                        outputs={"-o": out_path, "--png": png_path,
                                  "--mcap": mcap_path}).check()
     truth = _truth(truth_path, mcap_path)
     config = PipelineConfig() if config_path is None else load_config(config_path)

@@ -74,13 +74,13 @@ def _echo(report):
 @click.option("--clutter", type=FiniteFloat(0, 100), default=0.0, show_default=True,
               help="Unmapped movable objects per 100 m² of free space.")
 @click.option("--off-threshold", type=FiniteFloat(0, 1000, min_open=True, unit="m"),
-              default=0.5, show_default=True, help="A scan is off above this position error.")
+              default=0.5, show_default=True, help="A scan is off above this position error, metres.")
 @click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,
               metavar="FILE", help="Layer config for plans (heights, glass).")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--storey", default=None, metavar="NAME|INDEX",
               help="Building models (IFC): the storey walked; its spaces are the free space.")
-@click.option("--json", "json_path", required=True,
+@click.option("-o", "--output", "--json", "json_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path), help="The report (lfcs-signoff).")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="The table as CSV.")

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import COORDINATE, FiniteFloat, finite_floats, mcap_option, quiet_option
+from lfcs.cli.options import (COORDINATE, FiniteFloat, finite_floats, mcap_option, quiet_option,
+                              renamed)
 
 
 def _parse_route(text: str):
@@ -127,8 +128,9 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
               help="A random tour, standing still, or waypoints (metres).")
 @click.option("--seconds", type=FiniteFloat(0, 1e7, min_open=True, unit="s"), default=60.0,
               show_default=True, help="Duration, seconds.")
-@click.option("--seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True)
-@click.option("-o", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--seed", type=click.IntRange(0, 2**63 - 1), default=0, show_default=True,
+              help="Random seed: the same seed gives the same bytes.")
+@click.option("-o", "--output", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
               help="Output log (.jsonl or .jsonl.gz).")
 @click.option("--truth", "truth_path", required=True,
               type=click.Path(dir_okay=False, path_type=Path), help="Ground-truth CSV (t,x,y,theta).")
@@ -136,24 +138,27 @@ def _localize_and_record(state, mcap_path, linemap, config, height, log_name, ev
               help="A second laser on the same robot at this height, metres.")
 @click.option("--second-log", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="The second laser's log (.jsonl or .jsonl.gz; same odometry and truth).")
-@click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=180.0, show_default=True)
-@click.option("--beams", type=click.IntRange(2, 100000), default=361, show_default=True)
+@renamed("--fov-deg", "fov", old=("--fov",), type=FiniteFloat(1, 360, unit="deg"), default=180.0,
+         show_default=True, help="Field of view, degrees.")
+@click.option("--beams", type=click.IntRange(2, 100000), default=361, show_default=True,
+              help="Beams per scan, spread over the field of view.")
 @click.option("--range-max", type=FiniteFloat(0, 1000, min_open=True, unit="m"), default=80.0,
-              show_default=True)
+              show_default=True, help="Sensor maximum range, metres.")
 @click.option("--rate", type=FiniteFloat(0, 1000, min_open=True, unit="Hz"), default=4.0,
-              show_default=True, help="Scan rate.")
+              show_default=True, help="Scan rate, Hz (scans per second).")
 @click.option("--odom-rate", type=FiniteFloat(0, 1000, min_open=True, unit="Hz"), default=20.0,
-              show_default=True)
+              show_default=True, help="Odometry message rate, Hz.")
 @click.option("--sigma-range", type=FiniteFloat(0, 10, min_open=True, unit="m"), default=0.026,
-              show_default=True)
-@click.option("--sigma-bearing", type=FiniteFloat(0, 45, unit="deg"), default=0.125,
-              show_default=True)
+              show_default=True, help="Range noise std, metres (paper: 26 mm).")
+@renamed("--sigma-bearing-deg", "sigma_bearing", old=("--sigma-bearing",),
+         type=FiniteFloat(0, 45, unit="deg"), default=0.125, show_default=True,
+         help="Bearing noise std, degrees (paper: 0.125).")
 @click.option("--scale-error", type=FiniteFloat(-0.5, 0.5), default=0.02, show_default=True,
-              help="Odometry's relative translation error.")
+              help="Odometry's relative translation error (0.02 = 2 %).")
 @click.option("--heading-drift", type=FiniteFloat(-1, 1, unit="rad/m"), default=0.01,
-              show_default=True, help="Odometry's heading drift per metre.")
+              show_default=True, help="Odometry's heading drift, radians per metre driven.")
 @click.option("--speed", type=FiniteFloat(0, 5, min_open=True, unit="m/s"), default=0.5,
-              show_default=True, help="Robot speed on a route.")
+              show_default=True, help="Robot speed on a route, m/s.")
 @click.option("--storey", default=None, metavar="NAME|INDEX",
               help="Building models (IFC): the storey simulated; its spaces are where people "
                    "and the robot walk.")

@@ -123,7 +123,7 @@ def _echo_summary(records):
 
 @click.command("unevenness")
 @click.argument("scans", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON: per-scan indicators and their time statistics.")
 @click.option("--png", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Plot of U over time.")
