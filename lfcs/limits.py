@@ -17,6 +17,7 @@ limit                  environment variable        default     what it bounds
 ``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of a ``simulate``/``signoff``
 ``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
 ``report_bytes``       ``LFCS_MAX_REPORT_BYTES``   5,000,000   size of an ``lfcs report`` HTML
+``line_bytes``         ``LFCS_MAX_LINE_BYTES``     16,000,000  one line of a streamed text file
 =====================  ==========================  ==========  ===============================
 """
 
@@ -42,6 +43,7 @@ LIMITS = {
     "sim_scans": ("LFCS_MAX_SIM_SCANS", 1_000_000, "simulated scans", "scans"),
     "area_vertices": ("LFCS_MAX_AREA_VERTICES", 1_000_000, "area polygon vertices", "vertices"),
     "report_bytes": ("LFCS_MAX_REPORT_BYTES", 5_000_000, "HTML report size", "bytes"),
+    "line_bytes": ("LFCS_MAX_LINE_BYTES", 16_000_000, "text line length", "bytes"),
 }
 
 

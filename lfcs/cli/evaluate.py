@@ -103,14 +103,20 @@ def command(state, trajectory, relations_path, truth_path, tolerance, json_path,
     return 0
 
 
+def _num(value, spec: str) -> str:
+    """``value`` formatted, or ``n/a`` for a score the report leaves out (``None``)."""
+    return "n/a" if value is None else format(value, spec)
+
+
 def _echo(doc):
     click.echo(f"{doc.scans} scans, {doc.lost} lost ({100 * doc.lost_fraction:.1f} %)")
     r = doc.relations
     if r is not None:
         if r.used:
             click.echo(f"relations: {r.used} used, {r.missing} missing; translation "
-                       f"{r.trans_mean:.4f} +- {r.trans_std:.4f} m (max {r.trans_max:.3f}), "
-                       f"rotation {r.rot_mean_deg:.3f} +- {r.rot_std_deg:.3f} deg")
+                       f"{_num(r.trans_mean, '.4f')} +- {_num(r.trans_std, '.4f')} m (max "
+                       f"{_num(r.trans_max, '.3f')}), rotation {_num(r.rot_mean_deg, '.3f')} "
+                       f"+- {_num(r.rot_std_deg, '.3f')} deg")
         else:
             click.echo(f"relations: none of {r.missing} has both stamps in the trajectory")
     a = doc.absolute

@@ -18,6 +18,9 @@ from lfcs.cli.options import input_path, pose_pairing_options
 
 
 def _snippet(params, source) -> str:
+    from lfcs.io.files.textfile import valid_text
+
+    source = valid_text(str(source))  # a file name's undecodable bytes: U+FFFD
     lines = [f"# lfcs fit-motion: maximum-likelihood odometry noise from {source}",
              "[motion]", 'name = "odometry"', "", "[motion.params]"]
     lines += [f"{k} = {v!r}" for k, v in params.model_dump().items()]
@@ -42,7 +45,8 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
     from lfcs.localization.config import PipelineConfig, build_components, load_config
     from lfcs.errors import InputError
     from lfcs.io.files.atomic import atomic_write_text
-    from lfcs.localization.motion.fit import consecutive_nees, fit_odometry, nees_band, pose_pairs
+    from lfcs.localization.motion.fit import (consecutive_nees, fit_odometry, nees_band,
+                                              pairing_problem, pose_pairs)
     from lfcs.localization.motion.odometry import OdometryModel
     from lfcs.cli.posed_logs import read_scans, scan_poses
     from lfcs.io.files.outputs import OutputGuard
@@ -59,9 +63,9 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
     t = np.array([ev.t for ev in scans])
     odom = np.array([ev.odom_pose for ev in scans], float)
     pairs = pose_pairs(np.isfinite(truth).all(axis=1))
-    if len(pairs.i) < 10:
-        raise InputError(poses_path, f"only {len(pairs.i)} consecutive known-pose pairs "
-                                     f"(need 10)")
+    problem = pairing_problem(t, odom, truth, pairs)
+    if problem is not None:
+        raise InputError(poses_path, problem)
     before_model = build_components(config, state.registries, source=config_path).motion
     before = consecutive_nees(before_model.obj, t, odom, truth, pairs)
     fit = fit_odometry(t, odom, truth, pairs, fit_bias=not no_bias)
@@ -73,6 +77,8 @@ def command(state, log, poses_path, match, poses_offset, tolerance, no_bias, con
                f"95% band of the mean: [{lo:.2f}, {hi:.2f}]")
     click.echo(f"median NEES before {np.median(before):.2f}, after {np.median(after):.2f} "
                f"(chi-square(3) median 2.37)")
+    if not fit.converged:
+        click.echo("the fit stopped at its iteration cap: the best parameters found are shown")
     text = _snippet(fit.params, poses_path)
     click.echo(text, nl=False)
     if output is not None:

@@ -39,17 +39,15 @@ def read_scans(state, config, path, source):
 
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
-    from lfcs.errors import InputError
     from lfcs.io.trajectories.trajectory import read_trajectory
+    from lfcs.io.trajectories.truth import pose_columns
     from lfcs.localization.mapbuild.posematch import ranges_key
 
     if str(path).endswith(".csv"):
         tr = read_trajectory(path)
-        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
-        poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
-        if not (np.isfinite(poses).all() and np.isfinite(tr["t"]).all()):
-            raise InputError(path, "non-finite time or pose in the trajectory")
-        return tr["t"][keep], poses, None
+        t, poses = pose_columns(tr, path)  # finite, in range, sorted (matching needs it)
+        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(t), bool)
+        return t[keep], poses[keep], None
     _, scans = read_scans(state, config, path, source)
     poses = stored_poses(scans)
     return (np.array([ev.t for ev in scans]), poses,

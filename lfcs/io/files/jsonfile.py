@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from lfcs.errors import InputError, LfcsError
-from lfcs.io.files.textfile import read_bytes
+from lfcs.io.files import textfile
 from lfcs.limits import LimitError, limit
 from lfcs.registry import format_validation_error
 
@@ -26,15 +26,12 @@ def _no_constants(name):
 
 
 def read_text(path) -> str:
-    """File text as UTF-8, or :class:`InputError`."""
-    path = Path(path)
-    data = read_bytes(path)
-    if not data.strip():
+    """File text (:func:`lfcs.io.files.textfile.read_text`: UTF-8, line and byte of a bad
+    one named), or :class:`InputError`; an empty file is one too."""
+    text = textfile.read_text(path)
+    if not text.strip():
         raise InputError(path, "file is empty")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(path, f"not UTF-8 text (byte {exc.start}); binary file?") from None
+    return text
 
 
 _STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"', re.S)
@@ -144,10 +141,18 @@ def dump_json(data) -> str:
     """Deterministic JSON text: 2-space indent, keys in given order, trailing newline.
 
     Floats are written with ``repr`` (shortest round-trip form), so
-    write -> read -> write is byte-identical.
+    write -> read -> write is byte-identical.  Text no UTF-8 file can hold (a
+    lone surrogate: a file name's undecodable bytes on the command line, a
+    JSON input's ``"\\ud800"``) is written as U+FFFD
+    (:func:`~lfcs.io.files.textfile.valid_text`).
     """
     try:
-        return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+        text = json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
     except ValueError as exc:  # never write NaN/inf: a one-line error, not a traceback
         raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
                         f"output ({exc}); the input's values overflow") from None
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        text = textfile.valid_text(text)
+    return text

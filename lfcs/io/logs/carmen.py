@@ -18,7 +18,8 @@ pose (FLASER ``odom_*``, ROBOTLASER1 ``robot_*``).  Lines starting ``#``,
 counted in :attr:`CarmenReader.counts`.
 
 Errors: a missing or unreadable file, a truncated or corrupt gzip stream, a
-malformed message (too few fields, a non-number, a NaN range) raise
+byte that is not UTF-8 text (:mod:`lfcs.io.files.textfile`), a malformed
+message (too few fields, a non-number, a NaN range) raise
 :class:`~lfcs.errors.InputError` ``(path, "line N: ...")`` -- nothing is
 skipped silently.  Infinite ranges are kept (they are invalid beams of the
 scan).  Only one line is held in memory at a time.
@@ -27,7 +28,6 @@ scan).  Only one line is held in memory at a time.
 from __future__ import annotations
 
 import math
-import zlib
 from collections import Counter
 from pathlib import Path
 from typing import Iterator
@@ -98,17 +98,11 @@ class CarmenReader:
         """Stream the events of ``path``; see the module docstring."""
         path = Path(path)
         self.counts = Counter()
-        handle = open_text(path, encoding="ascii", errors="replace")
-        line_no = 0
-        try:
-            with handle:
-                for line_no, line in enumerate(handle, start=1):
-                    event = self._parse(line, line_no, path)
-                    if event is not None:
-                        yield event
-        except (EOFError, OSError, zlib.error) as exc:
-            raise InputError(path, f"line {line_no + 1}: truncated or corrupt compressed "
-                                   f"data ({exc})") from None
+        with open_text(path) as lines:
+            for line_no, line in enumerate(lines, start=1):
+                event = self._parse(line, line_no, path)
+                if event is not None:
+                    yield event
 
     def _parse(self, line: str, line_no: int, path):
         fields = line.split()

@@ -24,7 +24,6 @@ from __future__ import annotations
 import gzip
 import json
 import math
-import zlib
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Iterable, Iterator, Literal, Union
@@ -129,17 +128,12 @@ def read_jsonl_log(path, *, on_backwards: str = "error",
     path = Path(path)
     order = order or TimeOrder(path, on_backwards)
     with open_text(path) as text:
-        lineno = 0
-        try:
-            for lineno, line in enumerate(text, start=1):
-                if not line.strip():
-                    continue
-                record = _parse_line(path, line, lineno)
-                if order.accept(record.t, f"line {lineno}"):
-                    yield _event(record, lineno)
-        except (OSError, EOFError, UnicodeDecodeError, zlib.error) as exc:
-            raise InputError(path, f"line {lineno + 1}: unreadable ({exc}); "
-                                   "truncated or corrupt file?") from None
+        for lineno, line in enumerate(text, start=1):
+            if not line.strip():
+                continue
+            record = _parse_line(path, line, lineno)
+            if order.accept(record.t, f"line {lineno}"):
+                yield _event(record, lineno)
 
 
 def _finite_or_none(values) -> list:

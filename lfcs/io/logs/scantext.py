@@ -9,14 +9,13 @@ starting with ``#`` carry no scan.  The file may be gzipped (detected by its
 magic bytes, whatever its name).  Every bad line -- too few or too many
 fields, a non-number, ``NaN``/``inf``, a negative range, ``range_max <=
 range_min``, a stamp going back in time -- is an :class:`~lfcs.errors.InputError`
-naming the file and the line; a truncated gzip stream likewise.
+naming the file and the line; a truncated gzip stream and a byte that is not
+UTF-8 text (:mod:`lfcs.io.files.textfile`) likewise.
 """
 
 from __future__ import annotations
 
-import gzip
 import math
-import zlib
 from pathlib import Path
 from typing import Iterator
 
@@ -110,27 +109,20 @@ def read_scans_text(path) -> Iterator[ScanEvent]:
     """
     path = Path(path)
     previous = -math.inf
-    lineno = 0
-    try:
-        with open_text(path) as fh:
-            for lineno, line in enumerate(fh, start=1):
-                text = line.strip()
-                if not text or text.startswith("#"):
-                    continue
-                try:
-                    stamp, scan = parse_scan_line(text)
-                except ValueError as exc:
-                    raise InputError(path, f"line {lineno}: {exc}") from None
-                if stamp < previous:
-                    raise InputError(path, f"line {lineno}: stamp {stamp} is earlier than "
-                                           f"the previous scan's {previous}")
-                previous = stamp
-                yield ScanEvent(stamp, scan, None, lineno)
-    except (EOFError, zlib.error, gzip.BadGzipFile) as exc:
-        raise InputError(path, f"corrupt or truncated gzip data after line {lineno} "
-                               f"({exc})") from None
-    except UnicodeDecodeError:
-        raise InputError(path, f"line {lineno + 1}: not UTF-8 text") from None
+    with open_text(path) as fh:
+        for lineno, line in enumerate(fh, start=1):
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            try:
+                stamp, scan = parse_scan_line(text)
+            except ValueError as exc:
+                raise InputError(path, f"line {lineno}: {exc}") from None
+            if stamp < previous:
+                raise InputError(path, f"line {lineno}: stamp {stamp} is earlier than "
+                                       f"the previous scan's {previous}")
+            previous = stamp
+            yield ScanEvent(stamp, scan, None, lineno)
 
 
 class ScanTextReader:

@@ -22,12 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.errors import InputError
+from lfcs.io.files.textfile import valid_text
 from lfcs.io.plans.dxf_entities import BadEntity, EntityWalker, Primitives
 from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
 
-__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units", "valid_text"]
+__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units"]
 
 
 #: ``$INSUNITS`` code -> (unit name, metres per unit).
@@ -68,15 +69,6 @@ def resolve_units(insunits, override, path=None) -> tuple[str, str, float]:
         name, scale = INSUNITS[insunits]
         return name, "$INSUNITS", scale
     return "m", "default", 1.0
-
-
-def valid_text(text: str) -> str:
-    """``text`` with the bytes its file's encoding could not decode as U+FFFD.
-
-    ezdxf keeps such bytes as lone surrogates (``surrogateescape``), which no
-    UTF-8 output can hold; a layer name ``w\\xbclls`` becomes ``w\ufffdlls``.
-    """
-    return text.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
 
 
 def _recover(path: Path, reason: str):

@@ -21,6 +21,7 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.io.files.textfile import is_number, open_text
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory"]
 
@@ -65,18 +66,65 @@ def write_trajectory(path, records) -> int:
 
 
 def read_trajectory(path) -> dict:
-    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad)."""
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
-    if not rows or tuple(rows[0][:4]) != TRAJECTORY_COLUMNS[:4]:
-        raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
-    header = rows[0]
-    try:
-        data = np.array(rows[1:], dtype=float).reshape(-1, len(header))
-    except ValueError:
-        raise InputError(path, "trajectory rows must be numbers, one per header column") from None
+    """Columns of a trajectory CSV as arrays (plain or gzipped).
+
+    :class:`InputError` naming the file and the line when the header does not
+    start ``t,x,y,theta`` or repeats a column, a row has another number of
+    values than the header, a value is not a finite number, a count column
+    (``n_extracted``, ``n_matched``, ``lost``) is not a whole number, or the
+    file is not UTF-8 text or a sound gzip stream (:mod:`lfcs.io.files.textfile`).
+    Blank lines are skipped.
+    """
+    header, rows, lines = _csv_rows(path)
+    data = _numbers(path, header, rows, lines)
     return {name: (data[:, i].astype(np.int64) if name in _INT_COLUMNS else data[:, i])
             for i, name in enumerate(header)}
+
+
+def _csv_rows(path):
+    """``(header, rows, line numbers)`` of a trajectory CSV, shapes checked."""
+    with open_text(path) as text:
+        reader = csv.reader(text)
+        try:
+            header = next(reader, None)
+            if header is None or tuple(header[:4]) != TRAJECTORY_COLUMNS[:4]:
+                raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
+            twice = [name for k, name in enumerate(header) if name in header[:k]]
+            if twice:
+                raise InputError(path, f"line 1: column {twice[0]!r} appears twice")
+            rows, lines = [], []
+            for row in reader:
+                if not row:
+                    continue
+                if len(row) != len(header):
+                    raise InputError(path, f"line {reader.line_num}: {len(row)} values, the "
+                                           f"header has {len(header)} columns")
+                rows.append(row)
+                lines.append(reader.line_num)
+        except csv.Error as exc:
+            raise InputError(path, f"line {reader.line_num}: not CSV ({exc})") from None
+    return header, rows, lines
+
+
+def _numbers(path, header, rows, lines) -> np.ndarray:
+    """The rows as a finite float array (n, columns); counts whole numbers."""
+    try:
+        data = np.array(rows, dtype=float).reshape(len(rows), len(header))
+    except ValueError:
+        data = None
+    if data is None or not np.isfinite(data).all():
+        for row, no in zip(rows, lines):
+            for name, text in zip(header, row):
+                if not (is_number(text) and math.isfinite(float(text))):
+                    shown = text if len(text) <= 24 else text[:24] + "..."
+                    raise InputError(path, f"line {no}: {name} {shown!r} is not a finite "
+                                           "number")
+        data = np.array([[float(v) for v in row] for row in rows]).reshape(-1, len(header))
+    for i, name in enumerate(header):
+        if name in _INT_COLUMNS:
+            v = data[:, i]
+            bad = np.flatnonzero((v != np.round(v)) | (np.abs(v) > 2**53))
+            if bad.size:
+                raise InputError(path, f"line {lines[bad[0]]}: {name} {float(v[bad[0]])!r} is "
+                                       "not a whole number")
+    return data

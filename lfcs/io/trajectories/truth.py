@@ -13,6 +13,7 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.limits import MAX_COORDINATE
 
 __all__ = ["write_truth_csv", "read_truth", "pose_columns"]
 
@@ -34,7 +35,9 @@ def pose_columns(cols, path):
     """Times (n,) and poses (n, 3) of a trajectory CSV's columns (``read_trajectory``).
 
     :class:`InputError` naming ``path`` when a column of ``t,x,y,theta`` is
-    missing, a value is not finite or the times go backwards.
+    missing, a value is not finite, a position is farther than
+    :data:`~lfcs.limits.MAX_COORDINATE` from the origin (wrong unit or corrupt
+    file) or the times go backwards.
     """
     if not {"t", "x", "y", "theta"} <= set(cols):
         raise InputError(path, "a trajectory CSV needs the columns t,x,y,theta")
@@ -42,6 +45,11 @@ def pose_columns(cols, path):
     poses = np.stack([cols["x"], cols["y"], cols["theta"]], axis=1)
     if not (np.isfinite(t).all() and np.isfinite(poses).all()):
         raise InputError(path, "non-finite time or pose (NaN or infinity)")
+    far = np.flatnonzero(np.abs(poses[:, :2]).max(axis=1, initial=0.0) > MAX_COORDINATE)
+    if far.size:
+        raise InputError(path, f"the pose at t={float(t[far[0]])!r} is more than "
+                               f"{MAX_COORDINATE:.0e} m from the origin: wrong unit or corrupt "
+                               "file?")
     if (np.diff(t) < 0).any():
         raise InputError(path, "times go backwards (must be sorted)")
     return t, poses

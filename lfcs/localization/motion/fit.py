@@ -29,13 +29,12 @@ from lfcs.geometry import angle_diff
 from lfcs.localization.motion.odometry import (
     NOISE_COEFFICIENTS,
     OdometryParams,
-    increment,
-    noise_basis,
-    step_jacobians,
+    increments,
+    noise_bases,
 )
 
 __all__ = ["PosePairs", "pose_pairs", "consecutive_nees", "nees_band", "fit_odometry",
-           "MotionFit"]
+           "MotionFit", "pairing_problem", "MIN_PAIRS", "NOISE_ITERATIONS", "BIAS_EVALUATIONS"]
 
 
 class PosePairs(NamedTuple):
@@ -89,76 +88,170 @@ def nees_band(count: int, probability: float = 0.95, dof: int = 3) -> tuple[floa
     return lo, hi
 
 
+def _steps(pairs: PosePairs):
+    """The scan intervals of every pair, pair after pair.
+
+    Returns ``k`` (S,) the intervals (scan ``k`` to ``k + 1``), ``owner`` (S,)
+    their pair, ``first`` (K,) and ``last`` (K,) the positions in ``k`` of
+    each pair's first and last interval.
+    """
+    i, j = np.asarray(pairs.i, np.int64), np.asarray(pairs.j, np.int64)
+    lengths = j - i
+    if (lengths <= 0).any():
+        raise ValueError("each pair needs j > i")
+    last = np.cumsum(lengths) - 1
+    first = last + 1 - lengths
+    owner = np.repeat(np.arange(len(i)), lengths)
+    return i[owner] + np.arange(int(lengths.sum())) - first[owner], owner, first, last
+
+
 def _bases(t, odom, truth, pairs, scale, drift):
-    """Errors (K, 3) and per-coefficient covariances (K, 6, 3, 3) of every pair."""
-    E = np.empty((len(pairs.i), 3))
-    B = np.empty((len(pairs.i), 6, 3, 3))
-    for n, (i, j) in enumerate(zip(pairs.i, pairs.j)):
-        x = np.asarray(truth[i], float)
-        Pb = np.zeros((6, 3, 3))
-        for k in range(i, j):
-            u = increment(odom[k], odom[k + 1], scale, drift)
-            G, V = step_jacobians(x, u)
-            basis = noise_basis(u, t[k + 1] - t[k])
-            Pb = G @ Pb @ G.T + np.einsum("ab,pb,cb->pac", V, basis, V)
-            c, s = math.cos(x[2]), math.sin(x[2])
-            x = np.array([x[0] + c * u[0] - s * u[1], x[1] + s * u[0] + c * u[1], x[2] + u[2]])
-        E[n], B[n] = _error(truth[j], x), Pb
+    """Errors (K, 3) and per-coefficient covariances (K, 6, 3, 3) of every pair.
+
+    All pairs at once: the heading before an interval is the pair's first
+    known heading plus the turns before it, the positions running sums of
+    the increments turned into the map frame.  The Jacobians ``G`` of the
+    later steps multiply to ``[[1, 0, -(y_j - y)], [0, 1, x_j - x], [0, 0, 1]]``
+    (``(x, y)`` the position after the interval, ``(x_j, y_j)`` the pair's
+    end), so ``P_j = sum_k A_k M_k A_k^T`` with ``A_k`` that product times
+    ``V_k`` -- the recursion ``P' = G P G^T + V M V^T`` unrolled.
+    """
+    k, owner, first, last = _steps(pairs)
+    truth = np.asarray(truth, float)
+    u = increments(np.asarray(odom, float), scale, drift)[k]
+    start = truth[np.asarray(pairs.i)]
+    turned = np.cumsum(u[:, 2]) - u[:, 2]                 # turns before each interval
+    heading = start[owner, 2] + turned - turned[first][owner]
+    c, s = np.cos(heading), np.sin(heading)
+    step = np.column_stack([c * u[:, 0] - s * u[:, 1], s * u[:, 0] + c * u[:, 1]])
+    walked = np.cumsum(step, axis=0)
+    after = walked - (walked[first] - step[first])[owner]  # from the pair's first pose
+    end = np.column_stack([start[:, :2] + after[last], heading[last] + u[last, 2]])
+    known = truth[np.asarray(pairs.j)]
+    E = np.column_stack([known[:, :2] - end[:, :2], angle_diff(known[:, 2], end[:, 2])])
+    rest = after[last][owner] - after
+    A = np.zeros((len(k), 3, 3))
+    A[:, 0, 0], A[:, 0, 1], A[:, 1, 0], A[:, 1, 1], A[:, 2, 2] = c, -s, s, c, 1.0
+    A[:, 0, 2], A[:, 1, 2] = -rest[:, 1], rest[:, 0]
+    basis = noise_bases(u, np.diff(np.asarray(t, float))[k])
+    B = np.empty((len(first), 6, 3, 3))
+    for p in range(6):  # one coefficient at a time: (S, 3, 3) in memory, not (S, 6, 3, 3)
+        B[:, p] = np.add.reduceat(np.einsum("sab,sb,scb->sac", A, basis[:, p], A), first)
     return E, B
 
 
 def _nll(log_c, E, B):
-    P = np.einsum("p,kpab->kab", np.exp(log_c), B) + 1e-12 * np.eye(3)
+    """The negative log-likelihood and its gradient in ``log c`` (6,)."""
+    c = np.exp(log_c)
+    P = np.einsum("p,kpab->kab", c, B) + 1e-12 * np.eye(3)
     sign, logdet = np.linalg.slogdet(P)
-    if np.any(sign <= 0):
-        return 1e30
-    nees = np.einsum("ka,ka->k", E, np.linalg.solve(P, E[:, :, None])[:, :, 0])
-    return float(np.sum(logdet + nees))
+    if np.any(sign <= 0) or not np.isfinite(logdet).all():
+        return 1e30, np.zeros(6)
+    inv = np.linalg.inv(P)
+    a = np.einsum("kab,kb->ka", inv, E)
+    value = float(np.sum(logdet) + np.sum(a * E))
+    grad = np.einsum("kab,kpba->p", inv, B) - np.einsum("ka,kpab,kb->p", a, B, a)
+    if not (math.isfinite(value) and np.isfinite(grad).all()):
+        return 1e30, np.zeros(6)
+    return value, grad * c
+
+
+#: Iteration caps of the two searches (L-BFGS-B over the noise, Nelder-Mead over scale
+#: and drift): a fit ends within ``NOISE_ITERATIONS * BIAS_EVALUATIONS`` likelihoods.
+NOISE_ITERATIONS, BIAS_EVALUATIONS = 200, 120
 
 
 def _fit_noise(E, B, start):
     from scipy.optimize import minimize
 
     x0 = np.log(np.maximum(start, 1e-9))
-    res = minimize(_nll, x0, args=(E, B), method="L-BFGS-B",
-                   bounds=[(math.log(1e-10), math.log(1.0))] * 6)
-    return np.exp(res.x), float(res.fun)
+    res = minimize(_nll, x0, args=(E, B), jac=True, method="L-BFGS-B",
+                   bounds=[(math.log(1e-10), math.log(1.0))] * 6,
+                   options={"maxiter": NOISE_ITERATIONS})
+    return np.exp(res.x), float(res.fun), bool(res.success)
 
 
 class MotionFit(NamedTuple):
-    """The fitted parameters and the negative log-likelihood at them."""
+    """The fitted parameters, the negative log-likelihood at them and whether both searches
+    converged (``False``: one stopped at its iteration cap; the best point found is kept)."""
 
     params: OdometryParams
     nll: float
+    converged: bool = True
 
 
 def fit_odometry(t, odom, truth, pairs: PosePairs, *, fit_bias: bool = True,
                  start: OdometryParams | None = None) -> MotionFit:
-    """ML coefficients of :class:`OdometryParams` (see the module docstring)."""
+    """ML coefficients of :class:`OdometryParams` (see the module docstring).
+
+    Bounded whatever the data: L-BFGS-B stops after :data:`NOISE_ITERATIONS`
+    iterations, Nelder-Mead after :data:`BIAS_EVALUATIONS` fits of the noise;
+    both test convergence on the likelihood and the parameters (relative
+    change; Nelder-Mead: 0.5 in the log-likelihood, 1e-4 in scale and drift),
+    never on time.  Call :func:`pairing_problem` first: on degenerate data the
+    fit is bounded but meaningless.
+    """
     from scipy.optimize import minimize
 
     start = start or OdometryParams()
     c0 = np.array([getattr(start, k) for k in NOISE_COEFFICIENTS])
-    best = {}
+    best = {"c": c0, "nll": math.inf, "scale": start.scale, "drift": start.drift}
+    ok = [True]
 
     def inner(bias):
         scale, drift = float(bias[0]), float(bias[1])
-        if scale <= 0:
+        if not (scale > 0 and math.isfinite(drift)):
             return 1e30
         E, B = _bases(t, odom, truth, pairs, scale, drift)
-        c, nll = _fit_noise(E, B, best.get("c", c0))
-        if nll < best.get("nll", math.inf):
+        c, nll, converged = _fit_noise(E, B, best["c"])
+        ok[0] &= converged
+        if nll < best["nll"]:
             best.update(c=c, nll=nll, scale=scale, drift=drift)
         return nll
 
     if fit_bias:
-        minimize(inner, [start.scale, start.drift], method="Nelder-Mead",
-                 options={"xatol": 1e-4, "fatol": 0.5, "maxiter": 60,
-                          "initial_simplex": [[start.scale, start.drift],
-                                              [start.scale + 0.02, start.drift],
-                                              [start.scale, start.drift + 0.02]]})
+        res = minimize(inner, [start.scale, start.drift], method="Nelder-Mead",
+                       options={"xatol": 1e-4, "fatol": 0.5, "maxfev": BIAS_EVALUATIONS,
+                                "initial_simplex": [[start.scale, start.drift],
+                                                    [start.scale + 0.02, start.drift],
+                                                    [start.scale, start.drift + 0.02]]})
+        ok[0] &= bool(res.success)
     else:
         inner([start.scale, start.drift])
     values = dict(zip(NOISE_COEFFICIENTS, (float(v) for v in best["c"])))
     params = OdometryParams(**values, scale=best["scale"], drift=best["drift"])
-    return MotionFit(params, best["nll"])
+    return MotionFit(params, best["nll"], ok[0])
+
+
+#: Fewest consecutive known-pose pairs :func:`fit_odometry` is given.
+MIN_PAIRS = 10
+
+
+def pairing_problem(t, odom, truth, pairs: PosePairs) -> str | None:
+    """Why the known poses cannot be fitted (one line), or ``None``.
+
+    Too few consecutive pairs (:data:`MIN_PAIRS`); known poses that are all
+    the same pose; odometry that neither moves nor advances in time between
+    them; odometry chained from a known pose that ends farther than
+    :data:`~lfcs.limits.MAX_COORDINATE` from the next one, or not finite
+    (wrong units, a corrupt log).
+    """
+    from lfcs.limits import MAX_COORDINATE
+
+    if len(pairs.i) < MIN_PAIRS:
+        return f"only {len(pairs.i)} consecutive known-pose pairs (need {MIN_PAIRS})"
+    known = np.asarray(truth, float)[np.union1d(pairs.i, pairs.j)]
+    if not np.ptp(known, axis=0).any():
+        x, y, th = (float(v) for v in known[0])
+        return (f"all {len(known)} known poses are the same pose ({x:g}, {y:g}, {th:g}): "
+                "nothing to fit")
+    E, B = _bases(t, odom, truth, pairs, 1.0, 0.0)
+    if not (np.isfinite(E).all() and np.isfinite(B).all()):
+        return "the odometry chained between the known poses is not finite"
+    far = float(np.abs(E[:, :2]).max())
+    if far > MAX_COORDINATE:
+        return (f"the odometry chained from a known pose ends {far:.3g} m from the next one "
+                "(wrong unit or corrupt file?)")
+    if not B.any():
+        return "the odometry neither moves nor advances in time between the known poses"
+    return None

@@ -34,8 +34,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from lfcs.geometry import wrap_angle
 from lfcs.localization.se2 import between
 
-__all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "step_jacobians",
-           "NOISE_COEFFICIENTS"]
+__all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "increments",
+           "noise_bases", "step_jacobians", "NOISE_COEFFICIENTS"]
 
 #: The six noise coefficients, in the order of :func:`noise_basis`.
 NOISE_COEFFICIENTS = ("trans_per_m", "trans_per_rad", "trans_per_s", "rot_per_rad",
@@ -75,6 +75,25 @@ def noise_basis(u, dt: float) -> np.ndarray:
     B = np.zeros((6, 3))
     B[0, :2], B[1, :2], B[2, :2] = d, r, dt
     B[3, 2], B[4, 2], B[5, 2] = r, d, dt
+    return B
+
+
+def increments(odom, scale: float = 1.0, drift: float = 0.0) -> np.ndarray:
+    """:func:`increment` between each pair of consecutive odometry poses ``odom`` (N, 3):
+    shape (N - 1, 3), all at once."""
+    u = between(odom[:-1], odom[1:])
+    d = np.hypot(u[:, 0], u[:, 1])
+    return np.column_stack([scale * u[:, 0], scale * u[:, 1], wrap_angle(u[:, 2] + drift * d)])
+
+
+def noise_bases(u, dt) -> np.ndarray:
+    """:func:`noise_basis` of many increments ``u`` (S, 3) and intervals ``dt`` (S,) seconds:
+    shape (S, 6, 3)."""
+    u = np.asarray(u, float)
+    d, r, dt = np.hypot(u[:, 0], u[:, 1]), np.abs(u[:, 2]), np.maximum(dt, 0.0)
+    B = np.zeros((len(u), 6, 3))
+    B[:, 0, :2], B[:, 1, :2], B[:, 2, :2] = d[:, None], r[:, None], dt[:, None]
+    B[:, 3, 2], B[:, 4, 2], B[:, 5, 2] = r, d, dt
     return B
 
 
