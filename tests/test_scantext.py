@@ -77,7 +77,7 @@ def test_truncated_gzip_is_an_input_error(tmp_path):
     path = tmp_path / "cut.scans.txt.gz"
     data = gzip.compress(GOOD.encode() * 50)
     path.write_bytes(data[: len(data) // 2])
-    with pytest.raises(InputError, match="truncated gzip"):
+    with pytest.raises(InputError, match="truncated or corrupt gzip"):
         list(read_scans_text(path))
 
 

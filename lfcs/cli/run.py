@@ -90,6 +90,8 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
             if png_path is not None:
                 track.append((rec.x, rec.y, rec.cov[:2, :2]))
             advance()
+        if not stats.scans:  # garbage read as a log of comments: say so, write nothing
+            raise InputError(log_path, "contains no laser scans")
         if png_path is not None:
             write_trajectory_png(tmp[png_path], linemap, track)
     if not quiet:
