@@ -102,7 +102,7 @@ def test_build_map_bad_input(logs, tmp_path, case):
         bad = tmp_path / "bad.csv"
         bad.write_text("t,x,y,theta\n0.0,nan,0,0\n")
         res = run_cli("build-map", d / "raw.jsonl", "--poses", bad, "-o", out)
-        assert_user_error(res, "bad.csv", "non-finite")
+        assert_user_error(res, "bad.csv", "line 2: x 'nan' is not a finite number")
     else:
         res = run_cli("build-map", d / "posed.jsonl", "--pose-sigma", "-0.1", "0", "-o", out)
         assert_user_error(res, "--pose-sigma")

@@ -70,7 +70,7 @@ def test_bad_input_is_one_line(files, case):
         text[3] = ",".join(parts)
         est.write_text("\n".join(text) + "\n")
         res = run_cli("evaluate", est, "--relations", rel, "--json", files / "o.json")
-        assert_user_error(res, "non-finite")
+        assert_user_error(res, "line 4: x 'nan' is not a finite number")
         assert not (files / "o.json").exists()
     else:
         res = run_cli("evaluate", est, "--relations", rel, "--tolerance", "nan")

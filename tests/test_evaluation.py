@@ -56,7 +56,7 @@ def test_relations_reader(tmp_path):
     with pytest.raises(InputError, match="line 1: expected 8 fields"):
         read_relations(p)
     p.write_text("1 2 0 nan 0 0 0 0\n")
-    with pytest.raises(InputError, match="non-finite"):
+    with pytest.raises(InputError, match="line 1: y 'nan' is not finite"):
         read_relations(p)
     p.write_text("")
     with pytest.raises(InputError, match="no relations"):

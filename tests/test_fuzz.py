@@ -8,11 +8,13 @@ option values directly; every run must keep the contract of
 
 import json
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lfcs.testing.contract import check_contract, room_log, room_map
 from lfcs.testing.fuzz import FORMATS, HOSTILE, make_case, mutate_bytes, run_case
+from lfcs.testing.fuzz_bytes import make_byte_case, mutate_text
 
 SETTINGS = settings(max_examples=12, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -90,5 +92,55 @@ FOUND = [(14, 5129),  # INSERT of a block without a BLOCK entity: AttributeError
 def test_cases_found_by_the_long_run(tmp_path):
     for seed, index in FOUND:
         case = make_case(seed, index, tmp_path / "case")
+        outcome, problems = run_case(case)
+        assert not problems, (seed, index, problems, outcome)
+
+
+@pytest.fixture(scope="module")
+def byte_workdir(tmp_path_factory):
+    """Where byte-level cases share their valid inputs (written once)."""
+    return tmp_path_factory.mktemp("bytes")
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), index=st.integers(0, 10**6))
+def test_byte_level_cases_keep_the_contract(byte_workdir, seed, index):
+    case = make_byte_case(seed, index, byte_workdir)
+    outcome, problems = run_case(case, max_seconds=120)
+    assert not problems, (problems, case, outcome)
+
+
+@settings(max_examples=100, deadline=None)
+@given(text=st.text(st.characters(min_codepoint=9, max_codepoint=126), min_size=1, max_size=300),
+       seed=st.integers(0, 10**6), gz=st.booleans())
+def test_byte_mutations_damage_the_text(text, seed, gz):
+    """On ASCII text (every seed file is) the UTF-8, NUL and cut mutations leave no text."""
+    import gzip
+    import random
+
+    data = text.encode()
+    raw = gzip.compress(data, mtime=0) if gz else data
+    out, desc = mutate_text(raw, random.Random(seed), gzipped=gz)
+    assert isinstance(out, bytes) and desc
+    if desc.removeprefix("gz+") in ("utf8", "nul", "cut-char"):
+        inner = gzip.decompress(out) if desc.startswith("gz+") else out
+        assert b"\x00" in inner or not _is_utf8(inner)
+
+
+def _is_utf8(data: bytes) -> bool:
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
+
+
+#: Byte-level cases (seed, index) the long run found on the code before issue 25, fixed since.
+FOUND_BYTES = []
+
+
+def test_byte_cases_found_by_the_long_run(byte_workdir):
+    for seed, index in FOUND_BYTES:
+        case = make_byte_case(seed, index, byte_workdir)
         outcome, problems = run_case(case)
         assert not problems, (seed, index, problems, outcome)

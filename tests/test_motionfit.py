@@ -51,3 +51,81 @@ def test_fit_recovers_the_generating_noise_and_is_consistent():
     small = OdometryParams(**{k: v / 10 for k, v in p.model_dump().items()
                               if k not in ("scale", "drift")})
     assert consecutive_nees(OdometryModel(small), t, odom, truth, pairs).mean() > 5 * hi
+
+
+def _chained(model, t, odom, start, i, j):
+    """The pose and covariance the filter would predict from scan i to j (per step)."""
+    x, P = np.asarray(start, float), np.zeros((3, 3))
+    for k in range(i, j):
+        x, P = model.predict(x, P, odom[k], odom[k + 1], dt=t[k + 1] - t[k])
+    return x, P
+
+
+def test_all_pairs_at_once_equal_the_filter_chained_step_by_step():
+    from lfcs.geometry import angle_diff
+    from lfcs.localization.motion.fit import _bases
+
+    rng = np.random.default_rng(5)
+    t, odom, truth, _ = _walk(rng, n=120)
+    t = t + rng.uniform(0, 0.05, len(t)).cumsum()          # uneven intervals
+    known = rng.random(len(t)) < 0.2
+    known[[0, -1]] = True
+    pairs = pose_pairs(known)
+    c = rng.uniform(1e-4, 1e-2, 6)
+    params = OdometryParams(**dict(zip(("trans_per_m", "trans_per_rad", "trans_per_s",
+                                        "rot_per_rad", "rot_per_m", "rot_per_s"), c)),
+                            scale=1.04, drift=-0.03)
+    E, B = _bases(t, odom, truth, pairs, params.scale, params.drift)
+    model = OdometryModel(params)
+    for n, (i, j) in enumerate(zip(pairs.i, pairs.j)):
+        x, P = _chained(model, t, odom, truth[i], i, j)
+        assert E[n, :2] == pytest.approx(truth[j, :2] - x[:2], abs=1e-9)
+        assert E[n, 2] == pytest.approx(float(angle_diff(truth[j, 2], x[2])), abs=1e-9)
+        assert np.einsum("p,pab->ab", c, B[n]) == pytest.approx(P, abs=1e-12)
+
+
+def test_likelihood_gradient_is_the_derivative():
+    from lfcs.localization.motion.fit import _bases, _nll
+
+    rng = np.random.default_rng(3)
+    t, odom, truth, _ = _walk(rng, n=200)
+    pairs = pose_pairs(np.arange(len(t)) % 7 == 0)
+    E, B = _bases(t, odom, truth, pairs, 1.0, 0.0)
+    x = np.log([3e-3, 1e-3, 1e-4, 1e-2, 1e-3, 1e-4])
+    value, grad = _nll(x, E, B)
+    h = 1e-6
+    numeric = [(_nll(x + h * e, E, B)[0] - _nll(x - h * e, E, B)[0]) / (2 * h) for e in np.eye(6)]
+    assert grad == pytest.approx(numeric, rel=1e-4, abs=1e-3)
+
+
+def test_degenerate_pairings_are_named():
+    from lfcs.localization.motion.fit import pairing_problem
+
+    rng = np.random.default_rng(1)
+    t, odom, truth, _ = _walk(rng, n=100)
+    every = np.ones(len(t), bool)
+    assert pairing_problem(t, odom, truth, pose_pairs(every)) is None
+    assert "only 5 consecutive" in pairing_problem(t, odom, truth, pose_pairs(every[:6]))
+    same = np.tile([1.0, 2.0, 0.5], (len(t), 1))
+    assert "all 100 known poses are the same pose" in pairing_problem(t, odom, same,
+                                                                     pose_pairs(every))
+    still = np.zeros_like(odom)
+    assert "neither moves nor advances" in pairing_problem(np.zeros(len(t)), still, truth,
+                                                          pose_pairs(every))
+    far = truth.copy()
+    far[50, 0] = 5e7
+    assert "ends 5e+07 m from the next one" in pairing_problem(t, odom, far, pose_pairs(every))
+
+
+def test_fit_is_bounded_on_hostile_data():
+    """Errors of kilometres between consecutive poses: the searches stop at their caps (or
+    converge) and give finite parameters, not a hang or a KeyError."""
+    from lfcs.localization.motion.fit import fit_odometry
+
+    rng = np.random.default_rng(4)
+    t, odom, truth, _ = _walk(rng, n=300)
+    truth[::2, :2] += rng.normal(0, 1e4, (150, 2))
+    fit = fit_odometry(t, odom, truth, pose_pairs(np.ones(len(t), bool)))
+    values = np.array(list(fit.params.model_dump().values()))
+    assert np.isfinite(values).all() and np.isfinite(fit.nll)
+    assert isinstance(fit.converged, bool)

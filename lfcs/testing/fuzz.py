@@ -26,7 +26,8 @@ import numpy as np
 
 from lfcs.testing.contract import contract_violations, run_inprocess, snapshot
 
-__all__ = ["FORMATS", "FuzzCase", "make_case", "run_case", "write_seed", "mutate_bytes"]
+__all__ = ["FORMATS", "FuzzCase", "make_case", "run_case", "write_seed", "mutate_bytes",
+           "replace_numbers"]
 
 #: Values that option parsers and readers must survive.
 HOSTILE = ["nan", "inf", "-inf", "-1", "0", "1e20", "1e308", "1e400", "5e-324", "x", "",
@@ -234,13 +235,18 @@ def mutate_bytes(data: bytes, rng: random.Random, fmt: str) -> tuple[bytes, str]
         return data[:k] + data[min(len(data), k + rng.randrange(1, 200)):], "delete"
     if kind == "json" and fmt in ("segments", "map", "audit", "signoff"):
         return json.dumps(_json_mutation(json.loads(data), rng)).encode(), "json"
+    return replace_numbers(data, rng), "number"
+
+
+def replace_numbers(data: bytes, rng: random.Random) -> bytes:
+    """One to three numbers of ``data`` replaced by extreme values (:data:`NUMBERS`)."""
     numbers = list(_NUMBER.finditer(data))
     for m in rng.sample(numbers, min(len(numbers), rng.choice([1, 1, 3]))):
         data = data[:m.start()] + rng.choice(NUMBERS).encode() + data[m.end():]
         numbers = list(_NUMBER.finditer(data))  # offsets moved
         if not numbers:
             break
-    return data, "number"
+    return data
 
 
 def _opt(rng: random.Random, valid: str) -> str:

@@ -7,10 +7,11 @@ plain and gzipped, scan text plain and gzipped, native map, segments JSON,
 layer and pipeline configs, GeoJSON area, the reports ``lfcs report`` reads,
 DXF), damaged at the byte level by :func:`mutate_text` (an invalid UTF-8
 sequence, a byte >= 0x80, NUL bytes, a run of random bytes, the whole file
-replaced by random bytes, a cut inside a multi-byte character; for gzipped
-inputs also a flipped, cut or re-headed compressed stream) and given to one of
-the commands that read it.  The other inputs of the command are valid files
-written once per work directory (:func:`write_base`).  Run it with
+replaced by random bytes, a cut inside a multi-byte character, numbers
+replaced by extreme values as :func:`lfcs.testing.fuzz.replace_numbers`; for
+gzipped inputs also a flipped, cut, re-headed or extended compressed stream)
+and given to one of the commands that read it.  The other inputs of the
+command are valid files written once per work directory (:func:`write_base`).  Run it with
 :func:`lfcs.testing.fuzz.run_case`; ``scripts/fuzz.py --bytes`` runs many.
 """
 
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfcs.testing.fuzz import FuzzCase, write_seed
+from lfcs.testing.fuzz import FuzzCase, replace_numbers, write_seed
 
 __all__ = ["TEXT_KINDS", "BAD_UTF8", "mutate_text", "write_base", "make_byte_case"]
 
@@ -32,7 +33,7 @@ __all__ = ["TEXT_KINDS", "BAD_UTF8", "mutate_text", "write_base", "make_byte_cas
 #: a Latin-1 e-acute, a truncated three-byte sequence).
 BAD_UTF8 = [b"\xff", b"\xfe", b"\x8a", b"\xc0\xaf", b"\xed\xa0\x80", b"\xf5\x80\x80\x80",
             b"\xe9", b"\xe2\x82"]
-MUTATIONS = ("utf8", "utf8", "high-byte", "nul", "binary", "garbage", "cut-char")
+MUTATIONS = ("utf8", "utf8", "high-byte", "nul", "binary", "garbage", "cut-char", "number")
 GZ_MUTATIONS = ("gz-flip", "gz-cut", "gz-header", "gz-trailing")
 
 #: kind -> file name of the damaged input
@@ -65,6 +66,8 @@ def mutate_text(data: bytes, rng: random.Random, gzipped: bool = False) -> tuple
         return data[:k] + rng.randbytes(n) + data[k + n:], kind
     if kind == "garbage":
         return rng.randbytes(rng.choice([1, 2, 100, 5000])), kind
+    if kind == "number":  # not a byte damage: the values a text reader must check
+        return replace_numbers(data, rng), kind
     char = rng.choice(["\u00e9", "\u2192", "\U0001f600"]).encode()  # cut inside a character
     return data[:k] + char[:rng.randrange(1, len(char))], kind
 
