@@ -18,9 +18,6 @@ from lfcs.cli.options import input_path, pose_pairing_options
 
 
 def _snippet(params, source) -> str:
-    from lfcs.io.files.textfile import valid_text
-
-    source = valid_text(str(source))  # a file name's undecodable bytes: U+FFFD
     lines = [f"# lfcs fit-motion: maximum-likelihood odometry noise from {source}",
              "[motion]", 'name = "odometry"', "", "[motion.params]"]
     lines += [f"{k} = {v!r}" for k, v in params.model_dump().items()]

@@ -17,6 +17,7 @@ import hashlib
 from html import escape
 
 from lfcs.io.files.atomic import atomic_write_text
+from lfcs.io.files.textfile import valid_text
 from lfcs.limits import LimitError, limit
 
 __all__ = ["STYLE", "content_security_policy", "report_html", "render_report_html",
@@ -143,7 +144,7 @@ def render_report_html(report, draw, *, dpi: float = 90.0, min_dpi: float = 30.0
     cap = limit("report_bytes")
     while True:
         images = {spec.key: draw(spec, dpi) for spec in report.figures}
-        html = report_html(report, images)
+        html = valid_text(report_html(report, images))  # an input's name: bytes not UTF-8
         size = len(html.encode("utf-8"))
         if size <= cap:
             return html

@@ -10,7 +10,8 @@ sequence, a byte >= 0x80, NUL bytes, a run of random bytes, the whole file
 replaced by random bytes, a cut inside a multi-byte character, numbers
 replaced by extreme values as :func:`lfcs.testing.fuzz.replace_numbers`; for
 gzipped inputs also a flipped, cut, re-headed or extended compressed stream)
-and given to one of the commands that read it.  The other inputs of the
+and given to one of the commands that read it (one in ten with output file
+names holding a byte that is not UTF-8).  The other inputs of the
 command are valid files written once per work directory (:func:`write_base`).  Run it with
 :func:`lfcs.testing.fuzz.run_case`; ``scripts/fuzz.py --bytes`` runs many.
 """
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import gzip
 import json
+import os
 import random
 import shutil
 from pathlib import Path
@@ -236,5 +238,10 @@ def make_byte_case(seed: int, index: int, workdir: Path) -> FuzzCase:
                                  gzipped=kind.endswith(".gz"))
     src.write_bytes(data)
     args, outputs = rng.choice(_commands(kind, src, base, d / "out"))
+    if outputs and rng.random() < 0.1:  # output names with a byte that is not UTF-8
+        named = {o: o.with_name(os.fsdecode(os.fsencode(o.stem) + b"\xff") + o.suffix)
+                 for o in outputs}
+        args, outputs = [named.get(a, a) for a in args], list(named.values())
+        mutation += "+name"
     inputs = [src] + [p for p in base.iterdir() if p.is_file()]
     return FuzzCase(kind, mutation, [str(a) for a in args], inputs, list(outputs))

@@ -40,9 +40,13 @@ def atomic_write(path, mode: str = "w", **open_kwargs):
 
 
 def atomic_write_text(path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically; what UTF-8 cannot hold (a lone
+    surrogate: a file name's undecodable bytes) as U+FFFD
+    (:func:`~lfcs.io.files.textfile.valid_text`)."""
+    from lfcs.io.files.textfile import valid_text
+
     with atomic_write(path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write(text)
+        fh.write(valid_text(text))
 
 
 def atomic_write_bytes(path, data: bytes) -> None:

@@ -151,8 +151,4 @@ def dump_json(data) -> str:
     except ValueError as exc:  # never write NaN/inf: a one-line error, not a traceback
         raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
                         f"output ({exc}); the input's values overflow") from None
-    try:
-        text.encode("utf-8")
-    except UnicodeEncodeError:
-        text = textfile.valid_text(text)
-    return text
+    return textfile.valid_text(text)

@@ -178,6 +178,8 @@ def valid_text(text: str) -> str:
     ``w\\ufffdlls``); any other lone surrogate (a JSON ``"\\ud800"``) is
     replaced.
     """
+    if not _SURROGATE.search(text):
+        return text
     try:
         return text.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
     except UnicodeEncodeError:

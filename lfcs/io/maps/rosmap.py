@@ -23,6 +23,7 @@ import numpy as np
 
 from lfcs.errors import InputError
 from lfcs.io.files.atomic import atomic_outputs
+from lfcs.io.files.textfile import valid_text
 from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 __all__ = ["write_ros_map", "read_ros_map", "pgm_bytes", "ros_map_yaml", "PIXEL"]
@@ -60,6 +61,9 @@ def write_ros_map(grid: OccupancyGrid, yaml_path) -> Path:
     """
     yaml_path = Path(yaml_path)
     pgm_path = yaml_path.with_suffix(".pgm")
+    if valid_text(pgm_path.name) != pgm_path.name:  # bytes of the name that are not UTF-8
+        raise InputError(yaml_path, "the file name is not UTF-8 text, so the map YAML cannot "
+                                    "name its image; choose another output path")
     with atomic_outputs(pgm_path, yaml_path) as (pgm_tmp, yaml_tmp):
         pgm_tmp.write_bytes(pgm_bytes(grid))
         yaml_tmp.write_text(ros_map_yaml(grid, pgm_path.name), encoding="utf-8")
