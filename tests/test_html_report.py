@@ -190,7 +190,7 @@ def _broken(tmp_path, name, text):
     ("far cells", "from the origin"),
     ("truncated evaluation", "invalid JSON"),
     ("evaluation series lengths differ", "series"),
-    ("bad trajectory", "trajectory"),
+    ("bad trajectory", "line 2: 3 values, the header has 4 columns"),
     ("missing trajectory", "no such file"),
 ])
 def test_bad_inputs_are_one_line_naming_the_file(inputs, tmp_path, case, needle):

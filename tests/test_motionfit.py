@@ -42,8 +42,12 @@ def test_fit_recovers_the_generating_noise_and_is_consistent():
     fit = fit_odometry(t, odom, truth, pairs, fit_bias=False)
     p = fit.params
     assert p.trans_per_m == pytest.approx(true.trans_per_m, rel=0.25)
-    assert p.rot_per_rad + p.rot_per_m * 0.5 == pytest.approx(
-        true.rot_per_rad + true.rot_per_m * 0.5, rel=0.25)
+    # the heading variance a pair accumulates is what the data pins down, not its split
+    # between turning and driving: per pair E sum |dtheta| = 10 * 0.05 sqrt(2/pi) rad and
+    # E sum d = 10 * 0.05 m
+    turned, driven = 10 * 0.05 * math.sqrt(2 / math.pi), 10 * 0.05
+    assert p.rot_per_rad * turned + p.rot_per_m * driven == pytest.approx(
+        true.rot_per_rad * turned + true.rot_per_m * driven, rel=0.25)
     nees = consecutive_nees(OdometryModel(p), t, odom, truth, pairs)
     lo, hi = nees_band(len(nees))
     assert lo <= nees.mean() <= hi
@@ -84,18 +88,36 @@ def test_all_pairs_at_once_equal_the_filter_chained_step_by_step():
         assert np.einsum("p,pab->ab", c, B[n]) == pytest.approx(P, abs=1e-12)
 
 
-def test_likelihood_gradient_is_the_derivative():
-    from lfcs.localization.motion.fit import _bases, _nll
+def test_likelihood_gradient_and_information_are_the_derivatives():
+    from lfcs.localization.motion.fit import _bases, _score_terms
 
     rng = np.random.default_rng(3)
     t, odom, truth, _ = _walk(rng, n=200)
     pairs = pose_pairs(np.arange(len(t)) % 7 == 0)
     E, B = _bases(t, odom, truth, pairs, 1.0, 0.0)
-    x = np.log([3e-3, 1e-3, 1e-4, 1e-2, 1e-3, 1e-4])
-    value, grad = _nll(x, E, B)
-    h = 1e-6
-    numeric = [(_nll(x + h * e, E, B)[0] - _nll(x - h * e, E, B)[0]) / (2 * h) for e in np.eye(6)]
-    assert grad == pytest.approx(numeric, rel=1e-4, abs=1e-3)
+    c = np.array([3e-3, 1e-3, 1e-4, 1e-2, 1e-3, 1e-4])
+    value, grad, fisher = _score_terms(c, E, B)
+    h = 1e-9
+    numeric = [(_score_terms(c + h * e, E, B)[0] - _score_terms(c - h * e, E, B)[0]) / (2 * h)
+               for e in np.eye(6)]
+    assert grad == pytest.approx(numeric, rel=1e-4, abs=1.0)
+    # the information is the expected second derivative: positive semi-definite, symmetric
+    assert fisher == pytest.approx(fisher.T) and np.linalg.eigvalsh(fisher).min() > -1e-6
+
+
+def test_scoring_reaches_the_one_parameter_optimum_in_closed_form():
+    """One coefficient, P = c B: the ML estimate is sum e^T B^-1 e / (3 K)."""
+    from lfcs.localization.motion.fit import _fit_noise
+
+    rng = np.random.default_rng(8)
+    K = 400
+    B = np.zeros((K, 6, 3, 3))
+    B[:, 3] = np.eye(3) * rng.uniform(0.5, 2.0, (K, 1, 1))
+    E = rng.normal(0, 1, (K, 3)) * np.sqrt(0.02 * B[:, 3, 0, 0])[:, None]
+    c, nll, converged = _fit_noise(E, B, np.full(6, 1e-3))
+    expected = np.sum(E * E / B[:, 3, 0, 0][:, None]) / (3 * K)
+    assert converged and c[3] == pytest.approx(expected, rel=1e-6)
+    assert (c[[0, 1, 2, 4, 5]] == 1e-3).all()   # no information on them: left as they were
 
 
 def test_degenerate_pairings_are_named():

@@ -10,8 +10,11 @@ the negative log-likelihood of the errors ``e_j = x_j - x^_j``::
 
     L(c) = sum_j log det P_j(c) + e_j^T P_j(c)^-1 e_j
 
-is minimized over ``log c`` directly; the systematic ``scale`` and ``drift``
-(optional) by an outer Nelder-Mead search.  At the optimum the mean NEES
+is minimized over ``c`` in ``[1e-10, 1]`` by projected Fisher scoring (the
+gradient and the information of a covariance linear in its parameters are
+closed forms; numpy only, so no BLAS thread start-up per iteration, which
+cost L-BFGS-B 7 ms a call on a loaded two-core machine); the systematic
+``scale`` and ``drift`` (optional) by an outer Nelder-Mead search.  At the optimum the mean NEES
 ``e^T P^-1 e`` is 3 when one overall scale of ``c`` is free (it is), so the
 fit is consistent by construction on the log it was fitted on; the NEES of
 another model or log (:func:`consecutive_nees`) says how consistent it is.
@@ -34,7 +37,8 @@ from lfcs.localization.motion.odometry import (
 )
 
 __all__ = ["PosePairs", "pose_pairs", "consecutive_nees", "nees_band", "fit_odometry",
-           "MotionFit", "pairing_problem", "MIN_PAIRS", "NOISE_ITERATIONS", "BIAS_EVALUATIONS"]
+           "MotionFit", "pairing_problem", "MIN_PAIRS", "NOISE_ITERATIONS", "BIAS_EVALUATIONS",
+           "NOISE_BOUNDS"]
 
 
 class PosePairs(NamedTuple):
@@ -140,35 +144,71 @@ def _bases(t, odom, truth, pairs, scale, drift):
     return E, B
 
 
-def _nll(log_c, E, B):
-    """The negative log-likelihood and its gradient in ``log c`` (6,)."""
-    c = np.exp(log_c)
+def _score_terms(c, E, B):
+    """Negative log-likelihood, its gradient (6,) and Fisher information (6, 6) in ``c``.
+
+    ``P_k = sum_p c_p B_kp``, ``a_k = P_k^-1 e_k``: the gradient is
+    ``sum_k tr(P_k^-1 B_kp) - a_k^T B_kp a_k``, the information
+    ``sum_k tr(P_k^-1 B_kp P_k^-1 B_kq)``.  ``None`` when a ``P_k`` is not
+    positive definite or the value not finite.
+    """
     P = np.einsum("p,kpab->kab", c, B) + 1e-12 * np.eye(3)
     sign, logdet = np.linalg.slogdet(P)
     if np.any(sign <= 0) or not np.isfinite(logdet).all():
-        return 1e30, np.zeros(6)
+        return None
     inv = np.linalg.inv(P)
     a = np.einsum("kab,kb->ka", inv, E)
     value = float(np.sum(logdet) + np.sum(a * E))
-    grad = np.einsum("kab,kpba->p", inv, B) - np.einsum("ka,kpab,kb->p", a, B, a)
-    if not (math.isfinite(value) and np.isfinite(grad).all()):
-        return 1e30, np.zeros(6)
-    return value, grad * c
+    IB = np.einsum("kab,kpbc->kpac", inv, B)
+    grad = np.einsum("kpaa->p", IB) - np.einsum("ka,kpab,kb->p", a, B, a)
+    fisher = np.einsum("kpab,kqba->pq", IB, IB)
+    if not (math.isfinite(value) and np.isfinite(grad).all() and np.isfinite(fisher).all()):
+        return None
+    return value, grad, fisher
 
 
-#: Iteration caps of the two searches (L-BFGS-B over the noise, Nelder-Mead over scale
-#: and drift): a fit ends within ``NOISE_ITERATIONS * BIAS_EVALUATIONS`` likelihoods.
+#: Iteration caps of the two searches (Fisher scoring over the noise, Nelder-Mead over
+#: scale and drift): a fit ends within ``NOISE_ITERATIONS * BIAS_EVALUATIONS`` steps.
 NOISE_ITERATIONS, BIAS_EVALUATIONS = 200, 120
+#: Bounds of each noise coefficient (variance per unit).
+NOISE_BOUNDS = (1e-10, 1.0)
+
+
+def _scoring_step(c, grad, fisher):
+    """The Fisher-scoring step, coefficients held at a bound they press against kept."""
+    lo, hi = NOISE_BOUNDS
+    free = ~(((c <= lo) & (grad > 0)) | ((c >= hi) & (grad < 0))) & (np.diag(fisher) > 0)
+    step = np.zeros(6)
+    if free.any():
+        step[free] = np.linalg.lstsq(fisher[np.ix_(free, free)], -grad[free], rcond=None)[0]
+    return step
 
 
 def _fit_noise(E, B, start):
-    from scipy.optimize import minimize
+    """ML noise coefficients (6,) in :data:`NOISE_BOUNDS` by projected Fisher scoring.
 
-    x0 = np.log(np.maximum(start, 1e-9))
-    res = minimize(_nll, x0, args=(E, B), jac=True, method="L-BFGS-B",
-                   bounds=[(math.log(1e-10), math.log(1.0))] * 6,
-                   options={"maxiter": NOISE_ITERATIONS})
-    return np.exp(res.x), float(res.fun), bool(res.success)
+    Each step halves until the likelihood improves; the search ends when it
+    no longer does or improves by less than 1e-9 of its value (converged),
+    or after :data:`NOISE_ITERATIONS` steps.  Returns ``(c, nll, converged)``.
+    """
+    c = np.clip(np.asarray(start, float), *NOISE_BOUNDS)
+    terms = _score_terms(c, E, B)
+    if terms is None:
+        return c, 1e30, False
+    for _ in range(NOISE_ITERATIONS):
+        value, grad, fisher = terms
+        step = _scoring_step(c, grad, fisher)
+        for shrink in 0.5 ** np.arange(40):
+            trial = np.clip(c + shrink * step, *NOISE_BOUNDS)
+            new = _score_terms(trial, E, B)
+            if new is not None and new[0] < value:
+                break
+        else:
+            return c, value, True
+        c, terms = trial, new
+        if value - new[0] <= 1e-9 * max(1.0, abs(value)):
+            return c, new[0], True
+    return c, terms[0], False
 
 
 class MotionFit(NamedTuple):
@@ -184,11 +224,11 @@ def fit_odometry(t, odom, truth, pairs: PosePairs, *, fit_bias: bool = True,
                  start: OdometryParams | None = None) -> MotionFit:
     """ML coefficients of :class:`OdometryParams` (see the module docstring).
 
-    Bounded whatever the data: L-BFGS-B stops after :data:`NOISE_ITERATIONS`
-    iterations, Nelder-Mead after :data:`BIAS_EVALUATIONS` fits of the noise;
-    both test convergence on the likelihood and the parameters (relative
-    change; Nelder-Mead: 0.5 in the log-likelihood, 1e-4 in scale and drift),
-    never on time.  Call :func:`pairing_problem` first: on degenerate data the
+    Bounded whatever the data: the scoring stops after :data:`NOISE_ITERATIONS`
+    steps, Nelder-Mead after :data:`BIAS_EVALUATIONS` fits of the noise; both
+    test convergence on the likelihood and the parameters (scoring: a relative
+    change below 1e-9; Nelder-Mead: 0.5 in the log-likelihood, 1e-4 in scale
+    and drift), never on time.  Call :func:`pairing_problem` first: on degenerate data the
     fit is bounded but meaningless.
     """
     from scipy.optimize import minimize
