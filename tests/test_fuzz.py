@@ -135,8 +135,15 @@ def _is_utf8(data: bytes) -> bool:
     return True
 
 
-#: Byte-level cases (seed, index) the long run found on the code before issue 25, fixed since.
-FOUND_BYTES = []
+#: Byte-level cases (seed, index) the long run found on the code before issue 25, fixed since
+#: (``scripts/fuzz.py --bytes --seed 25 --count 1000``: 96 violations, these their kinds).
+FOUND_BYTES = [(25, 17),    # a cut UTF-8 character in a trajectory CSV: evaluate, exit 70
+               (25, 12),    # the same for fit-motion --poses
+               (25, 253),   # binary bytes in a truth CSV: build-map --poses, exit 70
+               (25, 236),   # a byte >= 0x80 in a trajectory: report --trajectory, exit 70
+               (25, 296),   # a cut character in run --truth's CSV, exit 70
+               (25, 288),   # a truth x of -1e308: fit-motion 103 s, then KeyError (exit 70)
+               (25, 937)]   # split_distance 1.2e29 in --config: fit-motion 90 s (L-BFGS-B)
 
 
 def test_byte_cases_found_by_the_long_run(byte_workdir):
