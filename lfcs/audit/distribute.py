@@ -1,11 +1,15 @@
 """Running an audit over cell blocks, in this process, in local worker processes or on
 a Dask cluster.
 
-Cells are grouped into spatial blocks (:func:`lfcs.audit.visibility.cell_blocks`);
-each block is independent (visibility, observations, per-heading results), so
-chunks of blocks go to the executor of :mod:`lfcs.parallel` (``jobs`` local
-processes or a Dask ``scheduler``).  Results are put back in cell order: the
-output does not depend on the executor.
+Cells are grouped into spatial blocks (:func:`lfcs.audit.visibility.cell_blocks`)
+with their candidate faces (those within range, from the face index of
+:mod:`lfcs.audit.faceindex`); each block is independent (visibility,
+observations, per-heading results), so chunks of blocks go to the executor of
+:mod:`lfcs.parallel` (``jobs`` local processes or a Dask ``scheduler``).  A
+chunk carries the cells of its blocks, the pieces its blocks need and each
+block's indices into them (not a copy of the candidates per block), so the
+memory of the tasks is that of the cells and pieces.  Results are put back in
+cell order: the output does not depend on the executor.
 """
 
 from __future__ import annotations
@@ -57,18 +61,31 @@ def concatenate_results(parts) -> HeadingResults:
 
 
 def _run_chunk(args):
-    chunk, sensor, options, map_cov = args
-    return [run_block(cells, pieces, sensor, options, map_cov) for cells, pieces in chunk]
+    cells, pieces, blocks, sensor, options, map_cov = args
+    return [run_block(cells[rows], pieces.take(cand), sensor, options, map_cov)
+            for rows, cand in blocks]
 
 
-def _chunks(tasks, jobs: int):
-    size = max(1, len(tasks) // (4 * jobs))
-    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+def _chunks(blocks, jobs: int):
+    size = max(1, len(blocks) // (4 * jobs))
+    return [blocks[i:i + size] for i in range(0, len(blocks), size)]
+
+
+def _chunk_task(cells, pieces: Pieces, chunk):
+    """Cells and pieces of a chunk of blocks, with each block's indices into them."""
+    rows = np.concatenate([m for m, _ in chunk])
+    used, inverse = np.unique(np.concatenate([c for _, c in chunk]), return_inverse=True)
+    bounds = np.cumsum([0] + [len(m) for m, _ in chunk])
+    split = np.cumsum([0] + [len(c) for _, c in chunk])
+    local = [(np.arange(bounds[k], bounds[k + 1]), inverse[split[k]:split[k + 1]])
+             for k in range(len(chunk))]
+    return cells[rows], pieces.take(used), local
 
 
 def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
                 options: AuditOptions = AuditOptions(), *, jobs: int = 1, scheduler=None,
-                progress=None, cells_per_block: int = 128) -> HeadingResults:
+                progress=None, cells_per_block: int = 128,
+                index: str = "strtree") -> HeadingResults:
     """Per-heading observability of ``cells`` against the faces of ``linemap``.
 
     Parameters
@@ -86,6 +103,9 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     progress : callable, optional
         ``progress(n_cells_done)`` after each chunk.
     cells_per_block : int
+    index : str
+        Kind of face index (:data:`lfcs.audit.faceindex.INDEXES`; ``"all"``:
+        the unindexed reference computation).
 
     Returns
     -------
@@ -94,32 +114,25 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     """
     cells = np.asarray(cells, float).reshape(-1, 2)
     pieces = occluder_pieces(linemap)
-    blocks = cell_blocks(cells, pieces, sensor.max_range, cells_per_block=cells_per_block)
-    tasks = [(cells[m], pieces.take(c)) for m, c in blocks]
-    chunks = _chunks(tasks, 4 if scheduler is not None else max(1, jobs))
+    blocks = cell_blocks(cells, pieces, sensor.max_range, cells_per_block=cells_per_block,
+                         index=index)
+    chunks = _chunks(blocks, 4 if scheduler is not None else max(1, jobs))
     map_cov = linemap.covariance if options.map_covariance else None
-    outputs = iter_results(_run_chunk, [(chunk, sensor, options, map_cov) for chunk in chunks],
-                           jobs=jobs, scheduler=scheduler)
-    parts = _collect(outputs, chunks, progress)
-    if not parts:
-        return _empty(sensor.n_headings)
-    joined = concatenate_results(parts)
-    order = np.concatenate([m for m, _ in blocks])
-    inverse = np.empty_like(order)
-    inverse[order] = np.arange(order.size)
-    return HeadingResults(*(getattr(joined, k)[inverse] for k in _FIELDS))
-
-
-def _collect(outputs, chunks, progress):
-    parts = []
-    for chunk, out in zip(chunks, outputs):
-        parts.extend(out)
+    tasks = [(*_chunk_task(cells, pieces, chunk), sensor, options, map_cov) for chunk in chunks]
+    outputs = iter_results(_run_chunk, tasks, jobs=jobs, scheduler=scheduler)
+    out = _empty(sensor.n_headings, len(cells))
+    for chunk, parts in zip(chunks, outputs):
+        for (members, _), part in zip(chunk, parts):
+            for k in _FIELDS:
+                getattr(out, k)[members] = getattr(part, k)
         if progress is not None:
-            progress(sum(len(c) for c, _ in chunk))
-    return parts
+            progress(sum(len(m) for m, _ in chunk))
+    return out
 
 
-def _empty(n_headings: int) -> HeadingResults:
-    return HeadingResults(np.zeros((0, n_headings, 3, 3)), np.zeros((0, n_headings, 3, 3)),
-                          np.zeros((0, n_headings), int), np.zeros((0, n_headings)),
-                          np.zeros((0, n_headings), int), np.zeros((0, n_headings), int))
+def _empty(n_headings: int, n_cells: int = 0) -> HeadingResults:
+    """Results for ``n_cells`` cells to fill in (information and posterior zero)."""
+    shape = (n_cells, n_headings)
+    return HeadingResults(np.zeros(shape + (3, 3)), np.zeros(shape + (3, 3)),
+                          np.zeros(shape, int), np.zeros(shape), np.zeros(shape, int),
+                          np.zeros(shape, int))

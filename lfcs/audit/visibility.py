@@ -16,7 +16,7 @@ part of each face is found *exactly in angle*:
    interval's middle ray is the nearest on the whole interval.
 4. A face is **seen** where it is the nearest and the cell lies on its free
    side (``rho_f > 0`` of :func:`lfcs.geometry.lines_to_frame`, here computed
-   for many cells at once with :func:`lfcs.geometry.signed_distance`).
+   for many cells at once as ``(start - cell) . u(alpha)``).
    With ``occlusion="all"`` the back sides of faces occlude too (a wall is
    opaque from both sides) -- except faces marked ``two_sided``, whose twin
    face on the same segment occludes in their place; ``"front"`` lets only
@@ -26,8 +26,15 @@ part of each face is found *exactly in angle*:
    one **visible portion** (also across ``+-pi``).
 
 Cells are processed in spatial blocks that share one candidate set: the
-pieces within ``max_range`` of the block's bounding box (a shapely STRtree
-query), so that each block is one set of dense numpy arrays.
+pieces within ``max_range`` of the block's bounding box, found by a spatial
+index (:mod:`lfcs.audit.faceindex`; ``index="all"`` is the unindexed
+reference), so that each block is one set of dense numpy arrays whose size
+depends on the faces around the block, not on the plan: blocks are at most
+``max_range / 2`` wide, and a block with many candidates is swept in slices
+of cells (:data:`BLOCK_ENTRIES` cell-piece pairs each), which bounds memory.
+Everything per cell is computed from differences ``piece - cell`` (the
+distance ``rho_f`` too, not from the plan-frame ``rho``), so a plan far from
+its coordinate origin loses no precision.
 """
 
 from __future__ import annotations
@@ -37,18 +44,22 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from lfcs.audit.faceindex import make_index
 from lfcs.audit.sweep import merge_intervals, nearest_per_interval, sorted_events
-from lfcs.geometry import angle_diff, signed_distance
+from lfcs.geometry import angle_diff
 from lfcs.linemap import LineMap
 
 __all__ = ["Pieces", "VisiblePortions", "occluder_pieces", "cell_blocks", "block_portions",
-           "visible_portions", "angular_intervals", "OCCLUSION"]
+           "visible_portions", "angular_intervals", "OCCLUSION", "BLOCK_ENTRIES"]
 
 #: Policies of which faces occlude.
 OCCLUSION = ("all", "front")
 
 _FACE_EPS = 1e-9     # metres: a cell this close to a face's line sees neither side
 _SPLIT_EPS = 1e-9    # segment parameter: splits closer to an end are ignored
+
+#: Cell-piece pairs swept at once (the size of the dense per-block arrays).
+BLOCK_ENTRIES = 1 << 17
 
 
 @dataclass(frozen=True)
@@ -208,7 +219,8 @@ def _pitch(cells) -> float:
     return float(gaps.min()) if gaps.size else 1.0
 
 
-def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int = 128):
+def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int = 128,
+                index: str = "strtree"):
     """Group cells into spatial blocks with their candidate pieces.
 
     Parameters
@@ -219,7 +231,11 @@ def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int
     max_range : float
         Metres.
     cells_per_block : int
-        Target block size (square tiles of about that many cells).
+        Target block size (square tiles of about that many cells, at most
+        ``max_range / 2`` wide).
+    index : str
+        Kind of face index (:data:`lfcs.audit.faceindex.INDEXES`): ``"all"``
+        gives every piece to every block (the unindexed reference).
 
     Returns
     -------
@@ -230,28 +246,50 @@ def cell_blocks(cells, pieces: Pieces, max_range: float, *, cells_per_block: int
     if cells.shape[0] == 0:
         return []
     lo = cells.min(axis=0)
-    tile = max(_pitch(cells) * np.sqrt(cells_per_block), 1e-6)
+    tile = max(min(_pitch(cells) * np.sqrt(cells_per_block), max_range / 2.0), 1e-6)
     key = np.floor((cells - lo) / tile).astype(np.int64)
     _, block_of = np.unique(key[:, 0] * (key[:, 1].max() + 1) + key[:, 1], return_inverse=True)
     order = np.argsort(block_of, kind="stable")
     bounds = np.searchsorted(block_of[order], np.arange(block_of.max() + 2))
     members = [order[bounds[b]:bounds[b + 1]] for b in range(len(bounds) - 1)]
     members = [m for m in members if m.size]
-    boxes = shapely.box(*np.array([np.r_[cells[m].min(0), cells[m].max(0)] for m in members]).T)
-    geoms = shapely.linestrings(np.stack([pieces.start, pieces.end], axis=1))
-    b_idx, p_idx = shapely.STRtree(geoms).query(shapely.buffer(boxes, max_range, quad_segs=4),
-                                                predicate="intersects")
+    lo = np.array([cells[m].min(axis=0) for m in members])
+    hi = np.array([cells[m].max(axis=0) for m in members])
+    b_idx, p_idx = make_index(index, pieces.start, pieces.end).near_boxes(lo, hi, max_range)
     split = np.searchsorted(b_idx, np.arange(len(members) + 1))
-    return [(members[b], np.sort(p_idx[split[b]:split[b + 1]])) for b in range(len(members))]
+    return [(members[b], p_idx[split[b]:split[b + 1]]) for b in range(len(members))]
 
 
 def angular_intervals(cells, pieces: Pieces, max_range: float, occlude_back: bool):
-    """Per cell and piece: clipped angular interval and the piece's distance."""
-    rho_f = signed_distance(cells[:, None, :], pieces.rho[None, :], pieces.alpha[None, :])
-    front = rho_f > _FACE_EPS
-    usable = front | ((rho_f < -_FACE_EPS) & occlude_back & ~pieces.twinned[None, :])
+    """Per cell and piece: clipped angular interval and the piece's distance.
+
+    Parameters
+    ----------
+    cells : ndarray, shape (C, 2)
+        Metres.
+    pieces : Pieces
+    max_range : float
+        Metres.
+    occlude_back : bool
+        Back sides count (``occlusion="all"``).
+
+    Returns
+    -------
+    lo, hi : ndarray, shape (C, M)
+        Bearings of the part within range, radians (``lo`` in ``[-pi, pi]``,
+        ``hi - lo`` in ``[0, pi]``).
+    usable, front : ndarray of bool, shape (C, M)
+        The piece occludes; the cell is on its free side.
+    rho_f : ndarray, shape (C, M)
+        Signed distance of the cell from the piece's line, metres, computed
+        from ``start - cell`` (as :func:`lfcs.geometry.signed_distance`, but
+        without the plan-frame ``rho``: exact far from the origin).
+    """
     rx = pieces.start[None, :, 0] - cells[:, None, 0]
     ry = pieces.start[None, :, 1] - cells[:, None, 1]
+    rho_f = rx * np.cos(pieces.alpha) + ry * np.sin(pieces.alpha)
+    front = rho_f > _FACE_EPS
+    usable = front | ((rho_f < -_FACE_EPS) & occlude_back & ~pieces.twinned[None, :])
     dx, dy = (pieces.end - pieces.start).T
     a = dx * dx + dy * dy
     b = rx * dx + ry * dy
@@ -293,8 +331,20 @@ def block_portions(cells, pieces: Pieces, max_range: float, *,
     cells = np.asarray(cells, float).reshape(-1, 2)
     if len(pieces) == 0 or cells.shape[0] == 0:
         return VisiblePortions.concatenate([])
-    lo, hi, usable, front, rho_f = angular_intervals(cells, pieces, max_range,
-                                                      occlusion == "all")
+    step = max(1, BLOCK_ENTRIES // len(pieces))
+    if cells.shape[0] <= step:
+        return _dense_portions(cells, pieces, max_range, occlusion == "all")
+    parts = []
+    for first in range(0, cells.shape[0], step):
+        part = _dense_portions(cells[first:first + step], pieces, max_range, occlusion == "all")
+        parts.append(VisiblePortions(part.cell + first, *(getattr(part, k)
+                                                          for k in _PORTION_FIELDS[1:])))
+    return VisiblePortions.concatenate(parts)
+
+
+def _dense_portions(cells, pieces: Pieces, max_range: float, occlude_back: bool):
+    """:func:`block_portions` of cells swept together (arrays of shape (C, M))."""
+    lo, hi, usable, front, rho_f = angular_intervals(cells, pieces, max_range, occlude_back)
     edges, first_rank, count = sorted_events(lo, hi, usable)
     winner = nearest_per_interval(edges, first_rank, count, rho_f, front, pieces.alpha)
     group = np.flatnonzero(winner >= 0)
@@ -309,7 +359,7 @@ def block_portions(cells, pieces: Pieces, max_range: float, *,
 
 
 def visible_portions(linemap: LineMap, cells, max_range: float, *, occlusion: str = "all",
-                     cells_per_block: int = 128) -> VisiblePortions:
+                     cells_per_block: int = 128, index: str = "strtree") -> VisiblePortions:
     """Exact visible portions of ``linemap``'s faces from every cell.
 
     Parameters
@@ -322,6 +372,8 @@ def visible_portions(linemap: LineMap, cells, max_range: float, *, occlusion: st
         Sensor range, metres.
     occlusion : {"all", "front"}
     cells_per_block : int
+    index : str
+        Kind of face index (see :func:`cell_blocks`).
 
     Returns
     -------
@@ -331,7 +383,8 @@ def visible_portions(linemap: LineMap, cells, max_range: float, *, occlusion: st
     cells = np.asarray(cells, float).reshape(-1, 2)
     pieces = occluder_pieces(linemap)
     parts = []
-    for members, cand in cell_blocks(cells, pieces, max_range, cells_per_block=cells_per_block):
+    for members, cand in cell_blocks(cells, pieces, max_range, cells_per_block=cells_per_block,
+                                     index=index):
         part = block_portions(cells[members], pieces.take(cand), max_range, occlusion=occlusion)
         parts.append(VisiblePortions(members[part.cell], *(getattr(part, k)
                                                             for k in _PORTION_FIELDS[1:])))
