@@ -25,13 +25,14 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from lfcs.audit.visibility import Pieces, angular_intervals
+from lfcs.audit.visibility import Pieces, angular_intervals, cell_blocks
 from lfcs.linemap import LineMap
 
-__all__ = ["bounded_fraction", "enclosed_region", "envelope"]
+__all__ = ["bounded_fraction", "bounded_mask", "enclosed_region", "envelope"]
 
 _BLOCK = 256  # cells per vectorised block
 _MAX_SQUARES = 250_000  # a larger site is tested on coarser squares
+_RINGS = (10.0, 30.0, 90.0)  # metres: radii of the faces tried first by bounded_mask
 
 
 def _pieces(linemap: LineMap) -> Pieces:
@@ -84,6 +85,36 @@ def bounded_fraction(linemap: LineMap, points, reach: float) -> np.ndarray:
     return np.clip(out, 0.0, 1.0)
 
 
+def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.ndarray:
+    """``bounded_fraction(linemap, points, reach) > bound``, faces near each point first.
+
+    The fraction only grows with the faces counted, so a point whose faces
+    within a ring of radius ``r < reach`` (:data:`_RINGS`, found by the face
+    index of :func:`lfcs.audit.visibility.cell_blocks`) already exceed
+    ``bound`` is decided; the others try the next ring and, last, every face
+    within ``reach``.  Inside a building the first ring decides almost every
+    point, so the cost per point no longer grows with the plan's lines.
+
+    Returns
+    -------
+    ndarray of bool, shape (C,)
+    """
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.zeros(len(points), bool)
+    if not len(linemap) or not len(points):
+        return out
+    pieces, todo = _pieces(linemap), np.arange(len(points))
+    for radius in [r for r in _RINGS if r < reach] + [reach]:
+        for members, cand in cell_blocks(points[todo], pieces, radius, cells_per_block=_BLOCK):
+            rows = todo[members]
+            lo, hi, usable, _, _ = angular_intervals(points[rows], pieces.take(cand), radius, True)
+            out[rows] = _union_length(lo, hi, usable) / (2 * np.pi) > bound
+        todo = todo[~out[todo]]
+        if not todo.size:
+            break
+    return out
+
+
 def enclosed_region(linemap: LineMap, door_gap: float):
     """The inside of the outer walls: the filled closing of the lines (or None).
 
@@ -124,7 +155,7 @@ def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
     centres = grid_cells(hull, step)
     if reach is None:  # anywhere: the hull's diagonal
         reach = 2.0 * float(np.hypot(x1 - x0, y1 - y0)) + step
-    keep = centres[bounded_fraction(linemap, centres, reach) > bound]
+    keep = centres[bounded_mask(linemap, centres, reach, bound)]
     return _squares(keep, step)
 
 
