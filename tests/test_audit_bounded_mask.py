@@ -42,3 +42,24 @@ def test_rings_equal_every_face_on_random_walls(segments, reach, bound):
     clear = np.abs(fraction - bound) > 1e-9       # a tie with the bound is a rounding matter
     got = bounded_mask(walls, points, reach, bound)
     np.testing.assert_array_equal(got[clear], (fraction > bound)[clear])
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(*[st.floats(-8, 8, allow_nan=False)] * 4), min_size=1, max_size=10),
+       st.floats(0.5, 20.0))
+def test_the_compiled_fraction_equals_the_numpy_fraction(segments, reach):
+    from lfcs.kernels.coverage import covered_fraction
+
+    s = np.array([(x0, y0) for x0, y0, _, _ in segments], float)
+    e = np.array([(x1, y1) for _, _, x1, y1 in segments], float)
+    keep = np.hypot(*(e - s).T) > 1e-3
+    if not keep.any():
+        return
+    s, e = s[keep], e[keep]
+    d = e - s
+    walls = LineMap.from_faces(s, e, np.stack([-d[:, 1], d[:, 0]], 1) / np.hypot(*d.T)[:, None])
+    g = np.linspace(-9.0, 9.0, 13)
+    points = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    got = covered_fraction(points, walls.start, walls.end, np.cos(walls.alpha),
+                           np.sin(walls.alpha), reach)
+    np.testing.assert_allclose(got, bounded_fraction(walls, points, reach), rtol=0, atol=1e-12)

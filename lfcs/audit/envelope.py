@@ -93,7 +93,9 @@ def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.nda
     index of :func:`lfcs.audit.visibility.cell_blocks`) already exceed
     ``bound`` is decided; the others try the next ring and, last, every face
     within ``reach``.  Inside a building the first ring decides almost every
-    point, so the cost per point no longer grows with the plan's lines.
+    point, so the cost per point no longer grows with the plan's lines.  The
+    fractions are those of :func:`bounded_fraction`, by the compiled twin of
+    its arithmetic (:func:`lfcs.kernels.coverage.covered_fraction`).
 
     Returns
     -------
@@ -103,12 +105,15 @@ def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.nda
     out = np.zeros(len(points), bool)
     if not len(linemap) or not len(points):
         return out
+    from lfcs.kernels.coverage import covered_fraction   # numba, on first use
+
     pieces, todo = _pieces(linemap), np.arange(len(points))
+    cos_a, sin_a = np.cos(pieces.alpha), np.sin(pieces.alpha)
     for radius in [r for r in _RINGS if r < reach] + [reach]:
         for members, cand in cell_blocks(points[todo], pieces, radius, cells_per_block=_BLOCK):
             rows = todo[members]
-            lo, hi, usable, _, _ = angular_intervals(points[rows], pieces.take(cand), radius, True)
-            out[rows] = _union_length(lo, hi, usable) / (2 * np.pi) > bound
+            out[rows] = covered_fraction(points[rows], pieces.start[cand], pieces.end[cand],
+                                         cos_a[cand], sin_a[cand], float(radius)) > bound
         todo = todo[~out[todo]]
         if not todo.size:
             break

@@ -40,6 +40,9 @@ crowd
 scanner
     ``scan_batch``: crowd steps and noisy scans of many poses in one call, behind
     :func:`lfcs.simulation.scanner.scan_ranges`.
+coverage
+    ``covered_fraction``: the fraction of bearings faces cover around points, behind
+    :func:`lfcs.audit.envelope.bounded_mask` (the audit's envelope).
 
 Each kernel is tested against its numpy reference (``tests/test_ekf.py``,
 ``tests/test_matching.py``, ``tests/test_motion.py``, ``tests/test_extract.py``,
