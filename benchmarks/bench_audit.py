@@ -8,16 +8,30 @@
 * the largest real plans (``barcelona-pavilion.dxf``: most lines,
   ``ceco-house.dxf``: largest floor), via the DXF reader and the conversion
   with the layer configs of ``docs/audit-layers/``, at 0.25 m cells, at
-  0.3 m and 2.0 m.
+  0.3 m and 2.0 m;
+* **scale** (issue 24): a small and a large generated multi-wing floor of
+  the same kind (:func:`lfcs.simulation.floors.multiwing_floor`, 18 m deep
+  wings of rooms on both sides of a corridor: 72 x 56 m with about 1,800
+  lines, and 168 x 93 m with about 4,500 lines and two 57 m courtyards), the
+  default audit at 0.5 m cells (360 degrees, 10 m range, 2 m height), side by
+  side: cells/s of the per-cell work (``audit_cells``, all cells and the cells
+  that see a line: a blind cell in a courtyard is cheap) and CPU of the whole
+  audit (free space included); the ratio of the cells/s is the figure (1 =
+  the cost of a cell does not depend on the plan).  The large floor also runs far from the
+  origin (1.2e4 m, i.e. 1.2e7 mm) and, with ``--dask-workers N`` (a local
+  Dask cluster of N processes) or ``--scheduler ADDRESS``, on Dask: its wall
+  time against one process is the speed-up.
 
-Run: ``taskset -c 0 python benchmarks/bench_audit.py [--jobs N] [--fov DEG ...]``
-(default ``--fov 360 270``).
-Times are CPU seconds of this process (``--jobs 1``) and wall seconds.
+Run: ``taskset -c 0 python benchmarks/bench_audit.py [--jobs N] [--fov DEG ...]
+[--only scale] [--dask-workers N | --scheduler ADDRESS]`` (default ``--fov 360 270``).
+Times are CPU seconds of this process (``--jobs 1``) and wall seconds; memory
+is the process's peak resident set (``ru_maxrss``) after each case.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import time
 from pathlib import Path
 
@@ -26,6 +40,7 @@ import numpy as np
 from lfcs.audit import SensorModel, audit
 from lfcs.audit.distribute import audit_cells
 from lfcs.linemap import LineMap
+from lfcs.simulation.floors import multiwing_floor
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "data"
@@ -119,15 +134,81 @@ def real_plan(name: str, jobs: int, fov: float):
               f"{s['cells'] / t:,.0f} cells/s; observable {s['observable_fraction']:.3f}")
 
 
+def peak_mb() -> float:
+    """Peak resident set of this process so far, MB."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+SCALE_FLOORS = {"small": dict(width=72.0, height=56.0, depth=18.0),
+                "large": dict(width=168.0, height=93.0, depth=18.0)}
+
+
+def scale_case(name: str, origin=(0.0, 0.0)):
+    """The default audit of a generated floor: per-cell cells/s and the whole audit's CPU."""
+    floor = multiwing_floor(**SCALE_FLOORS[name], origin=origin)
+    sensor = SensorModel()
+    res, wall, cpu = timed(lambda: audit(floor, sensor, resolution=0.5))
+    cells = res.cells
+    _, _, cell_cpu = timed(lambda: audit_cells(res.linemap, cells, sensor))
+    seen = cells[res.klass != 0]
+    _, _, seen_cpu = timed(lambda: audit_cells(res.linemap, seen, sensor))
+    finite = bool(np.isfinite(res.results.posterior).all())
+    print(f"{name} floor{' far from the origin' if any(origin) else ''}: {len(res.linemap)} "
+          f"lines, {len(cells)} cells at 0.5 m: audit_cells {cell_cpu:.2f} s cpu -> "
+          f"{len(cells) / cell_cpu:,.0f} cells/s ({len(seen) / seen_cpu:,.0f} cells/s on the "
+          f"{len(seen)} that see a line); whole audit {cpu:.2f} s cpu "
+          f"({wall:.2f} s wall; free space about {cpu - cell_cpu:.2f} s); peak {peak_mb():.0f} MB; "
+          f"observable {np.mean(res.klass == 2):.3f}; finite {finite}")
+    return len(seen) / seen_cpu, floor, res
+
+
+def dask_case(floor, cells, workers: int, scheduler: str | None):
+    """Wall time of the large floor's cells on one process and on a Dask cluster."""
+    sensor, plane = SensorModel(), floor.at_height(2.0)
+    _, one, _ = timed(lambda: audit_cells(plane, cells, sensor))
+    cluster = None
+    if scheduler is None:
+        from distributed import LocalCluster
+
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None)
+        scheduler = cluster.scheduler_address
+    try:
+        audit_cells(plane, cells[:2000], sensor, scheduler=scheduler)     # warm the workers
+        _, dask_wall, _ = timed(lambda: audit_cells(plane, cells, sensor, scheduler=scheduler))
+    finally:
+        if cluster is not None:
+            cluster.close()
+    print(f"large floor on Dask ({scheduler}{f', {workers} local workers' if cluster else ''}): "
+          f"{dask_wall:.2f} s wall against {one:.2f} s in one process -> "
+          f"speed-up {one / dask_wall:.2f}")
+
+
+def scale(args):
+    audit(multiwing_floor(**SCALE_FLOORS["small"]), SensorModel(), resolution=2.0)  # warm-up
+    small, _, _ = scale_case("small")
+    large, floor, res = scale_case("large")
+    print(f"cells/s (cells that see a line) large / small: {large / small:.2f} "
+          f"(1 = independent of the plan's size)")
+    scale_case("large", origin=(1.2e4, 1.2e4))
+    if args.dask_workers or args.scheduler:
+        dask_case(floor, res.cells, args.dask_workers, args.scheduler)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--fov", type=float, nargs="+", default=[360.0, 270.0])
+    parser.add_argument("--only", choices=["scale"], help="run only these cases")
+    parser.add_argument("--dask-workers", type=int, default=0,
+                        help="run the large floor on a local Dask cluster of N processes")
+    parser.add_argument("--scheduler", help="run the large floor on this Dask scheduler")
     args = parser.parse_args()
-    for fov in args.fov:
-        synthetic(args.jobs, fov)
-    for name in ("barcelona-pavilion", "ceco-house"):   # most lines / largest area
-        real_plan(name, args.jobs, args.fov[0])
+    if args.only is None:
+        for fov in args.fov:
+            synthetic(args.jobs, fov)
+        for name in ("barcelona-pavilion", "ceco-house"):   # most lines / largest area
+            real_plan(name, args.jobs, args.fov[0])
+    scale(args)
 
 
 if __name__ == "__main__":
