@@ -8,7 +8,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from map_builders import faces, rect
 
-from lfcs.audit.envelope import bounded_fraction, enclosed_region, envelope
+from lfcs.audit.envelope import bounded_fraction, building_region, enclosed_region, envelope
 from lfcs.linemap import LineMap
 
 
@@ -82,3 +82,60 @@ def test_bounded_fraction_matches_ray_casting(segments, point, reach):
     assume(dist.min() > 0.05)  # not on a face
     exact = bounded_fraction(walls, p[None], reach)[0]
     assert abs(exact - _ray_fraction(walls, p, reach)) < 2 * len(segs) / 7200 + 1e-9
+
+
+def _outline(vertices, door=None):
+    """Faces of a closed outline (free inside), with an optional ``(k, a, b)`` door: edge k
+    open between the fractions a and b of its length."""
+    from map_builders import polygon
+
+    s, e, n = polygon(vertices)
+    if door is None:
+        return LineMap.from_faces(s, e, n)
+    k, a, b = door
+    d = e[k] - s[k]
+    starts = np.concatenate([s[:k], [s[k], s[k] + b * d], s[k + 1:]])
+    ends = np.concatenate([e[:k], [s[k] + a * d, e[k]], e[k + 1:]])
+    normals = np.concatenate([n[:k], [n[k], n[k]], n[k + 1:]])
+    return LineMap.from_faces(starts, ends, normals)
+
+
+L_SHAPE = [(0, 0), (10, 0), (10, 5), (5, 5), (5, 10), (0, 10)]  # 75 m2, notch [5,10]^2
+
+
+def test_the_notch_of_an_l_is_outdoors_and_a_door_is_closed():
+    # a 1 m door in the bottom wall (x 4.5-5.5): closed at the 2.5 m default
+    building = _outline(L_SHAPE, door=(0, 0.45, 0.55))
+    region, source = building_region(building)
+    assert source == "inside"
+    assert not shapely.contains_xy(region, 7.5, 7.5)          # the notch
+    assert not shapely.contains_xy(region, 5.0, -0.2)         # outside the door
+    assert shapely.contains_xy(region, 2.0, 8.0) and shapely.contains_xy(region, 8.0, 2.0)
+    # the 2.5 m disc reaches at most 1.25 - sqrt(1.25^2 - 0.5^2) = 0.104 m past the door's
+    # line, and leaves a sliver of at most (1 - pi/4) 1.25^2 = 0.34 m2 in the notch's corner
+    assert shapely.contains_xy(region, 5.0, 0.105) and not shapely.contains_xy(region, 5.0, 0.0)
+    assert 75.0 - 0.2 < shapely.area(region) < 75.0 + 0.34
+    # the old rule (walls on most sides) took the notch in: outdoors=True keeps it
+    with_outdoors, source = building_region(building, outdoors=True)
+    assert source == "envelope" and shapely.contains_xy(with_outdoors, 6.0, 6.0)
+
+
+def test_a_court_open_wider_than_the_door_gap_is_outdoors():
+    # a U: two 4 m wings around a 6 m court, open at the top
+    u = [(0, 0), (14, 0), (14, 10), (10, 10), (10, 4), (4, 4), (4, 10), (0, 10)]
+    region, _ = building_region(_outline(u))
+    assert not shapely.contains_xy(region, 7.0, 7.0)
+    assert 104.0 - 0.2 < shapely.area(region) < 104.0 + 2 * 0.34 + 0.1  # two corner slivers
+    # closing the court's mouth down to 2 m (a gate): the court is enclosed, hence inside
+    gate = LineMap.from_faces([[4.0, 10.0], [8.0, 10.0]], [[6.0, 10.0], [10.0, 10.0]],
+                              [[0.0, -1.0], [0.0, -1.0]])
+    closed, _ = building_region(LineMap.concatenate([_outline(u), gate]))
+    assert shapely.contains_xy(closed, 7.0, 7.0)
+
+
+def test_nothing_enclosed_falls_back_to_the_bounded_region():
+    walls = _walls([((1, 0), (9, 0)), ((10, 1), (10, 9)), ((9, 10), (1, 10)), ((0, 9), (0, 1))])
+    region, source = building_region(walls, door_gap=1.2)
+    assert source == "bounded" and shapely.contains_xy(region, 5.0, 5.0)
+    region, source = building_region(walls)  # the 1.4 m corner gaps close at 2.5 m
+    assert source == "inside" and 95.0 < shapely.area(region) < 100.0  # minus the disc's bites

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from lfcs.linemap import LineMap
-from lfcs.mapping.grid import FREE, OCCUPIED, rasterize
+from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, rasterize
 
 
 def box_map():
@@ -50,3 +50,51 @@ def test_diagonal_line_has_no_gaps():
 def test_bad_requests(kwargs, needle):
     with pytest.raises(ValueError, match=needle):
         rasterize(box_map(), **kwargs)
+
+
+def _thick_room():
+    """Room [0,4]x[0,3] in a 0.5 m thick wall (outer faces at -0.5, 4.5 and 3.5), all 0-3 m,
+    with a 1 m doorway in the bottom wall (x 1.5-2.5) closed by jamb faces; a glass pane
+    (two faces 0.1 m apart) across the room at x = 3."""
+    def edges(pts):
+        return [(pts[k], pts[k + 1]) for k in range(len(pts) - 1)]
+    inner = edges([(2.5, 0), (4, 0), (4, 3), (0, 3), (0, 0), (1.5, 0)])
+    outer = edges([(1.5, -0.5), (-0.5, -0.5), (-0.5, 3.5), (4.5, 3.5), (4.5, -0.5), (2.5, -0.5)])
+    jambs = [((1.5, 0), (1.5, -0.5)), ((2.5, -0.5), (2.5, 0))]
+    glass = [((2.95, 0), (2.95, 3)), ((3.05, 3), (3.05, 0))]
+    segs = inner + outer + jambs + glass
+    s = np.array([a for a, _ in segs], float)
+    e = np.array([b for _, b in segs], float)
+    d = e - s
+    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.linalg.norm(d, axis=1)[:, None]
+    return LineMap.from_faces(s, e, n, z=[[0, 3]] * len(segs),
+                              transparent=[False] * (len(segs) - 2) + [True, True])
+
+
+def test_a_planners_grid_unknown_outdoors_free_inside_walls_occupied():
+    from lfcs.audit.envelope import building_region
+    from lfcs.audit.freespace import solid_polygons
+    import shapely
+
+    m = _thick_room()
+    inside, _ = building_region(m)
+    solids = shapely.union_all(solid_polygons(m))
+    grid = rasterize(m, resolution=0.1, height=1.0, margin=1.0, inside=inside, solids=solids,
+                     include_transparent=True)
+    at = lambda x, y: grid.data[tuple(grid.cell_of([[x, y]])[0])]  # noqa: E731
+    assert at(-0.9, 1.5) == UNKNOWN and at(2.0, 4.2) == UNKNOWN      # outdoors
+    assert at(1.0, 1.5) == FREE and at(3.5, 1.5) == FREE              # the room, both sides
+    assert at(-0.25, 1.55) == OCCUPIED and at(2.05, 3.25) == OCCUPIED  # inside the wall body
+    assert at(2.03, -0.23) == FREE                                    # the doorway
+    assert at(3.0, 1.55) == OCCUPIED                                  # glass: not drivable
+    opaque = shapely.union_all(solid_polygons(m.select(~m.transparent)))
+    open_glass = rasterize(m, resolution=0.1, height=1.0, inside=inside, solids=opaque)
+    assert open_glass.data[tuple(open_glass.cell_of([[3.0, 1.55]])[0])] == FREE
+    # only free, occupied and unknown; every free cell is inside the building
+    assert set(np.unique(grid.data)) == {FREE, OCCUPIED, UNKNOWN}
+    rows, cols = np.nonzero(grid.data == FREE)
+    x = grid.origin[0] + (cols + 0.5) * 0.1
+    y = grid.origin[1] + (rows + 0.5) * 0.1
+    assert shapely.contains_xy(inside, x, y).all()
+    # without the inside: the localization map of before (no unknown)
+    assert UNKNOWN not in rasterize(m, resolution=0.1, height=1.0).data

@@ -147,3 +147,21 @@ def test_polygon_regions_equal_polygonize_of_single_pieces(mask, flip):
         area = lambda side, regs: np.where(side >= 0, shapely.area(regs)[np.maximum(side, 0)]
                                            if len(regs) else 0.0, -1.0)
         assert np.array_equal(area(got, regions), area(want, expected))
+
+
+def test_behind_faces_known_answers():
+    from map_builders import faces, rect
+
+    from lfcs.mapping.regions import behind_faces
+
+    # a 1 m thick wall body: room [0, 4]^2 inside, the body's outer faces at -1 and 5
+    m = faces(rect(0, 0, 4, 4), rect(-1, -1, 5, 5, inward=False))
+    pts = [[2, 2], [2, -0.5], [2, -0.4], [-0.5, 2], [2, -1.5], [2, 4.9], [-0.5, -0.5], [-1.2, -1.2]]
+    # room; body (equidistant, behind both); body; body; outdoors (in front of the outer
+    # face); body; the body's corner (0.5 m from both outer faces); outdoors off the corner
+    np.testing.assert_array_equal(behind_faces(m, pts),
+                                  [False, True, True, True, False, True, True, False])
+    # a single-line wall (two-sided) has no back
+    thin = faces(rect(0, 0, 4, 4), two_sided=[True] * 4)
+    assert not behind_faces(thin, [[2, -0.5], [2, 2]]).any()
+    assert behind_faces(m.select(np.zeros(len(m), bool)), [[0, 0]]).tolist() == [False]

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfcs.audit.coverage import coverage, coverage_warning
+from lfcs.audit.envelope import DEFAULT_DOOR_GAP
 from lfcs.audit.distribute import audit_cells
 from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
 from lfcs.audit.observability import CLASSES, AuditOptions, HeadingResults
@@ -67,14 +68,22 @@ class AuditResult:
         """Cells of the whole envelope's free space (same grid), shape (E, 2), or None."""
         if self.free is None or self.free.whole is None:
             return None
-        return grid_cells(self.free.whole, self.resolution)
+        return self.free.cells(self.resolution, "whole")
+
+    @property
+    def outdoor_cells(self):
+        """Free cells of the faces' convex hull outdoors, left out (same grid), or None."""
+        if self.free is None or self.free.outdoor is None:
+            return None
+        return self.free.cells(self.resolution, "outdoor")
 
     def report(self, *, map_info: dict | None = None, worst: int = 10) -> dict:
         """The JSON-ready report (see :func:`lfcs.audit.report.audit_report`).
 
         With a free space, the summary states ``audited_area_m2``,
-        ``envelope_area_m2`` and ``coverage`` (:func:`lfcs.audit.coverage.coverage`)
-        and ``warnings`` lists the coverage warning, if any.
+        ``envelope_area_m2``, ``coverage`` and ``outdoor_area_m2``
+        (:func:`lfcs.audit.coverage.coverage`) and ``warnings`` lists the
+        coverage warning, if any.
         """
         meta = {"map": {"lines_at_height": len(self.linemap), **(map_info or {})},
                 "sensor": self.sensor.model_dump(mode="json"),
@@ -85,7 +94,8 @@ class AuditResult:
                               per_cell=self.per_cell)
         envelope_cells = self.envelope_cells
         if envelope_cells is not None:
-            report["summary"].update(coverage(self.cells, envelope_cells, self.resolution))
+            report["summary"].update(coverage(self.cells, envelope_cells, self.resolution,
+                                              self.outdoor_cells))
         warning = coverage_warning(report["summary"])
         report["warnings"] = [warning] if warning else []
         report["faces"] = plane_faces(self.linemap)
@@ -94,8 +104,9 @@ class AuditResult:
 
 def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
           options: AuditOptions = AuditOptions(), *, resolution: float = 0.25, cells=None,
-          polygon=None, seeds=None, clearance: float = 0.25, door_gap: float = 1.2,
-          jobs: int = 1, scheduler: str | None = None, progress=None) -> AuditResult:
+          polygon=None, seeds=None, clearance: float = 0.25,
+          door_gap: float = DEFAULT_DOOR_GAP, outdoors: bool = False, jobs: int = 1,
+          scheduler: str | None = None, progress=None) -> AuditResult:
     """Audit the observability of the pose over a map's free space.
 
     Parameters
@@ -111,7 +122,7 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
         Cell pitch, metres.
     cells : array_like, shape (C, 2), optional
         Audit these positions instead of the free space.
-    polygon, seeds, clearance, door_gap
+    polygon, seeds, clearance, door_gap, outdoors
         See :func:`lfcs.audit.freespace.free_space`.
     jobs : int
         Local worker processes.
@@ -128,8 +139,8 @@ def audit(linemap: LineMap, sensor: SensorModel = SensorModel(),
     free = None
     if cells is None:
         free = free_space(linemap, clearance=clearance, door_gap=door_gap, polygon=polygon,
-                          seeds=seeds)
-        cells = grid_cells(free.geometry, resolution)
+                          seeds=seeds, outdoors=outdoors)
+        cells = free.cells(resolution)
     cells = np.asarray(cells, float).reshape(-1, 2)
     results = audit_cells(plane, cells, sensor, options, jobs=jobs,
                           scheduler=scheduler, progress=progress)

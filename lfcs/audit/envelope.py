@@ -1,23 +1,36 @@
-"""The building's envelope: where the floor is, for closed and open plans alike.
+"""The building's inside and, for open plans, the region bounded on most sides.
 
-A plan whose outer walls close is enclosed by them; an open plan (a pavilion,
-an open-plan office, a hall) is not, and its free-standing walls bound the
-floor only on most sides.  The envelope is the union of
+**Inside and outdoors** (:func:`enclosed_region`): outdoors is what a disc of
+diameter ``door_gap`` (2.5 m by default) coming from beyond the plan's extent
+can reach without touching a face; the inside is the rest.  So door and
+window openings up to ``door_gap`` wide close the building, and the outdoor
+parts of its convex hull -- the notch of an L, a court open on one side, a
+band outside a facade, a podium -- stay out.  Computed as the filled
+dilation of the faces by ``door_gap / 2`` (holes filled: what the disc cannot
+enter), eroded back by the same radius with round joins (a morphological
+closing).  At an opening the disc reaches a little way in (up to
+``door_gap / 2 - sqrt((door_gap / 2)^2 - (w / 2)^2)`` past the wall line for
+an opening of width ``w``: 0.1 m for a 1 m door at 2.5 m), and an outer
+corner of the building keeps a sliver the disc cannot fill (under
+``(1 - pi / 4) (door_gap / 2)^2`` at a right angle); enclosed parts smaller
+than ``(door_gap / 2)^2`` (the slivers in the corners of free-standing walls)
+are left out.
 
-1. the **enclosed** regions: the lines dilated by ``door_gap / 2`` (closing
-   door and window gaps up to ``door_gap``), holes filled, eroded back;
-2. the **bounded** region: the squares of pitch ``step`` (inside the convex
-   hull of the faces) from whose centre faces lie (within ``reach``, by
-   default anywhere) on *more than* a fraction ``bound`` of all bearings.
-   Seen from outside a convex building the faces span less than half of the
-   bearings, so ``bound = 0.5`` ("walls on most sides") leaves the outside
-   out while a podium between free-standing walls is kept; a notch of a
-   non-convex building is kept where the walls around it span more than
-   half of the bearings (an inner court, the inside corner of an L).
+**Bounded region** (:func:`bounded_fraction`), for plans whose walls do not
+close at all (a pavilion drawn as free-standing walls) and for ``outdoors``
+audits: the squares of pitch ``step`` (inside the convex hull of the faces)
+from whose centre faces lie (within ``reach``, by default anywhere) on *more
+than* a fraction ``bound`` of all bearings.  Seen from outside a convex
+building the faces span less than half of the bearings, so ``bound = 0.5``
+("walls on most sides") leaves the far outside out, while a podium between
+free-standing walls, the inside corner of an L and a court are kept.
 
-Every face counts, whatever its height, side or transparency: glass and a
-low parapet bound the floor as much as a wall does.  Pure geometry (numpy,
-shapely); :mod:`lfcs.audit.freespace` removes solids and a clearance.
+:func:`building_region` chooses: the inside; the inside united with the
+bounded region when outdoor space is wanted; the bounded region when nothing
+is enclosed; the convex hull when nothing is bounded either.  Every face
+counts, whatever its height, side or transparency: glass and a low parapet
+bound the floor as much as a wall does.  Pure geometry (numpy, shapely);
+:mod:`lfcs.audit.freespace` removes solids and a clearance.
 """
 
 from __future__ import annotations
@@ -28,7 +41,11 @@ import shapely
 from lfcs.audit.visibility import Pieces, angular_intervals
 from lfcs.linemap import LineMap
 
-__all__ = ["bounded_fraction", "enclosed_region", "envelope"]
+__all__ = ["bounded_fraction", "enclosed_region", "envelope", "building_region",
+           "DEFAULT_DOOR_GAP"]
+
+#: Widest opening (door, window) closed to tell the inside from outdoors, metres.
+DEFAULT_DOOR_GAP = 2.5
 
 _BLOCK = 256  # cells per vectorised block
 _MAX_SQUARES = 250_000  # a larger site is tested on coarser squares
@@ -84,18 +101,19 @@ def bounded_fraction(linemap: LineMap, points, reach: float) -> np.ndarray:
     return np.clip(out, 0.0, 1.0)
 
 
-def enclosed_region(linemap: LineMap, door_gap: float):
-    """The inside of the outer walls: the filled closing of the lines (or None).
+def enclosed_region(linemap: LineMap, door_gap: float = DEFAULT_DOOR_GAP):
+    """The building's inside: where a ``door_gap`` disc from outdoors cannot reach (or None).
 
     Parameters
     ----------
     linemap : LineMap
     door_gap : float
-        Widest gap closed, metres.
+        Diameter of the disc: widest opening closed, metres.
 
     Returns
     -------
     shapely.Geometry or None
+        (Multi)polygon, metres; ``None`` when nothing is enclosed.
     """
     if not len(linemap):
         return None
@@ -107,8 +125,10 @@ def enclosed_region(linemap: LineMap, door_gap: float):
     if not parts:  # a 0 m door gap: bare lines enclose nothing
         return None
     filled = shapely.union_all([shapely.Polygon(part.exterior) for part in parts])
-    inside = shapely.buffer(filled, -r, join_style="mitre")
-    return None if shapely.is_empty(inside) or shapely.area(inside) <= 0 else inside
+    inside = shapely.buffer(filled, -r, quad_segs=4)  # round: the disc's own trace
+    # a part smaller than r^2 is the sliver a disc leaves in the corner of two walls
+    parts = [p for p in shapely.get_parts(inside) if shapely.area(p) >= r * r]
+    return shapely.union_all(parts) if parts else None
 
 
 def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
@@ -142,16 +162,16 @@ def _squares(centres, step: float):
     return shapely.union_all(boxes, grid_size=step / 1000.0)
 
 
-def envelope(linemap: LineMap, *, door_gap: float = 1.2, step: float = 0.5,
+def envelope(linemap: LineMap, *, door_gap: float = DEFAULT_DOOR_GAP, step: float = 0.5,
              reach: float | None = None, bound: float = 0.5):
-    """The building's envelope (see the module notes).
+    """The inside united with the region bounded on most sides (inside and outdoor floor).
 
     Parameters
     ----------
     linemap : LineMap
         The faces of every height.
     door_gap : float
-        Widest gap closed for the enclosed regions, metres.
+        Widest gap closed for the inside, metres.
     step : float
         Pitch of the squares tested for the bounded region, metres (coarser
         when the hull's bounding box would hold more than 250,000 squares).
@@ -173,3 +193,38 @@ def envelope(linemap: LineMap, *, door_gap: float = 1.2, step: float = 0.5,
     if enclosed is not None:
         parts.append(enclosed)
     return shapely.union_all(parts)
+
+
+def building_region(linemap: LineMap, *, door_gap: float = DEFAULT_DOOR_GAP,
+                    outdoors: bool = False):
+    """Where the floor to audit is, and which rule gave it (see the module notes).
+
+    Parameters
+    ----------
+    linemap : LineMap
+        The faces of every height.
+    door_gap : float
+        Widest opening closed, metres.
+    outdoors : bool
+        Add the outdoor floor bounded on most sides (:func:`envelope`).
+
+    Returns
+    -------
+    region : shapely.Geometry
+        (Multi)polygon, metres; empty for an empty map.
+    source : str
+        ``"inside"``, ``"envelope"`` (inside and bounded outdoor floor),
+        ``"bounded"`` (nothing enclosed) or ``"convex-hull"`` (nothing bounded).
+    """
+    if not len(linemap):
+        return shapely.Polygon(), "inside"
+    if outdoors:
+        region, source = envelope(linemap, door_gap=door_gap), "envelope"
+    else:
+        region, source = enclosed_region(linemap, door_gap), "inside"
+        if region is None:
+            region, source = _bounded_region(linemap, 0.5, None, 0.5), "bounded"
+    if shapely.is_empty(region):
+        lines = shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
+        region, source = shapely.convex_hull(shapely.union_all(lines)), "convex-hull"
+    return region, source

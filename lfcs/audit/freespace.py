@@ -11,18 +11,23 @@ the free space of one plane.  Free space is found from the map with shapely:
    behind the middle of each one-sided face votes "solid" for the polygon it
    falls in, a point just in front votes "free".  Faces of walls drawn as one
    line (``two_sided``) only vote "free": both their sides are free.
-2. **Envelope** (:mod:`lfcs.audit.envelope`, from the faces at every height
-   so that it is one region for all heights): the inside of the outer walls
-   (closed at ``door_gap``) united with the squares bounded by faces on more
-   than half of the bearings (an open plan's podium).  When nothing is
-   bounded the convex hull of the map is used, and :attr:`FreeSpace.source`
-   says so.
-3. ``free = envelope - solids - lines.buffer(clearance)``.
+2. **Region** (:func:`lfcs.audit.envelope.building_region`, from the faces at
+   every height so that it is one region for all heights): the building's
+   inside (openings up to ``door_gap`` closed; outdoors left out); with
+   ``outdoors`` also the outdoor floor bounded on most sides; when nothing is
+   enclosed the region bounded on most sides, and when nothing is bounded the
+   convex hull (:attr:`FreeSpace.source` says which).
+3. ``free = region - solids - lines.buffer(clearance)``; its cells
+   (:meth:`FreeSpace.cells`) leave out the points behind their nearest face
+   (:func:`lfcs.mapping.regions.behind_faces`: the inside of a thick wall
+   whose outline does not close, which no polygon of step 1 holds).
 
-Instead of the envelope the caller may give a polygon (solids and clearance
-still removed); seed points keep the connected parts of the free space that contain one.  Cells are the centres of a square grid
-of pitch ``resolution`` aligned on multiples of it (so translating the map
-by whole cells translates the cells).
+Instead of the region the caller may give a polygon (solids and clearance
+still removed); seed points keep the connected parts of the free space that
+contain one.  :attr:`FreeSpace.outdoor` is the free space of the faces' convex
+hull outside the region: what an audit of the inside leaves out.  Cells are
+the centres of a square grid of pitch ``resolution`` aligned on multiples of
+it (so translating the map by whole cells translates the cells).
 """
 
 from __future__ import annotations
@@ -33,8 +38,9 @@ import numpy as np
 import shapely
 
 from lfcs.audit.coverage import grid_cells
-from lfcs.audit.envelope import envelope
+from lfcs.audit.envelope import DEFAULT_DOOR_GAP, building_region
 from lfcs.linemap import LineMap
+from lfcs.mapping.regions import behind_faces
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
 
@@ -50,19 +56,49 @@ class FreeSpace:
     geometry : shapely.Geometry
         (Multi)polygon, metres.
     source : str
-        ``"envelope"``, ``"seeds"``, ``"polygon"`` or ``"convex-hull"``
-        (nothing bounded: the hull of the faces).
+        ``"inside"``, ``"envelope"`` (inside and outdoor floor), ``"bounded"``,
+        ``"convex-hull"`` (see :func:`lfcs.audit.envelope.building_region`),
+        ``"seeds"`` or ``"polygon"``.
     solids : shapely.Geometry
         The union of solid polygons removed from it.
     whole : shapely.Geometry
-        The free space of the whole envelope (equal to ``geometry`` unless
+        The free space of the whole region (equal to ``geometry`` unless
         seeds or a polygon chose part of it): what coverage is measured against.
+    outdoor : shapely.Geometry or None
+        The free space of the faces' convex hull outside the region (left out).
+    region : shapely.Geometry or None
+        The building's region (:func:`lfcs.audit.envelope.building_region`)
+        before solids and clearance are removed.
+    faces : LineMap or None
+        The faces whose backs bound wall bodies (:meth:`cells` leaves those out).
     """
 
     geometry: object
     source: str
     solids: object
     whole: object = None
+    outdoor: object = None
+    faces: LineMap | None = None
+    region: object = None
+
+    def cells(self, resolution: float, part: str = "geometry") -> np.ndarray:
+        """Grid cells of ``part`` (``"geometry"``, ``"whole"`` or ``"outdoor"``) not in a wall body.
+
+        Parameters
+        ----------
+        resolution : float
+            Cell pitch, metres.
+        part : str
+
+        Returns
+        -------
+        ndarray, shape (C, 2)
+            Metres, sorted by y then x.
+        """
+        cells = grid_cells(getattr(self, part), resolution)
+        if self.faces is None or not len(cells):
+            return cells
+        return cells[~behind_faces(self.faces, cells)]
 
 
 def _lines(linemap: LineMap):
@@ -117,8 +153,9 @@ def _containing(region, seeds):
     return shapely.union_all(parts) if parts else shapely.Polygon()
 
 
-def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1.2,
-               polygon=None, seeds=None, outline: LineMap | None = None) -> FreeSpace:
+def free_space(linemap: LineMap, *, clearance: float = 0.25,
+               door_gap: float = DEFAULT_DOOR_GAP, polygon=None, seeds=None,
+               outline: LineMap | None = None, outdoors: bool = False) -> FreeSpace:
     """The free space of ``linemap``'s scanning plane.
 
     Parameters
@@ -128,15 +165,17 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1
     clearance : float
         Robot radius: cells closer than this to any face are dropped, metres.
     door_gap : float
-        Widest opening in the outer walls still closed for the enclosure, metres.
+        Widest opening closed to tell the inside from outdoors, metres.
     polygon : shapely.Geometry or array_like, shape (K, 2), optional
-        The region to audit instead of the envelope (minus solids and clearance).
+        The region to audit instead of the building's (minus solids and clearance).
     seeds : array_like, shape (S, 2), optional
         Points in the spaces to audit.
     outline : LineMap, optional
-        The faces that bound the building for the envelope (default
-        ``linemap``); pass the map at every height so that the audited
-        region is the same at every scanning height.
+        The faces that bound the building (default ``linemap``); pass the map
+        at every height so that the audited region is the same at every
+        scanning height.
+    outdoors : bool
+        Also the outdoor floor bounded on most sides.
 
     Returns
     -------
@@ -144,18 +183,20 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25, door_gap: float = 1
     """
     solids = shapely.union_all(solid_polygons(linemap))
     outline = linemap if outline is None else outline
-    region = envelope(outline, door_gap=door_gap) if len(outline) else shapely.Polygon()
-    source = "envelope"
-    if shapely.is_empty(region) and len(outline):
-        region = shapely.convex_hull(shapely.union_all(_lines(outline)))
-        source = "convex-hull"
+    region, source = building_region(outline, door_gap=door_gap, outdoors=outdoors)
     whole = _minus_faces(region, linemap, solids, clearance)
+    outdoor = shapely.Polygon()
+    if len(outline):
+        hull = shapely.convex_hull(shapely.union_all(_lines(outline)))
+        outdoor = shapely.difference(_minus_faces(hull, linemap, solids, clearance), region)
+    parts = {"solids": solids, "whole": whole, "outdoor": outdoor, "faces": linemap,
+             "region": region}
     if polygon is not None:
         return FreeSpace(_minus_faces(_as_polygon(polygon), linemap, solids, clearance),
-                         "polygon", solids, whole)
+                         "polygon", **parts)
     if seeds is not None:
-        return FreeSpace(_containing(whole, seeds), "seeds", solids, whole)
-    return FreeSpace(whole, source, solids, whole)
+        return FreeSpace(_containing(whole, seeds), "seeds", **parts)
+    return FreeSpace(whole, source, **parts)
 
 
 def _minus_faces(region, linemap: LineMap, solids, clearance: float):

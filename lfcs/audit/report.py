@@ -21,7 +21,7 @@ from lfcs.audit.observability import CLASSES, HeadingResults
 __all__ = ["REPORT_SCHEMA_ID", "cell_summary", "summarize", "zones_geojson", "compare_heights",
            "audit_report", "plane_faces"]
 
-REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:2"
+REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:3"
 
 
 def cell_summary(results: HeadingResults) -> dict:
@@ -230,7 +230,7 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10,
         "weakest_eigenvector": [_list(row, 4) for row in per_cell["weakest_eigenvector"]],
         "observable_headings": _list(per_cell["observable_headings"], 4),
     }
-    return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 2, **meta,
+    return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 3, **meta,
             **head, "comparison": None, "per_cell": arrays}
 
 

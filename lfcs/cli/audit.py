@@ -16,11 +16,13 @@ from pathlib import Path
 
 import click
 
+from lfcs.audit.envelope import DEFAULT_DOOR_GAP
 from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, executor_options,
                               finite_floats, height_option, input_path, progress_bar,
-                              quiet_option, stderr_console)
+                              quiet_option, stderr_console, strict_units_option)
 from lfcs.errors import InputError
 from lfcs.io.files.textfile import is_number
+from lfcs.mapping.rooms import DEFAULT_ROOM_GAP
 
 __all__ = ["command", "load_audit_map"]
 
@@ -50,9 +52,11 @@ def _heights(text: str | None):
 
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
-                   quiet=True, storey=None, heights=None):
+                   quiet=True, storey=None, heights=None, strict_units=False):
     """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file (``storey``: of a
-    building model, which any other file refuses)."""
+    building model, which any other file refuses); a plan's unit is checked
+    (:func:`~lfcs.cli.options.check_plan_units`: a warning, or an error under
+    ``strict_units``)."""
     if not path.exists():
         raise InputError(path, "no such file")
     if path.is_dir():
@@ -65,11 +69,14 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
         if is_map_document(data):
             _no_storey(path, storey, {})
             return map_from_data(data, path)
-    from lfcs.cli.options import plan_linemap, read_plan
+    from lfcs.cli.options import check_plan_units, plan_linemap, read_plan
 
     plan = read_plan(state, path, reader=reader, layer_config=layer_config, quiet=quiet,
                      storey=storey, heights=heights)
     _no_storey(path, storey, plan.counts)
+    units = check_plan_units(path, plan, strict_units)
+    if not units.plausible:  # even with -q
+        click.echo(f"lfcs audit: warning: {units.messages[-1]}", err=True)
     linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
 
@@ -79,32 +86,61 @@ def _no_storey(path, storey, counts) -> None:
         raise InputError(path, "--storey applies to building models (IFC) only")
 
 
-def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance, executor,
-                quiet, path, area=None):
-    from lfcs.audit import audit, free_space, grid_cells
+def _run_height(linemap, sensor, options, resolution, seeds, space, executor, quiet, path,
+                area=None, n_heights=1):
+    """Audit one height; returns the result and the rooms reported (IFC spaces or derived)."""
+    from lfcs.audit import audit, free_space
+    from lfcs.audit.coverage import check_audit_memory, check_cell_count
+    from lfcs.mapping.rooms import rooms_region
 
     plane = linemap.at_height(sensor.height)
     if not len(plane):
         raise InputError(path, f"no map line exists at height {sensor.height:g} m")
-    from lfcs.mapping.rooms import rooms_region
-
     rooms = linemap.meta.get("rooms") or None  # IFC spaces: the free space is the rooms
     source = linemap
     if area is None and rooms:
         area, source = rooms_region(rooms), plane
+    bounds = linemap.extents() if area is None else _bounds(area)
+    check_cell_count(bounds, resolution, path)  # before any geometry: a wrong unit is refused
     try:
-        free = free_space(source, seeds=list(seeds) or None, door_gap=door_gap,
-                          clearance=clearance, polygon=area)
-        cells = grid_cells(free.geometry, resolution)
+        free = free_space(source, seeds=list(seeds) or None, polygon=area,
+                          **{k: space[k] for k in ("door_gap", "clearance", "outdoors")})
+        cells = free.cells(resolution)
     except InputError as exc:  # the cell limit: name the map
         raise InputError(path, exc.problem) from None
     if not len(cells):
         raise InputError(path, f"no free-space cell at resolution {resolution:g} m "
                                f"and height {sensor.height:g} m")
+    check_audit_memory(len(cells) * n_heights, sensor.n_headings, path)
     with progress_bar(f"audit at {sensor.height:g} m", len(cells), quiet=quiet) as advance:
         result = audit(linemap, sensor, options, resolution=resolution, cells=cells,
                        jobs=executor[0], scheduler=executor[1], progress=advance)
-    return replace(result, free=free), free
+    return replace(result, free=free), rooms or _derived_rooms(linemap, free, space["room_gap"])
+
+
+#: Rooms are parted by the faces that exist at this height (walls, glass; not desks), metres.
+ROOM_HEIGHT = 2.0
+
+
+def _derived_rooms(linemap, free, room_gap):
+    """Rooms of a plan without spaces: its inside cut at the doors, named from its labels."""
+    import numpy as np
+    import shapely
+
+    from lfcs.mapping.rooms import derive_rooms
+
+    walls = linemap.at_height(ROOM_HEIGHT)
+    walls = walls if len(walls) else linemap
+    return derive_rooms(shapely.difference(free.region, free.solids),
+                        np.stack([walls.start, walls.end], axis=1),
+                        linemap.meta.get("labels") or (), room_gap=room_gap)
+
+
+def _bounds(area):
+    import shapely
+
+    return shapely.bounds(area) if isinstance(area, shapely.Geometry) else \
+        shapely.bounds(shapely.multipoints(area))
 
 
 @click.command("audit")
@@ -141,20 +177,28 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @click.option("--area", "area_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, metavar="FILE.geojson",
               help="Audit exactly this (multi)polygon, map coordinates (minus solids).")
-@click.option("--door-gap", type=FiniteFloat(0, 100, unit="m"), default=1.2, show_default=True,
-              metavar="M", help="Widest gap in the outer walls closed to find the inside, metres.")
+@click.option("--door-gap", type=FiniteFloat(0, 100, unit="m"), default=DEFAULT_DOOR_GAP,
+              show_default=True, metavar="M",
+              help="Widest opening (door, window) closed to tell the inside from outdoors, metres.")
+@click.option("--outdoors", is_flag=True,
+              help="Also audit the outdoor floor bounded on most sides (a court, an L's notch, "
+                   "a podium between free-standing walls).")
+@click.option("--room-gap", type=FiniteFloat(0, 100, unit="m"), default=DEFAULT_ROOM_GAP,
+              show_default=True, metavar="M",
+              help="Widest door closed to part rooms (plans without spaces), metres.")
 @click.option("--clearance", type=FiniteFloat(0, 100, unit="m"), default=0.25, show_default=True,
               metavar="M", help="Robot radius: cells nearer a face are not audited, metres.")
 @click.option("--reader", default=None, metavar="NAME", help="Plan reader (default: by suffix).")
 @click.option("--storey", default=None, metavar="NAME|INDEX",
               help="Building models (IFC): the storey audited; its spaces are the free space.")
+@strict_units_option
 @executor_options
 @quiet_option
 @click.pass_obj
 def command(state: CliState, map_path, height, resolution, max_range, fov, beam_step, headings,
             json_path, png_path, geojson_path, require_observable, compare_heights, min_angle,
-            map_covariance, layer_config, seeds, area_path, door_gap, clearance, reader, storey,
-            jobs, scheduler, quiet):
+            map_covariance, layer_config, seeds, area_path, door_gap, outdoors, room_gap,
+            clearance, reader, storey, strict_units, jobs, scheduler, quiet):
     """Audit where the pose is observable from the map's lines (paper 4.3, 5).
 
     MAP is a native line map or a floor plan (converted on the fly).  The
@@ -181,9 +225,12 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
         raise InputError(None, format_validation_error(exc)) from None
     options = AuditOptions(min_angle_deg=min_angle, map_covariance=map_covariance)
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
-                             seeds=seed_points, quiet=quiet, storey=storey, heights=heights)
-    runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, door_gap,
-                                  clearance, (jobs, scheduler), quiet, map_path, area)
+                             seeds=seed_points, quiet=quiet, storey=storey, heights=heights,
+                             strict_units=strict_units)
+    space = {"door_gap": door_gap, "clearance": clearance, "outdoors": outdoors,
+             "room_gap": room_gap}
+    runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, space,
+                                  (jobs, scheduler), quiet, map_path, area, len(sensors))
             for s in sensors}
     with guard.staged() as tmp:
         return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
@@ -224,7 +271,8 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
     from lfcs.io.figures.audit import write_heatmap
 
     info = {"source": str(map_path), "lines": n_lines}
-    reports = {h: _with_rooms(r.report(map_info=info), r) for h, (r, _) in runs.items()}
+    reports = {h: _with_rooms(r.report(map_info=info), r, rooms)
+               for h, (r, rooms) in runs.items()}
     comparison = compare_heights({h: rep["summary"] for h, rep in reports.items()})
     best = comparison["best_height"]
     report = _provenance(reports[best])
@@ -284,15 +332,19 @@ def _unaudited(result):
     return unaudited_cells(result.cells, envelope_cells, result.resolution)
 
 
-def _with_rooms(report: dict, result) -> dict:
-    """The report with ``rooms``: observable fraction per room (maps with IFC spaces)."""
+def _with_rooms(report: dict, result, rooms) -> dict:
+    """The report with ``rooms``: observable fraction per room (IFC spaces or derived)."""
     from lfcs.audit.observability import OBSERVABLE
     from lfcs.mapping.rooms import per_room_fractions
 
-    rooms = result.linemap.meta.get("rooms")
     if rooms:
         report["rooms"] = per_room_fractions(rooms, result.cells, result.klass, OBSERVABLE)
     return report
+
+
+def _outdoor_note(summary: dict) -> str:
+    outdoor = summary.get("outdoor_area_m2")
+    return f"; {outdoor:g} m² outdoors left out" if outdoor else ""
 
 
 def _print_summary(reports, comparison, json_path):
@@ -304,7 +356,8 @@ def _print_summary(reports, comparison, json_path):
                       f"{100 * s['degenerate_fraction']:.1f}%, blind "
                       f"{100 * s['blind_fraction']:.1f}%; {s['audited_area_m2']:g} of "
                       f"{s['envelope_area_m2']:g} m² of free space audited "
-                      f"({100 * s['coverage']:.1f}%)", markup=False, soft_wrap=True)
+                      f"({100 * s['coverage']:.1f}%)" + _outdoor_note(s), markup=False,
+                      soft_wrap=True)
         rooms = [r for r in rep.get("rooms", ()) if r["cells"]]
         if rooms:
             console.print("  rooms: " + ", ".join(f"{r['name']} {100 * r['fraction']:.0f} %"

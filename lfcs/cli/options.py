@@ -301,3 +301,20 @@ def pose_pairing_options(command):
     for option in reversed(options):
         command = option(command)
     return command
+
+
+strict_units_option = click.option(
+    "--strict-units", is_flag=True,
+    help="Refuse (exit 2) a plan whose declared unit gives an implausible building, "
+         "naming the likely unit, instead of warning.")
+
+
+def check_plan_units(path: Path, plan, strict: bool):
+    """:func:`lfcs.mapping.plausibility.check_units` of ``plan``; under ``strict`` an
+    implausible unit is an :class:`InputError` naming the fix (``--units U``)."""
+    from lfcs.mapping.plausibility import check_units
+
+    report = check_units(plan)
+    if strict and not report.plausible:
+        raise InputError(path, f"--strict-units: {report.messages[-1]}")
+    return report

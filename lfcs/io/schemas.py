@@ -14,7 +14,7 @@ __all__ = ["SCHEMAS", "schema_documents"]
 #: file name -> "module:Model" of each published schema.
 SCHEMAS = {
     "lfcs-map.v1.schema.json": "lfcs.io.maps.mapjson:MapFileModel",
-    "lfcs-audit-report.v2.schema.json": "lfcs.io.results.audit_outputs:AuditReportModel",
+    "lfcs-audit-report.v3.schema.json": "lfcs.io.results.audit_outputs:AuditReportModel",
     "lfcs-lines.v1.schema.json": "lfcs.io.results.lines_json:LinesFileModel",
     "lfcs-log-record.v1.schema.json": "lfcs.io.logs.jsonl_log:LogRecordModel",
     "lfcs-segments.v1.schema.json": "lfcs.io.plans.segments_json:SegmentsFileModel",

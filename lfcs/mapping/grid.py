@@ -4,6 +4,14 @@ The grid is what a ROS ``map_server`` / nav2 AMCL expects: square cells of
 ``resolution`` metres, an ``origin`` (the map-frame position of the lower-left
 corner of cell ``[0, 0]``) and a value per cell.  Row 0 is the *bottom* row
 (lowest y); :mod:`lfcs.io.maps.rosmap` flips it when writing the image.
+
+Without ``inside`` every cell no face crosses is free (a localization map).
+With ``inside`` (the building's inside, e.g. from
+:func:`lfcs.audit.envelope.building_region`) the grid is one a planner can
+use: cells whose centre is outside it are unknown, cells inside it free,
+except the cells of ``solids`` (wall bodies, pillars) and those whose centre
+is behind its nearest face (:func:`lfcs.mapping.regions.behind_faces`: the
+inside of a thick wall), which are occupied with the cells faces cross.
 """
 
 from __future__ import annotations
@@ -14,6 +22,7 @@ import numpy as np
 
 from lfcs.geometry import segment_lengths
 from lfcs.limits import limit, limit_message
+from lfcs.mapping.regions import behind_faces
 
 __all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
 
@@ -66,7 +75,8 @@ def _sample_segments(start, end, step):
 
 
 def rasterize(linemap, *, resolution: float, height: float | None = None,
-              margin: float = 1.0, include_transparent: bool = False) -> OccupancyGrid:
+              margin: float = 1.0, include_transparent: bool = False, inside=None,
+              solids=None) -> OccupancyGrid:
     """Occupancy grid of the faces a laser at ``height`` sees.
 
     Parameters
@@ -78,15 +88,20 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
     height : float, optional
         Scanning-plane height, metres; ``None`` keeps every face.
     margin : float
-        Free border around the map's extents, metres.
+        Border around the map's extents, metres.
     include_transparent : bool
-        Mark glass as occupied (a laser sees through it, so off by default).
+        Mark glass as occupied (a laser sees through it, a robot cannot drive
+        through it).
+    inside : shapely.Geometry, optional
+        The building's inside, metres: cells outside it are unknown.
+    solids : shapely.Geometry, optional
+        Bodies (wall poche, pillars) whose cells are occupied, metres.
 
     Returns
     -------
     OccupancyGrid
-        Cells crossed by a face are :data:`OCCUPIED`, all others
-        :data:`FREE`.
+        Cells crossed by a face are :data:`OCCUPIED`; the others are
+        :data:`FREE` (see the module notes for ``inside`` and ``solids``).
 
     Raises
     ------
@@ -101,6 +116,19 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
     if not len(faces):
         raise ValueError("no opaque map line" + (f" at height {height:g} m" if height is not None
                                                  else ""))
+    grid = _empty_grid(faces, resolution, margin, FREE if inside is None else UNKNOWN)
+    if inside is not None:
+        _classify(grid, inside, solids, faces)
+    rows, width = grid.shape
+    for part in _batches(faces.start, faces.end, 0.5 * resolution):
+        cells = grid.cell_of(_sample_segments(faces.start[part], faces.end[part],
+                                              0.5 * resolution))
+        grid.data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
+    return grid
+
+
+def _empty_grid(faces, resolution: float, margin: float, value: int) -> OccupancyGrid:
+    """The grid covering ``faces`` plus ``margin``, every cell ``value`` (size limit checked)."""
     xmin, ymin, xmax, ymax = faces.extents()
     origin = (xmin - margin, ymin - margin)
     width = np.ceil((xmax - xmin + 2 * margin) / resolution) + 1  # floats: may overflow to inf
@@ -109,14 +137,30 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
         cells = int(width * rows) if np.isfinite(width * rows) else float(width * rows)
         raise ValueError(f"a {width:.3g} x {rows:.3g} grid is too large: "
                          + limit_message("grid_cells", cells, "or a coarser --resolution"))
-    width, rows = int(width), int(rows)
-    data = np.full((rows, width), FREE, np.int8)
-    grid = OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
-    for part in _batches(faces.start, faces.end, 0.5 * resolution):
-        cells = grid.cell_of(_sample_segments(faces.start[part], faces.end[part],
-                                              0.5 * resolution))
-        data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
-    return grid
+    data = np.full((int(rows), int(width)), value, np.int8)
+    return OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
+
+
+def _classify(grid: OccupancyGrid, inside, solids, faces, chunk: int = 1_000_000) -> None:
+    """Free the cells whose centre is inside; occupy those in solids or behind a face."""
+    import shapely
+
+    rows, width = grid.shape
+    shapely.prepare(inside)
+    if solids is not None:
+        shapely.prepare(solids)
+    xs = grid.origin[0] + (np.arange(width) + 0.5) * grid.resolution
+    step = max(chunk // max(width, 1), 1)
+    for r0 in range(0, rows, step):
+        ys = grid.origin[1] + (np.arange(r0, min(r0 + step, rows)) + 0.5) * grid.resolution
+        x, y = np.meshgrid(xs, ys)
+        block = grid.data[r0:r0 + len(ys)]
+        free = shapely.contains_xy(inside, x, y)
+        points = np.column_stack([x[free], y[free]])
+        wall = behind_faces(faces, points)
+        if solids is not None and not shapely.is_empty(solids):
+            wall |= shapely.contains_xy(solids, points[:, 0], points[:, 1])
+        block[free] = np.where(wall, OCCUPIED, FREE)
 
 
 def _batches(start, end, step, points: int = 1_000_000):

@@ -8,7 +8,9 @@ noded by :func:`lfcs.mapping.topology.split_segments`:
 * :func:`classify_regions` tells free regions from thin and small solids;
 * :func:`region_sides` gives the region on each side of each piece, from
   the rings the piece lies on (a dangling piece: the region holding it);
-* :func:`locate_points` finds the region holding each point.
+* :func:`locate_points` finds the region holding each point;
+* :func:`behind_faces` tells the points inside the bodies faces bound
+  (behind their nearest face).
 """
 
 from __future__ import annotations
@@ -17,7 +19,8 @@ import numpy as np
 
 from lfcs.mapping.topology import vertex_ids
 
-__all__ = ["polygon_regions", "classify_regions", "region_sides", "locate_points", "FREE", "SEEDED", "THIN", "SMALL",
+__all__ = ["polygon_regions", "classify_regions", "region_sides", "locate_points",
+           "behind_faces", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
 
 #: Default largest inscribed-circle diameter of a solid region, metres.
@@ -285,3 +288,56 @@ def region_sides(pieces, regions, vertices=None):
     where = locate_points(regions, pieces[dangling].mean(axis=1))
     left[dangling] = right[dangling] = where
     return left, right
+
+
+def behind_faces(linemap, points, *, tolerance: float = 1e-9) -> np.ndarray:
+    """Whether each point lies behind its nearest face: inside a wall's body.
+
+    Free space is on the normal side of every face, so a point whose nearest
+    face is one-sided and points away from it is in the body the face bounds:
+    the interior of a thick wall, a pillar, a glass pane.  When the nearest
+    point is a face's end it tells only where faces join there (a corner of
+    the body: behind the face's line); a free end (a wall ending at a
+    doorway) tells nothing.  A point equally near several faces is behind only
+    when it is behind all of them; two-sided faces (single-line walls) have
+    no back.
+
+    Parameters
+    ----------
+    linemap : LineMap
+        Faces (``start``, ``end``, ``normal``, ``two_sided``), metres.
+    points : array_like, shape (P, 2)
+        Metres.
+    tolerance : float
+        Distance behind a face's line that still counts as on it, metres.
+
+    Returns
+    -------
+    ndarray of bool, shape (P,)
+    """
+    import shapely
+
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.zeros(len(points), bool)
+    if not len(linemap) or not len(points):
+        return out
+    tree = shapely.STRtree(shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1)))
+    point, face = tree.query_nearest(shapely.points(points), all_matches=True)
+    a, d = linemap.start[face], linemap.end[face] - linemap.start[face]
+    rel = points[point] - a
+    t = np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    side = np.einsum("ij,ij->i", rel, linemap.normal[face])
+    joined = _end_degrees(linemap) >= 2  # (F, 2): start, end joined to another face
+    told = ((t > 0) & (t < 1)) | ((t <= 0) & joined[face, 0]) | ((t >= 1) & joined[face, 1])
+    back = (~linemap.two_sided[face]) & (side < -tolerance) & told
+    front = np.zeros(len(points), bool)
+    np.logical_or.at(front, point[~back], True)
+    out[np.unique(point)] = True
+    return out & ~front
+
+
+def _end_degrees(linemap) -> np.ndarray:
+    """How many face ends coincide with each face's start and end, shape (F, 2)."""
+    ends = np.concatenate([linemap.start, linemap.end])
+    ids = vertex_ids(ends)[0]
+    return np.bincount(ids)[ids].reshape(2, -1).T

@@ -72,11 +72,11 @@ def _check_view(path, view, where: str) -> None:
 
 
 def read_audit_input(path) -> tuple:
-    """``(AuditReportModel, InputFile)`` of an ``lfcs audit --json`` report (version 2)."""
+    """``(AuditReportModel, InputFile)`` of an ``lfcs audit --json`` report (version 3)."""
     from lfcs.io.results.audit_outputs import AuditReportModel
 
     path = Path(path)
-    model = validate_model(AuditReportModel, _document(path, "lfcs-audit", 2, "lfcs audit"), path)
+    model = validate_model(AuditReportModel, _document(path, "lfcs-audit", 3, "lfcs audit"), path)
     _check_view(path, model, "")
     for k, other in enumerate(model.other_heights):
         _check_view(path, other, f"other_heights[{k}].")

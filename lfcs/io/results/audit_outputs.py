@@ -49,6 +49,9 @@ class SummaryModel(_Strict):
                           description="fraction of the envelope's free cells audited")
     outside_envelope_m2: Num = Field(None, ge=0,
                                      description="audited area outside the envelope, m²")
+    outdoor_area_m2: Num = Field(None, ge=0,
+                                 description="free area of the plan's convex hull outdoors, "
+                                             "left out of the audit, m²")
 
 
 class WorstCellModel(_Strict):
@@ -104,7 +107,8 @@ class ComparisonModel(_Strict):
 
 
 class RoomModel(_Strict):
-    """One room of the map (an IFC space): its audited cells and observable fraction."""
+    """One room (an IFC space, or a room of a plan cut at its doors): its cells and observable
+    fraction."""
 
     name: str
     cells: int = Field(ge=0)
@@ -136,12 +140,14 @@ class HeightAuditModel(_Strict):
 class AuditReportModel(_Strict):
     """The ``lfcs audit`` JSON report (one height, plus an optional comparison).
 
-    Version 2 added ``command``, ``lfcs_version``, ``faces`` and ``other_heights``.
+    Version 2 added ``command``, ``lfcs_version``, ``faces`` and ``other_heights``;
+    version 3 audits the building's inside (outdoors left out: ``free_space``
+    ``inside``, ``summary.outdoor_area_m2``) and reports derived rooms.
     """
 
-    schema_: Literal["urn:lfcs:schema:audit-report:2"] = Field(REPORT_SCHEMA_ID, alias="$schema")
+    schema_: Literal["urn:lfcs:schema:audit-report:3"] = Field(REPORT_SCHEMA_ID, alias="$schema")
     format: Literal["lfcs-audit"] = "lfcs-audit"
-    version: Literal[2] = 2
+    version: Literal[3] = 3
     command: CommandLine
     lfcs_version: LfcsVersion = None
     map: dict = Field(description="source and line counts")
