@@ -96,12 +96,17 @@ def test_bad_area_files_are_one_line_errors(cli, room, tmp_path):
 
 
 @pytest.mark.realdata
-def test_pavilion_podium_is_audited_and_a_hand_made_area_only(cli, tmp_path):
+def test_pavilion_podium_is_outdoors_unless_asked_and_a_hand_made_area_only(cli, tmp_path):
     plan = shared_file("dxf/barcelona-pavilion.dxf")
     config = ROOT / "docs" / "audit-layers" / "barcelona-pavilion.toml"
     out = tmp_path / "p.json"
     args = ("audit", plan, "--layer-config", config, "--door-gap", "2.5", "--resolution", "0.5")
     assert cli(*args, "--json", out, "-q").code == 0
+    inside = json.loads(out.read_text())
+    s = inside["summary"]  # the hall and the office wing; the podium and the pools outdoors
+    assert inside["free_space"] == "inside" and 150 < s["audited_area_m2"] < 220
+    assert s["outdoor_area_m2"] > 500 and s["coverage"] == 1.0
+    assert cli(*args, "--outdoors", "--json", out, "-q").code == 0
     whole = json.loads(out.read_text())["summary"]
     assert whole["audited_area_m2"] >= 600 and whole["coverage"] == 1.0
     area = ROOT / "docs" / "audit-areas" / "barcelona-pavilion-hall.geojson"

@@ -77,7 +77,7 @@ def test_audit_and_evaluate_record_their_command_line(inputs):
     assert audit["command"] == ["lfcs", "audit", str(inputs["dir"] / "room.json"),
                                 "--compare-heights", "0.3", "2.0", "--resolution", "0.5",
                                 "--json", str(inputs["audit"]), "-q"]
-    assert audit["version"] == 2 and audit["lfcs_version"] == __version__
+    assert audit["version"] == 3 and audit["lfcs_version"] == __version__
     best = audit["comparison"]["best_height"]
     assert audit["summary"]["height"] == best  # the report is of the best height ...
     assert [o["height"] for o in audit["other_heights"]] == [{0.3: 2.0, 2.0: 0.3}[best]]

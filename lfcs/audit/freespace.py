@@ -84,6 +84,10 @@ class FreeSpace:
     def cells(self, resolution: float, part: str = "geometry") -> np.ndarray:
         """Grid cells of ``part`` (``"geometry"``, ``"whole"`` or ``"outdoor"``) not in a wall body.
 
+        A wall body is inside the building's region and behind its nearest
+        face; outside the region (a user's area reaching outdoors) nothing is
+        dropped.
+
         Parameters
         ----------
         resolution : float
@@ -96,9 +100,12 @@ class FreeSpace:
             Metres, sorted by y then x.
         """
         cells = grid_cells(getattr(self, part), resolution)
-        if self.faces is None or not len(cells):
+        if self.faces is None or not len(cells) or part == "outdoor":
             return cells
-        return cells[~behind_faces(self.faces, cells)]
+        body = behind_faces(self.faces, cells)
+        if self.region is not None and body.any():  # a wall's body is inside the building
+            body &= shapely.contains_xy(self.region, cells[:, 0], cells[:, 1])
+        return cells[~body]
 
 
 def _lines(linemap: LineMap):

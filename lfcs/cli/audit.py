@@ -131,9 +131,11 @@ def _derived_rooms(linemap, free, room_gap):
 
     walls = linemap.at_height(ROOM_HEIGHT)
     walls = walls if len(walls) else linemap
-    return derive_rooms(shapely.difference(free.region, free.solids),
-                        np.stack([walls.start, walls.end], axis=1),
-                        linemap.meta.get("labels") or (), room_gap=room_gap)
+    rooms = derive_rooms(shapely.difference(free.region, free.solids),
+                         np.stack([walls.start, walls.end], axis=1),
+                         linemap.meta.get("labels") or (), room_gap=room_gap)
+    # one unnamed room is the whole inside: nothing to report per room
+    return rooms if len(rooms) > 1 or (rooms and rooms[0]["name"] != "room 1") else None
 
 
 def _bounds(area):
