@@ -57,6 +57,9 @@ class Plan:
     rooms : list of dict
         Named free-space polygons given by the source (IFC spaces):
         ``{"name": str, "polygon": [[x, y], ...]}``, metres.
+    labels : list of dict
+        Text placed on the plan (DXF TEXT/MTEXT, every layer), which names the
+        rooms it lies in: ``{"text": str, "at": [x, y], ...}``, metres.
     """
 
     segments: np.ndarray
@@ -74,6 +77,7 @@ class Plan:
     seeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     source: str = ""
     rooms: list = field(default_factory=list)
+    labels: list = field(default_factory=list)
 
     def __len__(self) -> int:
         return int(self.segments.shape[0])
@@ -106,7 +110,8 @@ class Plan:
         per_seg = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
         out = {k: getattr(self, k)[mask] for k in per_seg}
         rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
-                                               "layers", "seeds", "source", "rooms")}
+                                               "layers", "seeds", "source", "rooms",
+                                               "labels")}
         return Plan(**out, **rest)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 
 from lfcs.errors import InputError
 from lfcs.io.plans.dxf_entities import BadEntity, EntityWalker, Primitives
+from lfcs.io.plans.dxf_text import text_labels
 from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
@@ -280,7 +281,7 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
                 faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
                 units=units, units_source=source, scale=scale,
                 counts={**_counts(prims, keep, table), **repairs}, layers=layers,
-                source=str(path))
+                source=str(path), labels=text_labels(doc, scale, valid_text))
 
 
 class DxfPlanReader:
