@@ -89,3 +89,33 @@ def nested_blocks(doc):
     outer = affine((10.0, 5.0), 30.0, (-1.5, 1.5), base=(1.0, 1.0))
     expected = np.array([apply(outer @ inner, line) for line in leaf_lines])
     return insert, expected
+
+
+def l_building(doc, k: float = 1.0, door_swing: bool = False):
+    """An L-shaped building in drawing units of ``k`` per metre: the bar [0,12]x[0,6] and the
+    wing [0,6]x[6,12], walls 0.2 m thick (two polylines, a 1 m entrance at x 2-3 in the
+    bottom wall closed by jamb lines), a single-line partition at y = 6 with a 0.9 m door at
+    x 2.0-2.9, TEXT "Office" in the wing and MTEXT "Hall" / "40 m2" in the bar (layer
+    "text"); with ``door_swing`` a 90 degree swing of 0.9 m and its leaf at the door
+    (layer "doors").  Indoor area inside the walls 97.44 m2; the notch (outdoors, inside the
+    convex hull) 18 m2."""
+    msp = doc.modelspace()
+
+    def pl(points, layer="walls"):
+        msp.add_lwpolyline([(x * k, y * k) for x, y in points], dxfattribs={"layer": layer})
+
+    pl([(2, 0), (0, 0), (0, 12), (6, 12), (6, 6), (12, 6), (12, 0), (3, 0)])
+    pl([(2, 0.2), (0.2, 0.2), (0.2, 11.8), (5.8, 11.8), (5.8, 5.8), (11.8, 5.8), (11.8, 0.2),
+        (3, 0.2)])
+    pl([(2, 0), (2, 0.2)])
+    pl([(3, 0), (3, 0.2)])
+    pl([(0.2, 6), (2.0, 6)])
+    pl([(2.9, 6), (5.8, 6)])
+    msp.add_text("Office", height=0.3 * k, dxfattribs={"insert": (2.5 * k, 9 * k),
+                                                        "layer": "text"})
+    msp.add_mtext("Hall\\P40 m2", dxfattribs={"insert": (8 * k, 3.5 * k), "char_height": 0.3 * k,
+                                              "layer": "text"})
+    if door_swing:
+        msp.add_arc((2.0 * k, 6 * k), 0.9 * k, 0, 90, dxfattribs={"layer": "doors"})
+        msp.add_line((2.0 * k, 6 * k), (2.0 * k, 6.9 * k), dxfattribs={"layer": "doors"})
+    return doc

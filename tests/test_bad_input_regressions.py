@@ -363,3 +363,48 @@ def test_a_disk_error_while_writing_is_one_line_and_leaves_nothing(tmp_path, mon
     assert res.code == 2 and res.err.splitlines() == [
         f"lfcs: error: {tmp_path / 'r.png'}: cannot be written: No space left on device"], res
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
+
+
+@pytest.mark.parametrize("kind", ["segments in cm read as metres", "a 2 km circle"])
+def test_audit_size_is_refused_before_the_free_space_is_worked_out(tmp_path, monkeypatch, kind):
+    """Issue 20: a segments plan drawn in centimetres without a units key (audited for 175 s
+    with 4.9 GB) and a DXF with one 2 km circle (refused after 100 s of free-space work) are
+    refused by the cell limit on the map's bounds, before any free space is worked out."""
+    def no_work(*args, **kwargs):
+        raise AssertionError("the free space was worked out before the size check")
+
+    monkeypatch.setattr("lfcs.audit.free_space", no_work)
+    if kind.startswith("segments"):
+        plan = tmp_path / "cm.json"
+        plan.write_text(json.dumps({"segments": [
+            {"start": a, "end": b} for a, b in [([0, 0], [2400, 0]), ([2400, 0], [2400, 800]),
+                                                ([2400, 800], [0, 800]), ([0, 800], [0, 0]),
+                                                ([900, 0], [900, 700])]]}))
+    else:
+        doc = dxf_doc()
+        doc.modelspace().add_circle((0, 0), 1000.0)
+        plan = tmp_path / "circle.dxf"
+        doc.saveas(plan)
+    refused(["audit", plan, "--json", tmp_path / "a.json"], [tmp_path], str(plan),
+            "audit grid cells", "LFCS_MAX_AUDIT_CELLS")
+
+
+def test_audit_memory_is_estimated_and_refused_up_front(tmp_path, monkeypatch):
+    from lfcs.audit.coverage import audit_memory_mb
+
+    m = tmp_path / "room.json"
+    write_map(sm.room_map(), m)
+    out = tmp_path / "a.json"
+    res = check_contract(["audit", m, "--json", out, "-q"], [m], [out], expect=0)
+    cells = json.loads(out.read_text())["summary"]["cells"]
+    out.unlink()
+    # two heights hold twice the cells; eight headings cost more per cell
+    need = audit_memory_mb(2 * cells, 8)
+    assert need > audit_memory_mb(2 * cells, 1) > audit_memory_mb(cells, 1)
+    monkeypatch.setenv("LFCS_MAX_AUDIT_MEMORY", str(int(need) - 1))
+    args = ["audit", m, "--compare-heights", "0.3", "2.0", "--fov", "270", "--headings", "8",
+            "--json", out]
+    res = refused(args, [tmp_path], str(m), "estimated audit memory", "LFCS_MAX_AUDIT_MEMORY",
+                  f"{2 * cells:,} cells at 8 heading(s)")
+    monkeypatch.setenv("LFCS_MAX_AUDIT_MEMORY", str(int(need) + 1))
+    check_contract(args, [m], [out], expect=0)

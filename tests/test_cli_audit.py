@@ -147,3 +147,60 @@ def test_segments_json_plan_goes_through_reader_and_conversion(cli, tmp_path):
     assert res.code == 0, res
     report = json.loads(out.read_text())
     assert report["free_space"] == "seeds" and report["summary"]["cells"] > 20
+
+
+WALLS_ONLY = '[[layer]]\npattern = "walls"\n\n[[layer]]\npattern = "*"\ninclude = false\n'
+
+
+def test_an_l_building_audits_its_inside_per_room_named_from_its_text(cli, tmp_path):
+    from dxf_builders import l_building, new_doc, save
+
+    plan = save(l_building(new_doc()), tmp_path, "l.dxf")
+    config = tmp_path / "walls.toml"
+    config.write_text(WALLS_ONLY)
+    out = tmp_path / "r.json"
+    args = ("audit", plan, "--layer-config", config, "--resolution", "0.25", "--clearance", "0")
+    res = cli(*args, "--json", out)
+    assert res.code == 0, res
+    report = json.loads(out.read_text())
+    s = report["summary"]
+    assert report["free_space"] == "inside"
+    # the inside of the walls is 97.44 m2; the disc closing the 1 m entrance bites 0.09 m in
+    assert abs(s["audited_area_m2"] - 97.44) < 0.05 * 97.44 and s["coverage"] == 1.0
+    # the notch (18 m2 of the convex hull, less its corner sliver and the walls' side) is left out
+    assert 15.0 < s["outdoor_area_m2"] <= 18.0 and "m² outdoors left out" in res.err
+    x, y = np.array(report["per_cell"]["x"]), np.array(report["per_cell"]["y"])
+    def indoors(x, y):  # the rooms and the entrance (x 2-3 through the 0.2 m wall)
+        return (((x > 0.2) & (x < 11.8) & (y > 0.2) & (y < 5.8))
+                | ((x > 0.2) & (x < 5.8) & (y > 0.2) & (y < 11.8))
+                | ((x > 2) & (x < 3) & (y > 0) & (y < 0.2)))
+
+    # no cell outdoors (not even in the sliver a disc leaves in the notch's corner), none in
+    # a wall, and so none of the worst cells
+    assert indoors(x, y).all()
+    worst = np.array([(c["x"], c["y"]) for c in report["worst_cells"]])
+    assert len(worst) == 10 and indoors(worst[:, 0], worst[:, 1]).all()
+    rooms = {r["name"]: r for r in report["rooms"]}
+    assert set(rooms) == {"Office", "Hall"}            # the "40 m2" line names no room
+    assert rooms["Office"]["cells"] + rooms["Hall"]["cells"] == s["cells"]
+    assert "rooms: " in res.err and "Office" in res.err
+    # the outdoor floor on request: the notch bounded on most sides comes back
+    assert cli(*args, "--outdoors", "--json", out, "-q").code == 0
+    with_notch = json.loads(out.read_text())
+    x, y = np.array(with_notch["per_cell"]["x"]), np.array(with_notch["per_cell"]["y"])
+    assert with_notch["free_space"] == "envelope" and ((x > 7) & (y > 7)).sum() > 100
+
+
+def test_strict_units_refuse_a_plan_declared_mm_drawn_in_inches(cli, tmp_path):
+    from dxf_builders import l_building, new_doc, save
+
+    plan = save(l_building(new_doc(insunits=4), k=1 / 0.0254, door_swing=True), tmp_path)
+    out = tmp_path / "m.json"
+    fix = "the drawing is likely in 'in' (3 of 3 measures plausible; use --units in)"
+    for args in (["convert", plan, "-o", out], ["validate", plan],
+                 ["audit", plan, "--json", out]):
+        assert_user_error(cli(*args, "--strict-units"), "plan.dxf: --strict-units", fix)
+        assert not out.exists()
+    res = cli("convert", plan, "-o", out, "-q")  # without: a warning
+    assert res.code == 0 and fix in res.err
+    assert cli("convert", plan, "-o", out, "--units", "in", "--strict-units", "-q").code == 0

@@ -165,3 +165,23 @@ def test_behind_faces_known_answers():
     thin = faces(rect(0, 0, 4, 4), two_sided=[True] * 4)
     assert not behind_faces(thin, [[2, -0.5], [2, 2]]).any()
     assert behind_faces(m.select(np.zeros(len(m), bool)), [[0, 0]]).tolist() == [False]
+
+
+def test_outside_faces_tells_the_sliver_at_an_outer_corner():
+    import shapely
+    from map_builders import faces, polygon
+
+    from lfcs.mapping.regions import outside_faces
+
+    # an L of outward faces (a building seen from outdoors) and its inside, which (as a
+    # closing disc leaves it) keeps a sliver in the notch's corner at (6, 6)
+    walls = faces(polygon([(0, 0), (12, 0), (12, 6), (6, 6), (6, 12), (0, 12)], inward=False))
+    region = shapely.union_all([shapely.box(0, 0, 12, 6), shapely.box(0, 0, 6, 12),
+                                shapely.box(6, 6, 6.3, 6.3)])
+    pts = [[6.1, 6.1], [6.2, 6.05], [3, 3], [5.9, 5.9], [9, 9]]
+    # sliver, sliver, indoors (behind the faces: nothing seen from the front), indoors, outdoors
+    # beyond the region (its nearest faces are outer too: the caller asks inside the region)
+    np.testing.assert_array_equal(outside_faces(walls, pts, region),
+                                  [True, True, False, False, True])
+    rooms = faces(polygon([(0, 0), (12, 0), (12, 6), (6, 6), (6, 12), (0, 12)]))
+    assert not outside_faces(rooms, [[3, 3], [5.9, 5.9]], region).any()  # inner faces

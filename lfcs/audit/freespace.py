@@ -40,7 +40,7 @@ import shapely
 from lfcs.audit.coverage import grid_cells
 from lfcs.audit.envelope import DEFAULT_DOOR_GAP, building_region
 from lfcs.linemap import LineMap
-from lfcs.mapping.regions import behind_faces
+from lfcs.mapping.regions import behind_faces, outside_faces
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
 
@@ -85,8 +85,9 @@ class FreeSpace:
         """Grid cells of ``part`` (``"geometry"``, ``"whole"`` or ``"outdoor"``) not in a wall body.
 
         A wall body is inside the building's region and behind its nearest
-        face; outside the region (a user's area reaching outdoors) nothing is
-        dropped.
+        face; the corner sliver of an inside (:func:`~lfcs.mapping.regions.outside_faces`)
+        is in front of outer faces only.  Outside the region (a user's area
+        reaching outdoors) nothing is dropped.
 
         Parameters
         ----------
@@ -103,8 +104,11 @@ class FreeSpace:
         if self.faces is None or not len(cells) or part == "outdoor":
             return cells
         body = behind_faces(self.faces, cells)
-        if self.region is not None and body.any():  # a wall's body is inside the building
-            body &= shapely.contains_xy(self.region, cells[:, 0], cells[:, 1])
+        if self.region is not None:  # a wall's body is inside the building
+            inside = shapely.contains_xy(self.region, cells[:, 0], cells[:, 1])
+            body &= inside
+            if inside.any():
+                body[inside] |= outside_faces(self.faces, cells[inside], self.region)
         return cells[~body]
 
 

@@ -52,11 +52,11 @@ def _heights(text: str | None):
 
 
 def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=None, seeds=(),
-                   quiet=True, storey=None, heights=None, strict_units=False):
+                   quiet=True, storey=None, heights=None, strict_units=False, notes=None):
     """A :class:`~lfcs.linemap.LineMap` from a native map or a plan file (``storey``: of a
     building model, which any other file refuses); a plan's unit is checked
-    (:func:`~lfcs.cli.options.check_plan_units`: a warning, or an error under
-    ``strict_units``)."""
+    (:func:`~lfcs.cli.options.check_plan_units`: an error under ``strict_units``,
+    else a warning appended to ``notes``)."""
     if not path.exists():
         raise InputError(path, "no such file")
     if path.is_dir():
@@ -75,8 +75,8 @@ def load_audit_map(state: CliState, path: Path, *, layer_config=None, reader=Non
                      storey=storey, heights=heights)
     _no_storey(path, storey, plan.counts)
     units = check_plan_units(path, plan, strict_units)
-    if not units.plausible:  # even with -q
-        click.echo(f"lfcs audit: warning: {units.messages[-1]}", err=True)
+    if not units.plausible and notes is not None:  # the report's warnings, shown even with -q
+        notes.append(units.messages[-1])
     linemap, _ = plan_linemap(path, plan, seeds=list(seeds) or None)
     return linemap.with_meta(source=str(path))
 
@@ -226,9 +226,10 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     except ValidationError as exc:
         raise InputError(None, format_validation_error(exc)) from None
     options = AuditOptions(min_angle_deg=min_angle, map_covariance=map_covariance)
+    notes: list[str] = []
     linemap = load_audit_map(state, map_path, layer_config=layer_config, reader=reader,
                              seeds=seed_points, quiet=quiet, storey=storey, heights=heights,
-                             strict_units=strict_units)
+                             strict_units=strict_units, notes=notes)
     space = {"door_gap": door_gap, "clearance": clearance, "outdoors": outdoors,
              "room_gap": room_gap}
     runs = {s.height: _run_height(linemap, s, options, resolution, seed_points, space,
@@ -236,7 +237,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
             for s in sensors}
     with guard.staged() as tmp:
         return _write(runs, map_path, json_path, png_path, geojson_path, require_observable,
-                      quiet, len(linemap), tmp)
+                      quiet, len(linemap), tmp, notes)
 
 
 def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
@@ -267,13 +268,14 @@ def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, a
     return guard.check()
 
 
-def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines, tmp):
+def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_lines, tmp,
+           notes=()):
     from lfcs.audit.report import compare_heights, zones_geojson
     from lfcs.io.results.audit_outputs import write_geojson, write_report
     from lfcs.io.figures.audit import write_heatmap
 
     info = {"source": str(map_path), "lines": n_lines}
-    reports = {h: _with_rooms(r.report(map_info=info), r, rooms)
+    reports = {h: _with_rooms(r.report(map_info=info), r, rooms, notes)
                for h, (r, rooms) in runs.items()}
     comparison = compare_heights({h: rep["summary"] for h, rep in reports.items()})
     best = comparison["best_height"]
@@ -334,13 +336,15 @@ def _unaudited(result):
     return unaudited_cells(result.cells, envelope_cells, result.resolution)
 
 
-def _with_rooms(report: dict, result, rooms) -> dict:
-    """The report with ``rooms``: observable fraction per room (IFC spaces or derived)."""
+def _with_rooms(report: dict, result, rooms, notes=()) -> dict:
+    """The report with ``rooms`` (observable fraction per room: IFC spaces or derived) and the
+    ``notes`` (a unit warning) first among its warnings."""
     from lfcs.audit.observability import OBSERVABLE
     from lfcs.mapping.rooms import per_room_fractions
 
     if rooms:
         report["rooms"] = per_room_fractions(rooms, result.cells, result.klass, OBSERVABLE)
+    report["warnings"] = [*notes, *report.get("warnings", [])]
     return report
 
 

@@ -12,8 +12,9 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import (COORDINATE, CliState, finite_floats, height_option, input_path, output_option, parse_seed,
-                              plan_linemap, quiet_option, read_plan, stderr_console)
+from lfcs.cli.options import (COORDINATE, CliState, check_plan_units, finite_floats, height_option,
+                              input_path, output_option, parse_seed, plan_linemap, quiet_option,
+                              read_plan, stderr_console, strict_units_option)
 from lfcs.errors import InputError
 
 __all__ = ["command"]
@@ -79,14 +80,14 @@ def _summary_lines(plan, report, linemap, units_report, height):
 @click.option("--heights", "heights_text", default=None, metavar="H1,H2,...",
               help="Building models (IFC): scanning heights above the storey floor, metres "
                    "(default 0.3,1.0,2.0); each face keeps its true height interval.")
+@strict_units_option
 @quiet_option
 @click.pass_obj
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
-            seeds, reader, storey, heights_text, quiet):
+            seeds, reader, storey, heights_text, strict_units, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
     from lfcs.io.maps.mapjson import write_map
     from lfcs.io.files.outputs import OutputGuard
-    from lfcs.mapping.plausibility import check_units
 
     guard = OutputGuard(inputs=[plan, layer_config], outputs={"-o": output}).check()
     seed_points = [parse_seed(s) for s in seeds]
@@ -97,7 +98,7 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
                        units=units, quiet=quiet, storey=storey, heights=heights)
     if (storey is not None or heights_text) and not source.counts.get("storey"):
         raise InputError(plan, "--storey and --heights apply to building models (IFC) only")
-    units_report = check_units(source)
+    units_report = check_plan_units(plan, source, strict_units)
     linemap, report = plan_linemap(plan, source, seeds=seed_points or None)
     if height is not None:
         linemap = linemap.at_height(height)

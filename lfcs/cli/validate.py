@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import CliState, input_path
+from lfcs.cli.options import CliState, input_path, strict_units_option
 from lfcs.errors import InputError
 
 __all__ = ["command", "detect_kind"]
@@ -41,7 +41,7 @@ def detect_kind(path: Path) -> str:
                            "'segments' (segments plan) or 'layer'/'defaults' (layer config)")
 
 
-def _summary(state: CliState, path: Path, kind: str) -> str:
+def _summary(state: CliState, path: Path, kind: str, strict_units: bool = False) -> str:
     if kind == "map":
         from lfcs.io.maps.mapjson import read_map
 
@@ -57,12 +57,11 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
         cfg = read_layer_config(path)
         return f"layer config, {len(cfg.rules)} rule(s): " + ", ".join(
             r.pattern for r in cfg.rules) if cfg.rules else "layer config, defaults only"
-    from lfcs.cli.options import plan_linemap, read_plan
-    from lfcs.mapping.plausibility import check_units
+    from lfcs.cli.options import check_plan_units, plan_linemap, read_plan
 
     plan = read_plan(state, path, reader="segments-json" if kind == "segments" else None,
                      quiet=True)
-    units_report = check_units(plan)
+    units_report = check_plan_units(path, plan, strict_units)
     linemap, report = plan_linemap(path, plan)  # every check convert makes, same messages
     pts = plan.segments.reshape(-1, 2)
     size = pts.max(0) - pts.min(0)
@@ -78,9 +77,10 @@ def _summary(state: CliState, path: Path, kind: str) -> str:
 
 @click.command("validate")
 @input_path("path", metavar="FILE")
+@strict_units_option
 @click.pass_obj
-def command(state: CliState, path: Path):
+def command(state: CliState, path: Path, strict_units: bool):
     """Check FILE (map, segments JSON, layer config or plan); OK + summary or the error."""
-    summary = _summary(state, path, detect_kind(path))
+    summary = _summary(state, path, detect_kind(path), strict_units)
     click.echo(f"OK: {path}: {summary}")
     return 0

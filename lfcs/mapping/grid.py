@@ -11,7 +11,9 @@ With ``inside`` (the building's inside, e.g. from
 use: cells whose centre is outside it are unknown, cells inside it free,
 except the cells of ``solids`` (wall bodies, pillars) and those whose centre
 is behind its nearest face (:func:`lfcs.mapping.regions.behind_faces`: the
-inside of a thick wall), which are occupied with the cells faces cross.
+inside of a thick wall), which are occupied with the cells faces cross, and
+those in front of outer faces only (:func:`lfcs.mapping.regions.outside_faces`:
+the sliver the closing leaves at an outer corner), which are unknown.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from lfcs.geometry import segment_lengths
 from lfcs.limits import limit, limit_message
-from lfcs.mapping.regions import behind_faces
+from lfcs.mapping.regions import behind_faces, outside_faces
 
 __all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
 
@@ -160,7 +162,9 @@ def _classify(grid: OccupancyGrid, inside, solids, faces, chunk: int = 1_000_000
         wall = behind_faces(faces, points)
         if solids is not None and not shapely.is_empty(solids):
             wall |= shapely.contains_xy(solids, points[:, 0], points[:, 1])
-        block[free] = np.where(wall, OCCUPIED, FREE)
+        value = np.where(wall, OCCUPIED, FREE)
+        value[~wall & outside_faces(faces, points, inside)] = UNKNOWN  # an outer corner's sliver
+        block[free] = value
 
 
 def _batches(start, end, step, points: int = 1_000_000):

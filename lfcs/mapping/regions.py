@@ -10,7 +10,8 @@ noded by :func:`lfcs.mapping.topology.split_segments`:
   the rings the piece lies on (a dangling piece: the region holding it);
 * :func:`locate_points` finds the region holding each point;
 * :func:`behind_faces` tells the points inside the bodies faces bound
-  (behind their nearest face).
+  (behind their nearest face), :func:`outside_faces` those in front of outer
+  faces only.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 from lfcs.mapping.topology import vertex_ids
 
 __all__ = ["polygon_regions", "classify_regions", "region_sides", "locate_points",
-           "behind_faces", "FREE", "SEEDED", "THIN", "SMALL",
+           "behind_faces", "outside_faces", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
 
 #: Default largest inscribed-circle diameter of a solid region, metres.
@@ -315,12 +316,57 @@ def behind_faces(linemap, points, *, tolerance: float = 1e-9) -> np.ndarray:
     -------
     ndarray of bool, shape (P,)
     """
+    point, face, side, told, n = _nearest(linemap, points)
+    back = (~linemap.two_sided[face]) & (side < -tolerance) & told
+    return _all_of(point, back, n)
+
+
+def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarray:
+    """Whether each point sees only outer faces as its nearest: outdoors, though in ``region``.
+
+    A face is outer when the point ``offset`` in front of its middle is not in
+    ``region`` (the building's inside): its front is outdoors.  A point of the
+    region whose nearest faces seen from the front are all outer lies outside
+    the building's walls: the sliver a closing disc leaves at an outer corner.
+
+    Parameters
+    ----------
+    linemap : LineMap
+    points : array_like, shape (P, 2)
+        Metres.
+    region : shapely.Geometry
+        The building's inside, metres.
+    offset : float
+        Metres.
+
+    Returns
+    -------
+    ndarray of bool, shape (P,)
+    """
+    import shapely
+
+    point, face, side, _, n = _nearest(linemap, points)
+    front = 0.5 * (linemap.start + linemap.end) + offset * linemap.normal
+    outer = ~shapely.contains_xy(region, front[:, 0], front[:, 1]) if len(linemap) else \
+        np.zeros(0, bool)
+    seen = side > 0
+    hit = np.zeros(n, bool)
+    hit[point[seen]] = True
+    return _all_of(point[seen], outer[face[seen]], n) & hit
+
+
+def _nearest(linemap, points):
+    """Every (point, nearest face) pair: indices, signed distance, whether the face tells.
+
+    ``told`` is false where the nearest point is a free end of the face (see
+    :func:`behind_faces`); returns ``(point, face, side, told, n_points)``.
+    """
     import shapely
 
     points = np.asarray(points, float).reshape(-1, 2)
-    out = np.zeros(len(points), bool)
     if not len(linemap) or not len(points):
-        return out
+        empty = np.zeros(0, np.int64)
+        return empty, empty, np.zeros(0), np.zeros(0, bool), len(points)
     tree = shapely.STRtree(shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1)))
     point, face = tree.query_nearest(shapely.points(points), all_matches=True)
     a, d = linemap.start[face], linemap.end[face] - linemap.start[face]
@@ -329,11 +375,16 @@ def behind_faces(linemap, points, *, tolerance: float = 1e-9) -> np.ndarray:
     side = np.einsum("ij,ij->i", rel, linemap.normal[face])
     joined = _end_degrees(linemap) >= 2  # (F, 2): start, end joined to another face
     told = ((t > 0) & (t < 1)) | ((t <= 0) & joined[face, 0]) | ((t >= 1) & joined[face, 1])
-    back = (~linemap.two_sided[face]) & (side < -tolerance) & told
-    front = np.zeros(len(points), bool)
-    np.logical_or.at(front, point[~back], True)
-    out[np.unique(point)] = True
-    return out & ~front
+    return point, face, side, told, len(points)
+
+
+def _all_of(point, value, n: int) -> np.ndarray:
+    """Per point (of ``n``), whether ``value`` holds for all its pairs (false without pairs)."""
+    some = np.zeros(n, bool)
+    some[point] = True
+    failed = np.zeros(n, bool)
+    np.logical_or.at(failed, point[~value], True)
+    return some & ~failed
 
 
 def _end_degrees(linemap) -> np.ndarray:

@@ -90,11 +90,16 @@ def room_name(labels) -> str | None:
     Parameters
     ----------
     labels : list of dict
-        ``{"text": str, "at": [x, y]}`` (metres).
+        ``{"text": str, "at": [x, y]}`` (metres); a text's lines that give only
+        an area or a number are left out.
     """
-    names = [lab for lab in labels if not _NOT_A_NAME.match(lab["text"])]
-    names.sort(key=lambda lab: (-lab["at"][1], lab["at"][0]))
-    seen = list(dict.fromkeys(" ".join(lab["text"].split()) for lab in names))
+    texts = []
+    for lab in sorted(labels, key=lambda lab: (-lab["at"][1], lab["at"][0])):
+        lines = [" ".join(line.split()) for line in str(lab["text"]).split("\n")]
+        text = " ".join(line for line in lines if line and not _NOT_A_NAME.match(line))
+        if text:
+            texts.append(text)
+    seen = list(dict.fromkeys(texts))
     return " / ".join(seen) if seen else None
 
 

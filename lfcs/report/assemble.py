@@ -203,7 +203,9 @@ def _height_section(view: HeightView, audit, source: InputFile) -> Section:
                      "lines seen"), worst))
     text = (f"{fmt(s.cells)} cells: {_pct(s.observable_fraction)} observable, "
             f"{_pct(s.degenerate_fraction)} degenerate (one direction weak), "
-            f"{_pct(s.blind_fraction)} blind; {_pct(s.coverage)} of the free space audited.",)
+            f"{_pct(s.blind_fraction)} blind; {_pct(s.coverage)} of the free space audited"
+            + (f" (the building's inside; {fmt(s.outdoor_area_m2)} m² outdoors left out)."
+               if s.outdoor_area_m2 else "."),)
     return Section(f"height-{tag}", f"Audit at {view.height:g} m", text, (heat, zones), tables)
 
 

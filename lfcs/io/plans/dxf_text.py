@@ -72,8 +72,9 @@ def text_labels(doc, scale: float, valid_text=str) -> list[dict]:
     Returns
     -------
     list of dict
-        ``{"text": str, "at": [x, y], "height": h, "layer": str}`` (metres),
-        non-empty texts at finite positions, at most :data:`MAX_LABELS`.
+        ``{"text": str, "at": [x, y], "height": h, "layer": str}`` (metres;
+        an MTEXT's lines joined by ``"\n"``), non-empty texts at finite
+        positions, at most :data:`MAX_LABELS`.
     """
     out = []
     for e in doc.modelspace().query("TEXT MTEXT"):
@@ -81,7 +82,8 @@ def text_labels(doc, scale: float, valid_text=str) -> list[dict]:
             text, x, y, h = (_text if e.dxftype() == "TEXT" else _mtext)(e)
         except Exception:  # noqa: BLE001 -- a mangled label is no geometry: leave it out
             continue
-        text = " ".join(valid_text(text).split())
+        lines = (" ".join(line.split()) for line in valid_text(text).split("\n"))
+        text = "\n".join(line for line in lines if line)
         if not text or not all(math.isfinite(v) for v in (x, y, h)):
             continue
         out.append({"text": text, "at": [x * scale, y * scale], "height": h * scale,
