@@ -227,7 +227,12 @@ def test_real_plan_rows_of_audit_md(tmp_path, name):
     by_h = {h["height"]: h for h in report["comparison"]["heights"]}
     low, high = by_h[0.3], by_h[2.0]
     assert low["cells"] == high["cells"]
-    [row] = md_rows("docs/audit.md", name)
+    row, areas = md_rows("docs/audit.md", name)  # the table of classes, then of areas
+    s = report["summary"]
+    assert areas[2] == f"{s['audited_area_m2']:.2f} m² ({s['cells']:,} cells)"
+    assert areas[3] == (f"{s['outdoor_area_m2']:.2f} m²" if s["outdoor_area_m2"] else "0 m²")
+    assert areas[4].endswith(f"→ {_pct(high['observable_fraction'])}")
+    assert report["free_space"] == "inside" and s["coverage"] == 1.0
     assert row[1:] == [
         str(low["cells"]),
         f"{low['lines_at_height']} / {high['lines_at_height']}",
@@ -236,7 +241,7 @@ def test_real_plan_rows_of_audit_md(tmp_path, name):
         f"{low['median_min_eigenvalue']:.1e} / {high['median_min_eigenvalue']:.1e}".replace(
             "e+0", "e")]
     assert report["sensor"]["max_range"] == 10.0 and report["resolution"] == 0.25
-    if name == "barcelona-pavilion":  # "the pavilion at 2.0 m: 19 % of the floor"
+    if name == "barcelona-pavilion":  # "the pavilion at 2.0 m: 20 % of the floor"
         assert_doc_says("docs/audit.md", f"{round(100 * high['degenerate_fraction'])} % of the floor")
     assert len(report["worst_cells"]) == 10
 

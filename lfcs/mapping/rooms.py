@@ -25,6 +25,8 @@ __all__ = ["footprint", "rooms_region", "per_room_fractions", "derive_rooms", "r
 DEFAULT_ROOM_GAP = 1.0
 #: Smallest room core kept (the room shrunk by ``room_gap / 2``), square metres.
 MIN_CORE_AREA = 0.1
+#: Smallest room kept (less is a gap between walls, no room), square metres.
+MIN_ROOM_AREA = 1.0
 #: A label that only gives an area or a number ("60 m2", "12,5 m²", "101") names no room.
 _NOT_A_NAME = re.compile(r"^[\s\d.,:+-]*(m2|m²|sq\.? ?m|sqm|ft2|ft²|sq\.? ?ft|sf)?[\s.]*$",
                          re.IGNORECASE)
@@ -120,7 +122,8 @@ def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP) 
     Returns
     -------
     list of dict
-        ``{"name", "polygon"}``, largest first; unnamed rooms are ``room 1``,
+        ``{"name", "polygon"}``, largest first, each of at least
+        :data:`MIN_ROOM_AREA`; unnamed rooms are ``room 1``,
         ``room 2``, ... in reading order (top to bottom, left to right).
     """
     if free is None or shapely.is_empty(free):
@@ -135,7 +138,7 @@ def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP) 
         grown = shapely.difference(shapely.intersection(
             shapely.buffer(core, r, join_style="mitre"), free), taken)
         part = max(shapely.get_parts(grown), key=lambda g: g.area, default=None)
-        if part is None or part.geom_type != "Polygon" or part.area <= 0:
+        if part is None or part.geom_type != "Polygon" or part.area < MIN_ROOM_AREA:
             continue
         polygons.append(part)
         taken = shapely.union_all([taken, part])
