@@ -245,3 +245,22 @@ def test_unwritable_or_linked_outputs_are_refused(inputs, tmp_path):
         res = check_contract(["report", "--audit", inputs["audit"], "-o", out],
                              [inputs["dir"], tmp_path], [], expect=2)
         assert needle in res.err, res
+
+
+def test_an_audit_of_a_buildings_inside_says_the_outdoor_area_left_out(tmp_path):
+    from lfcs.io.maps.mapjson import write_map
+    from lfcs.linemap import LineMap
+
+    # an L of inner faces (free inside): its notch, 25 m2 of the convex hull, is outdoors
+    v = np.array([(0, 0), (10, 0), (10, 5), (5, 5), (5, 10), (0, 10)], float)
+    e = np.roll(v, -1, axis=0)
+    d = e - v
+    n = np.stack([-d[:, 1], d[:, 0]], 1) / np.hypot(d[:, 0], d[:, 1])[:, None]
+    m = tmp_path / "l.json"
+    write_map(LineMap.from_faces(v, e, n), m)
+    audit, out = tmp_path / "a.json", tmp_path / "r.html"
+    assert run_inprocess("audit", m, "--resolution", "0.5", "--json", audit, "-q").code == 0
+    outdoor = json.loads(audit.read_text())["summary"]["outdoor_area_m2"]
+    assert 5.0 < outdoor < 12.5, outdoor  # the hull's notch triangle, less the 0.25 m clearance
+    check_contract(["report", "--audit", audit, "-o", out], [audit], [out], expect=0)
+    assert f"(the building&#x27;s inside; {outdoor:.3g} m² outdoors left out)." in out.read_text()
