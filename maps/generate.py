@@ -21,6 +21,16 @@ Writes, next to this script:
     the paper's noise (26 mm, 0.125 deg), ranges rounded to millimetres.
 ``office-walk-truth.csv``
     The true robot pose ``t,x,y,theta`` at every scan of that log.
+``l-office.dxf``
+    An L-shaped office floor in millimetres (``$INSUNITS`` = 4) with BS 1192
+    layer names (:data:`L_LAYERS`, one of each role): 30 x 20 m, its
+    north-east 14 x 10 m outdoors (inside the convex hull); 0.3 m outer walls
+    with five doorways and seven windows (two panes each), 0.15 m partitions,
+    a glass screen, doors as INSERTs of a block of leaf + 90 deg swing (one
+    mirrored), desks and a table as blocks, room names as TEXT.  The known
+    answers are the constants below: rooms, doors, windows, wall line length.
+``l-office-layers.toml``
+    The layer config ``lfcs layers l-office.dxf --write-config`` writes.
 
 ``tests/test_maps_generate.py`` checks that the committed files are exactly
 what this script writes.
@@ -108,6 +118,10 @@ def _build_office(ezdxf):
     _doors(msp)
     _furniture(doc, msp)
     _columns_and_text(msp)
+    return _dxf_bytes(doc)
+
+
+def _dxf_bytes(doc) -> bytes:
     # ezdxf collects the required CLASS entries from a set: fix their order
     doc.classes.add_required_classes(doc.dxfversion)
     doc.classes.classes = dict(sorted(doc.classes.classes.items()))
@@ -116,16 +130,21 @@ def _build_office(ezdxf):
     return stream.getvalue().encode("utf-8")
 
 
-def office_dxf() -> bytes:
-    """The office plan as DXF (R2010) bytes, identical on every run."""
+def _fixed_dxf(build) -> bytes:
+    """``build(ezdxf)`` with no timestamps and no random GUIDs: identical on every run."""
     import ezdxf
 
     fixed = ezdxf.options.write_fixed_meta_data_for_testing
-    ezdxf.options.write_fixed_meta_data_for_testing = True  # no timestamps, no random GUIDs
+    ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
-        return _build_office(ezdxf)
+        return build(ezdxf)
     finally:
         ezdxf.options.write_fixed_meta_data_for_testing = fixed
+
+
+def office_dxf() -> bytes:
+    """The office plan as DXF (R2010) bytes, identical on every run."""
+    return _fixed_dxf(_build_office)
 
 
 OFFICE_LAYERS = """\
@@ -182,6 +201,167 @@ def office_segments() -> str:
     return json.dumps(doc, indent=2) + "\n"
 
 
+# ---- the L-shaped sample plan (mm, BS 1192 layer names): maps/l-office.dxf -------------------
+
+#: Layer of each part of ``l-office.dxf`` and the role ``lfcs layers`` must find for it.
+L_LAYERS = {
+    "A-210G - External Walls 4": "walls",
+    "A-220G - Internal Partitions 5": "walls",
+    "A-310G - Windows 4": "windows",
+    "A-315G - Glazed Screens 4": "glass",
+    "A-325G - Internal Doors 6": "doors",
+    "A-820G - Furniture 3": "furniture",
+    "I-000T - General Text 9": "annotation",
+}
+L_EXT, L_INT, L_GLASS, L_WIN, L_DOOR, L_FURN, L_TEXT = (
+    "A-210G - External Walls 4", "A-220G - Internal Partitions 5", "A-315G - Glazed Screens 4",
+    "A-310G - Windows 4", "A-325G - Internal Doors 6", "A-820G - Furniture 3",
+    "I-000T - General Text 9")
+#: The building's outline (metres): an L, 30 x 20 m, whose north-east 14 x 10 m is outdoors.
+L_OUTLINE = ((0.0, 0.0), (30.0, 0.0), (30.0, 10.0), (16.0, 10.0), (16.0, 20.0), (0.0, 20.0))
+L_WALL, L_PARTITION, L_PANE = 0.3, 0.15, 0.1   # wall, partition, glass screen thickness (m)
+#: Rooms (metres): name -> (x0, y0, x1, y1), the free space inside walls and screens.
+L_ROOMS = {
+    "OPEN PLAN OFFICE": (0.3, 0.3, 16.0, 9.7),
+    "MEETING ROOM": (16.1, 0.3, 29.7, 9.7),
+    "OFFICE 1": (0.3, 9.85, 8.0, 19.7),
+    "OFFICE 2": (8.15, 9.85, 15.7, 19.7),
+}
+#: Door swings (metres): hinge, closed end (the far jamb), INSERT rotation (deg), x-scale.
+L_DOORS = (
+    ((5.0, 0.3), (5.9, 0.3), 0.0, 1.0),        # entrance, south facade
+    ((29.7, 6.9), (29.7, 6.0), 90.0, -1.0),    # meeting room, east facade
+    ((16.0, 4.0), (16.0, 4.9), 90.0, 1.0),     # glass screen
+    ((3.0, 9.85), (3.9, 9.85), 0.0, 1.0),      # office 1
+    ((11.9, 9.85), (11.0, 9.85), 0.0, -1.0),   # office 2 (mirrored block)
+)
+L_DOOR_WIDTH = 0.9
+#: Window openings in the outer walls (metres): (x0, y0, x1, y1) through the wall.
+L_WINDOWS = ((2.0, 19.7, 3.5, 20.0), (10.0, 19.7, 11.5, 20.0), (10.0, 0.0, 11.5, 0.3),
+             (20.0, 0.0, 21.5, 0.3), (29.7, 2.0, 30.0, 3.5), (22.0, 9.7, 23.5, 10.0),
+             (15.7, 14.0, 16.0, 15.5))
+#: Desks (metres): block, lower-left corner, rotation (deg).
+L_DESKS = (("DESK-1600", (2.0, 2.0), 0.0), ("DESK-1600", (2.0, 5.0), 0.0),
+           ("DESK-1600", (7.0, 2.0), 0.0), ("DESK-1600", (7.0, 5.0), 0.0),
+           ("TABLE-3000", (20.0, 4.0), 0.0), ("DESK-1600", (2.5, 15.0), 90.0),
+           ("DESK-1600", (10.0, 16.0), 0.0))
+_MM = 1000.0
+
+
+def _l_walls():
+    """Wall solids (shapely, metres): the outer band and the partitions, openings cut out."""
+    import shapely
+    from shapely.geometry import Polygon, box
+
+    outline = Polygon(L_OUTLINE)
+    band = outline.difference(outline.buffer(-L_WALL, join_style="mitre"))
+    partitions = [box(0.3, 9.7, 15.7, 9.7 + L_PARTITION),
+                  box(8.0, 9.7 + L_PARTITION, 8.0 + L_PARTITION, 19.7)]
+    cuts = shapely.union_all([box(*w) for w in L_WINDOWS] + [
+        _door_gap(hinge, end, L_WALL) for hinge, end, _, _ in L_DOORS])
+    inner = shapely.union_all(partitions).difference(band)
+    return band.difference(cuts), inner.difference(cuts)
+
+
+def _door_gap(hinge, end, depth):
+    """The doorway between ``hinge`` and ``end`` (metres), ``depth`` deep both ways."""
+    from shapely.geometry import LineString
+
+    return LineString([hinge, end]).buffer(depth, cap_style="flat")
+
+
+def _l_glass():
+    """The glass screen between the open plan and the meeting room (shapely, metres)."""
+    from shapely.geometry import box
+
+    screen = box(16.0, 0.3, 16.0 + L_PANE, 9.7)
+    return screen.difference(_door_gap((16.0, 4.0), (16.0, 4.9), L_PANE))
+
+
+def l_wall_length() -> float:
+    """Total length of the wall lines (metres): every one is a wall face at 2 m."""
+    import shapely
+
+    return float(shapely.union_all(_l_walls()).boundary.length)
+
+
+def _rings(msp, geometry, layer):
+    import shapely
+
+    for poly in shapely.get_parts(geometry):
+        for ring in [poly.exterior, *poly.interiors]:
+            pts = [(round(x * _MM, 3), round(y * _MM, 3)) for x, y in ring.coords[:-1]]
+            msp.add_lwpolyline(pts, close=True, dxfattribs={"layer": layer})
+
+
+def _l_blocks(doc):
+    door = doc.blocks.new("DOOR-900")
+    w = L_DOOR_WIDTH * _MM
+    door.add_lwpolyline([(0, 0), (40, 0), (40, w), (0, w)], close=True)  # the leaf, open
+    door.add_arc((0, 0), w, 0.0, 90.0)                                     # its swing
+    desk = doc.blocks.new("DESK-1600")
+    desk.add_lwpolyline([(0, 0), (1600, 0), (1600, 800), (0, 800)], close=True)
+    desk.add_circle((800, 1150), 250)                                      # the chair
+    table = doc.blocks.new("TABLE-3000")
+    table.add_lwpolyline([(0, 0), (3000, 0), (3000, 1200), (0, 1200)], close=True)
+
+
+def _l_symbols(msp):
+    for hinge, _end, rotation, xscale in L_DOORS:
+        msp.add_blockref("DOOR-900", (hinge[0] * _MM, hinge[1] * _MM), dxfattribs={
+            "layer": L_DOOR, "rotation": rotation, "xscale": xscale})
+    for name, (x, y), rotation in L_DESKS:
+        msp.add_blockref(name, (x * _MM, y * _MM), dxfattribs={"layer": L_FURN,
+                                                                "rotation": rotation})
+    for x0, y0, x1, y1 in L_WINDOWS:                       # two panes in each opening
+        along_x = (x1 - x0) > (y1 - y0)
+        for share in (1 / 3, 2 / 3):
+            if along_x:
+                y = (y0 + share * (y1 - y0)) * _MM
+                msp.add_line((x0 * _MM, y), (x1 * _MM, y), dxfattribs={"layer": L_WIN})
+            else:
+                x = (x0 + share * (x1 - x0)) * _MM
+                msp.add_line((x, y0 * _MM), (x, y1 * _MM), dxfattribs={"layer": L_WIN})
+    for name, (x0, y0, x1, y1) in L_ROOMS.items():
+        msp.add_text(name, height=300, dxfattribs={
+            "layer": L_TEXT, "insert": ((x0 + x1) / 2 * _MM - 1500, (y0 + y1) / 2 * _MM)})
+
+
+def _build_l_office(ezdxf):
+    doc = ezdxf.new("R2010", setup=False)
+    doc.header["$INSUNITS"] = 4
+    doc.header["$MEASUREMENT"] = 1
+    for k, name in enumerate(L_LAYERS):
+        doc.layers.add(name, color=k + 1)
+    msp = doc.modelspace()
+    external, internal = _l_walls()
+    _rings(msp, external, L_EXT)
+    _rings(msp, internal, L_INT)
+    _rings(msp, _l_glass(), L_GLASS)
+    _l_blocks(doc)
+    _l_symbols(msp)
+    return _dxf_bytes(doc)
+
+
+def l_office_dxf() -> bytes:
+    """The L-shaped office (millimetres, BS 1192 layer names) as DXF bytes."""
+    return _fixed_dxf(_build_l_office)
+
+
+def l_office_layers(dxf: bytes) -> bytes:
+    """The layer config ``lfcs layers --write-config`` writes for ``l-office.dxf``."""
+    import tempfile
+
+    from lfcs.cli.layers import layer_config_text
+    from lfcs.io.plans.dxf_reader import DxfPlanReader
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "l-office.dxf"
+        path.write_bytes(dxf)
+        rows = DxfPlanReader().layer_inventory(path)["layers"]
+    return layer_config_text("l-office.dxf", rows).encode("utf-8")
+
+
 #: Waypoints of the simulated walk (metres): along the corridor, back, into the south-west room.
 WALK = ((1.2, 6.0), (18.5, 6.0), (4.45, 6.0), (4.45, 2.5), (8.5, 2.0))
 WALK_HEIGHT = 2.0                  # scanning-plane height of the simulated laser (m)
@@ -236,9 +416,11 @@ def outputs() -> dict[str, bytes]:
     """File name -> content of every generated sample."""
     dxf = office_dxf()
     log, truth = office_walk(dxf)
+    l_dxf = l_office_dxf()
     return {"office.dxf": dxf, "office-layers.toml": OFFICE_LAYERS.encode("utf-8"),
             "office-segments.json": office_segments().encode("utf-8"),
-            "office-walk.jsonl.gz": log, "office-walk-truth.csv": truth}
+            "office-walk.jsonl.gz": log, "office-walk-truth.csv": truth,
+            "l-office.dxf": l_dxf, "l-office-layers.toml": l_office_layers(l_dxf)}
 
 
 def main(directory: Path = HERE) -> int:

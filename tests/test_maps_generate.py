@@ -25,8 +25,8 @@ def test_generator_script_writes_the_samples(tmp_path):
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "office-layers.toml", "office-segments.json", "office-walk-truth.csv",
-        "office-walk.jsonl.gz", "office.dxf"]
+        "l-office-layers.toml", "l-office.dxf", "office-layers.toml", "office-segments.json",
+        "office-walk-truth.csv", "office-walk.jsonl.gz", "office.dxf"]
     assert (tmp_path / "office.dxf").read_bytes() == (ROOT / "maps" / "office.dxf").read_bytes()
 
 

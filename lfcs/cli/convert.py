@@ -42,6 +42,12 @@ def _summary_lines(plan, report, linemap, units_report, height):
         lines.append(f"repaired  {_counts_line(plan.counts, 'recovered')}")
     if plan.counts.get("storey"):  # a building model
         lines.append(f"storey    {plan.counts['storey']}")
+    door_counts = plan.counts.get("doors") or {}
+    if door_counts.get("swings") or door_counts.get("symbol_segments"):
+        lines.append(f"doors     {door_counts['swings']} door swing(s); "
+                     f"{door_counts['symbol_segments']} segments of door symbols left out"
+                     + (f"; {door_counts['closed']} closed leaves added (0-2.1 m)"
+                        if door_counts.get("closed") else " (doorways open)"))
     if plan.counts.get("excluded"):
         lines.append(f"excluded  {_counts_line(plan.counts, 'excluded')} (deselected layers)")
     lines += [
@@ -79,10 +85,14 @@ def _summary_lines(plan, report, linemap, units_report, height):
 @click.option("--heights", "heights_text", default=None, metavar="H1,H2,...",
               help="Building models (IFC): scanning heights above the storey floor, metres "
                    "(default 0.3,1.0,2.0); each face keeps its true height interval.")
+@click.option("--doors", type=click.Choice(["open", "closed"]), default="open",
+              show_default=True,
+              help="Door symbols (swings, leaves, door blocks, layers of role doors): left "
+                   "out, doorways open; or closed, a leaf across each doorway (0-2.1 m).")
 @quiet_option
 @click.pass_obj
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
-            seeds, reader, storey, heights_text, quiet):
+            seeds, reader, storey, heights_text, doors, quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
     from lfcs.io.maps.mapjson import write_map
     from lfcs.io.files.outputs import OutputGuard
@@ -94,7 +104,7 @@ def command(state: CliState, plan: Path, output: Path, layers, layer_config, uni
     if height is not None:
         heights = sorted(set((heights or []) + [height]))
     source = read_plan(state, plan, reader=reader, layers=layers, layer_config=layer_config,
-                       units=units, quiet=quiet, storey=storey, heights=heights)
+                       units=units, quiet=quiet, storey=storey, heights=heights, doors=doors)
     if (storey is not None or heights_text) and not source.counts.get("storey"):
         raise InputError(plan, "--storey and --heights apply to building models (IFC) only")
     units_report = check_units(source)

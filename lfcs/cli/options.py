@@ -240,8 +240,11 @@ def plan_reader(state: CliState, path: Path, name: str | None):
 
 
 def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
-              units=None, quiet=False, storey=None, heights=None):
-    """Read a plan with the registered reader (progress bar on stderr)."""
+              units=None, quiet=False, storey=None, heights=None, doors="open"):
+    """Read a plan with the registered reader (progress bar on stderr).
+
+    ``doors``: ``"open"`` (door symbols left out) or ``"closed"`` (closed leaves added).
+    """
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
 
@@ -257,7 +260,7 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
                                   progress=progress, storey=storey,
-                                  heights=list(heights) if heights else None)
+                                  heights=list(heights) if heights else None, doors=doors)
         plan = reader_obj.read(path, options)
     from lfcs.limits import check_extent
 

@@ -24,6 +24,7 @@ SCHEMAS = {
     "lfcs-correcting-power.v1.schema.json": "lfcs.io.results.reports:CorrectingPowerReport",
     "lfcs-evaluation.v2.schema.json": "lfcs.io.results.evaluation_json:EvaluationReport",
     "lfcs-signoff.v2.schema.json": "lfcs.io.results.signoff_json:SignoffReport",
+    "lfcs-plan-layers.v1.schema.json": "lfcs.io.results.layers_json:LayersReport",
 }
 
 

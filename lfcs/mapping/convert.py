@@ -136,7 +136,8 @@ def plan_to_linemap(plan: Plan, *, seeds=None, snap_tolerance: float = DEFAULT_S
         transparent=cleaned.transparent[p], two_sided=faces.two_sided,
         meta={"source": plan.source, "units": plan.units, "units_source": plan.units_source,
               "scale": float(plan.scale), "rules": dict(orientation.faces),
-              **({"rooms": plan.rooms} if plan.rooms else {})})
+              **({"rooms": plan.rooms} if plan.rooms else {}),
+              **({"doors": np.round(plan.doors, 4).tolist()} if len(plan.doors) else {})})
     per_layer = _lines_per_layer(cleaned.layer, p)
     report = ConversionReport(plan.counts, plan.units, plan.units_source, float(plan.scale),
                               cleanup, orientation, len(linemap), tuple(linemap.extents()),

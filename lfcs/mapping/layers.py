@@ -31,13 +31,16 @@ metres, ``sigma`` is the as-built endpoint standard deviation in metres.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from lfcs.mapping.map_covariance import DEFAULT_SIGMA  # default as-built endpoint sigma, metres
+from lfcs.mapping.roles import ROLES
 
 __all__ = [
     "LayerRule",
@@ -47,7 +50,11 @@ __all__ = [
     "DEFAULT_SIGMA",
     "matches_any",
     "read_layer_config",
+    "glob_escape",
+    "format_layer_config",
 ]
+
+Role = Literal[ROLES]  # type: ignore[valid-type]
 
 
 def _check_interval(value):
@@ -93,6 +100,10 @@ class LayerRule(BaseModel):
     transparent: bool | None = Field(None, description="Matching layers are glass.")
     sigma: float | None = Field(None, gt=0, le=10.0, allow_inf_nan=False,
                                 description="As-built endpoint standard deviation, metres.")
+    role: Role | None = Field(None, description="What the layer holds (lfcs layers suggests "
+                                                "it): walls, doors, windows, glass, furniture, "
+                                                "annotation, unknown. On a doors layer every "
+                                                "entity is a door symbol: an opening.")
 
     @field_validator("z")
     @classmethod
@@ -118,6 +129,8 @@ class LayerSettings:
         Metres.
     rule : int or None
         Index of the rule that matched (``None``: defaults).
+    role : str or None
+        The matching rule's ``role`` (``None``: none given).
     """
 
     include: bool
@@ -125,6 +138,7 @@ class LayerSettings:
     transparent: bool
     sigma: float
     rule: int | None
+    role: str | None = None
 
 
 class LayerConfig(BaseModel):
@@ -147,7 +161,7 @@ class LayerConfig(BaseModel):
                     z=base.z if rule.z is None else rule.z,
                     transparent=base.transparent if rule.transparent is None else rule.transparent,
                     sigma=base.sigma if rule.sigma is None else rule.sigma,
-                    rule=index)
+                    rule=index, role=rule.role)
         return LayerSettings(base.include, base.z, base.transparent, base.sigma, None)
 
     def resolve(self, layers) -> dict[str, LayerSettings]:
@@ -178,3 +192,45 @@ def read_layer_config(path) -> LayerConfig:
     from lfcs.io.files.jsonfile import load_structured, validate_model
 
     return validate_model(LayerConfig, load_structured(path), path)
+
+
+def glob_escape(name: str) -> str:
+    """A glob pattern that matches exactly ``name`` (``*``, ``?`` and ``[`` bracketed)."""
+    return "".join(f"[{c}]" if c in "*?[" else c for c in name)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value)
+    return json.dumps(value, ensure_ascii=False)  # a TOML basic string
+
+
+def format_layer_config(rules, header: str = "", defaults: dict | None = None) -> str:
+    """The TOML text of a layer config.
+
+    Parameters
+    ----------
+    rules : iterable of (dict, str)
+        Each ``[[layer]]`` rule's keys (``pattern`` first) and a comment line
+        written above it (``""``: none).
+    header : str
+        Comment lines at the top (without ``#``).
+    defaults : dict, optional
+        The ``[defaults]`` table (default: ``include = true``, the default sigma).
+
+    Returns
+    -------
+    str
+        TOML that :func:`read_layer_config` reads back to the same rules.
+    """
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    defaults = {"include": True, "sigma": DEFAULT_SIGMA} if defaults is None else defaults
+    lines += ["[defaults]"] + [f"{k} = {_toml_value(v)}" for k, v in defaults.items()]
+    for keys, comment in rules:
+        lines += [""] + ([f"# {comment}"] if comment else []) + ["[[layer]]"]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
+    return "\n".join(lines) + "\n"

@@ -9,6 +9,7 @@ counts.  Conversion (clean-up, orientation, covariances) is done by
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -57,6 +58,11 @@ class Plan:
     rooms : list of dict
         Named free-space polygons given by the source (IFC spaces):
         ``{"name": str, "polygon": [[x, y], ...]}``, metres.
+    doors : ndarray, shape (D, 2, 2)
+        The doors the reader found (door swings), each as its closed leaf:
+        hinge -> far jamb across the doorway, metres.  Their symbols are not
+        in ``segments`` (doorways are open); with ``doors="closed"`` the
+        closed leaves are.
     """
 
     segments: np.ndarray
@@ -74,6 +80,7 @@ class Plan:
     seeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     source: str = ""
     rooms: list = field(default_factory=list)
+    doors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
 
     def __len__(self) -> int:
         return int(self.segments.shape[0])
@@ -106,7 +113,7 @@ class Plan:
         per_seg = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
         out = {k: getattr(self, k)[mask] for k in per_seg}
         rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
-                                               "layers", "seeds", "source", "rooms")}
+                                               "layers", "seeds", "source", "rooms", "doors")}
         return Plan(**out, **rest)
 
 
@@ -132,6 +139,10 @@ class PlanReadOptions(BaseModel):
     heights : list of float or None
         Building models: scanning heights above the storey floor, metres, at
         which faces are wanted (``None``: every height of the storey).
+    doors : str
+        ``"open"``: door symbols (swings, leaves, door blocks, layers of role
+        ``doors``) are left out, doorways open at every height; ``"closed"``:
+        also each door's closed leaf across its doorway (0 to 2.1 m).
     """
 
     model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
@@ -143,3 +154,4 @@ class PlanReadOptions(BaseModel):
     progress: object | None = None
     storey: str | None = None
     heights: list[float] | None = None
+    doors: Literal["open", "closed"] = "open"

@@ -27,7 +27,7 @@ from pydantic import BaseModel, ConfigDict
 
 from lfcs.geometry import angle_diff, segment_lengths
 
-__all__ = ["UNITS", "RANGES", "UnitReport", "check_units", "parallel_gaps", "flattened_arcs",
+__all__ = ["UNITS", "RANGES", "UnitReport", "check_units", "parallel_gaps", "flattened_arcs", "arc_runs",
            "door_swing_radii", "wall_thickness"]
 
 #: Units a plan may be given in (``--units``), metres per unit.
@@ -147,8 +147,8 @@ def wall_thickness(segments, max_segments: int = 400) -> tuple[float | None, int
     return float(gaps[thin][order][np.searchsorted(cum, cum[-1] / 2)]), int(thin.sum())
 
 
-def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 1e-9):
-    """Circular arcs recovered from runs of consecutive equal chords.
+def arc_runs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 1e-9):
+    """Circular arcs recovered from runs of consecutive equal chords, with their chords.
 
     A run is two or more consecutive segments, each starting where the
     previous ends, of equal length, turning by the same angle (at most
@@ -156,6 +156,8 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
 
     Returns
     -------
+    first, chords : ndarray of int, shape (A,)
+        Index of each arc's first chord and its number of chords.
     center : ndarray, shape (A, 2)
     radius, sweep : ndarray, shape (A,)
         Metres and radians.
@@ -164,7 +166,8 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
     """
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
     if len(seg) < 2:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros((0, 2, 2))
+        none = np.zeros(0, int)
+        return none, none, np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros((0, 2, 2))
     length = segment_lengths(seg[:, 0], seg[:, 1])
     heading = np.arctan2(*(seg[:, 1] - seg[:, 0]).T[::-1])
     scale = np.maximum(length[1:], length[:-1])
@@ -184,7 +187,21 @@ def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 
     rise = np.sqrt(np.maximum(radius ** 2 - (length[first] / 2) ** 2, 0.0))
     center = seg[first].mean(axis=1) + inward * rise[:, None]
     ends = np.stack([seg[first, 0], seg[first + links, 1]], axis=1)
-    return center, radius, (links + 1) * step, ends
+    return first, links + 1, center, radius, (links + 1) * step, ends
+
+
+def flattened_arcs(segments, rel: float = 1e-6, max_step: float = math.pi / 8 + 1e-9):
+    """Circular arcs recovered from runs of consecutive equal chords (:func:`arc_runs`).
+
+    Returns
+    -------
+    center : ndarray, shape (A, 2)
+    radius, sweep : ndarray, shape (A,)
+        Metres and radians.
+    ends : ndarray, shape (A, 2, 2)
+        First and last vertex of each arc.
+    """
+    return arc_runs(segments, rel, max_step)[2:]
 
 
 def _hinged(seg: np.ndarray, by_x: list, center, ends, reach) -> np.ndarray:
@@ -253,6 +270,12 @@ def _describe(measures: dict, key: str, label: str) -> str:
     return f"{label} {measures[key]:.3g} m: {verdict} (expected {lo:g}-{hi:g} m)"
 
 
+def _door_widths(plan, seg: np.ndarray) -> np.ndarray:
+    """Radii of the swings left in ``seg`` and widths of the doors the reader found, metres."""
+    found = np.asarray(getattr(plan, "doors", np.zeros((0, 2, 2))), float).reshape(-1, 2, 2)
+    return np.concatenate([door_swing_radii(seg), segment_lengths(found[:, 0], found[:, 1])])
+
+
 def check_units(plan) -> UnitReport:
     """Judge whether ``plan`` (metres under its declared unit) is a plausible building.
 
@@ -261,7 +284,8 @@ def check_units(plan) -> UnitReport:
     plan : lfcs.mapping.plan.Plan
         Uses ``segments`` (metres), ``units``, ``units_source`` and ``scale``
         (metres per drawing unit); the wall thickness is measured on the
-        opaque segments (``transparent`` false).
+        opaque segments (``transparent`` false); door widths on the swings
+        left in ``segments`` and the doors the reader found (``doors``).
 
     Returns
     -------
@@ -279,7 +303,7 @@ def check_units(plan) -> UnitReport:
     wall, pairs = wall_thickness(opaque)  # panes and glazing are not walls
     if wall is not None:
         measures["wall"] = wall
-    doors = door_swing_radii(seg)
+    doors = _door_widths(plan, seg)
     if len(doors) >= MIN_DOORS:
         measures["door"] = float(np.median(doors))
     scale = float(plan.scale) or 1.0

@@ -23,11 +23,13 @@ import numpy as np
 
 from lfcs.errors import InputError
 from lfcs.io.plans.dxf_entities import BadEntity, EntityWalker, Primitives
+from lfcs.mapping.doors import apply_doors
 from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
 
-__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units", "valid_text"]
+__all__ = ["read_dxf_plan", "DxfPlanReader", "UNITS", "INSUNITS", "resolve_units", "valid_text",
+           "read_document", "walk_modelspace"]
 
 
 #: ``$INSUNITS`` code -> (unit name, metres per unit).
@@ -103,7 +105,7 @@ def _recover(path: Path, reason: str):
     return doc, {"recovered": {"strict read failed": 1, **repairs}}
 
 
-def _read_document(path: Path):
+def read_document(path: Path):
     """``(doc, repairs)``: the ezdxf document of ``path`` or an :class:`InputError`.
 
     A file that ends early (no ``EOF`` marker) is "truncated"; a complete file
@@ -160,7 +162,7 @@ def _heights(prims: Primitives, scale: float) -> np.ndarray:
 
 
 def _layer_table(prims: Primitives, options: PlanReadOptions):
-    """Per distinct layer: selected?, z override, transparent, sigma."""
+    """Per distinct layer: selected?, z override, transparent, sigma, role."""
     config = options.layer_config or LayerConfig()
     if isinstance(config, dict):
         config = LayerConfig.model_validate(config)
@@ -169,7 +171,7 @@ def _layer_table(prims: Primitives, options: PlanReadOptions):
     table = {}
     for name, s in config.resolve(names).items():
         table[name] = (s.include and matches_any(name, options.layers), s.z,
-                       s.transparent, s.sigma)
+                       s.transparent, s.sigma, s.role)
     return table
 
 
@@ -191,6 +193,20 @@ def _per_segment(prims: Primitives, table: dict, scale: float):
     transparent = np.array([r[2] for r in rows], bool)[inverse]
     sigma = np.array([r[3] for r in rows], float).reshape(-1)[inverse] if rows else np.zeros(0)
     return keep, z, transparent, sigma
+
+
+def _door_inputs(prims: Primitives, table: dict, keep: np.ndarray):
+    """Per kept segment: its top-level block reference (``-1``: none) and whether it, or
+    that reference, is on a layer of role ``doors`` (:func:`lfcs.mapping.doors.door_symbols`)."""
+    is_insert = np.array([t == "INSERT" for t in prims.ent_type], bool).reshape(-1)
+    ent = prims.ent[keep]
+    group = np.where(is_insert[ent], ent, -1) if len(ent) else np.zeros(0, int)
+    doors = {name for name, row in table.items() if row[4] == "doors"}
+    if not doors:
+        return group, np.zeros(len(ent), bool)
+    on_layer = np.array([name in doors for name in prims.layer[keep].tolist()], bool)
+    ref_on = np.array([valid_text(name) in doors for name in prims.ent_layer], bool).reshape(-1)
+    return group, on_layer | (ref_on[ent] & is_insert[ent])
 
 
 def _tally(kinds) -> dict:
@@ -223,6 +239,26 @@ def _counts(prims: Primitives, keep: np.ndarray, table: dict) -> dict:
     }
 
 
+def walk_modelspace(doc, path, tol: float, progress=None) -> Primitives:
+    """The modelspace's segments (drawing units, curves within ``tol``), layers as valid text.
+
+    Raises
+    ------
+    InputError
+        A bad entity, or no line geometry at all (listing what was skipped).
+    """
+    try:
+        prims = EntityWalker(doc).walk(doc.modelspace(), tol, progress)
+    except BadEntity as exc:
+        raise InputError(path, str(exc)) from None
+    if not len(prims):
+        kinds = sorted({s[0] for s in prims.skipped})
+        listed = ", ".join(f"{k} {sum(s[0] == k for s in prims.skipped)}" for k in kinds)
+        raise InputError(path, f"no line geometry in the modelspace (skipped: {listed or 'none'})")
+    prims.layer = np.array([valid_text(n) for n in prims.layer.tolist()], dtype=object)
+    return prims
+
+
 def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
     """Read the modelspace of a DXF file as a :class:`~lfcs.mapping.plan.Plan` in metres.
 
@@ -242,7 +278,9 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
         (modelspace entities by type: turned into segments, unsupported, on
         deselected layers) and ``blocks`` (``read``/``skipped`` entities inside
         expanded blocks, per instance).  ``layers`` lists the layers that carry
-        geometry.
+        geometry.  Door symbols are left out (``options.doors``; see
+        :func:`lfcs.mapping.doors.apply_doors`): ``doors`` holds the doors
+        found, ``counts["doors"]`` what was done.
 
     Raises
     ------
@@ -255,18 +293,9 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
     options = options or PlanReadOptions()
     if options.units is not None:
         resolve_units(None, options.units, path)
-    doc, repairs = _read_document(path)
+    doc, repairs = read_document(path)
     units, source, scale = resolve_units(doc.header.get("$INSUNITS", 0), options.units, path)
-    try:
-        prims = EntityWalker(doc).walk(doc.modelspace(), options.sagitta / scale,
-                                       options.progress)
-    except BadEntity as exc:
-        raise InputError(path, str(exc)) from None
-    if not len(prims):
-        kinds = sorted({s[0] for s in prims.skipped})
-        listed = ", ".join(f"{k} {sum(s[0] == k for s in prims.skipped)}" for k in kinds)
-        raise InputError(path, f"no line geometry in the modelspace (skipped: {listed or 'none'})")
-    prims.layer = np.array([valid_text(n) for n in prims.layer.tolist()], dtype=object)
+    prims = walk_modelspace(doc, path, options.sagitta / scale, options.progress)
     table = _layer_table(prims, options)
     keep, z, transparent, sigma = _per_segment(prims, table, scale)
     layers = sorted(set(prims.layer.tolist()), key=str.lower)
@@ -275,12 +304,13 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
         raise InputError(path, f"no entities on the selected layers (available: {listed})")
     segments = np.stack([prims.start[keep, :2], prims.end[keep, :2]], axis=1) * scale
     handles = np.asarray([valid_text(h) for h in prims.ent_handle], dtype=object)[prims.ent[keep]]
-    return Plan(segments=segments, layer=prims.layer[keep].astype(object), handle=handles,
+    plan = Plan(segments=segments, layer=prims.layer[keep].astype(object), handle=handles,
                 z=z[keep], transparent=transparent[keep],
                 faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
                 units=units, units_source=source, scale=scale,
                 counts={**_counts(prims, keep, table), **repairs}, layers=layers,
                 source=str(path))
+    return apply_doors(plan, *_door_inputs(prims, table, keep), options.doors)
 
 
 class DxfPlanReader:
@@ -292,4 +322,11 @@ class DxfPlanReader:
     def read(self, path, options: PlanReadOptions | None = None) -> Plan:
         """See :func:`read_dxf_plan`."""
         return read_dxf_plan(path, options)
+
+    def layer_inventory(self, path, units: str | None = None) -> dict:
+        """What each layer holds (``lfcs layers``): see
+        :func:`lfcs.io.plans.layer_inventory.dxf_layer_inventory`."""
+        from lfcs.io.plans.layer_inventory import dxf_layer_inventory
+
+        return dxf_layer_inventory(path, units=units)
 

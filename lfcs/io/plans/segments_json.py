@@ -108,11 +108,13 @@ def plan_from_model(model: SegmentsFileModel, *, units: str | None = None,
 
 
 def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
-    """Layer globs and the layer config: exclusions, default heights, glass, sigma.
+    """Layer globs and the layer config: exclusions, default heights, glass, sigma; door
+    symbols left out (:func:`lfcs.mapping.doors.apply_doors`).
 
     A segment's own ``z`` wins over the config's; ``transparent`` is the OR
     of both.
     """
+    from lfcs.mapping.doors import apply_doors
     from lfcs.mapping.layers import LayerConfig, matches_any
 
     config = options.layer_config or LayerConfig()
@@ -133,7 +135,8 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
     out = plan.select(keep)
     if not keep.all():
         out.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
-    return out
+    doors = np.array([table[name].role == "doors" for name in out.layer], bool).reshape(-1)
+    return apply_doors(out, np.full(len(out), -1), doors, options.doors)
 
 
 def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:

@@ -1,0 +1,250 @@
+"""Door symbols in a floor plan: swing arcs with their leaves, closed leaves (pure)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfcs.geometry import segment_lengths
+from lfcs.mapping.plausibility import arc_runs
+
+__all__ = ["DoorSwings", "door_swings", "door_symbols", "closed_leaves", "SWEEP", "LEAF_TOL",
+           "JAMB_TOL", "MAX_SYMBOL_EXTENT"]
+
+#: Sweep of a door swing, radians (a quarter turn, drawn loosely).
+SWEEP = (math.radians(10.0), math.radians(120.0))
+#: How far a leaf's ends may be from the arc's centre and end, share of the radius.
+LEAF_TOL = 0.15
+#: Cosine of the largest angle between a leaf and the nearer end of its arc (15 degrees).
+LEAF_COS = math.cos(math.radians(15.0))
+#: How far the far jamb may be from the closed leaf's end, share of the radius.
+JAMB_TOL = 0.25
+#: Largest block reference taken whole as a door symbol: its extent over its swing radius.
+MAX_SYMBOL_EXTENT = 2.6
+
+
+@dataclass(frozen=True)
+class DoorSwings:
+    """Door swings found in an ``(N, 2, 2)`` segment array (metres).
+
+    Attributes
+    ----------
+    center, open_end, closed_end : ndarray, shape (A, 2)
+        The hinge, the end the leaf is drawn to, and the other end: a closed
+        leaf runs from ``center`` to ``closed_end`` across the doorway.
+    radius : ndarray, shape (A,)
+        Metres (the door width).
+    chords : ndarray of int, shape (A, 2)
+        ``[first, stop)`` segment indices of each swing's arc.
+    leaf : ndarray of int, shape (A,)
+        Index of each swing's leaf segment.
+    across : ndarray of int, shape (A,)
+        Index of a segment drawn across the doorway from the hinge to
+        ``closed_end`` (a threshold, or a wall line drawn through), ``-1``: none.
+    """
+
+    center: np.ndarray
+    radius: np.ndarray
+    open_end: np.ndarray
+    closed_end: np.ndarray
+    chords: np.ndarray
+    leaf: np.ndarray
+    across: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def segments(self) -> np.ndarray:
+        """``(N_symbol,)`` indices of the arcs' chords and the leaves."""
+        runs = [np.arange(a, b) for a, b in self.chords]
+        extra = [self.leaf, self.across[self.across >= 0]]
+        return np.unique(np.concatenate(runs + extra)) if len(self) else np.zeros(0, int)
+
+    def select(self, mask) -> "DoorSwings":
+        return DoorSwings(*(np.asarray(v)[mask] for v in vars(self).values()))
+
+
+def _arms(seg, cands, k, center, ends, radius, tol):
+    """Among segments ``cands`` (end ``k`` at the centre): the first reaching each arc end.
+
+    A segment reaches an end when it is ``radius`` long within ``2 * tol``
+    and points within :data:`LEAF_COS` of that end; ``-1``: none.
+    """
+    out = seg[cands, 1 - k] - center
+    length = np.hypot(*out.T)
+    arm = ends - center
+    cos = (out @ arm.T) / np.maximum(length[:, None] * np.hypot(*arm.T)[None], 1e-300)
+    good = (np.abs(length / radius - 1.0) <= 2 * tol)[:, None] & (cos >= LEAF_COS)
+    return [cands[int(np.flatnonzero(good[:, e])[0])] if good[:, e].any() else -1
+            for e in (0, 1)]
+
+
+def _continued(seg, i, tree, reach) -> bool:
+    """Whether a segment parallel to ``seg[i]`` starts or ends at one of its ends (a wall)."""
+    u = seg[i, 1] - seg[i, 0]
+    u = u / max(float(np.hypot(*u)), 1e-300)
+    for p in seg[i]:
+        for j in tree.query_ball_point(p, reach):
+            j //= 2
+            v = seg[j, 1] - seg[j, 0]
+            if j != i and abs(float(u @ v)) >= 0.995 * float(np.hypot(*v)) > 0:
+                return True
+    return False
+
+
+def _leaves(seg, center, ends, radius, tol):
+    """Per arc: the leaf, the line across the doorway if drawn, and the leaf's end.
+
+    Returns ``(leaf, across, which)``: segment indices (``-1``: none) and the
+    index (0, 1) of the arc end the leaf is drawn to.  When lines from the
+    centre reach both ends, the one a parallel segment continues (a wall
+    drawn through the doorway) is the line across, the other the leaf.
+    """
+    from scipy.spatial import cKDTree
+
+    n = len(center)
+    leaf, across, which = np.full(n, -1), np.full(n, -1), np.zeros(n, int)
+    if not len(seg) or not n:
+        return leaf, across, which
+    tree = cKDTree(seg.reshape(-1, 2))
+    for a in range(n):
+        reach = tol * radius[a]
+        near = np.asarray(tree.query_ball_point(center[a], reach), int)
+        arms = [-1, -1]
+        for k in (0, 1):
+            cands = near[near % 2 == k] // 2
+            if len(cands):
+                found = _arms(seg, cands, k, center[a], ends[a], radius[a], tol)
+                arms = [arms[e] if arms[e] >= 0 else found[e] for e in (0, 1)]
+        if arms[0] < 0 and arms[1] < 0:
+            continue
+        w = 0 if arms[0] >= 0 else 1
+        if arms[0] >= 0 and arms[1] >= 0 and _continued(seg, arms[0], tree, reach):
+            w = 1
+        leaf[a], across[a], which[a] = arms[w], arms[1 - w], w
+    return leaf, across, which
+
+
+def _jambed(seg, own, closed_end, reach) -> np.ndarray:
+    """Per swing: whether a segment other than its own passes within ``reach`` of ``closed_end``."""
+    out = np.zeros(len(closed_end), bool)
+    a = seg[:, 0]
+    d = seg[:, 1] - a
+    dd = np.maximum(np.sum(d * d, 1), 1e-300)
+    for i, p in enumerate(closed_end):
+        t = np.clip(np.sum((p - a) * d, 1) / dd, 0.0, 1.0)
+        dist = np.hypot(*(a + t[:, None] * d - p).T)
+        dist[own[i]] = np.inf
+        out[i] = bool((dist <= reach[i]).any())
+    return out
+
+
+def door_swings(segments, *, sweep=SWEEP, leaf_tol: float = LEAF_TOL,
+                jamb_tol: float = JAMB_TOL) -> DoorSwings:
+    """Door swings: arcs of ``sweep`` radians with a leaf from the centre to an end,
+    whose closed leaf ends at other geometry (the far jamb of a doorway).
+
+    Parameters
+    ----------
+    segments : array_like, shape (N, 2, 2)
+        Metres; arcs as runs of consecutive equal chords (as plan readers flatten them).
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    first, count, center, radius, swept, ends = arc_runs(seg)
+    ok = (swept >= sweep[0]) & (swept <= sweep[1])
+    first, count, center, radius, ends = first[ok], count[ok], center[ok], radius[ok], ends[ok]
+    leaf, across, which = _leaves(seg, center, ends, radius, leaf_tol)
+    idx = np.arange(len(leaf))
+    chords = np.column_stack([first, first + count])
+    swings = DoorSwings(center, radius, ends[idx, which], ends[idx, 1 - which], chords, leaf,
+                        across).select(leaf >= 0)
+    own = [np.append(np.arange(a, b), l) for (a, b), l in zip(swings.chords, swings.leaf)]
+    jambed = _jambed(seg, own, swings.closed_end, jamb_tol * swings.radius)
+    return swings.select(jambed)
+
+
+def door_symbols(segments, group, door_layer, *, max_extent: float = MAX_SYMBOL_EXTENT):
+    """Which segments are door symbols, and the swings that show where doors close.
+
+    Parameters
+    ----------
+    segments : array_like, shape (N, 2, 2)
+        Metres.
+    group : array_like of int, shape (N,)
+        The block reference each segment comes from (``-1``: none); a block
+        reference holding a swing and no larger than ``max_extent`` times its
+        radius is a door symbol whole (leaf, frame, swing, on any layer).
+    door_layer : array_like of bool, shape (N,)
+        The segment (or its block reference) is on a layer of role ``doors``:
+        a door symbol whatever its geometry.
+
+    Returns
+    -------
+    symbol : ndarray of bool, shape (N,)
+    swings : DoorSwings
+        Every swing found (on door layers too); :func:`closed_leaves` gives
+        their closed leaves.
+    """
+    seg = np.asarray(segments, float).reshape(-1, 2, 2)
+    group = np.asarray(group, int).reshape(-1)
+    symbol = np.asarray(door_layer, bool).reshape(-1).copy()
+    swings = door_swings(seg)
+    symbol[swings.segments()] = True
+    in_group = group[swings.leaf]
+    for g in np.unique(in_group[in_group >= 0]):
+        members = group == g
+        pts = seg[members].reshape(-1, 2)
+        size = float(np.max(pts.max(0) - pts.min(0)))
+        if size <= max_extent * float(swings.radius[in_group == g].max()):
+            symbol[members] = True
+    return symbol, swings
+
+
+def closed_leaves(swings: DoorSwings) -> np.ndarray:
+    """``(A, 2, 2)``: each door shut, a leaf from the hinge across the doorway (metres)."""
+    return np.stack([swings.center, swings.closed_end], axis=1).reshape(-1, 2, 2)
+
+
+#: Height interval of a closed door's leaf, metres.
+CLOSED_DOOR_Z = (0.0, 2.1)
+
+
+def apply_doors(plan, group, door_layer, mode: str = "open"):
+    """``plan`` with its door symbols left out (and, ``mode="closed"``, closed leaves added).
+
+    Parameters
+    ----------
+    plan : lfcs.mapping.plan.Plan
+    group, door_layer : array_like, shape (N,)
+        As for :func:`door_symbols`.
+    mode : {"open", "closed"}
+
+    Returns
+    -------
+    Plan
+        ``doors`` holds every swing's closed leaf (``(D, 2, 2)``, metres);
+        ``counts["doors"]`` the swings found, the symbol segments left out
+        and the closed leaves added.  A closed leaf takes its leaf's layer,
+        handle and sigma, exists over :data:`CLOSED_DOOR_Z` and is opaque.
+    """
+    from lfcs.mapping.plan import Plan
+
+    symbol, swings = door_symbols(plan.segments, group, door_layer)
+    leaves = closed_leaves(swings)
+    out = plan.select(~symbol)
+    counts = {"swings": len(swings), "symbol_segments": int(symbol.sum()), "closed": 0}
+    if mode == "closed" and len(swings):
+        src = swings.leaf
+        n = len(leaves)
+        parts = {"segments": leaves, "layer": plan.layer[src], "handle": plan.handle[src],
+                 "z": np.tile(CLOSED_DOOR_Z, (n, 1)), "transparent": np.zeros(n, bool),
+                 "faces": np.full(n, "auto", dtype=object), "sigma": plan.sigma[src]}
+        merged = {k: np.concatenate([getattr(out, k), v]) for k, v in parts.items()}
+        out = Plan(**merged, **{k: getattr(out, k) for k in (
+            "units", "units_source", "scale", "counts", "layers", "seeds", "source", "rooms")})
+        counts["closed"] = n
+    out.doors = leaves
+    out.counts = {**plan.counts, "doors": counts}
+    return out

@@ -1,0 +1,96 @@
+"""Door symbols: swings found by geometry, whole door blocks, closed leaves (exact geometry)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lfcs.mapping.doors import closed_leaves, door_swings, door_symbols
+
+
+def _arc(center, radius, a0, a1, chords=8):
+    t = np.linspace(math.radians(a0), math.radians(a1), chords + 1)
+    pts = np.column_stack([center[0] + radius * np.cos(t), center[1] + radius * np.sin(t)])
+    return np.stack([pts[:-1], pts[1:]], axis=1)
+
+
+def _doorway(width=0.9, leaf=True, far_jamb=True, sweep=90.0):
+    """A 0.2 m wall along y = 0 with a doorway x in [0, width], its door swung open to +y."""
+    wall = [[[-3.0, 0.0], [0.0, 0.0]], [[-3.0, 0.2], [0.0, 0.2]], [[0.0, 0.0], [0.0, 0.2]]]
+    if far_jamb:
+        wall += [[[width, 0.0], [3.0, 0.0]], [[width, 0.2], [3.0, 0.2]],
+                 [[width, 0.0], [width, 0.2]]]
+    parts = [np.array(wall, float), _arc((0.0, 0.2), width, 0.0, sweep)]
+    if leaf:
+        end = (width * math.cos(math.radians(sweep)), 0.2 + width * math.sin(math.radians(sweep)))
+        parts.append(np.array([[[0.0, 0.2], end]]))
+    return np.concatenate(parts)
+
+
+def test_a_swing_with_its_leaf_in_a_doorway_is_found_with_its_closed_leaf():
+    seg = _doorway()
+    swings = door_swings(seg)
+    assert len(swings) == 1
+    assert swings.radius[0] == pytest.approx(0.9)
+    np.testing.assert_allclose(swings.center[0], [0.0, 0.2], atol=1e-9)
+    np.testing.assert_allclose(swings.closed_end[0], [0.9, 0.2], atol=1e-9)
+    np.testing.assert_allclose(swings.open_end[0], [0.0, 1.1], atol=1e-9)
+    assert sorted(swings.segments()) == list(range(6, 15))      # 8 chords and the leaf
+    np.testing.assert_allclose(closed_leaves(swings), [[[0.0, 0.2], [0.9, 0.2]]], atol=1e-9)
+
+
+@pytest.mark.parametrize("case", [dict(leaf=False), dict(far_jamb=False), dict(sweep=170.0),
+                                  dict(sweep=5.0)])
+def test_arcs_that_are_not_door_swings_are_left(case):
+    assert len(door_swings(_doorway(**case))) == 0
+
+
+def test_a_partly_open_door_is_a_swing():
+    """hal9k's doors: arcs of 15-30 degrees from the closed position to the leaf."""
+    assert len(door_swings(_doorway(sweep=20.0))) == 1
+
+
+def test_a_line_across_the_doorway_is_part_of_the_symbol():
+    seg = np.concatenate([_doorway(), [[[0.0, 0.2], [0.9, 0.2]]]])
+    swings = door_swings(seg)
+    assert len(swings) == 1 and swings.across[0] == len(seg) - 1
+
+
+def test_a_door_block_is_a_symbol_whole_and_a_floor_block_is_not():
+    seg = _doorway()
+    frame = np.array([[[0.0, 0.2], [0.04, 0.2]], [[0.04, 0.2], [0.04, 1.1]]])  # leaf thickness
+    seg = np.concatenate([seg, frame])
+    group = np.full(len(seg), -1)
+    group[6:] = 7                                        # arc, leaf and frame: one INSERT
+    symbol, swings = door_symbols(seg, group, np.zeros(len(seg), bool))
+    assert symbol.tolist() == [False] * 6 + [True] * (len(seg) - 6) and len(swings) == 1
+    group[:] = 7                                         # a block holding the whole floor
+    symbol, _ = door_symbols(seg, group, np.zeros(len(seg), bool))
+    assert symbol[6:15].all() and not symbol[:6].any() and not symbol[15:].any()
+
+
+def test_everything_on_a_door_layer_is_a_symbol():
+    seg = _doorway(leaf=False)
+    door_layer = np.zeros(len(seg), bool)
+    door_layer[6:] = True
+    symbol, swings = door_symbols(seg, np.full(len(seg), -1), door_layer)
+    assert symbol.tolist() == door_layer.tolist() and len(swings) == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-50, 50), st.floats(-50, 50), st.floats(0, 2 * math.pi),
+       st.floats(0.7, 1.2), st.booleans())
+def test_swings_move_with_the_plan(dx, dy, theta, width, mirror):
+    """Found wherever the door is, however turned or mirrored, same width and closed end."""
+    seg = _doorway(width=width)
+    if mirror:
+        seg = seg * [-1.0, 1.0]
+    c, s = math.cos(theta), math.sin(theta)
+    moved = seg @ np.array([[c, s], [-s, c]]) + [dx, dy]
+    swings = door_swings(moved)
+    assert len(swings) == 1
+    assert swings.radius[0] == pytest.approx(width, rel=1e-6)
+    closed = np.array([-width if mirror else width, 0.2]) @ np.array([[c, s], [-s, c]]) + [dx, dy]
+    np.testing.assert_allclose(swings.closed_end[0], closed, atol=1e-6)
