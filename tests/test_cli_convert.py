@@ -193,7 +193,8 @@ def test_existing_output_replaced_only_on_success(tmp_path):
 REAL = {  # plan: (layer globs, plausible line range, extents (w, h) in metres)
     "ceco-house": (["wall*", "doorswindows"], (200, 1500), (34.4, 22.5)),
     "barcelona-pavilion": (["Walls", "Columns", "Crystal", "Doors"], (200, 1500), (50.3, 21.4)),
-    "hal9k-hackerspace": ([], (100, 800), (23.8, 7.4)),
+    # hal9k: 7.05 m, the walls; the door swings drawn outside the north wall are left out
+    "hal9k-hackerspace": ([], (100, 800), (23.8, 7.05)),
 }
 
 

@@ -183,12 +183,13 @@ def test_plant_lines_and_segment_counts_of_maps_md():
                                      PlanReadOptions(layers=layers)).segments)
              for name, layers in (("ceco-house", ["wall*", "doorswindows"]),
                                   ("barcelona-pavilion", ["Walls", "Columns", "Crystal", "Doors"]))}
-    assert counts == {"ceco-house": 7886, "barcelona-pavilion": 4155, "hal9k-hackerspace": 124}
-    assert walls == {"ceco-house": 318, "barcelona-pavilion": 375}
-    assert_doc_says("docs/maps.md", "all 10 (7886 segments, 6500 of them vegetation)",
-                    "all (4155 segments)", "all (124 segments)",
-                    "`wall*`, `doorswindows` (318 segments)",
-                    "`Walls`, `Columns`, `Crystal`, `Doors` (375 segments)")
+    # door symbols left out (lfcs.mapping.doors): 87, 57 and 24 segments
+    assert counts == {"ceco-house": 7799, "barcelona-pavilion": 4098, "hal9k-hackerspace": 100}
+    assert walls == {"ceco-house": 261, "barcelona-pavilion": 321}
+    assert_doc_says("docs/maps.md", "all 10 (7799 segments, 6500 of them vegetation)",
+                    "all (4098 segments)", "all (100 segments)",
+                    "`wall*`, `doorswindows` (261 segments)",
+                    "`Walls`, `Columns`, `Crystal`, `Doors` (321 segments)")
 
 
 # --- README.md, conventions ---------------------------------------------------------------
@@ -705,7 +706,7 @@ def test_plugin_listing_of_plugins_md():
 
 @pytest.mark.realdata
 def test_hal9k_extent_note_of_dxf_import_md():
-    """The data README's 8.1 m includes text below the plan; the geometry spans 7.4 m."""
+    """The data README's 8.1 m includes text below the plan; the geometry spans 7.0 m."""
     from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 

@@ -211,36 +211,43 @@ def closed_leaves(swings: DoorSwings) -> np.ndarray:
 CLOSED_DOOR_Z = (0.0, 2.1)
 
 
-def apply_doors(plan, group, door_layer, mode: str = "open"):
+def apply_doors(plan, group, door_layer, mode: str = "open", keep=None):
     """``plan`` with its door symbols left out (and, ``mode="closed"``, closed leaves added).
 
     Parameters
     ----------
     plan : lfcs.mapping.plan.Plan
+        Every segment of the source, the deselected layers' too: a door block's
+        swing on a layer left out still makes the block a door.
     group, door_layer : array_like, shape (N,)
         As for :func:`door_symbols`.
     mode : {"open", "closed"}
+    keep : array_like of bool, shape (N,), optional
+        The segments selected (layers); default all.
 
     Returns
     -------
     Plan
-        ``doors`` holds every swing's closed leaf (``(D, 2, 2)``, metres);
-        ``counts["doors"]`` the swings found, the symbol segments left out
-        and the closed leaves added.  A closed leaf takes its leaf's layer,
-        handle and sigma, exists over :data:`CLOSED_DOOR_Z` and is opaque.
+        The kept segments that are not door symbols, then (``closed``) one
+        closed leaf per swing whose leaf is kept: its leaf's layer, handle and
+        sigma, over :data:`CLOSED_DOOR_Z`, opaque.  ``doors`` holds every
+        swing's closed leaf (``(D, 2, 2)``, metres); ``counts["doors"]`` the
+        swings, the kept segments left out as symbols and the leaves added.
     """
     from lfcs.mapping.plan import Plan
 
+    keep = np.ones(len(plan), bool) if keep is None else np.asarray(keep, bool)
     symbol, swings = door_symbols(plan.segments, group, door_layer)
     leaves = closed_leaves(swings)
-    out = plan.select(~symbol)
-    counts = {"swings": len(swings), "symbol_segments": int(symbol.sum()), "closed": 0}
-    if mode == "closed" and len(swings):
-        src = swings.leaf
-        n = len(leaves)
-        parts = {"segments": leaves, "layer": plan.layer[src], "handle": plan.handle[src],
-                 "z": np.tile(CLOSED_DOOR_Z, (n, 1)), "transparent": np.zeros(n, bool),
-                 "faces": np.full(n, "auto", dtype=object), "sigma": plan.sigma[src]}
+    out = plan.select(keep & ~symbol)
+    counts = {"swings": len(swings), "symbol_segments": int((keep & symbol).sum()), "closed": 0}
+    shut = swings.leaf[keep[swings.leaf]] if mode == "closed" else np.zeros(0, int)
+    if len(shut):
+        n = len(shut)
+        parts = {"segments": leaves[keep[swings.leaf]], "layer": plan.layer[shut],
+                 "handle": plan.handle[shut], "z": np.tile(CLOSED_DOOR_Z, (n, 1)),
+                 "transparent": np.zeros(n, bool), "faces": np.full(n, "auto", dtype=object),
+                 "sigma": plan.sigma[shut]}
         merged = {k: np.concatenate([getattr(out, k), v]) for k, v in parts.items()}
         out = Plan(**merged, **{k: getattr(out, k) for k in (
             "units", "units_source", "scale", "counts", "layers", "seeds", "source", "rooms")})

@@ -195,16 +195,16 @@ def _per_segment(prims: Primitives, table: dict, scale: float):
     return keep, z, transparent, sigma
 
 
-def _door_inputs(prims: Primitives, table: dict, keep: np.ndarray):
-    """Per kept segment: its top-level block reference (``-1``: none) and whether it, or
-    that reference, is on a layer of role ``doors`` (:func:`lfcs.mapping.doors.door_symbols`)."""
+def _door_inputs(prims: Primitives, table: dict):
+    """Per segment: its top-level block reference (``-1``: none) and whether it, or that
+    reference, is on a layer of role ``doors`` (:func:`lfcs.mapping.doors.door_symbols`)."""
     is_insert = np.array([t == "INSERT" for t in prims.ent_type], bool).reshape(-1)
-    ent = prims.ent[keep]
+    ent = prims.ent
     group = np.where(is_insert[ent], ent, -1) if len(ent) else np.zeros(0, int)
     doors = {name for name, row in table.items() if row[4] == "doors"}
     if not doors:
         return group, np.zeros(len(ent), bool)
-    on_layer = np.array([name in doors for name in prims.layer[keep].tolist()], bool)
+    on_layer = np.array([name in doors for name in prims.layer.tolist()], bool)
     ref_on = np.array([valid_text(name) in doors for name in prims.ent_layer], bool).reshape(-1)
     return group, on_layer | (ref_on[ent] & is_insert[ent])
 
@@ -302,16 +302,14 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
     if not keep.any():
         listed = ", ".join(layers) or "none"
         raise InputError(path, f"no entities on the selected layers (available: {listed})")
-    segments = np.stack([prims.start[keep, :2], prims.end[keep, :2]], axis=1) * scale
-    handles = np.asarray([valid_text(h) for h in prims.ent_handle], dtype=object)[prims.ent[keep]]
-    plan = Plan(segments=segments, layer=prims.layer[keep].astype(object), handle=handles,
-                z=z[keep], transparent=transparent[keep],
-                faces=np.full(int(keep.sum()), "auto", dtype=object), sigma=sigma[keep],
-                units=units, units_source=source, scale=scale,
+    segments = np.stack([prims.start[:, :2], prims.end[:, :2]], axis=1) * scale
+    handles = np.asarray([valid_text(h) for h in prims.ent_handle], dtype=object)[prims.ent]
+    plan = Plan(segments=segments, layer=prims.layer.astype(object), handle=handles, z=z,
+                transparent=transparent, faces=np.full(len(segments), "auto", dtype=object),
+                sigma=sigma, units=units, units_source=source, scale=scale,
                 counts={**_counts(prims, keep, table), **repairs}, layers=layers,
                 source=str(path))
-    return apply_doors(plan, *_door_inputs(prims, table, keep), options.doors)
-
+    return apply_doors(plan, *_door_inputs(prims, table), options.doors, keep)
 
 class DxfPlanReader:
     """DXF floor plans (ezdxf): lines, polylines, arcs, circles, ellipses, splines, blocks."""

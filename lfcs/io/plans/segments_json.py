@@ -132,11 +132,10 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
                 plan.z[i] = s.z
             plan.transparent[i] |= s.transparent
             plan.sigma[i] = s.sigma
-    out = plan.select(keep)
     if not keep.all():
-        out.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
-    doors = np.array([table[name].role == "doors" for name in out.layer], bool).reshape(-1)
-    return apply_doors(out, np.full(len(out), -1), doors, options.doors)
+        plan.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
+    doors = np.array([table[name].role == "doors" for name in plan.layer], bool).reshape(-1)
+    return apply_doors(plan, np.full(len(plan), -1), doors, options.doors, keep)
 
 
 def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:
