@@ -94,13 +94,24 @@ def _continued(seg, i, tree, reach) -> bool:
     return False
 
 
-def _leaves(seg, center, ends, radius, tol):
+def _preference(seg, cands, radius, prefer, a) -> np.ndarray:
+    """The order to try leaf candidates in: those sharing the arc's codes (``prefer``:
+    ``[(per-segment codes, per-arc codes), ...]``) first, then by how close their length
+    is to ``radius``."""
+    off = np.abs(np.hypot(*(seg[cands, 1] - seg[cands, 0]).T) / radius - 1.0)
+    keys = [off] + [codes[cands] != arc_codes[a] for codes, arc_codes in reversed(prefer)]
+    return np.lexsort(keys)
+
+
+def _leaves(seg, center, ends, radius, tol, prefer=()):
     """Per arc: the leaf, the line across the doorway if drawn, and the leaf's end.
 
     Returns ``(leaf, across, which)``: segment indices (``-1``: none) and the
     index (0, 1) of the arc end the leaf is drawn to.  When lines from the
     centre reach both ends, the one a parallel segment continues (a wall
     drawn through the doorway) is the line across, the other the leaf.
+    ``prefer``: codes (the block reference, the layer) a leaf shares with its arc
+    is tried first (the door block's own leaf before a floor joint through the hinge).
     """
     from scipy.spatial import cKDTree
 
@@ -112,6 +123,7 @@ def _leaves(seg, center, ends, radius, tol):
     for a in range(n):
         reach = tol * radius[a]
         near = np.asarray(tree.query_ball_point(center[a], reach), int)
+        near = near[_preference(seg, near // 2, radius[a], prefer, a)]
         arms = [-1, -1]
         for k in (0, 1):
             cands = near[near % 2 == k] // 2
@@ -141,7 +153,7 @@ def _jambed(seg, own, closed_end, reach) -> np.ndarray:
     return out
 
 
-def door_swings(segments, *, sweep=SWEEP, leaf_tol: float = LEAF_TOL,
+def door_swings(segments, *, group=None, code=None, sweep=SWEEP, leaf_tol: float = LEAF_TOL,
                 jamb_tol: float = JAMB_TOL) -> DoorSwings:
     """Door swings: arcs of ``sweep`` radians with a leaf from the centre to an end,
     whose closed leaf ends at other geometry (the far jamb of a doorway).
@@ -150,12 +162,21 @@ def door_swings(segments, *, sweep=SWEEP, leaf_tol: float = LEAF_TOL,
     ----------
     segments : array_like, shape (N, 2, 2)
         Metres; arcs as runs of consecutive equal chords (as plan readers flatten them).
+    group, code : array_like of int, shape (N,), optional
+        Each segment's block reference and layer (any codes): a leaf in its arc's
+        block, then on its arc's layer, is preferred.
+    sweep : (float, float)
+        Least and largest sweep of a swing, radians.
+    leaf_tol, jamb_tol : float
+        Shares of the radius (:data:`LEAF_TOL`, :data:`JAMB_TOL`).
     """
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
     first, count, center, radius, swept, ends = arc_runs(seg)
     ok = (swept >= sweep[0]) & (swept <= sweep[1])
     first, count, center, radius, ends = first[ok], count[ok], center[ok], radius[ok], ends[ok]
-    leaf, across, which = _leaves(seg, center, ends, radius, leaf_tol)
+    prefer = [(np.asarray(c).reshape(-1), np.asarray(c).reshape(-1)[first])
+              for c in (group, code) if c is not None]
+    leaf, across, which = _leaves(seg, center, ends, radius, leaf_tol, prefer)
     idx = np.arange(len(leaf))
     chords = np.column_stack([first, first + count])
     swings = DoorSwings(center, radius, ends[idx, which], ends[idx, 1 - which], chords, leaf,
@@ -165,7 +186,8 @@ def door_swings(segments, *, sweep=SWEEP, leaf_tol: float = LEAF_TOL,
     return swings.select(jambed)
 
 
-def door_symbols(segments, group, door_layer, *, max_extent: float = MAX_SYMBOL_EXTENT):
+def door_symbols(segments, group, door_layer, *, code=None,
+                 max_extent: float = MAX_SYMBOL_EXTENT):
     """Which segments are door symbols, and the swings that show where doors close.
 
     Parameters
@@ -179,6 +201,8 @@ def door_symbols(segments, group, door_layer, *, max_extent: float = MAX_SYMBOL_
     door_layer : array_like of bool, shape (N,)
         The segment (or its block reference) is on a layer of role ``doors``:
         a door symbol whatever its geometry.
+    code : array_like of int, shape (N,), optional
+        Each segment's layer, for :func:`door_swings`.
 
     Returns
     -------
@@ -190,9 +214,9 @@ def door_symbols(segments, group, door_layer, *, max_extent: float = MAX_SYMBOL_
     seg = np.asarray(segments, float).reshape(-1, 2, 2)
     group = np.asarray(group, int).reshape(-1)
     symbol = np.asarray(door_layer, bool).reshape(-1).copy()
-    swings = door_swings(seg)
+    swings = door_swings(seg, group=group, code=code)
     symbol[swings.segments()] = True
-    in_group = group[swings.leaf]
+    in_group = group[swings.chords[:, 0]]  # the block reference of the swing's arc
     for g in np.unique(in_group[in_group >= 0]):
         members = group == g
         pts = seg[members].reshape(-1, 2)
@@ -211,7 +235,7 @@ def closed_leaves(swings: DoorSwings) -> np.ndarray:
 CLOSED_DOOR_Z = (0.0, 2.1)
 
 
-def apply_doors(plan, group, door_layer, mode: str = "open", keep=None):
+def apply_doors(plan, group, door_layer, mode: str = "open", keep=None, code=None):
     """``plan`` with its door symbols left out (and, ``mode="closed"``, closed leaves added).
 
     Parameters
@@ -224,6 +248,8 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None):
     mode : {"open", "closed"}
     keep : array_like of bool, shape (N,), optional
         The segments selected (layers); default all.
+    code : array_like of int, shape (N,), optional
+        Each segment's layer, for :func:`door_swings`.
 
     Returns
     -------
@@ -237,7 +263,7 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None):
     from lfcs.mapping.plan import Plan
 
     keep = np.ones(len(plan), bool) if keep is None else np.asarray(keep, bool)
-    symbol, swings = door_symbols(plan.segments, group, door_layer)
+    symbol, swings = door_symbols(plan.segments, group, door_layer, code=code)
     leaves = closed_leaves(swings)
     out = plan.select(keep & ~symbol)
     counts = {"swings": len(swings), "symbol_segments": int((keep & symbol).sum()), "closed": 0}

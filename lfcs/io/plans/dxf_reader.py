@@ -309,7 +309,8 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
                 sigma=sigma, units=units, units_source=source, scale=scale,
                 counts={**_counts(prims, keep, table), **repairs}, layers=layers,
                 source=str(path))
-    return apply_doors(plan, *_door_inputs(prims, table), options.doors, keep)
+    return apply_doors(plan, *_door_inputs(prims, table), options.doors, keep,
+                       code=_layer_codes(prims.layer)[1])
 
 class DxfPlanReader:
     """DXF floor plans (ezdxf): lines, polylines, arcs, circles, ellipses, splines, blocks."""

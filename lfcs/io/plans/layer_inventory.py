@@ -56,9 +56,11 @@ def _door_counts(seg, group, group_layer, seg_layer):
     """Door symbols per layer and ``(references, door references)`` per layer.
 
     A block reference is a door symbol when :func:`door_symbols` takes it
-    whole; a swing outside such a reference counts on its leaf's layer.
+    whole; a swing outside such a reference counts on its arc's layer.
     """
-    symbol, swings = door_symbols(seg, group, np.zeros(len(seg), bool))
+    names = {name: k for k, name in enumerate(dict.fromkeys(np.asarray(seg_layer).tolist()))}
+    code = np.array([names[n] for n in np.asarray(seg_layer).tolist()], int)
+    symbol, swings = door_symbols(seg, group, np.zeros(len(seg), bool), code=code)
     whole = {}
     for g in np.unique(group[group >= 0]):
         whole[int(g)] = bool(symbol[group == g].all())
@@ -68,9 +70,9 @@ def _door_counts(seg, group, group_layer, seg_layer):
         n, d = refs.get(lay, (0, 0))
         refs[lay] = (n + 1, d + int(is_door))
         doors[lay] += int(is_door)
-    for leaf in swings.leaf:
-        if group[leaf] < 0 or not whole.get(int(group[leaf]), False):
-            doors[seg_layer[leaf]] += 1
+    for arc in swings.chords[:, 0]:
+        if group[arc] < 0 or not whole.get(int(group[arc]), False):
+            doors[seg_layer[arc]] += 1
     return doors, refs
 
 

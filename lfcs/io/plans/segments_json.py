@@ -135,7 +135,9 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
     if not keep.all():
         plan.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
     doors = np.array([table[name].role == "doors" for name in plan.layer], bool).reshape(-1)
-    return apply_doors(plan, np.full(len(plan), -1), doors, options.doors, keep)
+    codes = {name: k for k, name in enumerate(dict.fromkeys(plan.layer.tolist()))}
+    return apply_doors(plan, np.full(len(plan), -1), doors, options.doors, keep,
+                       code=[codes[name] for name in plan.layer.tolist()])
 
 
 def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:
