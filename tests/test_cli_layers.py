@@ -174,3 +174,38 @@ def test_door_symbols_on_the_real_plans(shared, tmp_path):
     assert counts["dxf/ceco-house.dxf"] == {"doorswindows": 3}      # the PUERTA blocks
     assert sum(counts["dxf/barcelona-pavilion.dxf"].values()) == 8
     assert counts["dxf/hal9k-hackerspace.dxf"] == {"0": 7, "Hatches": 1}
+
+
+#: docs/plans-gallery.md: faces at 0.3 m / 2.0 m with the gallery's (edited) configs.
+GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (412, 226),
+           "hal9k-hackerspace": (134, 134)}
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", sorted(GALLERY))
+def test_gallery_maps(shared, name, tmp_path):
+    from lfcs.io.maps.mapjson import read_map
+
+    config = ROOT / "docs" / "plans-gallery" / f"{name}.toml"
+    out = tmp_path / "m.json"
+    result = run_cli("convert", shared(f"dxf/{name}.dxf"), "--layer-config", config, "-o", out)
+    assert result.code == 0, result
+    m = read_map(out)
+    assert (len(m.at_height(0.3)), len(m.at_height(2.0))) == GALLERY[name]
+    text = " ".join((ROOT / "docs" / "plans-gallery.md").read_text().split())
+    assert f"| {GALLERY[name][0]} / {GALLERY[name][1]} |" in text
+    for picture in (f"{name}-0.3.png", f"{name}-2.0.png"):
+        assert (ROOT / "docs" / "plans-gallery" / picture).stat().st_size < 40_000
+
+
+@pytest.mark.realdata
+def test_an_ifc_model(shared, tmp_path):
+    pytest.importorskip("ifcopenshell")
+    out = tmp_path / "l.json"
+    result = run_cli("layers", shared("ifc/AC20-FZK-Haus.ifc"), "--json", out)
+    assert result.code == 0, result
+    rows = {r["name"]: r for r in json.loads(out.read_text())["layers"]}
+    assert {n: r["role"] for n, r in rows.items()} == {"IfcDoor": "doors", "IfcWall": "walls",
+                                                        "IfcWindow": "windows"}
+    assert rows["IfcWall"]["entities"] == {"IfcWall": 9}
+    assert rows["IfcWall"]["extent_m"] == pytest.approx([12.0, 10.0], abs=0.05)
