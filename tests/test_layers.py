@@ -7,7 +7,7 @@ import math
 import string
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.errors import InputError
@@ -126,3 +126,23 @@ def test_star_matches_all_and_escaped_name_matches_itself_any_case(name):
     literal = "".join(f"[{c}]" if c in "*?[" else c for c in name)
     assert matches_any(name, [literal]) and matches_any(name.swapcase(), [literal])
     assert not matches_any(name + "x", [literal])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.text(min_size=1, max_size=12), min_size=1, max_size=6,
+                unique_by=lambda s: s.lower()))
+def test_a_written_config_reads_back_each_layer_under_its_own_rule(names):
+    """format_layer_config + glob_escape: any layer names (quotes, globs, newlines)."""
+    import tempfile
+    from pathlib import Path
+
+    from lfcs.mapping.layers import format_layer_config, glob_escape, read_layer_config
+
+    rules = [({"pattern": glob_escape(n), "role": "walls", "z": [0.0, 3.0]}, f"{n}: walls")
+             for n in names]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "layers.toml"
+        path.write_text(format_layer_config(rules, header="a\nheader"), encoding="utf-8")
+        config = read_layer_config(path)
+    assert [config.settings(n).rule for n in names] == list(range(len(names)))
+    assert all(config.settings(n).role == "walls" for n in names)

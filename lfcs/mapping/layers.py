@@ -206,7 +206,8 @@ def _toml_value(value) -> str:
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, float):
         return repr(value)
-    return json.dumps(value, ensure_ascii=False)  # a TOML basic string
+    # a TOML basic string: JSON escapes the control characters but DEL
+    return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
 def format_layer_config(rules, header: str = "", defaults: dict | None = None) -> str:
@@ -231,6 +232,7 @@ def format_layer_config(rules, header: str = "", defaults: dict | None = None) -
     defaults = {"include": True, "sigma": DEFAULT_SIGMA} if defaults is None else defaults
     lines += ["[defaults]"] + [f"{k} = {_toml_value(v)}" for k, v in defaults.items()]
     for keys, comment in rules:
+        comment = "".join(c if c.isprintable() else " " for c in comment)  # one comment line
         lines += [""] + ([f"# {comment}"] if comment else []) + ["[[layer]]"]
         lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
     return "\n".join(lines) + "\n"
