@@ -141,15 +141,18 @@ def _leaves(seg, center, ends, radius, tol, prefer=()):
 
 def _jambed(seg, own, closed_end, reach) -> np.ndarray:
     """Per swing: whether a segment other than its own passes within ``reach`` of ``closed_end``."""
+    import shapely
+
     out = np.zeros(len(closed_end), bool)
-    a = seg[:, 0]
-    d = seg[:, 1] - a
-    dd = np.maximum(np.sum(d * d, 1), 1e-300)
-    for i, p in enumerate(closed_end):
-        t = np.clip(np.sum((p - a) * d, 1) / dd, 0.0, 1.0)
-        dist = np.hypot(*(a + t[:, None] * d - p).T)
-        dist[own[i]] = np.inf
-        out[i] = bool((dist <= reach[i]).any())
+    if not len(closed_end) or not len(seg):
+        return out
+    tree = shapely.STRtree(shapely.linestrings(seg))
+    pairs = tree.query(shapely.points(closed_end), predicate="dwithin", distance=float(reach.max()))
+    for i, j in zip(*pairs):
+        if not out[i] and j not in own[i]:
+            a, d = seg[j, 0], seg[j, 1] - seg[j, 0]
+            t = min(max(float((closed_end[i] - a) @ d) / max(float(d @ d), 1e-300), 0.0), 1.0)
+            out[i] = float(np.hypot(*(a + t * d - closed_end[i]))) <= reach[i]
     return out
 
 
@@ -217,12 +220,19 @@ def door_symbols(segments, group, door_layer, *, code=None,
     swings = door_swings(seg, group=group, code=code)
     symbol[swings.segments()] = True
     in_group = group[swings.chords[:, 0]]  # the block reference of the swing's arc
-    for g in np.unique(in_group[in_group >= 0]):
-        members = group == g
-        pts = seg[members].reshape(-1, 2)
-        size = float(np.max(pts.max(0) - pts.min(0)))
-        if size <= max_extent * float(swings.radius[in_group == g].max()):
-            symbol[members] = True
+    doors = np.unique(in_group[in_group >= 0])
+    if len(doors):
+        member = np.isin(group, doors)
+        which = np.searchsorted(doors, group[member])
+        pts = seg[member]
+        lo, hi = np.full((len(doors), 2), np.inf), np.full((len(doors), 2), -np.inf)
+        np.minimum.at(lo, which, pts.min(axis=1))
+        np.maximum.at(hi, which, pts.max(axis=1))
+        widest = np.zeros(len(doors))
+        np.maximum.at(widest, np.searchsorted(doors, in_group[in_group >= 0]),
+                      swings.radius[in_group >= 0])
+        small = np.max(hi - lo, axis=1) <= max_extent * widest
+        symbol[member] |= small[which]
     return symbol, swings
 
 

@@ -61,9 +61,11 @@ def _door_counts(seg, group, group_layer, seg_layer):
     names = {name: k for k, name in enumerate(dict.fromkeys(np.asarray(seg_layer).tolist()))}
     code = np.array([names[n] for n in np.asarray(seg_layer).tolist()], int)
     symbol, swings = door_symbols(seg, group, np.zeros(len(seg), bool), code=code)
-    whole = {}
-    for g in np.unique(group[group >= 0]):
-        whole[int(g)] = bool(symbol[group == g].all())
+    grouped = group >= 0
+    refs_all = np.unique(group[grouped])
+    which = np.searchsorted(refs_all, group[grouped])
+    not_symbol = np.bincount(which, weights=~symbol[grouped], minlength=len(refs_all))
+    whole = dict(zip(refs_all.tolist(), (not_symbol == 0).tolist()))
     doors, refs = Counter(), {}
     for g, is_door in whole.items():
         lay = group_layer[g]
