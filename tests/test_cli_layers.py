@@ -209,3 +209,15 @@ def test_an_ifc_model(shared, tmp_path):
                                                         "IfcWindow": "windows"}
     assert rows["IfcWall"]["entities"] == {"IfcWall": 9}
     assert rows["IfcWall"]["extent_m"] == pytest.approx([12.0, 10.0], abs=0.05)
+
+
+def test_convert_says_what_it_did_with_the_doors(written, tmp_path):
+    out = tmp_path / "m.json"
+    result = run_cli("convert", L_OFFICE, "--layer-config", written[2], "-o", out)
+    assert result.code == 0, result
+    assert "doors     5 door swing(s); 50 segments of door symbols left out (doorways open)" \
+        in result.err, result
+    result = run_cli("convert", L_OFFICE, "--layer-config", written[2], "--doors", "closed",
+                     "-o", out)
+    assert "5 closed leaves added (0-2.1 m)" in result.err, result
+    assert_user_error(run_cli("convert", L_OFFICE, "--doors", "ajar", "-o", out), "--doors")

@@ -94,3 +94,42 @@ def test_swings_move_with_the_plan(dx, dy, theta, width, mirror):
     assert swings.radius[0] == pytest.approx(width, rel=1e-6)
     closed = np.array([-width if mirror else width, 0.2]) @ np.array([[c, s], [-s, c]]) + [dx, dy]
     np.testing.assert_allclose(swings.closed_end[0], closed, atol=1e-6)
+
+
+def test_apply_doors_leaves_symbols_out_and_closes_on_request():
+    from lfcs.mapping.doors import CLOSED_DOOR_Z, apply_doors
+    from lfcs.mapping.plan import Plan
+
+    seg = _doorway()
+    layer = np.array(["walls"] * 6 + ["doors"] * (len(seg) - 6), dtype=object)
+    plan = Plan.from_segments(seg, layer=layer)
+    group, none = np.full(len(seg), -1), np.zeros(len(seg), bool)
+    opened = apply_doors(plan, group, none)
+    assert len(opened) == 6 and set(opened.layer) == {"walls"}
+    np.testing.assert_allclose(opened.doors, [[[0.0, 0.2], [0.9, 0.2]]], atol=1e-9)
+    assert opened.counts["doors"] == {"swings": 1, "symbol_segments": 9, "closed": 0}
+    shut = apply_doors(plan, group, none, "closed")
+    assert len(shut) == 7 and shut.layer[-1] == "doors"
+    np.testing.assert_allclose(shut.segments[-1], [[0.0, 0.2], [0.9, 0.2]], atol=1e-9)
+    assert tuple(shut.z[-1]) == CLOSED_DOOR_Z and not shut.transparent[-1]
+    kept = np.arange(len(seg)) < 6                       # the doors layer deselected
+    assert len(apply_doors(plan, group, none, "closed", keep=kept)) == 6
+
+
+def test_a_segments_plan_with_a_doors_layer(tmp_path):
+    import json
+
+    from lfcs.io.plans.segments_json import read_segments_json
+    from lfcs.mapping.layers import LayerConfig
+    from lfcs.mapping.plan import PlanReadOptions
+
+    seg = _doorway(leaf=False)
+    layers = ["walls"] * 6 + ["A-DOOR"] * (len(seg) - 6)
+    doc = {"segments": [{"start": s[0].tolist(), "end": s[1].tolist(), "layer": name}
+                        for s, name in zip(seg, layers)]}
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(doc))
+    assert len(read_segments_json(path)) == len(seg)      # an arc without a leaf: not a door
+    config = LayerConfig.model_validate({"layer": [{"pattern": "a-door", "role": "doors"}]})
+    plan = read_segments_json(path, PlanReadOptions(layer_config=config))
+    assert len(plan) == 6 and plan.counts["doors"]["symbol_segments"] == len(seg) - 6
