@@ -35,6 +35,8 @@ COMMANDS = [
     ("convert-office", ["convert", "maps/office.dxf", "--layer-config", "maps/office-layers.toml",
                         "-o", "{out}/map.json"], False),
     ("convert-segments", ["convert", "maps/office-segments.json", "-o", "{out}/seg.json"], False),
+    ("layers-l-office", ["layers", "maps/l-office.dxf", "--json", "{out}/layers.json",
+                         "--write-config", "{out}/layers.toml"], False),
     ("export-grid", ["export-grid", "{first}/map.json", "--height", "2.0", "--resolution", "0.05",
                      "-o", "{out}/grid.yaml"], False),
     ("audit-office", ["audit", "{first}/map.json", "--compare-heights", "0.3", "2.0",

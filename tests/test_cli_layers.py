@@ -82,6 +82,9 @@ def test_with_the_config_it_writes_the_faces_at_2m_are_the_walls(written, gen, t
     assert set(at2.layer[opaque].tolist()) == {gen.L_EXT, gen.L_INT}
     assert set(at2.layer[~opaque].tolist()) == {gen.L_WIN, gen.L_GLASS}
     assert length[opaque].sum() == pytest.approx(gen.l_wall_length(), rel=0.05)
+    maps_md = " ".join((ROOT / "docs" / "maps.md").read_text().split())
+    assert (f"({length[opaque].sum():.1f} m of faces for {gen.l_wall_length():.1f} m of wall "
+            f"outline") in maps_md
     for hinge, end, _, _ in gen.L_DOORS:          # the doorway is open: no face crosses it
         mid = (np.asarray(hinge) + np.asarray(end)) / 2
         assert _distance(at2, mid).min() > 0.4

@@ -1,4 +1,20 @@
-"""Door symbols in a floor plan: swing arcs with their leaves, closed leaves (pure)."""
+"""Door symbols in a floor plan: swings with their leaves, door blocks, closed leaves (pure).
+
+A door is drawn as a leaf and the arc it swings through, usually as a block
+reference.  Read as lines, the symbol closes its doorway at every height; the
+plan readers leave door symbols out (:func:`apply_doors`), so doorways stay
+open:
+
+* a **door swing** (:func:`door_swings`) is a flattened arc of :data:`SWEEP`
+  with a leaf -- a segment from its centre to one of its ends -- whose other
+  end (the far jamb) touches other geometry: the closed door spans a gap;
+* a block reference holding a swing and no larger than
+  :data:`MAX_SYMBOL_EXTENT` times its radius is a door symbol whole;
+* everything on a layer of role ``doors`` (:mod:`lfcs.mapping.roles`) is one.
+
+Segments are ``(N, 2, 2)`` arrays in metres; arcs are runs of equal chords as
+the readers flatten them (:func:`lfcs.mapping.plausibility.arc_runs`).
+"""
 
 from __future__ import annotations
 
@@ -7,11 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfcs.geometry import segment_lengths
 from lfcs.mapping.plausibility import arc_runs
 
-__all__ = ["DoorSwings", "door_swings", "door_symbols", "closed_leaves", "SWEEP", "LEAF_TOL",
-           "JAMB_TOL", "MAX_SYMBOL_EXTENT"]
+__all__ = ["DoorSwings", "door_swings", "door_symbols", "closed_leaves", "apply_doors", "SWEEP",
+           "LEAF_TOL", "LEAF_COS", "JAMB_TOL", "MAX_SYMBOL_EXTENT", "CLOSED_DOOR_Z"]
 
 #: Sweep of a door swing, radians (a quarter turn, drawn loosely).
 SWEEP = (math.radians(10.0), math.radians(120.0))

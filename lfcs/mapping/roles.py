@@ -13,13 +13,17 @@ from __future__ import annotations
 import re
 import unicodedata
 
-__all__ = ["ROLES", "role_from_name", "base_name"]
+__all__ = ["ROLES", "role_from_name", "base_name", "classify_layer", "rule_for_role",
+           "STOREY_HEIGHT", "FURNITURE_HEIGHT"]
 
 #: The roles a layer can have.
 ROLES = ("walls", "doors", "windows", "glass", "furniture", "annotation", "unknown")
 
-# words (lower case, accents removed) and the role they name; a word matches a
-# whole token, a stem (ending in "*") the start of a token, a CJK word anywhere
+# words (lower case, accents removed) and the role they name, tried in this order
+# (annotation, then glass before windows before doors: "A-GLAZ-WIND" is glass, a layer
+# of doors and windows is windows); a word matches a whole token, a stem (ending in
+# "*") the start of a token or, from four letters, any part of one ("Innenwand",
+# "doorswindows"), a CJK word anywhere in the name
 _WORDS = {
     "annotation": ("text", "texts", "txt", "texte", "textes", "texto", "textos", "testo", "testi",
                    "tekst", "teksten", "note*", "anno*",
@@ -57,8 +61,8 @@ _CODES = {"21": "walls", "22": "walls", "28": "walls", "31": "windows", "32": "d
 #: Presentation letters (BS 1192 / ISO 13567) meaning text, dimensions, hatching.
 _ANNOTATION_LETTERS = "tdhac"
 
+#: Agent letter(s), element code digits, optional presentation letter (``A-325G``, ``A-21----E-``).
 _CODE = re.compile(r"^[a-z][a-z0-9]?[-_ ]*(\d{2,4})[-_ ]*([a-z])?(?=[-_ ]|$)")
-# glass before windows before doors: "A-GLAZ-WIND" is glass, "doors windows" windows
 
 
 def base_name(name: str) -> str:
