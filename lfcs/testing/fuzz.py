@@ -256,7 +256,9 @@ def _commands(fmt: str, src: Path, d: Path, rng: random.Random):
                   [o / "m.json"]),
                  (["audit", src, "--json", o / "a.json", "--resolution", _opt(rng, "0.5"),
                    "--max-range", _opt(rng, "8"), "--clearance", _opt(rng, "0.25"), "-q"],
-                  [o / "a.json"])]
+                  [o / "a.json"]),
+                 (["layers", src, "--json", o / "l.json", "--write-config", o / "l.toml",
+                   "--units", _opt(rng, "m"), "-q"], [o / "l.json", o / "l.toml"])]
     logs = [(["extract", src, "--json", o / "l.json", "-q", "--limit", _opt(rng, "3")],
              [o / "l.json"]),
             (["extract", src, "--json", o / "l.json", "-q", "--png", o / "pics", "--png-every",
