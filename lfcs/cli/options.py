@@ -288,9 +288,10 @@ def pose_pairing_options(command):
     """``--match``, ``--poses-offset``, ``--tolerance``: how ``--poses`` pairs with LOG's scans
     (``lfcs build-map``, ``lfcs fit-motion``)."""
     options = [
-        click.option("--match", type=click.Choice(["time", "ranges"]), default="time",
+        click.option("--match", type=click.Choice(["auto", "time", "ranges"]), default="auto",
                      show_default=True,
-                     help="Pair --poses with LOG's scans by time or by identical ranges."),
+                     help="Pair --poses with LOG's scans by time or by identical ranges; auto: "
+                          "a log by whichever pairs more scans (time on a tie), a CSV by time."),
         click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0,
                      show_default=True, metavar="S",
                      help="Seconds added to --poses stamps to put them on LOG's clock."),

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["read_scans", "scan_poses", "stored_poses"]
+__all__ = ["read_scans", "scan_poses", "pair_poses", "stored_poses"]
 
 
 def stored_poses(scans) -> np.ndarray:
@@ -58,21 +58,41 @@ def _pose_table(state, config, path, source):
 
 def scan_poses(state, config, scans, poses_path, match, offset, tolerance, source):
     """Robot pose (N, 3) of each scan (NaN rows: none), from ``poses_path`` or the scans."""
+    return pair_poses(state, config, scans, poses_path, match, offset, tolerance, source)[0]
+
+
+def pair_poses(state, config, scans, poses_path, match, offset, tolerance, source):
+    """``(poses (N, 3), how)``: :func:`scan_poses` and a sentence saying how they paired.
+
+    ``match="auto"``: a trajectory CSV pairs by time; another log by time and by
+    identical ranges, whichever pairs more scans (by time on a tie): a corrected log
+    on another clock than LOG's still pairs, scan for scan.
+    """
     from lfcs.errors import InputError
     from lfcs.localization.mapbuild.posematch import match_by_ranges, match_by_time, ranges_key
 
     if poses_path is None:
-        return stored_poses(scans)
+        poses = stored_poses(scans)
+        n = int(np.isfinite(poses).all(axis=1).sum())
+        return poses, f"poses stored with the scans ({n} of {len(scans)} scans)"
     t, poses, keys = _pose_table(state, config, poses_path, source)
-    if match == "ranges":
-        if keys is None:
-            raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
-        idx = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans], keys)
-    else:
-        idx = match_by_time([ev.t for ev in scans], t, offset, tolerance, unique=True)
+    if match == "ranges" and keys is None:
+        raise InputError(poses_path, "--match ranges needs a log, not a trajectory CSV")
+    by = {}
+    if match in ("time", "auto"):
+        by["time"] = match_by_time([ev.t for ev in scans], t, offset, tolerance, unique=True)
+    if match in ("ranges", "auto") and keys is not None:
+        by["identical ranges"] = match_by_ranges([ranges_key(ev.scan.ranges) for ev in scans],
+                                                 keys)
+    name = max(by, key=lambda k: (int((by[k] >= 0).sum()), k == "time"))
+    idx = by[name]
     out = np.full((len(scans), 3), np.nan)
     out[idx >= 0] = poses[idx[idx >= 0]]
     if not np.isfinite(out).all(axis=1).any():
         raise InputError(poses_path, "no pose matches a scan of the log (check --match, "
                                      "--poses-offset)")
-    return out
+    n = int((idx >= 0).sum())
+    how = f"{n} of {len(scans)} scans paired with {Path(poses_path).name} by {name}"
+    if name == "time":
+        how += f" (offset {offset:g} s, tolerance {tolerance:g} s)"
+    return out, how

@@ -19,8 +19,8 @@ from lfcs.localization.mapbuild.build import MapBuildParams, build_line_map
 from lfcs.localization.se2 import compose, invert
 from lfcs.scans.scan import ScanEvent
 
-__all__ = ["Localized", "extract_scans", "keyframes", "odometry_to_map", "localize",
-           "refine_map"]
+__all__ = ["Localized", "RefineStep", "extract_scans", "keyframes", "odometry_to_map",
+           "localize", "refine_map"]
 
 
 class Localized(NamedTuple):
@@ -83,11 +83,30 @@ def localize(pipeline, events, initial_pose, initial_cov=None) -> Localized:
     return Localized(np.array(t), np.array(poses).reshape(-1, 3), np.array(lost, bool))
 
 
+class RefineStep(NamedTuple):
+    """One iteration of :func:`refine_map`: the ``localized`` run, the ``linemap`` after it,
+    the ``lost`` fraction of its scans, the faces ``kept`` from the previous map where
+    the new one has none, and whether the loop ``stopped`` there (the map not rebuilt)."""
+
+    iteration: int
+    localized: Localized
+    linemap: object
+    lost: float
+    kept: int
+    stopped: bool
+
+
 def refine_map(linemap, make_pipeline, events, scan_lines, initial_pose, iterations: int,
                params: MapBuildParams | None = None, offset=(0.0, 0.0, 0.0),
                min_translation: float = 0.0, min_rotation: float = 0.0, meta=None,
-               on_iteration=None, initial_cov=None):
+               on_iteration=None, initial_cov=None, max_lost: float = 0.05):
     """Localize the raw log against the map, rebuild the map from it, ``iterations`` times.
+
+    A rebuilt map never loses the walls seen only where the track was lost: each face
+    of the previous map that no rebuilt face describes
+    (:func:`~lfcs.localization.mapbuild.merge.faces_not_in`) is kept.  When more than
+    ``max_lost`` of the scans are lost, the loop stops and the previous map is returned
+    unchanged (a map rebuilt from a broken track would be worse).
 
     Parameters
     ----------
@@ -104,25 +123,51 @@ def refine_map(linemap, make_pipeline, events, scan_lines, initial_pose, iterati
     min_translation, min_rotation : float
         Keyframe spacing of the scans used for mapping (metres, radians).
     on_iteration : callable, optional
-        ``on_iteration(i, localized, linemap)`` after each rebuild.
+        ``on_iteration(step)`` with the :class:`RefineStep` of each iteration.
     initial_cov : array_like, shape (3, 3), optional
         Covariance of ``initial_pose``.
+    max_lost : float
+        Largest lost fraction of the scans a map is rebuilt from, in ``[0, 1]``.
 
     Returns
     -------
     linemap : LineMap
     localized : Localized
         The last localization.
+    steps : list of RefineStep
     """
     stamps = np.array([ev.t for ev in events if isinstance(ev, ScanEvent)])
-    loc = None
+    loc, steps = None, []
     for i in range(iterations):
         loc = localize(make_pipeline(linemap), events, initial_pose, initial_cov)
-        index = np.searchsorted(stamps, loc.t)
-        good = np.flatnonzero(~loc.lost)
-        kf = good[keyframes(loc.poses[good], min_translation, min_rotation)]
-        linemap = build_line_map(((loc.t[k], scan_lines[index[k]], loc.poses[k]) for k in kf),
-                                 params, offset, meta=meta)
+        lost = float(loc.lost.mean()) if loc.lost.size else 1.0
+        kept, stop = 0, lost > max_lost
+        if not stop:
+            linemap, kept = _rebuild(linemap, loc, stamps, scan_lines, params, offset,
+                                     min_translation, min_rotation, meta)
+        steps.append(RefineStep(i, loc, linemap, lost, kept, stop))
         if on_iteration is not None:
-            on_iteration(i, loc, linemap)
-    return linemap, loc
+            on_iteration(steps[-1])
+        if stop:
+            break
+    return linemap, loc, steps
+
+
+def _rebuild(previous, loc, stamps, scan_lines, params, offset, min_translation, min_rotation,
+             meta):
+    """The map of the tracked scans (keyframes), plus the previous faces it lacks."""
+    from lfcs.linemap import LineMap
+    from lfcs.localization.mapbuild.merge import faces_not_in
+
+    index = np.searchsorted(stamps, loc.t)
+    good = np.flatnonzero(~loc.lost)
+    kf = good[keyframes(loc.poses[good], min_translation, min_rotation)]
+    rebuilt = build_line_map(((loc.t[k], scan_lines[index[k]], loc.poses[k]) for k in kf),
+                             params, offset, meta=meta)
+    if not loc.lost.any():
+        return rebuilt, 0
+    missing = faces_not_in(previous, rebuilt, params or MapBuildParams())
+    if not missing.any():
+        return rebuilt, 0
+    return LineMap.concatenate([rebuilt, previous.select(missing)], meta=rebuilt.meta), \
+        int(missing.sum())
