@@ -123,3 +123,69 @@ def test_fit_motion_is_consistent_on_its_log(logs, tmp_path):
     cfg = load_config(snippet)
     assert cfg.motion.name == "odometry"
     assert cfg.motion.params["scale"] > 0
+
+
+@pytest.fixture(scope="module")
+def paired(tmp_path_factory, logs):
+    """The posed log's scans on a clock 1000 s later, a raw log whose odometry jumps 1 m
+    sideways and turns 0.8 rad halfway (a kidnapped robot), and one whose odometry turns
+    0.2 rad per metre driven."""
+    import dataclasses
+
+    from lfcs.io.logs.jsonl_log import read_jsonl_log
+    from lfcs.scans.scan import ScanEvent
+
+    d, room = logs
+    events = list(read_jsonl_log(d / "posed.jsonl"))
+    later = [dataclasses.replace(e, t=e.t + 1000.0) for e in events]
+    write_jsonl_log(d / "later.jsonl", later)
+    path = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6), (2, 6), (2, 3)], step=0.05)
+    odo = path.copy()
+    odo[len(odo) // 2:, 1:] += (1.0, 0.8)
+    ev, _ = sm.simulate_log(room, path, odo, rng=np.random.default_rng(8), scan_every=4)
+    write_jsonl_log(d / "kidnapped.jsonl", ev)
+    odo = sm.drifting_odometry(path, rng=np.random.default_rng(3), heading_drift=0.2)
+    ev, _ = sm.simulate_log(room, path, odo, rng=np.random.default_rng(9), scan_every=4)
+    write_jsonl_log(d / "turning.jsonl", ev)
+    return d, room, sum(isinstance(e, ScanEvent) for e in events)
+
+
+def test_coverage_is_printed_and_kept_in_the_meta(paired, tmp_path):
+    d, _, _ = paired
+    res = run_cli("build-map", d / "posed.jsonl", "-o", tmp_path / "m.json")
+    assert res.code == 0, res
+    cov = read_map(tmp_path / "m.json").meta["coverage"]
+    assert cov["points"] > 0.9 and cov["scan_median"] > 0.9 and cov["n_sigma"] == 3.0
+    assert f"coverage: {100 * cov['points']:.1f} % of {cov['n_points']} scan points" in res.out
+    assert "warning" not in res.err
+    # the scans placed with odometry turning 0.2 rad/m: few faces, and build-map says so
+    res = run_cli("build-map", d / "turning.jsonl", "-o", tmp_path / "s.json")
+    assert res.code == 0, res
+    low = read_map(tmp_path / "s.json").meta["coverage"]["points"]
+    assert low < 0.6
+    assert f"lfcs: warning: only {100 * low:.1f} % of the scan points lie on the map" in res.err
+
+
+def test_a_log_on_another_clock_pairs_by_identical_ranges(paired, tmp_path):
+    d, room, n = paired
+    res = run_cli("build-map", d / "later.jsonl", "--poses", d / "posed.jsonl",
+                  "-o", tmp_path / "m.json")
+    assert res.code == 0, res
+    assert f"poses: {n} of {n} scans paired with posed.jsonl by identical ranges" in res.out
+    built = read_map(tmp_path / "m.json")
+    assert _faces_found(built.select(built.lengths > 5), room, 0.01, 0.003) == 4
+    res = run_cli("build-map", d / "later.jsonl", "--poses", d / "posed.jsonl",
+                  "--match", "time", "-o", tmp_path / "t.json")
+    assert_user_error(res, "no pose matches")
+
+
+def test_refine_stops_and_keeps_the_map_when_the_track_is_lost(paired, tmp_path):
+    d, _, _ = paired
+    res = run_cli("build-map", d / "posed.jsonl", "-o", tmp_path / "first.json")
+    assert res.code == 0, res
+    res = run_cli("build-map", d / "posed.jsonl", "--refine", "2", "--log", d / "kidnapped.jsonl",
+                  "-o", tmp_path / "r.json")
+    assert res.code == 0, res
+    assert "refine 1:" in res.err and "refine 2:" not in res.err
+    assert "(> 5 %, --max-lost): stopped, kept the map of LOG's poses" in res.err
+    assert read_map(tmp_path / "r.json").equals(read_map(tmp_path / "first.json"))

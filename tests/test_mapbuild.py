@@ -79,10 +79,10 @@ def test_fusion_covariance_is_the_spread_of_the_observations():
     m = fuse_faces(t, np.zeros(n, int), 1 + off, np.full(n, math.pi / 2), start, end,
                    np.ones(n), p, origin=seen_from)
     assert len(m) == 1
-    # rho at the centroid (2, 1): var(off) / 9 (+ floor): the viewpoints span 4 m, 1 + 4 // 0.5
+    # rho at the centroid (2, 1): var(off) / 17 (+ floor): the viewpoints span 4 m, 1 + 4 // 0.25
     # distinct ones; carried to the origin, the alpha variance (floor only: every
     # observation has alpha = pi/2) adds (2 m)^2 var(alpha)
-    expected = off.var() * n / (n - 1) / 9 + p.rho_variance_floor + 4.0 * p.alpha_variance_floor
+    expected = off.var() * n / (n - 1) / 17 + p.rho_variance_floor + 4.0 * p.alpha_variance_floor
     assert m.covariance[0, 0, 0] == pytest.approx(expected, rel=1e-6)
     assert m.rho[0] == pytest.approx(1 + off.mean(), abs=1e-12)
     # by default: the spread of one observation
@@ -120,15 +120,15 @@ def _wall_seen_from(acc, y, origins, length=2.0):
 
 
 @pytest.mark.parametrize("case, origins, length, kept", [
-    ("two places 0.6 m apart", [(0.0, 0.0), (0.6, 0.0)], 2.0, True),
+    ("two places 0.3 m apart", [(0.0, 0.0), (0.3, 0.0)], 2.0, True),
     ("once from each of 20 places along it", [(0.1 * k, 0.0) for k in range(20)], 2.0, True),
     ("50 times from one place (robot standing)", [(1.0, 0.0)] * 50, 2.0, False),
-    ("two places 0.4 m apart, 5 m away", [(0.8, -4.0), (1.2, -4.0)], 2.0, False),
-    ("two places 0.3 m apart, 0.5 m away: 0.54 rad", [(0.85, 0.5), (1.15, 0.5)], 2.0, True),
+    ("two places 0.2 m apart, 5 m away", [(0.9, -4.0), (1.1, -4.0)], 2.0, False),
+    ("two places 0.15 m apart, 0.5 m away: 0.30 rad", [(0.925, 0.5), (1.075, 0.5)], 2.0, True),
     ("from many places but 0.3 m long", [(0.1 * k, 0.0) for k in range(20)], 0.3, False),
 ])
 def test_support_is_geometric(case, origins, length, kept):
-    """A face is kept when seen from places 0.5 m apart or from directions 0.35 rad apart
+    """A face is kept when seen from places 0.25 m apart or from directions 0.17 rad apart
     (and 0.4 m long) -- however many scans saw it."""
     acc = FaceAccumulator()
     _wall_seen_from(acc, 1.0, origins, length)

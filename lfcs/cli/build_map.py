@@ -54,7 +54,7 @@ LOW_COVERAGE = 0.6
 @click.option("--support", type=(FiniteFloat(0, 1000, unit="m"), FiniteFloat(0, 3.2, unit="rad")),
               default=None, metavar="M RAD",
               help="Keep a face seen from sensor positions spanning M metres or from "
-                   "directions spanning RAD radians; default: MapBuildParams' (0.5 m, 0.35 rad).")
+                   "directions spanning RAD radians; default: MapBuildParams' (0.25 m, 0.17 rad).")
 @click.option("--max-lost", type=FiniteFloat(0, 1), default=0.05, show_default=True,
               metavar="FRACTION",
               help="With --refine: stop (keeping the map) when more of RAW's scans are lost.")

@@ -56,9 +56,9 @@ class MapBuildParams(BaseModel):
     distance_tolerance: float = Field(0.08, gt=0, description="endpoint to face line, metres")
     gap_tolerance: float = Field(0.4, ge=0, description="gap along the face, metres")
     min_segment_length: float = Field(0.25, ge=0, description="shorter observed lines ignored, m")
-    min_baseline: float = Field(0.5, ge=0, description="spread of the sensor positions that "
+    min_baseline: float = Field(0.25, ge=0, description="spread of the sensor positions that "
                                 "observed a face, needed to keep it, metres")
-    min_view_angle: float = Field(0.35, ge=0, description="or spread of the directions the face "
+    min_view_angle: float = Field(0.17, ge=0, description="or spread of the directions the face "
                                   "was seen from (at its centre), radians")
     min_length: float = Field(0.4, ge=0, description="shortest kept face, metres")
     covariance: Literal["observation", "mean"] = Field(

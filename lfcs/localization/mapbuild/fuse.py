@@ -23,7 +23,7 @@ diagonal of their extent along and across the face -- or the directions it
 was seen from (at its centroid) span ``min_view_angle`` radians, and it is
 ``min_length`` long.  Neither depends on how many scans there are, how
 often the log was sampled or how fast the robot drove: a wall passed once
-is kept as soon as it was seen from two places half a metre apart; a
+is kept as soon as it was seen from two places 0.25 m apart (the default); a
 person standing by a parked robot, or a line seen from one place only, is
 not.
 """
