@@ -150,6 +150,7 @@ def paired(tmp_path_factory, logs):
     return d, room, sum(isinstance(e, ScanEvent) for e in events)
 
 
+@pytest.mark.slow
 def test_coverage_is_printed_and_kept_in_the_meta(paired, tmp_path):
     d, _, _ = paired
     res = run_cli("build-map", d / "posed.jsonl", "-o", tmp_path / "m.json")
@@ -166,6 +167,7 @@ def test_coverage_is_printed_and_kept_in_the_meta(paired, tmp_path):
     assert f"lfcs: warning: only {100 * low:.1f} % of the scan points lie on the map" in res.err
 
 
+@pytest.mark.slow
 def test_a_log_on_another_clock_pairs_by_identical_ranges(paired, tmp_path):
     d, room, n = paired
     res = run_cli("build-map", d / "later.jsonl", "--poses", d / "posed.jsonl",
@@ -179,6 +181,7 @@ def test_a_log_on_another_clock_pairs_by_identical_ranges(paired, tmp_path):
     assert_user_error(res, "no pose matches")
 
 
+@pytest.mark.slow
 def test_refine_stops_and_keeps_the_map_when_the_track_is_lost(paired, tmp_path):
     d, _, _ = paired
     res = run_cli("build-map", d / "posed.jsonl", "-o", tmp_path / "first.json")

@@ -38,6 +38,8 @@ def _coverage_of(log, built):
     return scan_coverage([e.scan for e in scans], poses, built), len(scans)
 
 
+@pytest.mark.realdata
+@pytest.mark.slow
 @pytest.mark.parametrize("name, keep, minimum", [
     # every 2nd of the first 200 corrected scans: one scan per 4.3 s, 135 m driven
     ("sparse", lambda k: k < 200 and k % 2 == 0, 0.5),
