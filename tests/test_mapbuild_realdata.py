@@ -3,7 +3,7 @@ a sparse corrected log and a corridor driven once keep their walls.
 
 Support counted in scans and seconds (5 observations, 2 of them 5 s apart) kept
 27 faces of the sparse slice (34 % of its scan points on the map) and 18 of the
-corridor (60 %); counted in viewpoints, 79 (65 %) and 41 (73 %).
+corridor (60 %); counted in viewpoints, 80 (65 %) and 41 (73 %).
 """
 
 import gzip
