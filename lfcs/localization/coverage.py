@@ -1,0 +1,206 @@
+"""How much of a scan lies on the map: coverage, and what the points on the map constrain.
+
+A scan point *lies on the map* when it is within ``sigmas`` standard deviations of a map face
+the sensor faces: its signed distance ``n . p + rho`` (metres, :mod:`lfcs.geometry`) against
+the variance of that distance -- the beam's range and bearing noise across the face
+(:func:`lfcs.noise.point_covariances`), the face's ``(rho, alpha)`` covariance at the point,
+and the pose covariance.  The **coverage** of a scan is the fraction of its valid points that
+lie on the map: a pose that explains the walls keeps most of them on faces (people and
+clutter aside); an aliased pose explaining one wall, or a map that lacks the room, does not.
+
+What the points on the map **constrain**: each point on face ``f`` pins the position along the
+face's normal ``n_f``; weighted by the wall length it stands for (its beam's footprint,
+range times the angle increment, metres), ``C = sum_i w_i n_i n_i^T`` (2 x 2, metres of wall).
+The smallest eigenvalue of ``C`` is the wall length facing the weakest direction (its
+eigenvector): near zero in a corridor, along its axis.
+
+:class:`FaceField` indexes the faces: sparse cells of side ``resolution`` within ``reach`` of
+a face, each with the (at most ``K``) nearest faces, so memory grows with wall length, not
+with the area a map spans.  Pure numerics; metres and radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from lfcs.geometry import segment_lengths
+from lfcs.linemap import LineMap
+from lfcs.noise import PAPER_NOISE, PolarNoise, point_covariances
+
+__all__ = ["FaceField", "MapFit", "map_fit", "weakest_direction"]
+
+_STRIDE = 1 << 31
+
+
+@dataclass(frozen=True)
+class FaceField:
+    """Sparse cells near the map's opaque faces, with the nearest faces of each.
+
+    Attributes
+    ----------
+    keys : ndarray of int64, shape (c,)
+        Sorted ``row * 2**31 + col`` of the cells (relative to ``origin``).
+    faces : ndarray of int64, shape (c, K)
+        The nearest faces of each cell, nearest first (``-1``: none).
+    origin : tuple of float
+        Lower-left corner, metres.
+    resolution : float
+        Cell side, metres.
+    linemap : LineMap
+        The faces indexed (the transparent ones removed).
+    """
+
+    keys: np.ndarray
+    faces: np.ndarray
+    origin: tuple
+    resolution: float
+    linemap: LineMap
+
+    @classmethod
+    def build(cls, linemap: LineMap, reach: float = 0.5, resolution: float = 0.1,
+              per_cell: int = 3) -> "FaceField":
+        """Index the opaque faces of ``linemap`` up to ``reach`` metres away."""
+        lm = linemap.select(~np.asarray(linemap.transparent, bool))
+        start, end = np.asarray(lm.start, float), np.asarray(lm.end, float)
+        if len(lm) == 0:
+            return cls(np.zeros(0, np.int64), np.zeros((0, per_cell), np.int64), (0.0, 0.0),
+                       float(resolution), lm)
+        r = int(math.ceil(reach / resolution))
+        origin = np.minimum(start.min(axis=0), end.min(axis=0)) - (r + 2) * resolution
+        count = np.ceil(segment_lengths(start, end) / (0.5 * resolution)).astype(np.int64) + 1
+        seg = np.repeat(np.arange(len(lm)), count)
+        first = np.repeat(np.cumsum(count) - count, count)
+        t = (np.arange(count.sum()) - first) / np.maximum(count[seg] - 1, 1)
+        pts = start[seg] + t[:, None] * (end[seg] - start[seg])
+        cell = _cell_keys(pts, origin, resolution)
+        cell_face = np.unique(np.stack([cell, seg], 1), axis=0)
+        dy, dx = np.mgrid[-r:r + 1, -r:r + 1]
+        inside = dx * dx + dy * dy <= r * r
+        disk, dist = (dy * _STRIDE + dx)[inside], np.hypot(dx, dy)[inside]
+        keys = (cell_face[:, :1] + disk[None, :]).ravel()
+        face = np.repeat(cell_face[:, 1], len(disk))
+        d = np.tile(dist, len(cell_face))
+        order = np.lexsort((d, face, keys))                 # per (key, face) the nearest
+        keys, face, d = keys[order], face[order], d[order]
+        new = np.ones(len(keys), bool)
+        new[1:] = (keys[1:] != keys[:-1]) | (face[1:] != face[:-1])
+        keys, face, d = keys[new], face[new], d[new]
+        order = np.lexsort((d, keys))                       # per key, nearest faces first
+        keys, face = keys[order], face[order]
+        ukeys, first, counts = np.unique(keys, return_index=True, return_counts=True)
+        rank = np.arange(len(keys)) - np.repeat(first, counts)
+        table = np.full((len(ukeys), per_cell), -1, np.int64)
+        keep = rank < per_cell
+        table[np.repeat(np.arange(len(ukeys)), counts)[keep], rank[keep]] = face[keep]
+        return cls(ukeys, table, (float(origin[0]), float(origin[1])), float(resolution), lm)
+
+    def candidates(self, points) -> np.ndarray:
+        """The nearest faces of the cell of each point (m, 2, map frame): (m, K), ``-1`` none."""
+        if len(self.keys) == 0:
+            return np.full((len(points), self.faces.shape[1]), -1, np.int64)
+        q = _cell_keys(points, self.origin, self.resolution)
+        at = np.minimum(np.searchsorted(self.keys, q), len(self.keys) - 1)
+        found = (self.keys[at] == q) & (q >= 0)
+        return np.where(found[:, None], self.faces[at], -1)
+
+
+def _cell_keys(pts, origin, resolution):
+    col = np.floor((pts[..., 0] - origin[0]) / resolution).astype(np.int64)
+    row = np.floor((pts[..., 1] - origin[1]) / resolution).astype(np.int64)
+    ok = (col >= 0) & (col < _STRIDE) & (row >= 0) & (row < _STRIDE)
+    return np.where(ok, row * _STRIDE + col, -1)
+
+
+class MapFit(NamedTuple):
+    """How a scan at one pose lies on the map (:func:`map_fit`).
+
+    Attributes
+    ----------
+    coverage : float
+        Fraction of the valid points on a face (0 when the scan has none).
+    on_map : ndarray of bool, shape (m,)
+        Per valid point.
+    face : ndarray of int, shape (m,)
+        The face each point lies on (index into ``FaceField.linemap``), ``-1`` none.
+    constraint : ndarray, shape (2, 2)
+        ``sum w_i n_i n_i^T`` over the points on the map, metres of wall.
+    """
+
+    coverage: float
+    on_map: np.ndarray
+    face: np.ndarray
+    constraint: np.ndarray
+
+
+def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
+            sigmas: float = 3.0) -> MapFit:
+    """Which of ``scan``'s points lie within ``sigmas`` std of a face at sensor ``pose``.
+
+    Parameters
+    ----------
+    field : FaceField
+    scan : LaserScan
+        Its valid beams are the points (sensor frame).
+    pose : array_like, shape (3,)
+        Sensor pose in the map, metres and radians.
+    pose_cov : array_like, shape (3, 3), optional
+        Its covariance (default: none).
+    noise : PolarNoise
+    sigmas : float
+
+    Returns
+    -------
+    MapFit
+    """
+    valid = scan.valid()
+    r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings()[valid]
+    m = len(r)
+    if m == 0:
+        return MapFit(0.0, np.zeros(0, bool), np.zeros(0, np.int64), np.zeros((2, 2)))
+    x, y, th = (float(v) for v in pose)
+    ang = th + phi
+    pw = np.stack([x + r * np.cos(ang), y + r * np.sin(ang)], 1)
+    cand = field.candidates(pw)                                       # (m, K)
+    lm = field.linemap
+    f = np.maximum(cand, 0)
+    n = np.asarray(lm.normal, float)[f]                                # (m, K, 2)
+    rho = np.asarray(lm.rho, float)[f]
+    dist = np.einsum("mkj,mj->mk", n, pw) + rho                        # signed, free side > 0
+    facing = n[..., 0] * x + n[..., 1] * y + rho > 0
+    var = _distance_variance(lm, f, n, r, phi, th, pw, pose, pose_cov, noise)
+    ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
+    hit = ok.any(axis=1)
+    best = np.argmax(ok, axis=1)
+    face = np.where(hit, cand[np.arange(m), best], -1)
+    nh = n[np.arange(m), best][hit]
+    w = (r * abs(scan.angle_increment))[hit]
+    C = (nh * w[:, None]).T @ nh
+    return MapFit(float(hit.mean()), hit, face, C)
+
+
+def _distance_variance(lm, f, n, r, phi, th, pw, pose, pose_cov, noise):
+    """Variance (m, K) of each point's signed distance to each candidate face, m^2."""
+    Q = point_covariances(r, phi, noise)                               # sensor frame (m, 2, 2)
+    c, s = math.cos(th), math.sin(th)
+    ns = np.stack([c * n[..., 0] + s * n[..., 1], -s * n[..., 0] + c * n[..., 1]], -1)
+    var = np.einsum("mki,mij,mkj->mk", ns, Q, ns)
+    cov = np.asarray(lm.covariance, float)[f]                           # (m, K, 2, 2)
+    along = -n[..., 1] * pw[:, None, 0] + n[..., 0] * pw[:, None, 1]    # d dist / d alpha
+    var = var + cov[..., 0, 0] + 2 * along * cov[..., 0, 1] + along * along * cov[..., 1, 1]
+    if pose_cov is not None:
+        P = np.asarray(pose_cov, float)
+        rel = pw - np.asarray(pose[:2], float)
+        g = np.stack([n[..., 0], n[..., 1],
+                      -n[..., 0] * rel[:, None, 1] + n[..., 1] * rel[:, None, 0]], -1)
+        var = var + np.einsum("mki,ij,mkj->mk", g, P, g)
+    return var
+
+
+def weakest_direction(constraint) -> tuple[float, np.ndarray]:
+    """The wall length (metres) facing the weakest direction of a constraint, and it (2,)."""
+    w, v = np.linalg.eigh(np.asarray(constraint, float))
+    return float(max(w[0], 0.0)), v[:, 0]
