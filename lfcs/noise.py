@@ -25,6 +25,7 @@ __all__ = [
     "PolarNoise",
     "PAPER_NOISE",
     "point_covariances",
+    "point_variance_along",
     "line_covariances",
     "line_information",
     "covariance_from_information",
@@ -78,6 +79,26 @@ def point_covariances(ranges, bearings, noise: PolarNoise = PAPER_NOISE):
     Q[..., 1, 1] = var_d * s * s + var_t * c * c
     Q[..., 0, 1] = Q[..., 1, 0] = (var_d - var_t) * c * s
     return Q
+
+
+def point_variance_along(ranges, cos_to_beam, noise: PolarNoise = PAPER_NOISE):
+    """Variance of scan points along a unit direction (the projection of Eq. 12).
+
+    Parameters
+    ----------
+    ranges : array_like, shape (...)
+        Metres.
+    cos_to_beam : array_like, shape (...)
+        Cosine of the angle between the direction and the beam.
+    noise : PolarNoise
+
+    Returns
+    -------
+    ndarray, shape (...)
+        ``sigma_d^2 c^2 + (d sigma_phi)^2 (1 - c^2)``, square metres.
+    """
+    d, c2 = np.asarray(ranges, float), np.square(np.asarray(cos_to_beam, float))
+    return noise.sigma_range ** 2 * c2 + (d * noise.sigma_bearing) ** 2 * (1.0 - c2)
 
 
 def line_information(points, point_covs, alpha, offsets=None):

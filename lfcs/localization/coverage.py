@@ -21,6 +21,7 @@ with the area a map spans.  Pure numerics; metres and radians.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -29,9 +30,9 @@ import numpy as np
 
 from lfcs.geometry import segment_lengths
 from lfcs.linemap import LineMap
-from lfcs.noise import PAPER_NOISE, PolarNoise, point_covariances
+from lfcs.noise import PAPER_NOISE, PolarNoise, point_variance_along
 
-__all__ = ["FaceField", "MapFit", "map_fit", "weakest_direction"]
+__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "weakest_direction"]
 
 _STRIDE = 1 << 31
 
@@ -138,6 +139,30 @@ class MapFit(NamedTuple):
 
 def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
             sigmas: float = 3.0) -> MapFit:
+    """:func:`map_fit_numpy` in the compiled :func:`lfcs.kernels.coverage.map_fit_kernel`."""
+    valid = scan.valid()
+    r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings[valid]
+    if len(r) == 0:
+        return MapFit(0.0, np.zeros(0, bool), np.zeros(0, np.int64), np.zeros((2, 2)))
+    lm = field.linemap
+    P = np.zeros((3, 3)) if pose_cov is None else np.asarray(pose_cov, float)
+    settings = np.array([noise.sigma_range ** 2, noise.sigma_bearing ** 2, sigmas * sigmas])
+    hit, face, C = _kernel()(r, phi, field.keys, field.faces, field.origin[0], field.origin[1],
+                             field.resolution, lm.normal, lm.rho, lm.covariance,
+                             np.asarray(pose, float), P, settings, abs(scan.angle_increment))
+    return MapFit(float(hit.mean()), hit, face, C)
+
+
+@functools.cache
+def _kernel():
+    """:func:`lfcs.kernels.coverage.map_fit_kernel`, imported (with numba) on first use."""
+    from lfcs.kernels.coverage import map_fit_kernel
+
+    return map_fit_kernel
+
+
+def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
+                  noise: PolarNoise = PAPER_NOISE, sigmas: float = 3.0) -> MapFit:
     """Which of ``scan``'s points lie within ``sigmas`` std of a face at sensor ``pose``.
 
     Parameters
@@ -157,7 +182,7 @@ def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAP
     MapFit
     """
     valid = scan.valid()
-    r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings()[valid]
+    r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings[valid]
     m = len(r)
     if m == 0:
         return MapFit(0.0, np.zeros(0, bool), np.zeros(0, np.int64), np.zeros((2, 2)))
@@ -167,36 +192,35 @@ def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAP
     cand = field.candidates(pw)                                       # (m, K)
     lm = field.linemap
     f = np.maximum(cand, 0)
-    n = np.asarray(lm.normal, float)[f]                                # (m, K, 2)
-    rho = np.asarray(lm.rho, float)[f]
-    dist = np.einsum("mkj,mj->mk", n, pw) + rho                        # signed, free side > 0
-    facing = n[..., 0] * x + n[..., 1] * y + rho > 0
-    var = _distance_variance(lm, f, n, r, phi, th, pw, pose, pose_cov, noise)
+    nx, ny = lm.normal[f, 0], lm.normal[f, 1]                          # (m, K)
+    rho = lm.rho[f]
+    dist = nx * pw[:, None, 0] + ny * pw[:, None, 1] + rho             # signed, free side > 0
+    facing = nx * x + ny * y + rho > 0
+    var = _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
     ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
     hit = ok.any(axis=1)
     best = np.argmax(ok, axis=1)
-    face = np.where(hit, cand[np.arange(m), best], -1)
-    nh = n[np.arange(m), best][hit]
+    rows = np.arange(m)
+    face = np.where(hit, cand[rows, best], -1)
+    nh = np.stack([nx[rows, best], ny[rows, best]], 1)[hit]
     w = (r * abs(scan.angle_increment))[hit]
     C = (nh * w[:, None]).T @ nh
     return MapFit(float(hit.mean()), hit, face, C)
 
 
-def _distance_variance(lm, f, n, r, phi, th, pw, pose, pose_cov, noise):
+def _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
     """Variance (m, K) of each point's signed distance to each candidate face, m^2."""
-    Q = point_covariances(r, phi, noise)                               # sensor frame (m, 2, 2)
-    c, s = math.cos(th), math.sin(th)
-    ns = np.stack([c * n[..., 0] + s * n[..., 1], -s * n[..., 0] + c * n[..., 1]], -1)
-    var = np.einsum("mki,mij,mkj->mk", ns, Q, ns)
-    cov = np.asarray(lm.covariance, float)[f]                           # (m, K, 2, 2)
-    along = -n[..., 1] * pw[:, None, 0] + n[..., 0] * pw[:, None, 1]    # d dist / d alpha
-    var = var + cov[..., 0, 0] + 2 * along * cov[..., 0, 1] + along * along * cov[..., 1, 1]
+    rr = r[:, None]
+    var = point_variance_along(rr, nx * np.cos(ang)[:, None] + ny * np.sin(ang)[:, None], noise)
+    cov = np.asarray(lm.covariance, float)
+    along = -ny * pw[:, None, 0] + nx * pw[:, None, 1]                  # d dist / d alpha
+    var += cov[f, 0, 0] + along * (2 * cov[f, 0, 1] + along * cov[f, 1, 1])
     if pose_cov is not None:
         P = np.asarray(pose_cov, float)
         rel = pw - np.asarray(pose[:2], float)
-        g = np.stack([n[..., 0], n[..., 1],
-                      -n[..., 0] * rel[:, None, 1] + n[..., 1] * rel[:, None, 0]], -1)
-        var = var + np.einsum("mki,ij,mkj->mk", g, P, g)
+        gt = -nx * rel[:, None, 1] + ny * rel[:, None, 0]                # d dist / d theta
+        var += (nx * (nx * P[0, 0] + 2 * ny * P[0, 1] + 2 * gt * P[0, 2])
+                + ny * (ny * P[1, 1] + 2 * gt * P[1, 2]) + gt * gt * P[2, 2])
     return var
 
 

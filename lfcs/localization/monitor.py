@@ -9,11 +9,15 @@ many lines were extracted and matched.  The scan is **suspect** when
 * at least ``min_extracted`` lines were extracted but none matched
   (``count_unmatched``: the map no longer explains what the laser sees), or
   fewer than ``min_matched_fraction`` of them matched (a filter that latched
-  onto a wrong pose explaining one wall keeps a plausible NIS).
+  onto a wrong pose explaining one wall keeps a plausible NIS), or
+* fewer than ``min_coverage`` of its valid points lie on the map -- within
+  ``coverage_sigmas`` standard deviations of a face the sensor faces
+  (:mod:`lfcs.localization.coverage`): the lines it matched may fit, but the
+  scan as a whole is not explained (an aliased pose, a map without the room).
 
 The track is **lost** once ``consecutive`` scans in a row are suspect, and
 stays lost until a scan is not suspect.  Scans with too few extracted lines
-neither count nor reset.
+neither count nor reset, unless their coverage is known and too small.
 """
 
 from __future__ import annotations
@@ -37,6 +41,17 @@ class MonitorParams(BaseModel):
     min_matched_fraction: float = Field(
         0.25, ge=0, le=1, allow_inf_nan=False,
         description="a judged scan matching a smaller fraction of its lines is suspect")
+    min_coverage: float = Field(
+        0.3, ge=0, le=1, allow_inf_nan=False,
+        description="a scan with a smaller fraction of its points on the map is suspect (0: off)")
+    coverage_sigmas: float = Field(3.0, gt=0, le=10, allow_inf_nan=False,
+                                   description="a point within this many std of a face is on it")
+    realign: bool = Field(True, description="a suspect scan tries the motion model's "
+                          "alternative predictions (its gross-error component) and keeps the "
+                          "one that explains the scan")
+    realign_margin: float = Field(
+        0.1, ge=0, le=1, allow_inf_nan=False,
+        description="the coverage an alternative must add to replace the nominal prediction")
 
 
 class LostTrackMonitor:
@@ -61,16 +76,37 @@ class LostTrackMonitor:
             bound = self._gates[n_matched] = chi2_quantile(self.params.probability, 2 * n_matched)
         return bound
 
-    def update(self, nis: float, n_extracted: int, n_matched: int) -> bool:
-        """Account for one scan; returns whether the track is lost now."""
+    def judge(self, nis: float, n_extracted: int, n_matched: int,
+              coverage: float | None = None) -> bool | None:
+        """The verdict on one scan (``None``: not judged), without counting it.
+
+        ``coverage``: the fraction of its points on the map, when known.
+        """
         p = self.params
+        if coverage is not None and coverage < p.min_coverage:
+            return True
         if n_matched > 0:
-            suspect = not nis <= self.gate(n_matched) or (
+            return not nis <= self.gate(n_matched) or (
                 n_extracted >= p.min_extracted
                 and n_matched < p.min_matched_fraction * n_extracted)
-        elif p.count_unmatched and n_extracted >= p.min_extracted:
-            suspect = True
-        else:
+        if p.count_unmatched and n_extracted >= p.min_extracted:
+            return True
+        return None
+
+    @property
+    def uses_coverage(self) -> bool:
+        """Whether the verdicts need the scans' coverage."""
+        return self.params.min_coverage > 0 or self.params.realign
+
+    def update(self, nis: float, n_extracted: int, n_matched: int,
+               coverage: float | None = None) -> bool:
+        """Account for one scan; returns whether the track is lost now."""
+        return self.record(self.judge(nis, n_extracted, n_matched, coverage))
+
+    def record(self, suspect: bool | None) -> bool:
+        """Count one scan's verdict (:meth:`judge`); returns whether the track is lost now."""
+        p = self.params
+        if suspect is None:
             self.suspect = None
             return self.lost                      # nothing to judge
         self.suspect = suspect

@@ -33,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.geometry import wrap_angle
 from lfcs.localization.se2 import between
+from lfcs.localization.se2 import compose_pose as _compose
 
 __all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "step_jacobians",
            "NOISE_COEFFICIENTS"]
@@ -57,6 +58,13 @@ class OdometryParams(BaseModel):
     rot_per_s: float = Field(5.5e-4, ge=0, description="heading variance per second, rad^2/s")
     scale: float = Field(1.0, gt=0, description="true distance per odometry distance")
     drift: float = Field(0.0, description="heading error per metre driven, rad/m (added)")
+    gross_sigma_xy: float = Field(0.5, ge=0, description="std of a gross odometry error (a "
+                                  "jump, a slip: the second component of the step), metres; "
+                                  "0 with gross_sigma_theta_deg 0: none")
+    gross_sigma_theta_deg: float = Field(10.0, ge=0, description="its heading std, degrees")
+    reversal: bool = Field(True, description="a step with its translation's sign flipped (a "
+                                             "driver reading reversing as forward) is an "
+                                             "alternative too")
 
 
 def increment(odom_from, odom_to, scale: float = 1.0, drift: float = 0.0) -> np.ndarray:
@@ -101,6 +109,34 @@ class OdometryModel:
         self.params = params or OdometryParams()
         p = self.params
         self._coef = np.array([getattr(p, k) for k in NOISE_COEFFICIENTS])
+
+    def alternatives(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
+        """The step's gross-error component: alternative predictions to the nominal one.
+
+        ``[("gross", pose, cov + diag(gross^2))]`` (the nominal mean, the covariance widened by
+        ``gross_sigma_xy`` and ``gross_sigma_theta_deg``) and, with ``reversal`` and a step
+        that translates, ``("reversed", ...)``: the step with its translation negated, nominal
+        noise widened the same way.  The pipeline tries them only when the scan disagrees with
+        the nominal prediction (:mod:`lfcs.localization.realign`).
+
+        Returns
+        -------
+        list of (str, ndarray (3,), ndarray (3, 3))
+        """
+        p = self.params
+        widen = np.diag([p.gross_sigma_xy ** 2, p.gross_sigma_xy ** 2,
+                         math.radians(p.gross_sigma_theta_deg) ** 2])
+        out = []
+        if widen.any():
+            new, P = self.predict(pose, cov, odom_from, odom_to, dt)
+            out.append(("gross", new, P + widen))
+        u = between(odom_from, odom_to)
+        if p.reversal and math.hypot(u[0], u[1]) > 1e-3:
+            flipped = (odom_from[0], odom_from[1], odom_from[2])
+            back = _compose(flipped, (-u[0], -u[1], u[2]))
+            new, P = self.predict(pose, cov, flipped, back, dt)
+            out.append(("reversed", new, P + widen))
+        return out
 
     def predict(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """Propagate ``pose`` (3,) and ``cov`` (3, 3) by the odometry increment.

@@ -45,7 +45,9 @@ from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
+from lfcs.localization.coverage import FaceField, map_fit
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
+from lfcs.localization.realign import Trial, choose
 from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
@@ -145,6 +147,10 @@ class Pipeline:
         self.stats = RunStats()
         self.time_offset = time_offset  # seconds; set: odometry interpolated at scan time + it
         self._uses_dt = bool(getattr(self.motion.obj, "uses_dt", False))
+        self._alternatives = (getattr(self.motion.obj, "alternatives", None)
+                              if self.monitor_params.realign else None)
+        self._field = None          # the map's FaceField, built on first use
+        self.coverage = None        # the last scan's coverage, when computed
         self.recovery_params = recovery
         self.recovery = None        # the Recovery of the current run, if any
         self._gate_override = None
@@ -216,18 +222,27 @@ class Pipeline:
                     st.skipped_no_pose += 1
                     continue
                 pose, odo.ref = np.array(odom_now, float), odom_now
+            step = None                  # (pose, P, odom_from, odom_to, dt) of the prediction
             if odom_now is not None:
                 if odo.ref is not None and odom_now is not odo.ref:
                     dt = 0.0 if odo.ref_t is None else t - odo.ref_t
+                    step = (pose, P, odo.ref, odom_now, dt)
                     pose, P = self._predict(pose, P, odo.ref, odom_now, t, dt)
                 odo.ref, odo.ref_t = odom_now, t
             velocity = odo.velocity() if self.filters else None   # (v, omega): de-skewing
-            pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor)
+            pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor, step)
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             if self.keep_detail:
                 record = Estimate(*record[:10], self._detail(odom_now))
             yield record
+
+    @property
+    def field(self) -> FaceField:
+        """The map's :class:`~lfcs.localization.coverage.FaceField` (built on first use)."""
+        if self._field is None:
+            self._field = FaceField.build(self.linemap)
+        return self._field
 
     def _in_order(self, t: float, last_t: float) -> bool:
         """False for an event to skip (older than the previous); raises under ``"error"``."""
@@ -306,18 +321,17 @@ class Pipeline:
         return ScanContext(t, np.array(s_pose, float), np.array(s_cov, float), self.linemap,
                            self.noise, velocity)
 
-    def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor):
-        """Filter, extract, match, gate and update for one scan."""
+    def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor, step=None):
+        """Filter, extract, match, gate, update and judge one scan.
+
+        ``step``: the prediction's ``(pose, P, odom_from, odom_to, dt)``, for the motion
+        model's alternatives when the scan disagrees (:mod:`lfcs.localization.realign`).
+        """
         st = self.stats
         st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
         sensor = self._sensor(pose, P)  # the predicted sensor pose: for the context and matching
         context = self._context(t, sensor, velocity)
-        for comp, with_context in zip(self.filters, self._context_filters):
-            extra = {"context": context} if with_context else {}
-            scan = comp.call("apply", scan, velocity, t=t, **extra)
-            if not isinstance(scan, LaserScan):
-                raise PluginError(comp.plugin, f"scan filter {comp.name!r} returned "
-                                               f"{type(scan).__name__}, not a LaserScan")
+        scan = self._filter(scan, velocity, context, t)
         extra = {"context": context} if self._context_extractor else {}
         observed = self.extractor.call("extract", scan, t=t, **extra)
         if not isinstance(observed, ObservedLines):
@@ -325,20 +339,61 @@ class Pipeline:
                               f"extractor {self.extractor.name!r} returned "
                               f"{type(observed).__name__}, not ObservedLines")
         self._seen = (scan, observed)
+        trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
+        if trial.suspect and step is not None and self._alternatives is not None:
+            trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         n_ext = len(observed)
+        self._pairs = trial.pairs
+        st.extracted += n_ext
+        st.matched += trial.n_match
+        st.gate_rejected += trial.n_match - trial.n_used
+        lost = monitor.record(trial.suspect)
+        st.lost_scans += lost
+        self.coverage = trial.coverage
+        rec = Estimate(t, float(trial.pose[0]), float(trial.pose[1]), float(trial.pose[2]),
+                       trial.P, n_ext, trial.n_match, trial.nis, lost, trial.n_used)
+        return trial.pose, trial.P, rec
+
+    def _filter(self, scan, velocity, context, t):
+        for comp, with_context in zip(self.filters, self._context_filters):
+            extra = {"context": context} if with_context else {}
+            scan = comp.call("apply", scan, velocity, t=t, **extra)
+            if not isinstance(scan, LaserScan):
+                raise PluginError(comp.plugin, f"scan filter {comp.name!r} returned "
+                                               f"{type(scan).__name__}, not a LaserScan")
+        return scan
+
+    def _trial(self, name, observed, scan, t, pose, P, monitor, context=None):
+        """Match and update from the prediction ``pose``, ``P``; judged by the monitor."""
+        sensor = self._sensor(pose, P)
         n_match = n_used = 0
         nis = 0.0
-        if n_ext:
+        if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
                                                                context)
-        st.extracted += n_ext
-        st.matched += n_match
-        st.gate_rejected += n_match - n_used
-        lost = monitor.update(nis, n_ext, n_match)
-        st.lost_scans += lost
-        rec = Estimate(t, float(pose[0]), float(pose[1]), float(pose[2]), P, n_ext, n_match,
-                         nis, lost, n_used)
-        return pose, P, rec
+        coverage = None
+        if monitor.uses_coverage:
+            s_pose, s_cov = self._sensor(pose, P)
+            coverage = map_fit(self.field, scan, s_pose, s_cov, self.noise,
+                               self.monitor_params.coverage_sigmas).coverage
+        suspect = monitor.judge(nis, len(observed), n_match, coverage)
+        pairs, self._pairs = self._pairs, None
+        return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs)
+
+    def _realign(self, nominal, observed, scan, t, step, monitor, velocity):
+        """The motion model's alternatives to a suspect nominal trial (:func:`choose`)."""
+        pose0, P0, odom_from, odom_to, dt = step
+        extra = {"dt": dt} if self._uses_dt else {}
+        alts = self.motion.call("alternatives", pose0, P0, odom_from, odom_to, t=t, **extra)
+        trials = []
+        for name, pose, P in alts:
+            context = self._context(t, self._sensor(pose, P), velocity)
+            trials.append(self._trial(name, observed, scan, t, np.asarray(pose, float),
+                                      np.asarray(P, float), monitor, context))
+        best = choose(nominal, trials, self.monitor_params.realign_margin)
+        if best is not nominal:
+            self.stats.realigned += 1
+        return best
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
         s_pose, s_cov = sensor

@@ -92,6 +92,8 @@ class RunStats:
     matched: int = 0
     gate_rejected: int = 0
     lost_scans: int = 0
+    #: scans whose nominal prediction the motion model's gross-error component replaced
+    realigned: int = 0
     #: ``(kind, detail)`` of every recovery transition ("lost", "recovered", "relocalized")
     recovery_events: list = field(default_factory=list)
 

@@ -15,7 +15,12 @@
    (:func:`lfcs.localization.relocalize.relocalize`), are moved with the
    odometry and scored on each new scan; after ``confirm_scans`` scans the
    best is accepted when its mean score reaches ``min_score`` and beats the
-   next distinct hypothesis by ``margin`` -- the filter restarts there with
+   next distinct hypothesis by ``margin`` and the scans pinned it in every
+   direction: the points on the map at it, summed over the scans, face its
+   weakest direction with at least ``min_constraint`` metres of wall
+   (:mod:`lfcs.localization.coverage`; a corridor's axis has none) -- until
+   then it keeps being scored on new scans (up to ``max_confirm_scans``,
+   then new hypotheses are drawn) -- and the filter restarts there with
    ``relocalized_sigma_*`` -- otherwise new hypotheses are drawn.  The
    tracked pose is scored on the same scans: while it reaches ``min_score``
    a hypothesis must beat it by ``track_margin`` (a corridor that repeats
@@ -38,6 +43,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.gating import chi2_quantile
+from lfcs.localization.coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion import apply_motion, relative_motion
 from lfcs.localization.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
@@ -67,6 +73,12 @@ class RecoveryParams(BaseModel):
     min_score: float = Field(0.6, gt=0, le=1, description="mean fraction of scan points on "
                              "map faces a confirmed hypothesis needs")
     margin: float = Field(0.05, ge=0, description="its lead over the next distinct hypothesis")
+    min_constraint: float = Field(1.0, ge=0, description="wall length (metres, summed over "
+                                  "the confirmation scans) facing a hypothesis' weakest "
+                                  "direction before it is accepted: none along a corridor")
+    max_confirm_scans: int = Field(40, ge=1, description="scans a hypothesis waits for its "
+                                   "weakest direction to be constrained before new ones "
+                                   "are drawn")
     track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
                                 "when the track still explains the scans (min_score reached): "
                                 "a repetitive building must not make the robot jump")
@@ -94,6 +106,7 @@ class Recovery:
         self.offset = tuple(float(v) for v in offset)
         self._to_robot = tuple(float(v) for v in invert(self.offset))
         self._scorer = None
+        self._field = None
         # global search needs two opaque faces to pair (and to score against)
         self.can_search = len(self.linemap) >= 2
         self.gate_threshold = None      # a widened gate while recovering, else None
@@ -104,6 +117,7 @@ class Recovery:
     def _reset(self, mode):
         self.mode, self.step, self.count, self.good = mode, 0, 0, 0
         self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
+        self.constraint = np.zeros((0, 2, 2))   # metres of wall, per hypothesis
         self.filter_total = 0.0         # the filter's own pose, scored like the hypotheses
         self.last_odom = None
         self.gate_threshold = (None if mode == "tracking"
@@ -122,6 +136,13 @@ class Recovery:
             self._scorer = MapScorer.build(self.linemap, s.resolution, s.hit_distance)
             self._pairs = neighbour_pairs(self.linemap, s.max_pair_distance)
         return self._scorer
+
+    @property
+    def field(self) -> FaceField:
+        """The map's faces indexed for :func:`~lfcs.localization.coverage.map_fit`."""
+        if self._field is None:
+            self._field = FaceField.build(self.linemap)
+        return self._field
 
     def after_scan(self, pose, P, lost, suspect, n_used, observed, scan, odom):
         """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
@@ -195,9 +216,12 @@ class Recovery:
             sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
             self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
+            self.constraint = np.zeros((len(self.hyps), 2, 2))
             return pose, P, True, False
         sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
         self.total = self.total + self.scorer.score(points, sensors)
+        self.constraint = self.constraint + np.array(
+            [map_fit(self.field, scan, s).constraint for s in sensors]).reshape(-1, 2, 2)
         if self.trust_filter:  # the track competes too: a jump must explain the scans better
             own = np.array([sensor_pose(pose, self.offset)[0]])
             self.filter_total += float(self.scorer.score(points, own)[0])
@@ -216,6 +240,11 @@ class Recovery:
                 self._reset("tracking")
                 return pose, P, False, True
         if mean[best] >= p.min_score and mean[best] - second >= p.margin:
+            if weakest_direction(self.constraint[best])[0] < p.min_constraint:
+                if self.seen < p.max_confirm_scans:      # ambiguous along one direction: wait
+                    return pose, P, True, False
+                self.hyps = np.zeros((0, 3))
+                return pose, P, True, False
             new_pose = self.hyps[best].copy()
             st = math.radians(p.relocalized_sigma_theta_deg)
             new_P = np.diag([p.relocalized_sigma_xy ** 2, p.relocalized_sigma_xy ** 2, st ** 2])

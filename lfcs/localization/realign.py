@@ -1,0 +1,77 @@
+"""When odometry and the scan disagree: the step's gross-error component, tried on the scan.
+
+The motion step is a two-component model: the nominal odometry step (tight noise, almost
+always right) and a gross error -- a jump, a slip, a driver that lost the sign of the
+translation -- whose alternatives a motion model lists with ``alternatives(pose, cov,
+odom_from, odom_to[, dt])`` (:meth:`lfcs.localization.odometry_model.OdometryModel.alternatives`:
+the nominal mean with a widened covariance, and the step with its translation reversed).
+A Gaussian filter cannot carry the mixture, and widening every step for the rare gross one
+costs every log with good odometry its accuracy; so the gross component is tried only on a
+scan the nominal prediction does not explain: when the lost-track monitor judges the scan
+*suspect* (:meth:`lfcs.localization.monitor.LostTrackMonitor.judge`: NIS, matched fraction,
+coverage of the scan's points by the map).  Each alternative is matched and updated like the
+nominal prediction -- the matched lines then pull the pose to the one that best explains them
+against the map, a scan-to-map alignment -- and :func:`choose` keeps the alternative whose
+scan is no longer suspect and whose coverage beats the nominal's by ``margin``.  The kept
+covariance is the alternative's posterior: wide along any direction the scan's lines do not
+constrain, so a corridor's axis stays honestly uncertain.
+
+Pure numerics: poses and covariances in, the chosen trial out; metres, radians.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["Trial", "choose"]
+
+
+class Trial(NamedTuple):
+    """One prediction matched and updated against a scan.
+
+    Attributes
+    ----------
+    name : str
+        ``"nominal"`` or the alternative's name (``"gross"``, ``"reversed"``).
+    pose : ndarray, shape (3,)
+        Robot pose after the update, metres and radians.
+    P : ndarray, shape (3, 3)
+    n_match, n_used : int
+        Lines matched, and accepted by the gate.
+    nis : float
+    coverage : float or None
+        Fraction of the scan's points on the map at ``pose`` (``None``: not computed).
+    suspect : bool or None
+        The monitor's verdict (``None``: not judged).
+    pairs : tuple or None
+        ``(observed index, map index, accepted)`` when the pipeline keeps them.
+    """
+
+    name: str
+    pose: np.ndarray
+    P: np.ndarray
+    n_match: int
+    n_used: int
+    nis: float
+    coverage: float | None
+    suspect: bool | None
+    pairs: tuple | None = None
+
+
+def choose(nominal: Trial, alternatives, margin: float) -> Trial:
+    """The trial to keep: the nominal one unless an alternative explains the scan better.
+
+    An alternative replaces the nominal trial when its scan is not suspect and its coverage
+    is at least ``margin`` above the nominal's; among several, the highest coverage wins
+    (the first on a tie).
+    """
+    best = nominal
+    floor = (nominal.coverage or 0.0) + margin
+    for trial in alternatives:
+        if trial.suspect is not False or trial.coverage is None:
+            continue
+        if trial.coverage >= floor and (best is nominal or trial.coverage > best.coverage):
+            best = trial
+    return best
