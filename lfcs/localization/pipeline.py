@@ -340,7 +340,8 @@ class Pipeline:
                               f"{type(observed).__name__}, not ObservedLines")
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
-        if trial.suspect and step is not None and self._alternatives is not None:
+        if step is not None and self._alternatives is not None and (
+                trial.suspect or trial.coverage < 1.0 - self.monitor_params.realign_margin):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         n_ext = len(observed)
         self._pairs = trial.pairs
@@ -393,6 +394,10 @@ class Pipeline:
         best = choose(nominal, trials, self.monitor_params.realign_margin)
         if best is not nominal:
             self.stats.realigned += 1
+            import os
+            if os.environ.get("LFCS_DEBUG_REALIGN"):
+                print("REALIGN", t, best.name, nominal.coverage, best.coverage, nominal.suspect,
+                      np.round(best.pose - nominal.pose, 3), np.sqrt(np.diag(best.P)).round(3))
         return best
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
