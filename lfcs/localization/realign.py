@@ -3,7 +3,7 @@
 The motion step is a two-component model: the nominal odometry step (tight noise, almost
 always right) and a gross error -- a jump, a slip, a driver that lost the sign of the
 translation -- whose alternatives a motion model lists with ``alternatives(pose, cov,
-odom_from, odom_to[, dt])`` (:meth:`lfcs.localization.odometry_model.OdometryModel.alternatives`:
+odom_from, odom_to[, dt])`` (:meth:`lfcs.localization.motion.odometry.OdometryModel.alternatives`:
 the nominal mean with a widened covariance, and the step with its translation reversed).
 A Gaussian filter cannot carry the mixture, and widening every step for the rare gross one
 costs every log with good odometry its accuracy; so the gross component is tried only on a
