@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.localization.motion.diffdrive.faults import (
+from lfcs.localization.motion.faults import (
     LYING_SUITE,
     drop_odometry,
     heading_drift,
