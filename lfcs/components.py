@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Protocol, runtime_checkable
+from typing import Any, Iterable, Iterator, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -27,6 +27,7 @@ __all__ = [
     "Component",
     "ScanContext",
     "takes_context",
+    "guarded_events",
     "PlanReader",
     "LogReader",
     "ScanFilter",
@@ -183,3 +184,23 @@ class Component:
         at = "" if t is None else f" (scan at t={t:.6f} s)"
         return PluginError(self.plugin, f"{self.kind} {self.name!r} raised "
                                         f"{type(exc).__name__}: {exc}{at}")
+
+
+def guarded_events(events: Iterable, reader: Component) -> Iterator:
+    """Iterate a log reader's events; its crashes become :class:`PluginError`.
+
+    ``reader`` is the reader's :class:`~lfcs.components.Component`;
+    :class:`~lfcs.errors.LfcsError` (e.g. an InputError naming a truncated
+    line) passes through unchanged.
+    """
+    it = iter(events)
+    while True:
+        try:
+            event = next(it)
+        except StopIteration:
+            return
+        except LfcsError:
+            raise
+        except Exception as exc:
+            raise reader.error(exc) from exc
+        yield event

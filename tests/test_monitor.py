@@ -33,3 +33,23 @@ def test_gate_grows_with_matched_lines():
     mon = LostTrackMonitor()
     assert mon.gate(1) == pytest.approx(chi2_quantile(0.999, 2))
     assert mon.gate(5) > mon.gate(1)
+
+
+def test_coverage_collapse_is_suspect_whatever_the_lines_say():
+    mon = LostTrackMonitor(MonitorParams(consecutive=2, min_coverage=0.3))
+    assert mon.judge(0.5, 4, 4, coverage=0.9) is False
+    assert mon.judge(0.5, 4, 4, coverage=0.29) is True      # lines fit, the scan does not
+    assert mon.judge(0.0, 0, 0, coverage=0.1) is True       # no line at all: judged by points
+    assert mon.judge(0.0, 0, 0, coverage=None) is None
+    assert [mon.update(0.5, 4, 4, coverage=0.2) for _ in range(2)] == [False, True]
+    assert mon.update(0.5, 4, 4, coverage=0.8) is False
+    off = LostTrackMonitor(MonitorParams(min_coverage=0.0, realign=False))
+    assert off.judge(0.5, 4, 4, coverage=0.0) is False and not off.uses_coverage
+
+
+def test_judge_does_not_count_and_record_does():
+    mon = LostTrackMonitor(MonitorParams(consecutive=1))
+    assert mon.judge(1e6, 4, 2) is True and mon.streak == 0 and not mon.lost
+    assert mon.record(True) is True and mon.streak == 1
+    assert mon.record(None) is True                          # not judged: keeps the verdict
+    assert mon.record(False) is False

@@ -42,6 +42,7 @@ __all__ = [
     "LineUpdate",
     "update_lines",
     "update_indexed",
+    "update_matched",
     "line_table",
 ]
 
@@ -314,6 +315,31 @@ def _sequential_generic(x, P, z, R, map_rho, map_alpha, map_cov, offset, accept)
         x, P, _, _ = update(x, P, z[i], R_tot, H[0], residual_fn=line_residual, hx=h[0])
         x[2] = wrap_angle(x[2])
     return LineUpdate(x, P, accepted, d2, float(d2.sum()))
+
+
+def update_matched(x, P, observed, oi, mi, map_rho, map_alpha, map_cov, *,
+                   offset=(0.0, 0.0, 0.0), mode="sequential", threshold=None, accept=None):
+    """:func:`update_lines` on matched pairs (observed ``oi``, map ``mi``) of a scan.
+
+    Sequential updates take the most precise observed line first (smallest ``det`` of its
+    covariance); ``threshold`` (a chi-square bound) gates, else ``accept(nu, S)``.
+
+    Returns
+    -------
+    oi, mi : ndarray of int
+        The pairs in the order they were applied.
+    update : LineUpdate
+    """
+    if mode == "sequential" and len(oi) > 1:
+        C = observed.covariance[oi]
+        order = np.argsort(C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] ** 2, kind="stable")
+        oi, mi = oi[order], mi[order]
+    z = np.stack([observed.rho[oi], observed.alpha[oi]], axis=1)
+    up = update_lines(x, P, z, observed.covariance[oi], map_rho[mi], map_alpha[mi], map_cov[mi],
+                      offset=offset, mode=mode,
+                      threshold=math.inf if threshold is None else float(threshold),
+                      accept=None if threshold is not None else accept)
+    return oi, mi, up
 
 
 def line_table(map_rho, map_alpha, map_cov=None):

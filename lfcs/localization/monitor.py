@@ -49,6 +49,9 @@ class MonitorParams(BaseModel):
     realign: bool = Field(True, description="a suspect scan tries the motion model's "
                           "alternative predictions (its gross-error component) and keeps the "
                           "one that explains the scan")
+    realign_below: float = Field(
+        0.9, ge=0, le=1, allow_inf_nan=False,
+        description="a scan with a smaller coverage tries the alternatives too (suspect or not)")
     realign_margin: float = Field(
         0.1, ge=0, le=1, allow_inf_nan=False,
         description="the coverage an alternative must add to replace the nominal prediction")

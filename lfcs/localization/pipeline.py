@@ -13,18 +13,15 @@ one :class:`Estimate` per scan, following the paper's scheme (Sec. 5):
    still pose -- one after the other (``"sequential"``, the most precise
    line first: smallest determinant of its covariance) or together
    (``"batch"``) -- each passing the observation gate first;
-3. the lost-track monitor judges the scan's NIS.
+3. the lost-track monitor judges the scan (NIS, matched lines, coverage of its
+   points by the map); a scan it finds suspect tries the motion model's
+   gross-error alternatives first (:mod:`lfcs.localization.realign`).
 
-Bad input policy (documented skip-and-count, see :class:`RunStats`):
-
-* an event older than the previous one is skipped and counted
-  (``skipped_backwards``), or raises :class:`~lfcs.errors.InputError` with
-  ``on_time_backwards="error"``;
-* NaN / inf / zero ranges are invalid beams: counted (``nan_beams`` for
-  NaN) and ignored by the extractor; a scan with no valid beam is kept (no
-  update);
-* a scan before any odometry with no initial pose is skipped and counted
-  (``skipped_no_pose``).
+Bad input policy (skip-and-count, :class:`RunStats`; docs/localization.md): an event
+older than the previous one is skipped (``skipped_backwards``) or an
+:class:`~lfcs.errors.InputError` (``on_time_backwards="error"``); NaN / inf / zero
+ranges are invalid beams (``nan_beams`` counts NaN); a scan before any odometry with
+no initial pose is skipped (``skipped_no_pose``).
 
 Every call into a plugin component (filters, extractor, matcher, gate,
 motion model, and the log reader through :func:`guarded_events`) goes
@@ -40,44 +37,22 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from lfcs.components import Component, ScanContext, takes_context
+from lfcs.components import Component, ScanContext, guarded_events, takes_context
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
-from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
+from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_matched
 from lfcs.localization.coverage import FaceField, map_fit
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.realign import Trial, choose
-from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail
+from lfcs.localization.realign import Trial, realign
+from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail, scan_detail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
 __all__ = ["Estimate", "RunStats", "Pipeline", "guarded_events"]
 
-_NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
-
 #: Initial pose covariance when none is given: 0.5 m, 0.5 m, 0.26 rad standard deviations.
 DEFAULT_INITIAL_COV = (0.25, 0.25, 0.07)
-
-
-def guarded_events(events: Iterable, reader: Component) -> Iterator:
-    """Iterate a log reader's events; its crashes become :class:`PluginError`.
-
-    ``reader`` is the reader's :class:`~lfcs.components.Component`;
-    :class:`~lfcs.errors.LfcsError` (e.g. an InputError naming a truncated
-    line) passes through unchanged.
-    """
-    it = iter(events)
-    while True:
-        try:
-            event = next(it)
-        except StopIteration:
-            return
-        except LfcsError:
-            raise
-        except Exception as exc:
-            raise reader.error(exc) from exc
-        yield event
 
 
 class Pipeline:
@@ -222,13 +197,7 @@ class Pipeline:
                     st.skipped_no_pose += 1
                     continue
                 pose, odo.ref = np.array(odom_now, float), odom_now
-            step = None                  # (pose, P, odom_from, odom_to, dt) of the prediction
-            if odom_now is not None:
-                if odo.ref is not None and odom_now is not odo.ref:
-                    dt = 0.0 if odo.ref_t is None else t - odo.ref_t
-                    step = (pose, P, odo.ref, odom_now, dt)
-                    pose, P = self._predict(pose, P, odo.ref, odom_now, t, dt)
-                odo.ref, odo.ref_t = odom_now, t
+            pose, P, step = self._advance(pose, P, odo, odom_now, t)
             velocity = odo.velocity() if self.filters else None   # (v, omega): de-skewing
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor, step)
             if recovery is not None:
@@ -236,13 +205,6 @@ class Pipeline:
             if self.keep_detail:
                 record = Estimate(*record[:10], self._detail(odom_now))
             yield record
-
-    @property
-    def field(self) -> FaceField:
-        """The map's :class:`~lfcs.localization.coverage.FaceField` (built on first use)."""
-        if self._field is None:
-            self._field = FaceField.build(self.linemap)
-        return self._field
 
     def _in_order(self, t: float, last_t: float) -> bool:
         """False for an event to skip (older than the previous); raises under ``"error"``."""
@@ -256,13 +218,8 @@ class Pipeline:
 
     def _detail(self, odom) -> ScanDetail:
         """The :class:`ScanDetail` of the scan just corrected (then forgets its pairs)."""
-        scan, observed = self._seen
         pairs, self._pairs = self._pairs, None
-        if pairs is None:
-            pairs = _NO_PAIRS
-        if odom is not None and type(odom) is not tuple:
-            odom = tuple(float(v) for v in odom)
-        return ScanDetail(scan, observed, pairs[0], pairs[1], pairs[2], odom)
+        return scan_detail(*self._seen, pairs, odom)
 
     # ---------------------------------------------------------------- recovery
     def _start_recovery(self, global_start):
@@ -296,6 +253,16 @@ class Pipeline:
                                  cov=P, lost=lost)
         return pose, P, record
 
+    def _advance(self, pose, P, odo, odom_now, t):
+        """Predict to ``odom_now``; ``step``: ``(pose, P, odom_from, odom_to, dt)`` or ``None``."""
+        step = None
+        if odom_now is not None:
+            if odo.ref is not None and odom_now is not odo.ref:
+                step = (pose, P, odo.ref, odom_now, 0.0 if odo.ref_t is None else t - odo.ref_t)
+                pose, P = self._predict(*step[:4], t, step[4])
+            odo.ref, odo.ref_t = odom_now, t
+        return pose, P, step
+
     def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
         extra = {"dt": dt} if self._uses_dt else {}  # e.g. the odometry model's floor per second
         new_pose, new_P = self.motion.call("predict", pose, P, odom_from, odom_to, t=t, **extra)
@@ -322,11 +289,8 @@ class Pipeline:
                            self.noise, velocity)
 
     def _correct(self, scan: LaserScan, t, pose, P, velocity, monitor, step=None):
-        """Filter, extract, match, gate, update and judge one scan.
-
-        ``step``: the prediction's ``(pose, P, odom_from, odom_to, dt)``, for the motion
-        model's alternatives when the scan disagrees (:mod:`lfcs.localization.realign`).
-        """
+        """Filter, extract, match, gate, update and judge one scan (``step``: see
+        :meth:`_advance`, for the motion model's alternatives, :mod:`~lfcs.localization.realign`)."""
         st = self.stats
         st.nan_beams += int(np.count_nonzero(np.isnan(scan.ranges)))
         sensor = self._sensor(pose, P)  # the predicted sensor pose: for the context and matching
@@ -341,7 +305,7 @@ class Pipeline:
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
         if step is not None and self._alternatives is not None and (
-                trial.suspect or trial.coverage < 1.0 - self.monitor_params.realign_margin):
+                trial.suspect or trial.coverage < self.monitor_params.realign_below):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         n_ext = len(observed)
         self._pairs = trial.pairs
@@ -374,30 +338,28 @@ class Pipeline:
                                                                context)
         coverage = None
         if monitor.uses_coverage:
+            if self._field is None:
+                self._field = FaceField.build(self.linemap)   # the map's faces, indexed once
             s_pose, s_cov = self._sensor(pose, P)
-            coverage = map_fit(self.field, scan, s_pose, s_cov, self.noise,
+            coverage = map_fit(self._field, scan, s_pose, s_cov, self.noise,
                                self.monitor_params.coverage_sigmas).coverage
         suspect = monitor.judge(nis, len(observed), n_match, coverage)
         pairs, self._pairs = self._pairs, None
         return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs)
 
     def _realign(self, nominal, observed, scan, t, step, monitor, velocity):
-        """The motion model's alternatives to a suspect nominal trial (:func:`choose`)."""
-        pose0, P0, odom_from, odom_to, dt = step
-        extra = {"dt": dt} if self._uses_dt else {}
-        alts = self.motion.call("alternatives", pose0, P0, odom_from, odom_to, t=t, **extra)
-        trials = []
-        for name, pose, P in alts:
+        """The motion model's alternatives to the nominal trial (:func:`realign`)."""
+        extra = {"dt": step[4]} if self._uses_dt else {}
+
+        def alternatives(pose, P, odom_from, odom_to):
+            return self.motion.call("alternatives", pose, P, odom_from, odom_to, t=t, **extra)
+
+        def trial(name, pose, P):
             context = self._context(t, self._sensor(pose, P), velocity)
-            trials.append(self._trial(name, observed, scan, t, np.asarray(pose, float),
-                                      np.asarray(P, float), monitor, context))
-        best = choose(nominal, trials, self.monitor_params.realign_margin)
-        if best is not nominal:
-            self.stats.realigned += 1
-            import os
-            if os.environ.get("LFCS_DEBUG_REALIGN"):
-                print("REALIGN", t, best.name, nominal.coverage, best.coverage, nominal.suspect,
-                      np.round(best.pose - nominal.pose, 3), np.sqrt(np.diag(best.P)).round(3))
+            return self._trial(name, observed, scan, t, pose, P, monitor, context)
+
+        best = realign(nominal, step[:4], alternatives, trial, self.monitor_params.realign_margin)
+        self.stats.realigned += best is not nominal
         return best
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
@@ -419,17 +381,11 @@ class Pipeline:
                                 self._map_table, mi, offset=self.offset, threshold=threshold,
                                 precise_first=True)
         else:
-            if sequential and len(oi) > 1:          # same order for any other gate
-                C = observed.covariance[oi]
-                order = np.argsort(C[:, 0, 0] * C[:, 1, 1] - C[:, 0, 1] ** 2, kind="stable")
-                oi, mi = oi[order], mi[order]
-            z = np.stack([observed.rho[oi], observed.alpha[oi]], axis=1)
-            args = (pose, P, z, observed.covariance[oi], self._map_rho[mi],
-                    self._map_alpha[mi], self._map_cov[mi])
             try:
-                up = update_lines(*args, offset=self.offset, mode=self.update_mode,
-                                  threshold=math.inf if threshold is None else float(threshold),
-                                  accept=None if threshold is not None else gate.accept)
+                oi, mi, up = update_matched(pose, P, observed, oi, mi, self._map_rho,
+                                            self._map_alpha, self._map_cov, offset=self.offset,
+                                            mode=self.update_mode, threshold=threshold,
+                                            accept=gate.accept)
             except LfcsError:
                 raise
             except Exception as exc:  # the gate's accept() raised inside the update

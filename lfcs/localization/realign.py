@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Trial", "choose"]
+__all__ = ["Trial", "choose", "realign"]
 
 
 class Trial(NamedTuple):
@@ -75,3 +75,25 @@ def choose(nominal: Trial, alternatives, margin: float) -> Trial:
         if trial.coverage >= floor and (best is nominal or trial.coverage > best.coverage):
             best = trial
     return best
+
+
+def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
+    """Try a step's alternatives against the scan and :func:`choose` among them.
+
+    Parameters
+    ----------
+    nominal : Trial
+        The nominal prediction matched and updated.
+    step : tuple
+        ``(pose, P, odom_from, odom_to)`` before the prediction.
+    alternatives : callable
+        ``alternatives(pose, P, odom_from, odom_to) -> [(name, pose, P), ...]``: the motion
+        model's.
+    trial : callable
+        ``trial(name, pose, P) -> Trial``: match, update and judge from a prediction.
+    margin : float
+        See :func:`choose`.
+    """
+    trials = [trial(name, np.asarray(pose, float), np.asarray(P, float))
+              for name, pose, P in alternatives(*step)]
+    return choose(nominal, trials, margin)

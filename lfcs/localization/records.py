@@ -11,7 +11,9 @@ import numpy as np
 
 from lfcs.geometry import angle_diff
 
-__all__ = ["Estimate", "ScanDetail", "RunStats"]
+__all__ = ["Estimate", "ScanDetail", "RunStats", "scan_detail"]
+
+_NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
 
 
 class ScanDetail(NamedTuple):
@@ -39,6 +41,15 @@ class ScanDetail(NamedTuple):
     map_index: np.ndarray
     accepted: np.ndarray
     odometry: tuple | None
+
+
+def scan_detail(scan, observed, pairs, odom) -> ScanDetail:
+    """A :class:`ScanDetail`; ``pairs`` ``(observed index, map index, accepted)`` or ``None``."""
+    if pairs is None:
+        pairs = _NO_PAIRS
+    if odom is not None and type(odom) is not tuple:
+        odom = tuple(float(v) for v in odom)
+    return ScanDetail(scan, observed, pairs[0], pairs[1], pairs[2], odom)
 
 
 class Estimate(NamedTuple):

@@ -1,0 +1,91 @@
+"""Coverage of a scan by the map: the 3-sigma test, facing sides, the constraint, the kernel."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lfcs.linemap import LineMap
+from lfcs.localization.coverage import FaceField, map_fit, map_fit_numpy, weakest_direction
+from lfcs.noise import PAPER_NOISE, point_variance_along
+from lfcs.scans.scan import LaserScan
+from lfcs.simulation import simple as sm
+
+ROOM = sm.room_map()
+ROOM_FIELD = FaceField.build(ROOM)
+
+
+def wall_ahead(distance=5.0):
+    """One face across the x axis at ``x = distance``, free side towards the origin."""
+    return LineMap.from_faces([[distance, -10.0]], [[distance, 10.0]], [[-1.0, 0.0]])
+
+
+def one_beam(r):
+    return LaserScan(np.array([r]), 0.0, math.radians(1.0))
+
+
+def test_a_point_within_3_sigma_of_the_face_lies_on_it_beyond_does_not():
+    field = FaceField.build(wall_ahead(5.0))
+    sigma = math.sqrt(point_variance_along(5.0, 1.0, PAPER_NOISE))    # along the beam: 26 mm
+    assert sigma == pytest.approx(0.026)
+    for k, on in ((2.9, True), (-2.9, True), (3.1, False), (-3.1, False)):
+        fit = map_fit(field, one_beam(5.0 + k * sigma), (0.0, 0.0, 0.0))
+        assert fit.coverage == (1.0 if on else 0.0), k
+    # the pose covariance widens the test: 0.1 m of x std lets a 0.2 m error through
+    fit = map_fit(field, one_beam(5.2), (0.0, 0.0, 0.0), np.diag([0.01, 0.0, 0.0]))
+    assert fit.coverage == 1.0
+
+
+def test_a_face_seen_from_behind_never_explains_a_point():
+    wall = wall_ahead(5.0)
+    back = LineMap.from_faces([[5.0, 10.0]], [[5.0, -10.0]], [[1.0, 0.0]])    # its other face
+    assert map_fit(FaceField.build(back), one_beam(5.0), (0.0, 0.0, 0.0)).coverage == 0.0
+    both = LineMap.concatenate([back, wall])
+    fit = map_fit(FaceField.build(both), one_beam(5.0), (0.0, 0.0, 0.0))
+    assert fit.coverage == 1.0 and fit.face.tolist() == [1]
+
+
+def test_room_scan_covered_at_its_pose_not_when_shifted():
+    rng = np.random.default_rng(4)
+    pose = np.array([3.0, 3.0, 0.3])
+    scan = sm.raycast(ROOM, pose, rng=rng)
+    assert map_fit(ROOM_FIELD, scan, pose).coverage > 0.97
+    assert map_fit(ROOM_FIELD, scan, pose + (0.5, 0.3, 0.1)).coverage < 0.1
+    empty = LaserScan(np.full(10, np.inf), 0.0, 0.1)
+    assert map_fit(ROOM_FIELD, empty, pose).coverage == 0.0
+
+
+def test_constraint_has_no_wall_along_a_corridor_axis_and_some_in_a_room():
+    corridor = sm.corridor_map(length=60.0)
+    scan = sm.raycast(corridor, (30.0, 1.0, 0.0), rng=np.random.default_rng(1), range_max=8.0)
+    fit = map_fit(FaceField.build(corridor), scan, (30.0, 1.0, 0.0))
+    wall, direction = weakest_direction(fit.constraint)
+    assert fit.coverage > 0.95
+    assert wall < 1e-9 and abs(direction[0]) == pytest.approx(1.0)          # along x
+    assert np.trace(fit.constraint) > 2.0                                    # metres of wall
+    room_scan = sm.raycast(ROOM, (3.0, 3.0, 0.3), rng=np.random.default_rng(2))
+    assert weakest_direction(map_fit(ROOM_FIELD, room_scan, (3.0, 3.0, 0.3)).constraint)[0] > 2.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(1.0, 9.0), st.floats(1.0, 7.0), st.floats(-math.pi, math.pi),
+       st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.2, 0.2),
+       st.floats(0.0, 0.05), st.floats(0.0, 0.01))
+def test_kernel_equals_the_numpy_reference(x, y, th, dx, dy, dth, sxy, sth):
+    scan = sm.raycast(ROOM, (x, y, th), rng=np.random.default_rng(0))
+    P = np.diag([sxy ** 2, (0.5 * sxy) ** 2, sth ** 2])
+    P[0, 2] = P[2, 0] = 0.3 * sxy * sth
+    pose = (x + dx, y + dy, th + dth)
+    a, b = map_fit(ROOM_FIELD, scan, pose, P), map_fit_numpy(ROOM_FIELD, scan, pose, P)
+    assert a.coverage == b.coverage
+    assert np.array_equal(a.face, b.face) and np.array_equal(a.on_map, b.on_map)
+    assert np.allclose(a.constraint, b.constraint, atol=1e-9)
+
+
+def test_transparent_faces_are_not_indexed():
+    glass = wall_ahead(5.0)
+    glass = LineMap(**{**{k: getattr(glass, k) for k in glass.__dataclass_fields__},
+                       "transparent": np.array([True])})
+    assert map_fit(FaceField.build(glass), one_beam(5.0), (0.0, 0.0, 0.0)).coverage == 0.0
