@@ -305,7 +305,7 @@ class Pipeline:
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
         if step is not None and self._alternatives is not None and (
-                trial.suspect or trial.coverage < self.monitor_params.realign_below):
+                trial.suspect or trial.coverage < 1.0 - self.monitor_params.realign_margin):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         n_ext = len(observed)
         self._pairs = trial.pairs
@@ -329,10 +329,9 @@ class Pipeline:
         return scan
 
     def _trial(self, name, observed, scan, t, pose, P, monitor, context=None):
-        """Match and update from the prediction ``pose``, ``P``; judged by the monitor."""
+        """Match and update from the prediction ``pose``, ``P``; judged by ``monitor``."""
         sensor = self._sensor(pose, P)
-        n_match = n_used = 0
-        nis = 0.0
+        n_match, n_used, nis = 0, 0, 0.0
         if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
                                                                context)
@@ -359,7 +358,10 @@ class Pipeline:
             return self._trial(name, observed, scan, t, pose, P, monitor, context)
 
         best = realign(nominal, step[:4], alternatives, trial, self.monitor_params.realign_margin)
-        self.stats.realigned += best is not nominal
+        if best is not nominal:
+            self.stats.realigned += 1
+            if hasattr(self.motion.obj, "gross_error"):    # it may distrust the odometry
+                self.motion.call("gross_error", best.name, t=t)
         return best
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):

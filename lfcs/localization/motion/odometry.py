@@ -62,6 +62,10 @@ class OdometryParams(BaseModel):
                                   "jump, a slip: the second component of the step), metres; "
                                   "0 with gross_sigma_theta_deg 0: none")
     gross_sigma_theta_deg: float = Field(10.0, ge=0, description="its heading std, degrees")
+    gross_inflation: float = Field(1.0, ge=1, description="noise multiplier after a gross "
+                                   "error was found (odometry that lied once lies again)")
+    gross_memory_m: float = Field(2.0, ge=0, description="for this many metres driven after "
+                                  "it, metres")
     reversal: bool = Field(True, description="a step with its translation's sign flipped (a "
                                              "driver reading reversing as forward) is an "
                                              "alternative too")
@@ -109,6 +113,12 @@ class OdometryModel:
         self.params = params or OdometryParams()
         p = self.params
         self._coef = np.array([getattr(p, k) for k in NOISE_COEFFICIENTS])
+        self._distrust_m = 0.0      # metres left with the noise multiplied by gross_inflation
+
+    def gross_error(self, name: str) -> None:
+        """The pipeline found a gross error (alternative ``name`` explained the scan): the
+        noise is ``gross_inflation`` times larger for the next ``gross_memory_m`` metres."""
+        self._distrust_m = self.params.gross_memory_m
 
     def alternatives(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """The step's gross-error component: alternative predictions to the nominal one.
@@ -128,13 +138,13 @@ class OdometryModel:
                          math.radians(p.gross_sigma_theta_deg) ** 2])
         out = []
         if widen.any():
-            new, P = self.predict(pose, cov, odom_from, odom_to, dt)
+            new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
             out.append(("gross", new, P + widen))
         u = between(odom_from, odom_to)
         if p.reversal and math.hypot(u[0], u[1]) > 1e-3:
             flipped = (odom_from[0], odom_from[1], odom_from[2])
             back = _compose(flipped, (-u[0], -u[1], u[2]))
-            new, P = self.predict(pose, cov, flipped, back, dt)
+            new, P = self._propagate(pose, cov, flipped, back, dt)
             out.append(("reversed", new, P + widen))
         return out
 
@@ -147,10 +157,18 @@ class OdometryModel:
         cov : ndarray, shape (3, 3)
             ``G P G^T + V M V^T``, symmetric.
         """
+        new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
+        if self._distrust_m > 0:
+            self._distrust_m -= math.hypot(*between(odom_from, odom_to)[:2])
+        return new, P
+
+    def _propagate(self, pose, cov, odom_from, odom_to, dt):
         p = self.params
         u = increment(odom_from, odom_to, p.scale, p.drift)
         G, V = step_jacobians(pose, u)
         M = np.diag(self._coef @ noise_basis(u, dt))
+        if self._distrust_m > 0:
+            M *= p.gross_inflation
         x, y, th = (float(v) for v in pose)
         c, s = math.cos(th), math.sin(th)
         new = np.array([x + c * u[0] - s * u[1], y + s * u[0] + c * u[1],
