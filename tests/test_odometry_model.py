@@ -62,3 +62,35 @@ def test_se2_between_inverts_compose():
     a, b = np.array([1.0, -2.0, 0.7]), np.array([0.3, 0.4, -2.5])
     np.testing.assert_allclose(between(a, compose(a, b)), b, atol=1e-12)
     np.testing.assert_allclose(compose(a, invert(a)), 0.0, atol=1e-12)
+
+
+def test_gross_alternatives_widen_the_nominal_step_and_reverse_its_translation():
+    model = OdometryModel(OdometryParams(gross_sigma_xy=0.5, gross_sigma_theta_deg=10.0))
+    pose, P0 = np.array([1.0, 2.0, 0.5]), np.diag([1e-4, 1e-4, 1e-5])
+    o0, o1 = (0.0, 0.0, 0.0), (0.2, 0.0, 0.1)                  # 0.2 m forward, turning
+    nominal, Pn = model.predict(pose, P0, o0, o1, dt=0.1)
+    alts = dict((name, (x, P)) for name, x, P in model.alternatives(pose, P0, o0, o1, dt=0.1))
+    assert set(alts) == {"gross", "reversed"}
+    np.testing.assert_allclose(alts["gross"][0], nominal)
+    np.testing.assert_allclose(alts["gross"][1] - Pn, np.diag([0.25, 0.25,
+                                                               math.radians(10) ** 2]))
+    back = compose(pose, (-0.2, 0.0, 0.1))                      # the same step, reversing
+    np.testing.assert_allclose(alts["reversed"][0], back, atol=1e-12)
+    still = model.alternatives(pose, P0, o0, (0.0, 0.0, 0.3))  # a turn on the spot
+    assert [name for name, _, _ in still] == ["gross"]
+    none = OdometryModel(OdometryParams(gross_sigma_xy=0, gross_sigma_theta_deg=0,
+                                        reversal=False))
+    assert none.alternatives(pose, P0, o0, o1) == []
+
+
+def test_noise_inflated_after_a_gross_error_for_the_metres_configured():
+    model = OdometryModel(OdometryParams(gross_inflation=10.0, gross_memory_m=0.5))
+    step = ((0.0, 0.0, 0.0), (0.2, 0.0, 0.0))
+    base = model.predict(np.zeros(3), np.zeros((3, 3)), *step, dt=0.1)[1]
+    model.alternatives(np.zeros(3), np.zeros((3, 3)), *step)   # trying is not driving
+    model.gross_error("gross")
+    inflated = [model.predict(np.zeros(3), np.zeros((3, 3)), *step, dt=0.1)[1]
+                for _ in range(4)]
+    for P in inflated[:3]:                                      # 0.6 m: three steps
+        np.testing.assert_allclose(P, 10 * base)
+    np.testing.assert_allclose(inflated[3], base)

@@ -254,3 +254,31 @@ def test_global_start_on_the_bundled_office_walk(tmp_path):
                    np.array([r.y for r in recs]) - truth["y"])
     assert recs[0].lost and not any(r.lost for r in recs[10:])
     assert err[10:].max() < 0.05
+
+
+def _held(linemap, pose, params, scans=6, range_max=5.0):
+    """Feed ``scans`` scans seen from ``pose`` to a global search holding that one hypothesis."""
+    rec = Recovery(params, linemap)
+    rec.start_global()
+    rec.hyps, rec.total, rec.constraint = np.array([pose]), np.zeros(1), np.zeros((1, 2, 2))
+    rng = np.random.default_rng(5)
+    out = []
+    for _ in range(scans):
+        scan = sm.raycast(linemap, pose, rng=rng, range_max=range_max)
+        out.append(rec.after_scan(np.zeros(3), np.eye(3), True, True, 0, None, scan, None))
+        if not out[-1][2]:
+            break
+    return rec, out
+
+
+def test_a_hypothesis_ambiguous_along_a_corridor_waits_and_one_in_a_room_is_accepted():
+    p = RecoveryParams(confirm_scans=2, max_confirm_scans=4, min_score=0.5, margin=0.0)
+    corridor = sm.corridor_map(length=60.0)
+    rec, out = _held(corridor, (30.0, 1.0, 0.0), p, scans=4)
+    assert all(lost for _, _, lost, _ in out)                 # never accepted...
+    assert "relocalized" not in [k for k, _ in rec.events]
+    assert len(rec.hyps) == 0                                 # ...dropped after 4 scans
+    rec, out = _held(ROOM, (3.0, 3.0, 0.3), p)
+    assert len(out) == 2 and not out[-1][2]                   # accepted at the 2nd scan
+    np.testing.assert_allclose(out[-1][0], (3.0, 3.0, 0.3))
+    assert [k for k, _ in rec.events] == ["relocalized"]

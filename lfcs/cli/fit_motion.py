@@ -18,9 +18,12 @@ from lfcs.cli.options import input_path, pose_pairing_options
 
 
 def _snippet(params, source) -> str:
+    from lfcs.localization.motion.odometry import NOISE_COEFFICIENTS
+
     lines = [f"# lfcs fit-motion: maximum-likelihood odometry noise from {source}",
              "[motion]", 'name = "odometry"', "", "[motion.params]"]
-    lines += [f"{k} = {v!r}" for k, v in params.model_dump().items()]
+    fitted = (*NOISE_COEFFICIENTS, "scale", "drift")      # the gross-error terms keep defaults
+    lines += [f"{k} = {getattr(params, k)!r}" for k in fitted]
     return "\n".join(lines) + "\n"
 
 
