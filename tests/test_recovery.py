@@ -278,7 +278,7 @@ def test_a_hypothesis_ambiguous_along_a_corridor_waits_and_one_in_a_room_is_acce
     assert all(lost for _, _, lost, _ in out)                 # never accepted...
     assert "relocalized" not in [k for k, _ in rec.events]
     assert len(rec.hyps) == 0                                 # ...dropped after 4 scans
-    rec, out = _held(ROOM, (3.0, 3.0, 0.3), p)
+    rec, out = _held(ROOM, (3.0, 3.0, 0.3), p, range_max=30.0)
     assert len(out) == 2 and not out[-1][2]                   # accepted at the 2nd scan
     np.testing.assert_allclose(out[-1][0], (3.0, 3.0, 0.3))
     assert [k for k, _ in rec.events] == ["relocalized"]
