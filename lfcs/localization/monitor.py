@@ -49,10 +49,13 @@ class MonitorParams(BaseModel):
     realign: bool = Field(True, description="a suspect scan tries the motion model's "
                           "alternative predictions (its gross-error component) and keeps the "
                           "one that explains the scan")
+    realign_below: float = Field(
+        0.0, ge=0, le=1, allow_inf_nan=False,
+        description="a scan the monitor accepts still tries the alternatives when its coverage "
+                    "is below this (0: only suspect scans do)")
     realign_margin: float = Field(
         0.2, ge=0, le=1, allow_inf_nan=False,
-        description="the coverage an alternative must add to replace the nominal prediction "
-                    "(tried when the scan is suspect or its coverage is below 1 - this)")
+        description="the coverage an alternative must add to replace the nominal prediction")
 
 
 class LostTrackMonitor:

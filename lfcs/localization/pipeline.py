@@ -45,7 +45,7 @@ from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, updat
 from lfcs.localization.coverage import FaceField, map_fit
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 from lfcs.localization.realign import Trial, realign
-from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail, scan_detail
+from lfcs.localization.records import Estimate, OdometryTrack, RunStats, scan_detail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
@@ -125,6 +125,7 @@ class Pipeline:
         self._alternatives = (getattr(self.motion.obj, "alternatives", None)
                               if self.monitor_params.realign else None)
         self._field = None          # the map's FaceField, built on first use
+        self._fallback = None       # (pose, P) of the nominal trial a realign just replaced
         self.coverage = None        # the last scan's coverage, when computed
         self.recovery_params = recovery
         self.recovery = None        # the Recovery of the current run, if any
@@ -203,7 +204,7 @@ class Pipeline:
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             if self.keep_detail:
-                record = Estimate(*record[:10], self._detail(odom_now))
+                record = Estimate(*record[:10], scan_detail(*self._seen, self._pairs, odom_now))
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -216,25 +217,15 @@ class Pipeline:
         self.stats.skipped_backwards += 1
         return False
 
-    def _detail(self, odom) -> ScanDetail:
-        """The :class:`ScanDetail` of the scan just corrected (then forgets its pairs)."""
-        pairs, self._pairs = self._pairs, None
-        return scan_detail(*self._seen, pairs, odom)
-
     # ---------------------------------------------------------------- recovery
     def _start_recovery(self, global_start):
-        from lfcs.localization.recovery.recover import Recovery, RecoveryParams
+        from lfcs.localization.recovery.recover import start_recovery
 
-        params = self.recovery_params
         self._gate_override = None
-        if global_start and (params is None or not params.enabled):
-            params = (params or RecoveryParams()).model_copy(update={"enabled": True})
-        self.recovery = None if params is None or not params.enabled else Recovery(
-            params, self.linemap, self.offset)
+        self.recovery = start_recovery(self.recovery_params, self.linemap, self.offset,
+                                       global_start)
         if self.recovery is not None:
             self.stats.recovery_events = self.recovery.events
-        if global_start:
-            self.recovery.start_global()
         return self.recovery
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
@@ -305,8 +296,10 @@ class Pipeline:
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
         if step is not None and self._alternatives is not None and (
-                trial.suspect or trial.coverage < 1.0 - self.monitor_params.realign_margin):
+                trial.suspect or trial.coverage < self.monitor_params.realign_below):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
+        else:
+            self._fallback = None
         n_ext = len(observed)
         self._pairs = trial.pairs
         st.extracted += n_ext
@@ -339,8 +332,8 @@ class Pipeline:
         if monitor.uses_coverage:
             if self._field is None:
                 self._field = FaceField.build(self.linemap)   # the map's faces, indexed once
-            s_pose, s_cov = self._sensor(pose, P)
-            coverage = map_fit(self._field, scan, s_pose, s_cov, self.noise,
+            s_pose = self._sensor(pose, P)[0]          # at the pose itself: comparable trials
+            coverage = map_fit(self._field, scan, s_pose, None, self.noise,
                                self.monitor_params.coverage_sigmas).coverage
         suspect = monitor.judge(nis, len(observed), n_match, coverage)
         pairs, self._pairs = self._pairs, None
@@ -351,13 +344,18 @@ class Pipeline:
         extra = {"dt": step[4]} if self._uses_dt else {}
 
         def alternatives(pose, P, odom_from, odom_to):
-            return self.motion.call("alternatives", pose, P, odom_from, odom_to, t=t, **extra)
+            alts = self.motion.call("alternatives", pose, P, odom_from, odom_to, t=t, **extra)
+            if self._fallback is not None:     # the nominal a realign replaced: carried on
+                alts = [*alts, ("undo", *self._predict(*self._fallback, odom_from, odom_to, t,
+                                                       step[4]))]
+            return alts
 
         def trial(name, pose, P):
             context = self._context(t, self._sensor(pose, P), velocity)
             return self._trial(name, observed, scan, t, pose, P, monitor, context)
 
         best = realign(nominal, step[:4], alternatives, trial, self.monitor_params.realign_margin)
+        self._fallback = None if best.name in ("nominal", "undo") else (nominal.pose, nominal.P)
         if best is not nominal:
             self.stats.realigned += 1
             if hasattr(self.motion.obj, "gross_error"):    # it may distrust the odometry

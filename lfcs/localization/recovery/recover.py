@@ -49,7 +49,7 @@ from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
 from lfcs.localization.se2 import invert
 
-__all__ = ["RecoveryParams", "Recovery"]
+__all__ = ["RecoveryParams", "Recovery", "start_recovery"]
 
 
 class RecoveryParams(BaseModel):
@@ -254,3 +254,14 @@ class Recovery:
             return new_pose, new_P, False, True
         self.hyps = np.zeros((0, 3))                  # ambiguous or poor: draw again
         return pose, P, True, False
+
+
+def start_recovery(params: RecoveryParams | None, linemap, offset, global_start: bool):
+    """The :class:`Recovery` of a run (``None`` when disabled); ``global_start`` enables it
+    and starts in the global search."""
+    if global_start and (params is None or not params.enabled):
+        params = (params or RecoveryParams()).model_copy(update={"enabled": True})
+    recovery = None if params is None or not params.enabled else Recovery(params, linemap, offset)
+    if global_start:
+        recovery.start_global()
+    return recovery
