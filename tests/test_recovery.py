@@ -192,8 +192,14 @@ def test_intel_odometry_lying_for_a_stretch_recovers_after_it(intel, lie):
     recs = list(pipe.run(distort_odometry(events, t0, t1, change), initial_pose=pose0))
     d, a = against(recs, reference)
     assert a[k0:k1 + 50].max() > math.radians(5) or d[k0:k1 + 50].max() > 0.5   # it did lie
-    assert "lost" in [kind for kind, _ in pipe.recovery.events]
-    assert d[k1 + 50:].max() < 0.1 and a[k1 + 50:].max() < math.radians(2)
+    # caught by the motion step's gross-error component (realigned scans) or, failing that,
+    # by the recovery (lost); before the gross component it was always the recovery.  The
+    # reversed stretch: realigned it stays within 0.75 m (was 3.0 m, lost, re-localized 40
+    # scans after), but it is never flagged and takes 100 scans to come back (was 50)
+    assert pipe.stats.realigned > 0 or "lost" in [kind for kind, _ in pipe.recovery.events]
+    settle = k1 + (100 if lie == "reversed" else 50)
+    assert d[k0:k1 + 50].max() < (1.0 if lie == "reversed" else math.inf)
+    assert d[settle:].max() < 0.1 and a[settle:].max() < math.radians(2)
 
 
 def walls_seen(events, reference, lo, hi, linemap):
