@@ -12,11 +12,13 @@ limit                  environment variable        default     what it bounds
 ``dxf_segments``       ``LFCS_MAX_DXF_SEGMENTS``   2,000,000   segments after expanding INSERTs
 ``minsert``            ``LFCS_MAX_MINSERT``        100,000     copies of one MINSERT
 ``audit_cells``        ``LFCS_MAX_AUDIT_CELLS``    2,000,000   grid cells of one audit height
+``audit_memory``       ``LFCS_MAX_AUDIT_MEMORY``   4,000       MB an audit is estimated to use
 ``grid_cells``         ``LFCS_MAX_GRID_CELLS``     100,000,000 pixels of an ``export-grid``
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
 ``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of a ``simulate``/``signoff``
 ``area_vertices``      ``LFCS_MAX_AREA_VERTICES``  1,000,000   vertices of an ``audit --area``
 ``report_bytes``       ``LFCS_MAX_REPORT_BYTES``   5,000,000   size of an ``lfcs report`` HTML
+``line_bytes``         ``LFCS_MAX_LINE_BYTES``     16,000,000  one line of a streamed text file
 =====================  ==========================  ==========  ===============================
 """
 
@@ -37,11 +39,13 @@ LIMITS = {
                      "references", "segments"),
     "minsert": ("LFCS_MAX_MINSERT", 100_000, "copies of one MINSERT", "copies"),
     "audit_cells": ("LFCS_MAX_AUDIT_CELLS", 2_000_000, "audit grid cells", "cells"),
+    "audit_memory": ("LFCS_MAX_AUDIT_MEMORY", 4_000, "estimated audit memory", "MB"),
     "grid_cells": ("LFCS_MAX_GRID_CELLS", 100_000_000, "occupancy-grid pixels", "pixels"),
     "map_extent": ("LFCS_MAX_MAP_EXTENT", 100_000, "map extent", "m"),
     "sim_scans": ("LFCS_MAX_SIM_SCANS", 1_000_000, "simulated scans", "scans"),
     "area_vertices": ("LFCS_MAX_AREA_VERTICES", 1_000_000, "area polygon vertices", "vertices"),
     "report_bytes": ("LFCS_MAX_REPORT_BYTES", 5_000_000, "HTML report size", "bytes"),
+    "line_bytes": ("LFCS_MAX_LINE_BYTES", 16_000_000, "text line length", "bytes"),
 }
 
 

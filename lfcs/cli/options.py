@@ -74,6 +74,29 @@ def input_path(name: str = "path", **kwargs):
     return click.argument(name, type=click.Path(dir_okay=True, path_type=Path), **kwargs)
 
 
+class AliasedOption(click.Option):
+    """An option with old names kept for existing command lines but not shown in the help
+    (``old_names``): one name per concept in the help, nothing broken."""
+
+    def __init__(self, *args, old_names: tuple = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.old_names = tuple(old_names)
+
+    def get_help_record(self, ctx):
+        shown, self.opts = self.opts, [o for o in self.opts if o not in self.old_names]
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.opts = shown
+
+
+def renamed(*names, old: tuple, **kwargs):
+    """``click.option(*names, ...)`` that also accepts the ``old`` names, unlisted."""
+    decls = [n for n in names if n.startswith("-")]
+    dest = [n for n in names if not n.startswith("-")]
+    return click.option(*decls, *old, *dest, cls=AliasedOption, old_names=old, **kwargs)
+
+
 def output_option(*names, required=True, help="Output file."):
     """An output file option (``-o/--output`` by default)."""
     names = names or ("-o", "--output")
@@ -195,9 +218,25 @@ def ensure_output_dir(path: Path) -> None:
     check_writable(path)
 
 
+def _rate_column(unit: str):
+    from rich.progress import ProgressColumn
+    from rich.text import Text
+
+    class RateColumn(ProgressColumn):
+        """Items per second (``-`` until known)."""
+
+        def render(self, task):
+            speed = task.finished_speed or task.speed
+            return Text("-" if speed is None else f"{speed:,.0f} {unit}/s")
+
+    return RateColumn()
+
+
 @contextlib.contextmanager
-def progress_bar(description: str, total: float | None, *, quiet: bool = False):
-    """A rich progress bar on stderr (silent when ``quiet`` or not a terminal).
+def progress_bar(description: str, total: float | None, *, quiet: bool = False,
+                 unit: str = "items"):
+    """A rich progress bar on stderr (silent when ``quiet`` or not a terminal): done of
+    ``total`` (when known), rate in ``unit`` per second, elapsed time and ETA.
 
     Yields a callable ``advance(n=1)``.
     """
@@ -206,16 +245,27 @@ def progress_bar(description: str, total: float | None, *, quiet: bool = False):
         MofNCompleteColumn,
         Progress,
         TextColumn,
+        TimeElapsedColumn,
         TimeRemainingColumn,
     )
 
     console = stderr_console()
     disable = quiet or not console.is_terminal
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  _rate_column(unit), TimeElapsedColumn(), TextColumn("ETA"),
                   TimeRemainingColumn(), console=console, disable=disable,
                   transient=True) as progress:
         task = progress.add_task(description, total=total)
         yield lambda n=1: progress.advance(task, n)
+
+
+def scan_total(path, quiet: bool) -> int | None:
+    """The scans of a log, for a progress total (``None``: not counted, or quiet)."""
+    if quiet or not stderr_console().is_terminal:
+        return None
+    from lfcs.io.logs.counting import count_scans
+
+    return count_scans(path)
 
 
 def parse_seed(text: str):
@@ -240,8 +290,11 @@ def plan_reader(state: CliState, path: Path, name: str | None):
 
 
 def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
-              units=None, quiet=False, storey=None, heights=None):
-    """Read a plan with the registered reader (progress bar on stderr)."""
+              units=None, quiet=False, storey=None, heights=None, doors="open"):
+    """Read a plan with the registered reader (progress bar on stderr).
+
+    ``doors``: ``"open"`` (door symbols left out) or ``"closed"`` (closed leaves added).
+    """
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
 
@@ -257,7 +310,7 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
                                   progress=progress, storey=storey,
-                                  heights=list(heights) if heights else None)
+                                  heights=list(heights) if heights else None, doors=doors)
         plan = reader_obj.read(path, options)
     from lfcs.limits import check_extent
 
@@ -301,3 +354,20 @@ def pose_pairing_options(command):
     for option in reversed(options):
         command = option(command)
     return command
+
+
+strict_units_option = click.option(
+    "--strict-units", is_flag=True,
+    help="Refuse (exit 2) a plan whose declared unit gives an implausible building, "
+         "naming the likely unit, instead of warning.")
+
+
+def check_plan_units(path: Path, plan, strict: bool):
+    """:func:`lfcs.mapping.plausibility.check_units` of ``plan``; under ``strict`` an
+    implausible unit is an :class:`InputError` naming the fix (``--units U``)."""
+    from lfcs.mapping.plausibility import check_units
+
+    report = check_units(plan)
+    if strict and not report.plausible:
+        raise InputError(path, f"--strict-units: {report.messages[-1]}")
+    return report

@@ -1,7 +1,13 @@
-"""Compiled scan-on-map test (the kernel of :func:`lfcs.localization.coverage.map_fit`).
+"""Compiled bearing coverage of the audit's envelope test (numba).
 
-:func:`map_fit_kernel` is the arithmetic of :func:`lfcs.localization.coverage.map_fit_numpy`
-in scalars, one point at a time; ``tests/test_coverage.py`` checks them against each other.
+``covered_fraction`` is the compiled twin of
+``lfcs.audit.envelope.bounded_fraction`` for one block of points and its
+candidate faces: per point, each face's part within ``reach`` as an interval
+of bearings (the arithmetic of :func:`lfcs.audit.visibility.angular_intervals`,
+every face counting from both sides), then the measure of their union (the
+sweep of ``envelope._union_length``: intervals past ``+pi`` continue from
+``-pi``).  ``tests/test_audit_bounded_mask.py`` checks it against the numpy
+path.
 """
 
 from __future__ import annotations
@@ -11,76 +17,76 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["map_fit_kernel"]
+from lfcs.kernels.angles import wrap_angle
 
-STRIDE = 1 << 31
+__all__ = ["covered_fraction"]
+
+_FACE_EPS = 1e-9    # metres: a point this close to a face's line does not count it
+_SPAN_EPS = 1e-12   # radians: narrower intervals are dropped
 
 
 @njit(cache=True)
-def map_fit_kernel(r, phi, keys, faces, ox, oy, res, normal, rho, cov, pose, P, noise, weight):
-    """Which points lie on a face, which face, and ``sum w n n^T`` of those that do.
+def _interval(px, py, sx, sy, ex, ey, ca, sa, reach):
+    """``(lo, span)`` of the face's part within ``reach`` of ``(px, py)``; span < 0: none."""
+    rx, ry = sx - px, sy - py
+    rho_f = rx * ca + ry * sa
+    if abs(rho_f) <= _FACE_EPS:
+        return 0.0, -1.0
+    dx, dy = ex - sx, ey - sy
+    a = dx * dx + dy * dy
+    b = rx * dx + ry * dy
+    disc = b * b - a * (rx * rx + ry * ry - reach * reach)
+    if not disc > 0.0:
+        return 0.0, -1.0
+    sq = math.sqrt(disc)
+    t0 = min(max((-b - sq) / a, 0.0), 1.0)
+    t1 = min(max((-b + sq) / a, 0.0), 1.0)
+    if not t1 > t0:
+        return 0.0, -1.0
+    th0 = math.atan2(ry + t0 * dy, rx + t0 * dx)
+    th1 = math.atan2(ry + t1 * dy, rx + t1 * dx)
+    span = wrap_angle(th1 - th0)
+    lo = th0 if span >= 0 else th1
+    span = abs(span)
+    if not span > _SPAN_EPS:
+        return 0.0, -1.0
+    return lo, span
 
-    Parameters
-    ----------
-    r, phi : ndarray, shape (m,)
-        Ranges (metres) and bearings (radians) of the valid beams.
-    keys, faces : ndarray
-        :class:`lfcs.localization.coverage.FaceField` cells and their faces.
-    ox, oy, res : float
-        Its origin and cell side, metres.
-    normal, rho, cov : ndarray
-        The faces' normals (F, 2), offsets (F,) and ``(rho, alpha)`` covariances (F, 2, 2).
-    pose : ndarray, shape (3,)
-        Sensor pose; ``P`` (3, 3) its covariance (zeros: none).
-    noise : ndarray, shape (3,)
-        ``sigma_range^2``, ``sigma_bearing^2``, ``sigmas^2``.
-    weight : float
-        Angle increment, radians: a point stands for ``r * weight`` metres of wall.
 
-    Returns
-    -------
-    hit : ndarray of bool, shape (m,)
-    face : ndarray of int64, shape (m,)
-    C : ndarray, shape (2, 2)
-    """
-    m, K, nk = r.shape[0], faces.shape[1], keys.shape[0]
-    x, y, th = pose[0], pose[1], pose[2]
-    hit = np.zeros(m, np.bool_)
-    face = np.full(m, -1, np.int64)
-    C = np.zeros((2, 2))
-    for i in range(m):
-        a = th + phi[i]
-        ca, sa = math.cos(a), math.sin(a)
-        px, py = x + r[i] * ca, y + r[i] * sa
-        col, row = math.floor((px - ox) / res), math.floor((py - oy) / res)
-        if col < 0 or row < 0 or col >= STRIDE or row >= STRIDE or nk == 0:
-            continue
-        q = np.int64(row) * STRIDE + np.int64(col)
-        at = min(np.searchsorted(keys, q), nk - 1)
-        if keys[at] != q:
-            continue
-        for k in range(K):
-            f = faces[at, k]
-            if f < 0:
-                break
-            nx, ny = normal[f, 0], normal[f, 1]
-            if nx * x + ny * y + rho[f] <= 0:                  # seen from behind
+@njit(cache=True)
+def _union(lo, hi, n):
+    """Measure of the union of the intervals ``[lo[k], hi[k]]``, ``k < n`` (radians)."""
+    order = np.argsort(lo[:n])
+    total, reach = 0.0, -np.inf
+    for k in order:
+        start = max(lo[k], reach)
+        if hi[k] > start:
+            total += hi[k] - start
+        reach = max(reach, hi[k])
+    return total
+
+
+@njit(cache=True)
+def covered_fraction(points, starts, ends, cos_alpha, sin_alpha, reach):
+    """Fraction of bearings (in ``[0, 1]``) at which a face lies within ``reach`` metres of
+    each point.  Shapes: points (C, 2), starts/ends (M, 2) metres, cos_alpha/sin_alpha (M,)
+    of the faces' line angles; returns (C,)."""
+    n_faces = starts.shape[0]
+    ca, sa = cos_alpha, sin_alpha
+    lo = np.empty(2 * n_faces)
+    hi = np.empty(2 * n_faces)
+    out = np.zeros(points.shape[0])
+    for i in range(points.shape[0]):
+        n = 0
+        for k in range(n_faces):
+            a, span = _interval(points[i, 0], points[i, 1], starts[k, 0], starts[k, 1],
+                                ends[k, 0], ends[k, 1], ca[k], sa[k], reach)
+            if span < 0.0:
                 continue
-            d = nx * px + ny * py + rho[f]
-            c = nx * ca + ny * sa
-            var = noise[0] * c * c + r[i] * r[i] * noise[1] * (1.0 - c * c)
-            s = -ny * px + nx * py
-            var += cov[f, 0, 0] + s * (2.0 * cov[f, 0, 1] + s * cov[f, 1, 1])
-            g = -nx * (py - y) + ny * (px - x)
-            var += (nx * (nx * P[0, 0] + 2.0 * ny * P[0, 1] + 2.0 * g * P[0, 2])
-                    + ny * (ny * P[1, 1] + 2.0 * g * P[1, 2]) + g * g * P[2, 2])
-            if d * d <= noise[2] * var:
-                hit[i] = True
-                face[i] = f
-                w = r[i] * weight
-                C[0, 0] += w * nx * nx
-                C[0, 1] += w * nx * ny
-                C[1, 1] += w * ny * ny
-                break
-    C[1, 0] = C[0, 1]
-    return hit, face, C
+            lo[n], hi[n] = a, min(a + span, math.pi)
+            n += 1
+            if a + span > math.pi:          # the part past +pi, moved to -pi
+                lo[n], hi[n] = -math.pi, a + span - 2.0 * math.pi
+                n += 1
+        out[i] = min(max(_union(lo, hi, n) / (2.0 * math.pi), 0.0), 1.0)
+    return out

@@ -139,7 +139,7 @@ class MapFit(NamedTuple):
 
 def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
             sigmas: float = 3.0) -> MapFit:
-    """:func:`map_fit_numpy` in the compiled :func:`lfcs.kernels.coverage.map_fit_kernel`."""
+    """:func:`map_fit_numpy` in the compiled :func:`lfcs.kernels.mapfit.map_fit_kernel`."""
     valid = scan.valid()
     r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings[valid]
     if len(r) == 0:
@@ -155,8 +155,8 @@ def map_fit(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAP
 
 @functools.cache
 def _kernel():
-    """:func:`lfcs.kernels.coverage.map_fit_kernel`, imported (with numba) on first use."""
-    from lfcs.kernels.coverage import map_fit_kernel
+    """:func:`lfcs.kernels.mapfit.map_fit_kernel`, imported (with numba) on first use."""
+    from lfcs.kernels.mapfit import map_fit_kernel
 
     return map_fit_kernel
 

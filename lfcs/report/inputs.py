@@ -1,7 +1,7 @@
 """Reading the inputs of ``lfcs report``: validated models, hashes, one-line errors.
 
 Each reader returns the validated content and an
-:class:`~lfcs.report.assemble.InputFile` (path, SHA-256, size, the command line
+:class:`~lfcs.report.model.InputFile` (path, SHA-256, size, the command line
 and lfcs version the file records).  A malformed file is an
 :class:`~lfcs.errors.InputError` naming it; the cell count and coordinates
 of an audit are held to the ``audit_cells`` and ``map_extent`` limits
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.errors import InputError
-from lfcs.report.assemble import InputFile
+from lfcs.report.model import InputFile
 from lfcs.io.files.jsonfile import load_json, validate_model
 from lfcs.limits import check_extent, check_limit
 
@@ -72,11 +72,11 @@ def _check_view(path, view, where: str) -> None:
 
 
 def read_audit_input(path) -> tuple:
-    """``(AuditReportModel, InputFile)`` of an ``lfcs audit --json`` report (version 2)."""
+    """``(AuditReportModel, InputFile)`` of an ``lfcs audit --json`` report (version 3)."""
     from lfcs.io.results.audit_outputs import AuditReportModel
 
     path = Path(path)
-    model = validate_model(AuditReportModel, _document(path, "lfcs-audit", 2, "lfcs audit"), path)
+    model = validate_model(AuditReportModel, _document(path, "lfcs-audit", 3, "lfcs audit"), path)
     _check_view(path, model, "")
     for k, other in enumerate(model.other_heights):
         _check_view(path, other, f"other_heights[{k}].")

@@ -9,6 +9,10 @@ Header::
 ``n_extracted`` lines extracted, ``n_matched`` lines matched to the map,
 ``nis`` their normalized innovation squared, ``lost`` 0/1 (lost-track
 monitor).  Floats are written in their shortest round-trip form.
+
+A path ending ``.tum`` is written (and any TUM file read) in the TUM format
+instead (:mod:`lfcs.io.trajectories.tum`: ``t x y z qx qy qz qw``, what evo reads):
+:func:`trajectory_writer` chooses by suffix, :func:`read_trajectory` by content.
 """
 
 from __future__ import annotations
@@ -21,20 +25,33 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.io.files.textfile import is_number, open_text
+from lfcs.io.trajectories.tum import read_tum, tum_writer
 
-__all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory"]
+__all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory",
+           "is_tum_path"]
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "cov_xx", "cov_xy", "cov_xt", "cov_yy", "cov_yt",
                       "cov_tt", "n_extracted", "n_matched", "nis", "lost")
 _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
 
 
+def is_tum_path(path) -> bool:
+    """Whether ``path`` names a TUM trajectory (suffix ``.tum``)."""
+    return str(path).lower().endswith(".tum")
+
+
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically.
+    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically:
+    the lfcs CSV, or TUM when ``path`` ends ``.tum``.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """
+    if is_tum_path(path):
+        with tum_writer(path) as write:
+            yield write
+        return
     with atomic_write(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
 
@@ -64,19 +81,76 @@ def write_trajectory(path, records) -> int:
     return n
 
 
+def _looks_tum(lines) -> bool:
+    """A ``#`` comment first, or a first line of 8 space-separated fields (no commas)."""
+    first = next((line.strip() for line in lines if line.strip()), "")
+    return first.startswith("#") or ("," not in first and len(first.split()) == 8)
+
+
 def read_trajectory(path) -> dict:
-    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad)."""
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
-    if not rows or tuple(rows[0][:4]) != TRAJECTORY_COLUMNS[:4]:
-        raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
-    header = rows[0]
-    try:
-        data = np.array(rows[1:], dtype=float).reshape(-1, len(header))
-    except ValueError:
-        raise InputError(path, "trajectory rows must be numbers, one per header column") from None
+    """Columns of a trajectory CSV as arrays (plain or gzipped); a TUM file (suffix
+    ``.tum``, or its content) gives ``t, x, y, theta`` (:mod:`lfcs.io.trajectories.tum`).
+
+    :class:`InputError` naming the file and the line when the header does not
+    start ``t,x,y,theta`` or repeats a column, a row has another number of
+    values than the header, a value is not a finite number, a count column
+    (``n_extracted``, ``n_matched``, ``lost``) is not a whole number, or the
+    file is not UTF-8 text or a sound gzip stream (:mod:`lfcs.io.files.textfile`).
+    Blank lines are skipped.
+    """
+    with open_text(path) as text:
+        lines = list(text)
+    if is_tum_path(path) or _looks_tum(lines):
+        return read_tum(path, lines)
+    header, rows, numbers = _csv_rows(path, lines)
+    data = _numbers(path, header, rows, numbers)
     return {name: (data[:, i].astype(np.int64) if name in _INT_COLUMNS else data[:, i])
             for i, name in enumerate(header)}
+
+
+def _csv_rows(path, lines):
+    """``(header, rows, line numbers)`` of a trajectory CSV's text ``lines``, shapes checked."""
+    reader = csv.reader(lines)
+    try:
+        header = next(reader, None)
+        if header is None or tuple(header[:4]) != TRAJECTORY_COLUMNS[:4]:
+            raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
+        twice = [name for k, name in enumerate(header) if name in header[:k]]
+        if twice:
+            raise InputError(path, f"line 1: column {twice[0]!r} appears twice")
+        rows, numbers = [], []
+        for row in reader:
+            if not row:
+                continue
+            if len(row) != len(header):
+                raise InputError(path, f"line {reader.line_num}: {len(row)} values, the "
+                                       f"header has {len(header)} columns")
+            rows.append(row)
+            numbers.append(reader.line_num)
+    except csv.Error as exc:
+        raise InputError(path, f"line {reader.line_num}: not CSV ({exc})") from None
+    return header, rows, numbers
+
+
+def _numbers(path, header, rows, lines) -> np.ndarray:
+    """The rows as a finite float array (n, columns); counts whole numbers."""
+    try:
+        data = np.array(rows, dtype=float).reshape(len(rows), len(header))
+    except ValueError:
+        data = None
+    if data is None or not np.isfinite(data).all():
+        for row, no in zip(rows, lines):
+            for name, text in zip(header, row):
+                if not (is_number(text) and math.isfinite(float(text))):
+                    shown = text if len(text) <= 24 else text[:24] + "..."
+                    raise InputError(path, f"line {no}: {name} {shown!r} is not a finite "
+                                           "number")
+        data = np.array([[float(v) for v in row] for row in rows]).reshape(-1, len(header))
+    for i, name in enumerate(header):
+        if name in _INT_COLUMNS:
+            v = data[:, i]
+            bad = np.flatnonzero((v != np.round(v)) | (np.abs(v) > 2**53))
+            if bad.size:
+                raise InputError(path, f"line {lines[bad[0]]}: {name} {float(v[bad[0]])!r} is "
+                                       "not a whole number")
+    return data
