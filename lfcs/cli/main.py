@@ -27,7 +27,7 @@ __all__ = ["COMMAND_MODULES", "build_cli", "main"]
 #: Modules of :mod:`lfcs.cli` that define a built-in ``command``.
 COMMAND_MODULES = ("schema", "extract", "unevenness", "paper", "plugins", "plugin", "convert",
                    "render", "validate", "export_grid", "run", "audit", "build_map", "evaluate",
-                   "fit_motion", "simulate", "signoff", "report")
+                   "fit_motion", "simulate", "signoff", "report", "ros2")
 
 
 def _warn(message: str) -> None:

@@ -12,7 +12,8 @@ from lfcs.errors import InputError
 __all__ = ["CliState", "input_path", "output_option", "height_option", "quiet_option",
            "mcap_option", "stderr_console", "progress_bar", "ensure_output_dir", "parse_seed", "plan_reader",
            "read_plan", "plan_linemap", "FiniteFloat", "finite_floats", "pose_pairing_options",
-           "executor_options", "ARGV_KEY", "command_line", "provenance"]
+           "executor_options", "ARGV_KEY", "command_line", "provenance", "remap_option",
+           "stop_on_signals"]
 
 #: Where the root command keeps the words it was called with (``click.Context.meta``).
 ARGV_KEY = "lfcs.argv"
@@ -164,6 +165,29 @@ mcap_option = click.option(
     "--mcap", "mcap_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
     help="Also record the run for Foxglove: map, scans, lines, matches, poses, frames, "
          "statistics (MCAP; extra lfcs[mcap]; docs/mcap.md).")
+
+remap_option = click.option(
+    "--remap", "remaps", multiple=True, metavar="FROM:=TO",
+    help="Rename a topic or a frame, e.g. /scan:=/front/scan or base_link:=base_footprint "
+         "(repeatable; docs/ros2.md lists the names).")
+
+
+@contextlib.contextmanager
+def stop_on_signals(stop):
+    """Call ``stop()`` on SIGINT or SIGTERM inside the block instead of raising, so that a
+    long-running command ends its loop and completes its outputs; the old handlers return
+    after the block."""
+    import signal
+
+    def handler(signum, frame):
+        stop()
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def executor_options(command):

@@ -40,6 +40,14 @@ class ScanDetail(NamedTuple):
     accepted: np.ndarray
     odometry: tuple | None
 
+    def coverage(self) -> float:
+        """Fraction of the scan's valid beams on the lines that corrected the pose (0..1)."""
+        valid = int(np.count_nonzero(self.scan.valid())) if len(self.scan) else 0
+        if valid == 0:
+            return 0.0
+        used = np.unique(np.asarray(self.observed_index)[np.asarray(self.accepted, bool)])
+        return min(1.0, float(np.asarray(self.observed.n_points)[used].sum()) / valid)
+
 
 class Estimate(NamedTuple):
     """The filter's state after one scan.

@@ -27,7 +27,7 @@ from lfcs.geometry import wrap_angle
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "is_ros2_bag_dir",
-           "BagReaderParams", "BagReader"]
+           "BagReaderParams", "BagReader", "scan_event", "odom_event"]
 
 SCAN_TYPE = "sensor_msgs/msg/LaserScan"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
@@ -137,7 +137,7 @@ def _scan_problem(msg, t: float) -> str | None:
     return None
 
 
-def _scan_event(msg, t: float, path=None, count: int = 0) -> ScanEvent:
+def scan_event(msg, t: float, path=None, count: int = 0) -> ScanEvent:
     problem = _scan_problem(msg, t)
     if problem is not None:
         raise InputError(path, f"message {count}: {problem}")
@@ -148,7 +148,7 @@ def _scan_event(msg, t: float, path=None, count: int = 0) -> ScanEvent:
     return ScanEvent(t, scan)
 
 
-def _odom_event(msg, t: float, path=None, count: int = 0) -> OdometryEvent:
+def odom_event(msg, t: float, path=None, count: int = 0) -> OdometryEvent:
     p, q = msg.pose.pose.position, msg.pose.pose.orientation
     values = (t, p.x, p.y, q.x, q.y, q.z, q.w, msg.twist.twist.linear.x, msg.twist.twist.angular.z)
     if not all(math.isfinite(float(v)) for v in values):
@@ -197,7 +197,7 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
                 t = _stamp(msg, bag_ns)
                 if not order.accept(t, f"message {count} on {conn.topic}"):
                     continue
-                make = _scan_event if conn.msgtype == SCAN_TYPE else _odom_event
+                make = scan_event if conn.msgtype == SCAN_TYPE else odom_event
                 yield make(msg, t, path, count)
         except InputError:
             raise
