@@ -81,6 +81,11 @@ def command(state, map_path, height, config_path, initial_pose, global_start, ou
     node = _Node(state, names, linemap, config, config_path, options, transform_tolerance)
     with stop_on_signals(node.live.stop):
         node.start(grid)
+        if not quiet:
+            click.echo(f"lfcs ros2 localize: ready in ROS 2 domain {node.participant.domain}: "
+                       f"{names['/scan']} + {names['/odom'] if not odom_from_tf else names['/tf']}"
+                       f" -> {names['/lfcs/pose']}, {names['/tf']} ({names['map']} -> "
+                       f"{names['odom']}); Ctrl-C ends", err=True)
         if node.live.wait_first_scan():
             config = node.mount(config)
             with guard.staged() as tmp, _writers(tmp, out_path, mcap_path, port, foxglove_host,
