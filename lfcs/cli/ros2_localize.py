@@ -45,7 +45,7 @@ __all__ = ["command"]
 @click.option("--map-resolution", type=FiniteFloat(0.005, 10, unit="m"), default=0.05,
               show_default=True, help="Cell size of the /map occupancy grid, metres.")
 @click.option("--max-lag", type=FiniteFloat(0, 60, min_open=True, unit="s"), default=0.5,
-              show_default=True, help="Behind by more (sensor time): drop the older scans.")
+              show_default=True, help="A scan queued longer (wall seconds) with a newer one waiting: dropped.")
 @click.option("--odom-timeout", type=FiniteFloat(0, 60, min_open=True, unit="s"), default=0.5,
               show_default=True, help="Odometry older than this at a scan: flagged as a gap.")
 @click.option("--time-jump", type=FiniteFloat(0, 1e6, min_open=True, unit="s"), default=5.0,

@@ -131,8 +131,9 @@ class Participant:
 
         ws = WaitSet(self.dp)
         mask = SampleState.Any | ViewState.Any | InstanceState.Any
-        for reader in readers:
-            ws.attach(ReadCondition(reader, mask))
+        ws.lfcs_conditions = [ReadCondition(reader, mask) for reader in readers]  # kept alive:
+        for condition in ws.lfcs_conditions:              # a collected one detaches itself
+            ws.attach(condition)
         return ws
 
     def close(self) -> None:

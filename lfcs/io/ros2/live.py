@@ -11,9 +11,11 @@ in.  Policy under real conditions (every case counted in :attr:`LiveInput.counts
 * a scan older than the last one processed is dropped (``dropped_old``); one
   older by more than ``time_jump`` seconds means the source restarted (a log
   replayed again, a simulator reset): the run restarts (``time_resets``);
-* when the node falls behind -- the newest received scan more than
-  ``max_lag`` seconds (sensor time) after the next one to process -- the
-  older scans are dropped whole (``dropped_behind``): the lag stays bounded;
+* when the node falls behind -- the next scan to process has waited more
+  than ``max_lag`` seconds (wall time, since it was taken from DDS) and a
+  newer one is queued -- the older scans are dropped whole
+  (``dropped_behind``): the lag stays bounded (a burst that the node clears
+  in time, e.g. a publisher catching up, drops nothing);
 * a scan whose latest odometry is more than ``odom_timeout`` seconds older is
   flagged (``odom_gap``, ``odom_gaps``): the filter holds the last odometry
   pose, it never extrapolates it;
@@ -66,7 +68,9 @@ class LiveInput:
         Odometry from ``odom_frame -> base_frame`` on ``/tf`` instead of ``/odom``.
     depth : int
         DDS reader queue (keep last), samples.
-    max_lag, odom_timeout, time_jump : float
+    max_lag : float
+        Longest wait of a scan in the queue, wall seconds (see the module docstring).
+    odom_timeout, time_jump : float
         Seconds of sensor time (see the module docstring).
     poll : float
         Longest wait for data, seconds (how soon a stop request is seen).
@@ -143,6 +147,7 @@ class LiveInput:
                 self.waitset.wait(self.poll_ns)
                 self._take()
                 continue
+            self._take_odometry()                  # what came in while the last was processed
             yield from self._release_odometry(scan.t)
             self.odom_gap = (self.last_odom is None
                              or scan.t - self.last_odom.t > self.odom_timeout)
@@ -154,18 +159,19 @@ class LiveInput:
 
     def _next_scan(self):
         """The next scan to process, dropping the stale ones; None when none is queued."""
+        now = time.monotonic()
         while self.scans:
             if self.ended is not None:
                 return None
-            scan = self.scans.popleft()
+            arrival, scan = self.scans.popleft()
             if scan.t < self.last_t - self.time_jump:
                 self._time_reset()
-                self.scans.appendleft(scan)
+                self.scans.appendleft((arrival, scan))
                 return None
             if scan.t < self.last_t:
                 self.counts["dropped_old"] += 1
                 continue
-            if self.scans and self.scans[-1].t - scan.t > self.max_lag:
+            if self.scans and now - arrival > self.max_lag:
                 self.counts["dropped_behind"] += 1
                 continue
             return scan
@@ -190,18 +196,22 @@ class LiveInput:
 
     # ------------------------------------------------------------------ intake
     def _take(self) -> None:
-        """Move every sample the readers hold into the bounded queues."""
-        for sample in self.odom_reader.take(N=1000):
-            for ev in self._odometry(sample):
-                self.counts["odom_received"] += 1
-                self.held.append(ev)
+        """Move every sample the readers hold into the bounded queues (scans first: the
+        odometry published before a scan is then taken with it)."""
         for sample in self.scan_reader.take(N=1000):
             if isinstance(sample, msgs.LaserScan):
                 self._scan(sample)
+        self._take_odometry()
         for sample in self.pose_reader.take(N=10):
             if isinstance(sample, msgs.PoseWithCovarianceStamped):
                 self._initial_pose(sample)
         self._take_static()
+
+    def _take_odometry(self) -> None:
+        for sample in self.odom_reader.take(N=1000):
+            for ev in self._odometry(sample):
+                self.counts["odom_received"] += 1
+                self.held.append(ev)
 
     def _scan(self, msg) -> None:
         self.counts["scans_received"] += 1
@@ -212,7 +222,7 @@ class LiveInput:
             self.counts["rejected"] += 1
             return
         self.frame = self.frame or msg.header.frame_id
-        self.scans.append(ev)
+        self.scans.append((time.monotonic(), ev))
         if len(self.scans) > MAX_SCANS:
             self.scans.popleft()
             self.counts["dropped_behind"] += 1
