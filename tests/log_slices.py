@@ -141,3 +141,23 @@ def kidnap(events, t, jump):
         return compose(inc, jump)
 
     return distort_odometry(events, t, math.inf, once)
+
+
+def bag_slice(src, dst, t0, n):
+    """Copy a ROS 1 bag's messages from ``t0`` (seconds) up to its ``n``-th scan, unchanged;
+    returns the time of the first scan left out (inf: the bag ended first)."""
+    from rosbags.rosbag1 import Reader, Writer
+
+    with Reader(src) as r, Writer(dst) as w:
+        conns = {c.id: w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data,
+                                        md5sum=c.digest) for c in r.connections}
+        count = 0
+        for c, ns, raw in r.messages():
+            if ns * 1e-9 < t0 - 1e-4:
+                continue
+            if c.topic == "/scan":
+                if count == n:
+                    return ns * 1e-9
+                count += 1
+            w.write(conns[c.id], ns, raw)
+    return math.inf

@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("cyclonedds", reason="cyclonedds is in lfcs's ros2 and test extras")
 
 from conftest import run_cli, shared_file  # noqa: E402
-from log_slices import CORRECTED_OFFSET, corrected_scans, quick_map  # noqa: E402
+from log_slices import bag_slice, corrected_scans, quick_map  # noqa: E402
 from ros2_support import HANG_GUARD, Probe, interrupt, lfcs_process, loopback_env  # noqa: E402
 from ros2_support import wait_ready, wait_until  # noqa: E402
 from test_cli_ros2 import _against, _poses  # noqa: E402
@@ -27,32 +27,13 @@ N_SCANS = 250                      # about 50 s of the log
 pytestmark = [pytest.mark.realdata, pytest.mark.slow]
 
 
-def _bag_slice(src, dst, t0, n):
-    """The bag's messages from ``t0`` (seconds) to its ``n``-th scan, copied unchanged."""
-    from rosbags.rosbag1 import Reader, Writer
-
-    with Reader(src) as r, Writer(dst) as w:
-        conns = {c.id: w.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data,
-                                        md5sum=c.digest) for c in r.connections}
-        count = 0
-        for c, ns, raw in r.messages():
-            if ns * 1e-9 < t0 - 1e-4:
-                continue
-            if c.topic == "/scan":
-                if count == n:
-                    return ns * 1e-9
-                count += 1
-            w.write(conns[c.id], ns, raw)
-    return math.inf
-
-
 @pytest.fixture(scope="module")
 def intel(tmp_path_factory):
     d = tmp_path_factory.mktemp("intel_ros2")
     bag = shared_file("bags/intel.bag")
     scans = corrected_scans(shared_file("logs/intel-corrected.clf.gz"), math.inf)
     t0, pose0, _ = scans[0]              # the raw log's scan with these ranges: its pose
-    t_end = _bag_slice(bag, d / "slice.bag", t0, N_SCANS)
+    t_end = bag_slice(bag, d / "slice.bag", t0, N_SCANS)
     near = [s for s in scans if s[0] < t_end + 30.0]
     write_map(quick_map(near, load_registries().extractors.create("split-and-merge")),
               d / "map.json")
