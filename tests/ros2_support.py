@@ -100,3 +100,44 @@ class Probe:
 
     def close(self) -> None:
         self.p.close()
+
+
+def websocket_text_frames(port: int, subprotocol: str = "foxglove.sdk.v1", seconds=5.0):
+    """The JSON text frames a WebSocket server on 127.0.0.1:``port`` sends in ``seconds``."""
+    import base64
+    import json
+    import socket
+
+    sock = socket.create_connection(("127.0.0.1", port), timeout=1.0)
+    key = base64.b64encode(os.urandom(16)).decode()
+    sock.sendall((f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                  f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
+                  f"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: {subprotocol}\r\n\r\n"
+                  ).encode())
+    data, end = b"", time.monotonic() + seconds
+    while time.monotonic() < end:
+        try:
+            chunk = sock.recv(1 << 16)
+        except socket.timeout:
+            continue
+        if not chunk:
+            break
+        data += chunk
+    sock.close()
+    head, _, data = data.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 101"), head
+    frames, i = [], 0
+    while i + 2 <= len(data):                  # server frames: unmasked
+        opcode, n = data[i] & 0x0F, data[i + 1] & 0x7F
+        i += 2
+        if n == 126:
+            n, i = int.from_bytes(data[i:i + 2], "big"), i + 2
+        elif n == 127:
+            n, i = int.from_bytes(data[i:i + 8], "big"), i + 8
+        if i + n > len(data):
+            break
+        if opcode == 1:
+            frames.append(json.loads(data[i:i + n]))
+        i += n
+    return frames
+

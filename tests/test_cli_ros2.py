@@ -17,7 +17,7 @@ pytest.importorskip("cyclonedds", reason="cyclonedds is in lfcs's ros2 and test 
 
 from conftest import ROOT, assert_user_error, run_cli, shared_file  # noqa: E402
 from ros2_support import (HANG_GUARD, Probe, interrupt, lfcs_process, loopback_env,  # noqa: E402
-                          wait_ready, wait_until)
+                          wait_ready, wait_until, websocket_text_frames)
 
 from lfcs.io.ros2.convert import from_time, yaw_of  # noqa: E402
 from lfcs.io.trajectories.trajectory import read_trajectory  # noqa: E402
@@ -147,11 +147,18 @@ def test_initialpose_reinitialises_the_filter(office, monkeypatch):
     d, log, ref = office
     env = loopback_env(monkeypatch)
     probe = Probe()
-    node = _node(env, d)
+    node = _node(env, d, "--foxglove", "0")
     try:
         _play(env, log, "--rate", "4", "--duration", "6")
-        k = wait_until(lambda: len(probe.poses) > 10, probe.poll)
-        assert k
+        assert wait_until(lambda: len(probe.poses) > 10, probe.poll)
+        url = wait_ready(node, "Foxglove live view on ")[-1].split()[-1]
+        assert url.startswith("ws://127.0.0.1:")               # loopback unless told
+        frames = websocket_text_frames(int(url.rsplit(":", 1)[1]))
+        advertised = {c["topic"] for f in frames if f.get("op") == "advertise"
+                      for c in f["channels"]}
+        from lfcs.io.recording.mcap_writer import TOPICS
+
+        assert advertised == {t for t in TOPICS if not t.startswith("/truth")}
         i = len(ref["t"]) - 1
         target = (float(ref["x"][i]) + 1.0, float(ref["y"][i]), float(ref["theta"][i]))
         msg = probe.msgs.PoseWithCovarianceStamped()
