@@ -94,6 +94,13 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return math.nan
+
+
 def one_run(player, events, rate, listener, pid, settle=3.0):
     """Play ``events`` at ``rate`` (0: as fast as possible); the figures of the run."""
     sent = {}
@@ -118,7 +125,7 @@ def one_run(player, events, rate, listener, pid, settle=3.0):
             "dropped_by_node": dropped, "lost_in_transit": len(sent) - len(lat) - dropped,
             "latency_ms": {"median": statistics.median(lat) if lat else math.nan, "p99": p99,
                            "max": lat[-1] if lat else math.nan},
-            "cpu_ms_per_scan": 1e3 * cpu / max(len(lat), 1)}
+            "cpu_ms_per_scan": 1e3 * cpu / max(len(lat), 1), "node_rss_mb": rss_mb(pid)}
 
 
 def main(argv=None):
@@ -168,7 +175,7 @@ def main(argv=None):
         print(f"rate {r['rate']!s:>4}: {r['scans']} scans, {r['poses']} poses, dropped by the "
               f"node {r['dropped_by_node']}, lost in transit {r['lost_in_transit']}; latency "
               f"median {lat['median']:.2f} ms, p99 {lat['p99']:.2f} ms, max {lat['max']:.2f} ms;"
-              f" node CPU {r['cpu_ms_per_scan']:.2f} ms/scan")
+              f" node CPU {r['cpu_ms_per_scan']:.2f} ms/scan, RSS {r['node_rss_mb']:.0f} MB")
     print(f"load average {report['load_average_1_5_15']} on {report['cpus']} CPUs")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2) + "\n")
