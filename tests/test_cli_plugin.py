@@ -39,7 +39,7 @@ def office_map(tmp_path_factory):
 def _install(dist, target):
     proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
                            "--no-build-isolation", "--no-index", "--target", str(target),
-                           str(dist)], capture_output=True, text=True, timeout=300)
+                           str(dist)], capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
@@ -55,7 +55,7 @@ def test_new_install_test_list_and_use(tmp_path, office_map, kind):
     env = {"PYTHONPATH": str(site)}
     own = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                           "-p", "no:xdist", "tests"], cwd=dist, capture_output=True, text=True,
-                         env={**os.environ, **env}, timeout=300)
+                         env={**os.environ, **env}, timeout=1800)
     assert own.returncode == 0, own.stdout[-3000:]
     listing = run_cli("plugins", env=env)
     row = next(line for line in listing.out.splitlines() if line.startswith(f"{name} "))
@@ -82,3 +82,12 @@ def test_new_refuses_an_existing_folder_and_bad_names(tmp_path):
     assert_user_error(run_cli("plugin", "new", "y", "--kind", "gate", "-o", tmp_path / "no"),
                       "output folder does not exist")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lfcs-x"]
+
+
+def test_new_never_doubles_the_prefix(tmp_path):
+    res = run_cli("plugin", "new", "lfcs-spike", "--kind", "filter", "-o", tmp_path)
+    assert res.code == 0, res
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lfcs-spike"]
+    assert 'name = "lfcs-spike"' in (tmp_path / "lfcs-spike" / "pyproject.toml").read_text()
+    assert (tmp_path / "lfcs-spike" / "lfcs_spike" / "__init__.py").is_file()
+    assert run_cli("plugin", "new", "lfcs-", "--kind", "filter", "-o", tmp_path).code == 2

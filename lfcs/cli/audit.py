@@ -4,8 +4,7 @@ MAP is a native line map (``lfcs-map`` JSON) or a floor plan read by the
 plan reader registered for its suffix and converted with
 :func:`lfcs.mapping.convert.plan_to_linemap`.  Writes the JSON report (``--json``),
 optionally the GeoJSON zones and the heatmap PNG (with ``--compare-heights``,
-``HEATMAP.png`` is the best height and ``HEATMAP.<h>m.png`` each other one),
-all atomically.  Exit 1
+one per height, named by it: ``HEATMAP.<h>m.png``), all atomically.  Exit 1
 when ``--require-observable F`` is not met, 2 on bad input.
 """
 
@@ -18,7 +17,7 @@ import click
 
 from lfcs.cli.options import (COORDINATE, CliState, FiniteFloat, executor_options,
                               finite_floats, height_option, input_path, progress_bar,
-                              quiet_option, stderr_console)
+                              quiet_option, renamed, stderr_console)
 from lfcs.errors import InputError
 from lfcs.io.files.textfile import is_number
 
@@ -112,15 +111,18 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
 @height_option
 @click.option("--resolution", type=FiniteFloat(0.01, 100, unit="m"), default=0.25, show_default=True,
               metavar="R", help="Cell pitch, metres.")
-@click.option("--max-range", type=FiniteFloat(0.1, 1000, unit="m"), default=10.0, show_default=True,
+@renamed("--range-max", "max_range", old=("--max-range",), type=FiniteFloat(0.1, 1000, unit="m"),
+         default=10.0, show_default=True,
               metavar="R", help="Sensor maximum range, metres.")
-@click.option("--fov", type=FiniteFloat(1, 360, unit="deg"), default=360.0, show_default=True,
+@renamed("--fov-deg", "fov", old=("--fov",), type=FiniteFloat(1, 360, unit="deg"), default=360.0,
+         show_default=True,
               metavar="DEG", help="Field of view, degrees.")
-@click.option("--beam-step", type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
+@renamed("--beam-step-deg", "beam_step", old=("--beam-step",),
+         type=FiniteFloat(0.05, 10, unit="deg"), default=0.5,
               show_default=True, metavar="DEG", help="Angular resolution of the beams, degrees.")
 @click.option("--headings", type=click.IntRange(1, 360), default=None, metavar="N",
               help="Headings tested (default 1 for 360 deg, else 8).")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
               required=True, metavar="REPORT.json", help="JSON report to write.")
 @click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, metavar="HEATMAP.png", help="Heatmap of the smallest eigenvalue.")
@@ -130,8 +132,9 @@ def _run_height(linemap, sensor, options, resolution, seeds, door_gap, clearance
               help="Exit 1 when the observable fraction is below F.")
 @click.option("--compare-heights", cls=_FloatList, default=None, metavar="H1 H2 ...",
               help="Audit several heights; the report is of the best one.")
-@click.option("--min-angle", type=FiniteFloat(0.1, 90, unit="deg"), default=15.0, show_default=True,
-              metavar="DEG", help="Least angle between two lines for observability.")
+@renamed("--min-angle-deg", "min_angle", old=("--min-angle",), type=FiniteFloat(0.1, 90, unit="deg"),
+         default=15.0, show_default=True, metavar="DEG",
+         help="Least angle between two lines for observability, degrees.")
 @click.option("--map-covariance", is_flag=True,
               help="Add the map lines' own covariance to the sensor's (as the EKF does).")
 @click.option("--layer-config", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -190,9 +193,11 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
                       quiet, len(linemap), tmp)
 
 
-def _heatmap_path(png_path: Path, height: float, best: bool) -> Path:
-    """``HEATMAP.png`` for the best height, ``HEATMAP.<h>m.png`` for the others."""
-    return png_path if best else png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
+def _heatmap_path(png_path: Path, height: float, compared: bool) -> Path:
+    """``HEATMAP.png`` for one height; ``HEATMAP.<h>m.png`` for each compared height."""
+    if not compared:
+        return png_path
+    return png_path.with_name(f"{png_path.stem}.{height:g}m{png_path.suffix}")
 
 
 def _read_area(area_path):
@@ -209,12 +214,13 @@ def _guard(map_path, layer_config, json_path, png_path, geojson_path, heights, a
     """Every output (each height's heatmap name included) checked against the inputs."""
     from lfcs.io.files.outputs import OutputGuard
 
+    compared = len(heights) > 1
     guard = OutputGuard(inputs=[map_path, layer_config, area_path],
                         outputs={"--json": json_path, "--geojson": geojson_path,
-                                 "--png": png_path})
-    if png_path is not None and len(heights) > 1:
+                                 "--png": None if compared else png_path})
+    if png_path is not None and compared:
         for h in heights:
-            guard.add_output(_heatmap_path(png_path, h, best=False), "--png")
+            guard.add_output(_heatmap_path(png_path, h, compared=True), "--png")
     return guard.check()
 
 
@@ -239,7 +245,7 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
         write_geojson({"type": "FeatureCollection", "features": features}, tmp[geojson_path])
     if png_path is not None:
         for h, (r, _) in runs.items():
-            target = tmp[_heatmap_path(png_path, h, h == best)]
+            target = tmp[_heatmap_path(png_path, h, len(runs) > 1)]
             s = reports[h]["summary"]
             write_heatmap(target, r.cells, r.per_cell["min_eigenvalue"],
                           r.per_cell["weak_direction"], r.klass, r.resolution, r.linemap,
@@ -248,8 +254,6 @@ def _write(runs, map_path, json_path, png_path, geojson_path, require, quiet, n_
                                 f" observable, {100 * s['degenerate_fraction']:.1f}% degenerate, "
                                 f"{100 * s['blind_fraction']:.1f}% blind\n"
                                 f"{100 * s['coverage']:.0f}% of the free space audited")
-        if len(runs) > 1:  # the best height's heatmap is HEATMAP.png, not HEATMAP.<h>m.png
-            tmp.pop(_heatmap_path(png_path, best, False), None)
     summary = report["summary"]
     for warning in report.get("warnings", []):  # even with -q: the report covers part only
         click.echo(f"lfcs audit: warning: {warning}", err=True)
