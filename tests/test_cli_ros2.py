@@ -62,7 +62,7 @@ def office(tmp_path_factory):
     with gzip.open(WALK, "rt") as fh:       # the first 12 s
         log.write_text("".join(l for l in fh if json.loads(l)["t"] < 12.0))
     r = run_cli("run", "--map", d / "map.json", "--log", log, "--height", "2.0", "--config",
-                ROOT / "maps/pipeline.toml", "--out", d / "run.csv", "-q")
+                ROOT / "maps/pipeline.toml", "-o", d / "run.csv", "-q")
     assert r.code == 0, r
     return d, log, read_trajectory(d / "run.csv")
 

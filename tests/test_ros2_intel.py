@@ -39,7 +39,7 @@ def intel(tmp_path_factory):
               d / "map.json")
     start = ",".join(f"{v:.9g}" for v in pose0)
     r = run_cli("run", "--map", d / "map.json", "--log", d / "slice.bag", "--initial-pose",
-                start, "--out", d / "run.csv", "-q")
+                start, "-o", d / "run.csv", "-q")
     assert r.code == 0, r
     return d, start, read_trajectory(d / "run.csv")
 

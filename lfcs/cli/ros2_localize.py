@@ -35,7 +35,7 @@ __all__ = ["command"]
               help="No initial pose: re-localize globally from the map first ([recovery]).")
 @click.option("-o", "--output", "out_path", default=None,
               type=click.Path(dir_okay=False, path_type=Path),
-              help="Also write the trajectory CSV (as lfcs run --out).")
+              help="Also write the trajectory CSV (as lfcs run -o).")
 @mcap_option
 @click.option("--foxglove", "port", type=click.IntRange(0, 65535), default=None,
               metavar="PORT", help="Serve the --mcap channels live to Foxglove (WebSocket).")
