@@ -43,6 +43,9 @@ def test_bad_names_and_domain_are_one_line_errors(tmp_path):
     assert_user_error(res, "--remap")
     res = run_cli("ros2", "play", WALK, env={"ROS_DOMAIN_ID": "999"})
     assert_user_error(res, "ROS_DOMAIN_ID")
+    res = run_cli("ros2", "play", WALK, env={"CYCLONEDDS_URI": "<CycloneDDS><Bogus/></CycloneDDS>",
+                                            "ROS_DOMAIN_ID": "7"})
+    assert_user_error(res, "CYCLONEDDS_URI", "Bogus: unknown element")   # Cyclone's own words
     res = run_cli("ros2", "play", tmp_path / "missing.jsonl")
     assert_user_error(res, "missing.jsonl")
     res = run_cli("ros2", "localize", "--map", tmp_path / "missing.json")

@@ -14,6 +14,7 @@ which must be reliable to receive the latched sample.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 
@@ -84,6 +85,39 @@ def reader_qos(depth: int, latched: bool = False):
                 Policy.Durability.Volatile)
 
 
+@contextlib.contextmanager
+def _stderr_held():
+    """Hold what is written to file descriptor 2 in the block; yield a file to read it from
+    (written out again after a success, so nothing Cyclone says is lost)."""
+    import sys
+    import tempfile
+
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile("w+") as held:
+        os.dup2(held.fileno(), 2)
+        ok = False
+        try:
+            yield _Rewound(held)
+            ok = True
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            if ok:
+                held.seek(0)
+                sys.stderr.write(held.read())
+
+
+class _Rewound:
+    def __init__(self, fh):
+        self.fh = fh
+
+    def read(self) -> str:
+        self.fh.flush()
+        self.fh.seek(0)
+        return self.fh.read()
+
+
 class Participant:
     """One DDS participant in the ROS 2 domain, with its topics, readers and writers.
 
@@ -98,12 +132,15 @@ class Participant:
         from cyclonedds.domain import DomainParticipant
 
         self.domain = domain_id() if domain is None else int(domain)
-        try:
-            self.dp = DomainParticipant(self.domain)
-        except DDSException as exc:
-            uri = os.environ.get("CYCLONEDDS_URI")
-            where = f"CYCLONEDDS_URI={uri!r}" if uri else f"DDS domain {self.domain}"
-            raise ConfigError(None, f"{where}: cannot start Cyclone DDS ({exc})") from None
+        with _stderr_held() as held:         # Cyclone logs a bad configuration to fd 2 itself
+            try:
+                self.dp = DomainParticipant(self.domain)
+            except DDSException as exc:
+                uri = os.environ.get("CYCLONEDDS_URI")
+                where = f"CYCLONEDDS_URI={uri!r}" if uri else f"DDS domain {self.domain}"
+                said = " ".join(held.read().split())[-300:]
+                raise ConfigError(None, f"{where}: cannot start Cyclone DDS ("
+                                        f"{said or exc})") from None
         self._topics = {}
 
     def topic(self, name: str, msgtype):
