@@ -72,8 +72,8 @@ def test_walk_scan_and_pose_equal_the_log_and_the_csv(walk):
     assert (est.position.x, est.position.y) == (csv["x"][k], csv["y"][k])
     assert _yaw(est.orientation) == pytest.approx(csv["theta"][k], abs=1e-12)
     stats = got["/stats"]
-    assert (stats["extracted"], stats["matched"], stats["lost"]) == (
-        csv["n_extracted"][k], csv["n_matched"][k], bool(csv["lost"][k]))
+    assert (stats["extracted"], stats["matched"], stats["lost"], stats["status"]) == (
+        csv["n_extracted"][k], csv["n_matched"][k], bool(csv["lost"][k]), csv["status"][k])
     assert stats["nis"] == csv["nis"][k]
     # map -> odom -> base_link is the estimate (REP-105)
     (mo, ob) = got["/tf"].transforms

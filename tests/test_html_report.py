@@ -83,7 +83,9 @@ def test_audit_and_evaluate_record_their_command_line(inputs):
     assert [o["height"] for o in audit["other_heights"]] == [{0.3: 2.0, 2.0: 0.3}[best]]
     ev = json.loads(inputs["eval"].read_text())
     assert ev["command"][:3] == ["lfcs", "evaluate", str(inputs["traj"])]
-    assert len(ev["series"]["absolute"]["t"]) == ev["absolute"]["matched"] == 40
+    # rows 7 and 8 are lost (an old CSV without status: lost -> "lost"): not scored
+    assert len(ev["series"]["absolute"]["t"]) == ev["absolute"]["matched"] == 38
+    assert ev["version"] == 3 and (ev["tracked"], ev["lost"]) == (38, 2)
 
 
 def test_sections_figures_and_tables_are_present(text):
@@ -135,7 +137,9 @@ def test_several_evaluations_are_compared_side_by_side(inputs, tmp_path):
     text = out.read_text()
     assert re.findall(r'<figure id="([^"]+)"', text)[4:] == ["scores", "error-1", "error-2"]
     ev = json.loads(inputs["eval_rel"].read_text())
-    assert ev["relations"]["used"] == len(ev["series"]["relations"]["t"]) == 39
+    # 3 of the 39 relations have an end on the lost rows 7, 8: not scored, counted apart
+    assert ev["relations"]["used"] == len(ev["series"]["relations"]["t"]) == 36
+    assert ev["relations"]["untracked"] == 3 and ev["relations_all_rows"]["used"] == 39
     assert f"{ev['relations']['trans_mean']:.3g} ± " in text
 
 

@@ -40,12 +40,12 @@ def read_scans(state, config, path, source):
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
     from lfcs.errors import InputError
-    from lfcs.io.trajectories.trajectory import read_trajectory
+    from lfcs.io.trajectories.trajectory import read_trajectory, tracked_rows
     from lfcs.localization.mapbuild.posematch import ranges_key
 
     if str(path).endswith(".csv"):
         tr = read_trajectory(path)
-        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(tr["t"]), bool)
+        keep = tracked_rows(tr)                 # never a lost or unconfirmed pose
         poses = np.stack([tr["x"], tr["y"], tr["theta"]], 1)[keep]
         if not (np.isfinite(poses).all() and np.isfinite(tr["t"]).all()):
             raise InputError(path, "non-finite time or pose in the trajectory")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from collections import Counter
 from pathlib import Path
 
 import click
@@ -76,7 +77,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     if not (log_path.is_file() or (log_path / "metadata.yaml").is_file()):  # ROS 2 bag dir
         raise InputError(log_path, "no such file" if not log_path.exists() else "not a file")
     events = open_log(config, regs, log_path, source=config_path)
-    stats, track = RunStats(), []
+    stats, track, statuses = RunStats(), [], Counter()
     estimates = localize(linemap, events, config, registries=regs, initial_pose=pose0,
                          global_start=global_start, stats=stats, config_source=config_path,
                          log_name=str(log_path), keep_detail=mcap_path is not None)
@@ -85,6 +86,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
             progress_bar("localizing", None, quiet=quiet) as advance:
         for rec in estimates:
             write(rec)
+            statuses[rec.status] += 1
             if record is not None:
                 record(rec, None if truth is None else truth(rec.t))
             if png_path is not None:
@@ -93,7 +95,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
         if png_path is not None:
             write_trajectory_png(tmp[png_path], linemap, track)
     if not quiet:
-        _summary(stats, out_path, png_path, mcap_path)
+        _summary(stats, statuses, out_path, png_path, mcap_path)
         kinds = [k for k, _ in stats.recovery_events]
         if kinds:
             click.echo(f"recovery: lost {kinds.count('lost')} time(s) (widening or global "
@@ -133,10 +135,13 @@ def _recording(tmp, mcap_path, linemap, config, height, truth):
         yield recorder.write
 
 
-def _summary(st, out_path, png_path, mcap_path=None):
+def _summary(st, statuses, out_path, png_path, mcap_path=None):
     click.echo(f"scans read: {st.scans}, odometry messages read: {st.odometry}")
+    unconfirmed = statuses["unconfirmed"]
     click.echo(f"mean matched lines: {st.mean_matched:.2f} per scan "
-               f"({st.gate_rejected} rejected by the gate), lost scans: {st.lost_scans}")
+               f"({st.gate_rejected} rejected by the gate), lost scans: {statuses['lost']}"
+               + (f", unconfirmed: {unconfirmed} (before --global confirmed a pose; "
+                  "status column)" if unconfirmed else ""))
     if st.skipped_backwards or st.skipped_no_pose or st.nan_beams:
         click.echo(f"skipped: {st.skipped_backwards} event(s) going back in time, "
                    f"{st.skipped_no_pose} scan(s) before any pose; NaN beams: {st.nan_beams}")

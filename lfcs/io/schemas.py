@@ -22,7 +22,7 @@ SCHEMAS = {
     "lfcs-pipeline.v1.schema.json": "lfcs.localization.config:PipelineConfig",
     "lfcs-unevenness.v1.schema.json": "lfcs.io.results.reports:UnevennessReport",
     "lfcs-correcting-power.v1.schema.json": "lfcs.io.results.reports:CorrectingPowerReport",
-    "lfcs-evaluation.v2.schema.json": "lfcs.io.results.evaluation_json:EvaluationReport",
+    "lfcs-evaluation.v3.schema.json": "lfcs.io.results.evaluation_json:EvaluationReport",
     "lfcs-signoff.v2.schema.json": "lfcs.io.results.signoff_json:SignoffReport",
 }
 

@@ -6,7 +6,10 @@ d)`` -- ``d`` the true pose of the scan at ``t2`` in the frame of the scan
 at ``t1`` -- the estimated relation is ``e12 = (-) x(t1) (+) x(t2)`` and its
 error ``eps = (-) d (+) e12``; the scores are the mean, standard deviation
 and maximum of ``|eps_xy|`` (metres) and ``|eps_theta|`` (degrees) over the
-relations whose two stamps are both in the trajectory (within a tolerance).
+relations whose two stamps are both in the trajectory (within a tolerance) on
+rows that may be scored: a relation with an end on a row that was not tracked
+(``lfcs run --global`` before confirmation, or lost) is counted apart, not
+scored (a pose the filter did not vouch for says nothing of its accuracy).
 
 Against a truth trajectory: poses paired by time, the estimate rigidly
 aligned to the truth (2D Kabsch / Umeyama without scale, least squares on
@@ -28,20 +31,24 @@ from lfcs.geometry import angle_diff, wrap_angle
 from lfcs.localization.mapbuild.posematch import match_by_time
 from lfcs.localization.se2 import between, compose
 
-__all__ = ["RelationErrors", "relation_errors", "summarize", "rigid_alignment",
-           "absolute_errors", "relative_errors", "pose_errors"]
+__all__ = ["RelationErrors", "relation_errors", "relations_within", "status_spans", "summarize",
+           "rigid_alignment", "absolute_errors", "relative_errors", "pose_errors"]
 
 
 class RelationErrors(NamedTuple):
-    """Per relation: ``trans`` (N,) metres and ``rot`` (N,) radians, NaN when ``~used``."""
+    """Per relation (N,): ``trans`` metres and ``rot`` radians (NaN when ``~used``), ``used``
+    (scored), ``untracked`` (both stamps in the trajectory but a row not tracked: not
+    scored) and ``t`` (the relation's ``t1``, seconds)."""
 
     trans: np.ndarray
     rot: np.ndarray
     used: np.ndarray
     t: np.ndarray
+    untracked: np.ndarray
 
 
-def relation_errors(t, poses, t1, t2, relation, tolerance: float = 1e-3) -> RelationErrors:
+def relation_errors(t, poses, t1, t2, relation, tolerance: float = 1e-3,
+                    tracked=None) -> RelationErrors:
     """Errors of the estimated trajectory on each relation.
 
     Parameters
@@ -56,11 +63,17 @@ def relation_errors(t, poses, t1, t2, relation, tolerance: float = 1e-3) -> Rela
         True pose of ``t2`` in the frame of ``t1``.
     tolerance : float
         Largest stamp difference to pair a relation stamp with a pose, seconds.
+    tracked : array_like of bool, shape (M,), optional
+        Rows that may be scored (the tracked ones); default every row.  A
+        relation with an end on another row is ``untracked``, not scored.
     """
     poses = np.asarray(poses, float).reshape(-1, 3)
     i1 = match_by_time(t1, t, 0.0, tolerance)
     i2 = match_by_time(t2, t, 0.0, tolerance)
-    used = (i1 >= 0) & (i2 >= 0)
+    paired = (i1 >= 0) & (i2 >= 0)
+    ok = np.ones(len(poses), bool) if tracked is None else np.asarray(tracked, bool)
+    untracked = paired & ~(ok[np.maximum(i1, 0)] & ok[np.maximum(i2, 0)])
+    used = paired & ~untracked
     n = used.shape[0]
     trans, rot = np.full(n, np.nan), np.full(n, np.nan)
     if used.any():
@@ -68,7 +81,26 @@ def relation_errors(t, poses, t1, t2, relation, tolerance: float = 1e-3) -> Rela
         err = between(np.asarray(relation, float)[used], est)
         trans[used] = np.hypot(err[:, 0], err[:, 1])
         rot[used] = np.abs(err[:, 2])
-    return RelationErrors(trans, rot, used, np.asarray(t1, float))
+    return RelationErrors(trans, rot, used, np.asarray(t1, float), untracked)
+
+
+def relations_within(t1, t2, start: float = -math.inf, end: float = math.inf) -> np.ndarray:
+    """Boolean mask (N,) of the relations whose two stamps lie in ``[start, end]`` seconds
+    (the split-map protocol scores the relations of the scans that did not build the map)."""
+    t1, t2 = np.asarray(t1, float), np.asarray(t2, float)
+    return (np.minimum(t1, t2) >= start) & (np.maximum(t1, t2) <= end)
+
+
+def status_spans(t, status):
+    """Runs of equal status: ``[(status, t_first, t_last, rows), ...]`` in time order
+    (``t`` seconds (M,), ``status`` (M,) str)."""
+    status = np.asarray(status)
+    if not len(status):
+        return []
+    cut = np.flatnonzero(status[1:] != status[:-1]) + 1
+    starts, ends = np.r_[0, cut], np.r_[cut, len(status)]
+    return [(str(status[a]), float(t[a]), float(t[b - 1]), int(b - a))
+            for a, b in zip(starts, ends)]
 
 
 def summarize(values) -> dict:

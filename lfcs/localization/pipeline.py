@@ -46,7 +46,8 @@ from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail
+from lfcs.localization.records import (LOST, TRACKING, UNCONFIRMED, Estimate, OdometryTrack,
+                                      RunStats, ScanDetail)
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
@@ -226,7 +227,7 @@ class Pipeline:
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             if self.keep_detail:
-                record = Estimate(*record[:10], self._detail(odom_now))
+                record = record._replace(detail=self._detail(odom_now))
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -277,8 +278,9 @@ class Pipeline:
             monitor.reset()
         if lost != record.lost:
             self.stats.lost_scans += int(lost) - int(record.lost)
+        status = TRACKING if not lost else LOST if recovery.trust_filter else UNCONFIRMED
         record = record._replace(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2]),
-                                 cov=P, lost=lost)
+                                 cov=P, lost=lost, status=status)
         return pose, P, record
 
     def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
@@ -337,7 +339,7 @@ class Pipeline:
         lost = monitor.update(nis, n_ext, n_match)
         st.lost_scans += lost
         rec = Estimate(t, float(pose[0]), float(pose[1]), float(pose[2]), P, n_ext, n_match,
-                         nis, lost, n_used)
+                       nis, lost, n_used, status=LOST if lost else TRACKING)
         return pose, P, rec
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):

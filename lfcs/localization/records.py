@@ -11,7 +11,14 @@ import numpy as np
 
 from lfcs.geometry import angle_diff
 
-__all__ = ["Estimate", "ScanDetail", "RunStats"]
+__all__ = ["Estimate", "ScanDetail", "RunStats", "TRACKING", "UNCONFIRMED", "LOST", "STATUSES"]
+
+#: The status of a scan's estimate (the trajectory CSV's ``status`` column):
+#: ``tracking`` -- the filter tracks the robot; ``unconfirmed`` -- ``lfcs run --global``
+#: before a pose is confirmed (the pose is the odometry's guess, no localization yet);
+#: ``lost`` -- the monitor lost the track after it had been tracked (recovering).
+TRACKING, UNCONFIRMED, LOST = "tracking", "unconfirmed", "lost"
+STATUSES = (TRACKING, UNCONFIRMED, LOST)
 
 
 class ScanDetail(NamedTuple):
@@ -59,11 +66,13 @@ class Estimate(NamedTuple):
     nis : float
         Normalized innovation squared of the matched lines (``2 n_matched`` dof).
     lost : bool
-        The lost-track monitor's flag.
+        The track is not trusted (lost, or not confirmed yet): ``status != "tracking"``.
     n_used : int
         Matched lines the gate accepted (those that corrected the pose).
     detail : ScanDetail or None
         The scan, its lines and matches (only when the pipeline keeps them).
+    status : str
+        One of :data:`STATUSES`: ``tracking``, ``unconfirmed`` or ``lost``.
     """
 
     t: float
@@ -77,6 +86,7 @@ class Estimate(NamedTuple):
     lost: bool
     n_used: int = 0
     detail: ScanDetail | None = None
+    status: str = TRACKING
 
 
 @dataclass

@@ -248,7 +248,8 @@ def _evaluation_parts(evaluations):
     figures, rows = [], []
     for k, (src, ev) in enumerate(evaluations):
         a, r, rel = ev.absolute, ev.relations, ev.relative
-        rows.append((src.path, ev.trajectory, fmt(ev.scans), _pct(ev.lost_fraction),
+        untracked = ev.lost_fraction if ev.untracked_fraction is None else ev.untracked_fraction
+        rows.append((src.path, ev.trajectory, fmt(ev.scans), _pct(untracked),
                      fmt(a.trans_rmse, 3, " m") if a else "—",
                      fmt(a.trans_max, 3, " m") if a else "—",
                      fmt(rel.trans_rmse, 3, " m") if rel else "—",
@@ -272,7 +273,7 @@ def _evaluation_parts(evaluations):
                                       "relation": [ev.relations.trans_mean if ev.relations
                                                    else None for _, ev in evaluations]},
                                      tuple(src for src, _ in evaluations[1:])))
-    table = Table("Evaluations (lfcs evaluate)", ("file", "trajectory", "scans", "lost",
+    table = Table("Evaluations (lfcs evaluate)", ("file", "trajectory", "scans", "not tracked",
                                                   "ATE RMSE", "ATE max", "RPE RMSE",
                                                   "relation error"), tuple(rows))
     return figures, table
@@ -284,7 +285,7 @@ def _trajectory_parts(trajectories):
         t = np.asarray(tr["t"], float)
         std = (np.sqrt(np.maximum(tr["cov_xx"] + tr["cov_yy"], 0.0))
                if "cov_xx" in tr and "cov_yy" in tr else None)
-        lost = np.asarray(tr["lost"]) != 0 if "lost" in tr else np.zeros(len(t), bool)
+        lost = np.asarray(tr["status"]) != "tracking"      # lost or unconfirmed
         matched = np.asarray(tr["n_matched"], float) if "n_matched" in tr else None
         rows.append((src.path, fmt(len(t)), fmt(int(lost.sum())),
                      fmt(float(t[-1] - t[0]) if len(t) else None, 4, " s"),
@@ -297,7 +298,7 @@ def _trajectory_parts(trajectories):
                                       f"over time ({src.path}).", src,
                                       {"t": t, "std": std, "matched": matched, "lost": lost}))
     table = Table("Trajectories (lfcs run --out)",
-                  ("file", "scans", "lost", "duration", "lines matched per scan",
+                  ("file", "scans", "not tracked", "duration", "lines matched per scan",
                    "median position std", "largest position std"), tuple(rows))
     return figures, table
 

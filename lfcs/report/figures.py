@@ -146,7 +146,7 @@ def _track(fig, ax, data) -> None:
             ax.set_yscale("log")
     if np.any(data["lost"]):
         ax.plot(t[data["lost"]], np.zeros(int(np.sum(data["lost"]))), "|", color="tab:red",
-                label="lost scans")
+                label="scans not tracked")
     ax.set_xlabel("time since the first scan (s)")
     ax.legend(loc="upper left", fontsize=8)
 

@@ -41,14 +41,17 @@ def file_sha256(path) -> tuple[str, int]:
     return digest.hexdigest(), size
 
 
-def _document(path: Path, fmt: str, version: int, writer: str) -> dict:
-    """The parsed JSON of a report, its format and version checked first (clear errors)."""
+def _document(path: Path, fmt: str, version, writer: str) -> dict:
+    """The parsed JSON of a report, its format and version (an int, or a tuple of those
+    read) checked first (clear errors)."""
     data = load_json(path)
     if not isinstance(data, dict) or data.get("format") != fmt:
         raise InputError(path, f"not an {fmt} report (the JSON of {writer})")
-    if data.get("version") != version:
+    versions = version if isinstance(version, tuple) else (version,)
+    if data.get("version") not in versions:
+        said = " or ".join(map(str, versions))
         raise InputError(path, f"{fmt} report version {data.get('version')!r}; lfcs report "
-                               f"reads version {version} (re-run {writer} to write it)")
+                               f"reads version {said} (re-run {writer} to write it)")
     return data
 
 
@@ -87,11 +90,11 @@ def read_audit_input(path) -> tuple:
 
 
 def read_evaluation_input(path) -> tuple:
-    """``(EvaluationReport, InputFile)`` of an ``lfcs evaluate --json`` report (version 2)."""
+    """``(EvaluationReport, InputFile)`` of an ``lfcs evaluate --json`` report (version 2 or 3)."""
     from lfcs.io.results.evaluation_json import EvaluationReport
 
     path = Path(path)
-    doc = _document(path, "lfcs-evaluation", 2, "lfcs evaluate")
+    doc = _document(path, "lfcs-evaluation", (2, 3), "lfcs evaluate")
     model = validate_model(EvaluationReport, doc, path)
     return model, _input(path, "evaluation", model.command, model.lfcs_version)
 

@@ -51,7 +51,7 @@ def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
     t0 : float
         Time origin of the axis, seconds.
     lost_t : array_like, optional
-        Times of the scans flagged lost, seconds.
+        Times of the scans not tracked (lost or unconfirmed), seconds.
     """
     if "relations" in series:
         ts, e = series["relations"]
@@ -61,7 +61,8 @@ def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
         ax.plot(np.asarray(ts) - t0, e, "-", lw=0.8, label="absolute error after alignment")
     if lost_t is not None and len(lost_t):
         lost_t = np.asarray(lost_t) - t0
-        ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red", label="lost scans")
+        ax.plot(lost_t, np.zeros_like(lost_t), "|", color="tab:red",
+                label="scans not tracked")
     largest = max((float(np.max(e)) for _, e in series.values() if len(e)), default=0.0)
     if largest > 0.1:  # metres: a log scale above 1 cm once errors span decades
         ax.set_yscale("symlog", linthresh=0.01)
@@ -71,10 +72,11 @@ def draw_error(ax, series: dict, t0: float, lost_t=None) -> None:
 
 
 def write_error_png(path, series, tr) -> None:
-    """``lfcs evaluate --png``: relation and absolute errors over time, lost scans marked."""
+    """``lfcs evaluate --png``: relation and absolute errors over time, the scans not tracked
+    (lost or unconfirmed) marked."""
     fig, ax = pyplot().subplots(figsize=(10, 4), dpi=110)
     try:
-        lost_t = tr["t"][tr["lost"] != 0] if "lost" in tr else None
+        lost_t = tr["t"][tr["status"] != "tracking"] if "status" in tr else None
         draw_error(ax, series, float(tr["t"][0]), lost_t)
         ax.set_title("lfcs evaluate: error over time")
         fig.tight_layout()

@@ -70,7 +70,11 @@ STATS_SCHEMA = {
         "used": {"type": "integer", "description": "matched lines the gate accepted"},
         "nis": {"type": "number", "description": "normalized innovation squared"},
         "nis_per_dof": {"type": "number", "description": "NIS / (2 matched)"},
-        "lost": {"type": "boolean", "description": "the lost-track monitor's flag"}}}
+        "lost": {"type": "boolean", "description": "the track is not trusted (status is "
+                                                   "not tracking)"},
+        "status": {"type": "string", "enum": ["tracking", "unconfirmed", "lost"],
+                   "description": "tracking; unconfirmed: before --global confirmed a pose; "
+                                  "lost: the monitor lost the track"}}}
 
 _MAP_COLOUR = fp.color(0.55, 0.6, 0.7)   # the others: lfcs.kernels.protowire._COLOURS
 _BAND_SAMPLES = 4
@@ -251,7 +255,8 @@ class McapRecorder:
         text = (f'{{"timestamp":{{"sec":{sec},"nsec":{nanos}}},"extracted":{est.n_extracted},'
                 f'"matched":{est.n_matched},"used":{est.n_used},"nis":{nis!r},'
                 f'"nis_per_dof":{nis / dof if dof else 0.0!r},'
-                f'"lost":{"true" if est.lost else "false"}}}')
+                f'"lost":{"true" if est.lost else "false"},'
+                f'"status":"{getattr(est, "status", "lost" if est.lost else "tracking")}"}}')
         return text.encode()
 
     # ------------------------------------------------------------------ end
