@@ -109,6 +109,11 @@ def test_global_start_finds_the_pose_and_excludes_an_initial_pose(sim, tmp_path)
     assert "re-localized 1" in res.out
     traj = read_trajectory(out)
     assert traj["lost"][0] and not traj["lost"][-20:].any()
+    # the rows before the global search confirmed a pose are flagged so in the CSV
+    status = list(traj["status"])
+    first = status.index("tracking")
+    assert set(status[:first]) == {"unconfirmed"} and set(status[-20:]) == {"tracking"}
+    assert f"unconfirmed: {first} (before --global confirmed a pose" in res.out
     err = np.hypot(traj["x"][-20:] - truth[-20:, 0], traj["y"][-20:] - truth[-20:, 1])
     assert err.max() < 0.1
     res = run_cli("run", "--map", d / "room.json", "--log", tmp_path / "moved.jsonl", "--out",

@@ -107,6 +107,10 @@ def test_simulated_kidnap_recovers_by_global_search():
     assert d[41] > 1.0                                      # the jump did throw it off
     assert d[100:].max() < 0.1 and a[100:].max() < math.radians(3)
     assert "relocalized" in [kind for kind, _ in pipe.recovery.events]
+    # lost after a tracked start: "lost", never "unconfirmed"; the flag and status agree
+    status = [r.status for r in recs]
+    assert "lost" in status and "unconfirmed" not in status and status[0] == "tracking"
+    assert all(r.lost == (r.status != "tracking") for r in recs)
 
 
 def test_simulated_global_start_finds_the_pose():
@@ -121,6 +125,11 @@ def test_simulated_global_start_finds_the_pose():
     assert recs[0].lost and d[0] > 0.5                       # starts at the odometry pose
     assert d[30:].max() < 0.1 and a[30:].max() < math.radians(3)
     assert not any(r.lost for r in recs[30:])
+    # the rows before the pose is confirmed say so: never presented as tracked (nor "lost")
+    status = [r.status for r in recs]
+    first = status.index("tracking")
+    assert first > 0 and set(status[:first]) == {"unconfirmed"}
+    assert "unconfirmed" not in status[first:] and all(r.lost for r in recs[:first])
 
 
 # ------------------------------------------------------------------ the real Intel log

@@ -123,13 +123,13 @@ def _status(path, cols) -> np.ndarray:
     status = cols["status"]
     bad = np.flatnonzero(~np.isin(status, STATUSES))
     if bad.size:
-        raise InputError(path, f"row {bad[0] + 1}: status {status[bad[0]]!r} is not one of "
-                               f"{', '.join(STATUSES)}")
+        raise InputError(path, f"line {bad[0] + 2}: status {str(status[bad[0]])[:40]!r} is "
+                               f"not one of {', '.join(STATUSES)}")
     if lost is not None:
         off = np.flatnonzero((lost != 0) != (status != TRACKING))
         if off.size:
-            raise InputError(path, f"row {off[0] + 1}: lost={lost[off[0]]} disagrees with "
-                                   f"status {status[off[0]]!r}")
+            raise InputError(path, f"line {off[0] + 2}: lost={lost[off[0]]} disagrees with "
+                                   f"status {str(status[off[0]])!r}")
     return status
 
 

@@ -1,0 +1,71 @@
+"""The trajectory CSV (``lfcs run --out``): the status column written and read back, files
+written before it, bad rows as errors naming the file."""
+
+import numpy as np
+import pytest
+
+from lfcs.errors import InputError, LfcsError
+from lfcs.io.trajectories.trajectory import (TRAJECTORY_COLUMNS, read_trajectory, tracked_rows,
+                                             write_trajectory)
+from lfcs.localization.records import LOST, STATUSES, TRACKING, UNCONFIRMED, Estimate
+
+OLD_HEADER = "t,x,y,theta,cov_xx,cov_xy,cov_xt,cov_yy,cov_yt,cov_tt,n_extracted,n_matched,nis,lost"
+
+
+def _est(t, status=TRACKING, lost=None, x=1.0):
+    lost = status != TRACKING if lost is None else lost
+    return Estimate(float(t), x, 2.0, 0.25, np.diag([1e-4, 2e-4, 3e-5]), 5, 3, 1.5, lost, 3,
+                    status=status)
+
+
+def test_status_round_trip(tmp_path):
+    path = tmp_path / "t.csv"
+    statuses = [UNCONFIRMED, UNCONFIRMED, TRACKING, LOST, TRACKING]
+    assert write_trajectory(path, [_est(k, s) for k, s in enumerate(statuses)]) == 5
+    lines = path.read_text().splitlines()
+    assert lines[0] == ",".join(TRAJECTORY_COLUMNS) and lines[0].endswith(",lost,status")
+    assert lines[1].endswith(",1,unconfirmed") and lines[3].endswith(",0,tracking")
+    cols = read_trajectory(path)
+    assert list(cols["status"]) == statuses
+    np.testing.assert_array_equal(cols["lost"], [1, 1, 0, 1, 0])
+    np.testing.assert_array_equal(tracked_rows(cols), [False, False, True, False, True])
+    assert cols["cov_yy"][0] == 2e-4 and cols["n_matched"].dtype == np.int64
+
+
+def test_an_estimate_flagged_lost_without_a_status_is_written_lost(tmp_path):
+    path = tmp_path / "t.csv"
+    write_trajectory(path, [_est(0, TRACKING, lost=True), _est(1, UNCONFIRMED, lost=False)])
+    cols = read_trajectory(path)
+    assert list(cols["status"]) == [LOST, UNCONFIRMED] and list(cols["lost"]) == [1, 1]
+
+
+def test_files_before_the_status_column_still_read(tmp_path):
+    old = tmp_path / "old.csv"
+    old.write_text(OLD_HEADER + "\n0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,1\n"
+                                "0.5,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0\n")
+    assert list(read_trajectory(old)["status"]) == [LOST, TRACKING]
+    truth = tmp_path / "truth.csv"
+    truth.write_text("t,x,y,theta\n0.0,1,2,0\n0.5,1,2,0\n")
+    assert list(read_trajectory(truth)["status"]) == [TRACKING, TRACKING]
+
+
+@pytest.mark.parametrize("row, needle", [
+    ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,tracked", "line 2: status 'tracked' is not one of"),
+    ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,lost", "line 2: lost=0 disagrees with status"),
+    ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,tracking", "one per header column"),
+    ("0.0,1,2,x,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,tracking", "must be numbers")])
+def test_bad_rows_name_the_file(tmp_path, row, needle):
+    path = tmp_path / "bad.csv"
+    path.write_text(",".join(TRAJECTORY_COLUMNS) + "\n" + row + "\n")
+    with pytest.raises(InputError, match=needle) as err:
+        read_trajectory(path)
+    assert str(path) in str(err.value)
+
+
+def test_an_unknown_status_or_a_nan_is_never_written(tmp_path):
+    path = tmp_path / "t.csv"
+    with pytest.raises(LfcsError, match="unknown track status 'maybe'"):
+        write_trajectory(path, [_est(0), _est(1, "maybe", lost=True)])
+    with pytest.raises(LfcsError, match="not finite"):
+        write_trajectory(path, [_est(0, x=float("nan"))])
+    assert not path.exists() and set(STATUSES) == {"tracking", "unconfirmed", "lost"}
