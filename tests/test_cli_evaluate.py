@@ -85,7 +85,7 @@ def test_bad_input_is_one_line(files, case):
 
 def _status_traj(path, t, poses, statuses):
     write_trajectory(path, [Estimate(float(a), *map(float, p), np.eye(3) * 0.01, 3, 2, 1.0,
-                                     s != "tracking", 2, status=s)
+                                     s != "tracking", 2, confirmed=s != "unconfirmed")
                             for a, p, s in zip(t, poses, statuses)])
 
 

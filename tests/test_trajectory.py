@@ -12,10 +12,9 @@ from lfcs.localization.records import LOST, STATUSES, TRACKING, UNCONFIRMED, Est
 OLD_HEADER = "t,x,y,theta,cov_xx,cov_xy,cov_xt,cov_yy,cov_yt,cov_tt,n_extracted,n_matched,nis,lost"
 
 
-def _est(t, status=TRACKING, lost=None, x=1.0):
-    lost = status != TRACKING if lost is None else lost
-    return Estimate(float(t), x, 2.0, 0.25, np.diag([1e-4, 2e-4, 3e-5]), 5, 3, 1.5, lost, 3,
-                    status=status)
+def _est(t, status=TRACKING, x=1.0):
+    return Estimate(float(t), x, 2.0, 0.25, np.diag([1e-4, 2e-4, 3e-5]), 5, 3, 1.5,
+                    status != TRACKING, 3, confirmed=status != UNCONFIRMED)
 
 
 def test_status_round_trip(tmp_path):
@@ -32,11 +31,10 @@ def test_status_round_trip(tmp_path):
     assert cols["cov_yy"][0] == 2e-4 and cols["n_matched"].dtype == np.int64
 
 
-def test_an_estimate_flagged_lost_without_a_status_is_written_lost(tmp_path):
-    path = tmp_path / "t.csv"
-    write_trajectory(path, [_est(0, TRACKING, lost=True), _est(1, UNCONFIRMED, lost=False)])
-    cols = read_trajectory(path)
-    assert list(cols["status"]) == [LOST, UNCONFIRMED] and list(cols["lost"]) == [1, 1]
+def test_the_status_follows_the_lost_flag_and_confirmation():
+    assert [_est(0, s).status for s in STATUSES] == list(STATUSES)
+    est = _est(0)._replace(lost=True)
+    assert est.status == LOST and est._replace(confirmed=False).status == UNCONFIRMED
 
 
 def test_files_before_the_status_column_still_read(tmp_path):
@@ -62,10 +60,20 @@ def test_bad_rows_name_the_file(tmp_path, row, needle):
     assert str(path) in str(err.value)
 
 
+class _Row:
+    """Anything with an estimate's fields writes (a status of its own is checked)."""
+
+    def __init__(self, est, **kw):
+        self.__dict__.update(est._asdict(), **kw)
+
+
 def test_an_unknown_status_or_a_nan_is_never_written(tmp_path):
     path = tmp_path / "t.csv"
     with pytest.raises(LfcsError, match="unknown track status 'maybe'"):
-        write_trajectory(path, [_est(0), _est(1, "maybe", lost=True)])
+        write_trajectory(path, [_est(0), _Row(_est(1), status="maybe")])
+    write_trajectory(path, [_Row(_est(0), lost=True)])           # no status: from lost
+    assert list(read_trajectory(path)["status"]) == [LOST]
+    path.unlink()
     with pytest.raises(LfcsError, match="not finite"):
         write_trajectory(path, [_est(0, x=float("nan"))])
     assert not path.exists() and set(STATUSES) == {"tracking", "unconfirmed", "lost"}

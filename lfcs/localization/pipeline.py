@@ -46,8 +46,7 @@ from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_lines
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.records import (LOST, TRACKING, UNCONFIRMED, Estimate, OdometryTrack,
-                                      RunStats, ScanDetail)
+from lfcs.localization.records import Estimate, OdometryTrack, RunStats, ScanDetail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
@@ -278,9 +277,8 @@ class Pipeline:
             monitor.reset()
         if lost != record.lost:
             self.stats.lost_scans += int(lost) - int(record.lost)
-        status = TRACKING if not lost else LOST if recovery.trust_filter else UNCONFIRMED
         record = record._replace(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2]),
-                                 cov=P, lost=lost, status=status)
+                                 cov=P, lost=lost, confirmed=recovery.trust_filter or not lost)
         return pose, P, record
 
     def _predict(self, pose, P, odom_from, odom_to, t, dt=0.0):
@@ -339,7 +337,7 @@ class Pipeline:
         lost = monitor.update(nis, n_ext, n_match)
         st.lost_scans += lost
         rec = Estimate(t, float(pose[0]), float(pose[1]), float(pose[2]), P, n_ext, n_match,
-                       nis, lost, n_used, status=LOST if lost else TRACKING)
+                         nis, lost, n_used)
         return pose, P, rec
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):

@@ -71,8 +71,9 @@ class Estimate(NamedTuple):
         Matched lines the gate accepted (those that corrected the pose).
     detail : ScanDetail or None
         The scan, its lines and matches (only when the pipeline keeps them).
-    status : str
-        One of :data:`STATUSES`: ``tracking``, ``unconfirmed`` or ``lost``.
+    confirmed : bool
+        False while ``lfcs run --global`` has not confirmed a pose yet (the pose is
+        then the odometry's guess).
     """
 
     t: float
@@ -86,7 +87,13 @@ class Estimate(NamedTuple):
     lost: bool
     n_used: int = 0
     detail: ScanDetail | None = None
-    status: str = TRACKING
+    confirmed: bool = True
+
+    @property
+    def status(self) -> str:
+        """One of :data:`STATUSES`: ``unconfirmed`` (not confirmed yet), ``lost`` (flagged
+        lost after a confirmed or given start) or ``tracking``."""
+        return UNCONFIRMED if not self.confirmed else LOST if self.lost else TRACKING
 
 
 @dataclass

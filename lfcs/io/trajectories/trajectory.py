@@ -49,11 +49,9 @@ def _row(rec) -> str:
         raise LfcsError(f"t={rec.t!r}: the pose estimate or its covariance is not "
                         "finite (NaN or infinity); check the log's odometry and the "
                         "config's noise parameters (nothing written)")
-    status = getattr(rec, "status", TRACKING)
+    status = getattr(rec, "status", LOST if rec.lost else TRACKING)
     if status not in STATUSES:
         raise LfcsError(f"t={rec.t!r}: unknown track status {status!r} (nothing written)")
-    if status == TRACKING and rec.lost:     # an estimate flagged lost without a status
-        status = LOST
     return (f"{rec.t!r},{rec.x!r},{rec.y!r},{rec.theta!r},{float(c[0, 0])!r},"
             f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
             f"{float(c[1, 2])!r},{float(c[2, 2])!r},{rec.n_extracted},"
