@@ -1,20 +1,42 @@
-"""Benchmark: the Freiburg relation metric of ``lfcs run`` on the real intel and aces logs.
+"""Benchmark: ``lfcs run`` on the real intel and aces logs, in-sample and by the
+generalization protocol (issue 19).
 
-For each log (``../shared/data/logs``; Kümmerle et al., "On measuring the accuracy of SLAM
+Data: ``../shared/data/logs`` (Kümmerle et al., "On measuring the accuracy of SLAM
 algorithms", Auton. Robots 27(4), 2009; Intel Research Lab data by D. Hähnel, ACES by
-P. Beeson) it runs the commands a user would, in a scratch directory:
+P. Beeson).  Every step is the command a user would run, in a scratch directory; every run
+is scored by ``lfcs evaluate --relations`` on the tracked rows (the rows before a
+``--global`` start is confirmed and the rows while lost are counted apart).
 
-1. ``lfcs fit-motion RAW --poses CORRECTED --poses-offset S -o fit.toml`` (ML odometry noise,
-   NEES before/after), and a run config = that snippet + ``[ekf] initial_covariance`` (+ the
-   log's ``[log] time_offset``, aces -0.05 s; ``--default`` uses the default motion model,
-   ``--no-offset`` no offset);
-2. ``lfcs build-map CORRECTED --refine N --log RAW --config run.toml -o map.json``;
-3. ``lfcs run --map map.json --log RAW --config run.toml --initial-pose P --out traj.csv``;
-4. ``lfcs evaluate traj.csv --relations RELATIONS --json eval.json``;
+Parts (``--part``, comma separated; ``all`` = loo,split,lying):
 
-and scores odometry alone (the raw log's odometry put in the map frame) the same way.
-Prints one table row per log.  Takes about 5 minutes per log on one loaded core.
-Run: ``python benchmarks/bench_freiburg.py [--logs intel,aces] [--refine 2] [--out DIR]``.
+``insample``
+    The former README table: ``fit-motion`` on the log's own corrected poses (with the
+    scale and drift terms), aces' time offset -0.05 s chosen on aces, the map built from the
+    same log's SLAM-corrected poses and refined on its raw scans, the run started at the
+    pose of the first corrected scan.  Every number is chosen on the log it scores.
+``loo``
+    Leave-one-out: the motion noise fitted (``fit-motion --no-bias``) on the *other* log,
+    no time offset (the other log's is not the robot's); map built and run (``--global``)
+    with that config.
+``split``
+    The map from the first half of the corrected log's scans only (refined on the raw scans
+    before the cut), the run (``--global``, defaults) on the whole raw log, scored on the
+    relations whose two scans lie after the cut (``evaluate --start``): no scored scan
+    helped build the map.
+``lying``
+    The defaults map (``build-map`` of the whole corrected log) and the raw log with its
+    odometry made to lie (``lfcs.localization.motion.faults``): reversals read as forward,
+    5 % scale, 2 deg/m heading drift, 0.5 m jumps every 200 scans, 10 % of the odometry
+    dropped; and the clean log (``clean``: the reference, and the defaults' own row).
+
+``--config CFG`` adds a candidate configuration to every part but ``insample``: defaults
+are chosen by comparing candidates on loo, split and lying, never on ``insample``.
+Each row: scans, unconfirmed rows, lost % after confirmation, relation error of the tracked
+rows (mean ± std, max), the every-row figure, relations scored / with an untracked end,
+and the map's faces and coverage (when ``build-map`` writes it into the map's meta).
+Run: ``nice python benchmarks/bench_freiburg.py [--part loo,split] [--log intel] [--out DIR
+[--reuse]] [--config CFG] [--refine 2]``; the whole takes about an hour on the loaded
+2-core machine (a build-map --refine 2 is 1-3 min of CPU per log, a run 10-40 s).
 """
 
 from __future__ import annotations
@@ -31,18 +53,75 @@ ROOT = Path(__file__).resolve().parents[1]
 LOGS = ROOT.parent / "shared" / "data" / "logs"
 #: corrected-log stamp + offset = raw-log stamp (data README)
 OFFSETS = {"intel": 976052857.337, "aces": 70.180}
-INITIAL_COV = "[ekf]\ninitial_covariance = [0.0025, 0.0025, 0.0003]\n"
-#: laser-odometry time offsets, s (aces: odometry 50 ms earlier; intel's stamps are arrival
-#: times of bursts -- 4 odometry messages and 2 scans within 1.4 ms -- so no offset applies)
+INITIAL_COV = {"ekf": {"initial_covariance": [0.0025, 0.0025, 0.0003]}}
+#: laser-odometry time offsets chosen on each log (insample only): aces' odometry is 50 ms
+#: early; intel's stamps are arrival times of bursts, so no offset applies there
 TIME_OFFSETS = {"aces": -0.05}
+OTHER = {"intel": "aces", "aces": "intel"}
+PARTS = ("insample", "loo", "split", "lying")
+LYING = ("clean", "reversals", "scale", "drift", "jumps", "drop")
 
 
-def lfcs(*args) -> str:
-    proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *map(str, args)],
-                          capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise SystemExit(f"lfcs {' '.join(map(str, args))} failed:\n{proc.stderr}")
-    return proc.stdout + proc.stderr
+class Bench:
+    """One benchmark session: the scratch directory, the candidate config, the options."""
+
+    def __init__(self, out: Path, reuse: bool, refine: int, candidate: dict):
+        self.out, self.reuse, self.refine, self.candidate = out, reuse, refine, candidate
+
+    def lfcs(self, *args, output: Path | None = None) -> str:
+        """Run ``lfcs ARGS`` (skipped with --reuse when ``output`` exists)."""
+        if output is not None and self.reuse and output.exists():
+            return ""
+        proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *map(str, args)],
+                              capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise SystemExit(f"lfcs {' '.join(map(str, args))} failed:\n{proc.stderr}")
+        return proc.stdout + proc.stderr
+
+    def config(self, tag: str, *parts: dict) -> Path:
+        """A JSON pipeline config: the candidate, then ``parts`` merged over it."""
+        doc = {}
+        for part in (self.candidate, *parts):
+            _merge(doc, part)
+        path = self.out / f"{tag}-config.json"
+        path.write_text(json.dumps(doc, indent=1) + "\n")
+        return path
+
+    def build(self, tag, corrected, raw, cfg) -> Path:
+        path = self.out / f"{tag}-map.json"
+        self.lfcs("build-map", corrected, "--refine", self.refine, "--log", raw, "--config", cfg,
+                  "-o", path, "-q", output=path)
+        return path
+
+    def score(self, tag, linemap, log, cfg, name, *run_args, eval_args=()) -> dict:
+        """Run and evaluate; the evaluation JSON with the map's meta under ``"map"``."""
+        csv, ev = self.out / f"{tag}.csv", self.out / f"{tag}-eval.json"
+        self.lfcs("run", "--map", linemap, "--log", log, "--config", cfg, *run_args,
+                  "--out", csv, "-q", output=csv)
+        self.lfcs("evaluate", csv, "--relations", LOGS / f"{name}.relations", *eval_args,
+                  "--json", ev, output=ev)
+        doc = json.loads(ev.read_text())
+        m = json.loads(Path(linemap).read_text())
+        doc["map"] = {"faces": len(m["lines"]), **m.get("meta", {})}
+        return doc
+
+
+def _merge(into: dict, other: dict) -> None:
+    for k, v in other.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            _merge(into[k], v)
+        else:
+            into[k] = v
+
+
+def _toml(path: Path) -> dict:
+    import tomllib
+
+    return tomllib.loads(path.read_text())
+
+
+def _paths(name):
+    return LOGS / f"{name}.clf.gz", LOGS / f"{name}-corrected.clf.gz"
 
 
 def initial_pose(name: str):
@@ -53,15 +132,42 @@ def initial_pose(name: str):
     from lfcs.localization.se2 import compose
     from lfcs.scans.scan import ScanEvent
 
-    corr = next(e for e in iter_carmen(LOGS / f"{name}-corrected.clf.gz")
-                if isinstance(e, ScanEvent))
-    key, first = ranges_key(corr.scan.ranges), None
-    for ev in iter_carmen(LOGS / f"{name}.clf.gz"):
+    raw, corr = _paths(name)
+    first_corr = next(e for e in iter_carmen(corr) if isinstance(e, ScanEvent))
+    key, first = ranges_key(first_corr.scan.ranges), None
+    for ev in iter_carmen(raw):
         if isinstance(ev, ScanEvent):
             first = first or ev
             if ranges_key(ev.scan.ranges) == key:
-                return compose(odometry_to_map(corr.odom_pose, ev.odom_pose), first.odom_pose)
+                return compose(odometry_to_map(first_corr.odom_pose, ev.odom_pose),
+                               first.odom_pose)
     raise SystemExit(f"{name}: no raw scan equals the first corrected scan")
+
+
+def part_insample(b: Bench, name: str) -> list:
+    raw, corr = _paths(name)
+    fit = b.out / f"{name}-fit.toml"
+    b.lfcs("fit-motion", raw, "--poses", corr, "--poses-offset", OFFSETS[name], "-o", fit,
+           output=fit)
+    extra = {"log": {"time_offset": TIME_OFFSETS[name]}} if name in TIME_OFFSETS else {}
+    b_old, b.candidate = b.candidate, {}         # in-sample: the former table, as it was
+    try:
+        cfg = b.config(f"{name}-insample", _toml(fit), INITIAL_COV, extra)
+    finally:
+        b.candidate = b_old
+    m = b.build(f"{name}-insample", corr, raw, cfg)
+    pose0 = initial_pose(name)
+    p0 = ",".join(f"{v:.6f}" for v in pose0)
+    rows = [("insample", "fit on itself, offset, initial pose",
+             b.score(f"{name}-insample", m, raw, cfg, name, f"--initial-pose={p0}"))]
+    odo = b.out / f"{name}-odometry.csv"
+    if not (b.reuse and odo.exists()):
+        odometry_trajectory(name, pose0, odo)
+    ev = b.out / f"{name}-odometry-eval.json"
+    b.lfcs("evaluate", odo, "--relations", LOGS / f"{name}.relations", "--json", ev, output=ev)
+    doc = json.loads(ev.read_text())
+    doc["map"] = {"faces": 0}
+    return rows + [("insample", "odometry alone", doc)]
 
 
 def odometry_trajectory(name: str, pose0, path: Path) -> None:
@@ -70,73 +176,141 @@ def odometry_trajectory(name: str, pose0, path: Path) -> None:
 
     from lfcs.io.logs.carmen import iter_carmen
     from lfcs.io.trajectories.trajectory import write_trajectory
+    from lfcs.localization.records import Estimate
     from lfcs.localization.se2 import between, compose
-    from lfcs.localization.pipeline import Estimate
     from lfcs.scans.scan import ScanEvent
 
-    scans = [e for e in iter_carmen(LOGS / f"{name}.clf.gz") if isinstance(e, ScanEvent)]
+    raw, _ = _paths(name)
+    scans = [e for e in iter_carmen(raw) if isinstance(e, ScanEvent)]
     o0 = scans[0].odom_pose
-    recs = []
-    for ev in scans:
-        p = compose(pose0, between(o0, ev.odom_pose))
-        recs.append(Estimate(ev.t, *map(float, p), np.eye(3), 0, 0, 0.0, False))
-    write_trajectory(path, recs)
+    write_trajectory(path, [Estimate(ev.t, *map(float, compose(pose0, between(o0, ev.odom_pose))),
+                                     np.eye(3), 0, 0, 0.0, False) for ev in scans])
 
 
-def one_log(name: str, d: Path, refine: int, default: bool, offset: bool) -> dict:
-    raw, corr = LOGS / f"{name}.clf.gz", LOGS / f"{name}-corrected.clf.gz"
-    rel = LOGS / f"{name}.relations"
-    pose0 = initial_pose(name)
-    p0 = ",".join(f"{v:.6f}" for v in pose0)
-    t0 = time.perf_counter()
-    fit = lfcs("fit-motion", raw, "--poses", corr, "--poses-offset", OFFSETS[name],
-               "-o", d / f"{name}-fit.toml")
-    nees = next(l for l in fit.splitlines() if l.startswith("mean NEES"))
-    run_cfg = d / f"{name}-run.toml"
-    text = INITIAL_COV if default else (d / f"{name}-fit.toml").read_text() + "\n" + INITIAL_COV
-    if offset and name in TIME_OFFSETS:
-        text += f"\n[log]\ntime_offset = {TIME_OFFSETS[name]!r}\n"
-    run_cfg.write_text(text)
-    lfcs("build-map", corr, "--refine", refine, "--log", raw, "--config", run_cfg,
-         "-o", d / f"{name}-map.json", "--png", d / f"{name}-map.png", "-q")
-    lfcs("run", "--map", d / f"{name}-map.json", "--log", raw, "--config", run_cfg,
-         f"--initial-pose={p0}", "--out", d / f"{name}.csv", "-q")
-    lfcs("evaluate", d / f"{name}.csv", "--relations", rel, "--json", d / f"{name}-eval.json",
-         "--png", d / f"{name}-eval.png")
-    odometry_trajectory(name, pose0, d / f"{name}-odom.csv")
-    lfcs("evaluate", d / f"{name}-odom.csv", "--relations", rel,
-         "--json", d / f"{name}-odom-eval.json")
-    ev = json.loads((d / f"{name}-eval.json").read_text())
-    od = json.loads((d / f"{name}-odom-eval.json").read_text())
-    return {"log": name, "nees": nees, "seconds": time.perf_counter() - t0, "eval": ev,
-            "odom": od}
+def part_loo(b: Bench, name: str) -> list:
+    raw, corr = _paths(name)
+    other = OTHER[name]
+    o_raw, o_corr = _paths(other)
+    fit = b.out / f"{other}-nobias-fit.toml"
+    b.lfcs("fit-motion", o_raw, "--poses", o_corr, "--poses-offset", OFFSETS[other],
+           "--no-bias", "-o", fit, output=fit)
+    cfg = b.config(f"{name}-loo", _toml(fit))
+    m = b.build(f"{name}-loo", corr, raw, cfg)
+    return [("loo", f"motion fitted on {other}",
+             b.score(f"{name}-loo", m, raw, cfg, name, "--global"))]
+
+
+def _halves(b: Bench, name: str):
+    """The first halves (JSON-lines logs) of the corrected and raw logs, and the cut (raw s)."""
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+    from lfcs.scans.scan import ScanEvent
+
+    raw, corr = _paths(name)
+    events = list(iter_carmen(corr))
+    scans = [e.t for e in events if isinstance(e, ScanEvent)]
+    cut = scans[len(scans) // 2]                     # corrected clock
+    half_corr, half_raw = b.out / f"{name}-corrected-half.jsonl.gz", b.out / f"{name}-half.jsonl.gz"
+    if not (b.reuse and half_corr.exists() and half_raw.exists()):
+        write_jsonl_log(half_corr, (e for e in events if e.t < cut))
+        write_jsonl_log(half_raw, (e for e in iter_carmen(raw) if e.t < cut + OFFSETS[name]))
+    return half_corr, half_raw, cut + OFFSETS[name]
+
+
+def part_split(b: Bench, name: str) -> list:
+    raw, _ = _paths(name)
+    half_corr, half_raw, cut = _halves(b, name)
+    cfg = b.config(f"{name}-split")
+    m = b.build(f"{name}-split", half_corr, half_raw, cfg)
+    return [("split", "map from the first half, scored on the second",
+             b.score(f"{name}-split", m, raw, cfg, name, "--global",
+                     eval_args=("--start", repr(cut))))]
+
+
+def lying_functions():
+    """``variant(events, name, seed) -> events``: the library's lying-odometry suite."""
+    try:
+        from lfcs.localization.motion.faults import lying_variant
+    except ImportError as exc:
+        raise SystemExit(f"--part lying needs lfcs.localization.motion.faults ({exc})") from None
+    return lying_variant
+
+
+def part_lying(b: Bench, name: str, variants=LYING) -> list:
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+
+    raw, corr = _paths(name)
+    cfg = b.config(f"{name}-defaults")
+    m = b.build(f"{name}-defaults", corr, raw, cfg)
+    events, rows = None, []
+    for v in variants:
+        log = raw
+        if v != "clean":
+            log = b.out / f"{name}-{v}.jsonl.gz"
+            if not (b.reuse and log.exists()):
+                events = events if events is not None else list(iter_carmen(raw))
+                write_jsonl_log(log, lying_functions()(events, v, 0))
+        rows.append(("lying", v, b.score(f"{name}-{v}", m, log, cfg, name, "--global")))
+    return rows
+
+
+def _f(x, digits=4):
+    return "—" if x is None else f"{x:.{digits}f}"
+
+
+def _coverage(meta: dict) -> str:
+    c = meta.get("coverage")
+    if isinstance(c, dict):
+        vals = [v for v in c.values() if isinstance(v, (int, float))]
+        return " / ".join(f"{100 * v:.0f} %" for v in vals[:2]) or "—"
+    return f"{100 * c:.0f} %" if isinstance(c, (int, float)) else "—"
+
+
+HEADER = ("| log | part | variant | scans | unconfirmed | lost after confirmation | relation "
+          "error, tracked rows (m) | max (m) | every row (m) | relations scored / end not "
+          "tracked | map faces | coverage |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def table_row(name: str, part: str, variant: str, ev: dict) -> str:
+    """One markdown row of an evaluation JSON (version 3; older ones lack the split)."""
+    r, a = ev["relations"], ev.get("relations_all_rows") or ev["relations"]
+    unconf = ev.get("unconfirmed", 0) or 0
+    after = ev["scans"] - unconf
+    lost = 100 * ev["lost"] / after if after else 0.0
+    err = f"{_f(r['trans_mean'])} ± {_f(r['trans_std'])}"
+    return (f"| {name} | {part} | {variant} | {ev['scans']} | {unconf} | {lost:.1f} % | {err} | "
+            f"{_f(r['trans_max'], 3)} | {_f(a['trans_mean'])} | {r['used']} / "
+            f"{r.get('untracked', 0)} | {ev['map']['faces']} | {_coverage(ev['map'])} |")
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--logs", default="intel,aces")
-    ap.add_argument("--refine", type=int, default=2)
-    ap.add_argument("--default", action="store_true",
-                    help="run with the default motion model, not the fitted one")
-    ap.add_argument("--no-offset", action="store_true", help="no laser-odometry time offset")
+    ap.add_argument("--part", default="all", help=f"comma separated: {', '.join(PARTS)}, all")
+    ap.add_argument("--log", default="intel,aces", help="comma separated: intel, aces")
+    ap.add_argument("--refine", type=int, default=2, help="build-map --refine N")
+    ap.add_argument("--config", type=Path, default=None,
+                    help="candidate defaults (TOML) added to every part but insample")
     ap.add_argument("--out", type=Path, default=None, help="keep the outputs here")
+    ap.add_argument("--reuse", action="store_true",
+                    help="skip the steps whose outputs are in --out already")
     args = ap.parse_args(argv)
+    parts = PARTS[1:] if args.part == "all" else tuple(args.part.split(","))
+    if unknown := set(parts) - set(PARTS) or set(args.log.split(",")) - set(OFFSETS):
+        ap.error(f"unknown part or log: {', '.join(sorted(unknown))}")
     if not LOGS.is_dir():
         print(f"skipped: {LOGS} is absent")
         return 0
     out = args.out or Path(tempfile.mkdtemp(prefix="lfcs-freiburg-"))
     out.mkdir(parents=True, exist_ok=True)
-    print("| log | scans | lost | relation trans. mean ± std (m) | max (m) | rot. mean (deg) "
-          "| odometry alone (m) | time (s) |")
-    print("|---|---|---|---|---|---|---|---|")
-    for name in args.logs.split(","):
-        r = one_log(name, out, args.refine, args.default, not args.no_offset)
-        e, o = r["eval"], r["odom"]["relations"]
-        rel = e["relations"]
-        print(f"| {name} | {e['scans']} | {e['lost']} | {rel['trans_mean']:.4f} ± "
-              f"{rel['trans_std']:.4f} | {rel['trans_max']:.3f} | {rel['rot_mean_deg']:.3f} | "
-              f"{o['trans_mean']:.3f} | {r['seconds']:.0f} |", flush=True)
-        print(f"<!-- {name}: {r['nees']} -->", flush=True)
+    b = Bench(out, args.reuse, args.refine, {} if args.config is None else _toml(args.config))
+    print(HEADER, flush=True)
+    for name in args.log.split(","):
+        for part in parts:
+            t0 = time.perf_counter()
+            for p, variant, ev in globals()[f"part_{part}"](b, name):
+                print(table_row(name, p, variant, ev), flush=True)
+            print(f"<!-- {name} {part}: {time.perf_counter() - t0:.0f} s -->", flush=True)
     print(f"outputs in {out}")
     return 0
 
