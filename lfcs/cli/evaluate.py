@@ -173,15 +173,20 @@ def _echo(doc):
                    f"{doc.relative.trans_rmse:.4f} m, {doc.relative.rot_rmse_deg:.3f} deg")
 
 
+def _num(value, spec: str) -> str:
+    """``value`` formatted, or ``n/a`` for a score the report leaves out (``None``)."""
+    return "n/a" if value is None else format(value, spec)
+
+
 def _echo_relations(label, r):
     if r is None:
         return
     counts = (f"{r.used} used, {r.missing} missing, {r.untracked} with an end not tracked"
               + (f", {r.outside} outside --start/--end" if r.outside else ""))
-    if r.used and r.trans_mean is not None:
-        click.echo(f"{label}: {counts}; translation {r.trans_mean:.4f} +- {r.trans_std:.4f} m "
-                   f"(max {r.trans_max:.3f}), rotation {r.rot_mean_deg:.3f} +- "
-                   f"{r.rot_std_deg:.3f} deg")
+    if r.used:
+        click.echo(f"{label}: {counts}; translation {_num(r.trans_mean, '.4f')} +- "
+                   f"{_num(r.trans_std, '.4f')} m (max {_num(r.trans_max, '.3f')}), rotation "
+                   f"{_num(r.rot_mean_deg, '.3f')} +- {_num(r.rot_std_deg, '.3f')} deg")
     else:
         click.echo(f"{label}: {counts}; none scored")
 
