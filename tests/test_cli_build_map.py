@@ -123,3 +123,26 @@ def test_fit_motion_is_consistent_on_its_log(logs, tmp_path):
     cfg = load_config(snippet)
     assert cfg.motion.name == "odometry"
     assert cfg.motion.params["scale"] > 0
+
+
+def test_poses_from_a_trajectory_csv_skip_its_unconfirmed_and_lost_rows(logs, tmp_path):
+    """A --global run's rows before confirmation (the odometry's guess) never place scans."""
+    d, _ = logs
+    from lfcs.io.trajectories.trajectory import read_trajectory
+
+    tr = read_trajectory(d / "truth.csv")
+    rows = [Estimate(t, x, y, th, np.eye(3) * 1e-4, 0, 0, 0.0, False)
+            for t, x, y, th in zip(tr["t"], tr["x"], tr["y"], tr["theta"])]
+    n = len(rows)
+    bad = [r._replace(x=r.x + 3.0, theta=r.theta + 0.5, lost=True, confirmed=k < n // 3)
+           if k < n // 3 or n // 2 <= k < n // 2 + 20 else r for k, r in enumerate(rows)]
+    write_trajectory(tmp_path / "global.csv", bad)
+    write_trajectory(tmp_path / "kept.csv", [r for r, b in zip(rows, bad) if not b.lost])
+    assert {"unconfirmed", "lost"} <= set(read_trajectory(tmp_path / "global.csv")["status"])
+    for name in ("global", "kept"):
+        res = run_cli("build-map", d / "raw.jsonl", "--poses", tmp_path / f"{name}.csv", "-o",
+                      tmp_path / f"{name}.json")
+        assert res.code == 0, res
+    a, b = read_map(tmp_path / "global.json"), read_map(tmp_path / "kept.json")
+    assert len(a) == len(b) > 0
+    np.testing.assert_array_equal(a.start, b.start)

@@ -29,6 +29,10 @@ def test_status_round_trip(tmp_path):
     np.testing.assert_array_equal(cols["lost"], [1, 1, 0, 1, 0])
     np.testing.assert_array_equal(tracked_rows(cols), [False, False, True, False, True])
     assert cols["cov_yy"][0] == 2e-4 and cols["n_matched"].dtype == np.int64
+    # numpy scalars (a pose taken from arrays) are written as plain numbers
+    write_trajectory(path, [_est(0)._replace(x=np.float64(0.1), n_matched=np.int64(4))])
+    assert path.read_text().splitlines()[1].startswith("0.0,0.1,2.0,0.25,")
+    assert read_trajectory(path)["n_matched"][0] == 4
 
 
 def test_the_status_follows_the_lost_flag_and_confirmation():

@@ -52,10 +52,11 @@ def _row(rec) -> str:
     status = getattr(rec, "status", LOST if rec.lost else TRACKING)
     if status not in STATUSES:
         raise LfcsError(f"t={rec.t!r}: unknown track status {status!r} (nothing written)")
-    return (f"{rec.t!r},{rec.x!r},{rec.y!r},{rec.theta!r},{float(c[0, 0])!r},"
+    return (f"{float(rec.t)!r},{float(rec.x)!r},{float(rec.y)!r},{float(rec.theta)!r},"
+            f"{float(c[0, 0])!r},"
             f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
-            f"{float(c[1, 2])!r},{float(c[2, 2])!r},{rec.n_extracted},"
-            f"{rec.n_matched},{float(rec.nis)!r},{int(status != TRACKING)},{status}\n")
+            f"{float(c[1, 2])!r},{float(c[2, 2])!r},{int(rec.n_extracted)},"
+            f"{int(rec.n_matched)},{float(rec.nis)!r},{int(status != TRACKING)},{status}\n")
 
 
 @contextlib.contextmanager
