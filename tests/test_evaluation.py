@@ -89,6 +89,8 @@ def test_relations_with_an_untracked_end_are_counted_apart_not_scored():
     np.testing.assert_array_equal(every.used, [True] * 6 + [False])
     assert not every.untracked.any()
     assert every.trans[1] == pytest.approx(500.0) and every.trans[2] == pytest.approx(0.3)
+    none = relation_errors(t[:0], poses[:0], t1, t2, rel, tracked=tracked[:0])  # no rows at all
+    assert not none.used.any() and not none.untracked.any()
 
 
 def test_relations_within_a_window_need_both_stamps_inside():

@@ -72,7 +72,9 @@ def relation_errors(t, poses, t1, t2, relation, tolerance: float = 1e-3,
     i2 = match_by_time(t2, t, 0.0, tolerance)
     paired = (i1 >= 0) & (i2 >= 0)
     ok = np.ones(len(poses), bool) if tracked is None else np.asarray(tracked, bool)
-    untracked = paired & ~(ok[np.maximum(i1, 0)] & ok[np.maximum(i2, 0)])
+    untracked = np.zeros_like(paired)
+    if paired.any():
+        untracked[paired] = ~(ok[i1[paired]] & ok[i2[paired]])
     used = paired & ~untracked
     n = used.shape[0]
     trans, rot = np.full(n, np.nan), np.full(n, np.nan)
