@@ -81,3 +81,13 @@ def test_an_unknown_status_or_a_nan_is_never_written(tmp_path):
     with pytest.raises(LfcsError, match="not finite"):
         write_trajectory(path, [_est(0, x=float("nan"))])
     assert not path.exists() and set(STATUSES) == {"tracking", "unconfirmed", "lost"}
+
+
+def test_a_tum_trajectory_holds_the_tracked_rows_only(tmp_path):
+    """TUM has no status column: the rows not tracked are left out, never shown as tracked."""
+    path = tmp_path / "t.tum"
+    statuses = [UNCONFIRMED, TRACKING, LOST, TRACKING]
+    write_trajectory(path, [_est(k, s) for k, s in enumerate(statuses)])
+    cols = read_trajectory(path)
+    np.testing.assert_array_equal(cols["t"], [1.0, 3.0])
+    assert list(cols["status"]) == [TRACKING, TRACKING]

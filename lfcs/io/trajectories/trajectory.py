@@ -17,6 +17,11 @@ are written in their shortest round-trip form.
 Files written before the ``status`` column (header ending ``lost``) read as
 ``status = lost`` where ``lost`` is 1, else ``tracking``; a CSV with only
 ``t,x,y,theta`` (a truth) reads as tracking throughout.
+
+A path ending ``.tum`` is written (and any TUM file read) in the TUM format
+instead (:mod:`lfcs.io.trajectories.tum`: ``t x y z qx qy qz qw``, what evo reads):
+:func:`trajectory_writer` chooses by suffix, :func:`read_trajectory` by content.
+TUM has no status: it holds the tracked rows only, and reads as tracking.
 """
 
 from __future__ import annotations
@@ -29,15 +34,24 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.io.trajectories.tum import read_tum, tum_writer
 from lfcs.localization.records import LOST, STATUSES, TRACKING
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory",
-           "tracked_rows"]
+           "tracked_rows", "is_tum_path"]
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "cov_xx", "cov_xy", "cov_xt", "cov_yy", "cov_yt",
                       "cov_tt", "n_extracted", "n_matched", "nis", "lost", "status")
 _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
 _TEXT_COLUMNS = {"status"}
+
+
+def _status_of(rec) -> str:
+    """An estimate's status (from ``lost`` when it has none); ``LfcsError`` when unknown."""
+    status = getattr(rec, "status", LOST if rec.lost else TRACKING)
+    if status not in STATUSES:
+        raise LfcsError(f"t={rec.t!r}: unknown track status {status!r} (nothing written)")
+    return status
 
 
 def _row(rec) -> str:
@@ -49,9 +63,7 @@ def _row(rec) -> str:
         raise LfcsError(f"t={rec.t!r}: the pose estimate or its covariance is not "
                         "finite (NaN or infinity); check the log's odometry and the "
                         "config's noise parameters (nothing written)")
-    status = getattr(rec, "status", LOST if rec.lost else TRACKING)
-    if status not in STATUSES:
-        raise LfcsError(f"t={rec.t!r}: unknown track status {status!r} (nothing written)")
+    status = _status_of(rec)
     return (f"{float(rec.t)!r},{float(rec.x)!r},{float(rec.y)!r},{float(rec.theta)!r},"
             f"{float(c[0, 0])!r},"
             f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
@@ -59,12 +71,22 @@ def _row(rec) -> str:
             f"{int(rec.n_matched)},{float(rec.nis)!r},{int(status != TRACKING)},{status}\n")
 
 
+def is_tum_path(path) -> bool:
+    """Whether ``path`` names a TUM trajectory (suffix ``.tum``)."""
+    return str(path).lower().endswith(".tum")
+
+
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.localization.records.Estimate` rows into ``path`` atomically.
+    """Stream :class:`~lfcs.localization.records.Estimate` rows into ``path`` atomically:
+    the lfcs CSV, or TUM (the tracked rows only) when ``path`` ends ``.tum``.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """
+    if is_tum_path(path):
+        with tum_writer(path) as write:     # no status in TUM: the tracked rows only
+            yield lambda rec: write(rec) if _status_of(rec) == TRACKING else None
+        return
     with atomic_write(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
         yield lambda rec: fh.write(_row(rec))
@@ -80,17 +102,29 @@ def write_trajectory(path, records) -> int:
     return n
 
 
+def _looks_tum(lines) -> bool:
+    """A ``#`` comment first, or a first line of 8 space-separated fields (no commas)."""
+    first = next((line.strip() for line in lines if line.strip()), "")
+    return first.startswith("#") or ("," not in first and len(first.split()) == 8)
+
+
 def read_trajectory(path) -> dict:
-    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad).
+    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad); a
+    TUM file gives ``t, x, y, theta``.
 
     Always has ``status`` (str array): read, or derived from ``lost`` for files
-    written before that column (module docstring).
+    written before that column, ``tracking`` for TUM (module docstring).
     """
     try:
         with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+            lines = fh.readlines()
     except OSError as exc:
         raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
+    if is_tum_path(path) or _looks_tum(lines):
+        cols = read_tum(path, lines)
+        cols["status"] = np.full(len(cols["t"]), TRACKING)
+        return cols
+    rows = list(csv.reader(lines))
     if not rows or tuple(rows[0][:4]) != TRAJECTORY_COLUMNS[:4]:
         raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
     header = rows[0]
