@@ -183,12 +183,13 @@ def test_plant_lines_and_segment_counts_of_maps_md():
                                      PlanReadOptions(layers=layers)).segments)
              for name, layers in (("ceco-house", ["wall*", "doorswindows"]),
                                   ("barcelona-pavilion", ["Walls", "Columns", "Crystal", "Doors"]))}
-    assert counts == {"ceco-house": 7886, "barcelona-pavilion": 4155, "hal9k-hackerspace": 124}
-    assert walls == {"ceco-house": 318, "barcelona-pavilion": 375}
-    assert_doc_says("docs/maps.md", "all 10 (7886 segments, 6500 of them vegetation)",
-                    "all (4155 segments)", "all (124 segments)",
-                    "`wall*`, `doorswindows` (318 segments)",
-                    "`Walls`, `Columns`, `Crystal`, `Doors` (375 segments)")
+    # door symbols left out (lfcs.mapping.doors): 87, 57 and 24 segments
+    assert counts == {"ceco-house": 7799, "barcelona-pavilion": 4098, "hal9k-hackerspace": 100}
+    assert walls == {"ceco-house": 261, "barcelona-pavilion": 321}
+    assert_doc_says("docs/maps.md", "all 10 (7799 segments, 6500 of them vegetation)",
+                    "all (4098 segments)", "all (100 segments)",
+                    "`wall*`, `doorswindows` (261 segments)",
+                    "`Walls`, `Columns`, `Crystal`, `Doors` (321 segments)")
 
 
 # --- README.md, conventions ---------------------------------------------------------------
@@ -227,7 +228,12 @@ def test_real_plan_rows_of_audit_md(tmp_path, name):
     by_h = {h["height"]: h for h in report["comparison"]["heights"]}
     low, high = by_h[0.3], by_h[2.0]
     assert low["cells"] == high["cells"]
-    [row] = md_rows("docs/audit.md", name)
+    row, areas = md_rows("docs/audit.md", name)  # the table of classes, then of areas
+    s = report["summary"]
+    assert areas[2] == f"{s['audited_area_m2']:.2f} m² ({s['cells']:,} cells)"
+    assert areas[3] == (f"{s['outdoor_area_m2']:.2f} m²" if s["outdoor_area_m2"] else "0 m²")
+    assert areas[4].endswith(f"→ {_pct(high['observable_fraction'])}")
+    assert report["free_space"] == "inside" and s["coverage"] == 1.0
     assert row[1:] == [
         str(low["cells"]),
         f"{low['lines_at_height']} / {high['lines_at_height']}",
@@ -236,7 +242,7 @@ def test_real_plan_rows_of_audit_md(tmp_path, name):
         f"{low['median_min_eigenvalue']:.1e} / {high['median_min_eigenvalue']:.1e}".replace(
             "e+0", "e")]
     assert report["sensor"]["max_range"] == 10.0 and report["resolution"] == 0.25
-    if name == "barcelona-pavilion":  # "the pavilion at 2.0 m: 19 % of the floor"
+    if name == "barcelona-pavilion":  # "the pavilion at 2.0 m: 20 % of the floor"
         assert_doc_says("docs/audit.md", f"{round(100 * high['degenerate_fraction'])} % of the floor")
     assert len(report["worst_cells"]) == 10
 
@@ -705,7 +711,7 @@ def test_plugin_listing_of_plugins_md():
 
 @pytest.mark.realdata
 def test_hal9k_extent_note_of_dxf_import_md():
-    """The data README's 8.1 m includes text below the plan; the geometry spans 7.4 m."""
+    """The data README's 8.1 m includes text below the plan; the geometry spans 7.0 m."""
     from lfcs.io.plans.dxf_reader import read_dxf_plan
     from lfcs.mapping.plan import PlanReadOptions
 

@@ -54,8 +54,8 @@ def test_files_before_the_status_column_still_read(tmp_path):
 @pytest.mark.parametrize("row, needle", [
     ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,tracked", "line 2: status 'tracked' is not one of"),
     ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,lost", "line 2: lost=0 disagrees with status"),
-    ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,tracking", "one per header column"),
-    ("0.0,1,2,x,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,tracking", "must be numbers")])
+    ("0.0,1,2,0,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,tracking", "line 2: 14 values, the header has 15"),
+    ("0.0,1,2,x,1e-4,0,0,1e-4,0,1e-5,5,3,1.5,0,tracking", "line 2: theta 'x' is not a finite")])
 def test_bad_rows_name_the_file(tmp_path, row, needle):
     path = tmp_path / "bad.csv"
     path.write_text(",".join(TRAJECTORY_COLUMNS) + "\n" + row + "\n")

@@ -106,7 +106,7 @@ def _rows_report(t, status) -> dict:
               help="Score only relations (and truth poses) from this time on, seconds.")
 @click.option("--end", type=FiniteFloat(unit="s"), default=None, metavar="S",
               help="... and up to this time, seconds.")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Write the scores as JSON (lfcs-evaluation).")
 @click.option("--png", "png_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Draw the error over time.")

@@ -34,6 +34,7 @@ import numpy as np
 
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
+from lfcs.io.files.textfile import is_number, open_text
 from lfcs.io.trajectories.tum import read_tum, tum_writer
 from lfcs.localization.records import LOST, STATUSES, TRACKING
 
@@ -109,44 +110,40 @@ def _looks_tum(lines) -> bool:
 
 
 def read_trajectory(path) -> dict:
-    """Columns of a trajectory CSV as arrays (``InputError`` naming the file when bad); a
-    TUM file gives ``t, x, y, theta``.
+    """Columns of a trajectory CSV as arrays (plain or gzipped); a TUM file (suffix
+    ``.tum``, or its content) gives ``t, x, y, theta`` (:mod:`lfcs.io.trajectories.tum`).
+    Always has ``status`` (str array): read, or derived from ``lost`` for files written
+    before that column, ``tracking`` for TUM (module docstring).
 
-    Always has ``status`` (str array): read, or derived from ``lost`` for files
-    written before that column, ``tracking`` for TUM (module docstring).
+    :class:`InputError` naming the file and the line when the header does not
+    start ``t,x,y,theta`` or repeats a column, a row has another number of
+    values than the header, a value is not a finite number, a count column
+    (``n_extracted``, ``n_matched``, ``lost``) is not a whole number, or the
+    file is not UTF-8 text or a sound gzip stream (:mod:`lfcs.io.files.textfile`).
+    Blank lines are skipped.
     """
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            lines = fh.readlines()
-    except OSError as exc:
-        raise InputError(path, f"cannot read: {exc.strerror or exc}") from None
+    with open_text(path) as text:
+        lines = list(text)
     if is_tum_path(path) or _looks_tum(lines):
         cols = read_tum(path, lines)
         cols["status"] = np.full(len(cols["t"]), TRACKING)
         return cols
-    rows = list(csv.reader(lines))
-    if not rows or tuple(rows[0][:4]) != TRAJECTORY_COLUMNS[:4]:
-        raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
-    header = rows[0]
-    if any(len(r) != len(header) for r in rows[1:]):
-        raise InputError(path, "trajectory rows must be numbers, one per header column")
-    text = [i for i, name in enumerate(header) if name in _TEXT_COLUMNS]
-    numeric = [i for i in range(len(header)) if i not in text]
-    try:
-        data = np.array([[r[i] for i in numeric] for r in rows[1:]], dtype=float)
-    except ValueError:
-        raise InputError(path, "trajectory rows must be numbers, one per header column") from None
-    data = data.reshape(-1, len(numeric))
-    cols = {header[i]: (data[:, k].astype(np.int64) if header[i] in _INT_COLUMNS
-                        else data[:, k]) for k, i in enumerate(numeric)}
-    for i in text:
-        cols[header[i]] = np.array([r[i] for r in rows[1:]], dtype=object).astype(str)
-    cols["status"] = _status(path, cols)
+    header, rows, numbers = _csv_rows(path, lines)
+    text = [k for k, name in enumerate(header) if name in _TEXT_COLUMNS]
+    numeric = [k for k in range(len(header)) if k not in text]
+    data = _numbers(path, [header[k] for k in numeric], [[r[k] for k in numeric] for r in rows],
+                    numbers)
+    cols = {header[k]: (data[:, i].astype(np.int64) if header[k] in _INT_COLUMNS else data[:, i])
+            for i, k in enumerate(numeric)}
+    for k in text:
+        cols[header[k]] = np.array([r[k] for r in rows], dtype=object).astype(str)
+    cols["status"] = _status(path, cols, numbers)
     return cols
 
 
-def _status(path, cols) -> np.ndarray:
-    """The ``status`` column, checked against ``lost``, or derived from it."""
+def _status(path, cols, lines) -> np.ndarray:
+    """The ``status`` column, checked against ``lost``, or derived from it (``lines``: the
+    file line of each row)."""
     lost = cols.get("lost")
     if "status" not in cols:
         n = len(cols["t"])
@@ -156,12 +153,12 @@ def _status(path, cols) -> np.ndarray:
     status = cols["status"]
     bad = np.flatnonzero(~np.isin(status, STATUSES))
     if bad.size:
-        raise InputError(path, f"line {bad[0] + 2}: status {str(status[bad[0]])[:40]!r} is "
+        raise InputError(path, f"line {lines[bad[0]]}: status {str(status[bad[0]])[:40]!r} is "
                                f"not one of {', '.join(STATUSES)}")
     if lost is not None:
         off = np.flatnonzero((lost != 0) != (status != TRACKING))
         if off.size:
-            raise InputError(path, f"line {off[0] + 2}: lost={lost[off[0]]} disagrees with "
+            raise InputError(path, f"line {lines[off[0]]}: lost={lost[off[0]]} disagrees with "
                                    f"status {str(status[off[0]])!r}")
     return status
 
@@ -169,3 +166,51 @@ def _status(path, cols) -> np.ndarray:
 def tracked_rows(cols) -> np.ndarray:
     """Boolean mask (n,) of the rows whose status is ``tracking``."""
     return np.asarray(cols["status"]) == TRACKING
+
+
+def _csv_rows(path, lines):
+    """``(header, rows, line numbers)`` of a trajectory CSV's text ``lines``, shapes checked."""
+    reader = csv.reader(lines)
+    try:
+        header = next(reader, None)
+        if header is None or tuple(header[:4]) != TRAJECTORY_COLUMNS[:4]:
+            raise InputError(path, "not a trajectory CSV (header must start t,x,y,theta)")
+        twice = [name for k, name in enumerate(header) if name in header[:k]]
+        if twice:
+            raise InputError(path, f"line 1: column {twice[0]!r} appears twice")
+        rows, numbers = [], []
+        for row in reader:
+            if not row:
+                continue
+            if len(row) != len(header):
+                raise InputError(path, f"line {reader.line_num}: {len(row)} values, the "
+                                       f"header has {len(header)} columns")
+            rows.append(row)
+            numbers.append(reader.line_num)
+    except csv.Error as exc:
+        raise InputError(path, f"line {reader.line_num}: not CSV ({exc})") from None
+    return header, rows, numbers
+
+
+def _numbers(path, header, rows, lines) -> np.ndarray:
+    """The rows as a finite float array (n, columns); counts whole numbers."""
+    try:
+        data = np.array(rows, dtype=float).reshape(len(rows), len(header))
+    except ValueError:
+        data = None
+    if data is None or not np.isfinite(data).all():
+        for row, no in zip(rows, lines):
+            for name, text in zip(header, row):
+                if not (is_number(text) and math.isfinite(float(text))):
+                    shown = text if len(text) <= 24 else text[:24] + "..."
+                    raise InputError(path, f"line {no}: {name} {shown!r} is not a finite "
+                                           "number")
+        data = np.array([[float(v) for v in row] for row in rows]).reshape(-1, len(header))
+    for i, name in enumerate(header):
+        if name in _INT_COLUMNS:
+            v = data[:, i]
+            bad = np.flatnonzero((v != np.round(v)) | (np.abs(v) > 2**53))
+            if bad.size:
+                raise InputError(path, f"line {lines[bad[0]]}: {name} {float(v[bad[0]])!r} is "
+                                       "not a whole number")
+    return data
