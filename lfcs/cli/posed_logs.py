@@ -39,14 +39,14 @@ def read_scans(state, config, path, source):
 
 def _pose_table(state, config, path, source):
     """``(t, poses, keys)`` of a poses source: trajectory CSV or a log."""
-    from lfcs.io.trajectories.trajectory import read_trajectory
+    from lfcs.io.trajectories.trajectory import read_trajectory, tracked_rows
     from lfcs.io.trajectories.truth import pose_columns
     from lfcs.localization.mapbuild.posematch import ranges_key
 
     if str(path).endswith(".csv"):
         tr = read_trajectory(path)
         t, poses = pose_columns(tr, path)  # finite, in range, sorted (matching needs it)
-        keep = tr["lost"] == 0 if "lost" in tr else np.ones(len(t), bool)
+        keep = tracked_rows(tr)            # never a lost or unconfirmed pose
         return t[keep], poses[keep], None
     _, scans = read_scans(state, config, path, source)
     poses = stored_poses(scans)

@@ -49,9 +49,9 @@ __all__ = ["command"]
 @click.option("--odom-timeout", type=FiniteFloat(0, 60, min_open=True, unit="s"), default=0.5,
               show_default=True, help="Odometry older than this at a scan (seconds): flagged as a gap.")
 @click.option("--time-jump", type=FiniteFloat(0, 1e6, min_open=True, unit="s"), default=5.0,
-              show_default=True, help="A scan this much older than the last: restart the run.")
+              show_default=True, help="A scan this many seconds older than the last: restart the run.")
 @click.option("--transform-tolerance", type=FiniteFloat(0, 10, unit="s"), default=0.1,
-              show_default=True, help="map -> odom is stamped this long after its scan.")
+              show_default=True, help="map -> odom is stamped this long (seconds) after its scan.")
 @remap_option
 @quiet_option
 @click.pass_obj

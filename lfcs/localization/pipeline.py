@@ -37,7 +37,7 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from lfcs.components import Component, ScanContext, guarded_events, takes_context
+from lfcs.components import ScanContext, guarded_events, takes_context
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
@@ -204,7 +204,7 @@ class Pipeline:
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
             if self.keep_detail:
-                record = Estimate(*record[:10], scan_detail(*self._seen, self._pairs, odom_now))
+                record = record._replace(detail=scan_detail(*self._seen, self._pairs, odom_now))
             yield record
 
     def _in_order(self, t: float, last_t: float) -> bool:
@@ -241,7 +241,7 @@ class Pipeline:
         if lost != record.lost:
             self.stats.lost_scans += int(lost) - int(record.lost)
         record = record._replace(x=float(pose[0]), y=float(pose[1]), theta=float(pose[2]),
-                                 cov=P, lost=lost)
+                                 cov=P, lost=lost, confirmed=recovery.trust_filter or not lost)
         return pose, P, record
 
     def _advance(self, pose, P, odo, odom_now, t):

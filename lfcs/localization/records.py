@@ -11,9 +11,16 @@ import numpy as np
 
 from lfcs.geometry import angle_diff
 
-__all__ = ["Estimate", "ScanDetail", "RunStats", "scan_detail"]
+__all__ = ["Estimate", "ScanDetail", "RunStats", "scan_detail", "TRACKING", "UNCONFIRMED", "LOST",
+           "STATUSES"]
 
 _NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
+#: The status of a scan's estimate (the trajectory CSV's ``status`` column):
+#: ``tracking`` -- the filter tracks the robot; ``unconfirmed`` -- ``lfcs run --global``
+#: before a pose is confirmed (the pose is the odometry's guess, no localization yet);
+#: ``lost`` -- the monitor lost the track after it had been tracked (recovering).
+TRACKING, UNCONFIRMED, LOST = "tracking", "unconfirmed", "lost"
+STATUSES = (TRACKING, UNCONFIRMED, LOST)
 
 
 class ScanDetail(NamedTuple):
@@ -78,11 +85,14 @@ class Estimate(NamedTuple):
     nis : float
         Normalized innovation squared of the matched lines (``2 n_matched`` dof).
     lost : bool
-        The lost-track monitor's flag.
+        The track is not trusted (lost, or not confirmed yet): ``status != "tracking"``.
     n_used : int
         Matched lines the gate accepted (those that corrected the pose).
     detail : ScanDetail or None
         The scan, its lines and matches (only when the pipeline keeps them).
+    confirmed : bool
+        False while ``lfcs run --global`` has not confirmed a pose yet (the pose is
+        then the odometry's guess).
     """
 
     t: float
@@ -96,6 +106,13 @@ class Estimate(NamedTuple):
     lost: bool
     n_used: int = 0
     detail: ScanDetail | None = None
+    confirmed: bool = True
+
+    @property
+    def status(self) -> str:
+        """One of :data:`STATUSES`: ``unconfirmed`` (not confirmed yet), ``lost`` (flagged
+        lost after a confirmed or given start) or ``tracking``."""
+        return UNCONFIRMED if not self.confirmed else LOST if self.lost else TRACKING
 
 
 @dataclass

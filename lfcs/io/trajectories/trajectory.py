@@ -2,17 +2,26 @@
 
 Header::
 
-    t,x,y,theta,cov_xx,cov_xy,cov_xt,cov_yy,cov_yt,cov_tt,n_extracted,n_matched,nis,lost
+    t,x,y,theta,cov_xx,cov_xy,cov_xt,cov_yy,cov_yt,cov_tt,n_extracted,n_matched,nis,lost,status
 
 ``t`` seconds; ``x, y`` metres and ``theta`` radians in the map frame;
 ``cov_*`` the pose covariance (``t`` = theta; m^2, m rad, rad^2);
 ``n_extracted`` lines extracted, ``n_matched`` lines matched to the map,
-``nis`` their normalized innovation squared, ``lost`` 0/1 (lost-track
-monitor).  Floats are written in their shortest round-trip form.
+``nis`` their normalized innovation squared, ``lost`` 0/1 (the track is not
+trusted: ``status`` is not ``tracking``), ``status`` one of
+:data:`~lfcs.localization.records.STATUSES`: ``tracking``, ``unconfirmed``
+(``lfcs run --global`` before a pose is confirmed: the pose is the filter's
+guess, not a localization) or ``lost`` (the monitor lost the track).  Floats
+are written in their shortest round-trip form.
+
+Files written before the ``status`` column (header ending ``lost``) read as
+``status = lost`` where ``lost`` is 1, else ``tracking``; a CSV with only
+``t,x,y,theta`` (a truth) reads as tracking throughout.
 
 A path ending ``.tum`` is written (and any TUM file read) in the TUM format
 instead (:mod:`lfcs.io.trajectories.tum`: ``t x y z qx qy qz qw``, what evo reads):
 :func:`trajectory_writer` chooses by suffix, :func:`read_trajectory` by content.
+TUM has no status: it holds the tracked rows only, and reads as tracking.
 """
 
 from __future__ import annotations
@@ -27,13 +36,40 @@ from lfcs.errors import InputError, LfcsError
 from lfcs.io.files.atomic import atomic_write
 from lfcs.io.files.textfile import is_number, open_text
 from lfcs.io.trajectories.tum import read_tum, tum_writer
+from lfcs.localization.records import LOST, STATUSES, TRACKING
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_writer", "write_trajectory", "read_trajectory",
-           "is_tum_path"]
+           "tracked_rows", "is_tum_path"]
 
 TRAJECTORY_COLUMNS = ("t", "x", "y", "theta", "cov_xx", "cov_xy", "cov_xt", "cov_yy", "cov_yt",
-                      "cov_tt", "n_extracted", "n_matched", "nis", "lost")
+                      "cov_tt", "n_extracted", "n_matched", "nis", "lost", "status")
 _INT_COLUMNS = {"n_extracted", "n_matched", "lost"}
+_TEXT_COLUMNS = {"status"}
+
+
+def _status_of(rec) -> str:
+    """An estimate's status (from ``lost`` when it has none); ``LfcsError`` when unknown."""
+    status = getattr(rec, "status", LOST if rec.lost else TRACKING)
+    if status not in STATUSES:
+        raise LfcsError(f"t={rec.t!r}: unknown track status {status!r} (nothing written)")
+    return status
+
+
+def _row(rec) -> str:
+    """One CSV line of an estimate (``LfcsError`` when a number is not finite)."""
+    c = rec.cov
+    if not (math.isfinite(rec.t) and math.isfinite(rec.x) and math.isfinite(rec.y)
+            and math.isfinite(rec.theta) and np.isfinite(c).all()
+            and math.isfinite(float(rec.nis))):
+        raise LfcsError(f"t={rec.t!r}: the pose estimate or its covariance is not "
+                        "finite (NaN or infinity); check the log's odometry and the "
+                        "config's noise parameters (nothing written)")
+    status = _status_of(rec)
+    return (f"{float(rec.t)!r},{float(rec.x)!r},{float(rec.y)!r},{float(rec.theta)!r},"
+            f"{float(c[0, 0])!r},"
+            f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
+            f"{float(c[1, 2])!r},{float(c[2, 2])!r},{int(rec.n_extracted)},"
+            f"{int(rec.n_matched)},{float(rec.nis)!r},{int(status != TRACKING)},{status}\n")
 
 
 def is_tum_path(path) -> bool:
@@ -43,32 +79,18 @@ def is_tum_path(path) -> bool:
 
 @contextlib.contextmanager
 def trajectory_writer(path):
-    """Stream :class:`~lfcs.localization.pipeline.Estimate` rows into ``path`` atomically:
-    the lfcs CSV, or TUM when ``path`` ends ``.tum``.
+    """Stream :class:`~lfcs.localization.records.Estimate` rows into ``path`` atomically:
+    the lfcs CSV, or TUM (the tracked rows only) when ``path`` ends ``.tum``.
 
     Yields ``write(record)``; the file appears only when the block succeeds.
     """
     if is_tum_path(path):
-        with tum_writer(path) as write:
-            yield write
+        with tum_writer(path) as write:     # no status in TUM: the tracked rows only
+            yield lambda rec: write(rec) if _status_of(rec) == TRACKING else None
         return
     with atomic_write(path, "w", encoding="utf-8", newline="") as fh:
         fh.write(",".join(TRAJECTORY_COLUMNS) + "\n")
-
-        def write(rec) -> None:
-            c = rec.cov
-            if not (math.isfinite(rec.t) and math.isfinite(rec.x) and math.isfinite(rec.y)
-                    and math.isfinite(rec.theta) and np.isfinite(c).all()
-                    and math.isfinite(float(rec.nis))):
-                raise LfcsError(f"t={rec.t!r}: the pose estimate or its covariance is not "
-                                "finite (NaN or infinity); check the log's odometry and the "
-                                "config's noise parameters (nothing written)")
-            fh.write(f"{rec.t!r},{rec.x!r},{rec.y!r},{rec.theta!r},{float(c[0, 0])!r},"
-                     f"{float(c[0, 1])!r},{float(c[0, 2])!r},{float(c[1, 1])!r},"
-                     f"{float(c[1, 2])!r},{float(c[2, 2])!r},{rec.n_extracted},"
-                     f"{rec.n_matched},{float(rec.nis)!r},{int(bool(rec.lost))}\n")
-
-        yield write
+        yield lambda rec: fh.write(_row(rec))
 
 
 def write_trajectory(path, records) -> int:
@@ -90,6 +112,8 @@ def _looks_tum(lines) -> bool:
 def read_trajectory(path) -> dict:
     """Columns of a trajectory CSV as arrays (plain or gzipped); a TUM file (suffix
     ``.tum``, or its content) gives ``t, x, y, theta`` (:mod:`lfcs.io.trajectories.tum`).
+    Always has ``status`` (str array): read, or derived from ``lost`` for files written
+    before that column, ``tracking`` for TUM (module docstring).
 
     :class:`InputError` naming the file and the line when the header does not
     start ``t,x,y,theta`` or repeats a column, a row has another number of
@@ -101,11 +125,47 @@ def read_trajectory(path) -> dict:
     with open_text(path) as text:
         lines = list(text)
     if is_tum_path(path) or _looks_tum(lines):
-        return read_tum(path, lines)
+        cols = read_tum(path, lines)
+        cols["status"] = np.full(len(cols["t"]), TRACKING)
+        return cols
     header, rows, numbers = _csv_rows(path, lines)
-    data = _numbers(path, header, rows, numbers)
-    return {name: (data[:, i].astype(np.int64) if name in _INT_COLUMNS else data[:, i])
-            for i, name in enumerate(header)}
+    text = [k for k, name in enumerate(header) if name in _TEXT_COLUMNS]
+    numeric = [k for k in range(len(header)) if k not in text]
+    data = _numbers(path, [header[k] for k in numeric], [[r[k] for k in numeric] for r in rows],
+                    numbers)
+    cols = {header[k]: (data[:, i].astype(np.int64) if header[k] in _INT_COLUMNS else data[:, i])
+            for i, k in enumerate(numeric)}
+    for k in text:
+        cols[header[k]] = np.array([r[k] for r in rows], dtype=object).astype(str)
+    cols["status"] = _status(path, cols, numbers)
+    return cols
+
+
+def _status(path, cols, lines) -> np.ndarray:
+    """The ``status`` column, checked against ``lost``, or derived from it (``lines``: the
+    file line of each row)."""
+    lost = cols.get("lost")
+    if "status" not in cols:
+        n = len(cols["t"])
+        if lost is None:
+            return np.full(n, TRACKING)
+        return np.where(lost != 0, LOST, TRACKING)
+    status = cols["status"]
+    bad = np.flatnonzero(~np.isin(status, STATUSES))
+    if bad.size:
+        raise InputError(path, f"line {lines[bad[0]]}: status {str(status[bad[0]])[:40]!r} is "
+                               f"not one of {', '.join(STATUSES)}")
+    if lost is not None:
+        off = np.flatnonzero((lost != 0) != (status != TRACKING))
+        if off.size:
+            raise InputError(path, f"line {lines[off[0]]}: lost={lost[off[0]]} disagrees with "
+                                   f"status {str(status[off[0]])!r}")
+    return status
+
+
+def tracked_rows(cols) -> np.ndarray:
+    """Boolean mask (n,) of the rows whose status is ``tracking``."""
+    return np.asarray(cols["status"]) == TRACKING
 
 
 def _csv_rows(path, lines):
