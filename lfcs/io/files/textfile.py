@@ -97,9 +97,12 @@ class TextLines:
     """
 
     def __init__(self, path: Path, raw, stream):
+        from lfcs.limits import limit
+
         self.path, self.line = path, 0
         self._raw, self._stream = raw, stream
         self._offset, self._pending = 0, []
+        self._cap = limit("line_bytes")
 
     def __enter__(self):
         return self
@@ -129,15 +132,14 @@ class TextLines:
         return self._pending.pop()
 
     def _read(self) -> bytes:
-        from lfcs.limits import LimitError, limit
-
-        cap = limit("line_bytes")
         try:
-            raw = self._stream.readline(cap + 1)
+            raw = self._stream.readline(self._cap + 1)
         except (OSError, EOFError, zlib.error) as exc:  # gzip.BadGzipFile is an OSError
             raise InputError(self.path, f"line {self.line + 1}: truncated or corrupt gzip "
                                         f"data ({exc})") from None
-        if len(raw) > cap:
+        if len(raw) > self._cap:
+            from lfcs.limits import LimitError
+
             raise LimitError(self.path, "line_bytes", len(raw), f"line {self.line + 1}")
         return raw
 
