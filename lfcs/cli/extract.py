@@ -15,7 +15,8 @@ from pathlib import Path
 
 import click
 
-from lfcs.cli.options import CliState, FiniteFloat, progress_bar, quiet_option
+from lfcs.cli.options import (CliState, FiniteFloat, progress_bar, quiet_option, renamed,
+                              scan_total)
 from lfcs.errors import InputError
 from lfcs.io.figures.scans import scan_lines_png
 
@@ -57,9 +58,15 @@ def _write_pictures(directory: Path, pictures, tmp) -> None:
         del tmp[path]  # fewer scans than pictures asked for
 
 
+def _total(path, limit, quiet):
+    """The progress total: the log's scans, at most ``--limit``."""
+    total = scan_total(path, quiet)
+    return limit if total is None else (total if limit is None else min(total, limit))
+
+
 @click.command("extract")
 @click.argument("scans", type=click.Path(path_type=Path))
-@click.option("--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path),
               required=True, help="Output JSON: the lines of every scan.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Directory for pictures of some scans.")
@@ -70,7 +77,8 @@ def _write_pictures(directory: Path, pictures, tmp) -> None:
 @click.option("--extractor", default="split-and-merge", show_default=True,
               help="Registered line extractor.")
 @click.option("--reader", default=None, help="Log reader name (default: by file suffix).")
-@click.option("--fov", "fov_deg", type=FiniteFloat(1, 360, unit="deg"), default=None, metavar="DEG",
+@renamed("--fov-deg", "fov_deg", old=("--fov",), type=FiniteFloat(1, 360, unit="deg"),
+         default=None, metavar="DEG",
               help="Field of view of CARMEN FLASER scans, degrees (default 180).")
 @click.option("--limit", type=click.IntRange(min=1), default=None, metavar="N",
               help="Only the first N scans.")
@@ -87,7 +95,8 @@ def command(state: CliState, scans, json_out, png_dir, png_count, png_every, ext
     line_extractor = state.registries.extractors.create(extractor)
     pictures, n_lines, elapsed = [], 0, 0.0
     with guard.staged() as tmp, LinesJsonWriter(tmp[json_out]) as out, \
-            progress_bar("extract", limit, quiet=quiet) as advance:
+            progress_bar("extract", _total(scans, limit, quiet), quiet=quiet,
+                         unit="scans") as advance:
         for event in log_reader.read(scans):
             if not isinstance(event, ScanEvent):
                 continue

@@ -3,7 +3,8 @@
 Used by the regression and fuzz tests and by ``scripts/fuzz.py``; plugin
 authors can check their own commands with it.
 
-``run_inprocess("convert", plan, "-o", out)`` runs :func:`lfcs.cli.main.main`
+``run_inprocess("convert", plan, "-o", out)`` runs the installed ``lfcs`` command (its
+entry point)
 with captured stdout/stderr and returns a :class:`Outcome`; an exception
 escaping ``main`` (a traceback for a user) is kept in ``Outcome.escaped``.
 :func:`contract_violations` lists what breaks the promise of the README:
@@ -25,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lfcs.cli.main import main
 
 __all__ = ["Outcome", "run_inprocess", "snapshot", "contract_violations", "room_log", "room_map",
            "check_contract"]
@@ -37,7 +37,7 @@ class Outcome:
     out: str
     err: str
     escaped: BaseException | None = None
-    seconds: float = 0.0
+    seconds: float = 0.0  #: CPU seconds of this process the command took (not wall time)
     args: list = field(default_factory=list)
 
     def __repr__(self):
@@ -45,12 +45,25 @@ class Outcome:
                 f"err={self.err[-500:]!r}, escaped={self.escaped!r})")
 
 
+def _lfcs_command():
+    """The ``lfcs`` command as installed (its ``console_scripts`` entry point): the kit
+    drives the CLI as a user's shell does, through its one public entry, and imports none
+    of its modules itself."""
+    from importlib.metadata import entry_points
+
+    found = entry_points(group="console_scripts", name="lfcs")
+    if not found:
+        raise RuntimeError("the lfcs command is not installed (pip install -e .)")
+    return next(iter(found)).load()
+
+
 def run_inprocess(*args) -> Outcome:
     """``lfcs ARGS`` in this process; never raises."""
+    main = _lfcs_command()
     out, err = io.StringIO(), io.StringIO()
     argv = [str(a) for a in args]
     escaped, code = None, None
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU, not wall: a bound on work that holds on a busy machine
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
             warnings.catch_warnings():
         warnings.simplefilter("default")
@@ -60,7 +73,7 @@ def run_inprocess(*args) -> Outcome:
             code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
         except BaseException as exc:  # noqa: BLE001 -- a traceback for the user
             escaped, code = exc, -1
-    return Outcome(code, out.getvalue(), err.getvalue(), escaped, time.perf_counter() - t0, argv)
+    return Outcome(code, out.getvalue(), err.getvalue(), escaped, time.process_time() - t0, argv)
 
 
 def snapshot(paths) -> dict:
@@ -120,7 +133,7 @@ def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None
             if out.suffix == ".csv" and _nonfinite_csv(text):
                 problems.append(f"non-finite number in {out}")
     if max_seconds is not None and res.seconds > max_seconds:
-        problems.append(f"took {res.seconds:.1f} s (> {max_seconds} s)")
+        problems.append(f"took {res.seconds:.1f} s of CPU (> {max_seconds} s)")
     return problems
 
 
