@@ -9,6 +9,7 @@ for relations with huge values, ``fit-motion`` past 60 s on a damaged truth.
 """
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -232,3 +233,21 @@ def test_text_no_utf8_file_can_hold_is_written_as_replacement_characters(base, t
     check_contract(["evaluate", base / "traj.csv", "--truth", base / "truth.csv", "--json", name],
                    [base], [name], expect=0)
     assert "e\ufffd.json" in json.loads(name.read_text(encoding="utf-8"))["command"][-1]
+
+
+@pytest.mark.parametrize("bad", [b"\xff", b"\x00"], ids=["ff", "nul"])
+def test_invalid_bytes_in_a_tum_trajectory(base, tmp_path, bad):
+    from lfcs.io.trajectories.truth import read_truth
+
+    t, poses = read_truth(base / "traj.csv")
+    lines = ["# timestamp tx ty tz qx qy qz qw"] + [
+        f"{ti!r} {x!r} {y!r} 0.0 0.0 0.0 {math.sin(th / 2)!r} {math.cos(th / 2)!r}"
+        for ti, (x, y, th) in zip(t.tolist(), poses.tolist())]
+    good = tmp_path / "good.tum"
+    good.write_text("\n".join(lines) + "\n")
+    check_contract(["evaluate", good, "--truth", base / "truth.csv"], [base, good], [], expect=0)
+    src = tmp_path / "t.tum"
+    offset = damaged(good, src, line=4, column=3, bad=bad)
+    problem = ("not UTF-8 text (byte 0xff" if bad == b"\xff" else "not text (NUL byte")
+    refused(["evaluate", src, "--truth", base / "truth.csv"], [base, src],
+            f"{src}: line 4: {problem} at offset {offset}")
