@@ -290,8 +290,11 @@ def plan_reader(state: CliState, path: Path, name: str | None):
 
 
 def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_config=None,
-              units=None, quiet=False, storey=None, heights=None):
-    """Read a plan with the registered reader (progress bar on stderr)."""
+              units=None, quiet=False, storey=None, heights=None, doors="open"):
+    """Read a plan with the registered reader (progress bar on stderr).
+
+    ``doors``: ``"open"`` (door symbols left out) or ``"closed"`` (closed leaves added).
+    """
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
 
@@ -307,7 +310,7 @@ def read_plan(state: CliState, path: Path, *, reader=None, layers=(), layer_conf
 
         options = PlanReadOptions(layers=patterns, layer_config=config, units=units,
                                   progress=progress, storey=storey,
-                                  heights=list(heights) if heights else None)
+                                  heights=list(heights) if heights else None, doors=doors)
         plan = reader_obj.read(path, options)
     from lfcs.limits import check_extent
 
@@ -338,9 +341,10 @@ def pose_pairing_options(command):
     """``--match``, ``--poses-offset``, ``--tolerance``: how ``--poses`` pairs with LOG's scans
     (``lfcs build-map``, ``lfcs fit-motion``)."""
     options = [
-        click.option("--match", type=click.Choice(["time", "ranges"]), default="time",
+        click.option("--match", type=click.Choice(["auto", "time", "ranges"]), default="auto",
                      show_default=True,
-                     help="Pair --poses with LOG's scans by time or by identical ranges."),
+                     help="Pair --poses with LOG's scans by time or by identical ranges; auto: "
+                          "a log by whichever pairs more scans (time on a tie), a CSV by time."),
         click.option("--poses-offset", type=FiniteFloat(-1e10, 1e10, unit="s"), default=0.0,
                      show_default=True, metavar="S",
                      help="Seconds added to --poses stamps to put them on LOG's clock."),
@@ -351,3 +355,20 @@ def pose_pairing_options(command):
     for option in reversed(options):
         command = option(command)
     return command
+
+
+strict_units_option = click.option(
+    "--strict-units", is_flag=True,
+    help="Refuse (exit 2) a plan whose declared unit gives an implausible building, "
+         "naming the likely unit, instead of warning.")
+
+
+def check_plan_units(path: Path, plan, strict: bool):
+    """:func:`lfcs.mapping.plausibility.check_units` of ``plan``; under ``strict`` an
+    implausible unit is an :class:`InputError` naming the fix (``--units U``)."""
+    from lfcs.mapping.plausibility import check_units
+
+    report = check_units(plan)
+    if strict and not report.plausible:
+        raise InputError(path, f"--strict-units: {report.messages[-1]}")
+    return report

@@ -108,11 +108,13 @@ def plan_from_model(model: SegmentsFileModel, *, units: str | None = None,
 
 
 def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
-    """Layer globs and the layer config: exclusions, default heights, glass, sigma.
+    """Layer globs and the layer config: exclusions, default heights, glass, sigma; door
+    symbols left out (:func:`lfcs.mapping.doors.apply_doors`).
 
     A segment's own ``z`` wins over the config's; ``transparent`` is the OR
     of both.
     """
+    from lfcs.mapping.doors import apply_doors
     from lfcs.mapping.layers import LayerConfig, matches_any
 
     config = options.layer_config or LayerConfig()
@@ -130,10 +132,12 @@ def _apply_layers(plan: Plan, options: PlanReadOptions, path) -> Plan:
                 plan.z[i] = s.z
             plan.transparent[i] |= s.transparent
             plan.sigma[i] = s.sigma
-    out = plan.select(keep)
     if not keep.all():
-        out.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
-    return out
+        plan.counts = {**plan.counts, "excluded": {"segment": int((~keep).sum())}}
+    doors = np.array([table[name].role == "doors" for name in plan.layer], bool).reshape(-1)
+    codes = {name: k for k, name in enumerate(dict.fromkeys(plan.layer.tolist()))}
+    return apply_doors(plan, np.full(len(plan), -1), doors, options.doors, keep,
+                       code=[codes[name] for name in plan.layer.tolist()])
 
 
 def read_segments_json(path, options: PlanReadOptions | None = None) -> Plan:
