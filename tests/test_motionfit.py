@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lfcs.localization.motion.fit import consecutive_nees, fit_odometry, nees_band, pose_pairs
-from lfcs.localization.motion.odometry import OdometryModel, OdometryParams
+from lfcs.localization.motion.odometry import NOISE_COEFFICIENTS, OdometryModel, OdometryParams
 from lfcs.localization.se2 import compose
 
 
@@ -52,8 +52,7 @@ def test_fit_recovers_the_generating_noise_and_is_consistent():
     lo, hi = nees_band(len(nees))
     assert lo <= nees.mean() <= hi
     # a model 10x too confident is far outside the band
-    small = OdometryParams(**{k: v / 10 for k, v in p.model_dump().items()
-                              if k not in ("scale", "drift")})
+    small = OdometryParams(**{k: getattr(p, k) / 10 for k in NOISE_COEFFICIENTS})
     assert consecutive_nees(OdometryModel(small), t, odom, truth, pairs).mean() > 5 * hi
 
 
