@@ -1,6 +1,8 @@
 """Layer roles from names (real CAD conventions) and the layer-config rules they suggest."""
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfcs.mapping.layers import LayerConfig
 from lfcs.mapping.roles import ROLES, base_name, classify_layer, role_from_name, rule_for_role
@@ -86,3 +88,14 @@ def test_rules_per_role_are_valid_layer_config_rules():
     assert unknown.include and unknown.z is None and unknown.role is None
     with pytest.raises(ValueError, match="unknown role"):
         rule_for_role("stairs")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.sampled_from([name for name, _ in REAL_NAMES]),
+       st.text(alphabet=st.characters(blacklist_characters="$|"), max_size=12))
+def test_xref_prefixes_and_case_do_not_change_the_role(name, prefix):
+    role = role_from_name(name)
+    assert role_from_name(f"{prefix}$0${name}") == role
+    assert role_from_name(f"{prefix}|{name}") == role
+    assert role_from_name(name.upper())[0] == role[0]
+    assert role_from_name(name.lower())[0] == role[0]

@@ -59,7 +59,7 @@ _CJK = re.compile(r"[\u3000-\u9fff\uf900-\ufaff]")
 _CODES = {"21": "walls", "22": "walls", "28": "walls", "31": "windows", "32": "doors",
           "82": "furniture", "83": "furniture"}
 #: Presentation letters (BS 1192 / ISO 13567) meaning text, dimensions, hatching.
-_ANNOTATION_LETTERS = "tdhac"
+_ANNOTATION_LETTERS = "tdh"
 
 #: Agent letter(s), element code digits, optional presentation letter (``A-325G``, ``A-21----E-``).
 _CODE = re.compile(r"^[a-z][a-z0-9]?[-_ ]*(\d{2,4})[-_ ]*([a-z])?(?=[-_ ]|$)")
