@@ -63,6 +63,9 @@ class Plan:
         hinge -> far jamb across the doorway, metres.  Their symbols are not
         in ``segments`` (doorways are open); with ``doors="closed"`` the
         closed leaves are.
+    labels : list of dict
+        Text placed on the plan (DXF TEXT/MTEXT, every layer), which names the
+        rooms it lies in: ``{"text": str, "at": [x, y], ...}``, metres.
     """
 
     segments: np.ndarray
@@ -81,6 +84,7 @@ class Plan:
     source: str = ""
     rooms: list = field(default_factory=list)
     doors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+    labels: list = field(default_factory=list)
 
     def __len__(self) -> int:
         return int(self.segments.shape[0])
@@ -113,7 +117,8 @@ class Plan:
         per_seg = ("segments", "layer", "handle", "z", "transparent", "faces", "sigma")
         out = {k: getattr(self, k)[mask] for k in per_seg}
         rest = {k: getattr(self, k) for k in ("units", "units_source", "scale", "counts",
-                                               "layers", "seeds", "source", "rooms", "doors")}
+                                               "layers", "seeds", "source", "rooms",
+                                               "labels", "doors")}
         return Plan(**out, **rest)
 
 

@@ -22,8 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from lfcs.errors import InputError
+from lfcs.io.files.textfile import valid_text
 from lfcs.io.plans.dxf_entities import BadEntity, EntityWalker, Primitives
 from lfcs.mapping.doors import apply_doors
+from lfcs.io.plans.dxf_text import text_labels
 from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
@@ -70,15 +72,6 @@ def resolve_units(insunits, override, path=None) -> tuple[str, str, float]:
         name, scale = INSUNITS[insunits]
         return name, "$INSUNITS", scale
     return "m", "default", 1.0
-
-
-def valid_text(text: str) -> str:
-    """``text`` with the bytes its file's encoding could not decode as U+FFFD.
-
-    ezdxf keeps such bytes as lone surrogates (``surrogateescape``), which no
-    UTF-8 output can hold; a layer name ``w\\xbclls`` becomes ``w\ufffdlls``.
-    """
-    return text.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
 
 
 def _recover(path: Path, reason: str):
@@ -308,9 +301,10 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
                 transparent=transparent, faces=np.full(len(segments), "auto", dtype=object),
                 sigma=sigma, units=units, units_source=source, scale=scale,
                 counts={**_counts(prims, keep, table), **repairs}, layers=layers,
-                source=str(path))
+                source=str(path), labels=text_labels(doc, scale, valid_text))
     return apply_doors(plan, *_door_inputs(prims, table), options.doors, keep,
                        code=_layer_codes(prims.layer)[1])
+
 
 class DxfPlanReader:
     """DXF floor plans (ezdxf): lines, polylines, arcs, circles, ellipses, splines, blocks."""
