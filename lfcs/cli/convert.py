@@ -94,7 +94,8 @@ def _summary_lines(plan, report, linemap, units_report, height):
 @quiet_option
 @click.pass_obj
 def command(state: CliState, plan: Path, output: Path, layers, layer_config, units, height,
-            seeds, reader, storey, heights_text, doors, strict_units, quiet):
+            seeds, reader, storey, heights_text, doors, strict_units,
+            quiet):
     """Convert a floor plan to an oriented line map (JSON)."""
     from lfcs.io.maps.mapjson import write_map
     from lfcs.io.files.outputs import OutputGuard

@@ -58,14 +58,14 @@ class Plan:
     rooms : list of dict
         Named free-space polygons given by the source (IFC spaces):
         ``{"name": str, "polygon": [[x, y], ...]}``, metres.
+    labels : list of dict
+        Text placed on the plan (DXF TEXT/MTEXT, every layer), which names the
+        rooms it lies in: ``{"text": str, "at": [x, y], ...}``, metres.
     doors : ndarray, shape (D, 2, 2)
         The doors the reader found (door swings), each as its closed leaf:
         hinge -> far jamb across the doorway, metres.  Their symbols are not
         in ``segments`` (doorways are open); with ``doors="closed"`` the
         closed leaves are.
-    labels : list of dict
-        Text placed on the plan (DXF TEXT/MTEXT, every layer), which names the
-        rooms it lies in: ``{"text": str, "at": [x, y], ...}``, metres.
     """
 
     segments: np.ndarray
@@ -83,8 +83,8 @@ class Plan:
     seeds: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     source: str = ""
     rooms: list = field(default_factory=list)
-    doors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
     labels: list = field(default_factory=list)
+    doors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
 
     def __len__(self) -> int:
         return int(self.segments.shape[0])

@@ -24,8 +24,8 @@ import numpy as np
 from lfcs.errors import InputError
 from lfcs.io.files.textfile import valid_text
 from lfcs.io.plans.dxf_entities import BadEntity, EntityWalker, Primitives
-from lfcs.mapping.doors import apply_doors
 from lfcs.io.plans.dxf_text import text_labels
+from lfcs.mapping.doors import apply_doors
 from lfcs.mapping.layers import LayerConfig, matches_any
 from lfcs.mapping.plan import Plan, PlanReadOptions
 from lfcs.mapping.plausibility import UNITS  # units accepted by --units, metres per unit
