@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from lfcs.models import StrictModel
 
 __all__ = ["chi2_cdf", "chi2_quantile", "chi2_interval", "mahalanobis2", "mahalanobis2_2x2",
            "Chi2GateParams", "Chi2Gate"]
@@ -175,10 +177,8 @@ def mahalanobis2(nu, S):
     return float(out) if np.ndim(out) == 0 else out
 
 
-class Chi2GateParams(BaseModel):
+class Chi2GateParams(StrictModel):
     """Parameters of the ``chi2`` observation gate."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.99, gt=0, lt=1,
                                description="probability that a correct line passes")

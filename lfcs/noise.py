@@ -19,7 +19,9 @@ the paper's Eq. 16 is the same matrix expressed at the line's centre.
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
+
+from lfcs.models import StrictModel
 
 __all__ = [
     "PolarNoise",
@@ -33,7 +35,7 @@ __all__ = [
 ]
 
 
-class PolarNoise(BaseModel):
+class PolarNoise(StrictModel):
     """Per-beam polar noise of a range sensor.
 
     Attributes
@@ -44,7 +46,7 @@ class PolarNoise(BaseModel):
         Standard deviation of bearing, radians (paper: 0.125 deg).
     """
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(frozen=True)
 
     sigma_range: float = Field(0.026, gt=0, description="range std, metres")
     sigma_bearing: float = Field(

@@ -23,17 +23,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ValidationError
 
 from lfcs.errors import ConfigError, InputError, PluginError, UnknownComponentError
+from lfcs.models import StrictModel
 
 __all__ = ["NoParams", "ComponentSpec", "Registry", "format_validation_error"]
 
 
-class NoParams(BaseModel):
+class NoParams(StrictModel):
     """Parameter model of a component that takes none."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 @dataclass(frozen=True)

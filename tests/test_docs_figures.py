@@ -422,7 +422,7 @@ NOISE_ROWS = ["0.125", "0.0625", "0.050", "0.0455", "0.0417", "0.0357"]
 
 @pytest.mark.parametrize("bearing", NOISE_ROWS)
 def test_noise_ratio_rows_of_correcting_power_md(tmp_path, bearing):
-    d = _deviations(_cp(tmp_path, "--sigma-bearing", bearing))
+    d = _deviations(_cp(tmp_path, "--sigma-bearing-deg", bearing))
     assert d["cells"] == 105
     ratio = 0.026 / math.radians(float(bearing))
     lines = [l for l in (ROOT / "docs" / "correcting-power.md").read_text().splitlines()
@@ -441,7 +441,7 @@ def test_noise_ratio_figures_of_correcting_power_md():
     assert f"{factor:.2f}" == "2.75" and round(0.026 * factor * 1000) == 71
     assert_doc_says("docs/correcting-power.md", "gives 11.9 m",
                     "about 2.75× less bearing noise", "σ_d ≈ 71 mm at σ_φ = 0.125°",
-                    "σ_φ ≈ 0.045° at 26 mm", "--sigma-bearing 0.0455`")
+                    "σ_φ ≈ 0.045° at 26 mm", "--sigma-bearing-deg 0.0455`")
 
 
 def test_triplets_above_one_of_correcting_power_md():

@@ -23,9 +23,8 @@ For every cell and heading:
 * **Geometric test** (4.3): at least two extracted lines whose directions
   differ by more than ``min_angle_deg`` (parallel lines facing each other, as
   in a corridor, do not count); the rank of ``O`` of Eq. 9.
-* **Class**: ``blind`` (no line), ``degenerate`` (lines, test fails: the weak
-  direction is the major axis of the posterior position covariance, e.g.
-  along a corridor) or ``observable``.
+* **Class**: ``blind`` (no line), ``degenerate`` (lines, test fails: the weak direction
+  is the major axis of the posterior position covariance, e.g. a corridor) or ``observable``.
 """
 
 from __future__ import annotations
@@ -33,11 +32,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from lfcs.audit.sensor import SensorModel
 from lfcs.audit.visibility import VisiblePortions
 from lfcs.geometry import angle_diff, lines_to_frame_jacobians
+from lfcs.models import StrictModel
 from lfcs.noise import covariance_from_information, line_information, point_covariances
 
 __all__ = ["AuditOptions", "CLASSES", "BLIND", "DEGENERATE", "OBSERVABLE", "Observations",
@@ -49,7 +49,7 @@ CLASSES = ("blind", "degenerate", "observable")
 BLIND, DEGENERATE, OBSERVABLE = 0, 1, 2
 
 
-class AuditOptions(BaseModel):
+class AuditOptions(StrictModel):
     """What counts as an extracted line, an observable pose and the prior.
 
     Attributes
@@ -69,7 +69,7 @@ class AuditOptions(BaseModel):
         the EKF's innovation covariance does.  Off: the sensor alone.
     """
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(frozen=True)
 
     min_points: int = Field(5, ge=2, description="beams per extracted line")
     min_angle_deg: float = Field(15.0, gt=0, le=90, description="degrees between lines")

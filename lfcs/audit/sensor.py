@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
+from lfcs.models import StrictModel
 from lfcs.noise import PolarNoise
 
 __all__ = ["SensorModel", "DEFAULT_HEADINGS"]
@@ -22,7 +23,7 @@ __all__ = ["SensorModel", "DEFAULT_HEADINGS"]
 DEFAULT_HEADINGS = 8
 
 
-class SensorModel(BaseModel):
+class SensorModel(StrictModel):
     """A 2D laser range-finder mounted on the robot.
 
     Attributes
@@ -42,7 +43,7 @@ class SensorModel(BaseModel):
         :data:`DEFAULT_HEADINGS`).
     """
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    model_config = ConfigDict(frozen=True)
 
     height: float = Field(2.0, description="scanning-plane height, metres")
     max_range: float = Field(10.0, gt=0, allow_inf_nan=False, description="metres")

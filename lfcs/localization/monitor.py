@@ -22,17 +22,16 @@ neither count nor reset, unless their coverage is known and too small.
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.gating import chi2_quantile
+from lfcs.models import StrictModel
 
 __all__ = ["MonitorParams", "LostTrackMonitor"]
 
 
-class MonitorParams(BaseModel):
+class MonitorParams(StrictModel):
     """Parameters of the lost-track monitor (``[monitor]`` in the pipeline config)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.999, gt=0, lt=1, description="NIS gate probability")
     consecutive: int = Field(10, ge=1, description="suspect scans in a row that mean lost")

@@ -23,17 +23,18 @@ import functools
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from lfcs.features import ObservedLines
 from lfcs.gating import chi2_quantile
+from lfcs.models import StrictModel
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan
 
 __all__ = ["SplitMergeParams", "SplitMergeExtractor", "extract_lines", "is_full_circle"]
 
 
-class SplitMergeParams(BaseModel):
+class SplitMergeParams(StrictModel):
     """Parameters of the split-and-merge extractor (metres, degrees where named).
 
     Attributes
@@ -65,7 +66,7 @@ class SplitMergeParams(BaseModel):
         Per-beam range/bearing noise (Eq. 12).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(frozen=True)
 
     range_min: float = Field(0.02, ge=0, description="range gate minimum, metres")
     range_max: float = Field(40.0, gt=0, description="range gate maximum, metres")

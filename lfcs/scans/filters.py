@@ -30,8 +30,9 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from lfcs.models import StrictModel
 from lfcs.scans.scan import LaserScan
 
 __all__ = [
@@ -260,10 +261,8 @@ def deskew(scan: LaserScan, v: float, omega: float, *, reference: str = "first",
 
 
 # ------------------------------------------------------------------ components
-class RangeGateParams(BaseModel):
+class RangeGateParams(StrictModel):
     """Parameters of ``range-gate``."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     min_range: float = Field(0.0, ge=0, description="shortest kept range, metres")
     max_range: float | None = Field(None, gt=0, description="longest kept range, metres "
@@ -276,10 +275,8 @@ class RangeGateParams(BaseModel):
         return self
 
 
-class OutlierParams(BaseModel):
+class OutlierParams(StrictModel):
     """Parameters of ``outlier`` (isolated-point removal)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     method: Literal["neighbour", "median"] = Field(
         "neighbour", description="neighbour: too few close adjacent points; "
@@ -293,10 +290,8 @@ class OutlierParams(BaseModel):
     relative: float = Field(0.05, ge=0, description="median: plus this fraction of the median")
 
 
-class DeskewParams(BaseModel):
+class DeskewParams(StrictModel):
     """Parameters of ``deskew`` (ego-motion compensation)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     reference: Literal["first", "middle", "last"] = Field(
         "first", description="beam whose pose the de-skewed scan is expressed in")

@@ -21,7 +21,7 @@ import shapely
 from lfcs.errors import ConfigError, InputError
 from lfcs.linemap import LineMap
 from lfcs.simulation.people import Crowd
-from lfcs.simulation.robot import LaserSpec, OdometrySpec, route_poses, simulate_streams
+from lfcs.simulation.robot import OdometrySpec, route_poses, simulate_streams
 from lfcs.simulation.world import World, make_world
 
 __all__ = ["Scenario", "build_scenario"]

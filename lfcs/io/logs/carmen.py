@@ -33,10 +33,11 @@ from pathlib import Path
 from typing import Iterator
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.errors import InputError
 from lfcs.io.files.textfile import is_number, open_text
+from lfcs.models import StrictModel
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, ScanEvent
 
 __all__ = ["CarmenParams", "CarmenReader", "iter_carmen"]
@@ -57,10 +58,8 @@ def _floats(fields, what: str, line_no: int, path) -> np.ndarray:
 
 
 
-class CarmenParams(BaseModel):
+class CarmenParams(StrictModel):
     """Parameters of the ``carmen`` log reader."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     fov_deg: float | None = Field(
         None, gt=0, le=360,

@@ -35,6 +35,7 @@ from lfcs.errors import InputError
 from lfcs.io.files.atomic import atomic_write
 from lfcs.io.files.jsonfile import loads_json
 from lfcs.io.files.textfile import open_text
+from lfcs.models import StrictModel
 from lfcs.registry import format_validation_error
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
@@ -195,10 +196,8 @@ def write_jsonl_log(path, events: Iterable[LogEvent]) -> int:
     return count
 
 
-class JsonlReaderParams(BaseModel):
+class JsonlReaderParams(StrictModel):
     """Parameters of the ``jsonl`` log reader."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     on_backwards: OnBackwards = "pass"
 

@@ -20,10 +20,11 @@ from pathlib import Path
 from typing import Iterator
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.errors import InputError
 from lfcs.geometry import wrap_angle
+from lfcs.models import StrictModel
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "is_ros2_bag_dir",
@@ -209,10 +210,8 @@ def read_bag(path, scan_topic: str | None = None, odom_topic: str | None = None,
         reader.close()
 
 
-class BagReaderParams(BaseModel):
+class BagReaderParams(StrictModel):
     """Parameters of ``ros1-bag`` / ``ros2-bag``."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     scan_topic: str | None = Field(None, description="sensor_msgs/LaserScan topic "
                                    "(default: the only one, or /scan)")

@@ -26,6 +26,7 @@ from lfcs.geometry import angle_diff
 from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.files.jsonfile import dump_json, load_json, validate_model
 from lfcs.linemap import LineMap
+from lfcs.models import StrictModel
 
 __all__ = ["MAP_SCHEMA_ID", "MapLineModel", "MapFileModel", "map_to_dict", "map_from_model",
            "read_map", "map_from_data", "is_map_document", "write_map", "dumps_map"]
@@ -37,10 +38,8 @@ Finite = Field(allow_inf_nan=False)
 Vec2 = tuple[float, float]
 
 
-class MapLineModel(BaseModel):
+class MapLineModel(StrictModel):
     """One oriented map line (a wall face). Metres and radians."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     start: Vec2 = Field(description="segment start [x, y], metres")
     end: Vec2 = Field(description="segment end [x, y], metres")

@@ -21,11 +21,12 @@ from __future__ import annotations
 from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool, model_validator
+from pydantic import ConfigDict, Field, Strict, StrictBool, model_validator
 
 from lfcs.errors import InputError
 from lfcs.io.files.jsonfile import load_json, validate_model
 from lfcs.mapping.plan import Plan, PlanReadOptions
+from lfcs.models import StrictModel
 
 __all__ = ["UNIT_SCALE", "SEGMENTS_SCHEMA_ID", "SegmentModel", "SegmentsFileModel",
            "plan_from_model", "read_segments_json", "SegmentsJsonReader"]
@@ -40,10 +41,8 @@ Vec2 = tuple[Number, Number]
 Unit = Literal["m", "cm", "mm", "in", "ft"]
 
 
-class SegmentModel(BaseModel):
+class SegmentModel(StrictModel):
     """One plan segment (a wall, a glass pane, a desk edge), in file units."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     start: Vec2 = Field(description="segment start [x, y]")
     end: Vec2 = Field(description="segment end [x, y]")
@@ -62,10 +61,10 @@ class SegmentModel(BaseModel):
         return self
 
 
-class SegmentsFileModel(BaseModel):
+class SegmentsFileModel(StrictModel):
     """A segments JSON plan file."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, allow_inf_nan=False)
+    model_config = ConfigDict(populate_by_name=True)
 
     schema_: Optional[str] = Field(None, alias="$schema")
     units: Unit = Field("m", description="unit of every length in the file")

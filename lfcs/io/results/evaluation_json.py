@@ -4,19 +4,16 @@ from __future__ import annotations
 
 from typing import Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from lfcs.io.results.reports import CommandLine, LfcsVersion
+from lfcs.models import StrictModel
 
 __all__ = ["RelationScores", "AbsoluteScores", "RelativeScores", "ErrorSeries", "ErrorOverTime",
            "UntrackedSpan", "EvaluationReport"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-
-
-class RelationScores(_Strict):
+class RelationScores(StrictModel):
     """The Freiburg relation metric (Kümmerle et al. 2009)."""
 
     used: int = Field(ge=0, description="relations scored: both stamps on scored rows of the "
@@ -35,7 +32,7 @@ class RelationScores(_Strict):
     rot_max_deg: Optional[float] = Field(None, description="largest, degrees")
 
 
-class AbsoluteScores(_Strict):
+class AbsoluteScores(StrictModel):
     """Absolute trajectory error after rigid alignment to the truth."""
 
     matched: int = Field(ge=0, description="poses paired with the truth by time")
@@ -47,7 +44,7 @@ class AbsoluteScores(_Strict):
                                                              "to the estimate")
 
 
-class RelativeScores(_Strict):
+class RelativeScores(StrictModel):
     """Relative pose error between consecutive paired poses."""
 
     pairs: int = Field(ge=0)
@@ -55,7 +52,7 @@ class RelativeScores(_Strict):
     rot_rmse_deg: float = Field(description="degrees")
 
 
-class ErrorSeries(_Strict):
+class ErrorSeries(StrictModel):
     """One error over time: ``t`` (seconds, the trajectory's stamps) and ``error`` (metres)."""
 
     t: list[float]
@@ -68,7 +65,7 @@ class ErrorSeries(_Strict):
         return self
 
 
-class ErrorOverTime(_Strict):
+class ErrorOverTime(StrictModel):
     """The errors behind ``lfcs evaluate --png``."""
 
     relations: Optional[ErrorSeries] = Field(None, description="each used relation, at t1")
@@ -76,7 +73,7 @@ class ErrorOverTime(_Strict):
                                             "aligned")
 
 
-class UntrackedSpan(_Strict):
+class UntrackedSpan(StrictModel):
     """A run of consecutive trajectory rows that were not tracked."""
 
     status: Literal["unconfirmed", "lost"] = Field(description="unconfirmed: before lfcs run "
@@ -87,7 +84,7 @@ class UntrackedSpan(_Strict):
     rows: int = Field(ge=1)
 
 
-class EvaluationReport(_Strict):
+class EvaluationReport(StrictModel):
     """What ``lfcs evaluate --json`` writes.
 
     Version 2 added ``command``, ``lfcs_version`` and ``series``.  Version 3 scores the

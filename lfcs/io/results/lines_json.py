@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from lfcs.features import ObservedLines
 from lfcs.io.files.atomic import atomic_write
 from lfcs.io.files.jsonfile import load_json, validate_model
+from lfcs.models import StrictModel
 
 __all__ = ["ExtractedLineModel", "ExtractedScanModel", "LinesFileModel", "LinesJsonWriter",
            "scan_record", "read_lines_json"]
@@ -31,10 +32,8 @@ __all__ = ["ExtractedLineModel", "ExtractedScanModel", "LinesFileModel", "LinesJ
 Vec2 = tuple[float, float]
 
 
-class ExtractedLineModel(BaseModel):
+class ExtractedLineModel(StrictModel):
     """One line observed in a scan (sensor frame)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     rho: float = Field(ge=0, description="distance of the line from the sensor, metres")
     alpha: float = Field(ge=-math.pi, le=math.pi, description="direction of the foot, radians")
@@ -44,10 +43,8 @@ class ExtractedLineModel(BaseModel):
     end: Vec2 = Field(description="last supporting point projected on the line [x, y], metres")
 
 
-class ExtractedScanModel(BaseModel):
+class ExtractedScanModel(StrictModel):
     """The lines of one scan."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     t: float = Field(description="scan time, seconds")
     lines: list[ExtractedLineModel]

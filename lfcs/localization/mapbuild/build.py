@@ -26,7 +26,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.geometry import (
     angle_diff,
@@ -37,11 +37,12 @@ from lfcs.geometry import (
 )
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import sensor_pose
+from lfcs.models import StrictModel
 
 __all__ = ["MapBuildParams", "FaceAccumulator", "place_lines", "build_line_map"]
 
 
-class MapBuildParams(BaseModel):
+class MapBuildParams(StrictModel):
     """Association and selection thresholds of the map builder (metres, radians).
 
     Support is geometric, never counted in scans or seconds: a face is kept
@@ -49,8 +50,6 @@ class MapBuildParams(BaseModel):
     (the diagonal of their extent along and across the face) or its viewing
     directions span ``min_view_angle`` radians, and it is ``min_length`` long.
     """
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     angle_tolerance: float = Field(0.06, gt=0, le=0.5, description="radians")
     distance_tolerance: float = Field(0.08, gt=0, description="endpoint to face line, metres")

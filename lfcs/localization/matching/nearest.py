@@ -34,20 +34,19 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.features import ObservedLines
 from lfcs.gating import chi2_quantile
 from lfcs.geometry import wrap_angle
 from lfcs.linemap import LineMap
+from lfcs.models import StrictModel
 
 __all__ = ["MatcherParams", "SegmentGrid", "PreparedMap", "MahalanobisMatcher", "pair_scores"]
 
 
-class MatcherParams(BaseModel):
+class MatcherParams(StrictModel):
     """Parameters of the ``mahalanobis-nn`` matcher."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     probability: float = Field(0.99, gt=0, lt=1,
                                description="validation gate: chi-square 2-dof probability")

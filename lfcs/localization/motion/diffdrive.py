@@ -29,18 +29,17 @@ import functools
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.geometry import angle_diff, wrap_angle
+from lfcs.models import StrictModel
 
 __all__ = ["DiffDriveParams", "DiffDriveModel", "relative_motion", "apply_motion",
            "motion_noise", "motion_jacobians"]
 
 
-class DiffDriveParams(BaseModel):
+class DiffDriveParams(StrictModel):
     """Noise coefficients of the differential-drive odometry model."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     alpha1: float = Field(0.05, ge=0, description="rotation noise from rotation, rad^2/rad^2")
     alpha2: float = Field(0.001, ge=0, description="rotation noise from translation, rad^2/m^2")

@@ -29,11 +29,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.geometry import wrap_angle
 from lfcs.localization.se2 import between
 from lfcs.localization.se2 import compose_pose as _compose
+from lfcs.models import StrictModel
 
 __all__ = ["OdometryParams", "OdometryModel", "increment", "noise_basis", "increments",
            "noise_bases", "step_jacobians", "NOISE_COEFFICIENTS"]
@@ -43,10 +44,8 @@ NOISE_COEFFICIENTS = ("trans_per_m", "trans_per_rad", "trans_per_s", "rot_per_ra
                       "rot_per_m", "rot_per_s")
 
 
-class OdometryParams(BaseModel):
+class OdometryParams(StrictModel):
     """Coefficients of the linear odometry noise (and systematic errors)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     trans_per_m: float = Field(3.3e-3, ge=0, description="position variance per metre, m^2/m")
     trans_per_rad: float = Field(2.6e-3, ge=0, description="position variance per radian "

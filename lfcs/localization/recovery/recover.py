@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.gating import chi2_quantile
 from lfcs.localization.coverage import FaceField, map_fit, weakest_direction
@@ -48,14 +48,13 @@ from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
 from lfcs.localization.se2 import invert
+from lfcs.models import StrictModel
 
 __all__ = ["RecoveryParams", "Recovery", "start_recovery"]
 
 
-class RecoveryParams(BaseModel):
+class RecoveryParams(StrictModel):
     """Parameters of lost-track recovery (``[recovery]`` in the pipeline config)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     enabled: bool = Field(True, description="act on the monitor's lost flag")
     widen_steps: int = Field(2, ge=0, description="covariance inflation steps before "

@@ -21,20 +21,19 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.features import ObservedLines
 from lfcs.geometry import project_on_line, segment_lengths, wrap_angle
 from lfcs.linemap import LineMap
+from lfcs.models import StrictModel
 
 __all__ = ["RelocalizeParams", "MapScorer", "neighbour_pairs", "pair_hypotheses",
            "distinct_best", "relocalize"]
 
 
-class RelocalizeParams(BaseModel):
+class RelocalizeParams(StrictModel):
     """Parameters of global re-localization (``[recovery.relocalize]``)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     min_line_length: float = Field(0.8, gt=0, description="shortest observed line used, metres")
     max_observed_lines: int = Field(6, ge=2, description="longest observed lines paired")
