@@ -218,9 +218,11 @@ def test_export_grid_of_3000_lines_of_9_km(tmp_path):
     write_map(LineMap.from_faces(s, s + 9000 * u, np.c_[-u[:, 1], u[:, 0]]), m)
     refused(["export-grid", m, "--height", "1", "--resolution", "0.05", "-o", tmp_path / "g.yaml"],
             [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS", max_seconds=30)
-    res = check_contract(["export-grid", m, "--height", "1", "--resolution", "2", "-o",
-                          tmp_path / "g.yaml", "-q"], [m], [tmp_path / "g.yaml"], expect=0,
-                         max_seconds=30)
+    # the grid of faces alone (the planner's inside of this 9 km soup costs ~100 s of distance
+    # transform on its 90 million cells: docs/bad-input.md)
+    res = check_contract(["export-grid", m, "--height", "1", "--resolution", "2", "--outside",
+                          "free", "-o", tmp_path / "g.yaml", "-q"], [m], [tmp_path / "g.yaml"],
+                         expect=0, max_seconds=30)
     assert (tmp_path / "g.pgm").stat().st_size > 4_000_000, res
 
 

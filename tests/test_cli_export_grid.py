@@ -88,7 +88,7 @@ def test_a_grid_nav2_plans_on(tmp_path):
     out = tmp_path / "g.yaml"
     res = run_cli("export-grid", m, "--height", "1", "--resolution", "0.1", "-o", out)
     assert res.code == 0, res
-    assert "outside: unknown (inside); glass occupied" in res.err
+    assert "outside: unknown; glass occupied" in res.err
     values = {(x, y): _pixel(out, x, y) for x, y in
               [(-0.93, 1.53), (2.03, 4.23), (1.03, 1.53), (3.53, 1.53), (-0.27, 1.53),
                (2.03, 3.27), (2.03, -0.23), (3.01, 1.53)]}

@@ -3,6 +3,7 @@ import pytest
 
 from lfcs.linemap import LineMap
 from lfcs.mapping.grid import FREE, OCCUPIED, UNKNOWN, rasterize
+from map_builders import faces, polygon
 
 
 def box_map():
@@ -98,3 +99,34 @@ def test_a_planners_grid_unknown_outdoors_free_inside_walls_occupied():
     assert shapely.contains_xy(inside, x, y).all()
     # without the inside: the localization map of before (no unknown)
     assert UNKNOWN not in rasterize(m, resolution=0.1, height=1.0).data
+
+
+def test_the_grid_closes_the_inside_as_the_audit_does():
+    import shapely
+
+    from lfcs.audit.envelope import building_region
+    from lfcs.mapping.grid import closed_inside
+
+    # the room in thick walls, its doorway closed, and an L-shaped annex with a 1 m door
+    annex = faces(polygon([(6, -1), (12, -1), (12, 2), (9, 2), (9, 5), (6, 5)]))
+    keep = ~((annex.start[:, 0] == 6) & (annex.end[:, 0] == 6))
+    wall = LineMap.from_faces([[6, -1], [6, 1.5]], [[6, 0.5], [6, 5]], [[1, 0], [1, 0]])
+    m = LineMap.concatenate([_thick_room(), annex.select(keep), wall])
+    grid = rasterize(m, resolution=0.1, door_gap=2.5)
+    mask = closed_inside(grid, m, 2.5)
+    rows, cols = np.indices(mask.shape)
+    x = grid.origin[0] + (cols + 0.5) * 0.1
+    y = grid.origin[1] + (rows + 0.5) * 0.1
+    region, _ = building_region(m)
+    vector = shapely.contains_xy(region, x, y)
+    # the same cells but next to the faces: their own pixels, and the disc's trace measured
+    # between pixel centres (the slivers at outer corners differ most, within its radius)
+    differ = mask != vector
+    lines = shapely.linestrings(np.stack([m.start, m.end], axis=1))
+    near = shapely.distance(shapely.points(np.column_stack([x[differ], y[differ]]))[:, None],
+                            lines[None]).min(axis=1)
+    assert differ.sum() < 0.04 * vector.sum() and near.max() < 1.25
+    assert np.mean(near < 0.2) > 0.8
+    at = lambda x, y: tuple(grid.cell_of([[x, y]])[0])  # noqa: E731
+    assert not mask[at(10.5, 3.5)] and mask[at(7.5, 3.5)] and mask[at(2.03, 1.5)]  # notch out
+    assert not closed_inside(grid, m, 0.5)[at(7.5, 3.5)]  # the 1 m door open at 0.5 m

@@ -2,7 +2,7 @@
 
 Writes ``MAP.yaml`` and the PGM it names (same stem, same directory),
 together and atomically, so the same plan can feed nav2 (AMCL and the
-planners): unknown outside the building (:func:`lfcs.audit.envelope.building_region`
+planners): unknown outside the building (:func:`lfcs.mapping.grid.closed_inside`
 of the faces at every height), free inside, occupied where a face at the
 height lies and in wall bodies; glass is occupied unless ``--glass free``.
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from lfcs.audit.envelope import DEFAULT_DOOR_GAP
+from lfcs.audit.envelope import DEFAULT_DOOR_GAP  # the audit's inside, the grid's
 from lfcs.cli.options import (COORDINATE, FiniteFloat, input_path, output_option, quiet_option,
                               stderr_console)
 from lfcs.errors import InputError
@@ -57,11 +57,10 @@ def command(map_path: Path, height: float, resolution: float, output: Path, marg
                 ).check()
     linemap = read_map(map_path)
     with_glass = glass == "occupied" or include_glass
-    inside, solids, source = (None, None, "free outside") if outside == "free" else \
-        _building(linemap, height, door_gap, with_glass)
     try:
         grid = rasterize(linemap, resolution=resolution, height=height, margin=margin,
-                         include_transparent=with_glass, inside=inside, solids=solids)
+                         include_transparent=with_glass,
+                         door_gap=door_gap if outside == "unknown" else None)
     except ValueError as exc:
         raise InputError(map_path, str(exc)) from None
     pgm = write_ros_map(grid, output)
@@ -69,21 +68,8 @@ def command(map_path: Path, height: float, resolution: float, output: Path, marg
         rows, cols = grid.shape
         stderr_console().print(f"lfcs export-grid: {output} + {pgm.name}: {cols} x {rows} cells "
                                f"of {resolution:g} m, origin ({grid.origin[0]:.3f}, "
-                               f"{grid.origin[1]:.3f}), height {height:g} m; outside: {source}; "
+                               f"{grid.origin[1]:.3f}), height {height:g} m; outside: {outside}; "
                                f"glass {'occupied' if with_glass else 'free'}", markup=False,
                                soft_wrap=True)
     return 0
 
-
-def _building(linemap, height: float, door_gap: float, with_glass: bool):
-    """The building's region (faces of every height), the solids at ``height`` and the rule."""
-    import shapely
-
-    from lfcs.audit.envelope import building_region
-    from lfcs.audit.freespace import solid_polygons
-
-    region, source = building_region(linemap, door_gap=door_gap)
-    plane = linemap.at_height(height)
-    if not with_glass:
-        plane = plane.select(~plane.transparent)
-    return region, shapely.union_all(solid_polygons(plane)), f"unknown ({source})"

@@ -7,8 +7,9 @@ corner of cell ``[0, 0]``) and a value per cell.  Row 0 is the *bottom* row
 
 Without ``inside`` every cell no face crosses is free (a localization map).
 With ``inside`` (the building's inside, e.g. from
-:func:`lfcs.audit.envelope.building_region`) the grid is one a planner can
-use: cells whose centre is outside it are unknown, cells inside it free,
+:func:`lfcs.audit.envelope.building_region`), or ``door_gap`` (the same
+closing done on the grid, :func:`closed_inside`), the grid is one a planner
+can use: cells whose centre is outside it are unknown, cells inside it free,
 except the cells of ``solids`` (wall bodies, pillars) and those whose centre
 is behind its nearest face (:func:`lfcs.mapping.regions.behind_faces`: the
 inside of a thick wall), which are occupied with the cells faces cross, and
@@ -26,7 +27,8 @@ from lfcs.geometry import segment_lengths
 from lfcs.limits import limit, limit_message
 from lfcs.mapping.regions import behind_faces, outside_faces
 
-__all__ = ["OccupancyGrid", "rasterize", "OCCUPIED", "FREE", "UNKNOWN", "MAX_CELLS"]
+__all__ = ["OccupancyGrid", "rasterize", "closed_inside", "OCCUPIED", "FREE", "UNKNOWN",
+           "MAX_CELLS"]
 
 #: Cell values (ROS ``nav_msgs/OccupancyGrid`` convention).
 OCCUPIED, FREE, UNKNOWN = 100, 0, -1
@@ -78,7 +80,7 @@ def _sample_segments(start, end, step):
 
 def rasterize(linemap, *, resolution: float, height: float | None = None,
               margin: float = 1.0, include_transparent: bool = False, inside=None,
-              solids=None) -> OccupancyGrid:
+              solids=None, door_gap: float | None = None) -> OccupancyGrid:
     """Occupancy grid of the faces a laser at ``height`` sees.
 
     Parameters
@@ -98,6 +100,9 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
         The building's inside, metres: cells outside it are unknown.
     solids : shapely.Geometry, optional
         Bodies (wall poche, pillars) whose cells are occupied, metres.
+    door_gap : float, optional
+        Without ``inside``: the inside is found on the grid itself
+        (:func:`closed_inside` of the faces at every height), metres.
 
     Returns
     -------
@@ -118,15 +123,23 @@ def rasterize(linemap, *, resolution: float, height: float | None = None,
     if not len(faces):
         raise ValueError("no opaque map line" + (f" at height {height:g} m" if height is not None
                                                  else ""))
-    grid = _empty_grid(faces, resolution, margin, FREE if inside is None else UNKNOWN)
+    planner = inside is not None or door_gap is not None
+    grid = _empty_grid(faces, resolution, margin, UNKNOWN if planner else FREE)
     if inside is not None:
-        _classify(grid, inside, solids, faces)
-    rows, width = grid.shape
-    for part in _batches(faces.start, faces.end, 0.5 * resolution):
-        cells = grid.cell_of(_sample_segments(faces.start[part], faces.end[part],
-                                              0.5 * resolution))
-        grid.data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = OCCUPIED
+        _classify(grid, _contains(inside), solids, faces)
+    elif door_gap is not None:
+        _classify(grid, _mask_lookup(grid, closed_inside(grid, linemap, door_gap)), solids, faces)
+    _draw(grid, grid.data, faces, OCCUPIED)
     return grid
+
+
+def _draw(grid: OccupancyGrid, data: np.ndarray, faces, value) -> None:
+    """Set ``value`` in the cells of ``data`` (the grid's shape) that the faces cross."""
+    rows, width = grid.shape
+    step = 0.5 * grid.resolution
+    for part in _batches(faces.start, faces.end, step):
+        cells = grid.cell_of(_sample_segments(faces.start[part], faces.end[part], step))
+        data[np.clip(cells[:, 0], 0, rows - 1), np.clip(cells[:, 1], 0, width - 1)] = value
 
 
 def _empty_grid(faces, resolution: float, margin: float, value: int) -> OccupancyGrid:
@@ -143,12 +156,62 @@ def _empty_grid(faces, resolution: float, margin: float, value: int) -> Occupanc
     return OccupancyGrid(data, float(resolution), (float(origin[0]), float(origin[1])))
 
 
-def _classify(grid: OccupancyGrid, inside, solids, faces, chunk: int = 1_000_000) -> None:
-    """Free the cells whose centre is inside; occupy those in solids or behind a face."""
+def _contains(region):
+    """``contains(x, y)`` of a shapely region (prepared)."""
+    import shapely
+
+    shapely.prepare(region)
+    return lambda x, y: shapely.contains_xy(region, x, y)
+
+
+def _mask_lookup(grid: OccupancyGrid, mask: np.ndarray):
+    """``contains(x, y)``: whether the cell of the grid holding each point is set in ``mask``."""
+    def contains(x, y):
+        cells = grid.cell_of(np.column_stack([np.ravel(x), np.ravel(y)]))
+        ok = ((cells >= 0) & (cells < np.array(mask.shape))).all(axis=1)
+        out = np.zeros(len(cells), bool)
+        out[ok] = mask[cells[ok, 0], cells[ok, 1]]
+        return out.reshape(np.shape(x))
+    return contains
+
+
+def closed_inside(grid: OccupancyGrid, linemap, door_gap: float) -> np.ndarray:
+    """The cells a disc of diameter ``door_gap`` from beyond the grid cannot reach, (H, W) bool.
+
+    The raster form of :func:`lfcs.audit.envelope.enclosed_region`, for a
+    grid of any size in time and memory linear in its cells: the faces of
+    ``linemap`` (every height, glass included) are drawn, the disc's centre
+    may go where the Euclidean distance transform exceeds its radius, what
+    it reaches from the border (4-connected) is flooded, and its trace
+    (cells within the radius of a reached centre) is outdoors.  Enclosed
+    parts smaller than ``(door_gap / 2)^2`` are outdoors too (as for the
+    vector form).
+    """
+    from scipy import ndimage
+
+    walls = np.zeros(grid.shape, bool)
+    _draw(grid, walls, linemap, True)
+    r = 0.5 * door_gap / grid.resolution  # cells
+    pad = int(np.ceil(r)) + 2
+    free = ~np.pad(walls, pad)
+    centres = ndimage.distance_transform_edt(free) > r if r > 0 else free
+    labels, _ = ndimage.label(centres)
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    reached = np.isin(labels, border[border > 0])
+    trace = ndimage.distance_transform_edt(~reached) <= r if r > 0 else reached
+    inside = ~trace[pad:-pad, pad:-pad]
+    parts, count = ndimage.label(inside)
+    small = np.bincount(parts.ravel(), minlength=count + 1) < r * r  # cells, as r
+    small[0] = False
+    return inside & ~small[parts]
+
+
+def _classify(grid: OccupancyGrid, contains, solids, faces, chunk: int = 1_000_000) -> None:
+    """Free the cells whose centre is inside; occupy those in solids or behind a face; leave
+    those in front of outer faces only (an outer corner's sliver) unknown."""
     import shapely
 
     rows, width = grid.shape
-    shapely.prepare(inside)
     if solids is not None:
         shapely.prepare(solids)
     xs = grid.origin[0] + (np.arange(width) + 0.5) * grid.resolution
@@ -157,13 +220,13 @@ def _classify(grid: OccupancyGrid, inside, solids, faces, chunk: int = 1_000_000
         ys = grid.origin[1] + (np.arange(r0, min(r0 + step, rows)) + 0.5) * grid.resolution
         x, y = np.meshgrid(xs, ys)
         block = grid.data[r0:r0 + len(ys)]
-        free = shapely.contains_xy(inside, x, y)
+        free = contains(x, y)
         points = np.column_stack([x[free], y[free]])
         wall = behind_faces(faces, points)
         if solids is not None and not shapely.is_empty(solids):
             wall |= shapely.contains_xy(solids, points[:, 0], points[:, 1])
         value = np.where(wall, OCCUPIED, FREE)
-        value[~wall & outside_faces(faces, points, inside)] = UNKNOWN  # an outer corner's sliver
+        value[~wall & outside_faces(faces, points, contains)] = UNKNOWN  # an outer corner's sliver
         block[free] = value
 
 

@@ -334,8 +334,8 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarra
     linemap : LineMap
     points : array_like, shape (P, 2)
         Metres.
-    region : shapely.Geometry
-        The building's inside, metres.
+    region : shapely.Geometry or callable
+        The building's inside, metres, or ``region(x, y) -> bool array``.
     offset : float
         Metres.
 
@@ -347,7 +347,8 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarra
 
     point, face, side, _, n = _nearest(linemap, points)
     front = 0.5 * (linemap.start + linemap.end) + offset * linemap.normal
-    outer = ~shapely.contains_xy(region, front[:, 0], front[:, 1]) if len(linemap) else \
+    contains = region if callable(region) else lambda x, y: shapely.contains_xy(region, x, y)
+    outer = ~np.asarray(contains(front[:, 0], front[:, 1]), bool) if len(linemap) else \
         np.zeros(0, bool)
     seen = side > 0
     hit = np.zeros(n, bool)
