@@ -38,10 +38,10 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from lfcs.audit.visibility import Pieces, angular_intervals
+from lfcs.audit.visibility import Pieces, angular_intervals, cell_blocks
 from lfcs.linemap import LineMap
 
-__all__ = ["bounded_fraction", "enclosed_region", "envelope", "building_region",
+__all__ = ["bounded_fraction", "bounded_mask", "enclosed_region", "envelope", "building_region",
            "DEFAULT_DOOR_GAP"]
 
 #: Widest opening (door, window) closed to tell the inside from outdoors, metres.
@@ -49,6 +49,7 @@ DEFAULT_DOOR_GAP = 2.5
 
 _BLOCK = 256  # cells per vectorised block
 _MAX_SQUARES = 250_000  # a larger site is tested on coarser squares
+_RINGS = (10.0, 30.0, 90.0)  # metres: radii of the faces tried first by bounded_mask
 
 
 def _pieces(linemap: LineMap) -> Pieces:
@@ -101,6 +102,41 @@ def bounded_fraction(linemap: LineMap, points, reach: float) -> np.ndarray:
     return np.clip(out, 0.0, 1.0)
 
 
+def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.ndarray:
+    """``bounded_fraction(linemap, points, reach) > bound``, faces near each point first.
+
+    The fraction only grows with the faces counted, so a point whose faces
+    within a ring of radius ``r < reach`` (:data:`_RINGS`, found by the face
+    index of :func:`lfcs.audit.visibility.cell_blocks`) already exceed
+    ``bound`` is decided; the others try the next ring and, last, every face
+    within ``reach``.  Inside a building the first ring decides almost every
+    point, so the cost per point no longer grows with the plan's lines.  The
+    fractions are those of :func:`bounded_fraction`, by the compiled twin of
+    its arithmetic (:func:`lfcs.kernels.coverage.covered_fraction`).
+
+    Returns
+    -------
+    ndarray of bool, shape (C,)
+    """
+    points = np.asarray(points, float).reshape(-1, 2)
+    out = np.zeros(len(points), bool)
+    if not len(linemap) or not len(points):
+        return out
+    from lfcs.kernels.coverage import covered_fraction   # numba, on first use
+
+    pieces, todo = _pieces(linemap), np.arange(len(points))
+    cos_a, sin_a = np.cos(pieces.alpha), np.sin(pieces.alpha)
+    for radius in [r for r in _RINGS if r < reach] + [reach]:
+        for members, cand in cell_blocks(points[todo], pieces, radius, cells_per_block=_BLOCK):
+            rows = todo[members]
+            out[rows] = covered_fraction(points[rows], pieces.start[cand], pieces.end[cand],
+                                         cos_a[cand], sin_a[cand], float(radius)) > bound
+        todo = todo[~out[todo]]
+        if not todo.size:
+            break
+    return out
+
+
 def enclosed_region(linemap: LineMap, door_gap: float = DEFAULT_DOOR_GAP):
     """The building's inside: where a ``door_gap`` disc from outdoors cannot reach (or None).
 
@@ -144,7 +180,7 @@ def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
     centres = grid_cells(hull, step)
     if reach is None:  # anywhere: the hull's diagonal
         reach = 2.0 * float(np.hypot(x1 - x0, y1 - y0)) + step
-    keep = centres[bounded_fraction(linemap, centres, reach) > bound]
+    keep = centres[bounded_mask(linemap, centres, reach, bound)]
     return _squares(keep, step)
 
 
