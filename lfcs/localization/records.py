@@ -11,7 +11,10 @@ import numpy as np
 
 from lfcs.geometry import angle_diff
 
-__all__ = ["Estimate", "ScanDetail", "RunStats", "TRACKING", "UNCONFIRMED", "LOST", "STATUSES"]
+__all__ = ["Estimate", "ScanDetail", "RunStats", "scan_detail", "TRACKING", "UNCONFIRMED", "LOST",
+           "STATUSES"]
+
+_NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
 
 #: The status of a scan's estimate (the trajectory CSV's ``status`` column):
 #: ``tracking`` -- the filter tracks the robot; ``unconfirmed`` -- ``lfcs run --global``
@@ -46,6 +49,23 @@ class ScanDetail(NamedTuple):
     map_index: np.ndarray
     accepted: np.ndarray
     odometry: tuple | None
+
+    def coverage(self) -> float:
+        """Fraction of the scan's valid beams on the lines that corrected the pose (0..1)."""
+        valid = int(np.count_nonzero(self.scan.valid())) if len(self.scan) else 0
+        if valid == 0:
+            return 0.0
+        used = np.unique(np.asarray(self.observed_index)[np.asarray(self.accepted, bool)])
+        return min(1.0, float(np.asarray(self.observed.n_points)[used].sum()) / valid)
+
+
+def scan_detail(scan, observed, pairs, odom) -> ScanDetail:
+    """A :class:`ScanDetail`; ``pairs`` ``(observed index, map index, accepted)`` or ``None``."""
+    if pairs is None:
+        pairs = _NO_PAIRS
+    if odom is not None and type(odom) is not tuple:
+        odom = tuple(float(v) for v in odom)
+    return ScanDetail(scan, observed, pairs[0], pairs[1], pairs[2], odom)
 
 
 class Estimate(NamedTuple):
@@ -109,6 +129,8 @@ class RunStats:
     matched: int = 0
     gate_rejected: int = 0
     lost_scans: int = 0
+    #: scans whose nominal prediction the motion model's gross-error component replaced
+    realigned: int = 0
     #: ``(kind, detail)`` of every recovery transition ("lost", "recovered", "relocalized")
     recovery_events: list = field(default_factory=list)
 
