@@ -37,7 +37,7 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from lfcs.components import Component, ScanContext, guarded_events, takes_context
+from lfcs.components import ScanContext, guarded_events, takes_context
 from lfcs.errors import InputError, LfcsError, PluginError
 from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap

@@ -15,7 +15,6 @@ __all__ = ["Estimate", "ScanDetail", "RunStats", "scan_detail", "TRACKING", "UNC
            "STATUSES"]
 
 _NO_PAIRS = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool))
-
 #: The status of a scan's estimate (the trajectory CSV's ``status`` column):
 #: ``tracking`` -- the filter tracks the robot; ``unconfirmed`` -- ``lfcs run --global``
 #: before a pose is confirmed (the pose is the odometry's guess, no localization yet);

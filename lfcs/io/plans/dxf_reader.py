@@ -305,6 +305,7 @@ def read_dxf_plan(path, options: PlanReadOptions | None = None) -> Plan:
     return apply_doors(plan, *_door_inputs(prims, table), options.doors, keep,
                        code=_layer_codes(prims.layer)[1])
 
+
 class DxfPlanReader:
     """DXF floor plans (ezdxf): lines, polylines, arcs, circles, ellipses, splines, blocks."""
 
