@@ -260,16 +260,16 @@ def _f(x, digits=4):
 
 
 def _coverage(meta: dict) -> str:
+    """``points / scan median`` of the map's coverage of its log (build-map's meta)."""
     c = meta.get("coverage")
-    if isinstance(c, dict):
-        vals = [v for v in c.values() if isinstance(v, (int, float))]
-        return " / ".join(f"{100 * v:.0f} %" for v in vals[:2]) or "—"
-    return f"{100 * c:.0f} %" if isinstance(c, (int, float)) else "—"
+    if not isinstance(c, dict) or not {"points", "scan_median"} <= set(c):
+        return "—"
+    return f"{100 * c['points']:.0f} % / {100 * c['scan_median']:.0f} %"
 
 
 HEADER = ("| log | part | variant | scans | unconfirmed | lost after confirmation | relation "
           "error, tracked rows (m) | max (m) | every row (m) | relations scored / end not "
-          "tracked | map faces | coverage |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "tracked | map faces | coverage: points / scan median |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def table_row(name: str, part: str, variant: str, ev: dict) -> str:
