@@ -29,7 +29,32 @@ def _call(job):
     return fn(*args)
 
 
-def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes):
+def _grid(text: str):
+    """``"1,5,15/0,8,16"`` -> people and clutter densities per 100 m² (each ``0..100``)."""
+    from lfcs.cli.options import finite_floats
+
+    parts = text.split("/")
+    if len(parts) != 2:
+        raise click.BadParameter(f"{text!r}: expected PEOPLE,.../CLUTTER,...",
+                                 param_hint="--table1-grid")
+    people, clutter = (sorted(set(finite_floats(t, "--table1-grid", kind=DENSITY)))
+                       for t in parts)
+    return people, clutter
+
+
+#: A density per 100 m² (people or clutter boxes).
+DENSITY = FiniteFloat(0, 100, unit="/100 m2")
+
+
+def _band_jobs(runs, table1_scans, grid):
+    from lfcs.paper import experiments as ex
+
+    return [(functools.partial(ex.table1_task, people_per_100m2=p, clutter_per_100m2=c),
+             ("room", 9000 + i, table1_scans)) for p in grid[0] for c in grid[1]
+            for i in range(runs)]
+
+
+def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes, grid):
     from lfcs.paper import experiments as ex
 
     t4 = functools.partial(ex.table4_task, localize=_localize)
@@ -39,7 +64,8 @@ def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes):
             "fig8": [(f8, (flag, 5000 + i, fig8_seconds)) for i in range(runs)
                      for flag in (True, False)],
             "table1": [(ex.table1_task, (kind, 9000 + i, table1_scans)) for i in range(runs)
-                       for kind in ("room", "corridor")]}
+                       for kind in ("room", "corridor")],
+            "table1_band": _band_jobs(runs, table1_scans, grid)}
     return jobs
 
 
@@ -61,12 +87,48 @@ def _echo(doc):
                         f"({t1['paper'][k][name]['mean']:.2f}/{t1['paper'][k][name]['std']:.2f})  "
                         for k in ("rooms", "corridors"))
         click.echo(f"{name:<11} {cells}")
-    fp, f8 = doc["features_per_scan"], doc["fig8"]
-    click.echo(f"\nmatched features per scan: LFCS {fp['lfcs']:.2f}, not LFCS {fp['not_lfcs']:.2f} "
+    _echo_band(doc["table1_band"])
+    fp = doc["features_per_scan"]
+    click.echo(f"\nmatched features per scan: LFCS {fp['lfcs']:.2f} {_ci(fp['lfcs_interval'])}, "
+               f"not LFCS {fp['not_lfcs']:.2f} {_ci(fp['not_lfcs_interval'])} "
                "(paper: 2-3 and 18-19)")
-    click.echo(f"Fig. 8 (still robot, 40 m room): time to < 1 cm: LFCS "
-               f"{f8['lfcs']['mean_time_to_1cm_s']:.2f} s, not LFCS "
-               f"{f8['not_lfcs']['mean_time_to_1cm_s']:.2f} s")
+    _echo_fig8(doc["fig8"])
+
+
+def _ci(cell) -> str:
+    if cell["low"] is None:
+        return "[no interval: 1 seed]"
+    return f"[{cell['low']:.2f}, {cell['high']:.2f}]"
+
+
+def _echo_band(band):
+    click.echo(f"\nTable 1 band, rooms: Upsilon mean [{band['interval']}] "
+               f"(paper {band['paper']['top_bottom']['mean']:.2f} top/bottom, "
+               f"{band['paper']['top_mid']['mean']:.2f} top/mid, density {band['paper_density']})")
+    click.echo(f"{'people':>7}{'clutter':>8}  {'top/bottom':<24}{'top/mid':<24}")
+    for c in band["cells"]:
+        cells = [f"{c[n]['mean']:.2f} {_ci(c[n])}" for n in ("top_bottom", "top_mid")]
+        click.echo(f"{c['people_per_100m2']:>7g}{c['clutter_per_100m2']:>8g}  "
+                   + "".join(f"{x:<24}" for x in cells))
+
+
+def _never(v, fmt="{:.2f} s") -> str:
+    return "never" if v is None else fmt.format(v)
+
+
+def _echo_fig8(f8):
+    click.echo(f"\nFig. 8 (still robot, 40 m room), per run, xy error < "
+               f"{f8['threshold_m'] * 100:g} cm:")
+    click.echo(f"{'case':<9}{'seed':>6}{'start m':>9}{'reach':>9}{'stay':>9}{'max after m':>13}")
+    for key in ("lfcs", "not_lfcs"):
+        for run in f8[key]["runs"]:
+            click.echo(f"{key.replace('_', ' '):<9}{run['seed']:>6}{run['start_m']:>9.3f}"
+                       f"{_never(run['reach_s']):>9}{_never(run['stay_s']):>9}"
+                       f"{_never(run['max_after_reach_m'], '{:.4f}'):>13}")
+        st = {n: f8[key][n] for n in ("reach_s", "stay_s", "max_after_reach_m")}
+        click.echo(f"{key.replace('_', ' '):<9} mean ± std (never): " + ", ".join(
+            f"{n} {_never(v['mean'], '{:.3f}')} ± {_never(v['std'], '{:.3f}')} ({v['never']})"
+            for n, v in st.items()) + f"; climbs back in {f8[key]['climbs_back']} run(s)")
 
 
 @click.command("experiments")
@@ -78,16 +140,20 @@ def _echo(doc):
               show_default=True, help="Duration of each still-robot run, seconds.")
 @click.option("--table1-scans", type=click.IntRange(1, 100000), default=40, show_default=True,
               help="Scan triples per Table 1 run.")
+@click.option("--table1-grid", default="1,5,15/0,8,16", show_default=True,
+              metavar="PEOPLE,.../CLUTTER,...",
+              help="Crowd and clutter densities per 100 m² of the Table 1 band (rooms); "
+                   "--runs seeds and --table1-scans scans per cell.")
 @executor_options
 @click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write every table and figure's numbers as JSON.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Directory for fig8.png.")
+              help="Directory for fig8.png and table1-band.png.")
 @quiet_option
-def command(runs, seconds, fig8_seconds, table1_scans, jobs, scheduler, json_out, png_dir,
+def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, jobs, scheduler, json_out, png_dir,
             quiet):
     """Reproduce §6 (Tables 4 and 1, Fig. 8, features per scan) beside the paper's values."""
-    from lfcs.io.figures.experiments import write_fig8_png
+    from lfcs.io.figures.experiments import write_band_png, write_fig8_png
     from lfcs.io.files.jsonfile import dump_json
     from lfcs.io.files.atomic import atomic_write_text
     from lfcs.io.files.outputs import OutputGuard
@@ -95,17 +161,24 @@ def command(runs, seconds, fig8_seconds, table1_scans, jobs, scheduler, json_out
     from lfcs.parallel import check_executor_options, run_tasks
 
     check_executor_options(jobs, scheduler)
+    grid = _grid(table1_grid)
     png = None if png_dir is None else png_dir / "fig8.png"
+    band_png = None if png_dir is None else png_dir / "table1-band.png"
     guard = OutputGuard(outputs={"--json": json_out, "--png": png},
-                        directories={"--png": png_dir}).check()
-    todo = _jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES)
+                        directories={"--png": png_dir})
+    if band_png is not None:
+        guard.add_output(band_png, "--png")
+    guard.check()
+    todo = _jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES, grid)
     flat = [j for part in todo.values() for j in part]
     results = iter(run_tasks(_call, flat, jobs=jobs, scheduler=scheduler))
     res = {k: [next(results) for _ in v] for k, v in todo.items()}
     doc = {"setup": {"runs": runs, "seconds": seconds, "fig8_seconds": fig8_seconds,
-                     "table1_scans": table1_scans, "lfcs_height_m": 2.0, "low_height_m": 0.5,
+                     "table1_scans": table1_scans,
+                     "table1_grid": {"people_per_100m2": grid[0], "clutter_per_100m2": grid[1]}, "lfcs_height_m": 2.0, "low_height_m": 0.5,
                      "laser": "180 deg, 361 beams, 26 mm, 0.125 deg, 4 Hz, 80 m"},
            "table4": tables.table4(res["table4"]), "table1": tables.table1(res["table1"]),
+           "table1_band": tables.table1_band(res["table1_band"], *grid),
            "fig8": tables.fig8(res["fig8"]), "features_per_scan": tables.features_per_scan(
                res["table4"])}
     with guard.staged() as tmp:
@@ -113,6 +186,7 @@ def command(runs, seconds, fig8_seconds, table1_scans, jobs, scheduler, json_out
             atomic_write_text(tmp[json_out], dump_json(doc))
         if png is not None:
             write_fig8_png(tmp[png], doc["fig8"])
+            write_band_png(tmp[band_png], doc["table1_band"])
     if not quiet:
         _echo(doc)
     return 0

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from lfcs.paper.convergence import convergence, spread
+
 __all__ = ["SIZES", "PAPER_TABLE4", "PAPER_TABLE1", "PAPER_FEATURES", "table4", "table1", "fig8",
-           "features_per_scan"]
+           "features_per_scan", "table1_band"]
 
 SIZES = (10, 20, 40, 80)
 PAPER_TABLE4 = {
@@ -62,19 +64,62 @@ def table1(results) -> dict:
     return out
 
 
-def fig8(results, rate: float = 4.0) -> dict:
-    """Position error over time (mean and std over seeds), x, y, theta, LFCS vs not."""
-    out = {"rate_hz": rate}
+def fig8(results, rate: float = 4.0, threshold_m: float = 0.01) -> dict:
+    """Position error over time, LFCS vs not: mean and std over seeds of |error| x, y,
+    theta, and every run (``runs``: its seed, its xy error series and its
+    :func:`~lfcs.paper.convergence.convergence` at ``threshold_m``), with the mean and
+    spread of the times to reach and to stay under it and of the largest error after
+    (``None`` = never; those runs are counted in ``never``, not averaged as 0 s)."""
+    out = {"rate_hz": rate, "threshold_m": threshold_m}
     for key, flag in (("lfcs", True), ("not_lfcs", False)):
-        err = np.array([r["errors"] for r in results if r["lfcs"] == flag])   # (seeds, T, 3)
+        mine = [r for r in results if r["lfcs"] == flag]
+        err = np.array([r["errors"] for r in mine])   # (seeds, T, 3)
+        xy = np.hypot(err[..., 0], err[..., 1])
+        runs = [{"seed": r["seed"], **convergence(e, rate, threshold_m),
+                 "start_m": _r(e[0]), "xy_m": np.round(e, 5).tolist()}
+                for r, e in zip(mine, xy)]
         out[key] = {"mean": np.round(err.mean(0), 5).tolist(),
                     "std": np.round(err.std(0), 5).tolist(), "seeds": int(err.shape[0]),
-                    "lost_scans": int(sum(r["lost"] for r in results if r["lfcs"] == flag))}
-        final = err[:, -1, :2].mean(0)
-        out[key]["final_mean_xy"] = [_r(v) for v in final]
-        within = (np.hypot(err[..., 0], err[..., 1]) < 0.01).argmax(1) / rate
-        out[key]["mean_time_to_1cm_s"] = _r(within.mean())
+                    "lost_scans": int(sum(r["lost"] for r in mine)), "runs": runs,
+                    "final_mean_xy": [_r(v) for v in err[:, -1, :2].mean(0)]}
+        for name in ("reach_s", "stay_s", "max_after_reach_m"):
+            out[key][name] = spread([run[name] for run in runs])
+        out[key]["climbs_back"] = sum(run["climbs_back"] for run in runs)
     return out
+
+
+def _t_interval(per_seed, level: float = 0.95) -> dict:
+    """Mean of ``per_seed`` values and its two-sided Student-t interval over seeds
+    (``low``/``high`` ``None`` with fewer than two seeds)."""
+    from scipy.stats import t as student_t
+
+    v = np.asarray([x for x in per_seed if np.isfinite(x)], dtype=float)
+    out = {"mean": _r(v.mean()) if v.size else None, "seeds": int(v.size), "low": None,
+           "high": None}
+    if v.size >= 2:
+        half = student_t.ppf(0.5 + level / 2, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size)
+        out["low"], out["high"] = _r(v.mean() - half), _r(v.mean() + half)
+    return out
+
+
+def table1_band(results, people, clutter, level: float = 0.95) -> dict:
+    """Table 1's rooms over a crowd x clutter grid: per cell, Upsilon top/bottom, top/mid
+    and mid/bottom as the mean over seeds of each seed's mean over its scans, with a
+    Student-t ``level`` interval over seeds (each seed: its own room, crowd and pose).
+    ``results``: :func:`~lfcs.paper.experiments.table1_task` rooms carrying
+    ``people_per_100m2`` and ``clutter_per_100m2``."""
+    cells = []
+    for p in people:
+        for c in clutter:
+            mine = [r for r in results if r["kind"] == "room" and r["people_per_100m2"] == p
+                    and r["clutter_per_100m2"] == c]
+            cell = {"people_per_100m2": p, "clutter_per_100m2": c}
+            for name in ("top_bottom", "top_mid", "mid_bottom"):
+                cell[name] = _t_interval([np.nanmean(r[name]) for r in mine], level)
+            cells.append(cell)
+    return {"people_per_100m2": list(people), "clutter_per_100m2": list(clutter),
+            "interval": f"Student-t {level:.0%} over seeds of the per-seed mean",
+            "paper": PAPER_TABLE1["rooms"], "paper_density": "not stated", "cells": cells}
 
 
 def features_per_scan(results) -> dict:
@@ -83,5 +128,6 @@ def features_per_scan(results) -> dict:
     for key, flag in (("lfcs", True), ("not_lfcs", False)):
         runs = [r for r in results if r["lfcs"] == flag]
         out[key] = _r(np.mean([r["matched"] for r in runs]))
+        out[key + "_interval"] = _t_interval([r["matched"] for r in runs])
         out[key + "_extracted"] = _r(np.mean([r["extracted"] for r in runs]))
     return out

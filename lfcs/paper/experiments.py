@@ -119,5 +119,7 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
         for v, h in zip(views, VIEW_HEIGHTS):
             v.append(laser_scan(world, crowd, pose, LaserSpec(height=h), robot_rng, k * 0.25))
     bottom, mid, top = (_view_u(v) for v in views)
-    return {"kind": kind, "seed": seed, "top_bottom": (top / bottom).tolist(),
+    return {"kind": kind, "seed": seed, "people_per_100m2": people_per_100m2,
+            "clutter_per_100m2": clutter_per_100m2 if kind == "room" else 0.0,
+            "top_bottom": (top / bottom).tolist(),
             "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
