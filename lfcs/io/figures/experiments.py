@@ -51,7 +51,7 @@ def write_band_png(path, band: dict) -> None:
             v = cell[name]
             grid[i, j] = np.nan if v["mean"] is None else v["mean"]
             ci = "" if v["low"] is None else f"\n[{v['low']:.2f}, {v['high']:.2f}]"
-            ax.text(j, i, f"{grid[i, j]:.2f}{ci}", ha="center", va="center", fontsize=8)
+            ax.text(j, i, f"{grid[i, j]:.2f}{ci}", ha="center", va="center", fontsize=8, color="w")
         im = ax.imshow(grid, origin="lower", cmap="viridis", vmin=0, vmax=1.2)
         ax.set_xticks(range(len(clutter)), [f"{c:g}" for c in clutter])
         ax.set_yticks(range(len(people)), [f"{p:g}" for p in people])
