@@ -9,6 +9,7 @@ depend on the executor.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from pathlib import Path
 
@@ -131,6 +132,45 @@ def _echo_fig8(f8):
             for n, v in st.items()) + f"; climbs back in {f8[key]['climbs_back']} run(s)")
 
 
+def _people_check(path, people: int = 5, scans: int = 400, seed: int = 7000) -> dict:
+    """People statistics of the real ``path`` and of simulated scans from its laser."""
+    import math
+
+    import numpy as np
+
+    from lfcs.io.logs.scantext import read_scans_text
+    from lfcs.paper import people_check as pc
+    from lfcs.paper.experiments import LEG_LASER, people_scans_task
+
+    events = list(read_scans_text(path))
+    if not events:
+        raise click.BadParameter(f"{path}: no scan", param_hint="--people-scans")
+    first = events[0].scan
+    if any(len(e.scan) != len(first) for e in events):
+        raise click.BadParameter(f"{path}: scans of different beam counts",
+                                 param_hint="--people-scans")
+    real = pc.people_statistics(np.array([e.scan.ranges for e in events]), first.bearings,
+                                first.range_max)
+    fov = first.angle_increment * (len(first) - 1)
+    laser = dataclasses.replace(LEG_LASER, fov=fov, beams=len(first),
+                                range_max=first.range_max)
+    sim = people_scans_task(seed, scans, people, laser=laser)
+    simulated = pc.people_statistics(sim["ranges"], sim["bearings"], laser.range_max)
+    return {"real": real, "simulated": simulated, "inside_real_p10_p90": pc.compare(real, simulated),
+            "simulation": {"people": people, "scans": scans, "seed": seed, "room_m": [8.0, 6.0],
+                           "height_m": laser.height, "fov_deg": round(math.degrees(fov), 3),
+                           "beams": laser.beams, "range_max_m": laser.range_max}}
+
+
+def _echo_people(pc):
+    click.echo("\nPeople as the laser sees them: real median [p10, p90] | simulated median "
+               "(inside the real band?)")
+    for name, inside in pc["inside_real_p10_p90"].items():
+        r, s = pc["real"][name], pc["simulated"][name]
+        click.echo(f"{name:<33}{r['median']:>9.3f} [{r['p10']:.3f}, {r['p90']:.3f}] | "
+                   f"{s['median']:.3f} ({'yes' if inside else 'no'})")
+
+
 @click.command("experiments")
 @click.option("--runs", type=click.IntRange(1, 1000), default=3, show_default=True,
               help="Seeds per room size and case.")
@@ -144,13 +184,17 @@ def _echo_fig8(f8):
               metavar="PEOPLE,.../CLUTTER,...",
               help="Crowd and clutter densities per 100 m² of the Table 1 band (rooms); "
                    "--runs seeds and --table1-scans scans per cell.")
+@click.option("--people-scans", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              default=None, help="Real scans of people walking past a still laser "
+              "(.scans.txt[.gz], e.g. leg-tracker-people): their people statistics beside "
+              "simulated ones from the same laser (docs/simulation.md).")
 @executor_options
 @click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write every table and figure's numbers as JSON.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="Directory for fig8.png and table1-band.png.")
 @quiet_option
-def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, jobs, scheduler, json_out, png_dir,
+def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, people_scans, jobs, scheduler, json_out, png_dir,
             quiet):
     """Reproduce §6 (Tables 4 and 1, Fig. 8, features per scan) beside the paper's values."""
     from lfcs.io.figures.experiments import write_band_png, write_fig8_png
@@ -164,7 +208,7 @@ def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, jobs, schedu
     grid = _grid(table1_grid)
     png = None if png_dir is None else png_dir / "fig8.png"
     band_png = None if png_dir is None else png_dir / "table1-band.png"
-    guard = OutputGuard(outputs={"--json": json_out, "--png": png},
+    guard = OutputGuard(inputs=[people_scans], outputs={"--json": json_out, "--png": png},
                         directories={"--png": png_dir})
     if band_png is not None:
         guard.add_output(band_png, "--png")
@@ -181,6 +225,8 @@ def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, jobs, schedu
            "table1_band": tables.table1_band(res["table1_band"], *grid),
            "fig8": tables.fig8(res["fig8"]), "features_per_scan": tables.features_per_scan(
                res["table4"])}
+    if people_scans is not None:
+        doc["people_check"] = _people_check(people_scans)
     with guard.staged() as tmp:
         if json_out is not None:
             atomic_write_text(tmp[json_out], dump_json(doc))
@@ -189,4 +235,6 @@ def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, jobs, schedu
             write_band_png(tmp[band_png], doc["table1_band"])
     if not quiet:
         _echo(doc)
+        if people_scans is not None:
+            _echo_people(doc["people_check"])
     return 0

@@ -30,7 +30,7 @@ from lfcs.simulation.paper_rooms import paper_corridor, paper_room
 from lfcs.simulation.world import make_world
 
 __all__ = ["LFCS_HEIGHT", "LOW_HEIGHT", "VIEW_HEIGHTS", "streams", "table4_task", "fig8_task",
-           "table1_task", "pose_errors"]
+           "table1_task", "pose_errors", "LEG_LASER", "people_scans_task"]
 
 #: Laser heights of the two cases ("LFCS" and "not LFCS"), metres.
 LFCS_HEIGHT, LOW_HEIGHT = 2.0, 0.5
@@ -123,3 +123,25 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
             "clutter_per_100m2": clutter_per_100m2 if kind == "room" else 0.0,
             "top_bottom": (top / bottom).tolist(),
             "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
+
+
+#: The leg-tracker laser (``../shared/data/scans/leg-tracker-people``): 180 deg, 512 beams,
+#: range max 5.6 m, 10 Hz; at leg height.
+LEG_LASER = LaserSpec(height=0.3, fov=np.pi, beams=512, range_max=5.6, rate=10.0)
+
+
+def people_scans_task(seed: int, scans: int = 300, people: int = 3, *,
+                      room=(8.0, 6.0), laser: LaserSpec = LEG_LASER) -> dict:
+    """``scans`` scans (metres, ``inf`` = no return) of a still ``laser`` at the middle of
+    one short wall of a ``room`` (m x m, walls only) looking along it, ``people`` walking
+    past (:class:`~lfcs.simulation.people.Crowd`, stepped ``1 / laser.rate`` s a scan)."""
+    world_rng, crowd_rng, scan_rng = streams(seed, 3)
+    world = make_world(paper_corridor(*room))
+    crowd = Crowd(world, people, crowd_rng)
+    pose = np.array([0.3, room[1] / 2, 0.0])
+    out = []
+    for k in range(scans):
+        crowd.step(1.0 / laser.rate)
+        out.append(laser_scan(world, crowd, pose, laser, scan_rng, k / laser.rate))
+    return {"seed": seed, "ranges": np.array([s.ranges for s in out]),
+            "bearings": out[0].bearings}
