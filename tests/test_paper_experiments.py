@@ -102,3 +102,18 @@ def test_table1_task_crowd_lowers_the_top_view_ratio():
     crowd = table1_task("room", 4, 4, people_per_100m2=15.0, clutter_per_100m2=16.0)
     assert crowd["people_per_100m2"] == 15.0 and crowd["clutter_per_100m2"] == 16.0
     assert np.nanmean(crowd["top_bottom"]) < np.nanmean(empty["top_bottom"])
+
+
+def test_cli_people_check_real_vs_simulated(cli, tmp_path, shared):
+    scans = shared("scans/leg-tracker-people.scans.txt.gz")
+    out = tmp_path / "p.json"
+    r = cli("paper", "experiments", "--runs", "1", "--seconds", "2", "--fig8-seconds", "2",
+            "--table1-scans", "1", "--table1-grid", "1/0", "--people-scans", scans,
+            "--json", out)
+    assert r.code == 0, r
+    pc = json.loads(out.read_text())["people_check"]
+    assert pc["simulation"]["beams"] == 512 and pc["real"]["beams"] == 512
+    assert set(pc["inside_real_p10_p90"]) >= {"leg_width_m", "u_time_variance"}
+    assert "leg_spacing_m" in r.out and "inside the real band" in r.out
+    same = cli("paper", "experiments", "--people-scans", scans, "--json", scans)
+    assert same.code == 2 and "Traceback" not in same.err
