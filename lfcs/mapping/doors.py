@@ -19,7 +19,7 @@ the readers flatten them (:func:`lfcs.mapping.plausibility.arc_runs`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -300,9 +300,8 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None, code=Non
                  "transparent": np.zeros(n, bool), "faces": np.full(n, "auto", dtype=object),
                  "sigma": plan.sigma[shut]}
         merged = {k: np.concatenate([getattr(out, k), v]) for k, v in parts.items()}
-        out = Plan(**merged, **{k: getattr(out, k) for k in (
-            "units", "units_source", "scale", "counts", "layers", "seeds", "source", "rooms",
-            "labels")})
+        out = Plan(**merged, **{f.name: getattr(out, f.name) for f in fields(Plan)
+                                if f.name not in merged})
         counts["closed"] = n
     out.doors = leaves
     out.counts = {**plan.counts, "doors": counts}
