@@ -66,3 +66,17 @@ def test_rooms_in_the_map_are_the_walkable_area():
     assert (world.sample_free(np.random.default_rng(2), 50)[:, 0] > 7).all()
     # without rooms: the enclosure of the walls
     assert make_world(lm).free_area > 100
+
+
+def test_paper_corridor_fixtures_heights_and_counts():
+    from lfcs.simulation.paper_rooms import paper_corridor
+
+    bare = paper_corridor(20.0, 2.5)
+    fitted = paper_corridor(20.0, 2.5, door_frames=1.0, signs=2.0, rng=np.random.default_rng(1))
+    assert len(bare) == 4
+    # 2 walls x 2 doors per 20 m x 2 jambs, 4 faces each; 4 signs, 4 faces each
+    assert len(fitted) == 4 + 2 * 2 * 2 * 4 + 4 * 4
+    assert len(fitted.at_height(2.0)) == len(fitted)        # jambs to 2.2 m, signs from 1.9
+    assert len(fitted.at_height(2.3)) == 4 + 4 * 4          # signs, no jambs above 2.2 m
+    assert len(fitted.at_height(0.5)) == 4 + 2 * 2 * 2 * 4  # jambs, no signs below 1.9 m
+    assert len(fitted.at_height(2.6)) == 4

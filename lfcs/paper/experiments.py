@@ -100,15 +100,17 @@ def _view_u(scans) -> np.ndarray:
 
 
 def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: float = 5.0,
-                clutter_per_100m2: float = 8.0) -> dict:
+                clutter_per_100m2: float = 8.0, fixtures: tuple = (0.0, 0.0)) -> dict:
     """Upsilon ratios of ``scans`` scan triples (0.1, 0.9, 2.0 m) at one pose over time
     (4 Hz) in a ``"room"`` (Fig. 7 room of 10 m with unmapped clutter and people) or a
-    ``"corridor"`` (30 x 2.5 m, people only)."""
+    ``"corridor"`` (30 x 2.5 m, people only; ``fixtures``: door frames per 10 m of wall and
+    signs per 10 m, :func:`~lfcs.simulation.paper_rooms.paper_corridor`)."""
     world_rng, crowd_rng, robot_rng = streams(seed, 3)
     if kind == "room":
         world = make_world(paper_room(10.0, world_rng), clutter=clutter_per_100m2, rng=world_rng)
     else:
-        world = make_world(paper_corridor())
+        world = make_world(paper_corridor(door_frames=fixtures[0], signs=fixtures[1],
+                                          rng=world_rng))
     crowd = Crowd(world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
     pose = np.r_[world.sample_free(robot_rng, 1, margin=0.5)[0],
                  robot_rng.uniform(-np.pi, np.pi)]

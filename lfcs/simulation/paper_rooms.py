@@ -51,25 +51,47 @@ def paper_room(size: float, rng) -> LineMap:
     ``[0, 1]`` (``at_height(2.0)`` is the LFCS map, ``at_height(0.5)`` the
     not-LFCS one); map covariance zero (the world is the map).
     """
-    parts = [(polygon_faces([(0, 0), (size, 0), (size, size), (0, size)]), WALL_HEIGHT)]
+    parts = [(polygon_faces([(0, 0), (size, 0), (size, size), (0, size)]), (0.0, WALL_HEIGHT))]
     for x0, y0, x1, y1 in _contour_boxes(size, rng):
         box = polygon_faces([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], inward=False)
-        parts.append((box, CONTOUR_HEIGHT))
+        parts.append((box, (0.0, CONTOUR_HEIGHT)))
     return _faces(parts, f"paper room {size:g} m")
 
 
-def paper_corridor(length: float = 30.0, width: float = 2.5) -> LineMap:
-    """A closed corridor ``[0, length] x [0, width]`` (metres), walls 0-3 m."""
-    parts = [(polygon_faces([(0, 0), (length, 0), (length, width), (0, width)]), WALL_HEIGHT)]
+def paper_corridor(length: float = 30.0, width: float = 2.5, *, door_frames: float = 0.0,
+                   signs: float = 0.0, rng=None) -> LineMap:
+    """A closed corridor ``[0, length] x [0, width]`` (metres), walls 0-3 m.
+
+    A real corridor's top view is not two perfect walls: ``door_frames`` per 10 m of each
+    wall adds door jambs (0.1 m boxes standing 0.1 m out, 0-2.2 m, in pairs 1 m apart),
+    ``signs`` per 10 m of corridor adds hanging signs and ceiling fixtures (0.6 x 0.05 m
+    boxes across the corridor from one wall, 1.9-2.4 m) -- ``rng`` places them.
+    """
+    parts = [(polygon_faces([(0, 0), (length, 0), (length, width), (0, width)]), (0.0, WALL_HEIGHT))]
+    for x0, y0, x1, y1, z in _corridor_fixtures(length, width, door_frames, signs, rng):
+        box = polygon_faces([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], inward=False)
+        parts.append((box, z))
     return _faces(parts, f"paper corridor {length:g} x {width:g} m")
+
+
+def _corridor_fixtures(length, width, door_frames, signs, rng):
+    """Boxes ``(x0, y0, x1, y1, (z0, z1))`` of :func:`paper_corridor`'s fixtures."""
+    out = []
+    n_doors = int(round(door_frames * length / 10.0))
+    for y0, y1 in ((0.0, 0.1), (width - 0.1, width)):
+        for x in (rng.uniform(1.0, length - 2.0, n_doors) if n_doors else ()):
+            out += [(x, y0, x + 0.1, y1, (0.0, 2.2)), (x + 1.1, y0, x + 1.2, y1, (0.0, 2.2))]
+    for x in (rng.uniform(1.0, length - 1.0, int(round(signs * length / 10.0))) if signs else ()):
+        y0 = 0.0 if rng.uniform() < 0.5 else width - 0.6
+        out.append((x, y0, x + 0.05, y0 + 0.6, (1.9, 2.4)))
+    return out
 
 
 def _faces(parts, name) -> LineMap:
     start = np.concatenate([p[0][0] for p in parts])
     end = np.concatenate([p[0][1] for p in parts])
     normal = np.concatenate([p[0][2] for p in parts])
-    z = np.concatenate([np.tile((0.0, h), (p[0][0].shape[0], 1)) for p, h in
-                        [(p, p[1]) for p in parts]])
+    z = np.concatenate([np.tile(p[1], (p[0][0].shape[0], 1)) for p in parts])
     cov = np.zeros((start.shape[0], 2, 2))
     return LineMap.from_faces(start, end, normal, covariance=cov, z=z,
                               meta={"source": f"simulated {name}"})
