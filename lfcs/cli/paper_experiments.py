@@ -213,6 +213,7 @@ def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, people_scans
     if band_png is not None:
         guard.add_output(band_png, "--png")
     guard.check()
+    people = None if people_scans is None else _people_check(people_scans)   # bad input first
     todo = _jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES, grid)
     flat = [j for part in todo.values() for j in part]
     results = iter(run_tasks(_call, flat, jobs=jobs, scheduler=scheduler))
@@ -225,8 +226,8 @@ def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, people_scans
            "table1_band": tables.table1_band(res["table1_band"], *grid),
            "fig8": tables.fig8(res["fig8"]), "features_per_scan": tables.features_per_scan(
                res["table4"])}
-    if people_scans is not None:
-        doc["people_check"] = _people_check(people_scans)
+    if people is not None:
+        doc["people_check"] = people
     with guard.staged() as tmp:
         if json_out is not None:
             atomic_write_text(tmp[json_out], dump_json(doc))
