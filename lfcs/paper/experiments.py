@@ -93,7 +93,8 @@ def fig8_task(lfcs: bool, seed: int, seconds: float, localize, *, size: float = 
 def _view_u(scans) -> np.ndarray:
     out = []
     for scan in scans:
-        points, valid = laser_scan_profile(scan)
+        with np.errstate(invalid="ignore"):   # inf * sin(0) of no-return beams: masked below
+            points, valid = laser_scan_profile(scan)
         P, C, _ = polyline_chord(points, valid)
         out.append(P / C if C > 1e-3 else np.nan)
     return np.array(out)
