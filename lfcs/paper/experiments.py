@@ -30,7 +30,7 @@ from lfcs.simulation.paper_rooms import paper_corridor, paper_room
 from lfcs.simulation.world import make_world
 
 __all__ = ["LFCS_HEIGHT", "LOW_HEIGHT", "VIEW_HEIGHTS", "streams", "table4_task", "fig8_task",
-           "table1_task", "pose_errors"]
+           "table1_task", "pose_errors", "LEG_LASER", "people_scans_task"]
 
 #: Laser heights of the two cases ("LFCS" and "not LFCS"), metres.
 LFCS_HEIGHT, LOW_HEIGHT = 2.0, 0.5
@@ -93,22 +93,25 @@ def fig8_task(lfcs: bool, seed: int, seconds: float, localize, *, size: float = 
 def _view_u(scans) -> np.ndarray:
     out = []
     for scan in scans:
-        points, valid = laser_scan_profile(scan)
+        with np.errstate(invalid="ignore"):   # inf * sin(0) of no-return beams: masked below
+            points, valid = laser_scan_profile(scan)
         P, C, _ = polyline_chord(points, valid)
         out.append(P / C if C > 1e-3 else np.nan)
     return np.array(out)
 
 
 def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: float = 5.0,
-                clutter_per_100m2: float = 8.0) -> dict:
+                clutter_per_100m2: float = 8.0, fixtures: tuple = (0.0, 0.0)) -> dict:
     """Upsilon ratios of ``scans`` scan triples (0.1, 0.9, 2.0 m) at one pose over time
     (4 Hz) in a ``"room"`` (Fig. 7 room of 10 m with unmapped clutter and people) or a
-    ``"corridor"`` (30 x 2.5 m, people only)."""
+    ``"corridor"`` (30 x 2.5 m, people only; ``fixtures``: door frames per 10 m of wall and
+    signs per 10 m, :func:`~lfcs.simulation.paper_rooms.paper_corridor`)."""
     world_rng, crowd_rng, robot_rng = streams(seed, 3)
     if kind == "room":
         world = make_world(paper_room(10.0, world_rng), clutter=clutter_per_100m2, rng=world_rng)
     else:
-        world = make_world(paper_corridor())
+        world = make_world(paper_corridor(door_frames=fixtures[0], signs=fixtures[1],
+                                          rng=world_rng))
     crowd = Crowd(world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
     pose = np.r_[world.sample_free(robot_rng, 1, margin=0.5)[0],
                  robot_rng.uniform(-np.pi, np.pi)]
@@ -119,5 +122,29 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
         for v, h in zip(views, VIEW_HEIGHTS):
             v.append(laser_scan(world, crowd, pose, LaserSpec(height=h), robot_rng, k * 0.25))
     bottom, mid, top = (_view_u(v) for v in views)
-    return {"kind": kind, "seed": seed, "top_bottom": (top / bottom).tolist(),
+    return {"kind": kind, "seed": seed, "people_per_100m2": people_per_100m2,
+            "clutter_per_100m2": clutter_per_100m2 if kind == "room" else 0.0,
+            "top_bottom": (top / bottom).tolist(),
             "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
+
+
+#: The leg-tracker laser (``../shared/data/scans/leg-tracker-people``): 180 deg, 512 beams,
+#: range max 5.6 m, 10 Hz; at leg height.
+LEG_LASER = LaserSpec(height=0.3, fov=np.pi, beams=512, range_max=5.6, rate=10.0)
+
+
+def people_scans_task(seed: int, scans: int = 300, people: int = 3, *,
+                      room=(8.0, 6.0), laser: LaserSpec = LEG_LASER) -> dict:
+    """``scans`` scans (metres, ``inf`` = no return) of a still ``laser`` at the middle of
+    one short wall of a ``room`` (m x m, walls only) looking along it, ``people`` walking
+    past (:class:`~lfcs.simulation.people.Crowd`, stepped ``1 / laser.rate`` s a scan)."""
+    world_rng, crowd_rng, scan_rng = streams(seed, 3)
+    world = make_world(paper_corridor(*room))
+    crowd = Crowd(world, people, crowd_rng)
+    pose = np.array([0.3, room[1] / 2, 0.0])
+    out = []
+    for k in range(scans):
+        crowd.step(1.0 / laser.rate)
+        out.append(laser_scan(world, crowd, pose, laser, scan_rng, k / laser.rate))
+    return {"seed": seed, "ranges": np.array([s.ranges for s in out]),
+            "bearings": out[0].bearings}
