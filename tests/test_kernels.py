@@ -6,6 +6,7 @@ public module (test_ekf, test_matching, test_motion, test_extract).
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -89,6 +90,8 @@ def test_cli_without_kernels_does_not_import_numba(args):
 
 
 
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"),
+                    reason="nothing compiles as pure Python, so nothing is announced")
 def test_a_cold_cache_is_announced_once_and_a_warm_stamp_dropped_by_a_source_change(
         tmp_path, monkeypatch):
     import lfcs.kernels as kernels

@@ -2,6 +2,8 @@
 
 import gzip
 
+import pytest
+
 from conftest import shared_file
 
 from lfcs.io.logs.counting import count_scans
@@ -31,6 +33,7 @@ def test_unknown_or_unreadable_is_none(tmp_path):
     assert count_scans(tmp_path / "bad.clf.gz") is None
 
 
+@pytest.mark.realdata
 def test_the_shared_logs():
     assert count_scans(shared_file("logs/aces.clf.gz")) == 7374
     assert count_scans(shared_file("bags/aces.bag")) == 7374

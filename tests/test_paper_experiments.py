@@ -104,6 +104,7 @@ def test_table1_task_crowd_lowers_the_top_view_ratio():
     assert np.nanmean(crowd["top_bottom"]) < np.nanmean(empty["top_bottom"])
 
 
+@pytest.mark.realdata
 def test_cli_people_check_real_vs_simulated(cli, tmp_path, shared):
     scans = shared("scans/leg-tracker-people.scans.txt.gz")
     out = tmp_path / "p.json"

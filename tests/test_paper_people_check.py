@@ -57,6 +57,7 @@ def test_compare_inside_the_real_band():
     assert got["leg_width_m"] is False and got["leg_spacing_m"] is True
 
 
+@pytest.mark.realdata
 def test_simulated_people_inside_real_scans(shared):
     """Tolerance: each simulated median inside the real scans' 10th-90th percentiles (the
     real scene's own spread over time); the people fraction depends on how many walk

@@ -48,7 +48,10 @@ def test_entrances_are_the_door_gap_or_else_the_whole_boundary():
     doors = make_world(door_room()).walk
     assert doors.doors and len(doors.entrances) >= 1
     assert (np.abs(doors.entrances[:, 0] - 5.0) < 0.6).all()
-    assert np.allclose(doors.entrances[:, 1], 0.45, atol=0.06)
+    # in the doorway, a clearance inside the building's inside (whose boundary the 2.5 m
+    # door-closing disc rounds a little into the doorway: 0.56-0.60 m, was 0.45 m with the
+    # outer-wall line as the boundary)
+    assert ((doors.entrances[:, 1] > 0.4) & (doors.entrances[:, 1] < 0.7)).all()
     closed = make_world(room_map(10, 8, pillars=())).walk
     assert not closed.doors and len(closed.entrances) > 50
     e = closed.entrances

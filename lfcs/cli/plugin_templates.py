@@ -314,7 +314,7 @@ def _test(kind: str) -> str:
     if kind in CHECKS:
         imports += ["from lfcs.testing import " + CHECKS[kind]]
     if pipeline:
-        imports += ["from lfcs.localization import simulate as sm"]
+        imports += ["from lfcs.simulation import simple as sm"]
     doc = ('"""Tests of {name}: the lfcs conformance kit, and the component used by name\n'
            '(the lfcs_registries / lfcs_run fixtures come with lfcs; no install needed)."""\n\n')
     code = "\n".join(line for line in imports if line or pipeline)

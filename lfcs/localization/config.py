@@ -16,7 +16,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, field_validator
 
-from lfcs.components import Component
+from lfcs.components import Component, guarded_events
 from lfcs.errors import InputError
 from lfcs.io.files.jsonfile import load_structured, validate_model
 from lfcs.localization.monitor import MonitorParams
@@ -184,9 +184,7 @@ def make_log_reader(config: PipelineConfig, registries, log_path, source=None):
 def open_log(config: PipelineConfig, registries, log_path, source=None):
     """The events of ``log_path``, streamed by the reader :func:`make_log_reader` picks,
     the reader's crashes named as its plugin's
-    (:func:`~lfcs.localization.pipeline.guarded_events`)."""
-    from lfcs.localization.pipeline import guarded_events
-
+    (:func:`~lfcs.components.guarded_events`)."""
     name, reader = make_log_reader(config, registries, log_path, source=source)
     plugin = registries.log_readers.get(name).plugin or name
     return guarded_events(reader.read(log_path), Component(name, "log reader", plugin, reader))

@@ -119,7 +119,7 @@ def _pose_term(origin, c, a, starts, g, n, p) -> np.ndarray:
     return P
 
 
-def fuse_faces(t, face, rho, alpha, start, end, weight, params=None, meta=None,
+def fuse_faces(t, face, rho, alpha, start, end, weight, params, meta=None,
                origin=None) -> LineMap:
     """Fuse labelled observations (see the module docstring) into a map of the kept faces.
 
@@ -135,13 +135,12 @@ def fuse_faces(t, face, rho, alpha, start, end, weight, params=None, meta=None,
         Observed segments in the map, metres.
     weight : ndarray, shape (N,)
         Supporting points.
-    params : MapBuildParams, optional
+    params : MapBuildParams
+        The support rule and the face covariance (:mod:`lfcs.localization.mapbuild.build`).
     origin : ndarray, shape (N, 2), optional
         Sensor position of each observation (default: the segment midpoints).
     """
-    from lfcs.localization.mapbuild.build import MapBuildParams
-
-    p = params or MapBuildParams()
+    p = params
     face = np.asarray(face, np.int64)
     if not face.size:
         return LineMap.empty(meta=meta)
