@@ -97,7 +97,13 @@ def test_office_report_renders_offline(chromium, office):
     size = office.stat().st_size
     assert size < LIMIT
     text = office.read_text()
-    assert text.count("<figure ") == 8  # two per height, error, route and track of the walk, sign-off
+    import re
+
+    # two per height, the rooms (derived from the plan's text), the walk's error, route and
+    # track, the sign-off
+    assert re.findall(r'<figure id="([^"]+)"', text) == [
+        "heatmap-0_3", "zones-0_3", "heatmap-2", "zones-2", "rooms", "error-1", "route-1",
+        "track-1", "signoff-1"]
     signoff = text[text.index('<section id="signoff">'):text.index('<section id="provenance">')]
     assert '<figure id="signoff-1">' in signoff and signoff.count("<tr><td>0.3 m</td>") == 3
     seconds = _check_rendered(office, chromium)
