@@ -31,7 +31,9 @@ def test_outputs_are_the_pinned_bytes():
     script = _script()
     pinned = script.PINNED.read_text().splitlines()
     if pinned[0] != script.fingerprint():
-        pytest.skip(f"digests pinned for {pinned[0][2:]}, this is {script.fingerprint()[2:]}")
+        pytest.skip(f"output digests were pinned on {pinned[0][2:]} and this is "
+                    f"{script.fingerprint()[2:]}: float results may differ in the last bit "
+                    "across platforms (regenerate with scripts/output_digest.py --pin)")
     proc = subprocess.run([sys.executable, str(SCRIPT)], cwd=ROOT, capture_output=True,
                           text=True, timeout=3600)
     assert proc.returncode == 0, proc.stderr[-2000:]

@@ -48,31 +48,30 @@ def height_views(audit) -> list[HeightView]:
     return sorted([own, *others], key=lambda v: v.height)
 
 
+def _faces(faces, resolution: float) -> dict:
+    """The map's faces of one audited height as drawing data (segments, glass, pitch)."""
+    segs = (np.asarray(faces.segments, float).reshape(-1, 2, 2) if faces is not None
+            else np.zeros((0, 2, 2)))
+    return {"segments": segs, "resolution": float(resolution),
+            "transparent": np.asarray(faces.transparent if faces is not None else [], bool)}
+
+
 def _cells(view: HeightView, resolution: float) -> dict:
     """The per-cell arrays a heatmap needs (class codes as ints, directions in radians)."""
     pc = view.per_cell
     codes = {name: code for code, name in enumerate(CLASSES)}
-    faces = view.faces
-    segs = (np.asarray(faces.segments, float).reshape(-1, 2, 2) if faces is not None
-            else np.zeros((0, 2, 2)))
     return {
         "cells": np.column_stack([np.asarray(pc.x, float), np.asarray(pc.y, float)]),
         "min_eigenvalue": np.array([np.nan if v is None else v for v in pc.min_eigenvalue]),
         "weak_direction": np.radians([np.nan if v is None else v for v in pc.weak_direction_deg]),
         "klass": np.array([codes[c] for c in pc.class_], dtype=int),
-        "resolution": float(resolution), "segments": segs,
-        "transparent": np.asarray(faces.transparent if faces is not None else [], bool),
+        **_faces(view.faces, resolution),
     }
 
 
 def _map_frame(audit) -> dict:
     """The faces at the report's own height, to draw runs on the map."""
-    faces = audit.faces
-    segs = (np.asarray(faces.segments, float).reshape(-1, 2, 2) if faces is not None
-            else np.zeros((0, 2, 2)))
-    return {"segments": segs, "height": float(audit.summary.height),
-            "transparent": np.asarray(faces.transparent if faces is not None else [], bool),
-            "resolution": float(audit.resolution)}
+    return {**_faces(audit.faces, audit.resolution), "height": float(audit.summary.height)}
 
 
 def _summary_section(audit, source: InputFile, views) -> Section:
