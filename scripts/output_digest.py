@@ -20,6 +20,7 @@ embeds its version); none are made here.
 from __future__ import annotations
 
 import hashlib
+import os
 import platform
 import shutil
 import subprocess
@@ -95,7 +96,10 @@ def main() -> int:
             out = Path(tmp) / label
             out.mkdir()
             first = first or out
-            args = [a.format(out=out, first=first, shared=SHARED) for a in argv]
+            # the shared data by its path relative to the repo: outputs record their input's
+            # path, and a clone elsewhere must give the same bytes
+            shared = os.path.relpath(SHARED, ROOT)
+            args = [a.format(out=out, first=first, shared=shared) for a in argv]
             proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *args], cwd=ROOT,
                                   capture_output=True, text=True)
             lines.append(f"exit {proc.returncode}  {label}")
