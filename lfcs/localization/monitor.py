@@ -52,6 +52,12 @@ class MonitorParams(StrictModel):
         0.0, ge=0, le=1, allow_inf_nan=False,
         description="a scan the monitor accepts still tries the alternatives when its coverage "
                     "is below this (0: only suspect scans do)")
+    sign_test: bool = Field(True, description="every scan whose step translates also tries "
+                            "the step with its translation reversed (a driver that lost the "
+                            "sign), nominal noise, and keeps the one that explains the scan")
+    sign_margin: float = Field(
+        0.05, ge=0, le=1, allow_inf_nan=False,
+        description="the coverage the reversed step must add to replace the nominal one")
     realign_margin: float = Field(
         0.2, ge=0, le=1, allow_inf_nan=False,
         description="the coverage an alternative must add to replace the nominal prediction")

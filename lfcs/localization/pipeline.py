@@ -44,7 +44,8 @@ from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_matched
 from lfcs.localization.coverage import FaceField, map_fit
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.realign import Trial, realign
+from lfcs.localization.realign import (Trial, correction, mixture_covariance, realign,
+                                      sign_test, undecided)
 from lfcs.localization.records import Estimate, OdometryTrack, RunStats, scan_detail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
@@ -124,6 +125,8 @@ class Pipeline:
         self._uses_dt = bool(getattr(self.motion.obj, "uses_dt", False))
         self._alternatives = (getattr(self.motion.obj, "alternatives", None)
                               if self.monitor_params.realign else None)
+        self._flipped = (getattr(self.motion.obj, "flipped", None)
+                         if self.monitor_params.sign_test else None)
         self._field = None          # the map's FaceField, built on first use
         self._fallback = None       # (pose, P) of the nominal trial a realign just replaced
         self.coverage = None        # the last scan's coverage, when computed
@@ -295,6 +298,8 @@ class Pipeline:
                               f"{type(observed).__name__}, not ObservedLines")
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
+        if step is not None and self._flipped is not None:
+            trial = self._sign_test(trial, observed, scan, t, step, monitor, velocity)
         if step is not None and self._alternatives is not None and (
                 trial.suspect or trial.coverage < self.monitor_params.realign_below):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
@@ -323,7 +328,7 @@ class Pipeline:
 
     def _trial(self, name, observed, scan, t, pose, P, monitor, context=None):
         """Match and update from the prediction ``pose``, ``P``; judged by ``monitor``."""
-        sensor = self._sensor(pose, P)
+        sensor, prior = self._sensor(pose, P), (pose, P)
         n_match, n_used, nis = 0, 0, 0.0
         if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
@@ -337,7 +342,29 @@ class Pipeline:
                                self.monitor_params.coverage_sigmas).coverage
         suspect = monitor.judge(nis, len(observed), n_match, coverage)
         pairs, self._pairs = self._pairs, None
-        return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs)
+        return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs,
+                     correction(prior, pose))
+
+    def _sign_test(self, nominal, observed, scan, t, step, monitor, velocity):
+        """The step with its translation reversed against the nominal (:func:`sign_test`)."""
+        extra = {"dt": step[4]} if self._uses_dt else {}
+        flipped = self.motion.call("flipped", *step[:4], t=t, **extra)
+        if flipped is None:
+            return nominal
+        pose, P = (np.asarray(v, float) for v in flipped)
+        context = self._context(t, self._sensor(pose, P), velocity)
+        mp = self.monitor_params
+        flipped = self._trial("flipped", observed, scan, t, pose, P, monitor, context)
+        best = sign_test(nominal, flipped, mp.sign_margin)
+        if best is not nominal:
+            self.stats.realigned += 1
+            if hasattr(self.motion.obj, "gross_error") and (
+                    best.coverage >= (nominal.coverage or 0.0) + mp.realign_margin):
+                self.motion.call("gross_error", best.name, t=t)
+        elif getattr(self.motion.obj, "sign_suspect", False) and undecided(nominal, flipped,
+                                                                            mp.sign_margin):
+            best = best._replace(P=mixture_covariance(best.P, best.pose[:2] - flipped.pose[:2]))
+        return best
 
     def _realign(self, nominal, observed, scan, t, step, monitor, velocity):
         """The motion model's alternatives to the nominal trial (:func:`realign`)."""

@@ -25,7 +25,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Trial", "choose", "realign"]
+from lfcs.geometry import wrap_angle
+
+__all__ = ["Trial", "choose", "correction", "mixture_covariance", "realign", "sign_test",
+           "undecided"]
 
 
 class Trial(NamedTuple):
@@ -47,6 +50,9 @@ class Trial(NamedTuple):
         The monitor's verdict (``None``: not judged).
     pairs : tuple or None
         ``(observed index, map index, accepted)`` when the pipeline keeps them.
+    correction : float or None
+        How far the update moved the pose from the prediction, in its standard deviations:
+        ``d^T P_prior^-1 d`` (``None``: not computed).
     """
 
     name: str
@@ -58,6 +64,20 @@ class Trial(NamedTuple):
     coverage: float | None
     suspect: bool | None
     pairs: tuple | None = None
+    correction: float | None = None
+
+
+def correction(prior, pose) -> float:
+    """``d^T P^-1 d`` of the update ``d = pose - prior_pose`` (heading wrapped).
+
+    ``prior``: ``(pose (3,), P (3, 3))`` of the prediction; ``inf`` when ``P`` is singular.
+    """
+    d = np.asarray(pose, float) - np.asarray(prior[0], float)
+    d[2] = wrap_angle(d[2])
+    try:
+        return float(d @ np.linalg.solve(np.asarray(prior[1], float), d))
+    except np.linalg.LinAlgError:
+        return float("inf")
 
 
 def choose(nominal: Trial, alternatives, margin: float) -> Trial:
@@ -97,3 +117,36 @@ def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
     trials = [trial(name, np.asarray(pose, float), np.asarray(P, float))
               for name, pose, P in alternatives(*step)]
     return choose(nominal, trials, margin)
+
+
+def sign_test(nominal: Trial, flipped: Trial, margin: float) -> Trial:
+    """The nominal trial or the sign-flipped one (the step's translation reversed).
+
+    Both predictions carry the nominal noise, so neither can wander to an alias: the
+    flipped one wins when its scan is not suspect, its coverage is ``margin`` above the
+    nominal's and its prediction needed no larger a correction (``correction``) to explain
+    the scan -- a scan that cannot tell them apart keeps the odometry's sign.
+    """
+    best = choose(nominal, [flipped], margin)
+    if best is flipped and nominal.correction is not None and flipped.correction is not None \
+            and flipped.correction > nominal.correction:
+        return nominal
+    return best
+
+
+def undecided(nominal: Trial, flipped: Trial, margin: float) -> bool:
+    """Whether the scan leaves the sign open: coverages within ``margin`` of each other."""
+    if nominal.coverage is None or flipped.coverage is None:
+        return True
+    return abs(flipped.coverage - nominal.coverage) < margin
+
+
+def mixture_covariance(P, separation_xy, weight: float = 0.5) -> np.ndarray:
+    """``P`` widened to cover a second hypothesis ``separation_xy`` metres away (2,).
+
+    The covariance of the two-component mixture ``(1 - w) N(x, P) + w N(x - s, P)`` collapsed
+    about its first mean: ``P + w (1 - w) s s^T`` on the position block, shape (3, 3).
+    """
+    s = np.zeros(3)
+    s[:2] = np.asarray(separation_xy, float)
+    return np.asarray(P, float) + weight * (1.0 - weight) * np.outer(s, s)

@@ -68,6 +68,9 @@ class OdometryParams(StrictModel):
     reversal: bool = Field(True, description="a step with its translation's sign flipped (a "
                                              "driver reading reversing as forward) is an "
                                              "alternative too")
+    reversal_memory_m: float = Field(10.0, ge=0, description="after a step whose reversed "
+                                     "translation explained the scan clearly, the odometry's "
+                                     "sign is suspect for this many metres driven, metres")
 
 
 def increment(odom_from, odom_to, scale: float = 1.0, drift: float = 0.0) -> np.ndarray:
@@ -132,11 +135,19 @@ class OdometryModel:
         p = self.params
         self._coef = np.array([getattr(p, k) for k in NOISE_COEFFICIENTS])
         self._distrust_m = 0.0      # metres left with the noise multiplied by gross_inflation
+        self._sign_m = 0.0          # metres left with the translation's sign suspect
 
     def gross_error(self, name: str) -> None:
         """The pipeline found a gross error (alternative ``name`` explained the scan): the
         noise is ``gross_inflation`` times larger for the next ``gross_memory_m`` metres."""
         self._distrust_m = self.params.gross_memory_m
+        if name in ("reversed", "flipped"):
+            self._sign_m = self.params.reversal_memory_m
+
+    @property
+    def sign_suspect(self) -> bool:
+        """Whether a reversed translation was found within the last ``reversal_memory_m``."""
+        return self._sign_m > 0
 
     def alternatives(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """The step's gross-error component: alternative predictions to the nominal one.
@@ -158,13 +169,24 @@ class OdometryModel:
         if widen.any():
             new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
             out.append(("gross", new, P + widen))
-        u = between(odom_from, odom_to)
-        if p.reversal and math.hypot(u[0], u[1]) > 1e-3:
-            flipped = (odom_from[0], odom_from[1], odom_from[2])
-            back = _compose(flipped, (-u[0], -u[1], u[2]))
-            new, P = self._propagate(pose, cov, flipped, back, dt)
-            out.append(("reversed", new, P + widen))
+        flipped = self.flipped(pose, cov, odom_from, odom_to, dt)
+        if flipped is not None:
+            out.append(("reversed", flipped[0], flipped[1] + widen))
         return out
+
+    def flipped(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
+        """The step with its translation negated, nominal noise: the sign-flip hypothesis.
+
+        Returns
+        -------
+        (ndarray (3,), ndarray (3, 3)) or None
+            ``None`` without ``reversal`` or for a step that does not translate (< 1 mm).
+        """
+        u = between(odom_from, odom_to)
+        if not self.params.reversal or math.hypot(u[0], u[1]) <= 1e-3:
+            return None
+        back = _compose(odom_from, (-u[0], -u[1], u[2]))
+        return self._propagate(pose, cov, odom_from, back, dt)
 
     def predict(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """Propagate ``pose`` (3,) and ``cov`` (3, 3) by the odometry increment.
@@ -176,8 +198,8 @@ class OdometryModel:
             ``G P G^T + V M V^T``, symmetric.
         """
         new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
-        if self._distrust_m > 0:
-            self._distrust_m -= math.hypot(*between(odom_from, odom_to)[:2])
+        d = math.hypot(*between(odom_from, odom_to)[:2])
+        self._distrust_m, self._sign_m = self._distrust_m - d, self._sign_m - d
         return new, P
 
     def _propagate(self, pose, cov, odom_from, odom_to, dt):
