@@ -119,26 +119,29 @@ def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
     return choose(nominal, trials, margin)
 
 
-def sign_test(nominal: Trial, flipped: Trial, margin: float) -> Trial:
+def sign_test(nominal: Trial, flipped: Trial, margin: float, decisive: float) -> Trial:
     """The nominal trial or the sign-flipped one (the step's translation reversed).
 
-    Both predictions carry the nominal noise, so neither can wander to an alias: the
-    flipped one wins when its scan is not suspect, its coverage is ``margin`` above the
-    nominal's and its prediction needed no larger a correction (``correction``) to explain
-    the scan -- a scan that cannot tell them apart keeps the odometry's sign.
+    Both predictions carry the nominal noise, so neither can wander to an alias.  The
+    flipped one wins when its scan is not suspect and its coverage is ``decisive`` above the
+    nominal's, or ``margin`` above it with a prediction that needed no larger a correction
+    (``correction``) to explain the scan: a scan that cannot tell them apart keeps the
+    odometry's sign.
     """
-    best = choose(nominal, [flipped], margin)
-    if best is flipped and nominal.correction is not None and flipped.correction is not None \
-            and flipped.correction > nominal.correction:
+    if choose(nominal, [flipped], decisive) is flipped:
+        return flipped
+    if choose(nominal, [flipped], margin) is not flipped:
         return nominal
-    return best
+    if nominal.correction is None or flipped.correction is None:
+        return flipped
+    return flipped if flipped.correction <= nominal.correction else nominal
 
 
 def undecided(nominal: Trial, flipped: Trial, margin: float) -> bool:
-    """Whether the scan leaves the sign open: coverages within ``margin`` of each other."""
+    """Whether the scan leaves the sign open: the flipped coverage not ``margin`` below."""
     if nominal.coverage is None or flipped.coverage is None:
         return True
-    return abs(flipped.coverage - nominal.coverage) < margin
+    return flipped.coverage > nominal.coverage - margin
 
 
 def mixture_covariance(P, separation_xy, weight: float = 0.5) -> np.ndarray:
