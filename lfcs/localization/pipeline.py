@@ -355,7 +355,7 @@ class Pipeline:
         context = self._context(t, self._sensor(pose, P), velocity)
         mp = self.monitor_params
         flipped = self._trial("flipped", observed, scan, t, pose, P, monitor, context)
-        best = sign_test(nominal, flipped, mp.sign_margin, mp.realign_margin)
+        best = sign_test(nominal, flipped, mp.sign_margin, mp.realign_margin, mp.sign_evidence)
         if best is not nominal:
             self.stats.realigned += 1
             if hasattr(self.motion.obj, "gross_error") and (

@@ -119,14 +119,15 @@ def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
     return choose(nominal, trials, margin)
 
 
-def sign_test(nominal: Trial, flipped: Trial, margin: float, decisive: float) -> Trial:
+def sign_test(nominal: Trial, flipped: Trial, margin: float, decisive: float,
+              evidence: float = 0.0) -> Trial:
     """The nominal trial or the sign-flipped one (the step's translation reversed).
 
     Both predictions carry the nominal noise, so neither can wander to an alias.  The
     flipped one wins when its scan is not suspect and its coverage is ``decisive`` above the
-    nominal's, or ``margin`` above it with a prediction that needed no larger a correction
-    (``correction``) to explain the scan: a scan that cannot tell them apart keeps the
-    odometry's sign.
+    nominal's, or ``margin`` above it with a prediction whose correction (``correction``) to
+    explain the scan is at least ``evidence`` smaller: a scan that cannot tell them apart
+    keeps the odometry's sign.
     """
     if choose(nominal, [flipped], decisive) is flipped:
         return flipped
@@ -134,7 +135,7 @@ def sign_test(nominal: Trial, flipped: Trial, margin: float, decisive: float) ->
         return nominal
     if nominal.correction is None or flipped.correction is None:
         return flipped
-    return flipped if flipped.correction <= nominal.correction else nominal
+    return flipped if flipped.correction + evidence <= nominal.correction else nominal
 
 
 def undecided(nominal: Trial, flipped: Trial, margin: float) -> bool:
@@ -145,11 +146,17 @@ def undecided(nominal: Trial, flipped: Trial, margin: float) -> bool:
 
 
 def mixture_covariance(P, separation_xy, weight: float = 0.5) -> np.ndarray:
-    """``P`` widened to cover a second hypothesis ``separation_xy`` metres away (2,).
+    """``P`` widened, along ``separation_xy`` (2,) metres only, to reach a second hypothesis.
 
-    The covariance of the two-component mixture ``(1 - w) N(x, P) + w N(x - s, P)`` collapsed
-    about its first mean: ``P + w (1 - w) s s^T`` on the position block, shape (3, 3).
+    The two-component mixture ``(1 - w) N(x, P) + w N(x - s, P)`` has the variance
+    ``s^T P s / |s|^2 + w (1 - w) |s|^2`` along ``s``; ``P`` gets what it lacks of that (a
+    floor, not a sum: a covariance that already spans the separation is kept), shape (3, 3).
     """
     s = np.zeros(3)
     s[:2] = np.asarray(separation_xy, float)
-    return np.asarray(P, float) + weight * (1.0 - weight) * np.outer(s, s)
+    n2 = float(s @ s)
+    P = np.asarray(P, float)
+    if n2 == 0.0:
+        return P.copy()
+    lack = weight * (1.0 - weight) * n2 - float(s @ P @ s) / n2
+    return P + max(lack, 0.0) * np.outer(s, s) / n2

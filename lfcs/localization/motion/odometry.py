@@ -68,7 +68,7 @@ class OdometryParams(StrictModel):
     reversal: bool = Field(True, description="a step with its translation's sign flipped (a "
                                              "driver reading reversing as forward) is an "
                                              "alternative too")
-    reversal_memory_m: float = Field(10.0, ge=0, description="after a step whose reversed "
+    reversal_memory_m: float = Field(100.0, ge=0, description="after a step whose reversed "
                                      "translation explained the scan clearly, the odometry's "
                                      "sign is suspect for this many metres driven, metres")
 
