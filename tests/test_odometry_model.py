@@ -94,3 +94,31 @@ def test_noise_inflated_after_a_gross_error_for_the_metres_configured():
     for P in inflated[:3]:                                      # 0.6 m: three steps
         np.testing.assert_allclose(P, 10 * base)
     np.testing.assert_allclose(inflated[3], base)
+
+
+def test_the_sign_flip_hypothesis_is_the_reversed_step_with_the_nominal_noise():
+    model = OdometryModel()
+    pose, P0 = np.array([1.0, 2.0, 0.5]), np.diag([1e-4, 1e-4, 1e-5])
+    o0, o1 = (0.0, 0.0, 0.0), (0.2, 0.05, 0.1)
+    x, P = model.flipped(pose, P0, o0, o1, dt=0.1)
+    np.testing.assert_allclose(x, compose(pose, (-0.2, -0.05, 0.1)), atol=1e-12)
+    # the nominal step's noise (same distance and turn); only the lever arms change sign
+    Pn = model.predict(pose, P0, o0, o1, dt=0.1)[1]
+    np.testing.assert_allclose(np.diag(P), np.diag(Pn), rtol=1e-9)
+    assert np.sign(P[0, 2]) == -np.sign(Pn[0, 2])
+    assert model.flipped(pose, P0, o0, (0.0, 0.0, 0.3)) is None       # a turn on the spot
+    assert OdometryModel(OdometryParams(reversal=False)).flipped(pose, P0, o0, o1) is None
+
+
+def test_the_sign_stays_suspect_for_the_metres_configured_after_a_reversal():
+    model = OdometryModel(OdometryParams(reversal_memory_m=0.5))
+    step = ((0.0, 0.0, 0.0), (0.2, 0.0, 0.0))
+    assert not model.sign_suspect
+    model.gross_error("gross")                     # a jump says nothing of the sign
+    assert not model.sign_suspect
+    model.gross_error("flipped")
+    suspect = []
+    for _ in range(4):
+        model.predict(np.zeros(3), np.zeros((3, 3)), *step)
+        suspect.append(model.sign_suspect)
+    assert suspect == [True, True, False, False]   # 0.5 m: within the first 0.4, not after 0.6

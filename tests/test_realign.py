@@ -1,8 +1,11 @@
 """Choosing between the nominal prediction and the motion model's gross-error alternatives."""
 
+import math
+
 import numpy as np
 
-from lfcs.localization.realign import Trial, choose, realign
+from lfcs.localization.realign import (Trial, choose, correction, mixture_covariance, realign,
+                                      sign_test, undecided)
 
 
 def trial(name, coverage, suspect, x=0.0):
@@ -40,3 +43,40 @@ def test_realign_tries_each_alternative_from_the_step():
                    alternatives, run, 0.2)
     assert best.name == "reversed" and best.pose[0] == -1.0
     assert seen == [((0.0, 0.0, 0.0), "a", "b")]
+
+
+def scored(name, coverage, corr, suspect=False):
+    return Trial(name, np.zeros(3), np.eye(3), 3, 3, 1.0, coverage, suspect, None, corr)
+
+
+def test_the_flipped_step_wins_by_a_decisive_coverage_or_by_coverage_and_lines_together():
+    nominal = scored("nominal", 0.6, 1.0)
+    decisive = scored("flipped", 0.8, 5.0)              # much better covered: lines aside
+    assert sign_test(nominal, decisive, 0.05, 0.2, 0.3) is decisive
+    both = scored("flipped", 0.66, 0.5)                 # better covered, smaller correction
+    assert sign_test(nominal, both, 0.05, 0.2, 0.3) is both
+    assert sign_test(nominal, scored("flipped", 0.66, 0.8), 0.05, 0.2, 0.3) is nominal
+    assert sign_test(nominal, scored("flipped", 0.64, 0.0), 0.05, 0.2, 0.3) is nominal
+    assert sign_test(nominal, scored("flipped", 0.9, 0.0, True), 0.05, 0.2, 0.3) is nominal
+
+
+def test_the_correction_is_the_update_in_prior_standard_deviations():
+    prior = (np.array([1.0, 2.0, 3.1]), np.diag([0.04, 0.01, 0.01]))
+    assert math.isclose(correction(prior, (1.2, 2.0, 3.1)), 1.0)
+    # the heading wraps: 3.1 -> -3.1 is 0.083 rad, not 6.2
+    assert math.isclose(correction(prior, (1.0, 2.0, -3.1)),
+                        (2 * math.pi - 6.2) ** 2 / 0.01, rel_tol=1e-9)
+    assert correction((np.zeros(3), np.zeros((3, 3))), (1.0, 0.0, 0.0)) == math.inf
+
+
+def test_an_open_sign_widens_the_covariance_along_the_separation_only_to_span_it():
+    P = np.diag([0.01, 0.0004, 0.001])
+    W = mixture_covariance(P, (0.4, 0.0))               # the flipped pose 0.4 m behind, x
+    np.testing.assert_allclose(W, np.diag([0.25 * 0.16, 0.0004, 0.001]))
+    np.testing.assert_allclose(mixture_covariance(W, (0.4, 0.0)), W)   # a floor, not a sum
+    wide = np.diag([1.0, 1.0, 0.1])
+    np.testing.assert_allclose(mixture_covariance(wide, (0.3, 0.3)), wide)
+    D = mixture_covariance(np.zeros((3, 3)), (0.3, 0.4))
+    np.testing.assert_allclose(D[:2, :2], 0.25 * np.outer((0.3, 0.4), (0.3, 0.4)), atol=1e-12)
+    assert undecided(scored("nominal", 0.6, 0), scored("flipped", 0.58, 0), 0.05)
+    assert not undecided(scored("nominal", 0.6, 0), scored("flipped", 0.5, 0), 0.05)

@@ -59,7 +59,7 @@ class MonitorParams(StrictModel):
         0.05, ge=0, le=1, allow_inf_nan=False,
         description="the coverage the reversed step must add to replace the nominal one")
     sign_evidence: float = Field(
-        1.0, ge=0, allow_inf_nan=False,
+        0.1, ge=0, allow_inf_nan=False,
         description="below realign_margin, the reversed step must also need a correction this "
                     "much smaller (d^T P^-1 d of the update) than the nominal one")
     realign_margin: float = Field(
