@@ -32,11 +32,15 @@ def run(linemap, events, pose0, **cfg):
 
 
 @pytest.fixture(scope="module")
-def intel():
-    raw = shared_file("logs/intel.clf.gz")
+def intel_map():
     scans = corrected_scans(shared_file("logs/intel-corrected.clf.gz"), math.inf)
-    events = raw_slice(raw, scans[0][2], N_SCANS)
-    linemap = quick_map(scans, REGS.extractors.create("split-and-merge"))
+    return scans, quick_map(scans, REGS.extractors.create("split-and-merge"))
+
+
+@pytest.fixture(scope="module")
+def intel(intel_map):
+    scans, linemap = intel_map
+    events = raw_slice(shared_file("logs/intel.clf.gz"), scans[0][2], N_SCANS)
     reference, _ = run(linemap, events, scans[0][1])
     return events, linemap, scans[0][1], reference
 
@@ -68,18 +72,23 @@ def test_jumps_every_100_scans_are_caught_without_losing_the_track(intel):
     # without the gross-error component the same jumps stay longer (measured 0.053 m mean;
     # the recovery's widening ends them)
     off, _ = run(linemap, jumps(events, every=100, distance=0.5, seed=0), pose0,
-                 monitor={"realign": False})
+                 monitor={"realign": False, "sign_test": False})
     assert deviation(off, reference)[0].mean() > 1.3 * d.mean()
 
 
-def truth_error(records, scans):
-    """Mean position error (m) at the corrected poses within the run."""
+def truth_errors(records, scans) -> np.ndarray:
+    """Position errors (m) at the corrected poses within the run."""
     t = np.array([r.t for r in records])
     errs = [math.hypot(records[i].x - pose[0], records[i].y - pose[1])
             for tc, pose, _ in scans if t[0] <= tc <= t[-1]
             for i in [int(np.argmin(np.abs(t - tc)))] if abs(t[i] - tc) < 1e-3]
     assert len(errs) >= 30
-    return float(np.mean(errs))
+    return np.array(errs)
+
+
+def truth_error(records, scans):
+    """Mean position error (m) at the corrected poses within the run."""
+    return float(truth_errors(records, scans).mean())
 
 
 @pytest.mark.realdata
@@ -89,3 +98,28 @@ def test_good_odometry_loses_nothing_to_the_gross_component(intel):
     plain, _ = run(linemap, events, pose0, monitor={"realign": False})
     on, off = truth_error(reference, scans), truth_error(plain, scans)
     assert on < 0.05 and on <= off + 0.005          # measured 0.0351 and 0.0345
+
+
+@pytest.mark.realdata
+def test_reversals_read_as_forward_along_corridors_are_caught_by_the_sign_test(intel_map):
+    """1500 scans (five minutes, two corridors): each backward step read as forward is 0.1-0.8 m
+    of false progress (intel's odometry jitters back and forth within 50 ms), most of them where
+    the walls cannot see it.  Tried only on suspect scans (before the sign test) the errors
+    piled up along the corridors to 2.4 m (mean 0.33 m at the corrected poses)."""
+    scans, linemap = intel_map
+    events = reversals_forward(raw_slice(shared_file("logs/intel.clf.gz"), scans[0][2], 1500))
+    recs, pipe = run(linemap, events, scans[0][1])
+    e = truth_errors(recs, scans)
+    assert not any(r.lost for r in recs)
+    assert e.mean() < 0.2 and e.max() < 1.8                 # measured 0.107 and 1.20
+    off, _ = run(linemap, events, scans[0][1], monitor={"sign_test": False})
+    assert truth_errors(off, scans).mean() > 2 * e.mean()
+
+
+@pytest.mark.realdata
+def test_good_odometry_loses_nothing_to_the_sign_test(intel_map):
+    scans, linemap = intel_map
+    events = raw_slice(shared_file("logs/intel.clf.gz"), scans[0][2], 1500)
+    on = truth_error(run(linemap, events, scans[0][1])[0], scans)
+    off = truth_error(run(linemap, events, scans[0][1], monitor={"sign_test": False})[0], scans)
+    assert on < 0.06 and on <= off + 0.002               # measured 0.0486 and 0.0486

@@ -44,8 +44,8 @@ from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_matched
 from lfcs.localization.coverage import FaceField, map_fit
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
-from lfcs.localization.realign import (Trial, correction, mixture_covariance, realign,
-                                      sign_test, undecided)
+from lfcs.localization.alternatives import Alternatives
+from lfcs.localization.realign import Trial, correction
 from lfcs.localization.records import Estimate, OdometryTrack, RunStats, scan_detail
 from lfcs.noise import PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
@@ -56,7 +56,7 @@ __all__ = ["Estimate", "RunStats", "Pipeline", "guarded_events"]
 DEFAULT_INITIAL_COV = (0.25, 0.25, 0.07)
 
 
-class Pipeline:
+class Pipeline(Alternatives):
     """A configured localization pipeline over one map.
 
     Parameters
@@ -125,8 +125,6 @@ class Pipeline:
         self._uses_dt = bool(getattr(self.motion.obj, "uses_dt", False))
         self._alternatives = (getattr(self.motion.obj, "alternatives", None)
                               if self.monitor_params.realign else None)
-        self._flipped = (getattr(self.motion.obj, "flipped", None)
-                         if self.monitor_params.sign_test else None)
         self._field = None          # the map's FaceField, built on first use
         self._fallback = None       # (pose, P) of the nominal trial a realign just replaced
         self.coverage = None        # the last scan's coverage, when computed
@@ -298,7 +296,7 @@ class Pipeline:
                               f"{type(observed).__name__}, not ObservedLines")
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
-        if step is not None and self._flipped is not None:
+        if step is not None and self.monitor_params.sign_test:
             trial = self._sign_test(trial, observed, scan, t, step, monitor, velocity)
         if step is not None and self._alternatives is not None and (
                 trial.suspect or trial.coverage < self.monitor_params.realign_below):
@@ -344,50 +342,6 @@ class Pipeline:
         pairs, self._pairs = self._pairs, None
         return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs,
                      correction(prior, pose))
-
-    def _sign_test(self, nominal, observed, scan, t, step, monitor, velocity):
-        """The step with its translation reversed against the nominal (:func:`sign_test`)."""
-        extra = {"dt": step[4]} if self._uses_dt else {}
-        flipped = self.motion.call("flipped", *step[:4], t=t, **extra)
-        if flipped is None:
-            return nominal
-        pose, P = (np.asarray(v, float) for v in flipped)
-        context = self._context(t, self._sensor(pose, P), velocity)
-        mp = self.monitor_params
-        flipped = self._trial("flipped", observed, scan, t, pose, P, monitor, context)
-        best = sign_test(nominal, flipped, mp.sign_margin, mp.realign_margin, mp.sign_evidence)
-        if best is not nominal:
-            self.stats.realigned += 1
-            if hasattr(self.motion.obj, "gross_error") and (
-                    best.coverage >= (nominal.coverage or 0.0) + mp.realign_margin):
-                self.motion.call("gross_error", best.name, t=t)
-        elif getattr(self.motion.obj, "sign_suspect", False) and undecided(nominal, flipped,
-                                                                            mp.sign_margin):
-            best = best._replace(P=mixture_covariance(best.P, best.pose[:2] - flipped.pose[:2]))
-        return best
-
-    def _realign(self, nominal, observed, scan, t, step, monitor, velocity):
-        """The motion model's alternatives to the nominal trial (:func:`realign`)."""
-        extra = {"dt": step[4]} if self._uses_dt else {}
-
-        def alternatives(pose, P, odom_from, odom_to):
-            alts = self.motion.call("alternatives", pose, P, odom_from, odom_to, t=t, **extra)
-            if self._fallback is not None:     # the nominal a realign replaced: carried on
-                alts = [*alts, ("undo", *self._predict(*self._fallback, odom_from, odom_to, t,
-                                                       step[4]))]
-            return alts
-
-        def trial(name, pose, P):
-            context = self._context(t, self._sensor(pose, P), velocity)
-            return self._trial(name, observed, scan, t, pose, P, monitor, context)
-
-        best = realign(nominal, step[:4], alternatives, trial, self.monitor_params.realign_margin)
-        self._fallback = None if best.name in ("nominal", "undo") else (nominal.pose, nominal.P)
-        if best is not nominal:
-            self.stats.realigned += 1
-            if hasattr(self.motion.obj, "gross_error"):    # it may distrust the odometry
-                self.motion.call("gross_error", best.name, t=t)
-        return best
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
         s_pose, s_cov = sensor

@@ -27,8 +27,8 @@ import numpy as np
 
 from lfcs.geometry import wrap_angle
 
-__all__ = ["Trial", "choose", "correction", "mixture_covariance", "realign", "sign_test",
-           "undecided"]
+__all__ = ["Trial", "choose", "correction", "mixture_covariance", "realign", "sign_check",
+           "sign_test", "undecided"]
 
 
 class Trial(NamedTuple):
@@ -160,3 +160,37 @@ def mixture_covariance(P, separation_xy, weight: float = 0.5) -> np.ndarray:
         return P.copy()
     lack = weight * (1.0 - weight) * n2 - float(s @ P @ s) / n2
     return P + max(lack, 0.0) * np.outer(s, s) / n2
+
+
+def sign_check(nominal: Trial, flipped, trial, params, open_sign: bool):
+    """The sign-flip hypothesis of one step tried against the scan.
+
+    Parameters
+    ----------
+    nominal : Trial
+    flipped : (ndarray (3,), ndarray (3, 3)) or None
+        The prediction with the step's translation reversed (the motion model's ``flipped``).
+    trial : callable
+        ``trial(pose, P) -> Trial``: match, update and judge from a prediction.
+    params : lfcs.localization.monitor.MonitorParams
+        ``sign_margin``, ``realign_margin`` (the decisive margin), ``sign_evidence``.
+    open_sign : bool
+        The odometry was caught reversing lately (the model's ``sign_suspect``): a scan that
+        leaves the sign open (:func:`undecided`) widens the kept covariance to span the
+        flipped pose (:func:`mixture_covariance`).
+
+    Returns
+    -------
+    (Trial, bool)
+        The trial to keep, and whether the flipped step won by the decisive margin.
+    """
+    if flipped is None:
+        return nominal, False
+    other = trial(np.asarray(flipped[0], float), np.asarray(flipped[1], float))
+    best = sign_test(nominal, other, params.sign_margin, params.realign_margin,
+                     params.sign_evidence)
+    if best is not nominal:
+        return best, best.coverage >= (nominal.coverage or 0.0) + params.realign_margin
+    if open_sign and undecided(nominal, other, params.sign_margin):
+        best = best._replace(P=mixture_covariance(best.P, best.pose[:2] - other.pose[:2]))
+    return best, False
