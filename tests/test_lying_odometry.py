@@ -6,7 +6,9 @@ are compared with the undisturbed one (which follows the corrected poses within 
 ``tests/test_recovery.py``).  Before the step's gross-error component
 (:mod:`lfcs.localization.realign`) the reversals ended 3.3 m off after a re-localization into
 a wrong place (mean 0.32 m, 22 scans lost) and every 0.5 m jump stayed 0.3-0.5 m off for tens
-of scans (mean 0.094 m, 5 scans lost).
+of scans (mean 0.094 m, 5 scans lost).  Before the sign test (every translating scan tries its
+step reversed, :func:`lfcs.localization.realign.sign_check`) the reversals still strayed 1.66 m
+(mean 0.20 m) here, and 2.4 m over 1500 scans.
 """
 
 import math
@@ -58,7 +60,8 @@ def test_reversals_read_as_forward_stay_near_the_undisturbed_run(intel):
     d, a = deviation(recs, reference)
     assert pipe.stats.realigned > 0
     assert "relocalized" not in [kind for kind, _ in pipe.stats.recovery_events]
-    assert d.max() < 2.5 and d.mean() < 0.26          # measured 1.66 and 0.20
+    # measured 0.85 and 0.072; tried only on suspect scans (before the sign test): 1.66, 0.20
+    assert d.max() < 1.2 and d.mean() < 0.12
     assert not any(r.lost for r in recs)
 
 
@@ -68,9 +71,9 @@ def test_jumps_every_100_scans_are_caught_without_losing_the_track(intel):
     recs, pipe = run(linemap, jumps(events, every=100, distance=0.5, seed=0), pose0)
     d, a = deviation(recs, reference)
     assert not any(r.lost for r in recs)
-    assert d.mean() < 0.06 and np.percentile(d, 90) < 0.25    # measured 0.035, 0.166
-    # without the gross-error component the same jumps stay longer (measured 0.053 m mean;
-    # the recovery's widening ends them)
+    assert d.mean() < 0.06 and np.percentile(d, 90) < 0.25    # measured 0.039, 0.166
+    # without the gross-error component (nor the sign test) the same jumps stay longer
+    # (measured 0.053 m mean; the recovery's widening ends them)
     off, _ = run(linemap, jumps(events, every=100, distance=0.5, seed=0), pose0,
                  monitor={"realign": False, "sign_test": False})
     assert deviation(off, reference)[0].mean() > 1.3 * d.mean()

@@ -30,7 +30,7 @@ class Alternatives:
             lambda pose, P: self._trial_at("flipped", observed, scan, t, pose, P, monitor,
                                            velocity),
             self.monitor_params, bool(getattr(model.obj, "sign_suspect", False)))
-        self.stats.realigned += best is not nominal
+        self.stats.realigned += best.name != "nominal"       # not a mere widening
         if decisive and hasattr(model.obj, "gross_error"):    # a driver that lost the sign
             model.call("gross_error", best.name, t=t)
         return best
