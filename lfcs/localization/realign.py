@@ -182,7 +182,10 @@ def sign_check(nominal: Trial, flipped, trial, params, open_sign: bool):
     Returns
     -------
     (Trial, bool)
-        The trial to keep, and whether the flipped step won by the decisive margin.
+        The trial to keep, and whether the reversal is beyond doubt: the flipped step won by
+        the decisive margin and its lines agree (a correction ``sign_evidence`` smaller); a
+        flipped start that only found a better-covered pose by moving far is not taken as
+        evidence that the odometry reverses.
     """
     if flipped is None:
         return nominal, False
@@ -190,7 +193,14 @@ def sign_check(nominal: Trial, flipped, trial, params, open_sign: bool):
     best = sign_test(nominal, other, params.sign_margin, params.realign_margin,
                      params.sign_evidence)
     if best is not nominal:
-        return best, best.coverage >= (nominal.coverage or 0.0) + params.realign_margin
+        return best, _agrees(nominal, best, params.realign_margin, params.sign_evidence)
     if open_sign and undecided(nominal, other, params.sign_margin):
         best = best._replace(P=mixture_covariance(best.P, best.pose[:2] - other.pose[:2]))
     return best, False
+
+
+def _agrees(nominal: Trial, flipped: Trial, margin: float, evidence: float) -> bool:
+    """Coverage ``margin`` above the nominal's and a correction ``evidence`` smaller."""
+    return (flipped.coverage >= (nominal.coverage or 0.0) + margin
+            and nominal.correction is not None and flipped.correction is not None
+            and flipped.correction + evidence <= nominal.correction)
