@@ -80,3 +80,43 @@ def test_paper_corridor_fixtures_heights_and_counts():
     assert len(fitted.at_height(2.3)) == 4 + 4 * 4          # signs, no jambs above 2.2 m
     assert len(fitted.at_height(0.5)) == 4 + 2 * 2 * 2 * 4  # jambs, no signs below 1.9 m
     assert len(fitted.at_height(2.6)) == 4
+
+
+def test_paper_corridor_zero_fixtures_is_the_bare_corridor():
+    from lfcs.simulation.paper_rooms import paper_corridor
+
+    bare = paper_corridor(20.0, 2.5)
+    rng = np.random.default_rng(5)
+    state = rng.bit_generator.state
+    zero = paper_corridor(20.0, 2.5, door_frames=0.0, signs=0.0, doorways=0.0, rng=rng)
+    assert rng.bit_generator.state == state                 # nothing drawn
+    for name in ("start", "end", "normal", "z", "rho", "alpha"):
+        assert np.array_equal(getattr(zero, name), getattr(bare, name)), name
+    assert "rooms" not in zero.meta
+
+
+def test_paper_corridor_doorways_open_on_offices_below_the_lintel():
+    from lfcs.simulation.paper_rooms import DOORWAY, paper_corridor
+
+    lm = paper_corridor(20.0, 2.5, doorways=1.0, rng=np.random.default_rng(3))
+    # per long wall 2 offices: 3 wall pieces, 2 lintels, 2 x 3 office walls; 2 end walls
+    assert len(lm) == 2 + 2 * (3 + 2 + 6)
+    lintel = lm.z[:, 0] == DOORWAY["lintel"]
+    assert lintel.sum() == 4 and len(lm.at_height(2.0)) == len(lm) - 4
+    widths = np.hypot(*(lm.end[lintel] - lm.start[lintel]).T)
+    assert np.allclose(widths, DOORWAY["width"])
+    # every normal faces free space: walls along the corridor (its own, the offices' far
+    # walls) face its axis, an office's side walls face the office (its door's centre)
+    mid, n = (lm.start + lm.end) / 2, lm.normal
+    along = np.abs(n[:, 1]) > 0.99
+    assert (np.sign(n[along, 1]) == np.sign(1.25 - mid[along, 1])).all()
+    doors = ((lm.start + lm.end) / 2)[lintel, 0]
+    side = ~along & (mid[:, 0] > 0) & (mid[:, 0] < 20)
+    assert side.sum() == 8
+    front = mid[side, 0] + 0.01 * n[side, 0]
+    assert (np.abs(front[:, None] - doors[None]).min(1) < DOORWAY["room_width"] / 2).all()
+    # people walk in the corridor only, as much of it as without doorways
+    world, bare = make_world(lm), make_world(paper_corridor(20.0, 2.5))
+    assert abs(world.free_area - bare.free_area) < 0.02 * bare.free_area
+    pts = world.sample_free(np.random.default_rng(0), 200)
+    assert ((pts[:, 1] > 0) & (pts[:, 1] < 2.5)).all()
