@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lfcs.facade import localize
-from lfcs.paper.experiments import table1_task, table4_task
+from lfcs.paper.experiments import still_features, table1_task, table4_task
 
 
 def test_table4_lfcs_sees_few_long_lines_and_localizes():
@@ -40,6 +40,18 @@ def test_cli_json_and_executors_do_not_change_results(cli, tmp_path, dask_schedu
     assert (tmp_path / "figs" / "table1-band.png").stat().st_size > 1000
     band = a["table1_band"]
     assert band["people_per_100m2"] == [1.0, 5.0] and len(band["cells"]) == 4
+    assert (tmp_path / "figs" / "features-band.png").stat().st_size > 1000
+    fb = a["features_band"]
+    assert len(fb["cells"]) == 4 and fb["paper"] == {"top": [2, 3], "bottom": [18, 19]}
+    assert all(c[v]["matched"]["seeds"] == 1 for c in fb["cells"] for v in ("top", "bottom"))
+    cf = a["corridor_fixtures"]
+    assert [c["fixtures"] for c in cf["cells"]] == ["none", "door_frames", "signs", "doorways",
+                                                    "all"] * 2
+    assert a["setup"]["corridor_fixtures_per_10m"] == {"door_frames": 2.0, "signs": 3.0,
+                                                       "doorways": 1.0}
+    # the bare corridor at 5 people is Table 1's corridor: the same runs, not simulated twice
+    bare5 = next(c for c in cf["cells"] if c["people_per_100m2"] == 5 and c["fixtures"] == "none")
+    assert bare5["vs_none"]["top_bottom"]["mean"] == 0.0
     assert all(r["reach_s"] is None or r["reach_s"] >= 0 for r in a["fig8"]["lfcs"]["runs"])
 
 
@@ -47,7 +59,24 @@ def test_cli_table1_grid_bad_values(cli, tmp_path):
     for bad in ("1,5", "1,nan/0", "1,-2/0", "/0"):
         r = cli("paper", "experiments", "--table1-grid", bad, "--json", tmp_path / "x.json")
         assert r.code == 2 and "--table1-grid" in r.out + r.err, (bad, r)
+    for opt, bad in (("--corridor-signs", "nan"), ("--corridor-doorways", "-1"),
+                     ("--corridor-door-frames", "11")):
+        r = cli("paper", "experiments", opt, bad, "--json", tmp_path / "x.json")
+        assert r.code == 2 and opt in r.out + r.err and "Traceback" not in r.err, (opt, r)
     assert not (tmp_path / "x.json").exists()
+
+
+def test_cli_corridor_fixtures_printed_and_chosen(cli, tmp_path):
+    out = tmp_path / "c.json"
+    r = cli("paper", "experiments", "--runs", "1", "--seconds", "2", "--fig8-seconds", "2",
+            "--table1-scans", "2", "--table1-grid", "5/8", "--corridor-door-frames", "0",
+            "--corridor-doorways", "0", "--json", out)
+    assert r.code == 0, r
+    cf = json.loads(out.read_text())["corridor_fixtures"]
+    assert [c["fixtures"] for c in cf["cells"]] == ["none", "signs"]
+    assert cf["fixture_sets"] == {"none": {}, "signs": {"signs": 3.0}}
+    assert "with and without fixtures" in r.out and "signs" in r.out
+    assert "Lines matched per scan in the Table 1 rooms" in r.out
 
 
 def test_table4_mean_and_spread_across_seeds():
@@ -118,3 +147,77 @@ def test_cli_people_check_real_vs_simulated(cli, tmp_path, shared):
     assert "leg_spacing_m" in r.out and "inside the real band" in r.out
     same = cli("paper", "experiments", "--people-scans", scans, "--json", scans)
     assert same.code == 2 and "Traceback" not in same.err
+
+
+def test_table1_corridor_zero_fixtures_equal_the_plain_corridor():
+    plain = table1_task("corridor", 9001, 3)
+    zero = table1_task("corridor", 9001, 3, fixtures={"door_frames": 0.0, "signs": 0.0,
+                                                      "doorways": 0.0})
+    for name in ("top_bottom", "top_mid", "mid_bottom"):
+        np.testing.assert_array_equal(zero[name], plain[name])
+
+
+@pytest.mark.parametrize("seed", [9000, 9002])
+def test_signs_change_the_top_view_only(seed):
+    # signs hang at 1.9-2.4 m: above the people (no obstacle), seen only at 2.0 m
+    bare = table1_task("corridor", seed, 4, people_per_100m2=1.0, localize=localize)
+    signs = table1_task("corridor", seed, 4, people_per_100m2=1.0, fixtures={"signs": 5.0},
+                        localize=localize)
+    np.testing.assert_array_equal(signs["mid_bottom"], bare["mid_bottom"])
+    assert signs["features"]["bottom"] == bare["features"]["bottom"]
+    assert signs["features"]["top"]["extracted"] >= bare["features"]["top"]["extracted"]
+    assert signs["fixtures"] == {"signs": 5.0} and bare["fixtures"] == {}
+
+
+def test_still_features_known_answer_in_a_bare_room():
+    # a still laser at the centre of a 10 m square room of walls, looking along +x with a
+    # 180 deg field: three walls in view (ahead and both sides), all matched
+    from lfcs.simulation.paper_rooms import paper_corridor
+    from lfcs.simulation.robot import LaserSpec, laser_scan
+    from lfcs.simulation.world import make_world
+
+    world = make_world(paper_corridor(10.0, 10.0))
+    pose, rng = np.array([5.0, 5.0, 0.0]), np.random.default_rng(0)
+    scans = [laser_scan(world, None, pose, LaserSpec(height=2.0), rng, k * 0.25) for k in range(4)]
+    f = still_features(world.linemap.at_height(2.0), scans, pose, localize)
+    assert f == {"extracted": 3.0, "matched": 3.0, "scans": 4, "lost": 0}
+
+
+def test_features_band_and_corridor_fixtures_aggregate_per_seed():
+    from lfcs.paper.experiment_tables import corridor_fixtures, features_band
+
+    def feats(top, bottom):
+        return {"top": {"extracted": top + 1, "matched": top},
+                "bottom": {"extracted": bottom + 1, "matched": bottom}}
+    rooms = [{"kind": "room", "seed": s, "people_per_100m2": 1.0, "clutter_per_100m2": 0.0,
+              "features": feats(t, b)} for s, t, b in ((1, 2.0, 18.0), (2, 3.0, 19.0))]
+    fb = features_band(rooms, [1.0], [0.0])
+    cell = fb["cells"][0]
+    assert cell["top"]["matched"]["mean"] == 2.5 and cell["bottom"]["extracted"]["mean"] == 19.5
+    assert cell["top"]["matched"]["seeds"] == 2 and cell["top"]["matched"]["low"] < 2.5
+
+    def corr(seed, fx, v):
+        return {"kind": "corridor", "seed": seed, "people_per_100m2": 5.0, "fixtures": fx,
+                "top_bottom": [v, v], "top_mid": [v], "mid_bottom": [1.0]}
+    runs = [corr(1, {}, 0.5), corr(2, {}, 0.7), corr(1, {"signs": 3.0}, 0.6),
+            corr(2, {"signs": 3.0}, 0.8)]
+    cf = corridor_fixtures(runs, [5.0], {"none": {}, "signs": {"signs": 3.0}})
+    none, signs = cf["cells"]
+    assert none["top_bottom"]["mean"] == 0.6 and signs["top_bottom"]["mean"] == 0.7
+    d = signs["vs_none"]["top_bottom"]                  # paired: +0.1 in both seeds
+    assert d["mean"] == 0.1 and d["low"] == pytest.approx(0.1) and d["high"] == pytest.approx(0.1)
+    assert none["vs_none"]["top_bottom"]["mean"] == 0.0 and none["features"] == {}
+
+
+def test_the_sweep_runs_a_shared_task_once():
+    from lfcs.cli.paper_experiments import _run_once
+
+    calls = []
+
+    def job(x):
+        calls.append(x)
+        return x * 10
+    todo = {"a": [(("k", 1), (job, (1,))), (("k", 2), (job, (2,)))],
+            "b": [(("k", 2), (job, (2,)))]}
+    assert _run_once(todo, 1, None) == {"a": [10, 20], "b": [20]}
+    assert calls == [1, 2]

@@ -47,27 +47,61 @@ def _grid(text: str):
 DENSITY = FiniteFloat(0, 100, unit="/100 m2")
 
 
-def _band_jobs(runs, table1_scans, grid):
+#: Corridor fixtures per 10 m (``lfcs.simulation.paper_rooms.paper_corridor``).
+PER_10M = FiniteFloat(0, 10, unit="/10 m")
+
+
+def _table1_job(kind, seed, scans, people=5.0, clutter=8.0, fixtures=()):
+    """``(key, job)`` of one Table 1 task; equal keys are equal tasks (run once)."""
     from lfcs.paper import experiments as ex
 
-    return [(functools.partial(ex.table1_task, people_per_100m2=p, clutter_per_100m2=c),
-             ("room", 9000 + i, table1_scans)) for p in grid[0] for c in grid[1]
-            for i in range(runs)]
+    fn = functools.partial(ex.table1_task, people_per_100m2=people, clutter_per_100m2=clutter,
+                           fixtures=dict(fixtures) or None, localize=_localize)
+    return (kind, seed, scans, people, clutter if kind == "room" else 0.0, fixtures), \
+        (fn, (kind, seed, scans))
 
 
-def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes, grid):
+def _fixture_sets(door_frames, signs, doorways) -> dict:
+    """``{"none": {}, kind: {kind: per_10m}, ..., "all": {...}}`` of the non-zero kinds."""
+    kinds = {k: v for k, v in (("door_frames", door_frames), ("signs", signs),
+                               ("doorways", doorways)) if v > 0}
+    sets = {"none": {}, **{k: {k: v} for k, v in kinds.items()}}
+    if len(kinds) > 1:
+        sets["all"] = kinds
+    return sets
+
+
+def _jobs(runs, seconds, fig8_seconds, table1_scans, sizes, grid, fixture_sets):
+    """Per part of the report, its ``(key, job)`` list."""
     from lfcs.paper import experiments as ex
 
     t4 = functools.partial(ex.table4_task, localize=_localize)
     f8 = functools.partial(ex.fig8_task, localize=_localize)
-    jobs = {"table4": [(t4, (s, flag, 1000 * i + k, seconds)) for k, s in enumerate(sizes)
-                       for i in range(runs) for flag in (True, False)],
-            "fig8": [(f8, (flag, 5000 + i, fig8_seconds)) for i in range(runs)
-                     for flag in (True, False)],
-            "table1": [(ex.table1_task, (kind, 9000 + i, table1_scans)) for i in range(runs)
+    seeds = [9000 + i for i in range(runs)]
+    return {"table4": [(("t4", s, flag, 1000 * i + k), (t4, (s, flag, 1000 * i + k, seconds)))
+                       for k, s in enumerate(sizes) for i in range(runs) for flag in (True, False)],
+            "fig8": [(("f8", flag, 5000 + i), (f8, (flag, 5000 + i, fig8_seconds)))
+                     for i in range(runs) for flag in (True, False)],
+            "table1": [_table1_job(kind, s, table1_scans) for s in seeds
                        for kind in ("room", "corridor")],
-            "table1_band": _band_jobs(runs, table1_scans, grid)}
-    return jobs
+            "table1_band": [_table1_job("room", s, table1_scans, p, c) for p in grid[0]
+                            for c in grid[1] for s in seeds],
+            "corridors": [_table1_job("corridor", s, table1_scans, p, 0.0, tuple(fx.items()))
+                          for p in grid[0] for fx in fixture_sets.values() for s in seeds]}
+
+
+def _run_once(todo, jobs, scheduler) -> dict:
+    """Run every distinct job of ``todo`` once; per part, its results in order."""
+    from lfcs.parallel import run_tasks
+
+    index, flat = {}, []
+    for part in todo.values():
+        for key, job in part:
+            if key not in index:
+                index[key] = len(flat)
+                flat.append(job)
+    results = list(run_tasks(_call, flat, jobs=jobs, scheduler=scheduler))
+    return {name: [results[index[key]] for key, _ in part] for name, part in todo.items()}
 
 
 def _echo(doc):
@@ -93,7 +127,38 @@ def _echo(doc):
     click.echo(f"\nmatched features per scan: LFCS {fp['lfcs']:.2f} {_ci(fp['lfcs_interval'])}, "
                f"not LFCS {fp['not_lfcs']:.2f} {_ci(fp['not_lfcs_interval'])} "
                "(paper: 2-3 and 18-19)")
+    _echo_features_band(doc["features_band"])
+    _echo_corridors(doc["corridor_fixtures"])
     _echo_fig8(doc["fig8"])
+
+
+def _echo_features_band(band):
+    click.echo(f"\nLines matched per scan in the Table 1 rooms, still robot [{band['interval']}] "
+               "(paper: top 2-3, bottom 18-19; extracted in brackets)")
+    click.echo(f"{'people':>7}{'clutter':>8}  {'top 2.0 m':<26}{'bottom 0.1 m':<26}")
+    for c in band["cells"]:
+        cells = [f"{c[v]['matched']['mean']:.2f} {_ci(c[v]['matched'])} "
+                 f"({c[v]['extracted']['mean']:.1f})" for v in ("top", "bottom")]
+        click.echo(f"{c['people_per_100m2']:>7g}{c['clutter_per_100m2']:>8g}  "
+                   + "".join(f"{x:<26}" for x in cells))
+
+
+def _echo_corridors(cf):
+    click.echo(f"\nCorridors {cf['corridor_m'][0]:g} x {cf['corridor_m'][1]:g} m with and "
+               f"without fixtures: Upsilon top/bottom, top/mid [{cf['interval']}], paired "
+               f"difference to the bare corridor (paper {cf['paper']['top_bottom']['mean']:.2f}"
+               f" / {cf['paper']['top_mid']['mean']:.2f})")
+    click.echo(f"{'people':>7}  {'fixtures':<12}{'top/bottom':<21}{'top/mid':<21}"
+               f"{'d top/bottom':<21}lines top/bottom")
+    for c in cf["cells"]:
+        cells = [f"{c[n]['mean']:.2f} {_ci(c[n])}" for n in ("top_bottom", "top_mid")]
+        d = c["vs_none"]["top_bottom"]
+        f = c["features"]
+        lines = "" if not f else f"{f['top']['matched']['mean']:.2f} / " \
+            f"{f['bottom']['matched']['mean']:.2f}"
+        diff = "" if c["fixtures"] == "none" else f"{d['mean']:+.3f} {_ci(d)}"
+        click.echo(f"{c['people_per_100m2']:>7g}  {c['fixtures']:<12}"
+                   + "".join(f"{x:<21}" for x in cells) + f"{diff:<21}{lines}")
 
 
 def _ci(cell) -> str:
@@ -171,6 +236,26 @@ def _echo_people(pc):
                    f"{s['median']:.3f} ({'yes' if inside else 'no'})")
 
 
+def _document(res, setup, grid, fixture_sets) -> dict:
+    """The report of the sweep's results ``res`` (per part, as :func:`_run_once`)."""
+    from lfcs.paper import experiment_tables as tables
+
+    return {"setup": setup, "table4": tables.table4(res["table4"]),
+            "table1": tables.table1(res["table1"]),
+            "table1_band": tables.table1_band(res["table1_band"], *grid),
+            "features_band": tables.features_band(res["table1_band"], *grid),
+            "corridor_fixtures": tables.corridor_fixtures(res["corridors"], grid[0],
+                                                          fixture_sets),
+            "fig8": tables.fig8(res["fig8"]),
+            "features_per_scan": tables.features_per_scan(res["table4"])}
+
+
+#: The figures of ``--png DIR``: file name -> (writer in lfcs.io.figures.experiments, section).
+FIGURES = {"fig8.png": ("write_fig8_png", "fig8"),
+           "table1-band.png": ("write_band_png", "table1_band"),
+           "features-band.png": ("write_features_band_png", "features_band")}
+
+
 @click.command("experiments")
 @click.option("--runs", type=click.IntRange(1, 1000), default=3, show_default=True,
               help="Seeds per room size and case.")
@@ -182,8 +267,17 @@ def _echo_people(pc):
               help="Scan triples per Table 1 run.")
 @click.option("--table1-grid", default="1,5,15/0,8,16", show_default=True,
               metavar="PEOPLE,.../CLUTTER,...",
-              help="Crowd and clutter densities per 100 m² of the Table 1 band (rooms); "
-                   "--runs seeds and --table1-scans scans per cell.")
+              help="Crowd and clutter densities per 100 m² of the Table 1 band (rooms; the "
+                   "corridors take the crowds); --runs seeds and --table1-scans scans per cell.")
+@click.option("--corridor-door-frames", type=PER_10M, default=2.0, show_default=True,
+              help="Door jamb pairs per 10 m of each corridor wall (0-2.2 m), for the "
+                   "corridors with and without fixtures; 0: not tried.")
+@click.option("--corridor-signs", type=PER_10M, default=3.0, show_default=True,
+              help="Hanging signs / ceiling fixtures (1.9-2.4 m) per 10 m of corridor; 0: not "
+                   "tried.")
+@click.option("--corridor-doorways", type=PER_10M, default=1.0, show_default=True,
+              help="Open doorways on offices (0.9 m, lintel at 2.1 m) per 10 m of each "
+                   "corridor wall; 0: not tried.")
 @click.option("--people-scans", type=click.Path(exists=True, dir_okay=False, path_type=Path),
               default=None, help="Real scans of people walking past a still laser "
               "(.scans.txt[.gz], e.g. leg-tracker-people): their people statistics beside "
@@ -192,48 +286,45 @@ def _echo_people(pc):
 @click.option("-o", "--output", "--json", "json_out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Write every table and figure's numbers as JSON.")
 @click.option("--png", "png_dir", type=click.Path(file_okay=False, path_type=Path), default=None,
-              help="Directory for fig8.png and table1-band.png.")
+              help="Directory for fig8.png, table1-band.png and features-band.png.")
 @quiet_option
-def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, people_scans, jobs, scheduler, json_out, png_dir,
+def command(runs, seconds, fig8_seconds, table1_scans, table1_grid, corridor_door_frames,
+            corridor_signs, corridor_doorways, people_scans, jobs, scheduler, json_out, png_dir,
             quiet):
     """Reproduce §6 (Tables 4 and 1, Fig. 8, features per scan) beside the paper's values."""
-    from lfcs.io.figures.experiments import write_band_png, write_fig8_png
+    from lfcs.io.figures import experiments as figures
     from lfcs.io.files.jsonfile import dump_json
     from lfcs.io.files.atomic import atomic_write_text
     from lfcs.io.files.outputs import OutputGuard
     from lfcs.paper import experiment_tables as tables
-    from lfcs.parallel import check_executor_options, run_tasks
+    from lfcs.parallel import check_executor_options
 
     check_executor_options(jobs, scheduler)
     grid = _grid(table1_grid)
-    png = None if png_dir is None else png_dir / "fig8.png"
-    band_png = None if png_dir is None else png_dir / "table1-band.png"
-    guard = OutputGuard(inputs=[people_scans], outputs={"--json": json_out, "--png": png},
+    sets = _fixture_sets(corridor_door_frames, corridor_signs, corridor_doorways)
+    pngs = {} if png_dir is None else {png_dir / name: spec for name, spec in FIGURES.items()}
+    guard = OutputGuard(inputs=[people_scans], outputs={"--json": json_out},
                         directories={"--png": png_dir})
-    if band_png is not None:
-        guard.add_output(band_png, "--png")
+    for path in pngs:
+        guard.add_output(path, "--png")
     guard.check()
     people = None if people_scans is None else _people_check(people_scans)   # bad input first
-    todo = _jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES, grid)
-    flat = [j for part in todo.values() for j in part]
-    results = iter(run_tasks(_call, flat, jobs=jobs, scheduler=scheduler))
-    res = {k: [next(results) for _ in v] for k, v in todo.items()}
-    doc = {"setup": {"runs": runs, "seconds": seconds, "fig8_seconds": fig8_seconds,
-                     "table1_scans": table1_scans,
-                     "table1_grid": {"people_per_100m2": grid[0], "clutter_per_100m2": grid[1]}, "lfcs_height_m": 2.0, "low_height_m": 0.5,
-                     "laser": "180 deg, 361 beams, 26 mm, 0.125 deg, 4 Hz, 80 m"},
-           "table4": tables.table4(res["table4"]), "table1": tables.table1(res["table1"]),
-           "table1_band": tables.table1_band(res["table1_band"], *grid),
-           "fig8": tables.fig8(res["fig8"]), "features_per_scan": tables.features_per_scan(
-               res["table4"])}
+    res = _run_once(_jobs(runs, seconds, fig8_seconds, table1_scans, tables.SIZES, grid, sets),
+                    jobs, scheduler)
+    setup = {"runs": runs, "seconds": seconds, "fig8_seconds": fig8_seconds,
+             "table1_scans": table1_scans,
+             "table1_grid": {"people_per_100m2": grid[0], "clutter_per_100m2": grid[1]},
+             "corridor_fixtures_per_10m": {k: v for d in sets.values() for k, v in d.items()},
+             "lfcs_height_m": 2.0, "low_height_m": 0.5,
+             "laser": "180 deg, 361 beams, 26 mm, 0.125 deg, 4 Hz, 80 m"}
+    doc = _document(res, setup, grid, sets)
     if people is not None:
         doc["people_check"] = people
     with guard.staged() as tmp:
         if json_out is not None:
             atomic_write_text(tmp[json_out], dump_json(doc))
-        if png is not None:
-            write_fig8_png(tmp[png], doc["fig8"])
-            write_band_png(tmp[band_png], doc["table1_band"])
+        for path, (writer, section) in pngs.items():
+            getattr(figures, writer)(tmp[path], doc[section])
     if not quiet:
         _echo(doc)
         if people_scans is not None:

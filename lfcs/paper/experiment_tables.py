@@ -2,7 +2,8 @@
 
 :data:`PAPER_TABLE4` (positioning error during motion, metres and -- as
 printed, without unit -- theta), :data:`PAPER_TABLE1` (Upsilon, mean and std),
-:data:`PAPER_FEATURES` (features per scan in simulation).  :func:`table4`,
+:data:`PAPER_FEATURES` (features per scan in simulation).  :func:`table4`, :func:`table1_band`,
+:func:`features_band`, :func:`corridor_fixtures`,
 :func:`table1`, :func:`fig8` and :func:`features_per_scan` turn task results
 into the report's sections.
 """
@@ -14,7 +15,7 @@ import numpy as np
 from lfcs.paper.convergence import convergence, spread
 
 __all__ = ["SIZES", "PAPER_TABLE4", "PAPER_TABLE1", "PAPER_FEATURES", "table4", "table1", "fig8",
-           "features_per_scan", "table1_band"]
+           "features_per_scan", "table1_band", "features_band", "corridor_fixtures"]
 
 SIZES = (10, 20, 40, 80)
 PAPER_TABLE4 = {
@@ -131,3 +132,64 @@ def features_per_scan(results) -> dict:
         out[key + "_interval"] = _t_interval([r["matched"] for r in runs])
         out[key + "_extracted"] = _r(np.mean([r["extracted"] for r in runs]))
     return out
+
+
+def _cells_where(results, **match):
+    return [r for r in results if all(r[k] == v for k, v in match.items())]
+
+
+def _feature_intervals(runs, level) -> dict:
+    """Per view of ``runs``' ``features``: lines extracted and matched per scan, the mean
+    over seeds of each seed's mean with its t-interval (``{}`` when none has features)."""
+    runs = [r for r in runs if "features" in r]
+    if not runs:
+        return {}
+    return {view: {n: _t_interval([r["features"][view][n] for r in runs], level)
+                   for n in ("extracted", "matched")} for view in runs[0]["features"]}
+
+
+def features_band(results, people, clutter, level: float = 0.95) -> dict:
+    """Lines per scan at the top (LFCS, 2.0 m) and bottom (0.1 m) views of the Table 1
+    band's rooms (:func:`table1_band`'s runs: the same scans, a still robot localized
+    from its true pose), per crowd x clutter cell, with a Student-t ``level`` interval
+    over seeds, beside the paper's 2-3 (LFCS) and 18-19 (elsewhere, no crowd stated)."""
+    cells = []
+    for p in people:
+        for c in clutter:
+            mine = _cells_where(results, kind="room", people_per_100m2=p, clutter_per_100m2=c)
+            cells.append({"people_per_100m2": p, "clutter_per_100m2": c,
+                          **_feature_intervals(mine, level)})
+    return {"people_per_100m2": list(people), "clutter_per_100m2": list(clutter),
+            "heights_m": {"top": 2.0, "bottom": 0.1},
+            "interval": f"Student-t {level:.0%} over seeds of the per-seed mean",
+            "paper": {"top": PAPER_FEATURES["lfcs"], "bottom": PAPER_FEATURES["not_lfcs"]},
+            "cells": cells}
+
+
+def _paired(with_, without, name, level) -> dict:
+    """t-interval over seeds of the per-seed difference of mean ``name`` (with - without)."""
+    base = {r["seed"]: np.nanmean(r[name]) for r in without}
+    return _t_interval([np.nanmean(r[name]) - base[r["seed"]] for r in with_
+                        if r["seed"] in base], level)
+
+
+def corridor_fixtures(results, people, fixture_sets, level: float = 0.95) -> dict:
+    """Table 1's corridors with and without fixtures: per crowd density and fixture set
+    (``fixture_sets``: name -> :func:`~lfcs.simulation.paper_rooms.paper_corridor`
+    keyword arguments, ``"none"`` the bare corridor), Upsilon with its t-interval over
+    seeds, the paired difference to the bare corridor of the same seeds (``vs_none``)
+    and the lines per scan at the top and bottom views."""
+    cells = []
+    for p in people:
+        bare = _cells_where(results, kind="corridor", people_per_100m2=p, fixtures={})
+        for name, fx in fixture_sets.items():
+            mine = _cells_where(results, kind="corridor", people_per_100m2=p, fixtures=fx)
+            cell = {"people_per_100m2": p, "fixtures": name, "per_10m": fx}
+            for n in ("top_bottom", "top_mid", "mid_bottom"):
+                cell[n] = _t_interval([np.nanmean(r[n]) for r in mine], level)
+            cell["vs_none"] = {n: _paired(mine, bare, n, level) for n in ("top_bottom", "top_mid")}
+            cells.append({**cell, "features": _feature_intervals(mine, level)})
+    return {"people_per_100m2": list(people), "fixture_sets": dict(fixture_sets),
+            "corridor_m": [30.0, 2.5], "paper": PAPER_TABLE1["corridors"],
+            "interval": f"Student-t {level:.0%} over seeds of the per-seed mean",
+            "cells": cells}

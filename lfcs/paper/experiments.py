@@ -13,7 +13,8 @@ e.g. :func:`lfcs.localize`), which keeps this module free of the plugin layer.
   error: the error over time;
 * :func:`table1_task` -- scans at 0.1, 0.9 and 2.0 m from the same pose and time
   in a cluttered room with people or a corridor with people: the unevenness
-  ratios ``Upsilon = U_i / U_j``.
+  ratios ``Upsilon = U_i / U_j`` and, given the EKF, the lines per scan at the top
+  and bottom views of the same scans (:func:`still_features`).
 
 Metres, radians, seconds.
 """
@@ -23,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfcs.localization.evaluation import pose_errors
+from lfcs.scans.scan import OdometryEvent, ScanEvent
 from lfcs.scans.unevenness import laser_scan_profile, polyline_chord
 from lfcs.simulation.people import Crowd
 from lfcs.simulation.robot import LaserSpec, OdometrySpec, laser_scan, route_poses, simulate_run
@@ -30,7 +32,8 @@ from lfcs.simulation.paper_rooms import paper_corridor, paper_room
 from lfcs.simulation.world import make_world
 
 __all__ = ["LFCS_HEIGHT", "LOW_HEIGHT", "VIEW_HEIGHTS", "streams", "table4_task", "fig8_task",
-           "table1_task", "pose_errors", "LEG_LASER", "people_scans_task"]
+           "table1_task", "FEATURE_VIEWS", "still_features", "pose_errors", "LEG_LASER",
+           "people_scans_task"]
 
 #: Laser heights of the two cases ("LFCS" and "not LFCS"), metres.
 LFCS_HEIGHT, LOW_HEIGHT = 2.0, 0.5
@@ -101,17 +104,21 @@ def _view_u(scans) -> np.ndarray:
 
 
 def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: float = 5.0,
-                clutter_per_100m2: float = 8.0, fixtures: tuple = (0.0, 0.0)) -> dict:
+                clutter_per_100m2: float = 8.0, fixtures=None, localize=None) -> dict:
     """Upsilon ratios of ``scans`` scan triples (0.1, 0.9, 2.0 m) at one pose over time
     (4 Hz) in a ``"room"`` (Fig. 7 room of 10 m with unmapped clutter and people) or a
-    ``"corridor"`` (30 x 2.5 m, people only; ``fixtures``: door frames per 10 m of wall and
-    signs per 10 m, :func:`~lfcs.simulation.paper_rooms.paper_corridor`)."""
+    ``"corridor"`` (30 x 2.5 m, people only; ``fixtures``: keyword arguments of
+    :func:`~lfcs.simulation.paper_rooms.paper_corridor`, e.g. ``{"signs": 3.0}`` per 10 m).
+
+    With ``localize`` (as :func:`table4_task`'s), ``features`` also holds the lines per
+    scan at the top and bottom views (:data:`FEATURE_VIEWS`) of these very scans, each
+    view localized from the true pose against the map at its height
+    (:func:`still_features`)."""
     world_rng, crowd_rng, robot_rng = streams(seed, 3)
     if kind == "room":
         world = make_world(paper_room(10.0, world_rng), clutter=clutter_per_100m2, rng=world_rng)
     else:
-        world = make_world(paper_corridor(door_frames=fixtures[0], signs=fixtures[1],
-                                          rng=world_rng))
+        world = make_world(paper_corridor(**(fixtures or {}), rng=world_rng))
     crowd = Crowd(world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
     pose = np.r_[world.sample_free(robot_rng, 1, margin=0.5)[0],
                  robot_rng.uniform(-np.pi, np.pi)]
@@ -122,10 +129,35 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
         for v, h in zip(views, VIEW_HEIGHTS):
             v.append(laser_scan(world, crowd, pose, LaserSpec(height=h), robot_rng, k * 0.25))
     bottom, mid, top = (_view_u(v) for v in views)
-    return {"kind": kind, "seed": seed, "people_per_100m2": people_per_100m2,
-            "clutter_per_100m2": clutter_per_100m2 if kind == "room" else 0.0,
-            "top_bottom": (top / bottom).tolist(),
-            "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
+    out = {"kind": kind, "seed": seed, "people_per_100m2": people_per_100m2,
+           "clutter_per_100m2": clutter_per_100m2 if kind == "room" else 0.0,
+           "fixtures": dict(fixtures or {}) if kind == "corridor" else {},
+           "top_bottom": (top / bottom).tolist(),
+           "top_mid": (top / mid).tolist(), "mid_bottom": (mid / bottom).tolist()}
+    if localize is not None:
+        out["features"] = {name: still_features(world.linemap.at_height(VIEW_HEIGHTS[i]),
+                                                views[i], pose, localize)
+                           for name, i in FEATURE_VIEWS.items()}
+    return out
+
+
+#: The views whose lines per scan :func:`table1_task` counts: name -> index in
+#: :data:`VIEW_HEIGHTS` (top = the LFCS, 2.0 m; bottom, 0.1 m).
+FEATURE_VIEWS = {"top": 2, "bottom": 0}
+
+
+def still_features(linemap, scans, pose, localize, *, sigma=(0.01, 0.01, 0.005)) -> dict:
+    """Mean lines extracted and matched per scan when ``localize`` tracks a still robot at
+    its true ``pose`` (metres, radians; started there with standard deviations ``sigma``)
+    through ``scans`` (4 Hz) against ``linemap`` (the map at the scans' height)."""
+    events = []
+    for scan in scans:
+        events += [OdometryEvent(scan.stamp, (0.0, 0.0, 0.0)), ScanEvent(scan.stamp, scan)]
+    est = list(localize(linemap, events, initial_pose=np.asarray(pose, float),
+                        initial_cov=np.diag(np.square(sigma))))
+    feats = np.array([(e.n_extracted, e.n_matched) for e in est], float).reshape(-1, 2)
+    return {"extracted": float(feats[:, 0].mean()), "matched": float(feats[:, 1].mean()),
+            "scans": int(feats.shape[0]), "lost": sum(bool(e.lost) for e in est)}
 
 
 #: The leg-tracker laser (``../shared/data/scans/leg-tracker-people``): 180 deg, 512 beams,
