@@ -48,7 +48,7 @@ DENSITY = FiniteFloat(0, 100, unit="/100 m2")
 
 
 #: Corridor fixtures per 10 m (``lfcs.simulation.paper_rooms.paper_corridor``).
-PER_10M = FiniteFloat(0, 10, unit="/10 m")
+PER_10M = FiniteFloat(0, 10, unit="per 10 m")
 
 
 def _table1_job(kind, seed, scans, people=5.0, clutter=8.0, fixtures=()):
@@ -273,8 +273,8 @@ FIGURES = {"fig8.png": ("write_fig8_png", "fig8"),
               help="Door jamb pairs per 10 m of each corridor wall (0-2.2 m), for the "
                    "corridors with and without fixtures; 0: not tried.")
 @click.option("--corridor-signs", type=PER_10M, default=3.0, show_default=True,
-              help="Hanging signs / ceiling fixtures (1.9-2.4 m) per 10 m of corridor; 0: not "
-                   "tried.")
+              help="Hanging signs / ceiling fixtures (1.9-2.4 m), per 10 m of corridor; 0: "
+                   "not tried.")
 @click.option("--corridor-doorways", type=PER_10M, default=1.0, show_default=True,
               help="Open doorways on offices (0.9 m, lintel at 2.1 m) per 10 m of each "
                    "corridor wall; 0: not tried.")
