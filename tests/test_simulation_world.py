@@ -1,6 +1,7 @@
 """The simulated world: people's cross-sections by height, clutter below the LFCS, walking."""
 
 import numpy as np
+import pytest
 
 from lfcs.simulation.simple import room_map
 from lfcs.simulation.people import Crowd, cross_section
@@ -120,3 +121,6 @@ def test_paper_corridor_doorways_open_on_offices_below_the_lintel():
     assert abs(world.free_area - bare.free_area) < 0.02 * bare.free_area
     pts = world.sample_free(np.random.default_rng(0), 200)
     assert ((pts[:, 1] > 0) & (pts[:, 1] < 2.5)).all()
+    paper_corridor(20.0, 2.5, doorways=5.0, rng=np.random.default_rng(0))   # 2 m bays fit
+    with pytest.raises(ValueError, match="do not fit"):
+        paper_corridor(20.0, 2.5, doorways=9.0, rng=np.random.default_rng(0))

@@ -275,7 +275,7 @@ FIGURES = {"fig8.png": ("write_fig8_png", "fig8"),
 @click.option("--corridor-signs", type=PER_10M, default=3.0, show_default=True,
               help="Hanging signs / ceiling fixtures (1.9-2.4 m), per 10 m of corridor; 0: "
                    "not tried.")
-@click.option("--corridor-doorways", type=PER_10M, default=1.0, show_default=True,
+@click.option("--corridor-doorways", type=FiniteFloat(0, 5, unit="per 10 m"), default=1.0, show_default=True,
               help="Open doorways on offices (0.9 m, lintel at 2.1 m) per 10 m of each "
                    "corridor wall; 0: not tried.")
 @click.option("--people-scans", type=click.Path(exists=True, dir_okay=False, path_type=Path),

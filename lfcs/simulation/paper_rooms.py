@@ -93,13 +93,15 @@ DOORWAY = {"width": 0.9, "lintel": 2.1, "room_depth": 3.0, "room_width": 3.0}
 
 def _doorway_offices(length, doorways, rng):
     """Per long wall (y = 0, y = width): offices ``(x0, x1)`` (metres), one in each of
-    ``round(doorways * length / 10)`` equal bays, at random in its bay (none if a bay is
-    narrower than a doorway and 0.3 m)."""
+    ``round(doorways * length / 10)`` equal bays, at random in its bay; ``ValueError`` when
+    a bay is narrower than a doorway and 0.3 m."""
     n = int(round(doorways * length / 10.0))
     bay = length / max(n, 1)
     room = min(DOORWAY["room_width"], bay - 0.2)
-    if n == 0 or room < DOORWAY["width"] + 0.1:
+    if n == 0:
         return [[], []]
+    if room < DOORWAY["width"] + 0.1:
+        raise ValueError(f"{doorways:g} doorways per 10 m do not fit: a bay of {bay:.2f} m")
     out = []
     for _ in range(2):
         x0 = np.arange(n) * bay + 0.1 + rng.uniform(0.0, bay - 0.2 - room, n)
