@@ -221,3 +221,10 @@ def test_the_sweep_runs_a_shared_task_once():
             "b": [(("k", 2), (job, (2,)))]}
     assert _run_once(todo, 1, None) == {"a": [10, 20], "b": [20]}
     assert calls == [1, 2]
+
+
+def test_nobody_in_a_bare_corridor_reads_upsilon_one():
+    # the same two walls at every height: the views differ by sensor noise only
+    r = table1_task("corridor", 9003, 6, people_per_100m2=0.0)
+    for name in ("top_bottom", "top_mid", "mid_bottom"):
+        assert abs(np.nanmean(r[name]) - 1.0) < 0.05, name

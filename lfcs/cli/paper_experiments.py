@@ -265,10 +265,11 @@ FIGURES = {"fig8.png": ("write_fig8_png", "fig8"),
               show_default=True, help="Duration of each still-robot run, seconds.")
 @click.option("--table1-scans", type=click.IntRange(1, 100000), default=40, show_default=True,
               help="Scan triples per Table 1 run.")
-@click.option("--table1-grid", default="1,5,15/0,8,16", show_default=True,
+@click.option("--table1-grid", default="0,1,5,15/0,8,16", show_default=True,
               metavar="PEOPLE,.../CLUTTER,...",
               help="Crowd and clutter densities per 100 m² of the Table 1 band (rooms; the "
-                   "corridors take the crowds); --runs seeds and --table1-scans scans per cell.")
+                   "corridors take the crowds; 0 = nobody); --runs seeds and --table1-scans "
+                   "scans per cell.")
 @click.option("--corridor-door-frames", type=PER_10M, default=2.0, show_default=True,
               help="Door jamb pairs per 10 m of each corridor wall (0-2.2 m), for the "
                    "corridors with and without fixtures; 0: not tried.")

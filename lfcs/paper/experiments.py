@@ -109,6 +109,8 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
     (4 Hz) in a ``"room"`` (Fig. 7 room of 10 m with unmapped clutter and people) or a
     ``"corridor"`` (30 x 2.5 m, people only; ``fixtures``: keyword arguments of
     :func:`~lfcs.simulation.paper_rooms.paper_corridor`, e.g. ``{"signs": 3.0}`` per 10 m).
+    ``people_per_100m2``: the crowd's density, at least one person when positive, nobody
+    at 0.
 
     With ``localize`` (as :func:`table4_task`'s), ``features`` also holds the lines per
     scan at the top and bottom views (:data:`FEATURE_VIEWS`) of these very scans, each
@@ -119,12 +121,13 @@ def table1_task(kind: str, seed: int, scans: int = 20, *, people_per_100m2: floa
         world = make_world(paper_room(10.0, world_rng), clutter=clutter_per_100m2, rng=world_rng)
     else:
         world = make_world(paper_corridor(**(fixtures or {}), rng=world_rng))
-    crowd = Crowd(world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
+    crowd = None if people_per_100m2 <= 0 else Crowd(
+        world, max(int(round(people_per_100m2 * world.free_area / 100)), 1), crowd_rng)
     pose = np.r_[world.sample_free(robot_rng, 1, margin=0.5)[0],
                  robot_rng.uniform(-np.pi, np.pi)]
     views = [[] for _ in VIEW_HEIGHTS]
     for k in range(scans):
-        for _ in range(5):
+        for _ in range(5 if crowd is not None else 0):
             crowd.step(0.05)
         for v, h in zip(views, VIEW_HEIGHTS):
             v.append(laser_scan(world, crowd, pose, LaserSpec(height=h), robot_rng, k * 0.25))
