@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfcs.paper.convergence import convergence, spread
+from lfcs.paper.experiments import FEATURE_VIEWS, VIEW_HEIGHTS
 
 __all__ = ["SIZES", "PAPER_TABLE4", "PAPER_TABLE1", "PAPER_FEATURES", "table4", "table1", "fig8",
            "features_per_scan", "table1_band", "features_band", "corridor_fixtures"]
@@ -160,7 +161,7 @@ def features_band(results, people, clutter, level: float = 0.95) -> dict:
             cells.append({"people_per_100m2": p, "clutter_per_100m2": c,
                           **_feature_intervals(mine, level)})
     return {"people_per_100m2": list(people), "clutter_per_100m2": list(clutter),
-            "heights_m": {"top": 2.0, "bottom": 0.1},
+            "heights_m": {v: VIEW_HEIGHTS[i] for v, i in FEATURE_VIEWS.items()},
             "interval": f"Student-t {level:.0%} over seeds of the per-seed mean",
             "paper": {"top": PAPER_FEATURES["lfcs"], "bottom": PAPER_FEATURES["not_lfcs"]},
             "cells": cells}
