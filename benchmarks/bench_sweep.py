@@ -45,9 +45,8 @@ def main() -> None:
         times = {name: _sweep(tmp / f"{i}.json", opts.runs, opts.seconds, extra)
                  for i, (name, extra) in enumerate(cases.items())}
         texts = {(tmp / f"{i}.json").read_text() for i in range(len(cases))}
-    tasks = opts.runs * (2 * 4 + 2 + 2)
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
-    print(f"paper experiments sweep: {tasks} tasks (--runs {opts.runs}, --seconds "
+    print(f"paper experiments sweep (--runs {opts.runs}, --seconds "
           f"{opts.seconds:g}); wall time ({os.cpu_count()} cores, load average {load})")
     for name, t in times.items():
         print(f"  {name:<36} {t:7.1f} s")
