@@ -53,3 +53,17 @@ def test_judge_does_not_count_and_record_does():
     assert mon.record(True) is True and mon.streak == 1
     assert mon.record(None) is True                          # not judged: keeps the verdict
     assert mon.record(False) is False
+
+
+def test_off_the_map_is_not_judged_unless_beams_cross_mapped_walls():
+    mon = LostTrackMonitor(MonitorParams(min_coverage=0.3, max_see_through=0.1))
+    assert mon.wants_see_through(0.2) and not mon.wants_see_through(0.5)
+    assert not mon.wants_see_through(None)
+    assert mon.judge(0.5, 4, 1, coverage=0.1, see_through=0.05) is None    # off the map
+    assert mon.judge(0.5, 4, 0, coverage=0.1, see_through=0.0) is None     # nothing matched
+    assert mon.judge(0.5, 4, 1, coverage=0.1, see_through=0.3) is True     # contradicted
+    assert mon.judge(0.5, 4, 1, coverage=0.1) is True                      # not measured
+    assert mon.judge(1e6, 4, 1, coverage=0.1, see_through=0.0) is True     # lines fail the gate
+    old = LostTrackMonitor(MonitorParams(min_coverage=0.3, off_map=False))
+    assert not old.wants_see_through(0.1)
+    assert old.judge(0.5, 4, 1, coverage=0.1) is True

@@ -8,6 +8,7 @@ import pytest
 from lfcs.components import Component
 from lfcs.errors import InputError, PluginError
 from lfcs.gating import chi2_quantile
+from lfcs.linemap import LineMap
 from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig, build_components
 from lfcs.localization.motion.diffdrive import DiffDriveParams
@@ -209,3 +210,34 @@ def test_a_reader_that_raises_is_named():
     # the reader's own clear InputError passes through unchanged
     with pytest.raises(InputError, match="line 3: truncated"):
         list(guarded_events(truncated(), Component("carmen", "log reader", "p", None)))
+
+
+def _faces(segments):
+    """``[(start, end, normal), ...]`` as a LineMap."""
+    start, end, normal = (np.array([s[i] for s in segments], float) for i in range(3))
+    return LineMap.from_faces(start, end, normal)
+
+
+# two 10 x 8 m rooms side by side, a 2 m doorway between them; the map has room A only
+ROOM_A = [((0, 0), (10, 0), (0, 1)), ((10, 8), (0, 8), (0, -1)), ((0, 8), (0, 0), (1, 0)),
+          ((10, 0), (10, 3), (-1, 0)), ((10, 5), (10, 8), (-1, 0))]
+ROOM_B = [((10, 0), (20, 0), (0, 1)), ((20, 8), (10, 8), (0, -1)), ((20, 0), (20, 8), (-1, 0)),
+          ((10, 3), (10, 0), (1, 0)), ((10, 8), (10, 5), (1, 0))]
+
+
+@pytest.mark.parametrize("off_map", [True, False])
+def test_driving_off_the_map_is_not_lost_and_the_map_takes_over_again(registries, off_map):
+    path = sm.waypoint_trajectory([(3, 4), (16, 4), (16, 2.5), (3, 2.5)], step=0.05)
+    rng = np.random.default_rng(1)
+    odo = sm.drifting_odometry(path, rng=rng)
+    events, truth = sm.simulate_log(_faces(ROOM_A + ROOM_B), path, odo, rng=rng, scan_every=2)
+    pipe = make_pipeline(registries, _faces(ROOM_A), monitor={"off_map": off_map},
+                         recovery={"enabled": False})
+    recs = list(pipe.run(events, initial_pose=truth[0], initial_cov=np.diag([1e-3, 1e-3, 1e-4])))
+    err = np.hypot(*(np.array([[r.x, r.y] for r in recs]) - np.asarray(truth)[:, :2]).T)
+    assert err.max() < 0.5 and err[-1] < 0.05      # odometry alone in room B, the map after
+    lost = sum(r.lost for r in recs)
+    if off_map:
+        assert lost == 0        # room B's beams cross no mapped wall: off the map, not lost
+    else:
+        assert lost > len(recs) // 3                 # every scan facing room B was "lost"

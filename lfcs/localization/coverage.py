@@ -32,7 +32,8 @@ from lfcs.geometry import segment_lengths
 from lfcs.linemap import LineMap
 from lfcs.noise import PAPER_NOISE, PolarNoise, point_variance_along
 
-__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "weakest_direction"]
+__all__ = ["FaceField", "MapFit", "distance_variance", "map_fit", "map_fit_numpy",
+           "weakest_direction"]
 
 _STRIDE = 1 << 31
 
@@ -196,7 +197,7 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     rho = lm.rho[f]
     dist = nx * pw[:, None, 0] + ny * pw[:, None, 1] + rho             # signed, free side > 0
     facing = nx * x + ny * y + rho > 0
-    var = _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
+    var = distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
     ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
     hit = ok.any(axis=1)
     best = np.argmax(ok, axis=1)
@@ -208,8 +209,31 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     return MapFit(float(hit.mean()), hit, face, C)
 
 
-def _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
-    """Variance (m, K) of each point's signed distance to each candidate face, m^2."""
+def distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
+    """Variance of each scan point's signed distance to each candidate face.
+
+    Parameters
+    ----------
+    lm : LineMap
+    f : ndarray of int, shape (m, K)
+        Face indices into ``lm``.
+    nx, ny : ndarray, shape (m, K)
+        Those faces' unit normals.
+    r, ang : ndarray, shape (m,)
+        The points' ranges (metres) and beam angles in the map frame (radians).
+    pw : ndarray, shape (m, 2)
+        The points in the map frame, metres.
+    pose : array_like, shape (3,)
+        Sensor pose, metres and radians.
+    pose_cov : array_like, shape (3, 3) or None
+    noise : PolarNoise
+
+    Returns
+    -------
+    ndarray, shape (m, K)
+        Square metres: the beam's noise across the face, the face's ``(rho, alpha)``
+        covariance at the point and the pose covariance.
+    """
     rr = r[:, None]
     var = point_variance_along(rr, nx * np.cos(ang)[:, None] + ny * np.sin(ang)[:, None], noise)
     cov = np.asarray(lm.covariance, float)

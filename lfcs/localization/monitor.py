@@ -13,7 +13,14 @@ many lines were extracted and matched.  The scan is **suspect** when
 * fewer than ``min_coverage`` of its valid points lie on the map -- within
   ``coverage_sigmas`` standard deviations of a face the sensor faces
   (:mod:`lfcs.localization.coverage`): the lines it matched may fit, but the
-  scan as a whole is not explained (an aliased pose, a map without the room).
+  scan as a whole is not explained (an aliased pose) -- *and* more than
+  ``max_see_through`` of its beams pass through mapped walls
+  (:mod:`lfcs.localization.freespace`).  A scan with little on the map whose
+  beams do not cross mapped walls is **off the map** (the robot drives where the
+  map has no walls, e.g. a map built from part of a log): nothing contradicts the
+  pose, so it is not judged unless the lines it matched fail the NIS gate; the
+  filter goes on with odometry and its covariance grows (``off_map = false``:
+  every scan below ``min_coverage`` is suspect, as before).
 
 The track is **lost** once ``consecutive`` scans in a row are suspect, and
 stays lost until a scan is not suspect.  Scans with too few extracted lines
@@ -45,6 +52,12 @@ class MonitorParams(StrictModel):
         description="a scan with a smaller fraction of its points on the map is suspect (0: off)")
     coverage_sigmas: float = Field(3.0, gt=0, le=10, allow_inf_nan=False,
                                    description="a point within this many std of a face is on it")
+    off_map: bool = Field(True, description="a scan with little on the map and few beams "
+                          "through mapped walls is off the map (not judged), not suspect")
+    max_see_through: float = Field(
+        0.1, ge=0, le=1, allow_inf_nan=False,
+        description="a scan below min_coverage with a larger fraction of its beams through "
+                    "mapped walls is contradicted (suspect); with fewer it is off the map")
     realign: bool = Field(True, description="a suspect scan tries the motion model's "
                           "alternative predictions (its gross-error component) and keeps the "
                           "one that explains the scan")
@@ -80,14 +93,18 @@ class LostTrackMonitor:
         return bound
 
     def judge(self, nis: float, n_extracted: int, n_matched: int,
-              coverage: float | None = None) -> bool | None:
+              coverage: float | None = None, see_through: float | None = None) -> bool | None:
         """The verdict on one scan (``None``: not judged), without counting it.
 
-        ``coverage``: the fraction of its points on the map, when known.
+        ``coverage``: the fraction of its points on the map, when known;
+        ``see_through``: the fraction of its beams through mapped walls, when known
+        (:meth:`wants_see_through`).
         """
         p = self.params
         if coverage is not None and coverage < p.min_coverage:
-            return True
+            if see_through is None or see_through > p.max_see_through:
+                return True
+            return True if n_matched > 0 and not nis <= self.gate(n_matched) else None
         if n_matched > 0:
             return not nis <= self.gate(n_matched) or (
                 n_extracted >= p.min_extracted
@@ -95,6 +112,19 @@ class LostTrackMonitor:
         if p.count_unmatched and n_extracted >= p.min_extracted:
             return True
         return None
+
+    def wants_see_through(self, coverage: float | None) -> bool:
+        """Whether a scan of this ``coverage`` is judged by its beams through mapped walls."""
+        p = self.params
+        return p.off_map and coverage is not None and coverage < p.min_coverage
+
+    def wants_realign(self, suspect: bool | None, coverage: float | None) -> bool:
+        """Whether a scan tries the motion model's alternatives: a suspect one, one off the
+        map (not judged, coverage below ``min_coverage``), one below ``realign_below``."""
+        if suspect or coverage is None:
+            return bool(suspect)
+        return (suspect is None and self.wants_see_through(coverage)) or (
+            coverage < self.params.realign_below)
 
     @property
     def uses_coverage(self) -> bool:

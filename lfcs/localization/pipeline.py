@@ -43,6 +43,7 @@ from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_matched
 from lfcs.localization.coverage import FaceField, map_fit
+from lfcs.localization.freespace import see_through
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 from lfcs.localization.realign import Trial, realign
 from lfcs.localization.records import Estimate, OdometryTrack, RunStats, scan_detail
@@ -295,8 +296,8 @@ class Pipeline:
                               f"{type(observed).__name__}, not ObservedLines")
         self._seen = (scan, observed)
         trial = self._trial("nominal", observed, scan, t, pose, P, monitor, context)
-        if step is not None and self._alternatives is not None and (
-                trial.suspect or trial.coverage < self.monitor_params.realign_below):
+        if step is not None and self._alternatives is not None and monitor.wants_realign(
+                trial.suspect, trial.coverage):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         else:
             self._fallback = None
@@ -328,14 +329,15 @@ class Pipeline:
         if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
                                                                context)
-        coverage = None
+        coverage = through = None
         if monitor.uses_coverage:
             if self._field is None:
                 self._field = FaceField.build(self.linemap)   # the map's faces, indexed once
-            s_pose = self._sensor(pose, P)[0]          # at the pose itself: comparable trials
-            coverage = map_fit(self._field, scan, s_pose, None, self.noise,
-                               self.monitor_params.coverage_sigmas).coverage
-        suspect = monitor.judge(nis, len(observed), n_match, coverage)
+            (s_pose, s_cov), k = self._sensor(pose, P), self.monitor_params.coverage_sigmas
+            coverage = map_fit(self._field, scan, s_pose, None, self.noise, k).coverage  # no P:
+            if monitor.wants_see_through(coverage):                 # trials compare alike
+                through = see_through(self._field.linemap, scan, s_pose, s_cov, self.noise, k)[0]
+        suspect = monitor.judge(nis, len(observed), n_match, coverage, through)
         pairs, self._pairs = self._pairs, None
         return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs)
 
