@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 
+from lfcs.localization.monitor import MonitorParams
 from lfcs.localization.realign import (Trial, choose, correction, mixture_covariance, realign,
-                                      sign_test, undecided)
+                                      sign_check, sign_test, undecided)
 
 
 def trial(name, coverage, suspect, x=0.0):
@@ -80,3 +81,26 @@ def test_an_open_sign_widens_the_covariance_along_the_separation_only_to_span_it
     np.testing.assert_allclose(D[:2, :2], 0.25 * np.outer((0.3, 0.4), (0.3, 0.4)), atol=1e-12)
     assert undecided(scored("nominal", 0.6, 0), scored("flipped", 0.58, 0), 0.05)
     assert not undecided(scored("nominal", 0.6, 0), scored("flipped", 0.5, 0), 0.05)
+
+
+def test_sign_check_keeps_widens_or_flips_and_says_when_the_reversal_is_beyond_doubt():
+    params = MonitorParams()                  # sign_margin 0.05, realign_margin 0.2, 0.1
+    nominal = Trial("nominal", np.array([1.0, 0.0, 0.0]), np.diag([1e-3, 1e-3, 1e-4]), 3, 3,
+                    1.0, 0.6, False, None, 2.0)
+
+    def at(coverage, corr, x=0.6):
+        return lambda pose, P: Trial("flipped", np.array([x, 0.0, 0.0]), P, 3, 3, 1.0,
+                                     coverage, False, None, corr)
+
+    step = (np.array([0.6, 0.0, 0.0]), np.diag([1e-3, 1e-3, 1e-4]))
+    assert sign_check(nominal, None, at(0.9, 0.0), params, True) == (nominal, False)
+    best, sure = sign_check(nominal, step, at(0.9, 0.5), params, False)
+    assert best.name == "flipped" and sure                     # covered and the lines agree
+    best, sure = sign_check(nominal, step, at(0.9, 5.0), params, False)
+    assert best.name == "flipped" and not sure                 # found far from its start
+    best, _ = sign_check(nominal, step, at(0.61, 2.0), params, False)
+    assert best is nominal                                     # open, but nothing lied yet
+    best, _ = sign_check(nominal, step, at(0.61, 2.0), params, True)
+    assert best.name == "nominal" and math.isclose(best.P[0, 0], 0.25 * 0.4 ** 2)
+    best, _ = sign_check(nominal, step, at(0.3, 2.0), params, True)
+    assert best is nominal                                     # the scan rejects the flip
