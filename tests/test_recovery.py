@@ -197,17 +197,22 @@ def test_intel_odometry_lying_for_a_stretch_recovers_after_it(intel, lie):
         change = lambda inc: np.array([-inc[0], -inc[1], inc[2]])        # noqa: E731
     k1 = k0 + 30
     t0, t1 = events[scan_index(events, k0)].t, events[scan_index(events, k1)].t
+    lying = distort_odometry(events, t0, t1, change)
+    # it did lie: a filter that does not test the step's sign strays (the sign test, on by
+    # default, catches the reversed stretch itself, so the check is made without it)
+    d, a = against(list(pipeline(linemap, monitor={"sign_test": False}).run(
+        lying, initial_pose=pose0)), reference)
+    assert a[k0:k1 + 50].max() > math.radians(5) or d[k0:k1 + 50].max() > 0.5
     pipe = pipeline(linemap)
-    recs = list(pipe.run(distort_odometry(events, t0, t1, change), initial_pose=pose0))
-    d, a = against(recs, reference)
-    assert a[k0:k1 + 50].max() > math.radians(5) or d[k0:k1 + 50].max() > 0.5   # it did lie
+    d, a = against(list(pipe.run(lying, initial_pose=pose0)), reference)
     # caught by the motion step's gross-error component (realigned scans) or, failing that,
     # by the recovery (lost); before the gross component it was always the recovery.  The
-    # reversed stretch: realigned it stays within 0.75 m (was 3.0 m, lost, re-localized 40
-    # scans after), but it is never flagged and takes 100 scans to come back (was 50)
+    # reversed stretch: realigned on suspect scans only it stayed within 0.75 m (was 3.0 m,
+    # lost, re-localized 40 scans after) but took 100 scans to come back (was 50); with the
+    # sign test on every scan it stays within 0.35 m
     assert pipe.stats.realigned > 0 or "lost" in [kind for kind, _ in pipe.recovery.events]
     settle = k1 + (100 if lie == "reversed" else 50)
-    assert d[k0:k1 + 50].max() < (1.0 if lie == "reversed" else math.inf)
+    assert d[k0:k1 + 50].max() < (0.5 if lie == "reversed" else math.inf)
     assert d[settle:].max() < 0.1 and a[settle:].max() < math.radians(2)
 
 
