@@ -57,13 +57,25 @@ def test_judge_does_not_count_and_record_does():
 
 def test_off_the_map_is_not_judged_unless_beams_cross_mapped_walls():
     mon = LostTrackMonitor(MonitorParams(min_coverage=0.3, max_see_through=0.1))
-    assert mon.wants_see_through(0.2) and not mon.wants_see_through(0.5)
-    assert not mon.wants_see_through(None)
+    assert mon.wants_see_through(4, 4, 0.2) and not mon.wants_see_through(4, 4, 0.5)
+    assert not mon.wants_see_through(4, 4, None)
+    assert mon.wants_see_through(8, 1, 0.5) and mon.wants_see_through(8, 0, None)  # lines
+    assert not mon.wants_see_through(1, 0, 0.9)                # too few lines to judge
     assert mon.judge(0.5, 4, 1, coverage=0.1, see_through=0.05) is None    # off the map
     assert mon.judge(0.5, 4, 0, coverage=0.1, see_through=0.0) is None     # nothing matched
     assert mon.judge(0.5, 4, 1, coverage=0.1, see_through=0.3) is True     # contradicted
     assert mon.judge(0.5, 4, 1, coverage=0.1) is True                      # not measured
     assert mon.judge(1e6, 4, 1, coverage=0.1, see_through=0.0) is True     # lines fail the gate
     old = LostTrackMonitor(MonitorParams(min_coverage=0.3, off_map=False))
-    assert not old.wants_see_through(0.1)
+    assert not old.wants_see_through(4, 1, 0.1)
     assert old.judge(0.5, 4, 1, coverage=0.1) is True
+
+
+def test_unmatched_lines_off_the_map_are_not_judged_either():
+    mon = LostTrackMonitor(MonitorParams(min_coverage=0.3, max_see_through=0.1))
+    assert mon.judge(0.5, 8, 1, coverage=0.6, see_through=0.0) is None    # new walls
+    assert mon.judge(0.5, 8, 0, coverage=0.6, see_through=0.0) is None
+    assert mon.judge(0.5, 8, 1, coverage=0.6, see_through=0.5) is True    # contradicted
+    assert mon.judge(0.5, 8, 1, coverage=0.6) is True
+    assert mon.judge(0.5, 8, 4, coverage=0.6) is False                    # explained
+    assert mon.judge(0.5, 1, 0, coverage=0.6) is None                     # too few lines

@@ -13,14 +13,16 @@ many lines were extracted and matched.  The scan is **suspect** when
 * fewer than ``min_coverage`` of its valid points lie on the map -- within
   ``coverage_sigmas`` standard deviations of a face the sensor faces
   (:mod:`lfcs.localization.coverage`): the lines it matched may fit, but the
-  scan as a whole is not explained (an aliased pose) -- *and* more than
-  ``max_see_through`` of its beams pass through mapped walls
-  (:mod:`lfcs.localization.freespace`).  A scan with little on the map whose
-  beams do not cross mapped walls is **off the map** (the robot drives where the
-  map has no walls, e.g. a map built from part of a log): nothing contradicts the
-  pose, so it is not judged unless the lines it matched fail the NIS gate; the
-  filter goes on with odometry and its covariance grows (``off_map = false``:
-  every scan below ``min_coverage`` is suspect, as before).
+  scan as a whole is not explained (an aliased pose).
+
+The last three say the map does not *explain* the scan.  That is suspect only
+when the map also *contradicts* it: more than ``max_see_through`` of its beams
+pass through mapped walls (:mod:`lfcs.localization.freespace`).  A scan the
+map does not explain whose beams do not cross mapped walls is **off the map**
+(the robot drives where the map has no walls, e.g. a map built from part of a
+log): it is not judged unless the lines it matched fail the NIS gate; the
+filter goes on with odometry and its covariance grows (``off_map = false``:
+such scans are suspect, as before).
 
 The track is **lost** once ``consecutive`` scans in a row are suspect, and
 stays lost until a scan is not suspect.  Scans with too few extracted lines
@@ -98,33 +100,41 @@ class LostTrackMonitor:
 
         ``coverage``: the fraction of its points on the map, when known;
         ``see_through``: the fraction of its beams through mapped walls, when known
-        (:meth:`wants_see_through`).
+        (:meth:`wants_see_through`).  Matched lines failing the NIS gate are suspect; a
+        scan the map does not explain (:meth:`unexplained`) is suspect unless it is off the
+        map (``see_through`` at most ``max_see_through``: not judged).
         """
+        if n_matched > 0 and not nis <= self.gate(n_matched):
+            return True
+        if self.unexplained(n_extracted, n_matched, coverage):
+            off_map = see_through is not None and see_through <= self.params.max_see_through
+            return None if off_map else True
+        return False if n_matched > 0 else None
+
+    def unexplained(self, n_extracted: int, n_matched: int, coverage: float | None) -> bool:
+        """Whether the map fails to explain a scan: coverage below ``min_coverage``, or
+        enough lines extracted and fewer than ``min_matched_fraction`` of them matched (none
+        matched counts when ``count_unmatched``)."""
         p = self.params
         if coverage is not None and coverage < p.min_coverage:
-            if see_through is None or see_through > p.max_see_through:
-                return True
-            return True if n_matched > 0 and not nis <= self.gate(n_matched) else None
-        if n_matched > 0:
-            return not nis <= self.gate(n_matched) or (
-                n_extracted >= p.min_extracted
-                and n_matched < p.min_matched_fraction * n_extracted)
-        if p.count_unmatched and n_extracted >= p.min_extracted:
             return True
-        return None
+        if n_extracted < p.min_extracted:
+            return False
+        return n_matched < p.min_matched_fraction * n_extracted if n_matched else (
+            p.count_unmatched)
 
-    def wants_see_through(self, coverage: float | None) -> bool:
-        """Whether a scan of this ``coverage`` is judged by its beams through mapped walls."""
-        p = self.params
-        return p.off_map and coverage is not None and coverage < p.min_coverage
+    def wants_see_through(self, n_extracted: int, n_matched: int,
+                          coverage: float | None) -> bool:
+        """Whether a scan is judged by its beams through mapped walls (off the map or not)."""
+        return self.params.off_map and self.unexplained(n_extracted, n_matched, coverage)
 
     def wants_realign(self, suspect: bool | None, coverage: float | None) -> bool:
         """Whether a scan tries the motion model's alternatives: a suspect one, one off the
         map (not judged, coverage below ``min_coverage``), one below ``realign_below``."""
         if suspect or coverage is None:
             return bool(suspect)
-        return (suspect is None and self.wants_see_through(coverage)) or (
-            coverage < self.params.realign_below)
+        return (suspect is None and self.params.off_map and coverage < self.params.min_coverage
+                ) or coverage < self.params.realign_below
 
     @property
     def uses_coverage(self) -> bool:

@@ -329,13 +329,13 @@ class Pipeline:
         if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
                                                                context)
-        coverage = through = None
+        coverage = through = None           # coverage at the pose itself (no P): comparable
         if monitor.uses_coverage:
             if self._field is None:
                 self._field = FaceField.build(self.linemap)   # the map's faces, indexed once
             (s_pose, s_cov), k = self._sensor(pose, P), self.monitor_params.coverage_sigmas
-            coverage = map_fit(self._field, scan, s_pose, None, self.noise, k).coverage  # no P:
-            if monitor.wants_see_through(coverage):                 # trials compare alike
+            coverage = map_fit(self._field, scan, s_pose, None, self.noise, k).coverage
+            if monitor.wants_see_through(len(observed), n_match, coverage):
                 through = see_through(self._field.linemap, scan, s_pose, s_cov, self.noise, k)[0]
         suspect = monitor.judge(nis, len(observed), n_match, coverage, through)
         pairs, self._pairs = self._pairs, None
