@@ -134,3 +134,43 @@ def test_readme_layout_table_matches_the_folders():
 def test_the_testing_kit_never_imports_the_cli(module, path):
     """The conformance kit drives the installed command (its entry point), not cli modules."""
     assert _hits(_imports(path), ["lfcs.cli"]) == [], module
+
+
+def _private_imports(path: Path, module: str) -> list[str]:
+    """``module.name`` of every private name (``_x``) the file imports from another lfcs module,
+    and every private module (``pkg._x``) it imports from outside ``pkg``."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        else:
+            continue
+        for name in names:
+            if not name.startswith("lfcs."):
+                continue
+            parts = name.split(".")
+            for i, part in enumerate(parts[1:], 1):
+                owner = ".".join(parts[:i])      # the package or module that holds ``part``
+                private = part.startswith("_") and not part.startswith("__")
+                inside = module == owner or module.startswith(owner + ".")
+                if private and not inside:
+                    found.append(".".join(parts[:i + 1]))
+                    break
+    return sorted(set(found))
+
+
+def test_no_module_imports_another_modules_private_name():
+    found = {m: hits for m, p in MODULES if (hits := _private_imports(p, m))}
+    assert found == {}
+
+
+def test_the_private_rule_catches_a_violation(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text("from lfcs.io.logs.rosbag import _open_reader\n"
+                   "from lfcs.testing._base import fail\n")
+    assert _private_imports(bad, "lfcs.io.logs.counting") == [
+        "lfcs.io.logs.rosbag._open_reader", "lfcs.testing._base"]
+    # a package's private module is the package's own business
+    assert _private_imports(bad, "lfcs.testing._files") == ["lfcs.io.logs.rosbag._open_reader"]

@@ -18,7 +18,7 @@ import click
 
 from lfcs.cli.options import (FiniteFloat, height_option, mcap_option, quiet_option,
                               remap_option, stop_on_signals)
-from lfcs.cli.run import _parse_pose
+from lfcs.cli.run import parse_pose
 
 __all__ = ["command"]
 
@@ -64,7 +64,7 @@ def command(state, map_path, height, config_path, initial_pose, global_start, ou
     from lfcs.io.ros2 import remapped, require_ros2
 
     require_ros2()
-    pose0 = None if initial_pose is None else _parse_pose(initial_pose)
+    pose0 = None if initial_pose is None else parse_pose(initial_pose)
     if global_start and pose0 is not None:
         raise ConfigError(None, "--global and --initial-pose exclude each other")
     if mcap_path is not None:

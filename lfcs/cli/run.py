@@ -13,7 +13,7 @@ from lfcs.cli.options import (height_option, mcap_option, progress_bar, quiet_op
                               renamed, scan_total)
 
 
-def _parse_pose(text):
+def parse_pose(text):
     from lfcs.errors import ConfigError
 
     parts = text.split(",")
@@ -59,7 +59,7 @@ def command(state, map_path, log_path, config_path, height, initial_pose, global
     from lfcs.localization.config import PipelineConfig, load_config, open_log
     from lfcs.localization.pipeline import RunStats
 
-    pose0 = None if initial_pose is None else _parse_pose(initial_pose)
+    pose0 = None if initial_pose is None else parse_pose(initial_pose)
     if global_start and pose0 is not None:
         raise ConfigError(None, "--global and --initial-pose exclude each other")
     from lfcs.io.files.outputs import OutputGuard

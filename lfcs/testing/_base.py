@@ -11,18 +11,23 @@ import numpy as np
 from lfcs.linemap import LineMap
 from lfcs.scans.scan import LaserScan
 
-__all__ = ["synthetic_scans", "synthetic_linemap", "synthetic_context"]
+__all__ = ["synthetic_scans", "synthetic_linemap", "synthetic_context",
+           # the checks' shared helpers (for the kit's own modules)
+           "fail", "require", "context_kwargs", "scan_list", "same_scan", "copy_scan", "check_spd",
+           "check_angle", "fingerprint"]
 
 _TAU = 2.0 * math.pi
 
 
-def _fail(component, problem: str):
+def fail(component, problem: str):
+    """Raise the kit's :class:`AssertionError`, naming the component's type."""
     raise AssertionError(f"{type(component).__name__}: {problem}")
 
 
-def _check(component, condition, problem: str):
+def require(component, condition, problem: str):
+    """:func:`fail` with ``problem`` unless ``condition`` holds."""
     if not bool(condition):
-        _fail(component, problem)
+        fail(component, problem)
 
 
 def synthetic_linemap() -> LineMap:
@@ -42,7 +47,7 @@ def synthetic_context(t: float = 0.0, motion=None):
                        synthetic_linemap(), PolarNoise(), motion)
 
 
-def _context_kwargs(component, method: str, **context) -> dict:
+def context_kwargs(component, method: str, **context) -> dict:
     """``{"context": synthetic_context()}`` when the component's method takes one."""
     from lfcs.components import takes_context
 
@@ -84,7 +89,7 @@ def _timed(scan: LaserScan, time_increment: float) -> LaserScan:
                      scan.range_max, scan.stamp, time_increment)
 
 
-def _scan_list(scans):
+def scan_list(scans):
     if scans is None:
         return list(synthetic_scans().items())
     if isinstance(scans, dict):
@@ -92,39 +97,39 @@ def _scan_list(scans):
     return [(f"scan {i}", s) for i, s in enumerate(scans)]
 
 
-def _same_scan(a: LaserScan, b: LaserScan) -> bool:
+def same_scan(a: LaserScan, b: LaserScan) -> bool:
     return (np.array_equal(a.ranges, b.ranges, equal_nan=True)
             and (a.angle_min, a.angle_increment, a.range_min, a.range_max, a.stamp,
                  a.time_increment) == (b.angle_min, b.angle_increment, b.range_min,
                                        b.range_max, b.stamp, b.time_increment))
 
 
-def _copy_scan(scan: LaserScan) -> LaserScan:
+def copy_scan(scan: LaserScan) -> LaserScan:
     return scan.with_ranges(scan.ranges.copy())
 
 
-def _check_spd(component, covs, what: str):
+def check_spd(component, covs, what: str):
     covs = np.asarray(covs, float)
-    _check(component, np.all(np.isfinite(covs)), f"{what}: covariance not finite")
+    require(component, np.all(np.isfinite(covs)), f"{what}: covariance not finite")
     if covs.size == 0:
         return
     asym = np.abs(covs - np.swapaxes(covs, -1, -2)).max()
     scale = max(np.abs(covs).max(), 1e-300)
-    _check(component, asym <= 1e-9 * scale,
+    require(component, asym <= 1e-9 * scale,
            f"{what}: covariance not symmetric (|C - C^T| = {asym:.3g})")
     eig = np.linalg.eigvalsh(0.5 * (covs + np.swapaxes(covs, -1, -2)))
-    _check(component, np.all(eig > 0), f"{what}: covariance not positive definite "
+    require(component, np.all(eig > 0), f"{what}: covariance not positive definite "
                                        f"(smallest eigenvalue {eig.min():.3g})")
 
 
-def _check_angle(component, angle, what: str):
+def check_angle(component, angle, what: str):
     angle = np.asarray(angle, float)
-    _check(component, np.all(np.isfinite(angle)), f"{what}: not finite")
+    require(component, np.all(np.isfinite(angle)), f"{what}: not finite")
     outside = angle[(angle < -math.pi) | (angle >= math.pi)]
-    _check(component, outside.size == 0, f"{what}: angle outside [-pi, pi) (got {outside[:3]})")
+    require(component, outside.size == 0, f"{what}: angle outside [-pi, pi) (got {outside[:3]})")
 
 
-def _fingerprint(path: Path) -> str:
+def fingerprint(path: Path) -> str:
     digest = hashlib.sha256()
     files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
     for f in files:

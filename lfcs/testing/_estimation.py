@@ -11,7 +11,7 @@ from lfcs.features import ObservedLines
 from lfcs.gating import mahalanobis2
 from lfcs.geometry import angle_diff, lines_to_frame, transform_points
 from lfcs.linemap import LineMap
-from lfcs.testing._base import _check, _check_angle, _check_spd, _context_kwargs, synthetic_linemap
+from lfcs.testing._base import check_angle, check_spd, context_kwargs, require, synthetic_linemap
 
 __all__ = ["check_matcher", "check_motion_model", "check_gate"]
 
@@ -53,33 +53,33 @@ def check_matcher(component, linemap: LineMap | None = None, pose=(3.0, 2.5, 0.3
     obs, truth = _perfect_observations(linemap, pose)
     pose_before, cov_before = pose.copy(), pose_cov.copy()
     prepared = component.prepare(linemap)
-    extra = _context_kwargs(component, "match")
+    extra = context_kwargs(component, "match")
     if extra:  # the context of this very call: the given pose and map
         extra["context"] = replace(extra["context"], sensor_pose=pose.copy(),
                                    sensor_cov=pose_cov.copy(), linemap=linemap)
     result = component.match(prepared, obs, pose, pose_cov, **extra)
-    _check(component, np.array_equal(pose, pose_before) and np.array_equal(pose_cov, cov_before),
+    require(component, np.array_equal(pose, pose_before) and np.array_equal(pose_cov, cov_before),
            "match() modified pose or pose_cov")
-    _check(component, isinstance(result, tuple) and len(result) == 2,
+    require(component, isinstance(result, tuple) and len(result) == 2,
            "match() must return (obs_index, map_index)")
     oi, mi = (np.asarray(a) for a in result)
-    _check(component, oi.ndim == 1 and mi.shape == oi.shape,
+    require(component, oi.ndim == 1 and mi.shape == oi.shape,
            f"index arrays of shapes {oi.shape}, {mi.shape}")
     integer = np.issubdtype(oi.dtype, np.integer) and np.issubdtype(mi.dtype, np.integer)
-    _check(component, oi.size == 0 or integer,
+    require(component, oi.size == 0 or integer,
            "indices must be integer arrays")
     in_range = np.all((oi >= 0) & (oi < len(obs))) and np.all((mi >= 0) & (mi < len(linemap)))
-    _check(component, in_range,
+    require(component, in_range,
            "index out of range")
-    _check(component, np.unique(oi).size == oi.size, "an observation matched more than once")
+    require(component, np.unique(oi).size == oi.size, "an observation matched more than once")
     again = component.match(prepared, obs, pose, pose_cov, **extra)
-    _check(component, all(np.array_equal(a, b) for a, b in zip(result, again)),
+    require(component, all(np.array_equal(a, b) for a, b in zip(result, again)),
            "two calls differ (not deterministic)")
     if expect_correct:
         walls = np.flatnonzero(linemap.lengths[truth] > 2.0)
         got = dict(zip(oi.tolist(), mi.tolist()))
         wrong = [int(truth[k]) for k in walls if got.get(int(k)) != int(truth[k])]
-        _check(component, not wrong,
+        require(component, not wrong,
                f"perfect observations of map lines {wrong} were not matched to them")
     return {"observed": len(obs), "matched": int(oi.size)}
 
@@ -108,26 +108,26 @@ def check_motion_model(component) -> dict:
         inputs = [a.copy() for a in (pose, cov, odom_from, odom_to)]
         new_pose, new_cov = component.predict(pose, cov, odom_from, odom_to)
         after = (pose, cov, odom_from, odom_to)
-        _check(component, all(np.array_equal(a, b) for a, b in zip(inputs, after)),
+        require(component, all(np.array_equal(a, b) for a, b in zip(inputs, after)),
                f"case {i}: predict() modified its inputs")
         new_pose, new_cov = np.asarray(new_pose, float), np.asarray(new_cov, float)
-        _check(component, new_pose.shape == (3,) and new_cov.shape == (3, 3),
+        require(component, new_pose.shape == (3,) and new_cov.shape == (3, 3),
                f"case {i}: shapes {new_pose.shape}, {new_cov.shape} (want (3,), (3, 3))")
-        _check_angle(component, new_pose[2:], f"case {i}: theta")
-        _check_spd(component, new_cov, f"case {i}: pose")
+        check_angle(component, new_pose[2:], f"case {i}: theta")
+        check_spd(component, new_cov, f"case {i}: pose")
         again = component.predict(pose, cov, odom_from, odom_to)
-        _check(component, np.array_equal(again[0], new_pose) and np.array_equal(again[1], new_cov),
+        require(component, np.array_equal(again[0], new_pose) and np.array_equal(again[1], new_cov),
                f"case {i}: two calls differ (not deterministic)")
     start = np.array([1.0, 2.0, 3.1])
     moved, _ = component.predict(start, cov, start, np.array([1.5, 2.2, -3.0]))
     err = np.abs(np.r_[np.asarray(moved[:2]) - [1.5, 2.2], angle_diff(moved[2], -3.0)]).max()
-    _check(component, err < 1e-9,
+    require(component, err < 1e-9,
            f"starting at odom_from did not arrive at odom_to (error {err:.3g})")
     parked = np.array([4.0, -1.0, 0.2])
     still, still_cov = component.predict(start, cov, parked, parked.copy())
-    _check(component, np.allclose(still, start, atol=1e-12, rtol=0), "zero motion moved the pose")
+    require(component, np.allclose(still, start, atol=1e-12, rtol=0), "zero motion moved the pose")
     grow = np.linalg.eigvalsh(np.asarray(still_cov) - cov).min()
-    _check(component, grow >= -1e-12, f"zero motion shrank the covariance (eigenvalue {grow:.3g})")
+    require(component, grow >= -1e-12, f"zero motion shrank the covariance (eigenvalue {grow:.3g})")
     return {"cases": len(cases) + 2}
 
 
@@ -146,19 +146,19 @@ def check_gate(component) -> dict:
     S = np.array([[0.04, 0.01], [0.01, 0.02]])
     direction = np.array([0.2, -0.1])
     ok = component.accept(np.zeros(2), S.copy())
-    _check(component, isinstance(ok, (bool, np.bool_)),
+    require(component, isinstance(ok, (bool, np.bool_)),
            f"accept() returned {type(ok).__name__}, not bool")
-    _check(component, bool(ok), "a zero innovation was rejected")
+    require(component, bool(ok), "a zero innovation was rejected")
     nu, S_before = direction * 1000.0, S.copy()
     nu_before = nu.copy()
-    _check(component, not bool(component.accept(nu, S)), "an innovation of 1000 sigma was accepted")
-    _check(component, np.array_equal(nu, nu_before) and np.array_equal(S, S_before),
+    require(component, not bool(component.accept(nu, S)), "an innovation of 1000 sigma was accepted")
+    require(component, np.array_equal(nu, nu_before) and np.array_equal(S, S_before),
            "accept() modified its inputs")
     scales = np.geomspace(0.01, 1000.0, 40)
     answers = [bool(component.accept(direction * k, S)) for k in scales]
-    _check(component, answers == sorted(answers, reverse=True),
+    require(component, answers == sorted(answers, reverse=True),
            "acceptance is not monotone in |nu|")
-    _check(component, answers == [bool(component.accept(direction * k, S)) for k in scales],
+    require(component, answers == [bool(component.accept(direction * k, S)) for k in scales],
            "two calls differ (not deterministic)")
     one_sigma = direction / math.sqrt(mahalanobis2(direction, S))
     return {"accepted_at_1_sigma": bool(component.accept(one_sigma, S))}

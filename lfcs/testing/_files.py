@@ -10,7 +10,7 @@ import numpy as np
 from lfcs.errors import InputError
 from lfcs.mapping.plan import FACES, Plan, PlanReadOptions
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
-from lfcs.testing._base import _check, _check_angle, _fail, _fingerprint
+from lfcs.testing._base import check_angle, fail, fingerprint, require
 
 __all__ = ["check_log_reader", "check_plan_reader"]
 
@@ -23,18 +23,18 @@ def _event_key(event):
 
 def _check_event(component, event, previous_t: float, index: int) -> float:
     where = f"event {index}"
-    _check(component, isinstance(event, (OdometryEvent, ScanEvent)),
+    require(component, isinstance(event, (OdometryEvent, ScanEvent)),
            f"{where}: {type(event).__name__} is not an OdometryEvent or ScanEvent")
-    _check(component, math.isfinite(event.t), f"{where}: time not finite")
-    _check(component, event.t >= previous_t,
+    require(component, math.isfinite(event.t), f"{where}: time not finite")
+    require(component, event.t >= previous_t,
            f"{where}: time {event.t} goes backwards ({previous_t})")
     if isinstance(event, OdometryEvent):
         pose = np.asarray(event.pose, float)
-        _check(component, pose.shape == (3,) and np.all(np.isfinite(pose)),
+        require(component, pose.shape == (3,) and np.all(np.isfinite(pose)),
                f"{where}: pose not 3 finite values")
-        _check_angle(component, pose[2:], f"{where}: odometry theta")
+        check_angle(component, pose[2:], f"{where}: odometry theta")
     else:
-        _check(component, isinstance(event.scan, LaserScan), f"{where}: scan is not a LaserScan")
+        require(component, isinstance(event.scan, LaserScan), f"{where}: scan is not a LaserScan")
     return event.t
 
 
@@ -53,9 +53,9 @@ def check_log_reader(reader, path, *, compare_first: int = 200) -> dict:
         ``{"scans": n, "odometry": m}``.
     """
     path = Path(path)
-    before = _fingerprint(path)
+    before = fingerprint(path)
     stream = reader.read(path)
-    _check(reader, iter(stream) is stream,
+    require(reader, iter(stream) is stream,
            "read() must return an iterator (stream), not a collection")
     counts, last, first = {"scans": 0, "odometry": 0}, -math.inf, []
     for i, event in enumerate(stream):
@@ -63,36 +63,36 @@ def check_log_reader(reader, path, *, compare_first: int = 200) -> dict:
         counts["scans" if isinstance(event, ScanEvent) else "odometry"] += 1
         if i < compare_first:
             first.append(_event_key(event))
-    _check(reader, counts["scans"] + counts["odometry"] > 0, f"{path}: no events read")
-    _check(reader, _fingerprint(path) == before, f"{path}: read() modified the log")
+    require(reader, counts["scans"] + counts["odometry"] > 0, f"{path}: no events read")
+    require(reader, fingerprint(path) == before, f"{path}: read() modified the log")
     again = reader.read(path)
     second = [_event_key(e) for _, e in zip(range(compare_first), again)]
     getattr(again, "close", lambda: None)()
-    _check(reader, second == first, "two reads gave different events (not deterministic)")
+    require(reader, second == first, "two reads gave different events (not deterministic)")
     missing = path.parent / f"{path.name}.does-not-exist"
     try:
         list(reader.read(missing))
     except InputError:
         pass
     else:
-        _fail(reader, "reading a missing file did not raise InputError")
+        fail(reader, "reading a missing file did not raise InputError")
     return counts
 
 
 def _check_plan(component, plan, where: str):
-    _check(component, isinstance(plan, Plan),
+    require(component, isinstance(plan, Plan),
            f"{where}: read() returned {type(plan).__name__}, not Plan")
     seg = np.asarray(plan.segments)
     n = seg.shape[0]
-    _check(component, seg.shape == (n, 2, 2) and np.all(np.isfinite(seg)),
+    require(component, seg.shape == (n, 2, 2) and np.all(np.isfinite(seg)),
            f"{where}: segments must be a finite (N, 2, 2) array in metres")
     for name, shape in (("layer", (n,)), ("handle", (n,)), ("z", (n, 2)), ("transparent", (n,)),
                         ("faces", (n,)), ("sigma", (n,))):
-        _check(component, np.asarray(getattr(plan, name)).shape == shape,
+        require(component, np.asarray(getattr(plan, name)).shape == shape,
                f"{where}: {name} has shape {np.asarray(getattr(plan, name)).shape}, not {shape}")
-    _check(component, np.all(np.isin(plan.faces, FACES)), f"{where}: faces outside {FACES}")
+    require(component, np.all(np.isin(plan.faces, FACES)), f"{where}: faces outside {FACES}")
     z = np.asarray(plan.z, float)
-    _check(component, np.all(z[:, 0] <= z[:, 1]), f"{where}: z intervals with z_min > z_max")
+    require(component, np.all(z[:, 0] <= z[:, 1]), f"{where}: z intervals with z_min > z_max")
 
 
 def check_plan_reader(reader, path, options: PlanReadOptions | None = None) -> dict:
@@ -105,17 +105,17 @@ def check_plan_reader(reader, path, options: PlanReadOptions | None = None) -> d
     """
     path = Path(path)
     options = options or PlanReadOptions()
-    before = _fingerprint(path)
+    before = fingerprint(path)
     plan = reader.read(path, options)
     _check_plan(reader, plan, str(path))
-    _check(reader, _fingerprint(path) == before, f"{path}: read() modified the plan file")
+    require(reader, fingerprint(path) == before, f"{path}: read() modified the plan file")
     again = reader.read(path, options)
-    _check(reader, np.array_equal(plan.segments, again.segments),
+    require(reader, np.array_equal(plan.segments, again.segments),
            "two reads differ (not deterministic)")
     try:
         reader.read(path.parent / f"{path.name}.does-not-exist", options)
     except InputError:
         pass
     else:
-        _fail(reader, "reading a missing file did not raise InputError")
+        fail(reader, "reading a missing file did not raise InputError")
     return {"segments": len(plan)}

@@ -37,24 +37,15 @@ def _count_lines(path: Path, starts: tuple, anywhere: tuple) -> int:
     return n
 
 
-def _count_bag(path: Path) -> int:
-    from lfcs.io.logs.rosbag import _open_reader
-
-    reader = _open_reader(path)
-    try:
-        return sum(c.msgcount for c in reader.connections
-                   if c.msgtype == "sensor_msgs/msg/LaserScan")
-    finally:
-        reader.close()
-
-
 def count_scans(path) -> int | None:
     """Scans in the log at ``path``, or ``None`` when not counted here (see module doc)."""
     path = Path(path)
     name = path.name.lower()
     try:
         if name.endswith(".bag") or (path / "metadata.yaml").is_file():
-            return _count_bag(path)
+            from lfcs.io.logs.rosbag import bag_scan_count
+
+            return bag_scan_count(path)
         if name.endswith((".jsonl", ".jsonl.gz")):
             return _count_lines(path, (), _JSONL_SCAN)
         if name.endswith((".clf", ".clf.gz", ".log", ".log.gz")):

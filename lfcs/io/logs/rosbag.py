@@ -27,8 +27,8 @@ from lfcs.geometry import wrap_angle
 from lfcs.models import StrictModel
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
-__all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "is_ros2_bag_dir",
-           "BagReaderParams", "BagReader", "scan_event", "odom_event"]
+__all__ = ["SCAN_TYPE", "ODOM_TYPE", "quaternion_yaw", "read_bag", "bag_topics", "bag_scan_count",
+           "is_ros2_bag_dir", "BagReaderParams", "BagReader", "scan_event", "odom_event"]
 
 SCAN_TYPE = "sensor_msgs/msg/LaserScan"
 ODOM_TYPE = "nav_msgs/msg/Odometry"
@@ -86,6 +86,16 @@ def bag_topics(path) -> dict[str, str]:
     reader = _open_reader(path)
     try:
         return {c.topic: c.msgtype for c in reader.connections}
+    finally:
+        reader.close()
+
+
+def bag_scan_count(path) -> int:
+    """How many ``sensor_msgs/msg/LaserScan`` messages a bag's index holds (all topics)."""
+    path = Path(path)
+    reader = _open_reader(path)
+    try:
+        return sum(c.msgcount for c in reader.connections if c.msgtype == SCAN_TYPE)
     finally:
         reader.close()
 
