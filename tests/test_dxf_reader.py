@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from lfcs.errors import InputError
 from lfcs.io.plans.dxf_curves import MAX_ARC_STEP, arc_points, bulge_arcs
-from lfcs.io.plans.dxf_reader import read_dxf_plan, resolve_units
+from lfcs.io.plans.dxf_document import resolve_units
+from lfcs.io.plans.dxf_reader import read_dxf_plan
 from lfcs.mapping.layers import LayerConfig
 from lfcs.mapping.plan import PlanReadOptions
 

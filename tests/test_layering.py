@@ -174,3 +174,77 @@ def test_the_private_rule_catches_a_violation(tmp_path):
         "lfcs.io.logs.rosbag._open_reader", "lfcs.testing._base"]
     # a package's private module is the package's own business
     assert _private_imports(bad, "lfcs.testing._files") == ["lfcs.io.logs.rosbag._open_reader"]
+
+
+def _root_constants() -> set[str]:
+    """Names ``lfcs/__init__.py`` assigns before its first import (``__version__``): Python
+    runs the root package before any lfcs module, so taking one of them closes no circle."""
+    names = set()
+    for node in ast.parse((PACKAGE / "__init__.py").read_text()).body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            break
+        if isinstance(node, ast.Assign):
+            names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+    return names
+
+
+def _lfcs_edges(path: Path, module: str, modules: set[str], constants=frozenset()) -> set[str]:
+    """The lfcs modules the file imports anywhere (functions included): ``from pkg import mod``
+    names ``pkg.mod``, ``from pkg.mod import name`` names ``pkg.mod``."""
+    def owner(name):
+        while name not in modules and "." in name:
+            name = name.rsplit(".", 1)[0]
+        return name
+
+    edges = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            edges.update(owner(a.name) for a in node.names if a.name.split(".")[0] == "lfcs")
+        elif (isinstance(node, ast.ImportFrom) and node.level == 0 and node.module
+              and node.module.split(".")[0] == "lfcs"):
+            for a in node.names:
+                full = f"{node.module}.{a.name}"
+                if full in modules:
+                    edges.add(full)
+                elif not (node.module == "lfcs" and a.name in constants):
+                    edges.add(owner(node.module))
+    return edges - {module}
+
+
+def _find_cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One import circle of ``graph`` as ``[a, b, ..., a]``, or ``[]`` (iterative DFS)."""
+    state = dict.fromkeys(graph, 0)                 # 0 new, 1 on the path, 2 done
+    for start in sorted(graph):
+        if state[start]:
+            continue
+        path, stack = [start], [iter(sorted(graph[start]))]
+        state[start] = 1
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                state[path.pop()] = 2
+                stack.pop()
+            elif state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            elif state.get(nxt) == 0:
+                state[nxt] = 1
+                path.append(nxt)
+                stack.append(iter(sorted(graph[nxt])))
+    return []
+
+
+def test_no_import_circle_among_lfcs_modules_counting_function_local_imports():
+    constants = _root_constants()
+    graph = {m: _lfcs_edges(p, m, MODULE_NAMES, constants) for m, p in MODULES}
+    assert _find_cycle(graph) == [], "import circle: " + " -> ".join(_find_cycle(graph))
+
+
+def test_the_circle_rule_catches_a_function_local_circle(tmp_path):
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text("from lfcs.b import g\n")
+    b.write_text("def g():\n    from lfcs import a\n")
+    modules = {"lfcs", "lfcs.a", "lfcs.b"}
+    graph = {"lfcs": set(), "lfcs.a": _lfcs_edges(a, "lfcs.a", modules),
+             "lfcs.b": _lfcs_edges(b, "lfcs.b", modules)}
+    assert _find_cycle(graph) == ["lfcs.a", "lfcs.b", "lfcs.a"]
+    assert "__version__" in _root_constants()

@@ -10,7 +10,7 @@ timestamps in the file, the figure closed).
 
 from __future__ import annotations
 
-__all__ = ["pyplot", "save_figure", "png_bytes", "draw_map"]
+__all__ = ["pyplot", "save_figure", "png_bytes"]
 
 
 def pyplot():
@@ -54,10 +54,3 @@ def png_bytes(fig, **savefig) -> bytes:
     finally:
         pyplot().close(fig)
     return buf.getvalue()
-
-
-def draw_map(ax, linemap, **kwargs):
-    """:func:`lfcs.io.figures.maps.draw_map` (the map on an axes)."""
-    from lfcs.io.figures.maps import draw_map as _draw_map
-
-    return _draw_map(ax, linemap, **kwargs)

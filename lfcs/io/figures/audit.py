@@ -6,7 +6,8 @@ import math
 
 import numpy as np
 
-from lfcs.io.figures import draw_map, pyplot, save_figure
+from lfcs.io.figures import pyplot, save_figure
+from lfcs.io.figures.maps import draw_map
 
 __all__ = ["write_heatmap", "draw_cells", "cell_image"]
 

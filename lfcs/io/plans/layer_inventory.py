@@ -98,7 +98,7 @@ def dxf_layer_inventory(path, units: str | None = None, sagitta: float = 0.01) -
         What :func:`~lfcs.io.plans.dxf_reader.read_dxf_plan` refuses.
     """
     from lfcs.io.files.textfile import valid_text
-    from lfcs.io.plans.dxf_reader import read_document, resolve_units, walk_modelspace
+    from lfcs.io.plans.dxf_document import read_document, resolve_units, walk_modelspace
     from lfcs.limits import check_extent
 
     path = Path(path)
