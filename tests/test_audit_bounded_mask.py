@@ -7,7 +7,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.audit.coverage import grid_cells
+from lfcs.audit.area_coverage import grid_cells
 from lfcs.audit.envelope import bounded_fraction, bounded_mask
 from lfcs.linemap import LineMap
 from lfcs.simulation.floors import multiwing_floor
@@ -48,7 +48,7 @@ def test_rings_equal_every_face_on_random_walls(segments, reach, bound):
 @given(st.lists(st.tuples(*[st.floats(-8, 8, allow_nan=False)] * 4), min_size=1, max_size=10),
        st.floats(0.5, 20.0))
 def test_the_compiled_fraction_equals_the_numpy_fraction(segments, reach):
-    from lfcs.kernels.coverage import covered_fraction
+    from lfcs.kernels.envelope import covered_fraction
 
     s = np.array([(x0, y0) for x0, y0, _, _ in segments], float)
     e = np.array([(x1, y1) for _, _, x1, y1 in segments], float)

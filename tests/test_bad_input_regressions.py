@@ -392,7 +392,7 @@ def test_audit_size_is_refused_before_the_free_space_is_worked_out(tmp_path, mon
 
 
 def test_audit_memory_is_estimated_and_refused_up_front(tmp_path, monkeypatch):
-    from lfcs.audit.coverage import audit_memory_mb
+    from lfcs.audit.area_coverage import audit_memory_mb
 
     m = tmp_path / "room.json"
     write_map(sm.room_map(), m)

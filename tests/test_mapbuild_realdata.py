@@ -14,7 +14,7 @@ import pytest
 from conftest import run_cli, shared_file
 from lfcs.io.logs.carmen import iter_carmen
 from lfcs.io.maps.mapjson import read_map
-from lfcs.localization.mapbuild.coverage import scan_coverage
+from lfcs.localization.scan_coverage import scan_coverage
 from lfcs.scans.scan import ScanEvent
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfcs.audit.coverage import coverage, coverage_warning
+from lfcs.audit.area_coverage import coverage, coverage_warning
 from lfcs.audit.envelope import DEFAULT_DOOR_GAP
 from lfcs.audit.distribute import audit_cells
 from lfcs.audit.freespace import FreeSpace, free_space, grid_cells
@@ -82,7 +82,7 @@ class AuditResult:
 
         With a free space, the summary states ``audited_area_m2``,
         ``envelope_area_m2``, ``coverage`` and ``outdoor_area_m2``
-        (:func:`lfcs.audit.coverage.coverage`) and ``warnings`` lists the
+        (:func:`lfcs.audit.area_coverage.coverage`) and ``warnings`` lists the
         coverage warning, if any.
         """
         meta = {"map": {"lines_at_height": len(self.linemap), **(map_info or {})},

@@ -112,7 +112,7 @@ def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.nda
     within ``reach``.  Inside a building the first ring decides almost every
     point, so the cost per point no longer grows with the plan's lines.  The
     fractions are those of :func:`bounded_fraction`, by the compiled twin of
-    its arithmetic (:func:`lfcs.kernels.coverage.covered_fraction`).
+    its arithmetic (:func:`lfcs.kernels.envelope.covered_fraction`).
 
     Returns
     -------
@@ -122,7 +122,7 @@ def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.nda
     out = np.zeros(len(points), bool)
     if not len(linemap) or not len(points):
         return out
-    from lfcs.kernels.coverage import covered_fraction   # numba, on first use
+    from lfcs.kernels.envelope import covered_fraction   # numba, on first use
 
     pieces, todo = _pieces(linemap), np.arange(len(points))
     cos_a, sin_a = np.cos(pieces.alpha), np.sin(pieces.alpha)
@@ -169,7 +169,7 @@ def enclosed_region(linemap: LineMap, door_gap: float = DEFAULT_DOOR_GAP):
 
 def _bounded_region(linemap: LineMap, step: float, reach, bound: float):
     """Union of the ``step`` squares of the convex hull bounded on ``bound`` of bearings."""
-    from lfcs.audit.coverage import grid_cells
+    from lfcs.audit.area_coverage import grid_cells
 
     lines = shapely.linestrings(np.stack([linemap.start, linemap.end], axis=1))
     hull = shapely.convex_hull(shapely.union_all(lines))

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from lfcs.audit.coverage import grid_cells
+from lfcs.audit.area_coverage import grid_cells
 from lfcs.audit.envelope import DEFAULT_DOOR_GAP, building_region
 from lfcs.linemap import LineMap
 from lfcs.mapping.regions import behind_faces, outside_faces

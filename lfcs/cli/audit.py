@@ -89,7 +89,7 @@ def _run_height(linemap, sensor, options, resolution, seeds, space, executor, qu
                 area=None, n_heights=1):
     """Audit one height; returns the result and the rooms reported (IFC spaces or derived)."""
     from lfcs.audit import audit, free_space
-    from lfcs.audit.coverage import check_audit_memory, check_cell_count
+    from lfcs.audit.area_coverage import check_audit_memory, check_cell_count
     from lfcs.mapping.rooms import rooms_region
 
     plane = linemap.at_height(sensor.height)
@@ -332,7 +332,7 @@ def _provenance(report: dict) -> dict:
 
 def _unaudited(result):
     """The envelope's free cells left out of the audit (hatched in the heatmap)."""
-    from lfcs.audit.coverage import unaudited_cells
+    from lfcs.audit.area_coverage import unaudited_cells
 
     envelope_cells = result.envelope_cells
     if envelope_cells is None:

@@ -10,7 +10,7 @@ rebuilds it from those poses, N times (keeping the previous faces where the
 track was lost, stopping when more than ``--max-lost`` of the scans are lost);
 RAW's odometry is put in the map frame by the RAW scan whose ranges equal the
 first posed scan's.  It prints how the scans were paired and the coverage of
-the log by the map (:mod:`lfcs.localization.mapbuild.coverage`), which the
+the log by the map (:mod:`lfcs.localization.scan_coverage`), which the
 map's meta keeps, and warns when coverage is below 60 %.
 """
 
@@ -151,7 +151,7 @@ def _first_map(state, config, config_path, scans, poses, log, params):
 def _with_coverage(linemap, scans, robot_poses, config, quiet):
     """``linemap`` with the coverage of ``scans`` (at ``robot_poses``) in its meta; says it."""
     from lfcs.localization.ekf import sensor_pose
-    from lfcs.localization.mapbuild.coverage import scan_coverage
+    from lfcs.localization.scan_coverage import scan_coverage
     from lfcs.noise import PolarNoise
 
     s = config.sensor

@@ -40,7 +40,7 @@ crowd
 scanner
     ``scan_batch``: crowd steps and noisy scans of many poses in one call, behind
     :func:`lfcs.simulation.scanner.scan_ranges`.
-coverage
+envelope
     ``covered_fraction``: the fraction of bearings faces cover around points, behind
     :func:`lfcs.audit.envelope.bounded_mask` (the audit's envelope).
 

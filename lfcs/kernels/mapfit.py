@@ -1,7 +1,7 @@
-"""Compiled scan-on-map test (the kernel of :func:`lfcs.localization.coverage.map_fit`).
+"""Compiled scan-on-map test (the kernel of :func:`lfcs.localization.scan_coverage.map_fit`).
 
-:func:`map_fit_kernel` is the arithmetic of :func:`lfcs.localization.coverage.map_fit_numpy`
-in scalars, one point at a time; ``tests/test_coverage.py`` checks them against each other.
+:func:`map_fit_kernel` is the arithmetic of :func:`lfcs.localization.scan_coverage.map_fit_numpy`
+in scalars, one point at a time; ``tests/test_scan_coverage.py`` checks them against each other.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def map_fit_kernel(r, phi, keys, faces, ox, oy, res, normal, rho, cov, pose, P, 
     r, phi : ndarray, shape (m,)
         Ranges (metres) and bearings (radians) of the valid beams.
     keys, faces : ndarray
-        :class:`lfcs.localization.coverage.FaceField` cells and their faces.
+        :class:`lfcs.localization.scan_coverage.FaceField` cells and their faces.
     ox, oy, res : float
         Its origin and cell side, metres.
     normal, rho, cov : ndarray

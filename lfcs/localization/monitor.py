@@ -12,7 +12,7 @@ many lines were extracted and matched.  The scan is **suspect** when
   onto a wrong pose explaining one wall keeps a plausible NIS), or
 * fewer than ``min_coverage`` of its valid points lie on the map -- within
   ``coverage_sigmas`` standard deviations of a face the sensor faces
-  (:mod:`lfcs.localization.coverage`): the lines it matched may fit, but the
+  (:mod:`lfcs.localization.scan_coverage`): the lines it matched may fit, but the
   scan as a whole is not explained (an aliased pose, a map without the room).
 
 The track is **lost** once ``consecutive`` scans in a row are suspect, and

@@ -18,7 +18,7 @@
    next distinct hypothesis by ``margin`` and the scans pinned it in every
    direction: the points on the map at it, summed over the scans, face its
    weakest direction with at least ``min_constraint`` metres of wall
-   (:mod:`lfcs.localization.coverage`; a corridor's axis has none) -- until
+   (:mod:`lfcs.localization.scan_coverage`; a corridor's axis has none) -- until
    then it keeps being scored on new scans (up to ``max_confirm_scans``,
    then new hypotheses are drawn) -- and the filter restarts there with
    ``relocalized_sigma_*`` -- otherwise new hypotheses are drawn.  The
@@ -43,7 +43,7 @@ import numpy as np
 from pydantic import Field
 
 from lfcs.gating import chi2_quantile
-from lfcs.localization.coverage import FaceField, map_fit, weakest_direction
+from lfcs.localization.scan_coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
@@ -138,7 +138,7 @@ class Recovery:
 
     @property
     def field(self) -> FaceField:
-        """The map's faces indexed for :func:`~lfcs.localization.coverage.map_fit`."""
+        """The map's faces indexed for :func:`~lfcs.localization.scan_coverage.map_fit`."""
         if self._field is None:
             self._field = FaceField.build(self.linemap)
         return self._field

@@ -1,4 +1,5 @@
-"""Coverage of a scan by the map: the 3-sigma test, facing sides, the constraint, the kernel."""
+"""Coverage by the map: of a scan (the 3-sigma test, facing sides, the constraint, the kernel)
+and of a log (known answers on a simulated room)."""
 
 import math
 
@@ -8,7 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.linemap import LineMap
-from lfcs.localization.coverage import FaceField, map_fit, map_fit_numpy, weakest_direction
+from lfcs.localization.scan_coverage import (FaceField, map_fit, map_fit_numpy, scan_coverage,
+                                             weakest_direction)
 from lfcs.noise import PAPER_NOISE, point_variance_along
 from lfcs.scans.scan import LaserScan
 from lfcs.simulation import simple as sm
@@ -89,3 +91,69 @@ def test_transparent_faces_are_not_indexed():
     glass = LineMap(**{**{k: getattr(glass, k) for k in glass.__dataclass_fields__},
                        "transparent": np.array([True])})
     assert map_fit(FaceField.build(glass), one_beam(5.0), (0.0, 0.0, 0.0)).coverage == 0.0
+
+
+# -- the coverage of a log -----------------------------------------------------------------
+
+def _walk(room, noise, seed=0):
+    rng = np.random.default_rng(seed)
+    poses = sm.waypoint_trajectory([(2, 2), (8, 2), (8, 6)], step=0.5)
+    return [sm.raycast(room, p, rng=rng, noise=noise) for p in poses], poses
+
+
+def test_every_point_of_exact_scans_of_a_log_is_on_the_map():
+    room = sm.room_map(pillars=())
+    scans, poses = _walk(room, None)
+    cov = scan_coverage(scans, poses, room)
+    assert cov.overall == 1.0 and cov.scan_median == 1.0
+    assert cov.points == sum(int(np.isfinite(s.ranges).sum()) for s in scans)
+
+
+def test_a_missing_wall_removes_exactly_its_points():
+    room = sm.room_map(pillars=())
+    scans, poses = _walk(room, None)
+    on_wall_0 = in_corner = 0
+    for s, p in zip(scans, poses):           # points on the wall y = 0 (face 0)
+        pts = s.points()
+        q = p[:2] + pts @ np.array([[math.cos(p[2]), math.sin(p[2])],
+                                    [-math.sin(p[2]), math.cos(p[2])]])
+        on = np.abs(q[:, 1]) < 1e-9
+        on_wall_0 += int(on.sum())
+        # near the corner (10, 0): within 3 sigma (the paper's noise, <= 0.03 m at these
+        # ranges) of the wall x = 10, which is on the map
+        in_corner += int(np.sum(on & (q[:, 0] > 10.0 - 3 * 0.03)))
+    cov = scan_coverage(scans, poses, room.select(np.arange(1, len(room))))
+    total = sum(len(s.points()) for s in scans)
+    assert on_wall_0 > 50 and in_corner > 0
+    assert cov.points == total
+    assert (total - on_wall_0) / total < cov.overall <= (total - on_wall_0 + in_corner) / total
+
+
+def test_noisy_scans_of_a_log_are_within_three_sigma():
+    # the paper's noise: 99.7 % of the points within 3 sigma across the wall (corners less)
+    room = sm.room_map(pillars=())
+    scans, poses = _walk(room, PAPER_NOISE, seed=3)
+    assert scan_coverage(scans, poses, room).overall > 0.99
+    assert scan_coverage(scans, poses, room, n_sigma=0.5).overall < 0.5
+
+
+def test_a_log_seen_from_behind_counts_nothing_and_max_range_is_no_point():
+    # one wall x = 5 facing -x (free side x < 5): the same point seen from x = 2 and x = 8
+    wall = wall_ahead(5.0)
+    cov = scan_coverage([one_beam(3.0)] * 2, [(2.0, 0.0, 0.0), (8.0, 0.0, math.pi)], wall)
+    assert cov.per_scan.tolist() == [1.0, 0.0] and cov.overall == 0.5 and cov.points == 2
+    at_max = LaserScan(np.array([3.0, 8.0]), 0.0, math.radians(1.0), range_max=8.0)
+    cov = scan_coverage([at_max], [(2.0, 0.0, 0.0)], wall)
+    assert cov.points == 1 and cov.overall == 1.0
+    none = scan_coverage([LaserScan(np.full(3, np.inf), 0.0, 0.1)], [(2.0, 0.0, 0.0)], wall)
+    assert none.points == 0 and math.isnan(none.overall) and math.isnan(none.per_scan[0])
+    assert math.isnan(scan_coverage([], np.zeros((0, 3)), wall).overall)
+
+
+def test_a_logs_coverage_is_the_pipelines_coverage_of_each_scan():
+    rng = np.random.default_rng(5)
+    poses = np.array([(3.0, 3.0, 0.3), (6.0, 2.5, 2.0), (8.0, 5.0, -1.0)])
+    scans = [sm.raycast(ROOM, p, rng=rng) for p in poses]
+    cov = scan_coverage(scans, poses, ROOM)
+    each = [map_fit(ROOM_FIELD, s, p).coverage for s, p in zip(scans, poses)]
+    np.testing.assert_array_equal(cov.per_scan, each)

@@ -1,5 +1,9 @@
 """How much of a scan lies on the map: coverage, and what the points on the map constrain.
 
+The one place for "scan points within ``sigmas`` std of a facing map face": per scan at one
+pose (:func:`map_fit`, what the pipeline's monitor and recovery read) and over a whole log
+(:func:`scan_coverage`, the coverage ``lfcs build-map`` prints and keeps in the map's meta).
+
 A scan point *lies on the map* when it is within ``sigmas`` standard deviations of a map face
 the sensor faces: its signed distance ``n . p + rho`` (metres, :mod:`lfcs.geometry`) against
 the variance of that distance -- the beam's range and bearing noise across the face
@@ -14,6 +18,11 @@ range times the angle increment, metres), ``C = sum_i w_i n_i n_i^T`` (2 x 2, me
 The smallest eigenvalue of ``C`` is the wall length facing the weakest direction (its
 eigenvector): near zero in a corridor, along its axis.
 
+The **coverage of a log** (:func:`scan_coverage`) is :func:`map_fit` of each scan at its
+sensor pose, without pose covariance, over its returns (valid ranges below ``range_max``: a
+max-range reading hit nothing): the fraction of all those points on the map, and its median
+over the scans.
+
 :class:`FaceField` indexes the faces: sparse cells of side ``resolution`` within ``reach`` of
 a face, each with the (at most ``K``) nearest faces, so memory grows with wall length, not
 with the area a map spans.  Pure numerics; metres and radians.
@@ -21,6 +30,7 @@ with the area a map spans.  Pure numerics; metres and radians.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -32,7 +42,8 @@ from lfcs.geometry import segment_lengths
 from lfcs.linemap import LineMap
 from lfcs.noise import PAPER_NOISE, PolarNoise, point_variance_along
 
-__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "weakest_direction"]
+__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "weakest_direction", "Coverage",
+           "scan_coverage"]
 
 _STRIDE = 1 << 31
 
@@ -228,3 +239,68 @@ def weakest_direction(constraint) -> tuple[float, np.ndarray]:
     """The wall length (metres) facing the weakest direction of a constraint, and it (2,)."""
     w, v = np.linalg.eigh(np.asarray(constraint, float))
     return float(max(w[0], 0.0)), v[:, 0]
+
+
+class Coverage(NamedTuple):
+    """The coverage of a log (:func:`scan_coverage`).
+
+    Attributes
+    ----------
+    overall : float
+        Fraction of all the points on the map (NaN without points).
+    scan_median : float
+        Its median over the scans that have points (NaN when none has).
+    per_scan : ndarray, shape (S,)
+        Fraction per scan (NaN for a scan without points).
+    points : int
+        The points counted.
+    """
+
+    overall: float
+    scan_median: float
+    per_scan: np.ndarray
+    points: int
+
+
+def scan_coverage(scans, sensor_poses, linemap: LineMap, noise: PolarNoise = PAPER_NOISE,
+                  n_sigma: float = 3.0) -> Coverage:
+    """The coverage of a log's scans by ``linemap``: :func:`map_fit` of each at its pose.
+
+    Parameters
+    ----------
+    scans : sequence of LaserScan
+        The scans; their returns count (valid ranges below the scanner's ``range_max``).
+    sensor_poses : array_like, shape (S, 3)
+        Sensor pose of each scan in the map, metres and radians (no covariance).
+    linemap : LineMap
+        Its opaque faces are the map (:meth:`FaceField.build`).
+    noise : PolarNoise
+        The range sensor's noise (default the paper's).
+    n_sigma : float
+        Acceptance, standard deviations.
+
+    Returns
+    -------
+    Coverage
+    """
+    field = FaceField.build(linemap)
+    hits, totals = [], []
+    for scan, pose in zip(scans, np.asarray(sensor_poses, float).reshape(-1, 3)):
+        fit = map_fit(field, _returns(scan), pose, None, noise, n_sigma)
+        hits.append(int(np.count_nonzero(fit.on_map)))
+        totals.append(len(fit.on_map))
+    if not totals:
+        return Coverage(float("nan"), float("nan"), np.zeros(0), 0)
+    hits, totals = np.array(hits, float), np.array(totals, float)
+    per_scan = np.where(totals > 0, hits / np.maximum(totals, 1), np.nan)
+    points = int(totals.sum())
+    overall = float(hits.sum() / points) if points else float("nan")
+    median = float(np.nanmedian(per_scan)) if np.isfinite(per_scan).any() else float("nan")
+    return Coverage(overall, median, per_scan, points)
+
+
+def _returns(scan):
+    """``scan`` with its max-range readings invalid (NaN): they hit nothing."""
+    r = np.asarray(scan.ranges, float)
+    with np.errstate(invalid="ignore"):
+        return dataclasses.replace(scan, ranges=np.where(r < scan.range_max, r, np.nan))
