@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from lfcs.linemap import LineMap
 from lfcs.localization.scan_coverage import (FaceField, map_fit, map_fit_numpy, scan_coverage,
                                              weakest_direction)
-from lfcs.noise import PAPER_NOISE, point_variance_along
+from lfcs.noise import PAPER_NOISE, PolarNoise, point_covariances, point_variance_along
 from lfcs.scans.scan import LaserScan
 from lfcs.simulation import simple as sm
 
@@ -150,10 +150,56 @@ def test_a_log_seen_from_behind_counts_nothing_and_max_range_is_no_point():
     assert math.isnan(scan_coverage([], np.zeros((0, 3)), wall).overall)
 
 
-def test_a_logs_coverage_is_the_pipelines_coverage_of_each_scan():
-    rng = np.random.default_rng(5)
-    poses = np.array([(3.0, 3.0, 0.3), (6.0, 2.5, 2.0), (8.0, 5.0, -1.0)])
-    scans = [sm.raycast(ROOM, p, rng=rng) for p in poses]
-    cov = scan_coverage(scans, poses, ROOM)
-    each = [map_fit(ROOM_FIELD, s, p).coverage for s, p in zip(scans, poses)]
-    np.testing.assert_array_equal(cov.per_scan, each)
+def test_past_a_faces_end_its_line_counts_for_the_pipeline_its_segment_for_a_log():
+    short = LineMap.from_faces([[5.0, -1.0]], [[5.0, 1.0]], [[-1.0, 0.0]])    # x = 5, |y| <= 1
+    beyond = LaserScan(np.array([math.hypot(5.0, 1.2)]), math.atan2(1.2, 5.0), 0.01)
+    field = FaceField.build(short)
+    assert map_fit(field, beyond, (0.0, 0.0, 0.0)).coverage == 1.0      # 0.2 m past the end
+    assert map_fit_numpy(field, beyond, (0.0, 0.0, 0.0), to_segment=True).coverage == 0.0
+    assert scan_coverage([beyond], [(0.0, 0.0, 0.0)], short).overall == 0.0
+
+
+def _on_some_face_brute_force(points, sensor, cov, linemap, n_sigma):
+    """Every point (M,) against every face: within ``n_sigma`` of the facing face segment."""
+    s, e, n = linemap.start[None], linemap.end[None], linemap.normal[None]      # (1, F, 2)
+    p, d = points[:, None], e - s
+    u = np.clip(((p - s) * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
+    dist = np.linalg.norm(p - (s + u[..., None] * d), axis=-1)                 # (M, F)
+    facing = ((sensor[:, None] - s) * n).sum(-1) > 0
+    var_point = np.einsum("mfi,mij,mfj->mf", np.broadcast_to(n, dist.shape + (2,)), cov,
+                          np.broadcast_to(n, dist.shape + (2,)))
+    a = linemap.alpha[None]
+    along = -points[:, :1] * np.sin(a) + points[:, 1:] * np.cos(a)
+    C = linemap.covariance
+    var_face = C[:, 0, 0] - 2 * along * C[:, 0, 1] + along ** 2 * C[:, 1, 1]
+    return (facing & (dist <= n_sigma * np.sqrt(var_point + var_face))).any(axis=1)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1))
+def test_a_logs_coverage_equals_testing_every_point_against_every_face(seed):
+    rng = np.random.default_rng(seed)
+    n = 30
+    start = rng.uniform(-20, 20, (n, 2))
+    end = start + rng.normal(0, 4, (n, 2))
+    normal = np.stack([-(end - start)[:, 1], (end - start)[:, 0]], 1)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    lm = LineMap.from_faces(start, end, normal, covariance=np.tile(np.diag([4e-4, 1e-6]), (n, 1, 1)))
+    poses = np.column_stack([rng.uniform(-20, 20, (6, 2)), rng.uniform(-math.pi, math.pi, 6)])
+    rough = PolarNoise(sigma_range=3 * PAPER_NOISE.sigma_range,       # some points beyond 3 sigma
+                       sigma_bearing=3 * PAPER_NOISE.sigma_bearing)
+    scans = [sm.raycast(lm, p, n_beams=360, angle_min=-math.pi, angle_increment=math.pi / 180,
+                        noise=rough, rng=rng) for p in poses]         # faces seen from both sides
+    on = total = 0
+    for scan, pose in zip(scans, poses):
+        ok = scan.valid() & (scan.ranges < scan.range_max)
+        r, phi = scan.ranges[ok], pose[2] + scan.bearings[ok]
+        pts = pose[:2] + r[:, None] * np.column_stack([np.cos(phi), np.sin(phi)])
+        c, s_ = math.cos(pose[2]), math.sin(pose[2])
+        R = np.array([[c, -s_], [s_, c]])
+        cov = R @ point_covariances(r, scan.bearings[ok], PAPER_NOISE) @ R.T
+        hit = _on_some_face_brute_force(pts, np.broadcast_to(pose[:2], pts.shape), cov, lm, 3.0)
+        on, total = on + int(hit.sum()), total + len(r)
+    cov = scan_coverage(scans, poses, lm)
+    assert cov.points == total and cov.overall == on / total
+    assert 0 < on < total

@@ -18,10 +18,13 @@ range times the angle increment, metres), ``C = sum_i w_i n_i n_i^T`` (2 x 2, me
 The smallest eigenvalue of ``C`` is the wall length facing the weakest direction (its
 eigenvector): near zero in a corridor, along its axis.
 
-The **coverage of a log** (:func:`scan_coverage`) is :func:`map_fit` of each scan at its
+The **coverage of a log** (:func:`scan_coverage`) is the same test of each scan at its
 sensor pose, without pose covariance, over its returns (valid ranges below ``range_max``: a
-max-range reading hit nothing): the fraction of all those points on the map, and its median
-over the scans.
+max-range reading hit nothing), with two differences: the distance is to the face *segment*
+(``map_fit_numpy(..., to_segment=True)``; the pipeline's :func:`map_fit` takes the face's
+line within ``reach`` of the segment) and every face a point could lie on is a candidate
+(the field's reach from the largest standard deviation, all faces per cell).  It gives the
+fraction of all those points on the map and its median over the scans.
 
 :class:`FaceField` indexes the faces: sparse cells of side ``resolution`` within ``reach`` of
 a face, each with the (at most ``K``) nearest faces, so memory grows with wall length, not
@@ -74,12 +77,13 @@ class FaceField:
 
     @classmethod
     def build(cls, linemap: LineMap, reach: float = 0.5, resolution: float = 0.1,
-              per_cell: int = 3) -> "FaceField":
-        """Index the opaque faces of ``linemap`` up to ``reach`` metres away."""
+              per_cell: int | None = 3) -> "FaceField":
+        """Index the opaque faces of ``linemap`` up to ``reach`` metres away, the ``per_cell``
+        nearest of each cell (``None``: every face within reach)."""
         lm = linemap.select(~np.asarray(linemap.transparent, bool))
         start, end = np.asarray(lm.start, float), np.asarray(lm.end, float)
         if len(lm) == 0:
-            return cls(np.zeros(0, np.int64), np.zeros((0, per_cell), np.int64), (0.0, 0.0),
+            return cls(np.zeros(0, np.int64), np.zeros((0, per_cell or 1), np.int64), (0.0, 0.0),
                        float(resolution), lm)
         r = int(math.ceil(reach / resolution))
         origin = np.minimum(start.min(axis=0), end.min(axis=0)) - (r + 2) * resolution
@@ -105,6 +109,7 @@ class FaceField:
         keys, face = keys[order], face[order]
         ukeys, first, counts = np.unique(keys, return_index=True, return_counts=True)
         rank = np.arange(len(keys)) - np.repeat(first, counts)
+        per_cell = int(counts.max()) if per_cell is None else per_cell
         table = np.full((len(ukeys), per_cell), -1, np.int64)
         keep = rank < per_cell
         table[np.repeat(np.arange(len(ukeys)), counts)[keep], rank[keep]] = face[keep]
@@ -172,8 +177,8 @@ def _kernel():
     return map_fit_kernel
 
 
-def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
-                  noise: PolarNoise = PAPER_NOISE, sigmas: float = 3.0) -> MapFit:
+def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
+                  sigmas: float = 3.0, to_segment: bool = False) -> MapFit:
     """Which of ``scan``'s points lie within ``sigmas`` std of a face at sensor ``pose``.
 
     Parameters
@@ -187,6 +192,9 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
         Its covariance (default: none).
     noise : PolarNoise
     sigmas : float
+    to_segment : bool
+        Measure a point's distance to the face segment (what :func:`scan_coverage` counts),
+        not to the face's line near it (:func:`map_fit`, the pipeline's test).
 
     Returns
     -------
@@ -206,6 +214,8 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     nx, ny = lm.normal[f, 0], lm.normal[f, 1]                          # (m, K)
     rho = lm.rho[f]
     dist = nx * pw[:, None, 0] + ny * pw[:, None, 1] + rho             # signed, free side > 0
+    if to_segment:
+        dist = _segment_distance(lm, f, pw)
     facing = nx * x + ny * y + rho > 0
     var = _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
     ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
@@ -217,6 +227,14 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     w = (r * abs(scan.angle_increment))[hit]
     C = (nh * w[:, None]).T @ nh
     return MapFit(float(hit.mean()), hit, face, C)
+
+
+def _segment_distance(lm, f, pw):
+    """Distance (m, K) of each point (m, 2) to each candidate face's segment, metres."""
+    s, d = lm.start[f], lm.end[f] - lm.start[f]                       # (m, K, 2)
+    rel = pw[:, None, :] - s
+    u = np.clip((rel * d).sum(-1) / np.maximum((d * d).sum(-1), 1e-18), 0.0, 1.0)
+    return np.hypot(*np.moveaxis(rel - u[..., None] * d, -1, 0))
 
 
 def _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
@@ -283,10 +301,12 @@ def scan_coverage(scans, sensor_poses, linemap: LineMap, noise: PolarNoise = PAP
     -------
     Coverage
     """
-    field = FaceField.build(linemap)
+    scans = [_returns(scan) for scan in scans]
+    reach = _reach(scans, linemap, noise, n_sigma)
+    field = FaceField.build(linemap, reach=reach, resolution=reach / 8, per_cell=None)
     hits, totals = [], []
     for scan, pose in zip(scans, np.asarray(sensor_poses, float).reshape(-1, 3)):
-        fit = map_fit(field, _returns(scan), pose, None, noise, n_sigma)
+        fit = map_fit_numpy(field, scan, pose, None, noise, n_sigma, to_segment=True)
         hits.append(int(np.count_nonzero(fit.on_map)))
         totals.append(len(fit.on_map))
     if not totals:
@@ -297,6 +317,22 @@ def scan_coverage(scans, sensor_poses, linemap: LineMap, noise: PolarNoise = PAP
     overall = float(hits.sum() / points) if points else float("nan")
     median = float(np.nanmedian(per_scan)) if np.isfinite(per_scan).any() else float("nan")
     return Coverage(overall, median, per_scan, points)
+
+
+def _reach(scans, linemap, noise, n_sigma) -> float:
+    """Metres from a face within which a point can lie within ``n_sigma`` of it: ``n_sigma``
+    times the largest std of a point (the longest return) and of a face (at an end), with a
+    margin, and at least 1 m."""
+    r = max((float(np.nanmax(s.ranges, initial=0.0)) for s in scans), default=0.0)
+    var_point = max(noise.sigma_range ** 2, (r * noise.sigma_bearing) ** 2)
+    var_face = 0.0
+    if len(linemap):
+        cov = np.asarray(linemap.covariance, float)
+        for end in (linemap.start, linemap.end):
+            along = -np.asarray(linemap.normal)[:, 1] * end[:, 0] + linemap.normal[:, 0] * end[:, 1]
+            var_face = max(var_face, float(np.max(cov[:, 0, 0] + along * (
+                2 * cov[:, 0, 1] + along * cov[:, 1, 1]))))
+    return max(1.0, 4.0 / 3.0 * n_sigma * math.sqrt(var_point + max(var_face, 0.0)))
 
 
 def _returns(scan):
