@@ -117,7 +117,7 @@ def real_plan(name: str, jobs: int, fov: float):
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     readers = load_registries().plan_readers
     config = read_layer_config(ROOT / "docs" / "audit-layers" / f"{name}.toml")

@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     from lfcs.localization.mapbuild.fuse import fuse_faces
     from lfcs.localization.mapbuild.logmap import extract_scans
     from lfcs.localization.mapbuild.merge import merge_faces
-    from lfcs.plugins import get_plugin_manager, load_registries
+    from lfcs.plugins.manager import get_plugin_manager, load_registries
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scans", type=int, default=5000)

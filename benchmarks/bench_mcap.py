@@ -40,7 +40,7 @@ def make_inputs(d: Path, scans: int):
     from log_slices import corrected_scans, quick_map
 
     from lfcs.io.maps.mapjson import write_map
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     regs = load_registries()
     write_map(quick_map(corrected_scans(CORRECTED, math.inf),

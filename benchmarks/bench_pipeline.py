@@ -95,7 +95,7 @@ def main(argv=None):
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
     from lfcs.localization.config import PipelineConfig
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     regs = load_registries()
     linemap, events, pose0 = load(regs, args.map, args.scans)

@@ -42,7 +42,7 @@ def make_inputs(d: Path, scans: int):
     from log_slices import bag_slice, corrected_scans, quick_map
 
     from lfcs.io.maps.mapjson import write_map
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     corrected = corrected_scans(SHARED / "logs" / "intel-corrected.clf.gz", math.inf)
     t0, pose0, _ = corrected[0]

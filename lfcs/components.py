@@ -1,6 +1,6 @@
 """Contracts of the components plugins provide (typing Protocols).
 
-Factories registered through :mod:`lfcs.hookspecs` take their validated
+Factories registered through :mod:`lfcs.plugins.hookspecs` take their validated
 pydantic parameters and return an object honouring one of these protocols.
 :mod:`lfcs.testing` checks a component against its contract.
 

@@ -33,7 +33,7 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
     config : PipelineConfig, optional
         Every key is honoured (components, ``[ekf]``, ``[sensor]``,
         ``[monitor]``, ``[log] on_time_backwards``); default: all defaults.
-    registries : lfcs.plugins.Registries, optional
+    registries : lfcs.plugins.manager.Registries, optional
         Where components are found; default: every installed plugin.
     initial_pose : array_like, shape (3,), optional
         Map-frame start pose, metres and radians (default: the first
@@ -57,7 +57,7 @@ def localize(linemap: LineMap, events: Iterable, config: PipelineConfig | None =
         The filter's state after each processed scan.
     """
     if registries is None:
-        from lfcs.plugins import load_registries
+        from lfcs.plugins.manager import load_registries
 
         registries = load_registries()
     pipeline = Pipeline.from_config(linemap, config or PipelineConfig(), registries,

@@ -1,10 +1,11 @@
-"""The one strict base of lfcs's pydantic models (file boundary and configs)."""
+"""The one strict base of lfcs's pydantic models (file boundary and configs), and the one
+line a validation error becomes."""
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, ValidationError
 
-__all__ = ["StrictModel"]
+__all__ = ["StrictModel", "format_validation_error"]
 
 
 class StrictModel(BaseModel):
@@ -18,3 +19,19 @@ class StrictModel(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+def format_validation_error(err: ValidationError, prefix: str = "") -> str:
+    """One line naming the first bad location and value of a pydantic error."""
+    first = err.errors()[0]
+    loc = prefix
+    for part in first.get("loc", ()):
+        loc += f"[{part}]" if isinstance(part, int) else (f".{part}" if loc else str(part))
+    value = first.get("input")
+    shown = repr(value)
+    if len(shown) > 60:
+        shown = shown[:57] + "..."
+    more = len(err.errors()) - 1
+    tail = f" (and {more} more error{'s' * (more > 1)})" if more else ""
+    where = f"{loc}: " if loc else ""
+    return f"{where}{first['msg']} (got {shown}){tail}"

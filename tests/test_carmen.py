@@ -113,7 +113,7 @@ def test_infinite_ranges_are_kept_as_invalid_beams(tmp_path):
 
 
 def test_registered_by_suffix_with_fov_param():
-    from lfcs.plugins import get_plugin_manager, load_registries
+    from lfcs.plugins.manager import get_plugin_manager, load_registries
 
     registry = load_registries(get_plugin_manager()).log_readers
     for name in ("a.clf", "a.CLF.gz", "b.log", "b.log.gz"):

@@ -122,7 +122,7 @@ def test_real_plans_through_reader_and_conversion():
     from lfcs.mapping.convert import plan_to_linemap
     from lfcs.mapping.layers import read_layer_config
     from lfcs.mapping.plan import PlanReadOptions
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     readers = load_registries().plan_readers
     for name in ("ceco-house", "barcelona-pavilion", "hal9k-hackerspace"):

@@ -161,7 +161,7 @@ def test_intel_slice_recording(tmp_path):
 
     from lfcs.io.logs.carmen import iter_carmen
     from lfcs.io.maps.mapjson import write_map
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
     from lfcs.scans.scan import ScanEvent
 
     raw = tmp_path / "raw.clf"

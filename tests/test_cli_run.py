@@ -163,7 +163,7 @@ class _Raising:
 class BadPlugin:
     """A third-party plugin whose scan filter crashes."""
 
-    from lfcs.hookspecs import hookimpl
+    from lfcs.plugins.hookspecs import hookimpl
 
     @staticmethod
     @hookimpl
@@ -172,12 +172,12 @@ class BadPlugin:
 
 
 def test_a_plugin_that_raises_is_named_without_traceback(sim, tmp_path, monkeypatch, capsys):
-    import lfcs.plugins
+    import lfcs.plugins.manager
     from lfcs.cli.main import main
 
     d, _, _ = sim
-    original = lfcs.plugins.get_plugin_manager
-    monkeypatch.setattr(lfcs.plugins, "get_plugin_manager",
+    original = lfcs.plugins.manager.get_plugin_manager
+    monkeypatch.setattr(lfcs.plugins.manager, "get_plugin_manager",
                         lambda block=(), extra_plugins=(): original(block, (BadPlugin,)))
     cfg = tmp_path / "c.toml"
     cfg.write_text("[[filters]]\nname = 'crashy'\n")

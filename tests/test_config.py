@@ -4,7 +4,7 @@ import pytest
 
 from lfcs.errors import ConfigError, InputError, UnknownComponentError
 from lfcs.localization.config import PipelineConfig, build_components, load_config, make_log_reader
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -679,7 +679,7 @@ def test_pipeline_nees_figures_of_localization_md():
     import test_pipeline as tp
 
     from lfcs.gating import chi2_quantile
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     registries, runs, nees = load_registries(), 10, []
     for seed in range(runs):

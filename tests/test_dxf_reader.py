@@ -316,7 +316,7 @@ def test_progress_reports_completion(tmp_path):
 
 def test_registry_dispatches_dxf_suffix(tmp_path):
     from lfcs.components import PlanReader
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     spec = load_registries().plan_readers.for_suffix(tmp_path / "PLAN.DXF")
     assert spec.name == "dxf"

@@ -177,7 +177,7 @@ def test_params_are_validated_and_component_extracts():
     a = SplitMergeExtractor(params).extract(scan)
     b = extract_lines(scan, SplitMergeParams())
     assert np.all(a.covariance[:, 0, 0] < b.covariance[:, 0, 0])  # less noise, tighter lines
-    from lfcs.plugins import get_plugin_manager, load_registries
+    from lfcs.plugins.manager import get_plugin_manager, load_registries
 
     extractor = load_registries(get_plugin_manager()).extractors.create("split-and-merge", {})
     assert len(extractor.extract(scan)) == 3

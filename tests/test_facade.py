@@ -10,7 +10,7 @@ from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig
 from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import RunStats
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import OdometryEvent
 
 ROOM = sm.room_map()

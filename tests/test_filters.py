@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lfcs.plugins import load_registries
-from lfcs.registry import Registry
+from lfcs.plugins.manager import load_registries
+from lfcs.plugins.registry import Registry
 from lfcs.scans.filters import deskew, isolated_outliers, median_outliers, range_gate, sweep_poses
 from lfcs.scans.scan import LaserScan
 from lfcs.testing import check_scan_filter

@@ -129,7 +129,7 @@ def test_match_segments_links_to_the_closest_point_of_the_face():
 def _reference(sec, nanos, pose, odom, align, truth, offset, z, cov, scan, lines, oi, mi, ok,
                lm_start, lm_end):
     """The eight messages of a scan built with foxglove_proto and the numpy geometry."""
-    from lfcs.kernels.protowire import _COLOURS
+    from lfcs.kernels.recording import _COLOURS
     from lfcs.localization.se2 import compose_pose, invert_pose
 
     stamp = fp.timestamp(sec, nanos)
@@ -166,7 +166,7 @@ def _reference(sec, nanos, pose, odom, align, truth, offset, z, cov, scan, lines
 
 
 def test_compiled_scan_messages_equal_the_python_encoding():
-    from lfcs.kernels.protowire import MESSAGES, scan_messages
+    from lfcs.kernels.recording import MESSAGES, scan_messages
     from lfcs.scans.scan import LaserScan as Scan
 
     rng = np.random.default_rng(4)

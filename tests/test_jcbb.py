@@ -11,7 +11,7 @@ from lfcs.geometry import lines_to_frame
 from lfcs.linemap import LineMap
 from lfcs.localization.matching.jcbb import JcbbMatcher, JcbbParams, joint_thresholds
 from lfcs.localization.matching.nearest import MahalanobisMatcher, MatcherParams
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 
 R_OBS = np.diag([1e-4, 1e-5])
 

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from lfcs.errors import InputError
 from lfcs.io.logs.jsonl_log import TimeOrder, event_record, read_jsonl_log, write_jsonl_log
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 from lfcs.testing import check_log_reader
 

@@ -69,7 +69,7 @@ def test_numba_is_imported_only_inside_lfcs_kernels():
 
 
 @pytest.mark.parametrize("code", [
-    "from lfcs.plugins import load_registries; load_registries()",
+    "from lfcs.plugins.manager import load_registries; load_registries()",
     "import lfcs.localization.ekf, lfcs.localization.matching.nearest, lfcs.localization.motion.diffdrive, lfcs.scans.extract, lfcs.localization.pipeline",
 ])
 def test_importing_lfcs_does_not_import_numba(code):

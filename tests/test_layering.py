@@ -8,7 +8,10 @@ Run alone with ``python -m pytest tests/test_layering.py``.
   is its input (:data:`CORE_IO_ALLOWED`).
 * :mod:`lfcs.io` never imports the CLI, the built-ins or pluggy.
 * No module over 400 lines; no function over 60 lines outside the compiled
-  kernels.
+  kernels; at most 12 modules at the top of :mod:`lfcs`, at most 15 in any
+  folder but ``cli/``.
+* No import circle among lfcs modules, counting imports inside functions; no
+  module imports another module's private (``_x``) name.
 * The README's layout table names every folder of the package and nothing
   that does not exist.
 """
@@ -26,9 +29,9 @@ PACKAGE = ROOT / "lfcs"
 
 CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models", "parallel"}
 CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels", "simulation"}
-FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs",
+FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins",
                      "lfcs.facade", "pluggy", "click", "rich")
-FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "lfcs.hookspecs", "pluggy")
+FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "pluggy")
 #: core module -> the io modules it may import (a file is its input)
 CORE_IO_ALLOWED = {
     "lfcs.mapping.layers": {"lfcs.io.files.jsonfile"},          # the layer config file
@@ -248,3 +251,19 @@ def test_the_circle_rule_catches_a_function_local_circle(tmp_path):
              "lfcs.b": _lfcs_edges(b, "lfcs.b", modules)}
     assert _find_cycle(graph) == ["lfcs.a", "lfcs.b", "lfcs.a"]
     assert "__version__" in _root_constants()
+
+
+MAX_FLAT_MODULES = 12     # modules directly in lfcs/ (its __init__ counted)
+MAX_FOLDER_MODULES = 15   # modules in any other folder but cli/ (one module per command)
+
+
+def test_the_package_top_holds_at_most_12_modules():
+    flat = sorted(p.name for p in PACKAGE.glob("*.py"))
+    assert len(flat) <= MAX_FLAT_MODULES, flat
+
+
+def test_no_folder_but_cli_holds_more_than_15_modules():
+    folders = {p.parent for p in PACKAGE.rglob("*.py")} - {PACKAGE, PACKAGE / "cli"}
+    crowded = {str(f.relative_to(ROOT)): n for f in folders
+               if (n := len(list(f.glob("*.py")))) > MAX_FOLDER_MODULES}
+    assert crowded == {}

@@ -20,7 +20,7 @@ from lfcs.geometry import wrap_angle
 from lfcs.localization.config import PipelineConfig
 from lfcs.localization.motion.faults import jumps, reversals_forward
 from lfcs.localization.pipeline import Pipeline
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 
 REGS = load_registries()
 N_SCANS = 600

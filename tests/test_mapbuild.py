@@ -13,7 +13,7 @@ from lfcs.geometry import angle_diff
 from lfcs.localization.mapbuild.build import (FaceAccumulator, MapBuildParams, build_line_map,
                                               place_lines)
 from lfcs.localization.mapbuild.fuse import fuse_faces, viewpoint_spread
-from lfcs.plugins import get_plugin_manager, load_registries
+from lfcs.plugins.manager import get_plugin_manager, load_registries
 
 
 @pytest.fixture(scope="module")

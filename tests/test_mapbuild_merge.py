@@ -40,7 +40,7 @@ def test_indexed_merge_equals_the_straightforward_one(seed):
 def test_indexed_merge_equals_the_straightforward_one_on_built_faces():
     """The faces a walk through a room with pillars leaves (poses 3 cm / 0.01 rad off)."""
     from lfcs.localization.config import PipelineConfig, build_components
-    from lfcs.plugins import get_plugin_manager, load_registries
+    from lfcs.plugins.manager import get_plugin_manager, load_registries
 
     ex = build_components(PipelineConfig(), load_registries(get_plugin_manager())).extractor.obj
     rng = np.random.default_rng(4)

@@ -1,4 +1,4 @@
-"""The lean MCAP chunk writer (lfcs.io.recording.mcap_file) and its compiled framing (kernels.mcapframe)."""
+"""The lean MCAP chunk writer (lfcs.io.recording.mcap_file) and its compiled framing (kernels.recording)."""
 
 import io
 import struct
@@ -10,7 +10,7 @@ pytest.importorskip("mcap")
 pytest.importorskip("zstandard")
 
 from lfcs.io.recording.mcap_file import McapFile  # noqa: E402
-from lfcs.kernels.mcapframe import frame_messages  # noqa: E402
+from lfcs.kernels.recording import frame_messages  # noqa: E402
 
 
 def test_frame_messages_writes_mcap_message_records():

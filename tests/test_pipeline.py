@@ -12,7 +12,7 @@ from lfcs.simulation import simple as sm
 from lfcs.localization.config import PipelineConfig, build_components
 from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline, guarded_events
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 
 ROOM = sm.room_map()

@@ -9,8 +9,8 @@ import pytest
 from conftest import ROOT, assert_user_error, run_cli
 
 from lfcs.errors import PluginError
-from lfcs.hookspecs import hookimpl
-from lfcs.plugins import BLOCK_ENV, get_plugin_manager, load_registries
+from lfcs.plugins.hookspecs import hookimpl
+from lfcs.plugins.manager import BLOCK_ENV, get_plugin_manager, load_registries
 
 BUILTIN_FILTERS = ["deskew", "outlier", "range-gate"]
 
@@ -185,7 +185,7 @@ def test_cli_json_and_blocking(tmp_path):
 
 def test_cli_third_party_plugin_listed_with_its_distribution(tmp_path):
     env = fake_distribution(tmp_path, "lfcs-median", """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_scan_filters(registry):
@@ -200,21 +200,21 @@ def test_cli_third_party_plugin_listed_with_its_distribution(tmp_path):
 BROKEN_PLUGINS = {
     "import": "raise ImportError('needs libfoo')\n",
     "hook": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_matchers(registry):
             raise KeyError("no such index")
         """,
     "commands": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_commands(cli):
             raise ValueError("bad command")
         """,
     "collision": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_scan_filters(registry):
@@ -222,7 +222,7 @@ BROKEN_PLUGINS = {
             registry.register("range-gate", RangeGate, params=RangeGateParams)
         """,
     "shape": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         class NoPredict:
             def __init__(self, params):

@@ -22,7 +22,7 @@ from lfcs.localization.config import PipelineConfig
 from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline
 from lfcs.localization.recovery.recover import Recovery, RecoveryParams
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import ScanEvent
 
 REGS = load_registries()

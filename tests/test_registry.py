@@ -2,7 +2,7 @@ import pytest
 from pydantic import BaseModel, ConfigDict
 
 from lfcs.errors import ConfigError, PluginError, UnknownComponentError
-from lfcs.registry import Registry
+from lfcs.plugins.registry import Registry
 
 
 class Params(BaseModel):

@@ -14,7 +14,7 @@ from lfcs.localization.recovery.relocalize import (
     pair_hypotheses,
     relocalize,
 )
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 
 ROOM = sm.room_map()          # 10 x 8 m with a pillar at (6.5, 5)
 EXTRACTOR = load_registries().extractors.create("split-and-merge")

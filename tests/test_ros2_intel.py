@@ -21,7 +21,7 @@ from test_cli_ros2 import _against, _poses  # noqa: E402
 
 from lfcs.io.maps.mapjson import write_map  # noqa: E402
 from lfcs.io.trajectories.trajectory import read_trajectory  # noqa: E402
-from lfcs.plugins import load_registries  # noqa: E402
+from lfcs.plugins.manager import load_registries  # noqa: E402
 
 N_SCANS = 250                      # about 50 s of the log
 pytestmark = [pytest.mark.realdata, pytest.mark.slow]

@@ -10,7 +10,7 @@ from conftest import shared_file
 
 from lfcs.errors import InputError
 from lfcs.io.logs.rosbag import bag_topics, is_ros2_bag_dir, quaternion_yaw, read_bag
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import OdometryEvent, ScanEvent
 from lfcs.testing import check_log_reader
 

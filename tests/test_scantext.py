@@ -11,7 +11,7 @@ from conftest import shared_file
 
 from lfcs.errors import InputError
 from lfcs.io.logs.scantext import ScanTextReader, parse_scan_line, read_scans_text
-from lfcs.plugins import get_plugin_manager, load_registries
+from lfcs.plugins.manager import get_plugin_manager, load_registries
 
 GOOD = ("# stamp angle_min angle_increment range_min range_max n ranges\n"
         "10.0 -1.5 0.5 0.1 5.0 4 1.0 0 2.5 6.0\n"

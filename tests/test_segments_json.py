@@ -6,7 +6,7 @@ import pytest
 from lfcs.errors import InputError
 from lfcs.io.plans.segments_json import UNIT_SCALE, read_segments_json
 from lfcs.mapping.plan import PlanReadOptions
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 
 
 def write(tmp_path, doc, name="plan.json"):

@@ -12,7 +12,7 @@ from lfcs import testing as kit
 from lfcs.errors import InputError
 from lfcs.features import ObservedLines
 from lfcs.io.logs.jsonl_log import write_jsonl_log
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
 
 REGISTRIES = load_registries()

@@ -4,7 +4,7 @@ Each module is one built-in plugin: it holds only ``lfcs_register_*`` hook
 implementations that register components whose classes and parameter models
 live in the core (:mod:`lfcs.mapping`, :mod:`lfcs.scans`,
 :mod:`lfcs.localization`) or at the file boundary (:mod:`lfcs.io`).
-:func:`lfcs.plugins.get_plugin_manager` registers them on the plugin manager
+:func:`lfcs.plugins.manager.get_plugin_manager` registers them on the plugin manager
 directly, under the names below, through the same hooks third-party plugins
 implement; entry points are only for third parties.  The CLI's own commands
 are not a plugin (:mod:`lfcs.cli.main` adds them), so no ``--block`` can

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lfcs.hookspecs import hookimpl
+from lfcs.plugins.hookspecs import hookimpl
 
 
 @hookimpl

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from lfcs.hookspecs import hookimpl
+from lfcs.plugins.hookspecs import hookimpl
 
 
 @hookimpl
@@ -10,7 +10,7 @@ def lfcs_register_plan_readers(registry):
     from lfcs.io.plans.dxf_reader import DxfPlanReader
     from lfcs.io.plans.ifc.reader import IfcPlanReader
     from lfcs.io.plans.segments_json import SegmentsJsonReader
-    from lfcs.registry import NoParams
+    from lfcs.plugins.registry import NoParams
 
     registry.register("dxf", DxfPlanReader, params=NoParams, suffixes=(".dxf",),
                       description="DXF floor plans (ezdxf): lines, polylines, arcs, circles, "

@@ -215,7 +215,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from lfcs.audit import AuditOptions, SensorModel
     from lfcs.cli.options import parse_seed
     from lfcs.parallel import check_executor_options
-    from lfcs.registry import format_validation_error
+    from lfcs.models import format_validation_error
 
     check_executor_options(jobs, scheduler)
     heights = _heights(compare_heights) or [2.0 if height is None else height]

@@ -66,7 +66,7 @@ def _plugin_commands(pm, cli) -> None:
 
 def _check_blocks(pm, block) -> None:
     """Warn about ``--block`` names that match no plugin."""
-    from lfcs.plugins import split_blocks
+    from lfcs.plugins.manager import split_blocks
 
     known = set(pm.distributions) | {n for n, plugin in pm.list_name_plugin() if plugin is not None}
     names, pairs = split_blocks(block)
@@ -89,7 +89,7 @@ class _Root(click.Group):
 
 def build_cli(block=()) -> click.Group:
     """The root group with the built-in commands and every plugin's commands."""
-    from lfcs.plugins import get_plugin_manager
+    from lfcs.plugins.manager import get_plugin_manager
 
     pm = get_plugin_manager(block=block)
 

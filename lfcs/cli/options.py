@@ -54,7 +54,7 @@ class CliState:
     def registries(self):
         """All component registries (loaded on first use)."""
         if self._registries is None:
-            from lfcs.plugins import load_registries
+            from lfcs.plugins.manager import load_registries
 
             self._registries = load_registries(self.pm)
             if self.warn is not None:

@@ -52,9 +52,9 @@ HEADER = '''"""lfcs plugin ``{name}``: a {kind} (see the lfcs plugin guide, docs
 from __future__ import annotations
 
 {imports}
-from lfcs.hookspecs import hookimpl
+from lfcs.plugins.hookspecs import hookimpl
 
-#: The lfcs plugin API this plugin is written for (lfcs.hookspecs.PLUGIN_API).
+#: The lfcs plugin API this plugin is written for (lfcs.plugins.hookspecs.PLUGIN_API).
 lfcs_plugin_api = 1
 
 

@@ -39,10 +39,10 @@ def plugin_table(pm) -> list[dict]:
 
     Parameters
     ----------
-    pm : lfcs.plugins.LfcsPluginManager
-        From :func:`lfcs.plugins.get_plugin_manager`.
+    pm : lfcs.plugins.manager.LfcsPluginManager
+        From :func:`lfcs.plugins.manager.get_plugin_manager`.
     """
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     registries = load_registries(pm)
     broken = {**pm.broken, **registries.broken}
@@ -115,7 +115,7 @@ def component_details(registries) -> str:
 @click.pass_obj
 def command(state, block, as_json, verbose):
     """List the installed plugins, their distributions and what they provide."""
-    from lfcs.plugins import get_plugin_manager
+    from lfcs.plugins.manager import get_plugin_manager
 
     if block:  # on top of those blocked by ``lfcs --block`` / the environment
         already = [name for name, plugin in state.pm.list_name_plugin() if plugin is None]
@@ -125,7 +125,7 @@ def command(state, block, as_json, verbose):
     rows = plugin_table(pm)
     click.echo(json.dumps(rows, indent=2) if as_json else _format(rows))
     if verbose and not as_json:
-        from lfcs.plugins import load_registries
+        from lfcs.plugins.manager import load_registries
 
         click.echo(component_details(load_registries(pm)))
     return 0

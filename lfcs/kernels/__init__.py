@@ -21,13 +21,12 @@ matching
 motion
     ``predict_kernel``: odometry prediction behind
     :meth:`lfcs.localization.motion.diffdrive.DiffDriveModel.predict`.
-protowire, scene
+recording, scene
     ``scan_messages``: one scan's Foxglove messages as protobuf bytes, with the
     geometry of its scenes (bands, matches, ellipse), behind
-    :class:`lfcs.io.recording.mcap_writer.McapRecorder`.
-mcapframe
-    ``frame_messages``: MCAP message records and their index rows appended to an
-    open chunk, behind :meth:`lfcs.io.recording.mcap_file.McapFile.add_many`.
+    :class:`lfcs.io.recording.mcap_writer.McapRecorder`; ``frame_messages``: MCAP
+    message records and their index rows appended to an open chunk, behind
+    :meth:`lfcs.io.recording.mcap_file.McapFile.add_many`.
 segmentation
     ``extract_kernel``: split-and-merge behind :func:`lfcs.scans.extract.extract_lines`
     (its beam preprocessing in ``beams``).

@@ -9,7 +9,7 @@
   segment's middle to the closest point of its map face, map frame;
 * ``heading_wedge``: the ±2σ heading wedge;
 
-all used by :func:`lfcs.kernels.protowire.scan_messages`.
+all used by :func:`lfcs.kernels.recording.scan_messages`.
 
 All lengths in metres, angles in radians; point arrays are ``(n, 3)``.
 """

@@ -19,12 +19,12 @@ __all__ = ["lfcs_registries", "lfcs_run"]
 
 @pytest.fixture
 def lfcs_registries():
-    """``lfcs_registries(*plugins, block=())`` -> :class:`~lfcs.plugins.Registries`.
+    """``lfcs_registries(*plugins, block=())`` -> :class:`~lfcs.plugins.manager.Registries`.
 
     The built-ins, every installed plugin, and ``plugins`` (modules, classes
     or objects with ``lfcs_register_*`` hooks) registered directly.
     """
-    from lfcs.plugins import get_plugin_manager, load_registries
+    from lfcs.plugins.manager import get_plugin_manager, load_registries
 
     def make(*plugins, block=()):
         return load_registries(get_plugin_manager(block=block, extra_plugins=plugins))

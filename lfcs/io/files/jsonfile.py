@@ -16,7 +16,7 @@ from pydantic import BaseModel, ValidationError
 from lfcs.errors import InputError, LfcsError
 from lfcs.io.files import textfile
 from lfcs.limits import LimitError, limit
-from lfcs.registry import format_validation_error
+from lfcs.models import format_validation_error
 
 __all__ = ["read_text", "load_json", "loads_json", "nesting_depth", "check_depth", "load_structured", "validate_model", "dump_json"]
 

@@ -36,7 +36,7 @@ from lfcs.io.files.atomic import atomic_write
 from lfcs.io.files.jsonfile import loads_json
 from lfcs.io.files.textfile import open_text
 from lfcs.models import StrictModel
-from lfcs.registry import format_validation_error
+from lfcs.models import format_validation_error
 from lfcs.scans.scan import LaserScan, LogEvent, OdometryEvent, OnBackwards, ScanEvent, TimeOrder
 
 __all__ = ["OdomRecord", "ScanRecord", "LogRecordModel", "JsonlReaderParams", "JsonlReader",

@@ -99,7 +99,7 @@ def read_area(path):
     shapely.Geometry
     """
     from lfcs.io.files.jsonfile import load_json
-    from lfcs.registry import format_validation_error
+    from lfcs.models import format_validation_error
 
     data = load_json(path)
     if not isinstance(data, dict) or "type" not in data:

@@ -15,7 +15,7 @@ name says ``field``; ``stamp`` is the bytes of a ``google.protobuf.Timestamp``
 (:func:`timestamp`, encoded once per scan).  Lengths in metres, angles in
 radians, times in seconds.  Points are passed encoded: :func:`points_field`
 here.  The per-scan messages of a recording are written by the compiled
-:func:`lfcs.kernels.protowire.scan_messages`; these functions are its reference
+:func:`lfcs.kernels.recording.scan_messages`; these functions are its reference
 (the tests compare the bytes) and write the once-only messages.
 """
 

@@ -5,7 +5,7 @@ message -- more than the whole encoding of a Foxglove message here -- so
 the recordings of :mod:`lfcs.io.recording.mcap_writer` use this writer: the records of
 one scan's messages are framed into the open chunk (a preallocated buffer,
 with the message index rows) by one compiled call
-(:func:`lfcs.kernels.mcapframe.frame_messages`), and each
+(:func:`lfcs.kernels.recording.frame_messages`), and each
 full chunk (:data:`CHUNK_SIZE` bytes) is compressed and written with its
 message indexes.  The file layout is the one ``mcap.writer.Writer`` writes
 (MCAP v0: header; schemas and channels; chunks each followed by their
@@ -45,7 +45,7 @@ class McapFile:
         from mcap.data_stream import RecordBuilder
         from mcap.records import Header
 
-        from lfcs.kernels.mcapframe import frame_messages
+        from lfcs.kernels.recording import frame_messages
 
         self.stream, self.chunk_size = stream, chunk_size
         self._frame = frame_messages

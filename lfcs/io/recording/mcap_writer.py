@@ -76,7 +76,7 @@ STATS_SCHEMA = {
                    "description": "tracking; unconfirmed: before --global confirmed a pose; "
                                   "lost: the monitor lost the track"}}}
 
-_MAP_COLOUR = fp.color(0.55, 0.6, 0.7)   # the others: lfcs.kernels.protowire._COLOURS
+_MAP_COLOUR = fp.color(0.55, 0.6, 0.7)   # the others: lfcs.kernels.recording._COLOURS
 _BAND_SAMPLES = 4
 _NO_LINES = ObservedLines.empty()
 _NO_SCAN = LaserScan(np.zeros(0), 0.0, 0.0)
@@ -221,7 +221,7 @@ class McapRecorder:
 
     def _scan_messages(self, sec, nanos, ns, est, odom, truth) -> None:
         """The eight per-scan messages, encoded by one compiled call
-        (:func:`lfcs.kernels.protowire.scan_messages`), and ``/stats``, framed
+        (:func:`lfcs.kernels.recording.scan_messages`), and ``/stats``, framed
         into the chunk by another (:meth:`lfcs.io.recording.mcap_file.McapFile.add_many`)."""
         detail = est.detail
         pose = (est.x, est.y, est.theta)
@@ -278,12 +278,12 @@ class McapRecorder:
 
 
 def _wire():
-    """:mod:`lfcs.kernels.protowire` (numba, imported on first use)."""
+    """:mod:`lfcs.kernels.recording` (numba, imported on first use)."""
     global _KERNELS
     if _KERNELS is None:
-        from lfcs.kernels import protowire
+        from lfcs.kernels import recording
 
-        _KERNELS = protowire
+        _KERNELS = recording
     return _KERNELS
 
 

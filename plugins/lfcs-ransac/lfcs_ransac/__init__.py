@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from lfcs.features import ObservedLines
 from lfcs.geometry import project_on_line, segment_normals
-from lfcs.hookspecs import hookimpl
+from lfcs.plugins.hookspecs import hookimpl
 from lfcs.noise import PolarNoise, point_covariances
 
 __all__ = ["RansacParams", "RansacExtractor", "lfcs_register_extractors"]

@@ -12,7 +12,7 @@ from lfcs_ransac import RansacExtractor, RansacParams
 from pydantic import ValidationError
 
 from lfcs.geometry import angle_diff
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.testing import check_line_extractor, synthetic_scans
 
 

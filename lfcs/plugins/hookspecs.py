@@ -1,6 +1,6 @@
 """Hook specifications: every extension point of lfcs, in one module.
 
-Each hook receives a :class:`~lfcs.registry.Registry` (or the CLI group) and
+Each hook receives a :class:`~lfcs.plugins.registry.Registry` (or the CLI group) and
 registers components into it; the built-in plugins in :mod:`lfcs.builtins`
 implement exactly these hooks (registered on the manager directly, as pytest
 registers its own), third-party ones are found through the ``lfcs``
@@ -12,7 +12,7 @@ is skipped with a one-line reason instead of failing mid-run.
 
 Example
 -------
->>> from lfcs.hookspecs import hookimpl
+>>> from lfcs.plugins.hookspecs import hookimpl
 >>> @hookimpl
 ... def lfcs_register_extractors(registry):
 ...     registry.register("ransac", make_ransac, params=RansacParams)

@@ -1,13 +1,19 @@
-"""Compiled protobuf encoding of one scan's Foxglove messages (:mod:`lfcs.io.recording.mcap_writer`).
+"""Compiled bytes of a recording: one scan's Foxglove messages, framed into MCAP records.
 
-``scan_messages`` writes, in one call, the bytes of the eight per-scan messages
-of a recording -- ``/tf``, ``/estimate``, ``/odometry``, ``/truth``, ``/scan``,
-``/lines``, ``/matches``, ``/estimate/covariance`` -- into one buffer, the same
-bytes as :mod:`lfcs.io.recording.foxglove_proto` (the reference; the tests compare
-them byte for byte).  A length-delimited field is written with 3 bytes reserved
-for its length and moved left once the length is known, so every varint is
-minimal.  Geometry from :mod:`lfcs.kernels.scene`.  Metres, radians; keys are
-the Foxglove schemas' field numbers.
+``scan_messages`` (:mod:`lfcs.io.recording.mcap_writer`) writes, in one call, the bytes of
+the eight per-scan messages of a recording -- ``/tf``, ``/estimate``, ``/odometry``,
+``/truth``, ``/scan``, ``/lines``, ``/matches``, ``/estimate/covariance`` -- into one buffer,
+the same bytes as :mod:`lfcs.io.recording.foxglove_proto` (the reference; the tests compare
+them byte for byte).  A length-delimited field is written with 3 bytes reserved for its
+length and moved left once the length is known, so every varint is minimal.  Geometry from
+:mod:`lfcs.kernels.scene`.  Metres, radians; keys are the Foxglove schemas' field numbers.
+
+``frame_messages`` (:mod:`lfcs.io.recording.mcap_file`) appends, in one call, the records of
+one time's messages (MCAP ``Message``: opcode ``0x05``, record length, channel id, sequence
+0, log and publish time, the data; little-endian) to the chunk buffer, and their
+``(channel, log time, offset in the chunk)`` to the message index arrays: what
+:meth:`lfcs.io.recording.mcap_file.McapFile.add_many` did as a Python loop of
+``struct.pack`` and slices, message by message.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ from numba import njit
 
 from lfcs.kernels.scene import band_mesh, ellipse_ring, heading_wedge, match_segments
 
-__all__ = ["scan_messages", "MESSAGES"]
+__all__ = ["scan_messages", "MESSAGES", "frame_messages", "RECORD_HEADER"]
 
 #: The messages of :func:`scan_messages`, in the order of its offsets.
 MESSAGES = ("/tf", "/estimate", "/odometry", "/truth", "/scan", "/lines", "/matches",
@@ -289,3 +295,52 @@ def scan_messages(sec, nanos, pose, odom, has_odom, align, has_align, truth, has
     q = _line(buf, q, 2, wedge, 4, 0.02, scratch, raw)
     offsets[8] = _close(buf, e, q)
     return buf, offsets
+
+
+# -- MCAP framing -------------------------------------------------------------------------
+
+#: Bytes of a Message record before its data.
+RECORD_HEADER = 31
+
+
+@njit(cache=True)
+def _u64(chunk, p, v):
+    for i in range(8):
+        chunk[p + i] = (v >> (8 * i)) & 0xFF
+
+
+@njit(cache=True)
+def _put(chunk, size, cid, log_time, data, a, b, index, n):
+    chunk[size] = 0x05
+    _u64(chunk, size + 1, 22 + b - a)
+    chunk[size + 9] = cid & 0xFF
+    chunk[size + 10] = (cid >> 8) & 0xFF
+    chunk[size + 11:size + 15] = 0
+    _u64(chunk, size + 15, log_time)
+    _u64(chunk, size + 23, log_time)
+    chunk[size + 31:size + 31 + b - a] = data[a:b]
+    index[n, 0], index[n, 1], index[n, 2] = cid, log_time, size
+    return size + 31 + b - a
+
+
+@njit(cache=True)
+def frame_messages(chunk, size, index, n, log_time, channel_ids, data, bounds, keep_empty,
+                   extra, extra_channel):
+    """Append message records to ``chunk`` from ``size``; returns ``(size, n)`` after them.
+
+    Message ``i`` (channel ``channel_ids[i]``) is ``data[bounds[i]:bounds[i + 1]]``
+    (``uint8``), skipped when empty unless ``keep_empty``; then ``extra`` on
+    ``extra_channel`` when ``extra_channel > 0``.  Row ``n`` on of ``index``
+    (``(N, 3)`` int64) gets ``(channel, log_time, record offset)`` per message.
+    The caller makes room: ``chunk`` holds ``size + len(data) + len(extra) +
+    31 (len(channel_ids) + 1)`` bytes, ``index`` ``n + len(channel_ids) + 1`` rows.
+    """
+    for i in range(channel_ids.shape[0]):
+        a, b = bounds[i], bounds[i + 1]
+        if b > a or keep_empty:
+            size = _put(chunk, size, channel_ids[i], log_time, data, a, b, index, n)
+            n += 1
+    if extra_channel > 0:
+        size = _put(chunk, size, extra_channel, log_time, extra, 0, extra.shape[0], index, n)
+        n += 1
+    return size, n

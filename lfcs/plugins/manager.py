@@ -7,7 +7,7 @@ are found through the ``lfcs`` entry-point group.  ``LFCS_BLOCK_PLUGINS``
 components as ``plugin:component``.
 
 Isolation: a third-party plugin that fails to import, requires a newer
-plugin API (:data:`lfcs.hookspecs.PLUGIN_API`), or whose ``register`` hook
+plugin API (:data:`lfcs.plugins.hookspecs.PLUGIN_API`), or whose ``register`` hook
 raises is **skipped** and recorded in ``broken`` (plugin name -> reason):
 ``lfcs plugins`` lists it, the other commands print one warning line, and
 every other plugin keeps working.  :func:`load_registries` calls every
@@ -24,10 +24,11 @@ from dataclasses import dataclass, field, fields
 
 import pluggy
 
-from lfcs import __version__, components, hookspecs
+from lfcs import __version__, components
 from lfcs.builtins import BUILTIN_PLUGINS
 from lfcs.errors import PluginError
-from lfcs.registry import Registry
+from lfcs.plugins import hookspecs
+from lfcs.plugins.registry import Registry
 
 __all__ = ["Registries", "LfcsPluginManager", "get_plugin_manager", "load_registries",
            "plugin_versions", "split_blocks", "BLOCK_ENV"]

@@ -26,9 +26,9 @@ from typing import Any, Callable
 from pydantic import BaseModel, ValidationError
 
 from lfcs.errors import ConfigError, InputError, PluginError, UnknownComponentError
-from lfcs.models import StrictModel
+from lfcs.models import StrictModel, format_validation_error
 
-__all__ = ["NoParams", "ComponentSpec", "Registry", "format_validation_error"]
+__all__ = ["NoParams", "ComponentSpec", "Registry"]
 
 
 class NoParams(StrictModel):
@@ -59,22 +59,6 @@ class ComponentSpec:
     description: str = ""
     plugin: str = ""
     suffixes: tuple = ()
-
-
-def format_validation_error(err: ValidationError, prefix: str = "") -> str:
-    """One line naming the first bad location and value of a pydantic error."""
-    first = err.errors()[0]
-    loc = prefix
-    for part in first.get("loc", ()):
-        loc += f"[{part}]" if isinstance(part, int) else (f".{part}" if loc else str(part))
-    value = first.get("input")
-    shown = repr(value)
-    if len(shown) > 60:
-        shown = shown[:57] + "..."
-    more = len(err.errors()) - 1
-    tail = f" (and {more} more error{'s' * (more > 1)})" if more else ""
-    where = f"{loc}: " if loc else ""
-    return f"{where}{first['msg']} (got {shown}){tail}"
 
 
 @dataclass
