@@ -6,7 +6,8 @@ Run alone with ``python -m pytest tests/test_layering.py``.
   domain subpackages) never imports the CLI, the built-in plugins, the plugin
   manager, pluggy, click or rich; it imports :mod:`lfcs.io` only where a file
   is its input (:data:`CORE_IO_ALLOWED`).
-* :mod:`lfcs.io` never imports the CLI, the built-ins or pluggy.
+* :mod:`lfcs.io` never imports the CLI, the plugin layer (:mod:`lfcs.plugins`, the built-ins
+  included) or pluggy.
 * No module over 400 lines; no function over 60 lines outside the compiled
   kernels; at most 12 modules at the top of :mod:`lfcs`, at most 15 in any
   folder but ``cli/``.
@@ -29,9 +30,9 @@ PACKAGE = ROOT / "lfcs"
 
 CORE_TOP = {"geometry", "noise", "errors", "linemap", "features", "gating", "models", "parallel"}
 CORE_PACKAGES = {"mapping", "scans", "localization", "audit", "paper", "kernels", "simulation"}
-FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins",
+FORBIDDEN_IN_CORE = ("lfcs.cli", "lfcs.plugins",
                      "lfcs.facade", "pluggy", "click", "rich")
-FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.builtins", "lfcs.plugins", "pluggy")
+FORBIDDEN_IN_IO = ("lfcs.cli", "lfcs.plugins", "pluggy")
 #: core module -> the io modules it may import (a file is its input)
 CORE_IO_ALLOWED = {
     "lfcs.mapping.layers": {"lfcs.io.files.jsonfile"},          # the layer config file

@@ -28,7 +28,7 @@ def test_fresh_manager_and_registries_per_call():
 def test_builtins_are_registered_directly_not_through_entry_points():
     import importlib.metadata
 
-    from lfcs.builtins import BUILTIN_PLUGINS
+    from lfcs.plugins.builtins import BUILTIN_PLUGINS
 
     pm = get_plugin_manager()
     names = dict(pm.list_name_plugin())
@@ -43,8 +43,8 @@ def test_builtins_are_registered_directly_not_through_entry_points():
 
 
 def test_blocking_every_plugin_keeps_the_cli_commands():
-    from lfcs.builtins import BUILTIN_PLUGINS
     from lfcs.cli.main import COMMAND_MODULES, build_cli
+    from lfcs.plugins.builtins import BUILTIN_PLUGINS
 
     cli = build_cli(block=tuple(BUILTIN_PLUGINS))
     assert len(cli.commands) == len(COMMAND_MODULES)

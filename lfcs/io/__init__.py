@@ -19,5 +19,5 @@ The HTML deployment report is a feature of its own, whole in :mod:`lfcs.report`.
 
 May import: the core (:mod:`lfcs.mapping`, :mod:`lfcs.scans`,
 :mod:`lfcs.localization`, :mod:`lfcs.audit`, :mod:`lfcs.paper`) and the
-shared primitives.  Never :mod:`lfcs.cli`, :mod:`lfcs.builtins` or pluggy.
+shared primitives.  Never :mod:`lfcs.cli`, the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

@@ -16,5 +16,5 @@ algebra).  Ray-cast scans of a map for tests and examples are in
 
 May import: the shared primitives, :mod:`lfcs.scans`, :mod:`lfcs.kernels`,
 and :mod:`lfcs.io` only where a file is the input (the config file).  Never
-:mod:`lfcs.cli`, :mod:`lfcs.builtins` or pluggy.
+:mod:`lfcs.cli`, the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

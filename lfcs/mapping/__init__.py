@@ -13,5 +13,5 @@ their sides) -> :mod:`.orientation` (which side of a segment is free space)
 May import: the shared primitives at the top of :mod:`lfcs` (geometry,
 noise, errors, linemap), :mod:`lfcs.kernels`, and :mod:`lfcs.io` only where a
 file is the input (a layer config).  Never :mod:`lfcs.cli`,
-:mod:`lfcs.builtins` or pluggy.
+the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

@@ -4,5 +4,5 @@
 recomputes them.
 
 May import: the shared primitives.  Never :mod:`lfcs.io`, :mod:`lfcs.cli`,
-:mod:`lfcs.builtins` or pluggy.
+the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

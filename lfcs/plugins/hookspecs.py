@@ -1,7 +1,7 @@
 """Hook specifications: every extension point of lfcs, in one module.
 
 Each hook receives a :class:`~lfcs.plugins.registry.Registry` (or the CLI group) and
-registers components into it; the built-in plugins in :mod:`lfcs.builtins`
+registers components into it; the built-in plugins in :mod:`lfcs.plugins.builtins`
 implement exactly these hooks (registered on the manager directly, as pytest
 registers its own), third-party ones are found through the ``lfcs``
 entry-point group.  Component contracts are in :mod:`lfcs.components`.

@@ -1,6 +1,6 @@
 """The plugin manager: a fresh one per call, no import-time global state.
 
-The built-in plugins (:data:`lfcs.builtins.BUILTIN_PLUGINS`) are registered
+The built-in plugins (:data:`lfcs.plugins.builtins.BUILTIN_PLUGINS`) are registered
 on the manager directly, as pytest registers its own; third-party plugins
 are found through the ``lfcs`` entry-point group.  ``LFCS_BLOCK_PLUGINS``
 (comma-separated) or ``block=`` keeps plugins out by name, or single
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, fields
 import pluggy
 
 from lfcs import __version__, components
-from lfcs.builtins import BUILTIN_PLUGINS
+from lfcs.plugins.builtins import BUILTIN_PLUGINS
 from lfcs.errors import PluginError
 from lfcs.plugins import hookspecs
 from lfcs.plugins.registry import Registry

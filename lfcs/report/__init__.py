@@ -7,5 +7,5 @@ its pictures; :mod:`.html` writes the self-contained HTML (no script, images
 inlined, no network at view time).
 
 May import: the core, :mod:`lfcs.io` and the shared primitives.  Never
-:mod:`lfcs.cli`, :mod:`lfcs.builtins` or pluggy.
+:mod:`lfcs.cli`, the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

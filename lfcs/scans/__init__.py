@@ -8,5 +8,5 @@ and the roughness indicators of a scan, their statistics over time).
 
 May import: the shared primitives (geometry, noise, gating, errors,
 features) and :mod:`lfcs.kernels`.  Never :mod:`lfcs.io`, :mod:`lfcs.cli`,
-:mod:`lfcs.builtins` or pluggy.
+the plugin layer (:mod:`lfcs.plugins`) or pluggy.
 """

@@ -4,7 +4,7 @@ Every function takes a :class:`~lfcs.scans.scan.LaserScan` (or its arrays) and
 returns a new scan whose rejected beams are ``NaN``; the input is never
 modified.  The components at the end (``range-gate``, ``outlier``, ``deskew``, each a
 :class:`~lfcs.components.ScanFilter` with its parameter model) are registered
-by the built-in plugin :mod:`lfcs.builtins.scan_filters`.
+by the built-in plugin :mod:`lfcs.plugins.builtins.scan_filters`.
 
 De-skewing (ego-motion compensation)
 ------------------------------------

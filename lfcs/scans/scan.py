@@ -1,6 +1,6 @@
 """Laser scans (a ``sensor_msgs/LaserScan``-like value) and log events.
 
-Pure values; readers that produce them live in ``lfcs.builtins`` / :mod:`lfcs.io`.
+Pure values; readers that produce them live in ``lfcs.plugins.builtins`` / :mod:`lfcs.io`.
 """
 
 from __future__ import annotations

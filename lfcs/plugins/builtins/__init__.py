@@ -17,12 +17,12 @@ __all__ = ["BUILTIN_PLUGINS"]
 
 #: Plugin name -> module, in registration order.
 BUILTIN_PLUGINS = {
-    "lfcs-plan-readers": "lfcs.builtins.plan_readers",
-    "lfcs-log-readers": "lfcs.builtins.log_readers",
-    "lfcs-bag-readers": "lfcs.builtins.bag_readers",
-    "lfcs-scan-filters": "lfcs.builtins.scan_filters",
-    "lfcs-extractors": "lfcs.builtins.extractors",
-    "lfcs-matchers": "lfcs.builtins.matchers",
-    "lfcs-gates": "lfcs.builtins.gates",
-    "lfcs-motion-models": "lfcs.builtins.motion_models",
+    "lfcs-plan-readers": "lfcs.plugins.builtins.plan_readers",
+    "lfcs-log-readers": "lfcs.plugins.builtins.log_readers",
+    "lfcs-bag-readers": "lfcs.plugins.builtins.bag_readers",
+    "lfcs-scan-filters": "lfcs.plugins.builtins.scan_filters",
+    "lfcs-extractors": "lfcs.plugins.builtins.extractors",
+    "lfcs-matchers": "lfcs.plugins.builtins.matchers",
+    "lfcs-gates": "lfcs.plugins.builtins.gates",
+    "lfcs-motion-models": "lfcs.plugins.builtins.motion_models",
 }
