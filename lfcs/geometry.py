@@ -32,6 +32,9 @@ frames
 measures
     :func:`signed_distance`, :func:`segment_lengths`,
     :func:`project_on_line`
+rays
+    :func:`segment_hits`, :func:`segment_distances`: the one ray-segment
+    intersection (numpy; :mod:`lfcs.kernels.raycast` is its compiled twin)
 """
 
 from __future__ import annotations
@@ -56,6 +59,8 @@ __all__ = [
     "signed_distance",
     "segment_lengths",
     "project_on_line",
+    "segment_hits",
+    "segment_distances",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -274,3 +279,53 @@ def project_on_line(points, rho, alpha):
     p = np.asarray(points, float)
     alpha = np.asarray(alpha, float)
     return -p[..., 0] * np.sin(alpha) + p[..., 1] * np.cos(alpha)
+
+
+def segment_distances(o, d, starts, ends):
+    """Distance along each ray to the nearest segment, ``inf`` when none (the first value
+    of :func:`segment_hits`).
+
+    Parameters
+    ----------
+    o : ndarray, shape (2,)
+        Ray origin, metres.
+    d : ndarray, shape (n, 2)
+        Unit ray directions.
+    starts, ends : ndarray, shape (N, 2)
+        Segment end points, metres.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Metres; a hit needs ``t > 1e-9`` (in front of the origin).
+    """
+    return segment_hits(o, d, starts, ends)[0]
+
+
+def segment_hits(o, d, starts, ends):
+    """Where each ray first hits a segment, and which: the one ray-segment intersection.
+
+    Parameters as :func:`segment_distances`; a hit needs ``t > 1e-9`` (in front of the
+    origin), a ray parallel to a segment hits nothing.
+
+    Returns
+    -------
+    distance : ndarray, shape (n,)
+        Metres, ``inf`` when the ray hits nothing.
+    index : ndarray of int, shape (n,)
+        The segment hit first, ``-1`` when none.
+    """
+    n = d.shape[0]
+    if starts.shape[0] == 0:
+        return np.full(n, np.inf), np.full(n, -1, np.int64)
+    p, e = (starts - o)[None], (ends - starts)[None]
+    dd = d[:, None, :]
+    denom = dd[..., 0] * e[..., 1] - dd[..., 1] * e[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (p[..., 0] * e[..., 1] - p[..., 1] * e[..., 0]) / denom
+        u = (p[..., 0] * dd[..., 1] - p[..., 1] * dd[..., 0]) / denom
+    hit = (np.abs(denom) > 1e-12) & (t > 1e-9) & (u >= 0.0) & (u <= 1.0)
+    t = np.where(hit, t, np.inf)
+    index = t.argmin(axis=1)
+    distance = t[np.arange(n), index]
+    return distance, np.where(np.isfinite(distance), index, -1)

@@ -77,3 +77,16 @@ def test_transform_points_and_projection():
     p = g.transform_points([[1.0, 0.0]], (1.0, 2.0, np.pi / 2))
     np.testing.assert_allclose(p, [[1.0, 3.0]], atol=1e-12)
     assert g.project_on_line([[0.0, 5.0]], 0.0, 0.0)[0] == pytest.approx(5.0)
+
+
+def test_rays_hit_the_first_segment_in_front_only():
+    starts = np.array([[5.0, -1.0], [3.0, -1.0], [-2.0, -1.0]])
+    ends = np.array([[5.0, 1.0], [3.0, 0.5], [-2.0, 1.0]])          # x = 5, x = 3 (low), x = -2
+    d = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 0.6] / np.hypot(1.0, 0.6)])
+    t, index = g.segment_hits(np.zeros(2), d, starts, ends)
+    assert t[0] == pytest.approx(3.0) and index[0] == 1             # the nearer one, in front
+    assert t[1] == np.inf and index[1] == -1                        # parallel to all: no hit
+    # at x = 3 it passes y = 1.8 (above the low segment), at x = 5 y = 3: nothing
+    assert t[2] == np.inf and index[2] == -1
+    np.testing.assert_array_equal(g.segment_distances(np.zeros(2), d, starts, ends), t)
+    assert g.segment_hits(np.zeros(2), d, np.zeros((0, 2)), np.zeros((0, 2)))[1].tolist() == [-1] * 3

@@ -17,10 +17,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from lfcs.geometry import segment_hits
 from lfcs.linemap import LineMap
 from lfcs.localization.scan_coverage import distance_variance
 from lfcs.noise import PAPER_NOISE, PolarNoise
-from lfcs.simulation.raycast import segment_hits
 
 __all__ = ["SeeThrough", "see_through"]
 

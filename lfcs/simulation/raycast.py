@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cast_rays", "cast_rays_reference", "segment_distances", "segment_hits"]
+from lfcs.geometry import segment_distances
+
+__all__ = ["cast_rays", "cast_rays_reference"]
 
 
 def _as_arrays(starts, ends, centers, radii):
@@ -46,53 +48,6 @@ def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
     s, e, c, r = _as_arrays(starts, ends, centers, radii)
     a = np.ascontiguousarray(np.asarray(angles, float).reshape(-1))
     return cast_culled(float(origin[0]), float(origin[1]), a, s, e, c, r)
-
-
-def segment_distances(o, d, starts, ends):
-    """Distance along each ray to the nearest segment, ``inf`` when none: the one
-    ray-segment intersection of lfcs (numpy; the kernel's twin is compiled).
-
-    Parameters
-    ----------
-    o : ndarray, shape (2,)
-        Ray origin, metres.
-    d : ndarray, shape (n, 2)
-        Unit ray directions.
-    starts, ends : ndarray, shape (N, 2)
-        Segment end points, metres.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Metres; a hit needs ``t > 1e-9`` (in front of the origin).
-    """
-    return segment_hits(o, d, starts, ends)[0]
-
-
-def segment_hits(o, d, starts, ends):
-    """:func:`segment_distances` and which segment each ray hits first.
-
-    Returns
-    -------
-    distance : ndarray, shape (n,)
-        Metres, ``inf`` when the ray hits nothing.
-    index : ndarray of int, shape (n,)
-        The segment hit first, ``-1`` when none.
-    """
-    n = d.shape[0]
-    if starts.shape[0] == 0:
-        return np.full(n, np.inf), np.full(n, -1, np.int64)
-    p, e = (starts - o)[None], (ends - starts)[None]
-    dd = d[:, None, :]
-    denom = dd[..., 0] * e[..., 1] - dd[..., 1] * e[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (p[..., 0] * e[..., 1] - p[..., 1] * e[..., 0]) / denom
-        u = (p[..., 0] * dd[..., 1] - p[..., 1] * dd[..., 0]) / denom
-    hit = (np.abs(denom) > 1e-12) & (t > 1e-9) & (u >= 0.0) & (u <= 1.0)
-    t = np.where(hit, t, np.inf)
-    index = t.argmin(axis=1)
-    distance = t[np.arange(n), index]
-    return distance, np.where(np.isfinite(distance), index, -1)
 
 
 def _circle_distances(o, d, centers, radii):

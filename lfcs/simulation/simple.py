@@ -21,12 +21,11 @@ import math
 
 import numpy as np
 
-from lfcs.geometry import angle_diff, segment_normals, wrap_angle
+from lfcs.geometry import angle_diff, segment_distances, segment_normals, wrap_angle
 from lfcs.linemap import LineMap
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.noise import PAPER_NOISE, PolarNoise
 from lfcs.scans.scan import LaserScan, OdometryEvent, ScanEvent
-from lfcs.simulation.raycast import segment_distances
 
 __all__ = ["raycast", "polygon_faces", "room_map", "corridor_map", "waypoint_trajectory",
            "drifting_odometry", "simulate_log"]
