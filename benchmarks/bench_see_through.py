@@ -37,7 +37,7 @@ def _second_half(name: str):
 
 def measure(linemap, scans, params, rng) -> dict:
     """Coverage and see-through at the true and at moved poses, for one map."""
-    from lfcs.localization.coverage import FaceField, map_fit
+    from lfcs.localization.scan_coverage import FaceField, map_fit
     from lfcs.localization.freespace import see_through
 
     field, rows = FaceField.build(linemap), []
