@@ -5,7 +5,7 @@ from its first half by ``bench_freiburg.py --part split``) and against the whole
 (``--part lying``, the defaults map): each scan at its corrected (true) sensor pose and at
 that pose moved by N(0, 1 m) per axis and N(0, 0.3 rad) (seed 0).  Prints, for the scans
 whose coverage is below the monitor's ``min_coverage``, the fraction of beams through
-mapped walls (:func:`lfcs.localization.freespace.see_through`): its median and 90th
+mapped walls (:func:`lfcs.localization.through_walls.see_through`): its median and 90th
 percentile at the true poses, its 10th percentile and median at the moved ones, and the
 share of moved poses the monitor would call off the map (``max_see_through``).  These are
 the figures ``docs/localization.md`` ("Off the map") quotes.
@@ -38,7 +38,7 @@ def _second_half(name: str):
 def measure(linemap, scans, params, rng) -> dict:
     """Coverage and see-through at the true and at moved poses, for one map."""
     from lfcs.localization.scan_coverage import FaceField, map_fit
-    from lfcs.localization.freespace import see_through
+    from lfcs.localization.through_walls import see_through
 
     field, rows = FaceField.build(linemap), []
     for ev in scans:

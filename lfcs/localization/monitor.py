@@ -17,7 +17,7 @@ many lines were extracted and matched.  The scan is **suspect** when
 
 The last three say the map does not *explain* the scan.  That is suspect only
 when the map also *contradicts* it: more than ``max_see_through`` of its beams
-pass through mapped walls (:mod:`lfcs.localization.freespace`).  A scan the
+pass through mapped walls (:mod:`lfcs.localization.through_walls`).  A scan the
 map does not explain whose beams do not cross mapped walls is **off the map**
 (the robot drives where the map has no walls, e.g. a map built from part of a
 log): it is not judged unless the lines it matched fail the NIS gate; the

@@ -43,7 +43,7 @@ from lfcs.features import ObservedLines
 from lfcs.linemap import LineMap
 from lfcs.localization.ekf import line_table, sensor_pose, update_indexed, update_matched
 from lfcs.localization.scan_coverage import FaceField, map_fit
-from lfcs.localization.freespace import see_through
+from lfcs.localization.through_walls import see_through
 from lfcs.localization.monitor import LostTrackMonitor, MonitorParams
 from lfcs.localization.realign import Trial, realign
 from lfcs.localization.records import Estimate, OdometryTrack, RunStats, scan_detail

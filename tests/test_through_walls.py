@@ -1,4 +1,4 @@
-"""Beams through mapped walls (lfcs.localization.freespace): known answers."""
+"""Beams through mapped walls (lfcs.localization.through_walls): known answers."""
 
 import math
 
@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lfcs.linemap import LineMap
-from lfcs.localization.freespace import see_through
+from lfcs.localization.through_walls import see_through
 from lfcs.noise import PAPER_NOISE, point_variance_along
 from lfcs.scans.scan import LaserScan
 from lfcs.simulation import simple as sm
