@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from lfcs.errors import InputError
 from lfcs.io.plans.dxf_curves import MAX_ARC_STEP, arc_points, bulge_arcs
-from lfcs.io.plans.dxf_reader import read_dxf_plan, resolve_units
+from lfcs.io.plans.dxf_document import resolve_units
+from lfcs.io.plans.dxf_reader import read_dxf_plan
 from lfcs.mapping.layers import LayerConfig
 from lfcs.mapping.plan import PlanReadOptions
 
@@ -315,7 +316,7 @@ def test_progress_reports_completion(tmp_path):
 
 def test_registry_dispatches_dxf_suffix(tmp_path):
     from lfcs.components import PlanReader
-    from lfcs.plugins import load_registries
+    from lfcs.plugins.manager import load_registries
 
     spec = load_registries().plan_readers.for_suffix(tmp_path / "PLAN.DXF")
     assert spec.name == "dxf"

@@ -89,7 +89,7 @@ def _run_height(linemap, sensor, options, resolution, seeds, space, executor, qu
                 area=None, n_heights=1):
     """Audit one height; returns the result and the rooms reported (IFC spaces or derived)."""
     from lfcs.audit import audit, free_space
-    from lfcs.audit.coverage import check_audit_memory, check_cell_count
+    from lfcs.audit.area_coverage import check_audit_memory, check_cell_count
     from lfcs.mapping.rooms import rooms_region
 
     plane = linemap.at_height(sensor.height)
@@ -215,7 +215,7 @@ def command(state: CliState, map_path, height, resolution, max_range, fov, beam_
     from lfcs.audit import AuditOptions, SensorModel
     from lfcs.cli.options import parse_seed
     from lfcs.parallel import check_executor_options
-    from lfcs.registry import format_validation_error
+    from lfcs.models import format_validation_error
 
     check_executor_options(jobs, scheduler)
     heights = _heights(compare_heights) or [2.0 if height is None else height]
@@ -332,7 +332,7 @@ def _provenance(report: dict) -> dict:
 
 def _unaudited(result):
     """The envelope's free cells left out of the audit (hatched in the heatmap)."""
-    from lfcs.audit.coverage import unaudited_cells
+    from lfcs.audit.area_coverage import unaudited_cells
 
     envelope_cells = result.envelope_cells
     if envelope_cells is None:

@@ -1,13 +1,13 @@
 """The plugin manager: a fresh one per call, no import-time global state.
 
-The built-in plugins (:data:`lfcs.builtins.BUILTIN_PLUGINS`) are registered
+The built-in plugins (:data:`lfcs.plugins.builtins.BUILTIN_PLUGINS`) are registered
 on the manager directly, as pytest registers its own; third-party plugins
 are found through the ``lfcs`` entry-point group.  ``LFCS_BLOCK_PLUGINS``
 (comma-separated) or ``block=`` keeps plugins out by name, or single
 components as ``plugin:component``.
 
 Isolation: a third-party plugin that fails to import, requires a newer
-plugin API (:data:`lfcs.hookspecs.PLUGIN_API`), or whose ``register`` hook
+plugin API (:data:`lfcs.plugins.hookspecs.PLUGIN_API`), or whose ``register`` hook
 raises is **skipped** and recorded in ``broken`` (plugin name -> reason):
 ``lfcs plugins`` lists it, the other commands print one warning line, and
 every other plugin keeps working.  :func:`load_registries` calls every
@@ -24,10 +24,11 @@ from dataclasses import dataclass, field, fields
 
 import pluggy
 
-from lfcs import __version__, components, hookspecs
-from lfcs.builtins import BUILTIN_PLUGINS
+from lfcs import __version__, components
+from lfcs.plugins.builtins import BUILTIN_PLUGINS
 from lfcs.errors import PluginError
-from lfcs.registry import Registry
+from lfcs.plugins import hookspecs
+from lfcs.plugins.registry import Registry
 
 __all__ = ["Registries", "LfcsPluginManager", "get_plugin_manager", "load_registries",
            "plugin_versions", "split_blocks", "BLOCK_ENV"]
