@@ -32,7 +32,8 @@ from lfcs.geometry import segment_lengths
 from lfcs.linemap import LineMap
 from lfcs.noise import PAPER_NOISE, PolarNoise, point_variance_along
 
-__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "weakest_direction"]
+__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "point_face_variance",
+           "weakest_direction"]
 
 _STRIDE = 1 << 31
 
@@ -196,7 +197,7 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     rho = lm.rho[f]
     dist = nx * pw[:, None, 0] + ny * pw[:, None, 1] + rho             # signed, free side > 0
     facing = nx * x + ny * y + rho > 0
-    var = _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
+    var = point_face_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
     ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
     hit = ok.any(axis=1)
     best = np.argmax(ok, axis=1)
@@ -208,8 +209,14 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     return MapFit(float(hit.mean()), hit, face, C)
 
 
-def _distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
-    """Variance (m, K) of each point's signed distance to each candidate face, m^2."""
+def point_face_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
+    """Variance (m, K) of each point's signed distance to each candidate face, m^2.
+
+    ``f`` (m, K) face indices with normals ``nx, ny`` (m, K); ``r, ang`` (m,) the beams'
+    ranges (m) and map-frame directions (rad), ``pw`` (m, 2) their end points; ``pose``
+    (3,) the sensor pose and ``pose_cov`` (3, 3) its covariance or ``None``; ``noise`` the
+    polar noise: the beam's noise across the face, the face's line at the point, the pose.
+    """
     rr = r[:, None]
     var = point_variance_along(rr, nx * np.cos(ang)[:, None] + ny * np.sin(ang)[:, None], noise)
     cov = np.asarray(lm.covariance, float)

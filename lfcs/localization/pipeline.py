@@ -230,7 +230,7 @@ class Pipeline:
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
         """Let :class:`~lfcs.localization.recovery.recover.Recovery` act on the scan's verdict."""
-        if recovery.mode == "tracking" and not record.lost:
+        if recovery.mode == "tracking" and not (record.lost or recovery.coasting):
             return pose, P, record                   # the common case: nothing to do
         scan, observed = self._seen
         pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,

@@ -46,7 +46,9 @@ from lfcs.gating import chi2_quantile
 from lfcs.localization.coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
-from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
+from lfcs.localization.recovery.consistency import see_through
+from lfcs.localization.recovery.relocalize import (MapScorer, RelocalizeParams, neighbour_pairs,
+                                                   relocalize)
 from lfcs.localization.se2 import invert
 from lfcs.models import StrictModel
 
@@ -81,6 +83,12 @@ class RecoveryParams(StrictModel):
     track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
                                 "when the track still explains the scans (min_score reached): "
                                 "a repetitive building must not make the robot jump")
+    max_see_through: float = Field(
+        0.2, ge=0, le=1, allow_inf_nan=False,
+        description="a scan with at most this fraction of its beams seen through a map face "
+        "does not contradict the pose (lfcs.localization.recovery.consistency): a lost track "
+        "it does not contradict coasts on (the map is silent there, e.g. a wing the map "
+        "lacks), and a recovering track it contradicts is not back; 1: off")
     relocalized_sigma_xy: float = Field(0.1, gt=0, description="position std after "
                                         "re-localization, metres")
     relocalized_sigma_theta_deg: float = Field(3.0, gt=0, description="heading std, degrees")
@@ -112,6 +120,7 @@ class Recovery:
         self.events = []                # (kind, detail) of every transition, for reports
         self._reset("tracking")
         self.trust_filter = True
+        self.coasting = False
 
     def _reset(self, mode):
         self.mode, self.step, self.count, self.good = mode, 0, 0, 0
@@ -168,9 +177,13 @@ class Recovery:
             return pose, P, lost, False
         if self.mode == "tracking":
             if not lost:
+                self.coasting = False
                 return pose, P, lost, False
+            if self.params.max_see_through < 1.0 and not self._contradicted(pose, P, scan):
+                return self._coast(pose, P)
         elif self.mode != "global" or self.trust_filter:
-            accepted = suspect is False and n_used >= self.params.min_lines
+            accepted = (suspect is False and n_used >= self.params.min_lines
+                        and not self._contradicted(pose, P, scan))
             self.good = 0 if suspect else self.good + accepted
             if self.good >= self.params.recovered_scans:
                 self.events.append(("recovered", self.mode))
@@ -182,6 +195,24 @@ class Recovery:
         if self.mode == "widening":
             return self._widen(pose, P)
         return self._search(pose, P, observed, scan, odom)
+
+    def _contradicted(self, pose, P, scan) -> bool:
+        """Whether the scan sees through more than ``max_see_through`` of the map at ``pose``
+        (never when that is 1: off)."""
+        if self.params.max_see_through >= 1.0:
+            return False
+        s_pose, jac = sensor_pose(pose, self.offset)
+        c = see_through(self.linemap, scan, s_pose, jac @ P @ jac.T)
+        return c.fraction > self.params.max_see_through
+
+    def _coast(self, pose, P):
+        """A lost verdict the scan does not back (the map is silent, not contradicting):
+        the filter goes on from odometry and what matched; the row is tracked."""
+        if not self.coasting:
+            self.events.append(("coasting", "the map does not explain the scans but no "
+                                            "beam contradicts the pose"))
+        self.coasting = True
+        return pose, P, False, False
 
     def _widen(self, pose, P):
         p = self.params
@@ -211,12 +242,19 @@ class Recovery:
         if not self.can_search:
             return pose, P, True, False
         if len(self.hyps) == 0:
-            scorer = self.scorer
-            sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
+            sensor, _ = relocalize(observed, points, self.linemap, self.scorer, p.search,
+                                   self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
             self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
             self.constraint = np.zeros((len(self.hyps), 2, 2))
             return pose, P, True, False
+        self._score(pose, scan, points)
+        if self.seen < p.confirm_scans:
+            return pose, P, True, False
+        return self._decide(pose, P)
+
+    def _score(self, pose, scan, points) -> None:
+        """Score the hypotheses (and the track) on one more scan."""
         sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
         self.total = self.total + self.scorer.score(points, sensors)
         self.constraint = self.constraint + np.array(
@@ -225,24 +263,24 @@ class Recovery:
             own = np.array([sensor_pose(pose, self.offset)[0]])
             self.filter_total += float(self.scorer.score(points, own)[0])
         self.seen += 1
-        if self.seen < p.confirm_scans:
-            return pose, P, True, False
+
+    def _decide(self, pose, P):
+        """Accept the best hypothesis, keep the track, wait, or draw new hypotheses."""
+        p = self.params
         mean = self.total / self.seen
         order = np.argsort(-mean, kind="stable")
         best = order[0]
         second = mean[order[1]] if len(order) > 1 else 0.0
         own = self.filter_total / self.seen
-        if self.trust_filter and own >= p.min_score:
-            if mean[best] - own < p.track_margin:
-                self.events.append(("recovered", "the track explains the scans as well as any "
-                                                 "hypothesis"))
-                self._reset("tracking")
-                return pose, P, False, True
+        if self.trust_filter and own >= p.min_score and mean[best] - own < p.track_margin:
+            self.events.append(("recovered", "the track explains the scans as well as any "
+                                             "hypothesis"))
+            self._reset("tracking")
+            return pose, P, False, True
         if mean[best] >= p.min_score and mean[best] - second >= p.margin:
             if weakest_direction(self.constraint[best])[0] < p.min_constraint:
-                if self.seen < p.max_confirm_scans:      # ambiguous along one direction: wait
-                    return pose, P, True, False
-                self.hyps = np.zeros((0, 3))
+                if self.seen >= p.max_confirm_scans:   # ambiguous along one direction: wait
+                    self.hyps = np.zeros((0, 3))
                 return pose, P, True, False
             new_pose = self.hyps[best].copy()
             st = math.radians(p.relocalized_sigma_theta_deg)

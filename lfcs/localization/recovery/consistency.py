@@ -1,0 +1,150 @@
+"""Whether a scan contradicts the map at a pose: beams seen through the faces (pure).
+
+Coverage (:mod:`lfcs.localization.coverage`) says how much of a scan the map *explains*; a
+scan the map does not explain is not evidence against the pose by itself -- the map may
+lack the room (a map built from part of a log, furniture moved, a wing never driven).
+What a wrong pose cannot avoid is **contradiction**: a beam that crosses a map face the
+sensor faces (the side the face was seen from) and ends well behind it went through a
+wall.  At the right pose only an open door that was shut while mapping does that; at a
+pose a fraction of a metre or a few degrees off, the beams near every corner do.
+
+A beam is *seen through* a face when its ray from the sensor crosses the face's segment
+(the first facing face it crosses) and its end point lies behind the face's line by more
+than ``sigmas`` standard deviations of its signed distance to it -- the beam's range and
+bearing noise, the face's ``(rho, alpha)`` covariance and the pose covariance, as for the
+coverage (:func:`lfcs.localization.coverage.point_face_variance`).  :func:`see_through`
+is the fraction of the scan's valid beams seen through a face.  Metres and radians.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from lfcs.linemap import LineMap
+from lfcs.localization.coverage import point_face_variance
+from lfcs.noise import PAPER_NOISE, PolarNoise
+
+__all__ = ["Contradiction", "first_crossings", "see_through"]
+
+
+class Contradiction(NamedTuple):
+    """The beams of one scan against the map at one pose (:func:`see_through`).
+
+    Attributes
+    ----------
+    fraction : float
+        Fraction of the valid beams seen through a face (0 when there are none).
+    through : ndarray of bool, shape (m,)
+        Per valid beam.
+    face : ndarray of int, shape (m,)
+        First facing face each beam's ray crosses (index into the map), ``-1`` none.
+    """
+
+    fraction: float
+    through: np.ndarray
+    face: np.ndarray
+
+
+def first_crossings(origin, angles, ranges, start, end):
+    """The first segment each ray crosses before its range (and a little beyond).
+
+    Parameters
+    ----------
+    origin : array_like, shape (2,)
+        Ray origin, metres.
+    angles : ndarray, shape (m,)
+        Ray directions in the map frame, radians.
+    ranges : ndarray, shape (m,)
+        Only crossings closer than these (metres) count.
+    start, end : ndarray, shape (F, 2)
+        Segments, metres.
+
+    Returns
+    -------
+    ndarray of int, shape (m,)
+        Index of the nearest crossed segment, ``-1`` when the ray crosses none.
+    """
+    m = len(angles)
+    best = np.full(m, -1, np.int64)
+    if m == 0 or len(start) == 0:
+        return best
+    o = np.asarray(origin, float)
+    dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    px, py = (start - o)[None, :, 0], (start - o)[None, :, 1]
+    vx, vy = (end - start)[None, :, 0], (end - start)[None, :, 1]
+    den = dx * vy - dy * vx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (px * vy - py * vx) / den
+        u = (px * dy - py * dx) / den
+    hit = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < ranges[:, None]) & (u >= 0.0) & (u <= 1.0)
+    t = np.where(hit, t, np.inf)
+    k = np.argmin(t, axis=1)
+    found = np.isfinite(t[np.arange(m), k])
+    best[found] = k[found]
+    return best
+
+
+def _facing(linemap: LineMap, xy, reach: float, pose_cov, sigmas: float) -> np.ndarray:
+    """Indices of the opaque faces within ``reach`` m that face ``xy`` clearly: the sensor
+    ``sigmas`` std on their free side (the face's line at it, the position covariance), or
+    two-sided.  A sensor within a face's band of uncertainty does not say which side it is."""
+    lm = linemap
+    x, y = (float(v) for v in xy)
+    nx, ny = lm.normal[:, 0], lm.normal[:, 1]
+    dist = nx * x + ny * y + lm.rho
+    along = -ny * x + nx * y
+    C = lm.covariance
+    var = C[:, 0, 0] + along * (2 * C[:, 0, 1] + along * C[:, 1, 1])
+    if pose_cov is not None:
+        P = np.asarray(pose_cov, float)
+        var = var + nx * nx * P[0, 0] + 2 * nx * ny * P[0, 1] + ny * ny * P[1, 1]
+    side = (dist > 0.0) & (dist * dist > sigmas * sigmas * var)
+    lo = np.minimum(lm.start, lm.end) - reach
+    hi = np.maximum(lm.start, lm.end) + reach
+    near = np.all((lo <= (x, y)) & ((x, y) <= hi), axis=1)
+    return np.flatnonzero((side | np.asarray(lm.two_sided, bool))
+                          & ~np.asarray(lm.transparent, bool) & near)
+
+
+def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
+                sigmas: float = 3.0) -> Contradiction:
+    """The beams of ``scan`` seen through a face of ``linemap`` at sensor ``pose``.
+
+    Parameters
+    ----------
+    linemap : LineMap
+    scan : LaserScan
+        Its valid beams (sensor frame).
+    pose : array_like, shape (3,)
+        Sensor pose in the map, metres and radians.
+    pose_cov : array_like, shape (3, 3), optional
+        Its covariance (default none).
+    noise : PolarNoise
+    sigmas : float
+        Standard deviations behind the face a beam must end to count.
+
+    Returns
+    -------
+    Contradiction
+    """
+    valid = scan.valid()
+    r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings[valid]
+    none = np.full(len(r), -1, np.int64)
+    if len(r) == 0:
+        return Contradiction(0.0, np.zeros(0, bool), none)
+    x, y, th = (float(v) for v in pose)
+    faces = _facing(linemap, (x, y), float(r.max()), pose_cov, sigmas)
+    if len(faces) == 0:
+        return Contradiction(0.0, np.zeros(len(r), bool), none)
+    ang = th + phi
+    k = first_crossings((x, y), ang, r, linemap.start[faces], linemap.end[faces])
+    face = np.where(k >= 0, faces[np.maximum(k, 0)], -1)
+    f = np.maximum(face, 0)[:, None]
+    pw = np.stack([x + r * np.cos(ang), y + r * np.sin(ang)], 1)
+    nx, ny = linemap.normal[f, 0], linemap.normal[f, 1]
+    dist = (nx[:, 0] * pw[:, 0] + ny[:, 0] * pw[:, 1] + linemap.rho[f[:, 0]])
+    var = point_face_variance(linemap, f, nx, ny, r, ang, pw, (x, y, th), pose_cov, noise)[:, 0]
+    through = (face >= 0) & (dist < 0.0) & (dist * dist > sigmas * sigmas * var)
+    return Contradiction(float(through.mean()), through, face)
