@@ -105,7 +105,9 @@ def test_simulated_kidnap_recovers_by_global_search():
     recs = list(pipe.run(kidnapped, initial_pose=truth[0]))
     d, a = errors(recs, truth)
     assert d[41] > 1.0                                      # the jump did throw it off
-    assert d[100:].max() < 0.1 and a[100:].max() < math.radians(3)
+    # the jump widened the filter's own uncertainty (the motion model's gross error): it
+    # coasts until the scans contradict every pose within it, then searches
+    assert d[110:].max() < 0.1 and a[110:].max() < math.radians(3)
     assert "relocalized" in [kind for kind, _ in pipe.recovery.events]
     # lost after a tracked start: "lost", never "unconfirmed"; the flag and status agree
     status = [r.status for r in recs]
@@ -297,3 +299,66 @@ def test_a_hypothesis_ambiguous_along_a_corridor_waits_and_one_in_a_room_is_acce
     assert len(out) == 2 and not out[-1][2]                   # accepted at the 2nd scan
     np.testing.assert_allclose(out[-1][0], (3.0, 3.0, 0.3))
     assert [k for k, _ in rec.events] == ["relocalized"]
+
+
+# ------------------------------------------------------------------ coasting (map gaps)
+def test_a_lost_verdict_the_scan_does_not_contradict_coasts():
+    rec = Recovery(RecoveryParams(), ROOM)
+    P = np.diag([0.01, 0.01, 1e-4])
+    pose = np.array([3.0, 3.0, 0.3])
+    scan = sm.raycast(ROOM, pose, noise=None)
+    out = rec.after_scan(pose, P, True, True, 0, None, scan, None)
+    assert not out[2] and rec.mode == "tracking" and rec.coasting      # the track goes on
+    assert [k for k, _ in rec.events] == ["coasting"]
+    rec.after_scan(pose, P, True, True, 0, None, scan, None)           # one event per span
+    assert [k for k, _ in rec.events] == ["coasting"]
+    rec.after_scan(pose, P, False, False, 3, None, scan, None)         # the monitor is back
+    assert not rec.coasting
+    moved = np.array([3.6, 3.0, 0.3])                                  # 0.6 m off: contradicted
+    assert rec.after_scan(moved, P, True, True, 0, None, scan, None)[2]
+    assert rec.mode == "widening"
+
+
+def test_coasting_ends_where_the_position_is_no_longer_known():
+    rec = Recovery(RecoveryParams(coast_sigma_xy=0.6), ROOM)
+    pose = np.array([3.0, 3.0, 0.3])
+    scan = sm.raycast(ROOM, pose, noise=None)
+    assert not rec.after_scan(pose, np.diag([0.5 ** 2, 0.1, 1e-4]), True, True, 0, None,
+                              scan, None)[2]
+    assert rec.after_scan(pose, np.diag([0.7 ** 2, 0.1, 1e-4]), True, True, 0, None,
+                          scan, None)[2]
+    assert rec.mode == "widening"
+    off = Recovery(RecoveryParams(max_see_through=1.0), ROOM)          # 1: no coasting
+    assert off.after_scan(pose, np.diag([0.01, 0.01, 1e-4]), True, True, 0, None, scan, None)[2]
+
+
+@pytest.fixture(scope="module")
+def intel_gap():
+    """800 raw Intel scans; the map of the corrected scans of the first 400 only (the rest of
+    the stretch drives where it never saw, as in the split-map protocol); the reference run
+    on the map of the whole log."""
+    from lfcs.localization.mapbuild.build import build_line_map
+
+    raw = shared_file("logs/intel.clf.gz")
+    scans = corrected_scans(shared_file("logs/intel-corrected.clf.gz"), math.inf)
+    events = raw_slice(raw, scans[0][2], 800)
+    extractor = REGS.extractors.create("split-and-merge")
+    t_cut = [e.t for e in events if isinstance(e, ScanEvent)][400]
+    part = build_line_map((t, extractor.extract(s), pose) for t, pose, s in scans if t <= t_cut)
+    reference = list(pipeline(quick_map(scans, extractor)).run(events, initial_pose=scans[0][1]))
+    return events, part, scans[0][1], reference
+
+
+@pytest.mark.realdata
+def test_intel_a_map_lacking_the_rest_of_the_route_keeps_the_track(intel_gap):
+    events, part, pose0, reference = intel_gap
+    pipe = pipeline(part)
+    recs = list(pipe.run(events, initial_pose=pose0))
+    d, _ = against(recs, reference)
+    assert np.mean([r.n_matched for r in recs[400:]]) < 0.5 * np.mean(
+        [r.n_matched for r in reference[400:]])              # the map lacks most of it...
+    # ...the monitor finds the scans unexplained, but nothing contradicts the pose: the
+    # filter coasts on (was: 125 scans lost, widening and global search in the gap)
+    assert "coasting" in [k for k, _ in pipe.recovery.events]
+    assert not any(r.lost for r in recs)
+    assert d[400:].max() < 0.3

@@ -9,10 +9,12 @@ wall.  At the right pose only an open door that was shut while mapping does that
 pose a fraction of a metre or a few degrees off, the beams near every corner do.
 
 A beam is *seen through* a face when its ray from the sensor crosses the face's segment
-(the first facing face it crosses) and its end point lies behind the face's line by more
-than ``sigmas`` standard deviations of its signed distance to it -- the beam's range and
-bearing noise, the face's ``(rho, alpha)`` covariance and the pose covariance, as for the
-coverage (:func:`lfcs.localization.coverage.point_face_variance`).  :func:`see_through`
+(the first face it crosses) and its end point lies beyond the face's line by more than
+``sigmas`` standard deviations of its distance to it -- the beam's range and bearing noise,
+the face's ``(rho, alpha)`` covariance and the pose covariance, as for the coverage
+(:func:`lfcs.localization.coverage.point_face_variance`) -- plus, for a face the sensor is
+behind (the back of a wall, whose front the map holds), a wall's thickness: a beam may
+end on the unmapped back of a wall, not a wall's thickness beyond its mapped front.  :func:`see_through`
 is the fraction of the scan's valid beams seen through a face.  Metres and radians.
 """
 
@@ -86,10 +88,11 @@ def first_crossings(origin, angles, ranges, start, end):
     return best
 
 
-def _facing(linemap: LineMap, xy, reach: float, pose_cov, sigmas: float) -> np.ndarray:
-    """Indices of the opaque faces within ``reach`` m that face ``xy`` clearly: the sensor
-    ``sigmas`` std on their free side (the face's line at it, the position covariance), or
-    two-sided.  A sensor within a face's band of uncertainty does not say which side it is."""
+def _sides(linemap: LineMap, xy, reach: float, pose_cov, sigmas: float):
+    """The opaque faces within ``reach`` m whose side ``xy`` is clearly on: indices (k,) and
+    whether the sensor is behind each (k,) -- ``sigmas`` std from the face's line (the line
+    at it, the position covariance); a two-sided face is always faced.  A sensor within a
+    face's band of uncertainty does not say which side it is on: that face is left out."""
     lm = linemap
     x, y = (float(v) for v in xy)
     nx, ny = lm.normal[:, 0], lm.normal[:, 1]
@@ -100,16 +103,17 @@ def _facing(linemap: LineMap, xy, reach: float, pose_cov, sigmas: float) -> np.n
     if pose_cov is not None:
         P = np.asarray(pose_cov, float)
         var = var + nx * nx * P[0, 0] + 2 * nx * ny * P[0, 1] + ny * ny * P[1, 1]
-    side = (dist > 0.0) & (dist * dist > sigmas * sigmas * var)
+    clear = dist * dist > sigmas * sigmas * var
+    two = np.asarray(lm.two_sided, bool)
     lo = np.minimum(lm.start, lm.end) - reach
     hi = np.maximum(lm.start, lm.end) + reach
     near = np.all((lo <= (x, y)) & ((x, y) <= hi), axis=1)
-    return np.flatnonzero((side | np.asarray(lm.two_sided, bool))
-                          & ~np.asarray(lm.transparent, bool) & near)
+    idx = np.flatnonzero((clear | two) & ~np.asarray(lm.transparent, bool) & near)
+    return idx, (dist[idx] < 0.0) & ~two[idx]
 
 
 def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
-                sigmas: float = 3.0) -> Contradiction:
+                sigmas: float = 3.0, wall_thickness: float = 0.5) -> Contradiction:
     """The beams of ``scan`` seen through a face of ``linemap`` at sensor ``pose``.
 
     Parameters
@@ -124,6 +128,10 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     noise : PolarNoise
     sigmas : float
         Standard deviations behind the face a beam must end to count.
+    wall_thickness : float
+        A face seen from behind (the sensor on its back, e.g. in a room the map lacks on
+        the other side of the wall) is crossed when the beam ends this much further
+        (metres): the beam went through the whole wall, not to its unmapped back.
 
     Returns
     -------
@@ -135,7 +143,7 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     if len(r) == 0:
         return Contradiction(0.0, np.zeros(0, bool), none)
     x, y, th = (float(v) for v in pose)
-    faces = _facing(linemap, (x, y), float(r.max()), pose_cov, sigmas)
+    faces, back = _sides(linemap, (x, y), float(r.max()), pose_cov, sigmas)
     if len(faces) == 0:
         return Contradiction(0.0, np.zeros(len(r), bool), none)
     ang = th + phi
@@ -144,7 +152,8 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     f = np.maximum(face, 0)[:, None]
     pw = np.stack([x + r * np.cos(ang), y + r * np.sin(ang)], 1)
     nx, ny = linemap.normal[f, 0], linemap.normal[f, 1]
-    dist = (nx[:, 0] * pw[:, 0] + ny[:, 0] * pw[:, 1] + linemap.rho[f[:, 0]])
+    beyond = np.abs(nx[:, 0] * pw[:, 0] + ny[:, 0] * pw[:, 1] + linemap.rho[f[:, 0]])
     var = point_face_variance(linemap, f, nx, ny, r, ang, pw, (x, y, th), pose_cov, noise)[:, 0]
-    through = (face >= 0) & (dist < 0.0) & (dist * dist > sigmas * sigmas * var)
+    margin = np.where(back[np.maximum(k, 0)], wall_thickness, 0.0)
+    through = (face >= 0) & (beyond > margin + sigmas * np.sqrt(var))
     return Contradiction(float(through.mean()), through, face)

@@ -89,6 +89,11 @@ class RecoveryParams(StrictModel):
         "does not contradict the pose (lfcs.localization.recovery.consistency): a lost track "
         "it does not contradict coasts on (the map is silent there, e.g. a wing the map "
         "lacks), and a recovering track it contradicts is not back; 1: off")
+    coast_sigma_xy: float = Field(
+        0.6, gt=0, allow_inf_nan=False,
+        description="largest position std (metres, the pose covariance's major axis) a "
+        "coasting track may reach: beyond it the odometry no longer says where the robot "
+        "is and the track is lost (default: the widening's reach, widen_steps x sigma_xy)")
     relocalized_sigma_xy: float = Field(0.1, gt=0, description="position std after "
                                         "re-localization, metres")
     relocalized_sigma_theta_deg: float = Field(3.0, gt=0, description="heading std, degrees")
@@ -179,11 +184,11 @@ class Recovery:
             if not lost:
                 self.coasting = False
                 return pose, P, lost, False
-            if self.params.max_see_through < 1.0 and not self._contradicted(pose, P, scan):
+            if self._may_coast(pose, P, scan):
                 return self._coast(pose, P)
         elif self.mode != "global" or self.trust_filter:
             accepted = (suspect is False and n_used >= self.params.min_lines
-                        and not self._contradicted(pose, P, scan))
+                        and self._seen_through(pose, P, scan) <= self.params.max_see_through)
             self.good = 0 if suspect else self.good + accepted
             if self.good >= self.params.recovered_scans:
                 self.events.append(("recovered", self.mode))
@@ -196,14 +201,20 @@ class Recovery:
             return self._widen(pose, P)
         return self._search(pose, P, observed, scan, odom)
 
-    def _contradicted(self, pose, P, scan) -> bool:
-        """Whether the scan sees through more than ``max_see_through`` of the map at ``pose``
-        (never when that is 1: off)."""
-        if self.params.max_see_through >= 1.0:
-            return False
+    def _seen_through(self, pose, P, scan):
+        """The fraction of the scan's beams seen through the map at ``pose`` (``-1`` without
+        a scan or with ``max_see_through`` 1, off: nothing to judge)."""
+        if scan is None or self.params.max_see_through >= 1.0:
+            return -1.0
         s_pose, jac = sensor_pose(pose, self.offset)
-        c = see_through(self.linemap, scan, s_pose, jac @ P @ jac.T)
-        return c.fraction > self.params.max_see_through
+        return see_through(self.linemap, scan, s_pose, jac @ P @ jac.T).fraction
+
+    def _may_coast(self, pose, P, scan) -> bool:
+        """A lost verdict the scan does not back: no contradiction, and the position still
+        known to ``coast_sigma_xy`` (the covariance's major axis)."""
+        sd = math.sqrt(max(float(np.linalg.eigvalsh(np.asarray(P, float)[:2, :2])[-1]), 0.0))
+        return (sd <= self.params.coast_sigma_xy
+                and 0.0 <= self._seen_through(pose, P, scan) <= self.params.max_see_through)
 
     def _coast(self, pose, P):
         """A lost verdict the scan does not back (the map is silent, not contradicting):
