@@ -362,3 +362,28 @@ def test_intel_a_map_lacking_the_rest_of_the_route_keeps_the_track(intel_gap):
     assert "coasting" in [k for k, _ in pipe.recovery.events]
     assert not any(r.lost for r in recs)
     assert d[400:].max() < 0.3
+
+
+def test_a_jump_beyond_the_tracks_uncertainty_needs_the_track_contradicted():
+    from lfcs.linemap import LineMap
+
+    twin = LineMap.from_faces(ROOM.start + (30.0, 0.0), ROOM.end + (30.0, 0.0), ROOM.normal,
+                              covariance=ROOM.covariance)
+    world = LineMap.concatenate([ROOM, twin])            # two identical rooms 30 m apart
+    pose, P = np.array([3.0, 3.0, 0.3]), np.diag([0.3 ** 2, 0.3 ** 2, 1e-4])
+    scan = sm.raycast(world, pose, noise=None)           # the robot is in the first room
+    p = RecoveryParams(confirm_scans=2, min_score=0.5, margin=0.0)
+
+    def search(linemap, track):
+        rec = Recovery(p, linemap)
+        rec._reset("global")                             # lost after tracking: trust_filter
+        rec.hyps, rec.total = np.array([pose + (30.0, 0.0, 0.0)]), np.zeros(1)
+        rec.constraint = np.zeros((1, 2, 2))
+        return rec, [rec.after_scan(track, P, True, True, 0, None, scan, None) for _ in range(2)]
+
+    # a map of the twin only: nothing contradicts the track, it only lacks the map: no jump
+    rec, out = search(twin, pose)
+    assert all(o[2] for o in out) and "relocalized" not in [k for k, _ in rec.events]
+    # both rooms mapped, the track 2.1 m off (7 sigma): its scans contradict it, the twin wins
+    rec, out = search(world, pose + (1.5, 1.5, 0.0))
+    assert not out[-1][2] and [k for k, _ in rec.events] == ["relocalized"]

@@ -132,6 +132,7 @@ class Recovery:
         self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
         self.constraint = np.zeros((0, 2, 2))   # metres of wall, per hypothesis
         self.filter_total = 0.0         # the filter's own pose, scored like the hypotheses
+        self.filter_through = 0.0       # and its see-through fractions, summed
         self.last_odom = None
         self.gate_threshold = (None if mode == "tracking"
                                else chi2_quantile(self.params.gate_probability, 2))
@@ -257,14 +258,15 @@ class Recovery:
                                    self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
             self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
+            self.filter_through = 0.0
             self.constraint = np.zeros((len(self.hyps), 2, 2))
             return pose, P, True, False
-        self._score(pose, scan, points)
+        self._score(pose, P, scan, points)
         if self.seen < p.confirm_scans:
             return pose, P, True, False
         return self._decide(pose, P)
 
-    def _score(self, pose, scan, points) -> None:
+    def _score(self, pose, P, scan, points) -> None:
         """Score the hypotheses (and the track) on one more scan."""
         sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
         self.total = self.total + self.scorer.score(points, sensors)
@@ -273,12 +275,24 @@ class Recovery:
         if self.trust_filter:  # the track competes too: a jump must explain the scans better
             own = np.array([sensor_pose(pose, self.offset)[0]])
             self.filter_total += float(self.scorer.score(points, own)[0])
+            self.filter_through += max(self._seen_through(pose, P, scan), 0.0)
         self.seen += 1
+
+    def _reachable(self, pose, P) -> np.ndarray:
+        """Which hypotheses (H,) the track allows: all, unless the scans leave the tracked pose
+        uncontradicted (it lost only the map: a wing the map lacks) -- then only those within
+        its uncertainty (position, chi-square 0.999): a jump needs the track contradicted."""
+        if not self.trust_filter or self.filter_through / self.seen > self.params.max_see_through:
+            return np.ones(len(self.hyps), bool)
+        d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
+        S = np.asarray(P, float)[:2, :2]
+        m2 = np.einsum("ni,ij,nj->n", d, np.linalg.pinv(S), d)
+        return m2 <= chi2_quantile(0.999, 2)
 
     def _decide(self, pose, P):
         """Accept the best hypothesis, keep the track, wait, or draw new hypotheses."""
         p = self.params
-        mean = self.total / self.seen
+        mean = np.where(self._reachable(pose, P), self.total / self.seen, 0.0)
         order = np.argsort(-mean, kind="stable")
         best = order[0]
         second = mean[order[1]] if len(order) > 1 else 0.0
