@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cast_rays", "cast_rays_reference", "segment_distances"]
+__all__ = ["cast_rays", "cast_rays_reference", "segment_distances", "nearest_segments"]
 
 
 def _as_arrays(starts, ends, centers, radii):
@@ -66,8 +66,15 @@ def segment_distances(o, d, starts, ends):
     ndarray, shape (n,)
         Metres; a hit needs ``t > 1e-9`` (in front of the origin).
     """
+    return nearest_segments(o, d, starts, ends)[0]
+
+
+def nearest_segments(o, d, starts, ends):
+    """:func:`segment_distances` and which segment each ray hits: ``(t, k)``, shapes
+    (n,) each; ``k`` is ``-1`` where ``t`` is ``inf`` (no hit)."""
+    n = d.shape[0]
     if starts.shape[0] == 0:
-        return np.full(d.shape[0], np.inf)
+        return np.full(n, np.inf), np.full(n, -1, np.int64)
     p, e = (starts - o)[None], (ends - starts)[None]
     dd = d[:, None, :]
     denom = dd[..., 0] * e[..., 1] - dd[..., 1] * e[..., 0]
@@ -75,7 +82,10 @@ def segment_distances(o, d, starts, ends):
         t = (p[..., 0] * e[..., 1] - p[..., 1] * e[..., 0]) / denom
         u = (p[..., 0] * dd[..., 1] - p[..., 1] * dd[..., 0]) / denom
     hit = (np.abs(denom) > 1e-12) & (t > 1e-9) & (u >= 0.0) & (u <= 1.0)
-    return np.where(hit, t, np.inf).min(axis=1)
+    t = np.where(hit, t, np.inf)
+    k = np.argmin(t, axis=1)
+    best = t[np.arange(n), k]
+    return best, np.where(np.isfinite(best), k, -1)
 
 
 def _circle_distances(o, d, centers, radii):

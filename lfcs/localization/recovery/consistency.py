@@ -27,6 +27,7 @@ import numpy as np
 from lfcs.linemap import LineMap
 from lfcs.localization.coverage import point_face_variance
 from lfcs.noise import PAPER_NOISE, PolarNoise
+from lfcs.simulation.raycast import nearest_segments
 
 __all__ = ["Contradiction", "first_crossings", "see_through"]
 
@@ -50,42 +51,13 @@ class Contradiction(NamedTuple):
 
 
 def first_crossings(origin, angles, ranges, start, end):
-    """The first segment each ray crosses before its range (and a little beyond).
-
-    Parameters
-    ----------
-    origin : array_like, shape (2,)
-        Ray origin, metres.
-    angles : ndarray, shape (m,)
-        Ray directions in the map frame, radians.
-    ranges : ndarray, shape (m,)
-        Only crossings closer than these (metres) count.
-    start, end : ndarray, shape (F, 2)
-        Segments, metres.
-
-    Returns
-    -------
-    ndarray of int, shape (m,)
-        Index of the nearest crossed segment, ``-1`` when the ray crosses none.
-    """
-    m = len(angles)
-    best = np.full(m, -1, np.int64)
-    if m == 0 or len(start) == 0:
-        return best
-    o = np.asarray(origin, float)
-    dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    px, py = (start - o)[None, :, 0], (start - o)[None, :, 1]
-    vx, vy = (end - start)[None, :, 0], (end - start)[None, :, 1]
-    den = dx * vy - dy * vx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (px * vy - py * vx) / den
-        u = (px * dy - py * dx) / den
-    hit = (np.abs(den) > 1e-12) & (t > 1e-9) & (t < ranges[:, None]) & (u >= 0.0) & (u <= 1.0)
-    t = np.where(hit, t, np.inf)
-    k = np.argmin(t, axis=1)
-    found = np.isfinite(t[np.arange(m), k])
-    best[found] = k[found]
-    return best
+    """The first segment (F,) each ray (m,) crosses before its range (metres): index (m,),
+    ``-1`` none (:func:`lfcs.simulation.raycast.nearest_segments`; origin (2,), angles in
+    the map frame, radians; segments ``start``, ``end`` (F, 2), metres)."""
+    d = np.stack([np.cos(angles), np.sin(angles)], 1)
+    t, k = nearest_segments(np.asarray(origin, float), d, np.asarray(start, float).reshape(-1, 2),
+                            np.asarray(end, float).reshape(-1, 2))
+    return np.where(t < np.asarray(ranges, float), k, -1)
 
 
 def _sides(linemap: LineMap, xy, reach: float, pose_cov, sigmas: float):
