@@ -328,7 +328,7 @@ def test_coasting_ends_where_the_position_is_no_longer_known():
     assert rec.after_scan(pose, np.diag([0.7 ** 2, 0.1, 1e-4]), True, True, 0, None,
                           scan, None)[2]
     assert rec.mode == "widening"
-    off = Recovery(RecoveryParams(max_see_through=1.0), ROOM)          # 1: no coasting
+    off = Recovery(RecoveryParams(), ROOM, max_see_through=None)       # no coasting
     assert off.after_scan(pose, np.diag([0.01, 0.01, 1e-4]), True, True, 0, None, scan, None)[2]
 
 

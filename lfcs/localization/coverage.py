@@ -32,7 +32,7 @@ from lfcs.geometry import segment_lengths
 from lfcs.linemap import LineMap
 from lfcs.noise import PAPER_NOISE, PolarNoise, point_variance_along
 
-__all__ = ["FaceField", "MapFit", "map_fit", "map_fit_numpy", "point_face_variance",
+__all__ = ["FaceField", "MapFit", "distance_variance", "map_fit", "map_fit_numpy",
            "weakest_direction"]
 
 _STRIDE = 1 << 31
@@ -197,7 +197,7 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     rho = lm.rho[f]
     dist = nx * pw[:, None, 0] + ny * pw[:, None, 1] + rho             # signed, free side > 0
     facing = nx * x + ny * y + rho > 0
-    var = point_face_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
+    var = distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise)
     ok = (cand >= 0) & facing & (dist * dist <= sigmas * sigmas * var)
     hit = ok.any(axis=1)
     best = np.argmax(ok, axis=1)
@@ -209,13 +209,30 @@ def map_fit_numpy(field: FaceField, scan, pose, pose_cov=None,
     return MapFit(float(hit.mean()), hit, face, C)
 
 
-def point_face_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
-    """Variance (m, K) of each point's signed distance to each candidate face, m^2.
+def distance_variance(lm, f, nx, ny, r, ang, pw, pose, pose_cov, noise):
+    """Variance of each scan point's signed distance to each candidate face.
 
-    ``f`` (m, K) face indices with normals ``nx, ny`` (m, K); ``r, ang`` (m,) the beams'
-    ranges (m) and map-frame directions (rad), ``pw`` (m, 2) their end points; ``pose``
-    (3,) the sensor pose and ``pose_cov`` (3, 3) its covariance or ``None``; ``noise`` the
-    polar noise: the beam's noise across the face, the face's line at the point, the pose.
+    Parameters
+    ----------
+    lm : LineMap
+    f : ndarray of int, shape (m, K)
+        Face indices into ``lm``.
+    nx, ny : ndarray, shape (m, K)
+        Those faces' unit normals.
+    r, ang : ndarray, shape (m,)
+        The points' ranges (metres) and beam angles in the map frame (radians).
+    pw : ndarray, shape (m, 2)
+        The points in the map frame, metres.
+    pose : array_like, shape (3,)
+        Sensor pose, metres and radians.
+    pose_cov : array_like, shape (3, 3) or None
+    noise : PolarNoise
+
+    Returns
+    -------
+    ndarray, shape (m, K)
+        Square metres: the beam's noise across the face, the face's ``(rho, alpha)``
+        covariance at the point and the pose covariance.
     """
     rr = r[:, None]
     var = point_variance_along(rr, nx * np.cos(ang)[:, None] + ny * np.sin(ang)[:, None], noise)

@@ -27,7 +27,17 @@
    further on must not make the robot jump), else the track is kept.  The
    filter keeps running meanwhile (its pose is reported, flagged lost); if
    the monitor accepts ``recovered_scans`` scans in a row first, the search
-   is dropped.
+   is dropped.  Once a track was tracked, a jump beyond its uncertainty
+   needs it contradicted: while the scans leave the tracked pose
+   uncontradicted only hypotheses within its covariance (position,
+   chi-square 0.999) may be accepted.
+
+Before 2 and 3, **coasting**: a lost verdict on a scan that does not
+contradict the pose -- at most the monitor's ``max_see_through`` of its
+beams through mapped walls (:func:`lfcs.localization.freespace.see_through`,
+with the filter's covariance) -- while the position std stays within
+``coast_sigma_xy`` keeps the track (the map is silent there, e.g. a map of
+half a log); the row is tracked and a ``coasting`` event marks the span.
 
 ``lfcs run --global`` starts in the global state, with no initial pose:
 then the filter's own pose counts for nothing until a hypothesis is
@@ -46,7 +56,7 @@ from lfcs.gating import chi2_quantile
 from lfcs.localization.coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
-from lfcs.localization.recovery.consistency import see_through
+from lfcs.localization.freespace import see_through
 from lfcs.localization.recovery.relocalize import (MapScorer, RelocalizeParams, neighbour_pairs,
                                                    relocalize)
 from lfcs.localization.se2 import invert
@@ -83,12 +93,6 @@ class RecoveryParams(StrictModel):
     track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
                                 "when the track still explains the scans (min_score reached): "
                                 "a repetitive building must not make the robot jump")
-    max_see_through: float = Field(
-        0.2, ge=0, le=1, allow_inf_nan=False,
-        description="a scan with at most this fraction of its beams seen through a map face "
-        "does not contradict the pose (lfcs.localization.recovery.consistency): a lost track "
-        "it does not contradict coasts on (the map is silent there, e.g. a wing the map "
-        "lacks), and a recovering track it contradicts is not back; 1: off")
     coast_sigma_xy: float = Field(
         0.6, gt=0, allow_inf_nan=False,
         description="largest position std (metres, the pose covariance's major axis) a "
@@ -112,8 +116,10 @@ class Recovery:
         Laser pose on the robot (hypotheses are sensor poses).
     """
 
-    def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0)):
+    def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0),
+                 max_see_through: float | None = 0.1):
         self.params = params
+        self.max_see_through = max_see_through   # the monitor's; None: no coasting
         self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
         self.offset = tuple(float(v) for v in offset)
         self._to_robot = tuple(float(v) for v in invert(self.offset))
@@ -188,8 +194,7 @@ class Recovery:
             if self._may_coast(pose, P, scan):
                 return self._coast(pose, P)
         elif self.mode != "global" or self.trust_filter:
-            accepted = (suspect is False and n_used >= self.params.min_lines
-                        and self._seen_through(pose, P, scan) <= self.params.max_see_through)
+            accepted = suspect is False and n_used >= self.params.min_lines
             self.good = 0 if suspect else self.good + accepted
             if self.good >= self.params.recovered_scans:
                 self.events.append(("recovered", self.mode))
@@ -202,10 +207,15 @@ class Recovery:
             return self._widen(pose, P)
         return self._search(pose, P, observed, scan, odom)
 
+    @property
+    def _see_limit(self) -> float:
+        return 1.0 if self.max_see_through is None else self.max_see_through
+
     def _seen_through(self, pose, P, scan):
-        """The fraction of the scan's beams seen through the map at ``pose`` (``-1`` without
-        a scan or with ``max_see_through`` 1, off: nothing to judge)."""
-        if scan is None or self.params.max_see_through >= 1.0:
+        """The fraction of the scan's beams through mapped walls at ``pose``
+        (:func:`lfcs.localization.freespace.see_through`; ``-1`` without a scan or without
+        ``max_see_through``: nothing to judge)."""
+        if scan is None or self.max_see_through is None:
             return -1.0
         s_pose, jac = sensor_pose(pose, self.offset)
         return see_through(self.linemap, scan, s_pose, jac @ P @ jac.T).fraction
@@ -215,7 +225,7 @@ class Recovery:
         known to ``coast_sigma_xy`` (the covariance's major axis)."""
         sd = math.sqrt(max(float(np.linalg.eigvalsh(np.asarray(P, float)[:2, :2])[-1]), 0.0))
         return (sd <= self.params.coast_sigma_xy
-                and 0.0 <= self._seen_through(pose, P, scan) <= self.params.max_see_through)
+                and 0.0 <= self._seen_through(pose, P, scan) <= self._see_limit)
 
     def _coast(self, pose, P):
         """A lost verdict the scan does not back (the map is silent, not contradicting):
@@ -282,7 +292,8 @@ class Recovery:
         """Which hypotheses (H,) the track allows: all, unless the scans leave the tracked pose
         uncontradicted (it lost only the map: a wing the map lacks) -- then only those within
         its uncertainty (position, chi-square 0.999): a jump needs the track contradicted."""
-        if not self.trust_filter or self.filter_through / self.seen > self.params.max_see_through:
+        if (not self.trust_filter or self.max_see_through is None
+                or self.filter_through / self.seen > self.max_see_through):
             return np.ones(len(self.hyps), bool)
         d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
         S = np.asarray(P, float)[:2, :2]
@@ -318,12 +329,20 @@ class Recovery:
         return pose, P, True, False
 
 
-def start_recovery(params: RecoveryParams | None, linemap, offset, global_start: bool):
+def start_recovery(params: RecoveryParams | None, linemap, offset, global_start: bool,
+                   monitor=None):
     """The :class:`Recovery` of a run (``None`` when disabled); ``global_start`` enables it
-    and starts in the global search."""
+    and starts in the global search; ``monitor``: the run's
+    :class:`~lfcs.localization.monitor.MonitorParams` (its ``max_see_through``; none when
+    its ``off_map`` is off: no coasting either; default: the defaults')."""
+    from lfcs.localization.monitor import MonitorParams
+
+    monitor = monitor or MonitorParams()
+    max_see_through = monitor.max_see_through if monitor.off_map else None
     if global_start and (params is None or not params.enabled):
         params = (params or RecoveryParams()).model_copy(update={"enabled": True})
-    recovery = None if params is None or not params.enabled else Recovery(params, linemap, offset)
+    recovery = None if params is None or not params.enabled else Recovery(
+        params, linemap, offset, max_see_through)
     if global_start:
         recovery.start_global()
     return recovery
