@@ -9,8 +9,8 @@ import pytest
 from conftest import ROOT, assert_user_error, run_cli
 
 from lfcs.errors import PluginError
-from lfcs.hookspecs import hookimpl
-from lfcs.plugins import BLOCK_ENV, get_plugin_manager, load_registries
+from lfcs.plugins.hookspecs import hookimpl
+from lfcs.plugins.manager import BLOCK_ENV, get_plugin_manager, load_registries
 
 BUILTIN_FILTERS = ["deskew", "outlier", "range-gate"]
 
@@ -28,7 +28,7 @@ def test_fresh_manager_and_registries_per_call():
 def test_builtins_are_registered_directly_not_through_entry_points():
     import importlib.metadata
 
-    from lfcs.builtins import BUILTIN_PLUGINS
+    from lfcs.plugins.builtins import BUILTIN_PLUGINS
 
     pm = get_plugin_manager()
     names = dict(pm.list_name_plugin())
@@ -43,8 +43,8 @@ def test_builtins_are_registered_directly_not_through_entry_points():
 
 
 def test_blocking_every_plugin_keeps_the_cli_commands():
-    from lfcs.builtins import BUILTIN_PLUGINS
     from lfcs.cli.main import COMMAND_MODULES, build_cli
+    from lfcs.plugins.builtins import BUILTIN_PLUGINS
 
     cli = build_cli(block=tuple(BUILTIN_PLUGINS))
     assert len(cli.commands) == len(COMMAND_MODULES)
@@ -185,7 +185,7 @@ def test_cli_json_and_blocking(tmp_path):
 
 def test_cli_third_party_plugin_listed_with_its_distribution(tmp_path):
     env = fake_distribution(tmp_path, "lfcs-median", """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_scan_filters(registry):
@@ -200,21 +200,21 @@ def test_cli_third_party_plugin_listed_with_its_distribution(tmp_path):
 BROKEN_PLUGINS = {
     "import": "raise ImportError('needs libfoo')\n",
     "hook": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_matchers(registry):
             raise KeyError("no such index")
         """,
     "commands": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_commands(cli):
             raise ValueError("bad command")
         """,
     "collision": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         @hookimpl
         def lfcs_register_scan_filters(registry):
@@ -222,7 +222,7 @@ BROKEN_PLUGINS = {
             registry.register("range-gate", RangeGate, params=RangeGateParams)
         """,
     "shape": """
-        from lfcs.hookspecs import hookimpl
+        from lfcs.plugins.hookspecs import hookimpl
 
         class NoPredict:
             def __init__(self, params):

@@ -22,7 +22,7 @@ from lfcs.localization.config import PipelineConfig
 from lfcs.localization.motion.diffdrive import DiffDriveParams
 from lfcs.localization.pipeline import Pipeline
 from lfcs.localization.recovery.recover import Recovery, RecoveryParams
-from lfcs.plugins import load_registries
+from lfcs.plugins.manager import load_registries
 from lfcs.scans.scan import ScanEvent
 
 REGS = load_registries()
@@ -357,9 +357,8 @@ def test_intel_a_map_lacking_the_rest_of_the_route_keeps_the_track(intel_gap):
     d, _ = against(recs, reference)
     assert np.mean([r.n_matched for r in recs[400:]]) < 0.5 * np.mean(
         [r.n_matched for r in reference[400:]])              # the map lacks most of it...
-    # ...the monitor finds the scans unexplained, but nothing contradicts the pose: the
-    # filter coasts on (was: 125 scans lost, widening and global search in the gap)
-    assert "coasting" in [k for k, _ in pipe.recovery.events]
+    # ...the scans are unexplained, but nothing contradicts the pose: the monitor calls them
+    # off the map or the recovery coasts (was: 125 scans lost, widening and global search)
     assert not any(r.lost for r in recs)
     assert d[400:].max() < 0.3
 

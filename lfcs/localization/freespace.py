@@ -1,13 +1,13 @@
 """What the map's free space says about a scan: beams that pass through mapped walls.
 
-Coverage (:mod:`lfcs.localization.coverage`) says how much of a scan the map *explains*.
+Coverage (:mod:`lfcs.localization.scan_coverage`) says how much of a scan the map *explains*.
 A scan with little on the map is either **off the map** -- the robot drives where the
 map has no walls (a map built from part of a log, a new wing), the pose may well be right
 -- or **contradicted**: at a wrong pose the beams cross walls the map has and end beyond
 them.  A beam *sees through* the map when its end point lies beyond the first opaque face its
 ray crosses (on the side away from the sensor, whichever side of the face that is) by more than ``sigmas`` standard deviations of the point's signed distance
 to that face (the beam's noise across the face, the face's covariance, the pose
-covariance: :func:`lfcs.localization.coverage.distance_variance`).  Beams that cross no
+covariance: :func:`lfcs.localization.scan_coverage.distance_variance`).  Beams that cross no
 face say nothing.  Pure numerics; metres and radians.
 """
 
@@ -17,10 +17,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from lfcs.geometry import segment_hits
 from lfcs.linemap import LineMap
-from lfcs.localization.coverage import distance_variance
+from lfcs.localization.scan_coverage import distance_variance
 from lfcs.noise import PAPER_NOISE, PolarNoise
-from lfcs.simulation.raycast import segment_hits
 
 __all__ = ["SeeThrough", "see_through"]
 
