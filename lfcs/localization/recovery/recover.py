@@ -93,6 +93,10 @@ class RecoveryParams(StrictModel):
     track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
                                 "when the track still explains the scans (min_score reached): "
                                 "a repetitive building must not make the robot jump")
+    local_first: bool = Field(True, description="once tracked, a hypothesis beyond the "
+                              "track's uncertainty is accepted only when the scans contradict "
+                              "the track (a robot where the map is silent is not moved to a "
+                              "look-alike); false: any hypothesis")
     coast_sigma_xy: float = Field(
         0.6, gt=0, allow_inf_nan=False,
         description="largest position std (metres, the pose covariance's major axis) a "
@@ -292,7 +296,7 @@ class Recovery:
         """Which hypotheses (H,) the track allows: all, unless the scans leave the tracked pose
         uncontradicted (it lost only the map: a wing the map lacks) -- then only those within
         its uncertainty (position, chi-square 0.999): a jump needs the track contradicted."""
-        if (not self.trust_filter or self.max_see_through is None
+        if (not self.trust_filter or self.max_see_through is None or not self.params.local_first
                 or self.filter_through / self.seen > self.max_see_through):
             return np.ones(len(self.hyps), bool)
         d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
