@@ -34,7 +34,7 @@
 
 Before 2 and 3, **coasting**: a lost verdict on a scan that does not
 contradict the pose -- at most the monitor's ``max_see_through`` of its
-beams through mapped walls (:func:`lfcs.localization.freespace.see_through`,
+beams through mapped walls (:func:`lfcs.localization.through_walls.see_through`,
 with the filter's covariance) -- while the position std stays within
 ``coast_sigma_xy`` keeps the track (the map is silent there, e.g. a map of
 half a log); the row is tracked and a ``coasting`` event marks the span.
@@ -56,7 +56,7 @@ from lfcs.gating import chi2_quantile
 from lfcs.localization.scan_coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
-from lfcs.localization.freespace import see_through
+from lfcs.localization.through_walls import see_through
 from lfcs.localization.recovery.relocalize import (MapScorer, RelocalizeParams, neighbour_pairs,
                                                    relocalize)
 from lfcs.localization.se2 import invert
@@ -217,7 +217,7 @@ class Recovery:
 
     def _seen_through(self, pose, P, scan):
         """The fraction of the scan's beams through mapped walls at ``pose``
-        (:func:`lfcs.localization.freespace.see_through`; ``-1`` without a scan or without
+        (:func:`lfcs.localization.through_walls.see_through`; ``-1`` without a scan or without
         ``max_see_through``: nothing to judge)."""
         if scan is None or self.max_see_through is None:
             return -1.0
