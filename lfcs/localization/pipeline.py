@@ -225,14 +225,14 @@ class Pipeline(Alternatives):
 
         self._gate_override = None
         self.recovery = start_recovery(self.recovery_params, self.linemap, self.offset,
-                                       global_start)
+                                       global_start, self.monitor_params)
         if self.recovery is not None:
             self.stats.recovery_events = self.recovery.events
         return self.recovery
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
         """Let :class:`~lfcs.localization.recovery.recover.Recovery` act on the scan's verdict."""
-        if recovery.mode == "tracking" and not record.lost:
+        if recovery.mode == "tracking" and not (record.lost or recovery.coasting):
             return pose, P, record                   # the common case: nothing to do
         scan, observed = self._seen
         pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,

@@ -27,7 +27,17 @@
    further on must not make the robot jump), else the track is kept.  The
    filter keeps running meanwhile (its pose is reported, flagged lost); if
    the monitor accepts ``recovered_scans`` scans in a row first, the search
-   is dropped.
+   is dropped.  Once a track was tracked, a jump beyond its uncertainty
+   needs it contradicted: while the scans leave the tracked pose
+   uncontradicted only hypotheses within its covariance (position,
+   chi-square 0.999) may be accepted.
+
+Before 2 and 3, **coasting**: a lost verdict on a scan that does not
+contradict the pose -- at most the monitor's ``max_see_through`` of its
+beams through mapped walls (:func:`lfcs.localization.through_walls.see_through`,
+with the filter's covariance) -- while the position std stays within
+``coast_sigma_xy`` keeps the track (the map is silent there, e.g. a map of
+half a log); the row is tracked and a ``coasting`` event marks the span.
 
 ``lfcs run --global`` starts in the global state, with no initial pose:
 then the filter's own pose counts for nothing until a hypothesis is
@@ -46,7 +56,9 @@ from lfcs.gating import chi2_quantile
 from lfcs.localization.scan_coverage import FaceField, map_fit, weakest_direction
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
-from lfcs.localization.recovery.relocalize import MapScorer, RelocalizeParams, neighbour_pairs, relocalize
+from lfcs.localization.through_walls import see_through
+from lfcs.localization.recovery.relocalize import (MapScorer, RelocalizeParams, neighbour_pairs,
+                                                   relocalize)
 from lfcs.localization.se2 import invert
 from lfcs.models import StrictModel
 
@@ -81,6 +93,15 @@ class RecoveryParams(StrictModel):
     track_margin: float = Field(0.2, ge=0, le=1, description="its lead over the tracked pose "
                                 "when the track still explains the scans (min_score reached): "
                                 "a repetitive building must not make the robot jump")
+    local_first: bool = Field(True, description="once tracked, a hypothesis beyond the "
+                              "track's uncertainty is accepted only when the scans contradict "
+                              "the track (a robot where the map is silent is not moved to a "
+                              "look-alike); false: any hypothesis")
+    coast_sigma_xy: float = Field(
+        0.6, gt=0, allow_inf_nan=False,
+        description="largest position std (metres, the pose covariance's major axis) a "
+        "coasting track may reach: beyond it the odometry no longer says where the robot "
+        "is and the track is lost (default: the widening's reach, widen_steps x sigma_xy)")
     relocalized_sigma_xy: float = Field(0.1, gt=0, description="position std after "
                                         "re-localization, metres")
     relocalized_sigma_theta_deg: float = Field(3.0, gt=0, description="heading std, degrees")
@@ -99,8 +120,10 @@ class Recovery:
         Laser pose on the robot (hypotheses are sensor poses).
     """
 
-    def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0)):
+    def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0),
+                 max_see_through: float | None = 0.1):
         self.params = params
+        self.max_see_through = max_see_through   # the monitor's; None: no coasting
         self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
         self.offset = tuple(float(v) for v in offset)
         self._to_robot = tuple(float(v) for v in invert(self.offset))
@@ -112,12 +135,14 @@ class Recovery:
         self.events = []                # (kind, detail) of every transition, for reports
         self._reset("tracking")
         self.trust_filter = True
+        self.coasting = False
 
     def _reset(self, mode):
         self.mode, self.step, self.count, self.good = mode, 0, 0, 0
         self.hyps, self.total, self.seen = np.zeros((0, 3)), np.zeros(0), 0
         self.constraint = np.zeros((0, 2, 2))   # metres of wall, per hypothesis
         self.filter_total = 0.0         # the filter's own pose, scored like the hypotheses
+        self.filter_through = 0.0       # and its see-through fractions, summed
         self.last_odom = None
         self.gate_threshold = (None if mode == "tracking"
                                else chi2_quantile(self.params.gate_probability, 2))
@@ -168,7 +193,10 @@ class Recovery:
             return pose, P, lost, False
         if self.mode == "tracking":
             if not lost:
+                self.coasting = False
                 return pose, P, lost, False
+            if self._may_coast(pose, P, scan):
+                return self._coast(pose, P)
         elif self.mode != "global" or self.trust_filter:
             accepted = suspect is False and n_used >= self.params.min_lines
             self.good = 0 if suspect else self.good + accepted
@@ -182,6 +210,35 @@ class Recovery:
         if self.mode == "widening":
             return self._widen(pose, P)
         return self._search(pose, P, observed, scan, odom)
+
+    @property
+    def _see_limit(self) -> float:
+        return 1.0 if self.max_see_through is None else self.max_see_through
+
+    def _seen_through(self, pose, P, scan):
+        """The fraction of the scan's beams through mapped walls at ``pose``
+        (:func:`lfcs.localization.through_walls.see_through`; ``-1`` without a scan or without
+        ``max_see_through``: nothing to judge)."""
+        if scan is None or self.max_see_through is None:
+            return -1.0
+        s_pose, jac = sensor_pose(pose, self.offset)
+        return see_through(self.linemap, scan, s_pose, jac @ P @ jac.T).fraction
+
+    def _may_coast(self, pose, P, scan) -> bool:
+        """A lost verdict the scan does not back: no contradiction, and the position still
+        known to ``coast_sigma_xy`` (the covariance's major axis)."""
+        sd = math.sqrt(max(float(np.linalg.eigvalsh(np.asarray(P, float)[:2, :2])[-1]), 0.0))
+        return (sd <= self.params.coast_sigma_xy
+                and 0.0 <= self._seen_through(pose, P, scan) <= self._see_limit)
+
+    def _coast(self, pose, P):
+        """A lost verdict the scan does not back (the map is silent, not contradicting):
+        the filter goes on from odometry and what matched; the row is tracked."""
+        if not self.coasting:
+            self.events.append(("coasting", "the map does not explain the scans but no "
+                                            "beam contradicts the pose"))
+        self.coasting = True
+        return pose, P, False, False
 
     def _widen(self, pose, P):
         p = self.params
@@ -211,12 +268,20 @@ class Recovery:
         if not self.can_search:
             return pose, P, True, False
         if len(self.hyps) == 0:
-            scorer = self.scorer
-            sensor, _ = relocalize(observed, points, self.linemap, scorer, p.search, self._pairs)
+            sensor, _ = relocalize(observed, points, self.linemap, self.scorer, p.search,
+                                   self._pairs)
             self.hyps = np.array([sensor_pose(s, self._to_robot)[0] for s in sensor]).reshape(-1, 3)
             self.total, self.seen, self.filter_total = np.zeros(len(self.hyps)), 0, 0.0
+            self.filter_through = 0.0
             self.constraint = np.zeros((len(self.hyps), 2, 2))
             return pose, P, True, False
+        self._score(pose, P, scan, points)
+        if self.seen < p.confirm_scans:
+            return pose, P, True, False
+        return self._decide(pose, P)
+
+    def _score(self, pose, P, scan, points) -> None:
+        """Score the hypotheses (and the track) on one more scan."""
         sensors = np.array([sensor_pose(h, self.offset)[0] for h in self.hyps])
         self.total = self.total + self.scorer.score(points, sensors)
         self.constraint = self.constraint + np.array(
@@ -224,25 +289,38 @@ class Recovery:
         if self.trust_filter:  # the track competes too: a jump must explain the scans better
             own = np.array([sensor_pose(pose, self.offset)[0]])
             self.filter_total += float(self.scorer.score(points, own)[0])
+            self.filter_through += max(self._seen_through(pose, P, scan), 0.0)
         self.seen += 1
-        if self.seen < p.confirm_scans:
-            return pose, P, True, False
-        mean = self.total / self.seen
+
+    def _reachable(self, pose, P) -> np.ndarray:
+        """Which hypotheses (H,) the track allows: all, unless the scans leave the tracked pose
+        uncontradicted (it lost only the map: a wing the map lacks) -- then only those within
+        its uncertainty (position, chi-square 0.999): a jump needs the track contradicted."""
+        if (not self.trust_filter or self.max_see_through is None or not self.params.local_first
+                or self.filter_through / self.seen > self.max_see_through):
+            return np.ones(len(self.hyps), bool)
+        d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
+        S = np.asarray(P, float)[:2, :2]
+        m2 = np.einsum("ni,ij,nj->n", d, np.linalg.pinv(S), d)
+        return m2 <= chi2_quantile(0.999, 2)
+
+    def _decide(self, pose, P):
+        """Accept the best hypothesis, keep the track, wait, or draw new hypotheses."""
+        p = self.params
+        mean = np.where(self._reachable(pose, P), self.total / self.seen, 0.0)
         order = np.argsort(-mean, kind="stable")
         best = order[0]
         second = mean[order[1]] if len(order) > 1 else 0.0
         own = self.filter_total / self.seen
-        if self.trust_filter and own >= p.min_score:
-            if mean[best] - own < p.track_margin:
-                self.events.append(("recovered", "the track explains the scans as well as any "
-                                                 "hypothesis"))
-                self._reset("tracking")
-                return pose, P, False, True
+        if self.trust_filter and own >= p.min_score and mean[best] - own < p.track_margin:
+            self.events.append(("recovered", "the track explains the scans as well as any "
+                                             "hypothesis"))
+            self._reset("tracking")
+            return pose, P, False, True
         if mean[best] >= p.min_score and mean[best] - second >= p.margin:
             if weakest_direction(self.constraint[best])[0] < p.min_constraint:
-                if self.seen < p.max_confirm_scans:      # ambiguous along one direction: wait
-                    return pose, P, True, False
-                self.hyps = np.zeros((0, 3))
+                if self.seen >= p.max_confirm_scans:   # ambiguous along one direction: wait
+                    self.hyps = np.zeros((0, 3))
                 return pose, P, True, False
             new_pose = self.hyps[best].copy()
             st = math.radians(p.relocalized_sigma_theta_deg)
@@ -255,12 +333,20 @@ class Recovery:
         return pose, P, True, False
 
 
-def start_recovery(params: RecoveryParams | None, linemap, offset, global_start: bool):
+def start_recovery(params: RecoveryParams | None, linemap, offset, global_start: bool,
+                   monitor=None):
     """The :class:`Recovery` of a run (``None`` when disabled); ``global_start`` enables it
-    and starts in the global search."""
+    and starts in the global search; ``monitor``: the run's
+    :class:`~lfcs.localization.monitor.MonitorParams` (its ``max_see_through``; none when
+    its ``off_map`` is off: no coasting either; default: the defaults')."""
+    from lfcs.localization.monitor import MonitorParams
+
+    monitor = monitor or MonitorParams()
+    max_see_through = monitor.max_see_through if monitor.off_map else None
     if global_start and (params is None or not params.enabled):
         params = (params or RecoveryParams()).model_copy(update={"enabled": True})
-    recovery = None if params is None or not params.enabled else Recovery(params, linemap, offset)
+    recovery = None if params is None or not params.enabled else Recovery(
+        params, linemap, offset, max_see_through)
     if global_start:
         recovery.start_global()
     return recovery
