@@ -72,14 +72,16 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     r, phi = np.asarray(scan.ranges, float)[valid], scan.bearings[valid]
     if len(r) == 0:
         return SeeThrough(0.0, 0.0, np.zeros(0, bool))
-    lm = _near(linemap.select(~linemap.transparent), pose, float(r.max()))
+    lm, near = linemap, _near(linemap, pose, float(r.max()))
+    if len(near) == 0:
+        return SeeThrough(0.0, 0.0, np.zeros(len(r), bool))
     ang = float(pose[2]) + phi
     d = np.stack([np.cos(ang), np.sin(ang)], 1)
-    t, face = _first_faces(np.asarray(pose[:2], float), d, lm)
+    t, face = _first_faces(np.asarray(pose[:2], float), d, lm.start[near], lm.end[near])
     crossed = (face >= 0) & (r >= t)
     through = np.zeros(len(r), bool)
     if crossed.any():
-        f = face[crossed][:, None]
+        f = near[face[crossed]][:, None]                      # indices into the whole map
         nx, ny = lm.normal[f, 0], lm.normal[f, 1]
         rc, ac = r[crossed], ang[crossed]
         pw = np.asarray(pose[:2], float) + rc[:, None] * d[crossed]
@@ -91,21 +93,21 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     return SeeThrough(float(through.mean()), float(crossed.mean()), through)
 
 
-def _near(lm: LineMap, pose, reach: float) -> LineMap:
-    """The faces of ``lm`` with a point within ``reach`` metres of the pose."""
+def _near(lm: LineMap, pose, reach: float) -> np.ndarray:
+    """Indices of the opaque faces of ``lm`` with a point within ``reach`` metres of the pose."""
     o = np.asarray(pose[:2], float)
     e = lm.end - lm.start
     length2 = np.maximum(np.einsum("ij,ij->i", e, e), 1e-18)
     u = np.clip(np.einsum("ij,ij->i", o - lm.start, e) / length2, 0.0, 1.0)
     gap = np.linalg.norm(lm.start + u[:, None] * e - o, axis=1)
-    return lm.select(gap <= reach)
+    return np.flatnonzero((gap <= reach) & ~lm.transparent)
 
 
-def _first_faces(o, d, lm: LineMap):
-    """Distance (metres, ``inf``: none) to the face each ray crosses first, and that face
-    (``-1``: none), in blocks of rays."""
+def _first_faces(o, d, starts, ends):
+    """Distance (metres, ``inf``: none) to the segment each ray crosses first, and which
+    (``-1``: none; index into ``starts``), in blocks of rays."""
     t, face = np.full(d.shape[0], np.inf), np.full(d.shape[0], -1, np.int64)
-    step = max(1, _BLOCK // max(len(lm), 1))
+    step = max(1, _BLOCK // max(len(starts), 1))
     for i in range(0, d.shape[0], step):
-        t[i:i + step], face[i:i + step] = segment_hits(o, d[i:i + step], lm.start, lm.end)
+        t[i:i + step], face[i:i + step] = segment_hits(o, d[i:i + step], starts, ends)
     return t, face
