@@ -210,12 +210,9 @@ def _refine(state, config, config_path, comps, scans, poses, raw_path, linemap, 
     s = config.sensor
     # a map is built from the tracking filter's one continuous trajectory (lost scans are
     # skipped): a widened gate admits wrong lines and a global jump (a repeating corridor)
-    # smears walls across the map, so recovery stays off while mapping; so does the sign
-    # test of the step (a wrong flip moves a scan by twice its step: on intel's refine it
-    # doubled walls, the clean run 0.0321 -> 0.0353 m)
-    mapping = config.model_copy(update={
-        "recovery": config.recovery.model_copy(update={"enabled": False}),
-        "monitor": config.monitor.model_copy(update={"sign_test": False})})
+    # smears walls across the map, so recovery stays off while mapping
+    mapping = config.model_copy(update={"recovery": config.recovery.model_copy(
+        update={"enabled": False})})
 
     def make(m):
         return Pipeline.from_config(m, mapping, state.registries, source=config_path,
