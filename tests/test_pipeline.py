@@ -241,3 +241,34 @@ def test_driving_off_the_map_is_not_lost_and_the_map_takes_over_again(registries
         assert lost == 0        # room B's beams cross no mapped wall: off the map, not lost
     else:
         assert lost > len(recs) // 3                 # every scan facing room B was "lost"
+
+
+def _room_b_errors(registries, scan_step, drift):
+    path = sm.waypoint_trajectory([(3, 4), (16, 4), (16, 2.5), (3, 2.5)], step=0.05)
+    rng = np.random.default_rng(1)
+    odo = sm.drifting_odometry(path, rng=rng, heading_drift=drift)
+    events, truth = sm.simulate_log(_faces(ROOM_A + ROOM_B), path, odo, rng=rng, scan_every=2)
+    pipe = make_pipeline(registries, _faces(ROOM_A), monitor={"scan_step": scan_step},
+                         recovery={"enabled": False})
+    recs = list(pipe.run(events, initial_pose=truth[0], initial_cov=np.diag([1e-3, 1e-3, 1e-4])))
+    est = np.array([[r.x, r.y, r.theta] for r in recs])
+    in_b = np.asarray(truth)[:, 0] > 10.5
+    err = np.hypot(*(est[:, :2] - np.asarray(truth)[:, :2]).T)
+    return err[in_b], err, pipe.stats, recs
+
+
+def test_off_the_map_the_previous_scans_lines_measure_the_step(registries):
+    # odometry that drifts 0.1 rad per metre: in room B (no map) the heading error turns
+    # into a lateral one; the unmapped walls, seen by consecutive scans, hold the heading
+    b_on, err_on, stats_on, recs = _room_b_errors(registries, True, 0.1)
+    b_off, err_off, stats_off, _ = _room_b_errors(registries, False, 0.1)
+    assert stats_off.scan_steps == 0 and stats_on.scan_steps > 50
+    assert b_off.max() > 0.5                      # odometry alone: half a metre off and more
+    assert b_on.max() < 0.5 * b_off.max()         # the measured step: far less
+    assert err_on[-1] < 0.05 and not any(r.lost for r in recs)   # the map takes over again
+
+
+def test_the_measured_step_leaves_good_odometry_alone(registries):
+    b_on, err_on, _, _ = _room_b_errors(registries, True, 0.0)
+    b_off, err_off, _, _ = _room_b_errors(registries, False, 0.0)
+    assert b_on.max() < max(0.3, 1.5 * b_off.max()) and err_on[-1] < 0.05

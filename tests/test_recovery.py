@@ -391,3 +391,17 @@ def test_a_jump_beyond_the_tracks_uncertainty_needs_the_track_contradicted():
     # both rooms mapped, the track 2.1 m off (7 sigma): its scans contradict it, the twin wins
     rec, out = search(world, pose + (1.5, 1.5, 0.0))
     assert not out[-1][2] and [k for k, _ in rec.events] == ["relocalized"]
+
+
+def test_a_track_lost_after_it_left_the_map_jumps_only_within_its_uncertainty():
+    rec = Recovery(RecoveryParams(), ROOM)
+    pose, P = np.array([3.0, 3.0, 0.0]), np.diag([0.25, 0.25, 0.01])
+    rec.hyps = np.array([[3.5, 3.0, 0.0], [8.0, 6.0, 0.0]])     # near, and 5.8 m away
+    rec.seen, rec.filter_through = 1, 0.5                        # the scans contradict it
+    assert rec._reachable(pose, P).tolist() == [True, True]      # contradicted: anywhere
+    rec.note(None, off_map=True)                                 # it drove off the map
+    assert rec.left_map and rec._reachable(pose, P).tolist() == [True, False]
+    rec.note(True, off_map=False)                                # suspect: still off it
+    assert rec.left_map
+    rec.note(False, off_map=False)                               # the map explains a scan
+    assert not rec.left_map and rec._reachable(pose, P).tolist() == [True, True]

@@ -66,3 +66,32 @@ def test_no_beam_of_a_noiseless_scan_sees_through_the_map_it_was_cast_in(x, y, t
     pose = np.array([x, y, th])
     scan = sm.raycast(ROOM, pose, noise=None)
     assert see_through(ROOM, scan, pose).fraction == pytest.approx(0.0)
+
+
+def test_no_return_readings_beyond_max_range_are_no_evidence():
+    # a SICK reports no return as 81.9 m: through the wall, but beyond max_range
+    assert see_through(wall_ahead(5.0), one_beam(81.9), (0.0, 0.0, 0.0)).fraction == 1.0
+    assert see_through(wall_ahead(5.0), one_beam(81.9), (0.0, 0.0, 0.0),
+                       max_range=40.0).fraction == 0.0
+    assert see_through(wall_ahead(5.0), one_beam(30.0), (0.0, 0.0, 0.0),
+                       max_range=40.0).fraction == 1.0
+
+
+def _fan(ranges, spread=math.radians(20)):
+    n = len(ranges)
+    return LaserScan(np.asarray(ranges, float), -spread / 2, spread / (n - 1))
+
+
+def test_beams_through_one_door_sized_face_only_are_a_door_open_now():
+    # a 1 m door leaf mapped closed 3 m ahead, beams 2 m beyond it through the doorway
+    door = LineMap.from_faces([[3.0, -0.5]], [[3.0, 0.5]], [[-1.0, 0.0]])
+    scan = _fan(np.full(9, 5.0), spread=math.radians(15))
+    assert see_through(door, scan, (0.0, 0.0, 0.0)).fraction == 1.0
+    assert see_through(door, scan, (0.0, 0.0, 0.0), opening=1.2).fraction == 0.0
+    # a longer face seen through is a contradiction whatever its neighbours
+    wall = LineMap.from_faces([[3.0, -0.8]], [[3.0, 0.8]], [[-1.0, 0.0]])
+    assert see_through(wall, scan, (0.0, 0.0, 0.0), opening=1.2).fraction == 1.0
+    # so are two door-sized faces seen through at once: a door does not explain both
+    two = LineMap.from_faces([[3.0, -0.5], [3.0, 0.0]], [[3.0, 0.0], [3.0, 0.5]],
+                             [[-1.0, 0.0], [-1.0, 0.0]])
+    assert see_through(two, scan, (0.0, 0.0, 0.0), opening=1.2).fraction == 1.0

@@ -3,15 +3,23 @@
 :class:`Alternatives` is the part of :class:`~lfcs.localization.pipeline.Pipeline` that
 tries, on one scan, predictions other than the nominal odometry step: the step with its
 translation reversed on every scan whose step translates (:meth:`Alternatives._sign_test`,
-the sign-flip hypothesis), and the gross-error alternatives on a suspect scan
-(:meth:`Alternatives._realign`).  The choices themselves are pure functions of
+the sign-flip hypothesis), the gross-error alternatives on a suspect scan
+(:meth:`Alternatives._realign`), and, on a scan off the map, the step measured by the
+scan's lines against a key scan's (:meth:`Alternatives._scan_step`,
+:mod:`lfcs.localization.scan_step`).  The choices themselves are pure functions of
 :mod:`lfcs.localization.realign`; this mixin only calls the components (the motion model,
 the matcher through ``_trial``) and counts.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from lfcs.localization.ekf import line_table, update_indexed
 from lfcs.localization.realign import realign, sign_check
+from lfcs.localization.scan_step import (KeyScan, absolute_pose, frame_rotation, key_lines_map,
+                                         predict_relative)
+from lfcs.localization.se2 import between
 
 __all__ = ["Alternatives"]
 
@@ -61,3 +69,69 @@ class Alternatives:
             if hasattr(self.motion.obj, "gross_error"):    # it may distrust the odometry
                 self.motion.call("gross_error", best.name, t=t)
         return best
+
+    def _wants_scan_step(self) -> bool:
+        """Whether a scan off the map measures its pose against the key scan: the track is
+        tracked and a key scan left lines the map did not explain."""
+        return self.monitor_params.scan_step and self._key is not None and self._tracked()
+
+    def _tracked(self) -> bool:
+        rec = self.recovery
+        return rec is None or (rec.mode == "tracking" and rec.trust_filter)
+
+    def _remember(self, pose, P, observed) -> None:
+        """After a scan: carry the key scan on when the step was measured against it and the
+        map corrected nothing, else make this scan the key (its lines the map did not
+        explain, its pose)."""
+        measured, self._measured = self._measured, None
+        if not (self.monitor_params.scan_step and self._tracked()):
+            self._key = None
+        elif measured is not None:
+            self._key.rel, self._key.rel_cov = measured
+        else:
+            keep = np.ones(len(observed), bool)
+            if self._scan_used is not None:
+                keep[self._scan_used] = False
+            if keep.sum() < 2:
+                self._key = None
+                return
+            self._key = KeyScan(np.array(pose, float), np.array(P, float),
+                                observed.select(keep), np.zeros(3), np.zeros((3, 3)))
+
+    def _scan_step(self, nominal, observed, scan, t, step, monitor, velocity):
+        """The pose measured against the key scan's lines, off the map
+        (:mod:`lfcs.localization.scan_step`); the nominal trial unless at least two of the
+        scan's unexplained lines pair with the key scan's and the map does not reject the
+        result."""
+        threshold = getattr(self.gate.obj, "threshold", None)
+        keep = np.ones(len(observed), bool)
+        if nominal.used is not None:
+            keep[nominal.used] = False
+        lines = observed.select(keep)         # the map's own lines correct the pose, once
+        if threshold is None or len(lines) < 2:
+            return nominal
+        key, (pose_prev, _, odom_from, odom_to, dt) = self._key, step
+        if key.lines is None:
+            key.lines = key_lines_map(key.observed, self.offset)
+            key.prepared = self.matcher.call("prepare", key.lines)
+        pred = self._predict(pose_prev, np.zeros((3, 3)), odom_from, odom_to, t, dt)
+        R = frame_rotation(float(pose_prev[2]))
+        rel, rel_cov = predict_relative(key.rel, key.rel_cov, between(pose_prev, pred[0]),
+                                        R.T @ pred[1] @ R)
+        oi, mi = self.matcher.call("match", key.prepared, lines, *self._sensor(rel, rel_cov),
+                                   t=t)
+        if len(oi) < 2:
+            return nominal
+        up = update_indexed(rel, rel_cov, lines.rho, lines.alpha, lines.covariance, oi,
+                            line_table(key.lines.rho, key.lines.alpha, key.lines.covariance),
+                            mi, offset=self.offset, threshold=threshold, precise_first=True)
+        if np.count_nonzero(up.accepted) < 2:
+            return nominal
+        alt = self._trial_at("scan-step", observed, scan, t, *absolute_pose(key, up.x, up.P),
+                             monitor, velocity)
+        if alt.suspect:
+            return nominal
+        self.stats.scan_steps += 1
+        if alt.n_used == 0:                   # the map corrected nothing: the key carries on
+            self._measured = (up.x, up.P)
+        return alt

@@ -60,6 +60,17 @@ class MonitorParams(StrictModel):
         0.1, ge=0, le=1, allow_inf_nan=False,
         description="a scan below min_coverage with a larger fraction of its beams through "
                     "mapped walls is contradicted (suspect); with fewer it is off the map")
+    see_through_max_range: float = Field(
+        40.0, gt=0, allow_inf_nan=False,
+        description="longer beams are no evidence of seeing through a wall, metres (many "
+                    "scanners report no return as their maximum range, 81.9 m on a SICK LMS)")
+    opening: float = Field(
+        1.2, ge=0, allow_inf_nan=False,
+        description="beams through one mapped face only, no longer than this, are no "
+                    "contradiction: a door mapped closed, open now, metres (a door's width)")
+    scan_step: bool = Field(True, description="a scan off the map measures its step by its "
+                            "lines against the previous scan's (those the map explained in "
+                            "neither left out) instead of trusting odometry alone")
     realign: bool = Field(True, description="a suspect scan tries the motion model's "
                           "alternative predictions (its gross-error component) and keeps the "
                           "one that explains the scan")
@@ -80,6 +91,12 @@ class MonitorParams(StrictModel):
     realign_margin: float = Field(
         0.2, ge=0, le=1, allow_inf_nan=False,
         description="the coverage an alternative must add to replace the nominal prediction")
+
+
+    @property
+    def see_options(self) -> dict:
+        """The keywords of :func:`lfcs.localization.through_walls.see_through` these set."""
+        return {"max_range": self.see_through_max_range, "opening": self.opening}
 
 
 class LostTrackMonitor:

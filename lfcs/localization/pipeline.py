@@ -134,6 +134,11 @@ class Pipeline(Alternatives):
         self._gate_override = None
         self.keep_detail = bool(keep_detail)
         self._pairs = None          # (observed index, map index, accepted) when keep_detail
+        self._used = None           # observed lines the last update accepted
+        self._scan_used = None      # those of the trial the last scan kept
+        self._key = None            # the key scan off the map (scan_step.KeyScan)
+        self._measured = None       # (rel, rel_cov) this scan measured against it
+        self._off_map = False       # the monitor's verdict on the last scan: off the map
 
     @classmethod
     def from_config(cls, linemap: LineMap, config, registries, *, source=None, log_name=None,
@@ -180,6 +185,7 @@ class Pipeline(Alternatives):
 
             events = odometry_at_scans(events, self.time_offset)
         recovery = self._start_recovery(global_start)
+        self._key = self._measured = None
         for ev in events:
             t = float(ev.t)
             if not self._in_order(t, last_t):
@@ -205,6 +211,7 @@ class Pipeline(Alternatives):
             pose, P, record = self._correct(ev.scan, t, pose, P, velocity, monitor, step)
             if recovery is not None:
                 pose, P, record = self._recover(recovery, pose, P, record, odom_now, monitor)
+            self._remember(pose, P, self._seen[1])
             if self.keep_detail:
                 record = record._replace(detail=scan_detail(*self._seen, self._pairs, odom_now))
             yield record
@@ -232,6 +239,7 @@ class Pipeline(Alternatives):
 
     def _recover(self, recovery, pose, P, record, odom, monitor):
         """Let :class:`~lfcs.localization.recovery.recover.Recovery` act on the scan's verdict."""
+        recovery.note(monitor.suspect, self._off_map)
         if recovery.mode == "tracking" and not (record.lost or recovery.coasting):
             return pose, P, record                   # the common case: nothing to do
         scan, observed = self._seen
@@ -304,8 +312,12 @@ class Pipeline(Alternatives):
             trial = self._realign(trial, observed, scan, t, step, monitor, velocity)
         else:
             self._fallback = None
+        self._off_map = trial.suspect is None and monitor.unexplained(
+            len(observed), trial.n_match, trial.coverage)
+        if step is not None and self._off_map and self._wants_scan_step():
+            trial = self._scan_step(trial, observed, scan, t, step, monitor, velocity)
         n_ext = len(observed)
-        self._pairs = trial.pairs
+        self._pairs, self._scan_used = trial.pairs, trial.used
         st.extracted += n_ext
         st.matched += trial.n_match
         st.gate_rejected += trial.n_match - trial.n_used
@@ -329,6 +341,7 @@ class Pipeline(Alternatives):
         """Match and update from the prediction ``pose``, ``P``; judged by ``monitor``."""
         sensor, prior = self._sensor(pose, P), (pose, P)
         n_match, n_used, nis = 0, 0, 0.0
+        self._pairs = self._used = None     # set by _match_update for this trial only
         if len(observed):
             pose, P, n_match, n_used, nis = self._match_update(observed, t, pose, P, sensor,
                                                                context)
@@ -339,11 +352,13 @@ class Pipeline(Alternatives):
             (s_pose, s_cov), k = self._sensor(pose, P), self.monitor_params.coverage_sigmas
             coverage = map_fit(self._field, scan, s_pose, None, self.noise, k).coverage
             if monitor.wants_see_through(len(observed), n_match, coverage):
-                through = see_through(self._field.linemap, scan, s_pose, s_cov, self.noise, k)[0]
+                through = see_through(self._field.linemap, scan, s_pose, s_cov, self.noise, k,
+                                      **self.monitor_params.see_options)[0]
         suspect = monitor.judge(nis, len(observed), n_match, coverage, through)
         pairs, self._pairs = self._pairs, None
+        used, self._used = self._used, None
         return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs,
-                     correction(prior, pose))
+                     correction(prior, pose), used)
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
         s_pose, s_cov = sensor
@@ -375,6 +390,7 @@ class Pipeline(Alternatives):
                 raise self.gate.error(exc, t) from exc
         if self.keep_detail:
             self._pairs = (np.asarray(oi), np.asarray(mi), np.asarray(up.accepted, bool))
+        self._used = np.asarray(oi)[np.asarray(up.accepted, bool)]
         n_used = int(np.count_nonzero(up.accepted))
         return up.x, up.P, len(oi), n_used, up.nis
 

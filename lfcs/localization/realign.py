@@ -53,6 +53,8 @@ class Trial(NamedTuple):
     correction : float or None
         How far the update moved the pose from the prediction, in its standard deviations:
         ``d^T P_prior^-1 d`` (``None``: not computed).
+    used : ndarray of int or None
+        Indices of the observed lines the update accepted (``None``: none).
     """
 
     name: str
@@ -65,6 +67,7 @@ class Trial(NamedTuple):
     suspect: bool | None
     pairs: tuple | None = None
     correction: float | None = None
+    used: np.ndarray | None = None
 
 
 def correction(prior, pose) -> float:

@@ -130,6 +130,8 @@ class RunStats:
     lost_scans: int = 0
     #: scans whose nominal prediction the motion model's gross-error component replaced
     realigned: int = 0
+    #: off-the-map scans whose step the previous scan's lines measured (scan_step)
+    scan_steps: int = 0
     #: ``(kind, detail)`` of every recovery transition ("lost", "recovered", "relocalized")
     recovery_events: list = field(default_factory=list)
 

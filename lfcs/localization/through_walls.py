@@ -8,7 +8,16 @@ them.  A beam *sees through* the map when its end point lies beyond the first op
 ray crosses (on the side away from the sensor, whichever side of the face that is) by more than ``sigmas`` standard deviations of the point's signed distance
 to that face (the beam's noise across the face, the face's covariance, the pose
 covariance: :func:`lfcs.localization.scan_coverage.distance_variance`).  Beams that cross no
-face say nothing.  Pure numerics; metres and radians.
+face say nothing, and two kinds of beams through a face say nothing either:
+
+* beams longer than ``max_range``: many scanners report *no return* (a black or specular
+  surface, open space) as their maximum range (81.9 m on a SICK LMS), which a log may not
+  mark invalid;
+* beams through one face only, no longer than ``opening`` metres: a door mapped closed
+  (its leaf a face of its own, set back from the wall's) that is open now.  A wrong pose
+  moves the scan through several faces, or through long walls.
+
+Pure numerics; metres and radians.
 """
 
 from __future__ import annotations
@@ -17,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lfcs.geometry import segment_hits
+from lfcs.geometry import segment_hits, segment_lengths
 from lfcs.linemap import LineMap
 from lfcs.localization.scan_coverage import distance_variance
 from lfcs.noise import PAPER_NOISE, PolarNoise
@@ -48,7 +57,8 @@ class SeeThrough(NamedTuple):
 
 
 def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise = PAPER_NOISE,
-                sigmas: float = 3.0) -> SeeThrough:
+                sigmas: float = 3.0, *, max_range: float = np.inf,
+                opening: float = 0.0) -> SeeThrough:
     """Which of ``scan``'s beams pass through the opaque faces of ``linemap`` at ``pose``.
 
     Parameters
@@ -63,6 +73,11 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
     noise : PolarNoise
     sigmas : float
         A beam ending more than this many std behind the face it crosses sees through it.
+    max_range : float
+        Longer beams are no evidence (no-return readings), metres.
+    opening : float
+        Beams through one face only, no longer than this, are no evidence (a door open
+        now), metres (0: every beam counts).
 
     Returns
     -------
@@ -89,7 +104,10 @@ def see_through(linemap: LineMap, scan, pose, pose_cov=None, noise: PolarNoise =
         side = np.sign(nx[:, 0] * pose[0] + ny[:, 0] * pose[1] + rho)     # the sensor's side
         dist = side * (nx[:, 0] * pw[:, 0] + ny[:, 0] * pw[:, 1] + rho)   # < 0: beyond it
         var = distance_variance(lm, f, nx, ny, rc, ac, pw, pose, pose_cov, noise)[:, 0]
-        through[crossed] = dist < -sigmas * np.sqrt(var)
+        through[crossed] = (dist < -sigmas * np.sqrt(var)) & (rc <= max_range)
+        seen = np.unique(f[through[crossed], 0])
+        if len(seen) == 1 and segment_lengths(lm.start[seen], lm.end[seen])[0] <= opening:
+            through[:] = False                  # one door open now: not a contradiction
     return SeeThrough(float(through.mean()), float(crossed.mean()), through)
 
 

@@ -121,9 +121,10 @@ class Recovery:
     """
 
     def __init__(self, params: RecoveryParams, linemap, offset=(0.0, 0.0, 0.0),
-                 max_see_through: float | None = 0.1):
+                 max_see_through: float | None = 0.1, see_options: dict | None = None):
         self.params = params
         self.max_see_through = max_see_through   # the monitor's; None: no coasting
+        self.see_options = dict(see_options or {})   # see_through's max_range, opening
         self.linemap = linemap.select(~np.asarray(linemap.transparent))   # what a laser sees
         self.offset = tuple(float(v) for v in offset)
         self._to_robot = tuple(float(v) for v in invert(self.offset))
@@ -136,6 +137,7 @@ class Recovery:
         self._reset("tracking")
         self.trust_filter = True
         self.coasting = False
+        self.left_map = False           # the track drove where the map is silent, then lost it
 
     def _reset(self, mode):
         self.mode, self.step, self.count, self.good = mode, 0, 0, 0
@@ -167,6 +169,14 @@ class Recovery:
         if self._field is None:
             self._field = FaceField.build(self.linemap)
         return self._field
+
+    def note(self, suspect, off_map: bool) -> None:
+        """While tracking, the monitor's verdict on a scan: ``off_map`` (the map silent there)
+        marks the track as having left the map, an explained scan (``suspect`` false) as on it.
+        A track lost after it left the map jumps only within its uncertainty
+        (:meth:`_reachable`): its pose is off by what odometry gathered there, not kidnapped."""
+        if self.mode == "tracking":
+            self.left_map = bool(off_map) or (self.left_map and suspect is not False)
 
     def after_scan(self, pose, P, lost, suspect, n_used, observed, scan, odom):
         """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
@@ -217,12 +227,13 @@ class Recovery:
 
     def _seen_through(self, pose, P, scan):
         """The fraction of the scan's beams through mapped walls at ``pose``
-        (:func:`lfcs.localization.through_walls.see_through`; ``-1`` without a scan or without
-        ``max_see_through``: nothing to judge)."""
+        (:func:`lfcs.localization.through_walls.see_through` with the monitor's options;
+        ``-1`` without a scan or without ``max_see_through``: nothing to judge)."""
         if scan is None or self.max_see_through is None:
             return -1.0
         s_pose, jac = sensor_pose(pose, self.offset)
-        return see_through(self.linemap, scan, s_pose, jac @ P @ jac.T).fraction
+        return see_through(self.linemap, scan, s_pose, jac @ P @ jac.T,
+                           **self.see_options).fraction
 
     def _may_coast(self, pose, P, scan) -> bool:
         """A lost verdict the scan does not back: no contradiction, and the position still
@@ -294,10 +305,12 @@ class Recovery:
 
     def _reachable(self, pose, P) -> np.ndarray:
         """Which hypotheses (H,) the track allows: all, unless the scans leave the tracked pose
-        uncontradicted (it lost only the map: a wing the map lacks) -- then only those within
-        its uncertainty (position, chi-square 0.999): a jump needs the track contradicted."""
+        uncontradicted (it lost only the map: a wing the map lacks) or the track left the map
+        before it was lost (:meth:`note`) -- then only those within its uncertainty
+        (position, chi-square 0.999): a jump needs a track contradicted on the map."""
+        contradicted = self.filter_through / self.seen > (self.max_see_through or 0.0)
         if (not self.trust_filter or self.max_see_through is None or not self.params.local_first
-                or self.filter_through / self.seen > self.max_see_through):
+                or (contradicted and not self.left_map)):
             return np.ones(len(self.hyps), bool)
         d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
         S = np.asarray(P, float)[:2, :2]
@@ -346,7 +359,7 @@ def start_recovery(params: RecoveryParams | None, linemap, offset, global_start:
     if global_start and (params is None or not params.enabled):
         params = (params or RecoveryParams()).model_copy(update={"enabled": True})
     recovery = None if params is None or not params.enabled else Recovery(
-        params, linemap, offset, max_see_through)
+        params, linemap, offset, max_see_through, monitor.see_options)
     if global_start:
         recovery.start_global()
     return recovery

@@ -1,0 +1,132 @@
+"""Where the map is silent: the pose measured by the scan's lines against a key scan's.
+
+Off the map (:mod:`lfcs.localization.monitor`: the map does not explain the scan and does
+not contradict it -- a corridor the map was never built of, new walls) the filter has only
+odometry, whose heading error turns into a lateral error that grows with every metre.  The
+scans see the same walls, mapped or not, so the lines of a **key scan** -- the last one the
+map corrected, or the first off the map -- are a map of the way from it: oriented infinite
+lines, so a corridor's two walls stay the same two lines along the whole corridor.
+
+A small filter runs on the **relative pose** ``r`` of the robot in the key scan's robot
+frame: each odometry step predicts it (``r (+) u``, the step's own noise ``Q``), the scan's
+lines matched to the key scan's update it, as a line-based scan matcher would.  The key
+scan's lines are the ones the map did not explain, and the scan's lines used are the ones
+the map did not explain either, so this information is independent of what the map gave the
+key pose: the pose is ``p_k (+) r`` with covariance ``J_k P_k J_k^T + J_r S J_r^T``
+(:func:`absolute_pose`), the key pose's uncertainty counted once.  A corridor's walls fix
+the heading and the lateral offset; odometry alone keeps the axis.
+
+Pure numerics: poses, covariances and line arrays in and out; metres, radians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfcs.geometry import lines_from_frame, normals_from_alpha, transform_points
+from lfcs.linemap import LineMap
+from lfcs.localization.se2 import compose
+
+__all__ = ["KeyScan", "absolute_pose", "compose_jacobians", "frame_rotation",
+           "key_lines_map", "predict_relative"]
+
+
+@dataclass
+class KeyScan:
+    """The key scan of an off-the-map stretch and the relative pose filter since it.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (3,)
+        The key scan's robot pose (map frame) and ``P`` its covariance (3, 3).
+    observed : lfcs.features.ObservedLines
+        Its lines the map did not explain, sensor frame.
+    rel, rel_cov : ndarray
+        The robot's pose in the key frame (3,) and its covariance (3, 3).
+    lines : LineMap or None
+        ``observed`` in its robot frame (:func:`key_lines_map`), once needed.
+    prepared : object
+        The matcher's prepared form of ``lines``, once needed.
+    """
+
+    pose: np.ndarray
+    P: np.ndarray
+    observed: object
+    rel: np.ndarray
+    rel_cov: np.ndarray
+    lines: LineMap | None = None
+    prepared: object = None
+
+
+def frame_rotation(theta: float) -> np.ndarray:
+    """``R (3, 3)`` taking a robot-frame ``(dx, dy, dtheta)`` to the map frame at heading
+    ``theta`` (radians)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def compose_jacobians(a, b):
+    """Jacobians ``(J_a, J_b)``, each (3, 3), of ``a (+) b`` with respect to ``a`` and ``b``."""
+    c, s = np.cos(a[2]), np.sin(a[2])
+    J_a = np.array([[1.0, 0.0, -s * b[0] - c * b[1]], [0.0, 1.0, c * b[0] - s * b[1]],
+                    [0.0, 0.0, 1.0]])
+    return J_a, frame_rotation(float(a[2]))
+
+
+def key_lines_map(observed, offset=(0.0, 0.0, 0.0)) -> LineMap:
+    """A scan's lines as a map in its robot frame.
+
+    Parameters
+    ----------
+    observed : lfcs.features.ObservedLines
+        K lines, sensor frame.
+    offset : array_like, shape (3,)
+        Sensor pose on the robot (metres, radians).
+
+    Returns
+    -------
+    LineMap
+        K faces in the robot frame, free space towards the sensor, with the lines'
+        covariance carried through the offset (``rho_r = rho_s + o . u(alpha_r)``).
+    """
+    offset = np.asarray(offset, float)
+    rho, alpha = lines_from_frame(observed.rho, observed.alpha, offset)
+    lever = -offset[0] * np.sin(alpha) + offset[1] * np.cos(alpha)   # d rho_r / d alpha
+    jac = np.zeros((len(rho), 2, 2))
+    jac[:, 0, 0] = jac[:, 1, 1] = 1.0
+    jac[:, 0, 1] = lever
+    cov = jac @ np.asarray(observed.covariance, float) @ np.transpose(jac, (0, 2, 1))
+    return LineMap.from_faces(transform_points(observed.start, offset),
+                              transform_points(observed.end, offset),
+                              normals_from_alpha(alpha), covariance=cov)
+
+
+def predict_relative(rel, rel_cov, step, step_cov):
+    """The relative pose after one odometry step.
+
+    Parameters
+    ----------
+    rel, rel_cov : array_like
+        The pose in the key frame (3,) and its covariance (3, 3).
+    step : array_like, shape (3,)
+        The step in the robot frame of its start (the motion model's mean).
+    step_cov : array_like, shape (3, 3)
+        The step's own noise, in that frame.
+
+    Returns
+    -------
+    rel, rel_cov : ndarray
+        ``rel (+) step`` and ``J_r S J_r^T + J_u Q J_u^T``.
+    """
+    J_r, J_u = compose_jacobians(rel, step)
+    cov = J_r @ np.asarray(rel_cov, float) @ J_r.T + J_u @ np.asarray(step_cov, float) @ J_u.T
+    return compose(rel, step), 0.5 * (cov + cov.T)
+
+
+def absolute_pose(key: KeyScan, rel, rel_cov):
+    """The map-frame pose (3,) and covariance (3, 3) of ``key.pose (+) rel``."""
+    J_k, J_r = compose_jacobians(key.pose, rel)
+    P = J_k @ key.P @ J_k.T + J_r @ np.asarray(rel_cov, float) @ J_r.T
+    return compose(key.pose, rel), 0.5 * (P + P.T)
