@@ -96,7 +96,8 @@ def _rows_report(t, status) -> dict:
 @click.option("--relations", "relations_path", type=click.Path(dir_okay=False, path_type=Path),
               default=None, help="Freiburg relations file (t1 t2 x y z roll pitch yaw).")
 @click.option("--truth", "truth_path", type=click.Path(dir_okay=False, path_type=Path),
-              default=None, help="Truth trajectory CSV (header t,x,y,theta,...).")
+              default=None, help="Truth trajectory: CSV (header t,x,y,theta,...) or TUM "
+                                 "(t x y z qx qy qz qw).")
 @click.option("--tolerance", type=FiniteFloat(0, 3600, unit="s"), default=1e-3, show_default=True, metavar="S",
               help="Largest time difference when pairing stamps, seconds.")
 @click.option("--rows", type=click.Choice(["tracked", "all"]), default="tracked",
@@ -113,7 +114,7 @@ def _rows_report(t, status) -> dict:
 @click.pass_obj
 def command(state, trajectory, relations_path, truth_path, tolerance, rows, start, end,
             json_path, png_path):
-    """Score TRAJECTORY (lfcs run's CSV): relation metric and/or error against a truth."""
+    """Score TRAJECTORY (lfcs run's CSV or a TUM file): relation metric and/or error against a truth."""
     from lfcs.errors import ConfigError
     from lfcs.io.results.evaluation_json import EvaluationReport
     from lfcs.io.trajectories.trajectory import read_trajectory, tracked_rows

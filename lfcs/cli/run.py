@@ -40,7 +40,8 @@ def parse_pose(text):
 @click.option("--global", "global_start", is_flag=True,
               help="No initial pose: re-localize globally from the map first ([recovery]).")
 @renamed("-o", "--output", "out_path", old=("--out",), required=True, type=click.Path(dir_okay=False, path_type=Path),
-              help="Trajectory CSV (t,x,y,theta, covariance, per-scan statistics).")
+              help="Trajectory: CSV (t,x,y,theta, covariance, per-scan statistics), or TUM "
+                   "(t x y z qx qy qz qw, tracked rows only, what evo reads) when it ends .tum.")
 @click.option("--png", "png_path", default=None, type=click.Path(dir_okay=False, path_type=Path),
               help="Also draw the trajectory and covariance ellipses over the map.")
 @mcap_option

@@ -1,4 +1,4 @@
-"""Trajectory CSV (``lfcs run --out``): one row per scan, written atomically.
+"""Trajectory CSV (``lfcs run -o``): one row per scan, written atomically.
 
 Header::
 
