@@ -13,9 +13,11 @@ class StrictModel(BaseModel):
     finite (``allow_inf_nan=False``: NaN and infinity refused at every boundary).
 
     Subclasses add to ``model_config`` (pydantic merges it), e.g.
-    ``populate_by_name=True`` for models with aliases, ``frozen=True``; a model whose
-    fields may hold an infinity on purpose (a height interval ``[-inf, inf]``) says so
-    with ``allow_inf_nan=True`` and checks for NaN itself.
+    ``populate_by_name=True`` for models with aliases, ``frozen=True``; a field that may
+    hold an infinity on purpose (a height interval ``[-inf, inf]``) says so on its type,
+    ``Annotated[float, Field(allow_inf_nan=True)]`` (:data:`lfcs.mapping.layers.Height`),
+    and checks for NaN itself.  ``tests/test_strict_models.py`` checks that every model
+    of lfcs is one of these (or is listed there with its reason).
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)

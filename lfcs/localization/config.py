@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
 from lfcs.components import Component, guarded_events
 from lfcs.errors import InputError
@@ -27,11 +27,7 @@ __all__ = ["ComponentConfig", "LogConfig", "EkfConfig", "SensorConfig", "Pipelin
            "Components", "load_config", "build_components", "make_log_reader", "open_log"]
 
 
-class _Strict(StrictModel):
-    model_config = ConfigDict(allow_inf_nan=False)
-
-
-class ComponentConfig(_Strict):
+class ComponentConfig(StrictModel):
     """A component by registered name, with its own parameters."""
 
     name: str = Field(description="registered component name")
@@ -65,7 +61,7 @@ class MotionConfig(ComponentConfig):
                       "the quadratic model, over-confident at high scan rates)")
 
 
-class LogConfig(_Strict):
+class LogConfig(StrictModel):
     """How the log is read."""
 
     reader: str | None = Field(None, description="log reader name (default: by file suffix)")
@@ -78,7 +74,7 @@ class LogConfig(_Strict):
         "time_offset (default: the pose the log attaches to the scan)")
 
 
-class SensorConfig(_Strict):
+class SensorConfig(StrictModel):
     """The laser: its pose on the robot (robot frame, REP-103) and its noise."""
 
     x: float = Field(0.0, description="metres forward")
@@ -90,7 +86,7 @@ class SensorConfig(_Strict):
                                  description="bearing noise std, radians (0.125 deg)")
 
 
-class EkfConfig(_Strict):
+class EkfConfig(StrictModel):
     """Filter settings."""
 
     update: Literal["sequential", "batch"] = Field(
@@ -115,7 +111,7 @@ class EkfConfig(_Strict):
         return np.diag(v).astype(float) if np.ndim(v) == 1 else np.asarray(v, float)
 
 
-class PipelineConfig(_Strict):
+class PipelineConfig(StrictModel):
     """The whole localization pipeline."""
 
     log: LogConfig = Field(default_factory=LogConfig)

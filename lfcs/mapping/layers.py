@@ -37,10 +37,13 @@ from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from typing import Annotated
+
+from pydantic import ConfigDict, Field, field_validator
 
 from lfcs.mapping.map_covariance import DEFAULT_SIGMA  # default as-built endpoint sigma, metres
 from lfcs.mapping.roles import ROLES
+from lfcs.models import StrictModel
 
 __all__ = [
     "LayerRule",
@@ -56,6 +59,11 @@ __all__ = [
 
 Role = Literal[ROLES]  # type: ignore[valid-type]
 
+#: a height of a ``z`` interval, metres: an infinity is allowed on purpose (``z = [-inf, inf]``,
+#: every height; TOML writes ``inf``), NaN is refused by :func:`_check_interval`; every other
+#: float of these models is finite (:class:`~lfcs.models.StrictModel`)
+Height = Annotated[float, Field(allow_inf_nan=True)]
+
 
 def _check_interval(value):
     if value is None:
@@ -68,17 +76,15 @@ def _check_interval(value):
     return value
 
 
-class LayerDefaults(BaseModel):
+class LayerDefaults(StrictModel):
     """Settings for layers no rule matches (and for what rules leave out)."""
 
-    model_config = ConfigDict(extra="forbid")
-
     include: bool = Field(True, description="Read entities on these layers.")
-    z: tuple[float, float] | None = Field(
+    z: tuple[Height, Height] | None = Field(
         None, description="Height interval [z_min, z_max] in metres; omitted: the entity's "
                           "elevation/thickness, else all heights.")
     transparent: bool = Field(False, description="The layer is glass (transparent to the laser).")
-    sigma: float = Field(DEFAULT_SIGMA, gt=0, le=10.0, allow_inf_nan=False,
+    sigma: float = Field(DEFAULT_SIGMA, gt=0, le=10.0,
                          description="As-built endpoint standard deviation, metres.")
 
     @field_validator("z")
@@ -87,18 +93,16 @@ class LayerDefaults(BaseModel):
         return _check_interval(value)
 
 
-class LayerRule(BaseModel):
+class LayerRule(StrictModel):
     """One ``[[layer]]`` rule: a glob pattern and the settings it imposes."""
-
-    model_config = ConfigDict(extra="forbid")
 
     pattern: str = Field(..., min_length=1, description="Glob on the layer name, case-insensitive.")
     include: bool = Field(True, description="Read entities on matching layers (a matching "
                                             "rule includes unless it says false).")
-    z: tuple[float, float] | None = Field(None, description="Height interval [z_min, z_max], "
+    z: tuple[Height, Height] | None = Field(None, description="Height interval [z_min, z_max], "
                                                             "metres.")
     transparent: bool | None = Field(None, description="Matching layers are glass.")
-    sigma: float | None = Field(None, gt=0, le=10.0, allow_inf_nan=False,
+    sigma: float | None = Field(None, gt=0, le=10.0,
                                 description="As-built endpoint standard deviation, metres.")
     role: Role | None = Field(None, description="What the layer holds (lfcs layers suggests "
                                                 "it): walls, doors, windows, glass, furniture, "
@@ -141,10 +145,10 @@ class LayerSettings:
     role: str | None = None
 
 
-class LayerConfig(BaseModel):
+class LayerConfig(StrictModel):
     """A layer config file: ``defaults`` and ordered ``[[layer]]`` rules."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(populate_by_name=True)
 
     schema_uri: str | None = Field(None, alias="$schema")
     defaults: LayerDefaults = Field(default_factory=LayerDefaults)

@@ -12,9 +12,10 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from lfcs.mapping.map_covariance import DEFAULT_SIGMA
+from lfcs.models import StrictModel
 
 __all__ = ["Plan", "FACES", "PlanReadOptions"]
 
@@ -122,7 +123,7 @@ class Plan:
         return Plan(**out, **rest)
 
 
-class PlanReadOptions(BaseModel):
+class PlanReadOptions(StrictModel):
     """What the user asked of a plan reader (from ``lfcs convert`` options).
 
     Attributes
@@ -150,7 +151,7 @@ class PlanReadOptions(BaseModel):
         also each door's closed leaf across its doorway (0 to 2.1 m).
     """
 
-    model_config = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+    model_config = ConfigDict(arbitrary_types_allowed=True)
 
     layers: list[str] | None = None
     layer_config: object | None = None

@@ -23,9 +23,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
 
 from lfcs.geometry import angle_diff, segment_lengths
+from lfcs.models import StrictModel
 
 __all__ = ["UNITS", "RANGES", "UnitReport", "check_units", "parallel_gaps", "flattened_arcs", "arc_runs",
            "door_swing_radii", "wall_thickness"]
@@ -41,7 +41,7 @@ MIN_WALL_PAIRS = 4
 MIN_DOORS = 1
 
 
-class UnitReport(BaseModel):
+class UnitReport(StrictModel):
     """The verdict of :func:`check_units` (lengths in metres, declared unit).
 
     Attributes
@@ -67,8 +67,6 @@ class UnitReport(BaseModel):
     scores : dict
         Criteria passed per candidate unit.
     """
-
-    model_config = ConfigDict(extra="forbid")
 
     plausible: bool
     declared_unit: str
@@ -273,6 +271,7 @@ def _describe(measures: dict, key: str, label: str) -> str:
 def _door_widths(plan, seg: np.ndarray) -> np.ndarray:
     """Radii of the swings left in ``seg`` and widths of the doors the reader found, metres."""
     found = np.asarray(getattr(plan, "doors", np.zeros((0, 2, 2))), float).reshape(-1, 2, 2)
+    found = found[np.isfinite(found).all(axis=(1, 2))]
     return np.concatenate([door_swing_radii(seg), segment_lengths(found[:, 0], found[:, 1])])
 
 
@@ -294,12 +293,16 @@ def check_units(plan) -> UnitReport:
         swings) are left out of the verdict.
     """
     seg = np.asarray(plan.segments, float).reshape(-1, 2, 2)
-    pts = seg.reshape(-1, 2)
+    # judged on the finite segments: one with a NaN or infinite end is refused later
+    # (lfcs.mapping.convert.check_finite), and the report's floats are finite
+    finite = np.isfinite(seg).all(axis=(1, 2))
+    pts = seg[finite].reshape(-1, 2)
     lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(2), np.zeros(2))
     size = hi - lo
     measures = {"extent": float(size.max())} if 0 < size.max() < math.inf else {}
     glass = getattr(plan, "transparent", None)
-    opaque = seg[~np.asarray(glass, bool)] if glass is not None and len(glass) == len(seg) else seg
+    opaque = finite & ~np.asarray(glass, bool) if glass is not None and len(glass) == len(seg) else finite
+    opaque, seg = seg[opaque], seg[finite]
     wall, pairs = wall_thickness(opaque)  # panes and glazing are not walls
     if wall is not None:
         measures["wall"] = wall

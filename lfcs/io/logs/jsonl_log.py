@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Annotated, Iterable, Iterator, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, RootModel, TypeAdapter, ValidationError
+from pydantic import Field, RootModel, TypeAdapter, ValidationError
 
 from lfcs.errors import InputError
 from lfcs.io.files.atomic import atomic_write
@@ -46,10 +46,8 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 Pose = tuple[Finite, Finite, Finite]
 
 
-class OdomRecord(BaseModel):
+class OdomRecord(StrictModel):
     """An odometry pose ``(x, y, theta)`` (odom frame) at ``t`` seconds."""
-
-    model_config = ConfigDict(extra="forbid")
 
     type: Literal["odom"]
     t: Finite = Field(description="seconds")
@@ -57,10 +55,8 @@ class OdomRecord(BaseModel):
     twist: tuple[Finite, Finite] | None = Field(None, description="v (m/s), omega (rad/s)")
 
 
-class ScanRecord(BaseModel):
+class ScanRecord(StrictModel):
     """A planar laser scan at ``t`` seconds (time of beam 0)."""
-
-    model_config = ConfigDict(extra="forbid")
 
     type: Literal["scan"]
     t: Finite = Field(description="seconds")

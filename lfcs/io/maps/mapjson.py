@@ -19,7 +19,7 @@ import math
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from lfcs.errors import InputError
 from lfcs.geometry import angle_diff
@@ -75,10 +75,10 @@ class MapLineModel(StrictModel):
         return self
 
 
-class MapFileModel(BaseModel):
+class MapFileModel(StrictModel):
     """A native lfcs line map file."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(populate_by_name=True)
 
     schema_: Literal["urn:lfcs:schema:map:1"] = Field(MAP_SCHEMA_ID, alias="$schema")
     format: Literal["lfcs-map"] = "lfcs-map"

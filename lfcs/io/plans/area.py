@@ -15,7 +15,7 @@ from typing import Annotated, Literal, Optional, Union
 
 import numpy as np
 import shapely
-from pydantic import ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from lfcs.errors import InputError
 from lfcs.limits import check_extent, check_limit
@@ -28,7 +28,6 @@ Ring = Annotated[list[Position], Field(min_length=4)]
 
 
 class _Geo(StrictModel):
-    model_config = ConfigDict(allow_inf_nan=False)
     bbox: Optional[list[float]] = None
 
 
@@ -70,7 +69,6 @@ class FeatureCollectionModel(_Geo):
 class AreaFileModel(StrictModel):
     """The ``--area`` file: one of the four GeoJSON objects above."""
 
-    model_config = ConfigDict(allow_inf_nan=False)
     root: Annotated[Union[PolygonModel, MultiPolygonModel, FeatureModel, FeatureCollectionModel],
                     Field(discriminator="type")]
 

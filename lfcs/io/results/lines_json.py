@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from lfcs.features import ObservedLines
 from lfcs.io.files.atomic import atomic_write
@@ -50,10 +50,8 @@ class ExtractedScanModel(StrictModel):
     lines: list[ExtractedLineModel]
 
 
-class LinesFileModel(BaseModel):
+class LinesFileModel(StrictModel):
     """Output of ``lfcs extract``: the lines of every scan, in log order."""
-
-    model_config = ConfigDict(extra="forbid")
 
     scans: list[ExtractedScanModel]
 

@@ -7,7 +7,7 @@ import csv
 import io
 from typing import Literal, Optional
 
-from pydantic import ConfigDict, Field
+from pydantic import Field
 
 from lfcs.io.results.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
@@ -17,8 +17,6 @@ __all__ = ["SignoffSetup", "SignoffRow", "SignoffReport", "signoff_csv"]
 
 class SignoffSetup(StrictModel):
     """What was simulated."""
-
-    model_config = ConfigDict(allow_inf_nan=False)
 
     map: str = Field(description="the map or plan")
     heights_m: list[float] = Field(description="laser heights, metres")
@@ -35,8 +33,6 @@ class SignoffSetup(StrictModel):
 
 class SignoffRow(StrictModel):
     """One laser height and crowd, over every scan of every run."""
-
-    model_config = ConfigDict(allow_inf_nan=False)
 
     height_m: float
     people: int = Field(ge=0)
