@@ -275,6 +275,19 @@ def _door_widths(plan, seg: np.ndarray) -> np.ndarray:
     return np.concatenate([door_swing_radii(seg), segment_lengths(found[:, 0], found[:, 1])])
 
 
+def _judged_segments(plan):
+    """The finite segments of ``plan``, and those of them that are opaque (panes and
+    glazing are not walls).  A segment with a NaN or infinite end is left out: the
+    conversion refuses it later (:func:`lfcs.mapping.convert.check_finite`), and the
+    report's floats stay finite."""
+    seg = np.asarray(plan.segments, float).reshape(-1, 2, 2)
+    finite = np.isfinite(seg).all(axis=(1, 2))
+    glass = getattr(plan, "transparent", None)
+    if glass is not None and len(glass) == len(seg):
+        return seg[finite], seg[finite & ~np.asarray(glass, bool)]
+    return seg[finite], seg[finite]
+
+
 def check_units(plan) -> UnitReport:
     """Judge whether ``plan`` (metres under its declared unit) is a plausible building.
 
@@ -292,18 +305,12 @@ def check_units(plan) -> UnitReport:
         Criteria that cannot be measured (no parallel wall lines, no door
         swings) are left out of the verdict.
     """
-    seg = np.asarray(plan.segments, float).reshape(-1, 2, 2)
-    # judged on the finite segments: one with a NaN or infinite end is refused later
-    # (lfcs.mapping.convert.check_finite), and the report's floats are finite
-    finite = np.isfinite(seg).all(axis=(1, 2))
-    pts = seg[finite].reshape(-1, 2)
+    seg, opaque = _judged_segments(plan)
+    pts = seg.reshape(-1, 2)
     lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(2), np.zeros(2))
     size = hi - lo
     measures = {"extent": float(size.max())} if 0 < size.max() < math.inf else {}
-    glass = getattr(plan, "transparent", None)
-    opaque = finite & ~np.asarray(glass, bool) if glass is not None and len(glass) == len(seg) else finite
-    opaque, seg = seg[opaque], seg[finite]
-    wall, pairs = wall_thickness(opaque)  # panes and glazing are not walls
+    wall, pairs = wall_thickness(opaque)
     if wall is not None:
         measures["wall"] = wall
     doors = _door_widths(plan, seg)
