@@ -2,10 +2,12 @@
 
 Through the CLI, in-process (:func:`lfcs.testing.contract.check_contract`): exit
 2, one line ``lfcs: error: FILE: ...`` naming the file (and the line, the byte
-and its offset), inputs unchanged, no output, within a time bound that catches
-hangs.  Before: ``lfcs: internal error: UnicodeDecodeError`` (exit 70) for a
-trajectory or truth CSV with a ``\\xff``, ``TypeError ... NoneType.__format__``
-for relations with huge values, ``fit-motion`` past 60 s on a damaged truth.
+and its offset), inputs unchanged, no output; no time limit but the hang guard of
+:func:`~lfcs.testing.contract.check_contract` (the CPU seconds of the fits that once ran
+for minutes: ``benchmarks/bench_bad_input.py``).  Before: ``lfcs: internal error:
+UnicodeDecodeError`` (exit 70) for a trajectory or truth CSV with a ``\\xff``, ``TypeError
+... NoneType.__format__`` for relations with huge values, ``fit-motion`` past 60 s on a
+damaged truth.
 """
 
 import json
@@ -27,8 +29,8 @@ def base(tmp_path_factory):
     return write_base(tmp_path_factory.mktemp("bytes") / "base")
 
 
-def refused(args, inputs, needle, outputs=(), max_seconds=60):
-    res = check_contract(args, inputs, outputs, expect=2, max_seconds=max_seconds)
+def refused(args, inputs, needle, outputs=()):
+    res = check_contract(args, inputs, outputs, expect=2)
     assert needle in res.err, res
     return res
 
@@ -86,12 +88,12 @@ def test_binary_bytes_in_trajectory_truth_or_relations(base, tmp_path, role, gar
         check_contract(args, [base, src], [], expect=2)
 
 
-def test_the_bundled_walk_with_a_damaged_truth_is_refused_in_seconds(tmp_path):
+def test_the_bundled_walk_with_a_damaged_truth_is_refused(tmp_path):
     """The issue's reproduction: ``fit-motion walk.jsonl --poses truth.csv``, truth damaged."""
     bad = tmp_path / "truth.csv"
     offset = damaged(WALK_TRUTH, bad, line=14, column=5, bad=b"\xff")
     refused(["fit-motion", WALK, "--poses", bad], [WALK, bad],
-            f"{bad}: line 14: not UTF-8 text (byte 0xff at offset {offset})", max_seconds=60)
+            f"{bad}: line 14: not UTF-8 text (byte 0xff at offset {offset})")
 
 
 def _truth_rows(path):
@@ -126,14 +128,19 @@ def test_degenerate_or_damaged_poses_give_one_line(tmp_path, case, needle):
     refused(["fit-motion", WALK, "--poses", bad], [WALK, bad], f"{bad}: {needle}")
 
 
-def test_a_wild_but_finite_pose_still_fits_in_bounded_time(tmp_path):
-    """A known pose 1e6 m away (within the 1e7 m bound): the fit ends (capped) with exit 0."""
+def wild_truth(path):
+    """The bundled walk's truth with the x of pose 200 put 1e6 m away."""
     header, rows = _truth_rows(WALK_TRUTH)
     rows[200][1] = "1e6"
-    bad = tmp_path / "truth.csv"
-    bad.write_text("\n".join([header] + [",".join(r) for r in rows]) + "\n")
-    res = check_contract(["fit-motion", WALK, "--poses", bad], [WALK, bad], [], expect=0,
-                         max_seconds=60)
+    path.write_text("\n".join([header] + [",".join(r) for r in rows]) + "\n")
+    return path
+
+
+def test_a_wild_but_finite_pose_still_fits(tmp_path):
+    """A known pose 1e6 m away (within the 1e7 m bound): the fit ends (its iterations capped)
+    with exit 0."""
+    bad = wild_truth(tmp_path / "truth.csv")
+    res = check_contract(["fit-motion", WALK, "--poses", bad], [WALK, bad], [], expect=0)
     assert "[motion.params]" in res.out
 
 

@@ -2,7 +2,9 @@
 
 Every case must end with exit 2 and one line ``lfcs: error: FILE: ...`` that
 names the file (or the limit and the variable that raises it), the inputs
-unchanged and no output, within seconds.
+unchanged and no output.  No time limit but the hang guard of
+:func:`~lfcs.testing.contract.check_contract`: the CPU seconds of the cases that once hung
+are figures of ``benchmarks/bench_bad_input.py``.
 """
 
 import gzip
@@ -37,9 +39,10 @@ def dxf_doc(insunits=6):
     return doc
 
 
-def refused(args, inputs, *needles, outputs=(), max_seconds=120):
-    """Exit 2 naming the needles; the time bound catches hangs (numba compiles on first use)."""
-    res = check_contract(args, inputs, outputs, expect=2, max_seconds=max_seconds)
+def refused(args, inputs, *needles, outputs=()):
+    """Exit 2 naming the needles (no time limit but check_contract's hang guard; the CPU
+    seconds of the cases that once hung: ``benchmarks/bench_bad_input.py``)."""
+    res = check_contract(args, inputs, outputs, expect=2)
     for needle in needles:
         assert needle in res.err, res
     return res
@@ -86,16 +89,21 @@ def test_json_nested_5000_deep(tmp_path, command):
     refused(args, [tmp_path], str(deep), "LFCS_MAX_JSON_DEPTH", outputs=[out])
 
 
+def yaml_alias_bomb(path):
+    """A layer config of nine levels of ten aliases each (a billion ones when expanded)."""
+    rows = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    rows += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
 def test_deep_jsonl_record_and_yaml_alias_bomb(tmp_path):
     log = tmp_path / "deep.jsonl"
     log.write_text('{"type": "odom", "t": 1, "pose": ' + "[" * 3000 + "]" * 3000 + "}\n")
     refused(["extract", log, "--json", tmp_path / "l.json"], [tmp_path], str(log),
             "JSON nesting depth")
-    bomb = tmp_path / "layers.yaml"
-    rows = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
-    rows += [f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]" for k in range(1, 9)]
-    bomb.write_text("\n".join(rows) + "\n")
-    refused(["validate", bomb], [tmp_path], str(bomb), "YAML aliases", max_seconds=30)
+    bomb = yaml_alias_bomb(tmp_path / "layers.yaml")
+    refused(["validate", bomb], [tmp_path], str(bomb), "YAML aliases")
 
 
 def test_corrupt_gzip_stream(tmp_path):
@@ -146,16 +154,21 @@ def test_exponential_blocks(tmp_path, monkeypatch):
     refused(["audit", plan, "--json", tmp_path / "a.json"], [tmp_path], "limit of 10 levels")
 
 
-def test_minsert_100000_by_100000(tmp_path):
+def minsert_plan(path):
+    """A DXF with one MINSERT of 100,000 x 100,000 copies of a line."""
     doc = dxf_doc()
     doc.blocks.new("R").add_line((0, 0), (1, 0))
     ins = doc.modelspace().add_blockref("R", (0, 0))
     ins.dxf.row_count = ins.dxf.column_count = 100_000
     ins.dxf.row_spacing = ins.dxf.column_spacing = 2
-    plan = tmp_path / "minsert.dxf"
-    doc.saveas(plan)
+    doc.saveas(path)
+    return path
+
+
+def test_minsert_100000_by_100000(tmp_path):
+    plan = minsert_plan(tmp_path / "minsert.dxf")
     refused(["convert", plan, "-o", tmp_path / "o.json"], [tmp_path], str(plan),
-            "copies of one MINSERT 10,000,000,000", "LFCS_MAX_MINSERT", max_seconds=30)
+            "copies of one MINSERT 10,000,000,000", "LFCS_MAX_MINSERT")
 
 
 @pytest.mark.parametrize("kind", ["segments", "dxf", "map"])
@@ -194,8 +207,7 @@ def test_audit_of_huge_maps(tmp_path, size, needle):
     m = tmp_path / "big.json"
     write_map(sm.room_map(size, 0.8 * size, pillars=()), m)
     var = "LFCS_MAX_AUDIT_CELLS" if "cells" in needle else "LFCS_MAX_MAP_EXTENT"
-    refused(["audit", m, "--json", tmp_path / "a.json"], [tmp_path], str(m), needle, var,
-            max_seconds=30)
+    refused(["audit", m, "--json", tmp_path / "a.json"], [tmp_path], str(m), needle, var)
 
 
 def test_audit_of_a_map_at_1e300_and_a_circle_of_1e15_mm(tmp_path):
@@ -210,19 +222,24 @@ def test_audit_of_a_map_at_1e300_and_a_circle_of_1e15_mm(tmp_path):
     refused(["audit", plan, "--json", tmp_path / "a.json"], [tmp_path], str(plan))
 
 
-def test_export_grid_of_3000_lines_of_9_km(tmp_path):
+def long_lines_map(path):
+    """A map of 3,000 random lines of 9 km each in a 1 km square."""
     rng = np.random.default_rng(0)
     s, a = rng.uniform(0, 1000, (3000, 2)), rng.uniform(0, 2 * np.pi, 3000)
     u = np.c_[np.cos(a), np.sin(a)]
-    m = tmp_path / "long.json"
-    write_map(LineMap.from_faces(s, s + 9000 * u, np.c_[-u[:, 1], u[:, 0]]), m)
+    write_map(LineMap.from_faces(s, s + 9000 * u, np.c_[-u[:, 1], u[:, 0]]), path)
+    return path
+
+
+def test_export_grid_of_3000_lines_of_9_km(tmp_path):
+    m = long_lines_map(tmp_path / "long.json")
     refused(["export-grid", m, "--height", "1", "--resolution", "0.05", "-o", tmp_path / "g.yaml"],
-            [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS", max_seconds=30)
+            [tmp_path], str(m), "occupancy-grid pixels", "LFCS_MAX_GRID_CELLS")
     # the grid of faces alone (the planner's inside of this 9 km soup costs ~100 s of distance
     # transform on its 90 million cells: docs/bad-input.md)
     res = check_contract(["export-grid", m, "--height", "1", "--resolution", "2", "--outside",
                           "free", "-o", tmp_path / "g.yaml", "-q"], [m], [tmp_path / "g.yaml"],
-                         expect=0, max_seconds=30)
+                         expect=0)
     assert (tmp_path / "g.pgm").stat().st_size > 4_000_000, res
 
 

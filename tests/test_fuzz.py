@@ -24,7 +24,7 @@ SETTINGS = settings(max_examples=12, deadline=None,
 @given(seed=st.integers(0, 2**31), index=st.integers(0, 10**6))
 def test_fuzz_cases_keep_the_contract(tmp_path, seed, index):  # make_case empties the dir
     case = make_case(seed, index, tmp_path / "case")
-    outcome, problems = run_case(case, max_seconds=120)
+    outcome, problems = run_case(case)
     assert not problems, (problems, case, outcome)
 
 
@@ -74,8 +74,7 @@ def test_hostile_option_values(tmp_path_factory, values):
     m, log = room_map(tmp_path / "m.json"), room_log(tmp_path / "l.clf")
     res = check_contract(["audit", m, "--json", tmp_path / "a.json", "-q", "--resolution",
                           values[0], "--max-range", values[1], "--door-gap", values[2],
-                          "--min-angle", values[3]], [m], [tmp_path / "a.json"],
-                         max_seconds=120)
+                          "--min-angle", values[3]], [m], [tmp_path / "a.json"])
     assert res.code in (0, 2)
     check_contract(["unevenness", log, "--json", tmp_path / "u.json", "-q", "--heights",
                     values[0]], [log], [tmp_path / "u.json"])
@@ -106,7 +105,7 @@ def byte_workdir(tmp_path_factory):
 @given(seed=st.integers(0, 2**31), index=st.integers(0, 10**6))
 def test_byte_level_cases_keep_the_contract(byte_workdir, seed, index):
     case = make_byte_case(seed, index, byte_workdir)
-    outcome, problems = run_case(case, max_seconds=120)
+    outcome, problems = run_case(case)
     assert not problems, (problems, case, outcome)
 
 

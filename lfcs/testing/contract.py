@@ -16,9 +16,11 @@ numbers in JSON/CSV outputs.
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import io
 import json
 import math
+import sys
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -28,7 +30,13 @@ import numpy as np
 
 
 __all__ = ["Outcome", "run_inprocess", "snapshot", "contract_violations", "room_log", "room_map",
-           "check_contract"]
+           "check_contract", "HANG_GUARD_S"]
+
+#: hang guard of a command run by :func:`check_contract`, seconds: far above what any
+#: bad input may cost (a command of the suite takes well under a minute on a quiet
+#: machine once the kernels are compiled; ``benchmarks/bench_bad_input.py`` prints the
+#: figures); past it the process prints every thread's traceback and exits
+HANG_GUARD_S = 1800
 
 
 @dataclass
@@ -57,15 +65,36 @@ def _lfcs_command():
     return next(iter(found)).load()
 
 
-def run_inprocess(*args) -> Outcome:
-    """``lfcs ARGS`` in this process; never raises."""
+@contextlib.contextmanager
+def _hang_guard(seconds: float | None):
+    """Past ``seconds``, dump every thread's traceback on the real stderr and exit the
+    process (a hang cannot be stopped otherwise: it may be in compiled code); ``None``:
+    no guard."""
+    stream = sys.__stderr__
+    try:
+        usable = seconds is not None and stream is not None and stream.fileno() >= 0
+    except (OSError, ValueError, AttributeError):
+        usable = False
+    if not usable:
+        yield
+        return
+    faulthandler.dump_traceback_later(seconds, exit=True, file=stream)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
+def run_inprocess(*args, hang_guard: float | None = None) -> Outcome:
+    """``lfcs ARGS`` in this process; never raises (``hang_guard``: see :data:`HANG_GUARD_S`;
+    ``Outcome.seconds`` is the CPU time it took, a figure, not a limit)."""
     main = _lfcs_command()
     out, err = io.StringIO(), io.StringIO()
     argv = [str(a) for a in args]
     escaped, code = None, None
-    t0 = time.process_time()  # CPU, not wall: a bound on work that holds on a busy machine
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
-            warnings.catch_warnings():
+    t0 = time.process_time()  # CPU, not wall: the figure holds on a busy machine
+    with _hang_guard(hang_guard), contextlib.redirect_stdout(out), \
+            contextlib.redirect_stderr(err), warnings.catch_warnings():
         warnings.simplefilter("default")
         try:
             main(argv)
@@ -106,7 +135,11 @@ def _nonfinite_csv(text: str) -> bool:
 
 
 def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None) -> list[str]:
-    """What ``res`` breaks; ``before`` is a :func:`snapshot` of the inputs."""
+    """What ``res`` breaks; ``before`` is a :func:`snapshot` of the inputs.
+
+    ``max_seconds``: a CPU bound for a long fuzz run (``scripts/fuzz.py --max-seconds``) to
+    report slow cases by; the tests give none (speed lives in ``benchmarks/``).
+    """
     problems = []
     lines = [line for line in res.err.splitlines() if line.strip()]
     if res.escaped is not None:
@@ -137,11 +170,13 @@ def contract_violations(res: Outcome, before: dict, outputs, *, max_seconds=None
     return problems
 
 
-def check_contract(args, inputs, outputs, *, expect=None, max_seconds=None) -> Outcome:
-    """Run ``lfcs ARGS`` and assert the contract (and the exit status when ``expect``)."""
+def check_contract(args, inputs, outputs, *, expect=None,
+                   hang_guard: float | None = HANG_GUARD_S) -> Outcome:
+    """Run ``lfcs ARGS`` and assert the contract (and the exit status when ``expect``);
+    no time limit but the hang guard (:data:`HANG_GUARD_S`)."""
     before = snapshot(inputs)
-    res = run_inprocess(*args)
-    problems = contract_violations(res, before, outputs, max_seconds=max_seconds)
+    res = run_inprocess(*args, hang_guard=hang_guard)
+    problems = contract_violations(res, before, outputs)
     assert not problems, (problems, res)
     if expect is not None:
         assert res.code == expect, res

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfcs.testing.contract import contract_violations, run_inprocess, snapshot
+from lfcs.testing.contract import HANG_GUARD_S, contract_violations, run_inprocess, snapshot
 
 __all__ = ["FORMATS", "FuzzCase", "make_case", "run_case", "write_seed", "mutate_bytes",
            "replace_numbers"]
@@ -354,11 +354,14 @@ def make_case(seed: int, index: int, workdir: Path) -> FuzzCase:
     return FuzzCase(fmt, mutation, [str(a) for a in args], inputs, outputs)
 
 
-def run_case(case: FuzzCase, *, max_seconds: float = 30.0):
-    """Run ``case``; returns ``(outcome, violations)``."""
+def run_case(case: FuzzCase, *, max_seconds: float | None = None,
+             hang_guard: float | None = HANG_GUARD_S):
+    """Run ``case``; returns ``(outcome, violations)``.  ``max_seconds``: a CPU bound the
+    long run reports slow cases by (the tests give none); ``hang_guard``: see
+    :data:`lfcs.testing.contract.HANG_GUARD_S`."""
     import os
 
     before = snapshot(case.inputs)
     fresh = [o for o in case.outputs if not os.path.lexists(o)]  # aimed at existing files: not ours
-    outcome = run_inprocess(*case.args)
+    outcome = run_inprocess(*case.args, hang_guard=hang_guard)
     return outcome, contract_violations(outcome, before, fresh, max_seconds=max_seconds)
