@@ -45,7 +45,7 @@ class ObservedLines:
                                    ("covariance", float, (k, 2, 2)),
                                    ("n_points", np.int64, (k,)),
                                    ("start", float, (k, 2)), ("end", float, (k, 2))):
-            arr = np.array(getattr(self, name), dtype=dtype).reshape(shape)
+            arr = np.array(getattr(self, name), dtype=dtype, order="C").reshape(shape)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
 

@@ -61,9 +61,22 @@ __all__ = [
     "project_on_line",
     "segment_hits",
     "segment_distances",
+    "frozen_array",
 ]
 
 TWO_PI = 2.0 * np.pi
+
+
+def frozen_array(values, dtype=float) -> np.ndarray:
+    """``values`` as a C-contiguous, read-only array of ``dtype`` (a view when it is one).
+
+    The one layout of the inputs a compiled kernel only reads: numba compiles a
+    kernel once per layout and writability of its arrays, so every caller (the
+    extractor's lines, a test's fresh arrays) then shares one compiled signature.
+    """
+    out = np.ascontiguousarray(values, dtype=dtype).view()
+    out.setflags(write=False)
+    return out
 
 
 def wrap_angle(angle):

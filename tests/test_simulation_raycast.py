@@ -73,4 +73,5 @@ def test_pseudo_angle_is_monotonic_in_the_angle():
     a = np.linspace(0, 2 * math.pi, 10001)[:-1]
     p = np.array([pseudo_angle(math.cos(x), math.sin(x)) for x in a])
     assert p[0] == 0.0 and np.all(np.diff(p) > 0) and p[-1] < 4.0
-    assert [pseudo_angle(*d) for d in ((1, 0), (0, 1), (-1, 0), (0, -1))] == [0, 1, 2, 3]
+    axes = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))   # floats, as the kernels call it
+    assert [pseudo_angle(*d) for d in axes] == [0, 1, 2, 3]

@@ -39,6 +39,7 @@ import numpy as np
 import shapely
 
 from lfcs.audit.visibility import Pieces, angular_intervals, cell_blocks
+from lfcs.geometry import frozen_array
 from lfcs.linemap import LineMap
 
 __all__ = ["bounded_fraction", "bounded_mask", "enclosed_region", "envelope", "building_region",
@@ -129,8 +130,9 @@ def bounded_mask(linemap: LineMap, points, reach: float, bound: float) -> np.nda
     for radius in [r for r in _RINGS if r < reach] + [reach]:
         for members, cand in cell_blocks(points[todo], pieces, radius, cells_per_block=_BLOCK):
             rows = todo[members]
-            out[rows] = covered_fraction(points[rows], pieces.start[cand], pieces.end[cand],
-                                         cos_a[cand], sin_a[cand], float(radius)) > bound
+            out[rows] = covered_fraction(points[rows], frozen_array(pieces.start[cand]),
+                                         frozen_array(pieces.end[cand]), cos_a[cand],
+                                         sin_a[cand], float(radius)) > bound
         todo = todo[~out[todo]]
         if not todo.size:
             break

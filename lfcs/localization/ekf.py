@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lfcs.gating import mahalanobis2, mahalanobis2_2x2
-from lfcs.geometry import lines_to_frame, lines_to_frame_jacobians, wrap_angle
+from lfcs.geometry import frozen_array, lines_to_frame, lines_to_frame_jacobians, wrap_angle
 
 __all__ = [
     "predict",
@@ -374,7 +374,8 @@ def update_indexed(x, P, obs_rho, obs_alpha, obs_cov, obs_index, map_table, map_
     settings[3] = threshold
     settings[4] = 1.0 if precise_first else 0.0
     xs, Ps, acc, d2, nis = _sequential_kernel()(np.asarray(x, float), np.asarray(P, float),
-                                                obs_rho, obs_alpha, obs_cov, obs_index,
+                                                frozen_array(obs_rho), frozen_array(obs_alpha),
+                                                frozen_array(obs_cov), obs_index,
                                                 map_table, map_index, settings)
     return LineUpdate(xs, Ps, acc, d2, nis)
 

@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfcs.geometry import segment_distances
+from lfcs.geometry import frozen_array, segment_distances
 
 __all__ = ["cast_rays", "cast_rays_reference"]
 
 
 def _as_arrays(starts, ends, centers, radii):
     f = np.ascontiguousarray
-    return (f(np.asarray(starts, float).reshape(-1, 2)), f(np.asarray(ends, float).reshape(-1, 2)),
+    # the faces read-only whoever gives them (a world's are): one compiled signature
+    return (frozen_array(np.asarray(starts, float).reshape(-1, 2)),
+            frozen_array(np.asarray(ends, float).reshape(-1, 2)),
             f(np.asarray(centers, float).reshape(-1, 2)), f(np.asarray(radii, float).reshape(-1)))
 
 

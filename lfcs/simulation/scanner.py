@@ -86,7 +86,7 @@ def scan_ranges_multi(world, crowd, poses, lasers, rngs, steps, dt: float) -> li
     K = poses.shape[0]
     args = _laser_args(world, lasers, rngs)
     state, geo, entrances, params, crng, next_id = _crowd_args(crowd)
-    steps = np.ascontiguousarray(np.broadcast_to(np.asarray(steps, np.int64), (K,)))
+    steps = np.array(np.broadcast_to(np.asarray(steps, np.int64), (K,)))   # a writable copy
     if crowd is None or len(crowd) == 0:
         steps = np.zeros(K, np.int64)
     beam_off = args[5]

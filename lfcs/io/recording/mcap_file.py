@@ -23,6 +23,8 @@ from collections import defaultdict
 
 import numpy as np
 
+from lfcs.geometry import frozen_array
+
 __all__ = ["McapFile", "CHUNK_SIZE"]
 
 #: Uncompressed bytes of messages per chunk.
@@ -122,9 +124,10 @@ class McapFile:
 
     def _append(self, log_time, ids, payload, bounds, keep_empty, tail, tail_channel) -> None:
         self._room(payload.shape[0] + tail.shape[0], ids.shape[0] + 1)
+        # payloads read-only whether bytes or arrays: one compiled signature
         self._size, self._n = self._frame(self._chunk, self._size, self._rows, self._n,
-                                          log_time, ids, payload, bounds, keep_empty, tail,
-                                          tail_channel)
+                                          log_time, ids, frozen_array(payload, np.uint8), bounds,
+                                          keep_empty, frozen_array(tail, np.uint8), tail_channel)
         if self._size >= self.chunk_size:
             self._flush_chunk()
 

@@ -42,6 +42,7 @@ import numpy as np
 
 from lfcs.errors import ConfigError, LfcsError
 from lfcs.features import ObservedLines
+from lfcs.geometry import frozen_array
 from lfcs.scans.scan import LaserScan
 from lfcs.io.recording import foxglove_proto as fp
 from lfcs.localization.se2 import compose_pose, invert_pose
@@ -239,7 +240,7 @@ class McapRecorder:
             est.cov, detail is not None, scan.ranges, float(scan.range_min),
             float(scan.range_max), float(scan.angle_min), float(scan.angle_max), lines.start,
             lines.end, lines.rho, lines.alpha, lines.covariance, _BAND_SAMPLES, oi, mi, ok,
-            lm.start, lm.end, _ELLIPSE_SAMPLES)
+            frozen_array(lm.start), frozen_array(lm.end), _ELLIPSE_SAMPLES)
         self.writer.add_many(ns, self._scan_channels, buf, offsets, self._stats(sec, nanos, est),
                              self.channels["/stats"])
         self.tracks["/estimate/path"].add(pose)
