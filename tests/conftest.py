@@ -57,6 +57,20 @@ def pytest_configure(config):
         sys.stderr.write(f"lfcs tests: compiled the numba kernels once ({seconds:.0f} s)\n")
 
 
+def pytest_sessionfinish(session, exitstatus):
+    """Name the kernels compiled after the warm-up (a new kernel or a new signature of one:
+    a call path :mod:`lfcs.testing.warmup` misses, which a test paid for)."""
+    if hasattr(session.config, "workerinput") or os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"):
+        return
+    from lfcs.testing.warmup import compiled_after_warmup
+
+    late = compiled_after_warmup()
+    if late:
+        names = ", ".join(sorted({name.split(".py")[0] for name in late}))
+        sys.stderr.write(f"lfcs tests: {len(late)} kernel(s) compiled since the warm-up "
+                         f"(add their call paths to lfcs/testing/warmup.py): {names}\n")
+
+
 def run_cli(*args, cwd=None, timeout=CLI_HANG_GUARD_S, env=None) -> CliResult:
     """Run ``lfcs ARGS`` in a subprocess, as a user would (``timeout``: a hang guard only)."""
     proc = subprocess.run([sys.executable, "-m", "lfcs.cli.main", *map(str, args)],

@@ -63,7 +63,8 @@ import hashlib
 import os
 from pathlib import Path
 
-__all__ = ["invalidate_stale_cache", "is_cold", "is_warm", "mark_warm", "COMPILE_SECONDS"]
+__all__ = ["invalidate_stale_cache", "is_cold", "is_warm", "mark_warm", "warm_stamp",
+           "cached_kernels", "clear_cache", "COMPILE_SECONDS"]
 
 _DIGEST_NAME = "lfcs-kernels.digest"
 _WARM_NAME = "lfcs-kernels.warm"
@@ -110,17 +111,63 @@ def is_cold() -> bool:
     return not any(_CACHE.rglob("*.nbi"))
 
 
-def is_warm() -> bool:
+def cached_kernels() -> dict[str, float]:
+    """``{index file name: modification time}`` of every kernel in the cache.
+
+    numba writes one index file per kernel (``<module>.<function>-<line>.pyXY.nbi``)
+    and rewrites it whenever the kernel gains a compiled signature.
+    """
+    out = {}
+    for index in _CACHE.rglob("*.nbi"):
+        try:
+            out[index.name] = index.stat().st_mtime
+        except OSError:
+            continue
+    return out
+
+
+def clear_cache() -> None:
+    """Delete every cached kernel and the warm stamp (the digest stays)."""
+    try:
+        for cached in (*_CACHE.rglob("*.nbi"), *_CACHE.rglob("*.nbc")):
+            cached.unlink(missing_ok=True)
+        (_CACHE / _WARM_NAME).unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+def warm_stamp() -> tuple[str, list[str], float] | None:
+    """``(recipe, index files, time)`` of the warm stamp, or ``None`` without one.
+
+    ``recipe`` names what warmed the cache (:mod:`lfcs.testing.warmup` writes a
+    digest of itself), the index files are the kernels the cache held then
+    (:func:`cached_kernels`), ``time`` the stamp's modification time.
+    """
+    stamp = _CACHE / _WARM_NAME
+    try:
+        lines = stamp.read_text().splitlines()
+        when = stamp.stat().st_mtime
+    except OSError:
+        return None
+    if not lines or not lines[0].startswith("recipe "):
+        return "", [], when
+    return lines[0].removeprefix("recipe "), lines[1:], when
+
+
+def is_warm(recipe: str | None = None) -> bool:
     """Whether every kernel was compiled into the cache (:func:`mark_warm` since the sources
-    last changed)."""
-    return (_CACHE / _WARM_NAME).is_file()
+    last changed), by ``recipe`` when given."""
+    stamp = warm_stamp()
+    return stamp is not None and (recipe is None or stamp[0] == recipe)
 
 
-def mark_warm() -> None:
+def mark_warm(recipe: str = "") -> None:
     """Stamp the cache as holding every kernel (:mod:`lfcs.testing.warmup` does, after
-    running them all); a change of any kernel source removes the stamp."""
+    running them all), with ``recipe`` and the kernels cached now; a change of any
+    kernel source removes the stamp."""
     try:
         _CACHE.mkdir(parents=True, exist_ok=True)
-        (_CACHE / _WARM_NAME).write_text("every kernel compiled\n")
+        lines = [f"recipe {recipe}", *sorted(cached_kernels())]
+        (_CACHE / _WARM_NAME).write_text("\n".join(lines) + "\n")
     except OSError:
         pass
