@@ -166,6 +166,7 @@ def _reference(sec, nanos, pose, odom, align, truth, offset, z, cov, scan, lines
 
 
 def test_compiled_scan_messages_equal_the_python_encoding():
+    from lfcs.geometry import frozen_array
     from lfcs.kernels.recording import MESSAGES, scan_messages
     from lfcs.scans.scan import LaserScan as Scan
 
@@ -178,7 +179,8 @@ def test_compiled_scan_messages_equal_the_python_encoding():
     truth, offset = (1.01, 1.99, 0.31), (0.1, 0.0, 0.05)
     cov = np.array([[4e-4, 1e-5, 0], [1e-5, 2e-4, 0], [0, 0, 1e-4]])
     oi, mi, ok = np.array([0, 1]), np.array([1, 0]), np.array([True, False])
-    lm_start, lm_end = np.array([[0.0, 5.0], [-1.0, -1.0]]), np.array([[4.0, 5.0], [-1.0, 1.0]])
+    lm_start = frozen_array([[0.0, 5.0], [-1.0, -1.0]])   # read-only, as the recorder passes
+    lm_end = frozen_array([[4.0, 5.0], [-1.0, 1.0]])
     buf, off = scan_messages(976052857, 123456789, np.array(pose), np.array(odom), True,
                              np.array(align), True, np.array(truth), True, np.array(offset), 2.0,
                              cov, True, scan.ranges, 0.1, 80.0, scan.angle_min, scan.angle_max,

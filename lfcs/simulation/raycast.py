@@ -11,17 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from lfcs.geometry import frozen_array, segment_distances
+from lfcs.geometry import segment_distances
 
 __all__ = ["cast_rays", "cast_rays_reference"]
 
 
 def _as_arrays(starts, ends, centers, radii):
-    f = np.ascontiguousarray
-    # the faces read-only whoever gives them (a world's are): one compiled signature
-    return (frozen_array(np.asarray(starts, float).reshape(-1, 2)),
-            frozen_array(np.asarray(ends, float).reshape(-1, 2)),
-            f(np.asarray(centers, float).reshape(-1, 2)), f(np.asarray(radii, float).reshape(-1)))
+    # writable C copies whoever gives them, as the scanner kernel passes its own: one
+    # compiled signature of cast_culled
+    return (np.array(starts, float).reshape(-1, 2), np.array(ends, float).reshape(-1, 2),
+            np.array(centers, float).reshape(-1, 2), np.array(radii, float).reshape(-1))
 
 
 def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
