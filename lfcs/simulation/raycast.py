@@ -17,9 +17,10 @@ __all__ = ["cast_rays", "cast_rays_reference"]
 
 
 def _as_arrays(starts, ends, centers, radii):
-    f = np.ascontiguousarray
-    return (f(np.asarray(starts, float).reshape(-1, 2)), f(np.asarray(ends, float).reshape(-1, 2)),
-            f(np.asarray(centers, float).reshape(-1, 2)), f(np.asarray(radii, float).reshape(-1)))
+    # writable C copies whoever gives them, as the scanner kernel passes its own: one
+    # compiled signature of cast_culled
+    return (np.array(starts, float).reshape(-1, 2), np.array(ends, float).reshape(-1, 2),
+            np.array(centers, float).reshape(-1, 2), np.array(radii, float).reshape(-1))
 
 
 def cast_rays(origin, angles, starts, ends, centers, radii) -> np.ndarray:
