@@ -39,7 +39,8 @@ def test_the_audit_covers_the_inside_and_nothing_outdoors(office):
     outdoors = sum(not L.contains(Point(p)) for p in xy)
     assert outdoors <= 0.01 * len(xy)
     names = {r["name"] for r in full["rooms"]}
-    assert {"MEETING ROOM", "OFFICE 1", "OFFICE 2"} <= names
+    # every room named, the open plan too (its label is centred on a desk)
+    assert names == set(GEN.L_ROOMS)
     # the default keeps a robot's clearance (0.25 m) from every face: less, never more
     default = _audit(office, "a.json")["summary"]["audited_area_m2"]
     assert 0.8 * INDOOR_M2 < default < s["audited_area_m2"]

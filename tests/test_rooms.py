@@ -61,3 +61,27 @@ def test_per_room_fractions_of_derived_rooms():
     out = per_room_fractions(rooms, cells, np.array([2, 0, 2]), 2)
     wc = next(r for r in out if r["name"] == "WC")
     assert wc == {"name": "WC", "cells": 2, "fraction": 0.5}
+
+
+def test_a_label_on_furniture_names_the_room_around_it():
+    """Rooms [0,6]x[0,4] and [6,9]x[0,4] parted at x = 6 by a wall with a 0.9 m door
+    (y 2.5-3.4); a desk [1,3]x[2,2.8] stands free in the left room, another [4,6]x[0,0.8]
+    against its walls.  Labels are centred on the desks, as plans draw them."""
+    walls = np.array([((0, 0), (9, 0)), ((9, 0), (9, 4)), ((9, 4), (0, 4)), ((0, 4), (0, 0)),
+                      ((6, 0), (6, 2.5)), ((6, 3.4), (6, 4))], float)
+    desks = shapely.union_all([shapely.box(1, 2, 3, 2.8), shapely.box(4, 0, 6, 0.8)])
+    free = shapely.difference(shapely.box(0, 0, 9, 4), desks)
+    labels = [{"text": "Office", "at": [2.0, 2.4]}, {"text": "Desk 2", "at": [5.0, 0.4]},
+              {"text": "Store", "at": [7.5, 2.0]}]
+    # the desks left out of the free space, the labels on them lie in no room
+    assert sorted(r["name"] for r in derive_rooms(free, walls, labels)) == ["Store", "room 1"]
+    rooms = derive_rooms(free, walls, labels, furniture=desks)
+    by_name = {r["name"]: shapely.Polygon(r["polygon"]) for r in rooms}
+    assert set(by_name) == {"Office / Desk 2", "Store"}
+    office, store = by_name["Office / Desk 2"], by_name["Store"]
+    # the desks (2.8 m²) are the office's floor; the larger room takes the doorway
+    assert shapely.covers(office, desks)
+    assert abs(office.area - 24.0) < 0.5 and abs(store.area - 12.0) < 0.5
+    assert abs(office.area + store.area - 36.0) < 1e-6
+    assert shapely.area(shapely.intersection(office, store)) < 1e-9
+    assert not shapely.intersects(store, shapely.box(1, 2, 3, 2.8))

@@ -126,13 +126,18 @@ def _derived_rooms(linemap, free, room_gap):
     import numpy as np
     import shapely
 
+    from lfcs.audit.freespace import solid_polygons
     from lfcs.mapping.rooms import derive_rooms
 
     walls = linemap.at_height(ROOM_HEIGHT)
     walls = walls if len(walls) else linemap
+    # furniture: the solids that do not stand at the rooms' height (desks); they cut no room
+    furniture = shapely.intersection(
+        shapely.difference(free.solids, shapely.union_all(solid_polygons(walls))), free.region)
     rooms = derive_rooms(shapely.difference(free.region, free.solids),
                          np.stack([walls.start, walls.end], axis=1),
-                         linemap.meta.get("labels") or (), room_gap=room_gap)
+                         linemap.meta.get("labels") or (), room_gap=room_gap,
+                         furniture=furniture)
     # one unnamed room is the whole inside: nothing to report per room
     return rooms if len(rooms) > 1 or (rooms and rooms[0]["name"] != "room 1") else None
 

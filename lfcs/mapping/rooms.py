@@ -7,8 +7,10 @@ cut at every opening up to ``room_gap`` wide (the faces dilated by
 ``room_gap / 2``: door gaps close), each part that is left is a room's core,
 grown back (mitred) by the same radius within the free space; a room is
 named from the text labels inside it (``meta["labels"]``, the plan's
-TEXT/MTEXT), area and number labels (``60 m2``) left out.  Pure functions:
-shapely and numpy.
+TEXT/MTEXT), area and number labels (``60 m2``) left out.  Furniture (solids
+that do not stand at the rooms' height: desks, tables) does not cut rooms: its
+footprint belongs to the room around it, so a label drawn over a desk names
+that room.  Pure functions: shapely and numpy.
 """
 
 from __future__ import annotations
@@ -105,7 +107,8 @@ def room_name(labels) -> str | None:
     return " / ".join(seen) if seen else None
 
 
-def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP) -> list[dict]:
+def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP,
+                 furniture=None) -> list[dict]:
     """Rooms of a free-space region cut at its doors, named from labels (see the module notes).
 
     Parameters
@@ -118,6 +121,10 @@ def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP) 
         ``{"text": str, "at": [x, y]}``, metres.
     room_gap : float
         Widest opening closed between two rooms, metres.
+    furniture : shapely.Geometry, optional
+        Footprints of furniture (solids left out of ``free`` that part no
+        rooms): they are taken back into the space the rooms are cut from, so
+        a room holds its desks and a label whose centre lies on one names it.
 
     Returns
     -------
@@ -128,6 +135,8 @@ def derive_rooms(free, walls, labels=(), *, room_gap: float = DEFAULT_ROOM_GAP) 
     """
     if free is None or shapely.is_empty(free):
         return []
+    if furniture is not None and not shapely.is_empty(furniture):
+        free = shapely.union(free, furniture)
     r = room_gap / 2.0
     lines = shapely.linestrings(np.asarray(walls, float).reshape(-1, 2, 2))
     cut = shapely.union_all(shapely.buffer(lines, r, quad_segs=4)) if len(lines) else None
