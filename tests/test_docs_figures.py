@@ -738,3 +738,30 @@ def test_soak_bands_of_simulation_md():
     import test_soak
 
     assert "soak(2000, seed=1)" in open(test_soak.__file__).read()
+
+
+@pytest.mark.slow
+def test_clearance_figures_of_the_l_sample_in_audit_md(tmp_path):
+    """docs/audit.md: the L sample's floor, audited with and without the robot's clearance."""
+    from test_maps_generate import load_generator
+
+    gen = load_generator()
+    floor = sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in gen.L_ROOMS.values())
+    got = {}
+    for clearance in ("0", "0.25"):
+        out = tmp_path / f"a{clearance}.json"
+        result = run_cli("audit", ROOT / "maps" / "l-office.dxf", "--layer-config",
+                         ROOT / "maps" / "l-office-layers.toml", "--clearance", clearance,
+                         "--json", out, "-q")
+        assert result.code == 0, result
+        s = json.loads(out.read_text())["summary"]
+        assert s["coverage"] == 1.0
+        got[clearance] = s
+    zero, robot = got["0"], got["0.25"]
+    assert_doc_says(
+        "docs/audit.md", f"hold {floor:.1f} m² of floor",
+        f"`--clearance 0` audits {zero['audited_area_m2']:.1f} m² ({zero['cells']:,} cells, "
+        f"{100 * zero['audited_area_m2'] / floor:.1f} % of the floor)",
+        f"audits {robot['audited_area_m2']:.1f} m² ({robot['cells']:,} cells, "
+        f"{100 * robot['audited_area_m2'] / floor:.1f} % of the floor)",
+        f"the {zero['audited_area_m2'] - robot['audited_area_m2']:.0f} m² between")
