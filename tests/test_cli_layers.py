@@ -176,12 +176,12 @@ def test_door_symbols_on_the_real_plans(shared, tmp_path):
                        json.loads(out.read_text())["layers"] if r["door_symbols"]}
     assert counts["dxf/ceco-house.dxf"] == {"doorswindows": 3}      # the PUERTA blocks
     assert sum(counts["dxf/barcelona-pavilion.dxf"].values()) == 8
-    assert counts["dxf/hal9k-hackerspace.dxf"] == {"0": 7, "Hatches": 1}
+    assert counts["dxf/hal9k-hackerspace.dxf"] == {"0": 13, "Hatches": 1}
 
 
 #: docs/plans-gallery.md: faces at 0.3 m / 2.0 m with the gallery's (edited) configs.
-GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (412, 226),
-           "hal9k-hackerspace": (134, 134)}
+GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (416, 226),
+           "hal9k-hackerspace": (104, 104)}
 
 
 @pytest.mark.realdata

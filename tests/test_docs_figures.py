@@ -183,11 +183,11 @@ def test_plant_lines_and_segment_counts_of_maps_md():
                                      PlanReadOptions(layers=layers)).segments)
              for name, layers in (("ceco-house", ["wall*", "doorswindows"]),
                                   ("barcelona-pavilion", ["Walls", "Columns", "Crystal", "Doors"]))}
-    # door symbols left out (lfcs.mapping.doors): 87, 57 and 24 segments
-    assert counts == {"ceco-house": 7799, "barcelona-pavilion": 4098, "hal9k-hackerspace": 100}
+    # door symbols left out (lfcs.mapping.doors): 87, 57 and 42 segments
+    assert counts == {"ceco-house": 7799, "barcelona-pavilion": 4123, "hal9k-hackerspace": 85}
     assert walls == {"ceco-house": 261, "barcelona-pavilion": 321}
     assert_doc_says("docs/maps.md", "all 10 (7799 segments, 6500 of them vegetation)",
-                    "all (4098 segments)", "all (100 segments)",
+                    "all (4123 segments)", "all (85 segments)",
                     "`wall*`, `doorswindows` (261 segments)",
                     "`Walls`, `Columns`, `Crystal`, `Doors` (321 segments)")
 

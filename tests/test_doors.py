@@ -52,6 +52,47 @@ def test_a_partly_open_door_is_a_swing():
     assert len(door_swings(_doorway(sweep=20.0))) == 1
 
 
+def _off_hinge_doorway():
+    """hal9k's hand-drawn doors: single-line walls along y = 0 with 0.1 m jamb ticks at a
+    0.9 m doorway x in [0, 0.9]; a 0.85 m leaf from the hinge (0, 0) opened 15 degrees; its
+    swing drawn by eye, an arc centred on the doorway at (0.4, 0), radius 0.5, from the far
+    jamb (0.9, 0) to 27.6 degrees (2.5 cm from the leaf's tip), in two chords."""
+    wall = [[[-3.0, 0.0], [0.0, 0.0]], [[0.9, 0.0], [3.9, 0.0]],
+            [[0.0, -0.05], [0.0, 0.05]], [[0.9, -0.05], [0.9, 0.05]]]
+    tip = [0.85 * math.cos(math.radians(15.0)), 0.85 * math.sin(math.radians(15.0))]
+    return np.concatenate([np.array(wall, float), _arc((0.4, 0.0), 0.5, 0.0, 27.6, chords=2),
+                           np.array([[tip, [0.0, 0.0]]])])
+
+
+def test_a_swing_drawn_off_its_hinge_is_found_centred_on_the_hinge():
+    seg = _off_hinge_doorway()
+    swings = door_swings(seg)
+    assert len(swings) == 1
+    np.testing.assert_allclose(swings.center[0], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(swings.closed_end[0], [0.9, 0.0], atol=1e-12)
+    np.testing.assert_allclose(swings.open_end[0], [0.4 + 0.5 * math.cos(math.radians(27.6)),
+                                                    0.5 * math.sin(math.radians(27.6))],
+                               atol=1e-12)
+    assert swings.radius[0] == pytest.approx(0.9)
+    assert sorted(swings.segments()) == [4, 5, 6]             # two chords and the leaf
+    np.testing.assert_allclose(closed_leaves(swings), [[[0.0, 0.0], [0.9, 0.0]]], atol=1e-12)
+    no_jamb = seg[[0, 2, 4, 5, 6]]                            # no wall at the far jamb
+    assert len(door_swings(no_jamb)) == 0
+
+
+def test_a_rounded_corner_is_no_swing():
+    """A 0.8 m table with corners rounded at r = 0.1 m (90 degree arcs, 0.6 m edges): each
+    corner arc has an edge from one of its ends, as a leaf would, but bends far too tight."""
+    edges, arcs = [], []
+    for k in range(4):
+        c, s = math.cos(k * math.pi / 2), math.sin(k * math.pi / 2)
+        rot = np.array([[c, -s], [s, c]])
+        edges.append((rot @ np.array([[-0.3, -0.4], [0.3, -0.4]]).T).T)
+        arcs.append(_arc(rot @ [0.3, -0.3], 0.1, -90 + 90 * k, 90 * k, chords=4))
+    seg = np.concatenate([np.stack(edges)] + arcs)
+    assert len(door_swings(seg)) == 0
+
+
 def test_a_line_across_the_doorway_is_part_of_the_symbol():
     seg = np.concatenate([_doorway(), [[[0.0, 0.2], [0.9, 0.2]]]])
     swings = door_swings(seg)

@@ -396,7 +396,7 @@ def test_non_finite_circle_radius(tmp_path):
 REAL = {  # file: (min, max segments, extents in metres from the data README, tolerance)
     "dxf/ceco-house.dxf": (1500, 20000, (43.1, 32.6), 0.5),
     "dxf/barcelona-pavilion.dxf": (1500, 20000, (52.0, 22.75), 1.0),
-    "dxf/hal9k-hackerspace.dxf": (100, 1000, (23.8, 7.4), 0.8),
+    "dxf/hal9k-hackerspace.dxf": (50, 1000, (23.8, 7.4), 0.8),  # 85: its 14 doors left out
 }
 
 
@@ -628,3 +628,32 @@ def test_blocks_at_several_scales_lines_shared_arcs_refined(tmp_path):
     assert counts[3] > counts[1] >= 4  # 64 times bigger: more chords for the same sagitta
     assert sum(key[0] == "CURVED" for key in walker._cache) == 2
     assert sum(key[0] == "LINES" for key in walker._cache) == 1
+
+
+def test_hand_drawn_door_swings_are_left_out(tmp_path):
+    """hal9k's doors, drawn in cm: single-line walls along y = 0 with 10 cm jamb ticks at
+    two 90 cm doorways.  Door 1 (x 0-90): a 90 cm leaf opened 13 degrees and its swing, an
+    ARC of 13 degrees about the hinge -- one chord within the 1 cm sagitta, were arcs not
+    cut into two at least.  Door 2 (x 300-390): an 85 cm leaf opened 15 degrees, its swing
+    drawn by eye from the far jamb, an ARC about (340, 0) of radius 50 to 27.6 degrees."""
+    from lfcs.io.plans.dxf_curves import MIN_ARC_CHORDS
+
+    doc = new_doc(insunits=5)
+    msp = doc.modelspace()
+    for a, b in (((-300, 0), (0, 0)), ((90, 0), (300, 0)), ((390, 0), (700, 0))):
+        msp.add_line(a, b)
+    for x in (0, 90, 300, 390):
+        msp.add_line((x, -5), (x, 5))
+    t1, t2 = math.radians(13.0), math.radians(15.0)
+    msp.add_line((0, 0), (90 * math.cos(t1), 90 * math.sin(t1)))
+    msp.add_arc((0, 0), 90, 0.0, 13.0)
+    msp.add_line((300 + 85 * math.cos(t2), 85 * math.sin(t2)), (300, 0))
+    msp.add_arc((340, 0), 50, 0.0, 27.6)
+    plan = read(save(doc, tmp_path))
+    assert MIN_ARC_CHORDS == 2
+    assert plan.counts["doors"] == {"swings": 2, "symbol_segments": 6, "closed": 0}
+    np.testing.assert_allclose(plan.doors, [[[0.0, 0.0], [0.9, 0.0]], [[3.0, 0.0], [3.9, 0.0]]],
+                               atol=1e-9)
+    # what is left: the walls and the ticks, nothing of the leaves or the swings
+    lengths = np.sort(np.hypot(*(plan.segments[:, 1] - plan.segments[:, 0]).T))
+    np.testing.assert_allclose(lengths, [0.1] * 4 + [2.1, 3.0, 3.1], atol=1e-9)

@@ -8,6 +8,11 @@ open:
 * a **door swing** (:func:`door_swings`) is a flattened arc of :data:`SWEEP`
   with a leaf -- a segment from its centre to one of its ends -- whose other
   end (the far jamb) touches other geometry: the closed door spans a gap;
+* a swing drawn **off its hinge** (:func:`_off_centre_leaves`: an arc from the
+  far jamb to the leaf's tip whose centre lies on the doorway, the closed
+  leaf's line, at least about half way from the far jamb to the hinge -- a
+  three-point arc drawn by eye; a small arc rounding a corner is none) is one
+  too, its leaf a segment from an arc end to a hinge as far from the other end;
 * a block reference holding a swing and no larger than
   :data:`MAX_SYMBOL_EXTENT` times its radius is a door symbol whole;
 * everything on a layer of role ``doors`` (:mod:`lfcs.mapping.roles`) is one.
@@ -148,10 +153,67 @@ def _leaves(seg, center, ends, radius, tol, prefer=()):
         if arms[0] < 0 and arms[1] < 0:
             continue
         w = 0 if arms[0] >= 0 else 1
-        if arms[0] >= 0 and arms[1] >= 0 and _continued(seg, arms[0], tree, reach):
+        if arms[0] >= 0 and arms[0] == arms[1]:  # an arc narrower than LEAF_COS: one line
+            j = arms[0]                          # reaches both ends; it is drawn to the nearer
+            far = seg[j, 1] if np.hypot(*(seg[j, 0] - center[a])) <= reach else seg[j, 0]
+            w = int(np.argmin(np.hypot(*(ends[a] - far).T)))
+            arms[1 - w] = -1
+        elif arms[0] >= 0 and arms[1] >= 0 and _continued(seg, arms[0], tree, reach):
             w = 1
         leaf[a], across[a], which[a] = arms[w], arms[1 - w], w
     return leaf, across, which
+
+
+def _off_centre_leaves(seg, center, ends, radius, tol, todo):
+    """Leaves of arcs drawn off their hinge (only arcs ``todo``): the arc runs from the far
+    jamb to the leaf's tip, its centre on the doorway between the hinge and the far jamb.
+
+    A leaf is a segment ``tip -> hinge`` of length ``L`` whose tip lies within
+    ``tol * L`` of an arc end, whose hinge lies ``L`` (within ``2 * tol``) from
+    the other arc end (the closed door spans the doorway), with the arc's centre
+    within ``tol * L`` of the doorway ``hinge -> other end`` and the arc's middle
+    ``L`` (within ``2 * tol``) from the hinge (the arc follows the swing).  The
+    arc's radius is at least ``(1/2 - tol) * L``: its centre lies at least about
+    half way from the far jamb to the hinge (a small arc rounding the corner of
+    two lines, its centre near their corner, is no swing).
+
+    Returns ``(leaf, which, hinge)``: per arc the leaf (``-1``: none), the arc end
+    at its tip, and the hinge (metres).
+    """
+    from scipy.spatial import cKDTree
+
+    n = len(center)
+    leaf, which, hinge = np.full(n, -1), np.zeros(n, int), np.zeros((n, 2))
+    if not len(seg) or not n:
+        return leaf, which, hinge
+    tree = cKDTree(seg.reshape(-1, 2))
+    length = np.hypot(*(seg[:, 1] - seg[:, 0]).T)
+    for a in np.flatnonzero(todo):
+        chord = ends[a, 1] - ends[a, 0]
+        mid_dir = (ends[a, 0] + ends[a, 1]) / 2 - center[a]
+        norm = float(np.hypot(*mid_dir))
+        mid = center[a] + radius[a] * mid_dir / norm if norm > 0 else ends[a, 0] + chord / 2
+        best = None
+        for e in (0, 1):
+            for v in tree.query_ball_point(ends[a, e], 4 * tol * radius[a]):
+                j, k = divmod(v, 2)
+                span = length[j]
+                if span <= 0 or np.hypot(*(seg[j, k] - ends[a, e])) > tol * span \
+                        or radius[a] < (0.5 - tol) * span:  # a rounded corner, no swing
+                    continue
+                h, closed = seg[j, 1 - k], ends[a, 1 - e]
+                if abs(np.hypot(*(closed - h)) / span - 1.0) > 2 * tol:
+                    continue
+                if abs(np.hypot(*(mid - h)) / span - 1.0) > 2 * tol:
+                    continue
+                d = closed - h
+                t = min(max(float((center[a] - h) @ d) / max(float(d @ d), 1e-300), 0.0), 1.0)
+                off = float(np.hypot(*(h + t * d - center[a])))
+                if off <= tol * span and (best is None or off < best[0]):
+                    best = (off, j, e, h)
+        if best is not None:
+            _, leaf[a], which[a], hinge[a] = best
+    return leaf, which, hinge
 
 
 def _jambed(seg, own, closed_end, reach) -> np.ndarray:
@@ -195,6 +257,12 @@ def door_swings(segments, *, group=None, code=None, sweep=SWEEP, leaf_tol: float
     prefer = [(np.asarray(c).reshape(-1), np.asarray(c).reshape(-1)[first])
               for c in (group, code) if c is not None]
     leaf, across, which = _leaves(seg, center, ends, radius, leaf_tol, prefer)
+    off_leaf, off_which, hinge = _off_centre_leaves(seg, center, ends, radius, leaf_tol, leaf < 0)
+    off = off_leaf >= 0
+    if off.any():  # the swing is the door's: centred on its hinge, the leaf's length
+        center, radius = center.copy(), radius.copy()
+        leaf[off], which[off], center[off] = off_leaf[off], off_which[off], hinge[off]
+        radius[off] = np.hypot(*(ends[off, 1 - which[off]] - hinge[off]).T)
     idx = np.arange(len(leaf))
     chords = np.column_stack([first, first + count])
     swings = DoorSwings(center, radius, ends[idx, which], ends[idx, 1 - which], chords, leaf,

@@ -2,7 +2,8 @@
 
 Chord counts follow a sagitta tolerance (the largest distance between an arc
 and its chords) in the caller's units, with at most :data:`MAX_ARC_STEP` per
-chord so that door swings stay recognizable, and chord vertices lie exactly
+chord and at least :data:`MIN_ARC_CHORDS` chords so that door swings stay recognizable
+whatever their size and unit, and chord vertices lie exactly
 on the arc.  Used by :mod:`lfcs.io.plans.dxf_entities` and the unit check.
 """
 
@@ -14,7 +15,7 @@ import numpy as np
 
 __all__ = ["arc_points", "bulge_arcs", "chord_count", "batched_arc_points", "ocs_matrix",
            "max_scale", "quantize", "to_wcs", "MAX_ARC_STEP",
-           "MAX_ARC_CHORDS"]
+           "MAX_ARC_CHORDS", "MIN_ARC_CHORDS"]
 
 #: Largest angle a chord of a flattened arc spans, radians (so a quarter arc
 #: has at least 4 chords whatever the tolerance: door swings stay recognizable).
@@ -22,6 +23,10 @@ MAX_ARC_STEP = math.pi / 8
 
 #: Most chords one arc is cut into.
 MAX_ARC_CHORDS = 4096
+
+#: Fewest chords one arc is cut into: one chord is a straight line, and the arc (a door
+#: swing of 15 degrees within the sagitta, say) could no longer be told from one.
+MIN_ARC_CHORDS = 2
 
 
 def arc_points(center, radius: float, start: float, sweep: float, tol: float) -> np.ndarray:
@@ -55,7 +60,7 @@ def chord_count(radius: float, sweep: float, tol: float) -> int:
     """Chords of an arc of ``radius`` and ``sweep`` (radians) within sagitta ``tol``."""
     step = 2.0 * math.acos(1.0 - tol / radius) if tol < radius else math.pi
     step = min(step, MAX_ARC_STEP)
-    return min(max(int(math.ceil(abs(sweep) / step - 1e-12)), 1), MAX_ARC_CHORDS)
+    return min(max(int(math.ceil(abs(sweep) / step - 1e-12)), MIN_ARC_CHORDS), MAX_ARC_CHORDS)
 
 
 def batched_arc_points(arcs: np.ndarray, chords: np.ndarray) -> np.ndarray:
