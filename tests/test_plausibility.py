@@ -140,11 +140,12 @@ def test_hal9k_centimetres_are_what_it_declares(shared):
     path = shared("dxf/hal9k-hackerspace.dxf")
     report = check_units(_read(path))
     assert report.plausible and report.likely_unit == "cm"
-    # eight doors of 0.72-1.01 m (the reader's door swings, their symbols left out)
-    assert report.doors == 8 and 0.8 <= report.door_width <= 0.9
+    # fourteen doors of 0.62-1.01 m (the reader's door swings, their symbols left out)
+    assert report.doors == 14 and 0.7 <= report.door_width <= 0.8
     assert report.wall_thickness is None  # walls are single lines: thickness not measurable
     wrong = check_units(_read(path, units="m"))
     assert not wrong.plausible and wrong.likely_unit == "cm"
+    assert wrong.doors == report.doors  # the same doors read 100 times too large
 
 
 def test_door_swing_radii_equal_a_brute_force_search():
