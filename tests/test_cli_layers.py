@@ -201,6 +201,41 @@ def test_gallery_maps(shared, name, tmp_path):
         assert (ROOT / "docs" / "plans-gallery" / picture).stat().st_size < 40_000
 
 
+def _gallery_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("plans_gallery",
+                                                  ROOT / "scripts" / "plans_gallery.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.realdata
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["barcelona-pavilion", "hal9k-hackerspace"])
+def test_gallery_audits_of_the_written_configs(shared, name, tmp_path):
+    """docs/plans-gallery.md's audit table, as scripts/plans_gallery.py prints it (the house's
+    written config, with its 6,500 plant lines, takes minutes: its row is not recomputed)."""
+    config = ROOT / "docs" / "plans-gallery" / f"{name}.written.toml"
+    out = tmp_path / "a.json"
+    result = run_cli("audit", shared(f"dxf/{name}.dxf"), "--layer-config", config,
+                     "--compare-heights", "0.3", "2.0", "--json", out, "-q")
+    assert result.code == 0, result
+    row = _gallery_script().audit_row(name, json.loads(out.read_text()))
+    text = (ROOT / "docs" / "plans-gallery.md").read_text()
+    assert row in text.splitlines(), row
+    assert (ROOT / "docs" / "plans-gallery" / f"{name}-audit-2.0.png").stat().st_size < 40_000
+
+
+def test_gallery_audit_rows_and_pictures_are_all_there():
+    text = (ROOT / "docs" / "plans-gallery.md").read_text()
+    for name in GALLERY:
+        assert any(line.startswith(f"| {name} | ") for line in text.splitlines()), name
+        assert (ROOT / "docs" / "plans-gallery" / f"{name}-audit-2.0.png").stat().st_size < 40_000
+        assert f"plans-gallery/{name}-audit-2.0.png" in text
+
+
 @pytest.mark.realdata
 def test_an_ifc_model(shared, tmp_path):
     pytest.importorskip("ifcopenshell")
