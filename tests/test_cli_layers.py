@@ -176,12 +176,12 @@ def test_door_symbols_on_the_real_plans(shared, tmp_path):
                        json.loads(out.read_text())["layers"] if r["door_symbols"]}
     assert counts["dxf/ceco-house.dxf"] == {"doorswindows": 3}      # the PUERTA blocks
     assert sum(counts["dxf/barcelona-pavilion.dxf"].values()) == 8
-    assert counts["dxf/hal9k-hackerspace.dxf"] == {"0": 7, "Hatches": 1}
+    assert counts["dxf/hal9k-hackerspace.dxf"] == {"0": 13, "Hatches": 1}
 
 
 #: docs/plans-gallery.md: faces at 0.3 m / 2.0 m with the gallery's (edited) configs.
-GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (412, 226),
-           "hal9k-hackerspace": (134, 134)}
+GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (416, 226),
+           "hal9k-hackerspace": (104, 104)}
 
 
 @pytest.mark.realdata
@@ -199,6 +199,41 @@ def test_gallery_maps(shared, name, tmp_path):
     assert f"| {GALLERY[name][0]} / {GALLERY[name][1]} |" in text
     for picture in (f"{name}-0.3.png", f"{name}-2.0.png"):
         assert (ROOT / "docs" / "plans-gallery" / picture).stat().st_size < 40_000
+
+
+def _gallery_script():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("plans_gallery",
+                                                  ROOT / "scripts" / "plans_gallery.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.realdata
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["barcelona-pavilion", "hal9k-hackerspace"])
+def test_gallery_audits_of_the_written_configs(shared, name, tmp_path):
+    """docs/plans-gallery.md's audit table, as scripts/plans_gallery.py prints it (the house's
+    written config, with its 6,500 plant lines, takes minutes: its row is not recomputed)."""
+    config = ROOT / "docs" / "plans-gallery" / f"{name}.written.toml"
+    out = tmp_path / "a.json"
+    result = run_cli("audit", shared(f"dxf/{name}.dxf"), "--layer-config", config,
+                     "--compare-heights", "0.3", "2.0", "--json", out, "-q")
+    assert result.code == 0, result
+    row = _gallery_script().audit_row(name, json.loads(out.read_text()))
+    text = (ROOT / "docs" / "plans-gallery.md").read_text()
+    assert row in text.splitlines(), row
+    assert (ROOT / "docs" / "plans-gallery" / f"{name}-audit-2.0.png").stat().st_size < 40_000
+
+
+def test_gallery_audit_rows_and_pictures_are_all_there():
+    text = (ROOT / "docs" / "plans-gallery.md").read_text()
+    for name in GALLERY:
+        assert any(line.startswith(f"| {name} | ") for line in text.splitlines()), name
+        assert (ROOT / "docs" / "plans-gallery" / f"{name}-audit-2.0.png").stat().st_size < 40_000
+        assert f"plans-gallery/{name}-audit-2.0.png" in text
 
 
 @pytest.mark.realdata
