@@ -40,7 +40,7 @@ import shapely
 from lfcs.audit.area_coverage import grid_cells
 from lfcs.audit.envelope import DEFAULT_DOOR_GAP, building_region
 from lfcs.linemap import LineMap
-from lfcs.mapping.regions import behind_faces, outside_faces
+from lfcs.mapping.regions import behind_faces, nearest_faces, outside_faces
 
 __all__ = ["FreeSpace", "free_space", "grid_cells", "solid_polygons"]
 
@@ -103,12 +103,13 @@ class FreeSpace:
         cells = grid_cells(getattr(self, part), resolution)
         if self.faces is None or not len(cells) or part == "outdoor":
             return cells
-        body = behind_faces(self.faces, cells)
+        nearest = nearest_faces(self.faces, cells)  # one search for both tests
+        body = behind_faces(self.faces, cells, nearest=nearest)
         if self.region is not None:  # a wall's body is inside the building
             inside = shapely.contains_xy(self.region, cells[:, 0], cells[:, 1])
             body &= inside
             if inside.any():
-                body[inside] |= outside_faces(self.faces, cells[inside], self.region)
+                body |= inside & outside_faces(self.faces, cells, self.region, nearest=nearest)
         return cells[~body]
 
 
@@ -195,27 +196,27 @@ def free_space(linemap: LineMap, *, clearance: float = 0.25,
     solids = shapely.union_all(solid_polygons(linemap))
     outline = linemap if outline is None else outline
     region, source = building_region(outline, door_gap=door_gap, outdoors=outdoors)
-    whole = _minus_faces(region, linemap, solids, clearance)
+    faces = _dilated(linemap, clearance) if len(linemap) else None  # once for every part
+    whole = _minus_faces(region, faces, solids)
     outdoor = shapely.Polygon()
     if len(outline):
         hull = shapely.convex_hull(shapely.union_all(_lines(outline)))
-        outdoor = shapely.difference(_minus_faces(hull, linemap, solids, clearance), region)
+        outdoor = shapely.difference(_minus_faces(hull, faces, solids), region)
     parts = {"solids": solids, "whole": whole, "outdoor": outdoor, "faces": linemap,
              "region": region}
     if polygon is not None:
-        return FreeSpace(_minus_faces(_as_polygon(polygon), linemap, solids, clearance),
-                         "polygon", **parts)
+        return FreeSpace(_minus_faces(_as_polygon(polygon), faces, solids), "polygon", **parts)
     if seeds is not None:
         return FreeSpace(_containing(whole, seeds), "seeds", **parts)
     return FreeSpace(whole, source, **parts)
 
 
-def _minus_faces(region, linemap: LineMap, solids, clearance: float):
-    """``region`` minus the solids and the faces' ``clearance`` buffer."""
-    if not len(linemap):
+def _minus_faces(region, dilated, solids):
+    """``region`` minus the solids and the faces' clearance buffer ``dilated`` (None: no faces)."""
+    if dilated is None:
         return region
     region = shapely.difference(region, solids)
-    return shapely.difference(region, _dilated(linemap, clearance))
+    return shapely.difference(region, dilated)
 
 
 def _as_polygon(polygon):

@@ -25,7 +25,7 @@ import numpy as np
 
 from lfcs.geometry import segment_lengths
 from lfcs.limits import limit, limit_message
-from lfcs.mapping.regions import behind_faces, outside_faces
+from lfcs.mapping.regions import behind_faces, nearest_faces, outside_faces
 
 __all__ = ["OccupancyGrid", "rasterize", "closed_inside", "OCCUPIED", "FREE", "UNKNOWN",
            "MAX_CELLS"]
@@ -222,11 +222,12 @@ def _classify(grid: OccupancyGrid, contains, solids, faces, chunk: int = 1_000_0
         block = grid.data[r0:r0 + len(ys)]
         free = contains(x, y)
         points = np.column_stack([x[free], y[free]])
-        wall = behind_faces(faces, points)
+        nearest = nearest_faces(faces, points)
+        wall = behind_faces(faces, points, nearest=nearest)
         if solids is not None and not shapely.is_empty(solids):
             wall |= shapely.contains_xy(solids, points[:, 0], points[:, 1])
         value = np.where(wall, OCCUPIED, FREE)
-        value[~wall & outside_faces(faces, points, contains)] = UNKNOWN  # an outer corner's sliver
+        value[~wall & outside_faces(faces, points, contains, nearest=nearest)] = UNKNOWN  # an outer corner's sliver
         block[free] = value
 
 

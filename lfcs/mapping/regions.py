@@ -11,7 +11,8 @@ noded by :func:`lfcs.mapping.topology.split_segments`:
 * :func:`locate_points` finds the region holding each point;
 * :func:`behind_faces` tells the points inside the bodies faces bound
   (behind their nearest face), :func:`outside_faces` those in front of outer
-  faces only.
+  faces only; both can share one search of the nearest faces
+  (:func:`nearest_faces`, the costly part on a large plan).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 from lfcs.mapping.topology import vertex_ids
 
 __all__ = ["polygon_regions", "classify_regions", "region_sides", "locate_points",
-           "behind_faces", "outside_faces", "FREE", "SEEDED", "THIN", "SMALL",
+           "behind_faces", "outside_faces", "nearest_faces", "FREE", "SEEDED", "THIN", "SMALL",
            "DEFAULT_MAX_WALL_THICKNESS", "DEFAULT_MAX_SOLID_AREA"]
 
 #: Default largest inscribed-circle diameter of a solid region, metres.
@@ -291,7 +292,7 @@ def region_sides(pieces, regions, vertices=None):
     return left, right
 
 
-def behind_faces(linemap, points, *, tolerance: float = 1e-9) -> np.ndarray:
+def behind_faces(linemap, points, *, tolerance: float = 1e-9, nearest=None) -> np.ndarray:
     """Whether each point lies behind its nearest face: inside a wall's body.
 
     Free space is on the normal side of every face, so a point whose nearest
@@ -311,17 +312,20 @@ def behind_faces(linemap, points, *, tolerance: float = 1e-9) -> np.ndarray:
         Metres.
     tolerance : float
         Distance behind a face's line that still counts as on it, metres.
+    nearest : tuple, optional
+        ``nearest_faces(linemap, points)``, when already computed.
 
     Returns
     -------
     ndarray of bool, shape (P,)
     """
-    point, face, side, told, n = _nearest(linemap, points)
+    point, face, side, told, n = nearest_faces(linemap, points) if nearest is None else nearest
     back = (~linemap.two_sided[face]) & (side < -tolerance) & told
     return _all_of(point, back, n)
 
 
-def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarray:
+def outside_faces(linemap, points, region, *, offset: float = 0.01,
+                  nearest=None) -> np.ndarray:
     """Whether each point sees only outer faces as its nearest: outdoors, though in ``region``.
 
     A face is outer when the point ``offset`` in front of its middle is not in
@@ -338,6 +342,8 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarra
         The building's inside, metres, or ``region(x, y) -> bool array``.
     offset : float
         Metres.
+    nearest : tuple, optional
+        ``nearest_faces(linemap, points)``, when already computed.
 
     Returns
     -------
@@ -345,7 +351,7 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarra
     """
     import shapely
 
-    point, face, side, _, n = _nearest(linemap, points)
+    point, face, side, _, n = nearest_faces(linemap, points) if nearest is None else nearest
     front = 0.5 * (linemap.start + linemap.end) + offset * linemap.normal
     contains = region if callable(region) else lambda x, y: shapely.contains_xy(region, x, y)
     outer = ~np.asarray(contains(front[:, 0], front[:, 1]), bool) if len(linemap) else \
@@ -356,11 +362,13 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01) -> np.ndarra
     return _all_of(point[seen], outer[face[seen]], n) & hit
 
 
-def _nearest(linemap, points):
+def nearest_faces(linemap, points):
     """Every (point, nearest face) pair: indices, signed distance, whether the face tells.
 
     ``told`` is false where the nearest point is a free end of the face (see
-    :func:`behind_faces`); returns ``(point, face, side, told, n_points)``.
+    :func:`behind_faces`); returns ``(point, face, side, told, n_points)``, to
+    pass as ``nearest`` to :func:`behind_faces` and :func:`outside_faces` on
+    the same points (each point's answer depends on its own pairs only).
     """
     import shapely
 
