@@ -10,9 +10,22 @@ chunk carries the cells of its blocks, the pieces its blocks need and each
 block's indices into them (not a copy of the candidates per block), so the
 memory of the tasks is that of the cells and pieces.  Results are put back in
 cell order: the output does not depend on the executor.
+
+A block's temporaries (tens of MB on a large plan) are freed and allocated
+again by the next block; glibc returns the freed top of its heap to the
+system in between, so the next block faults every page in again (measured
+on the 168 x 93 m stand-in of ``benchmarks/bench_audit.py``: 2.0-2.8 s of
+system time in an ``audit_cells`` of 7.4-8.5 s CPU).  :func:`_keep_heap_pad`
+asks glibc to keep 64 MB of freed heap (``M_TOP_PAD``; a process-wide
+setting, left alone when ``MALLOC_TOP_PAD_`` is set): the system time is
+then nil, at the cost of up to 64 MB resident that would have been returned.
 """
 
 from __future__ import annotations
+
+import functools
+import os
+import sys
 
 import numpy as np
 
@@ -60,7 +73,25 @@ def concatenate_results(parts) -> HeadingResults:
     return HeadingResults(*(np.concatenate([getattr(p, k) for p in parts]) for k in _FIELDS))
 
 
+_M_TOP_PAD = -2  # glibc's mallopt parameter
+_HEAP_PAD = 64 << 20  # bytes
+
+
+@functools.cache
+def _keep_heap_pad() -> bool:
+    """Keep :data:`_HEAP_PAD` bytes of freed heap (glibc ``mallopt(M_TOP_PAD)``); once a process."""
+    if not sys.platform.startswith("linux") or "MALLOC_TOP_PAD_" in os.environ:
+        return False
+    try:
+        import ctypes
+
+        return bool(ctypes.CDLL("libc.so.6").mallopt(_M_TOP_PAD, _HEAP_PAD))
+    except (OSError, AttributeError):  # not glibc (musl has no mallopt)
+        return False
+
+
 def _run_chunk(args):
+    _keep_heap_pad()  # in a worker process too
     cells, pieces, blocks, sensor, options, map_cov = args
     return [run_block(cells[rows], pieces.take(cand), sensor, options, map_cov)
             for rows, cand in blocks]
@@ -112,6 +143,7 @@ def audit_cells(linemap: LineMap, cells, sensor: SensorModel,
     HeadingResults
         In the order of ``cells``.
     """
+    _keep_heap_pad()
     cells = np.asarray(cells, float).reshape(-1, 2)
     pieces = occluder_pieces(linemap)
     blocks = cell_blocks(cells, pieces, sensor.max_range, cells_per_block=cells_per_block,
