@@ -19,8 +19,8 @@
   audit (free space included); the ratio of the cells/s is the figure (1 =
   the cost of a cell does not depend on the plan).  The large floor also runs far from the
   origin (1.2e4 m, i.e. 1.2e7 mm) and, with ``--dask-workers N`` (a local
-  Dask cluster of N processes) or ``--scheduler ADDRESS``, on Dask: its wall
-  time against one process is the speed-up.
+  Dask cluster of N processes on 127.0.0.1) or ``--scheduler ADDRESS``, with
+  ``--jobs 2`` and on Dask: its wall time against one process is the speed-up.
 
 Run: ``taskset -c 0 python benchmarks/bench_audit.py [--jobs N] [--fov DEG ...]
 [--only scale] [--dask-workers N | --scheduler ADDRESS]`` (default ``--fov 360 270``).
@@ -39,6 +39,7 @@ import numpy as np
 
 from lfcs.audit import SensorModel, audit
 from lfcs.audit.distribute import audit_cells
+from lfcs.audit.freespace import free_space
 from lfcs.linemap import LineMap
 from lfcs.simulation.floors import multiwing_floor
 
@@ -149,6 +150,7 @@ def scale_case(name: str, origin=(0.0, 0.0)):
     sensor = SensorModel()
     res, wall, cpu = timed(lambda: audit(floor, sensor, resolution=0.5))
     cells = res.cells
+    _, _, free_cpu = timed(lambda: free_space(floor).cells(0.5))
     _, _, cell_cpu = timed(lambda: audit_cells(res.linemap, cells, sensor))
     seen = cells[res.klass != 0]
     _, _, seen_cpu = timed(lambda: audit_cells(res.linemap, seen, sensor))
@@ -157,20 +159,25 @@ def scale_case(name: str, origin=(0.0, 0.0)):
           f"lines, {len(cells)} cells at 0.5 m: audit_cells {cell_cpu:.2f} s cpu -> "
           f"{len(cells) / cell_cpu:,.0f} cells/s ({len(seen) / seen_cpu:,.0f} cells/s on the "
           f"{len(seen)} that see a line); whole audit {cpu:.2f} s cpu "
-          f"({wall:.2f} s wall; free space about {cpu - cell_cpu:.2f} s); peak {peak_mb():.0f} MB; "
+          f"({cpu * 35_000 / len(cells):.2f} s per 35,000 cells; {wall:.2f} s wall; free space "
+          f"and its cells {free_cpu:.2f} s); peak {peak_mb():.0f} MB; "
           f"observable {np.mean(res.klass == 2):.3f}; finite {finite}")
     return len(seen) / seen_cpu, floor, res
 
 
 def dask_case(floor, cells, workers: int, scheduler: str | None):
-    """Wall time of the large floor's cells on one process and on a Dask cluster."""
+    """Wall time of the large floor's cells on one process, ``--jobs 2`` and a Dask cluster."""
     sensor, plane = SensorModel(), floor.at_height(2.0)
     _, one, _ = timed(lambda: audit_cells(plane, cells, sensor))
+    _, two, _ = timed(lambda: audit_cells(plane, cells, sensor, jobs=2))
+    print(f"large floor with --jobs 2: {two:.2f} s wall against {one:.2f} s in one process -> "
+          f"speed-up {one / two:.2f}")
     cluster = None
-    if scheduler is None:
+    if scheduler is None:  # a local cluster on the loopback only
         from distributed import LocalCluster
 
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None)
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1",
+                               dashboard_address=None)
         scheduler = cluster.scheduler_address
     try:
         audit_cells(plane, cells[:2000], sensor, scheduler=scheduler)     # warm the workers
