@@ -18,7 +18,8 @@ from lfcs.io.files import textfile
 from lfcs.limits import LimitError, limit
 from lfcs.models import format_validation_error
 
-__all__ = ["read_text", "load_json", "loads_json", "nesting_depth", "check_depth", "load_structured", "validate_model", "dump_json"]
+__all__ = ["read_text", "load_json", "loads_json", "nesting_depth", "check_depth", "load_structured", "validate_model", "dump_json",
+           "write_json"]
 
 
 def _no_constants(name):
@@ -152,3 +153,48 @@ def dump_json(data) -> str:
         raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
                         f"output ({exc}); the input's values overflow") from None
     return textfile.valid_text(text)
+
+
+_WRITE_CHUNKS = 1 << 16  # pieces of text joined per write: memory bounded, few writes
+
+
+class _Surrogates(Exception):
+    """A piece holds a lone surrogate: :func:`write_json` writes the whole text instead."""
+
+
+def write_json(path, data) -> None:
+    """Write ``dump_json(data)`` to ``path`` atomically without holding the whole text.
+
+    The same bytes as ``atomic_write_text(path, dump_json(data))``: the
+    encoder's pieces are written in batches, so a report of a million cells
+    does not hold its text (and the encoder's list of pieces, several times
+    the text) in memory.  Text with a lone surrogate (which
+    :func:`~lfcs.io.files.textfile.valid_text` treats as a whole) falls back
+    to the whole text.  A non-finite number raises the same
+    :class:`~lfcs.errors.LfcsError` and leaves no file.
+    """
+    from lfcs.io.files.atomic import atomic_write, atomic_write_text
+
+    encoder = json.JSONEncoder(indent=2, allow_nan=False, ensure_ascii=False)
+
+    def flush(fh, batch):
+        text = "".join(batch)
+        if textfile.valid_text(text) is not text:
+            raise _Surrogates
+        fh.write(text)
+        batch.clear()
+
+    try:
+        with atomic_write(path, "w", encoding="utf-8", newline="\n") as fh:
+            batch = []
+            for piece in encoder.iterencode(data):
+                batch.append(piece)
+                if len(batch) >= _WRITE_CHUNKS:
+                    flush(fh, batch)
+            batch.append("\n")
+            flush(fh, batch)
+    except _Surrogates:
+        atomic_write_text(path, dump_json(data))
+    except ValueError as exc:
+        raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
+                        f"output ({exc}); the input's values overflow") from None

@@ -15,7 +15,7 @@ from lfcs.audit.observability import AuditOptions
 from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
 from lfcs.io.files.atomic import atomic_write_text
-from lfcs.io.files.jsonfile import dump_json
+from lfcs.io.files.jsonfile import dump_json, write_json
 from lfcs.io.results.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
 
@@ -167,9 +167,9 @@ class AuditReportModel(_Strict):
 
 
 def write_report(report: dict, path) -> None:
-    """Validate the report against :class:`AuditReportModel` and write it atomically."""
+    """Validate the report against :class:`AuditReportModel` and write it atomically (streamed)."""
     AuditReportModel.model_validate(report)
-    atomic_write_text(path, dump_json(report))
+    write_json(path, report)  # streamed: the text of a large audit is never held whole
 
 
 def write_geojson(collection: dict, path) -> None:
