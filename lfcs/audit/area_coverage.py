@@ -26,8 +26,8 @@ __all__ = ["COVERAGE_WARNING", "coverage", "coverage_warning", "unaudited_cells"
 
 COVERAGE_WARNING = 0.8  # below this fraction the report warns
 #: Peak memory of ``lfcs audit`` (measured, docs/bad-input.md): the process, per audited
-#: cell and per heading of a cell, in MB, KB and KB.
-MEMORY_BASE_MB, MEMORY_CELL_KB, MEMORY_HEADING_KB = 100.0, 3.2, 0.4
+#: cell and per heading of a cell, in MB, KB and KB (the report streamed to its file).
+MEMORY_BASE_MB, MEMORY_CELL_KB, MEMORY_HEADING_KB = 100.0, 1.4, 0.3
 
 
 def _keys(cells, resolution: float) -> np.ndarray:
