@@ -12,7 +12,7 @@ limit                  environment variable        default     what it bounds
 ``dxf_segments``       ``LFCS_MAX_DXF_SEGMENTS``   2,000,000   segments after expanding INSERTs
 ``minsert``            ``LFCS_MAX_MINSERT``        100,000     copies of one MINSERT
 ``audit_cells``        ``LFCS_MAX_AUDIT_CELLS``    2,000,000   grid cells of one audit height
-``audit_memory``       ``LFCS_MAX_AUDIT_MEMORY``   4,000       MB an audit is estimated to use
+``audit_memory``       ``LFCS_MAX_AUDIT_MEMORY``   2,000       MB an audit is estimated to use
 ``grid_cells``         ``LFCS_MAX_GRID_CELLS``     100,000,000 pixels of an ``export-grid``
 ``map_extent``         ``LFCS_MAX_MAP_EXTENT``     100,000     metres: a map/plan's largest side
 ``sim_scans``          ``LFCS_MAX_SIM_SCANS``      1,000,000   scans of a ``simulate``/``signoff``
@@ -39,7 +39,7 @@ LIMITS = {
                      "references", "segments"),
     "minsert": ("LFCS_MAX_MINSERT", 100_000, "copies of one MINSERT", "copies"),
     "audit_cells": ("LFCS_MAX_AUDIT_CELLS", 2_000_000, "audit grid cells", "cells"),
-    "audit_memory": ("LFCS_MAX_AUDIT_MEMORY", 4_000, "estimated audit memory", "MB"),
+    "audit_memory": ("LFCS_MAX_AUDIT_MEMORY", 2_000, "estimated audit memory", "MB"),
     "grid_cells": ("LFCS_MAX_GRID_CELLS", 100_000_000, "occupancy-grid pixels", "pixels"),
     "map_extent": ("LFCS_MAX_MAP_EXTENT", 100_000, "map extent", "m"),
     "sim_scans": ("LFCS_MAX_SIM_SCANS", 1_000_000, "simulated scans", "scans"),

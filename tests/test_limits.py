@@ -44,3 +44,13 @@ def test_check_extent(monkeypatch):
         check_extent("m.json", [[0, 0], [2e5, 0]])
     monkeypatch.setenv("LFCS_MAX_MAP_EXTENT", "300000")
     check_extent("m.json", [[0, 0], [2e5, 0]])
+
+
+def test_by_default_no_audit_is_let_past_2_gb(monkeypatch):
+    # issue 24's policy: the cell limit alone would admit ~3.5 GB (2 M cells), so the
+    # memory estimate is capped at 2,000 MB; the whole cell limit is refused up front
+    from lfcs.audit.area_coverage import audit_memory_mb
+
+    monkeypatch.delenv("LFCS_MAX_AUDIT_MEMORY", raising=False)
+    assert limit("audit_memory") == 2_000
+    assert audit_memory_mb(LIMITS["audit_cells"][1], 1) > limit("audit_memory")
