@@ -320,8 +320,7 @@ def behind_faces(linemap, points, *, tolerance: float = 1e-9, nearest=None) -> n
     ndarray of bool, shape (P,)
     """
     point, face, side, told, n = nearest_faces(linemap, points) if nearest is None else nearest
-    back = (~linemap.two_sided[face]) & (side < -tolerance) & told
-    return _all_of(point, back, n)
+    return _all_of(point, (~linemap.two_sided[face]) & (side < -tolerance) & told, n)
 
 
 def outside_faces(linemap, points, region, *, offset: float = 0.01,
@@ -356,10 +355,8 @@ def outside_faces(linemap, points, region, *, offset: float = 0.01,
     contains = region if callable(region) else lambda x, y: shapely.contains_xy(region, x, y)
     outer = ~np.asarray(contains(front[:, 0], front[:, 1]), bool) if len(linemap) else \
         np.zeros(0, bool)
-    seen = side > 0
-    hit = np.zeros(n, bool)
-    hit[point[seen]] = True
-    return _all_of(point[seen], outer[face[seen]], n) & hit
+    seen = side > 0                       # false without a face seen from the front
+    return _all_of(point[seen], outer[face[seen]], n)
 
 
 def nearest_faces(linemap, points):
