@@ -73,8 +73,8 @@ def test_the_warm_up_compiled_every_kernel():
     from lfcs import kernels
     from lfcs.testing.warmup import MAPS, recipe
 
-    if not (MAPS / "office-walk.jsonl.gz").is_file():
-        pytest.skip("no bundled office walk: the warm-up does not run")
+    # the warm-up runs on the bundled walk; the repo always holds it (test_maps_generate)
+    assert (MAPS / "office-walk.jsonl.gz").is_file(), f"{MAPS}/office-walk.jsonl.gz missing"
     stamp = kernels.warm_stamp()
     assert stamp is not None and stamp[0] == recipe(), \
         "the kernel cache was not warmed by this lfcs.testing.warmup (conftest runs it)"

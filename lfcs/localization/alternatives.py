@@ -18,7 +18,7 @@ import numpy as np
 from lfcs.localization.ekf import line_table, update_indexed
 from lfcs.localization.realign import realign, sign_check
 from lfcs.localization.scan_step import (KeyScan, absolute_pose, frame_rotation, key_lines_map,
-                                         predict_relative)
+                                         predict_relative, unexplained)
 from lfcs.localization.se2 import between
 
 __all__ = ["Alternatives"]
@@ -81,22 +81,16 @@ class Alternatives:
 
     def _remember(self, pose, P, observed) -> None:
         """After a scan: carry the key scan on when the step was measured against it and the
-        map corrected nothing, else make this scan the key (its lines the map did not
-        explain, its pose)."""
+        map corrected nothing, else make this scan the key (its pose; its lines the map did
+        not explain are picked out once a scan off the map needs them)."""
         measured, self._measured = self._measured, None
         if not (self.monitor_params.scan_step and self._tracked()):
             self._key = None
         elif measured is not None:
             self._key.rel, self._key.rel_cov = measured
         else:
-            keep = np.ones(len(observed), bool)
-            if self._scan_used is not None:
-                keep[self._scan_used] = False
-            if keep.sum() < 2:
-                self._key = None
-                return
-            self._key = KeyScan(np.array(pose, float), np.array(P, float),
-                                observed.select(keep), np.zeros(3), np.zeros((3, 3)))
+            self._key = KeyScan(np.array(pose, float), np.array(P, float), observed,
+                                np.zeros(3), np.zeros((3, 3)), self._scan_used)
 
     def _scan_step(self, nominal, observed, scan, t, step, monitor, velocity):
         """The pose measured against the key scan's lines, off the map
@@ -104,16 +98,17 @@ class Alternatives:
         scan's unexplained lines pair with the key scan's and the map does not reject the
         result."""
         threshold = getattr(self.gate.obj, "threshold", None)
-        keep = np.ones(len(observed), bool)
-        if nominal.used is not None:
-            keep[nominal.used] = False
-        lines = observed.select(keep)         # the map's own lines correct the pose, once
+        lines = unexplained(observed, nominal.used)   # the map's own lines correct the pose, once
         if threshold is None or len(lines) < 2:
             return nominal
         key, (pose_prev, _, odom_from, odom_to, dt) = self._key, step
-        if key.lines is None:
-            key.lines = key_lines_map(key.observed, self.offset)
-            key.prepared = self.matcher.call("prepare", key.lines)
+        if key.lines is None:                 # once per key scan
+            key.lines = key_lines_map(unexplained(key.observed, key.used), self.offset)
+            if len(key.lines) >= 2:
+                key.prepared = self.matcher.call("prepare", key.lines)
+                key.table = line_table(key.lines.rho, key.lines.alpha, key.lines.covariance)
+        if key.prepared is None:
+            return nominal
         pred = self._predict(pose_prev, np.zeros((3, 3)), odom_from, odom_to, t, dt)
         R = frame_rotation(float(pose_prev[2]))
         rel, rel_cov = predict_relative(key.rel, key.rel_cov, between(pose_prev, pred[0]),
@@ -123,8 +118,8 @@ class Alternatives:
         if len(oi) < 2:
             return nominal
         up = update_indexed(rel, rel_cov, lines.rho, lines.alpha, lines.covariance, oi,
-                            line_table(key.lines.rho, key.lines.alpha, key.lines.covariance),
-                            mi, offset=self.offset, threshold=threshold, precise_first=True)
+                            key.table, mi, offset=self.offset, threshold=threshold,
+                            precise_first=True)
         if np.count_nonzero(up.accepted) < 2:
             return nominal
         alt = self._trial_at("scan-step", observed, scan, t, *absolute_pose(key, up.x, up.P),

@@ -355,10 +355,8 @@ class Pipeline(Alternatives):
                 through = see_through(self._field.linemap, scan, s_pose, s_cov, self.noise, k,
                                       **self.monitor_params.see_options)[0]
         suspect = monitor.judge(nis, len(observed), n_match, coverage, through)
-        pairs, self._pairs = self._pairs, None
-        used, self._used = self._used, None
-        return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, pairs,
-                     correction(prior, pose), used)
+        return Trial(name, pose, P, n_match, n_used, nis, coverage, suspect, self._pairs,
+                     correction(prior, pose), self._used)
 
     def _match_update(self, observed, t, pose, P, sensor, context=None):
         s_pose, s_cov = sensor

@@ -30,7 +30,7 @@ from lfcs.linemap import LineMap
 from lfcs.localization.se2 import compose
 
 __all__ = ["KeyScan", "absolute_pose", "compose_jacobians", "frame_rotation",
-           "key_lines_map", "predict_relative"]
+           "key_lines_map", "predict_relative", "unexplained"]
 
 
 @dataclass
@@ -42,13 +42,17 @@ class KeyScan:
     pose : ndarray, shape (3,)
         The key scan's robot pose (map frame) and ``P`` its covariance (3, 3).
     observed : lfcs.features.ObservedLines
-        Its lines the map did not explain, sensor frame.
+        Its lines, sensor frame.
     rel, rel_cov : ndarray
         The robot's pose in the key frame (3,) and its covariance (3, 3).
+    used : ndarray of int or None
+        The lines of ``observed`` the map explained (left out of ``lines``).
     lines : LineMap or None
-        ``observed`` in its robot frame (:func:`key_lines_map`), once needed.
+        The other lines in its robot frame (:func:`key_lines_map`), once a scan needs them.
     prepared : object
-        The matcher's prepared form of ``lines``, once needed.
+        The matcher's prepared form of ``lines``, once needed (``None``: fewer than two).
+    table : ndarray or None
+        ``lines`` packed for :func:`lfcs.localization.ekf.update_indexed`, once needed.
     """
 
     pose: np.ndarray
@@ -56,8 +60,20 @@ class KeyScan:
     observed: object
     rel: np.ndarray
     rel_cov: np.ndarray
+    used: np.ndarray | None = None
     lines: LineMap | None = None
     prepared: object = None
+    table: np.ndarray | None = None
+
+
+def unexplained(observed, used):
+    """The lines of ``observed`` (:class:`~lfcs.features.ObservedLines`) not in ``used``
+    (indices of those the map explained; ``None``: none)."""
+    if used is None:
+        return observed
+    keep = np.ones(len(observed), bool)
+    keep[used] = False
+    return observed.select(keep)
 
 
 def frame_rotation(theta: float) -> np.ndarray:

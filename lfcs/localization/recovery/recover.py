@@ -308,9 +308,9 @@ class Recovery:
         uncontradicted (it lost only the map: a wing the map lacks) or the track left the map
         before it was lost (:meth:`note`) -- then only those within its uncertainty
         (position, chi-square 0.999): a jump needs a track contradicted on the map."""
-        contradicted = self.filter_through / self.seen > (self.max_see_through or 0.0)
         if (not self.trust_filter or self.max_see_through is None or not self.params.local_first
-                or (contradicted and not self.left_map)):
+                or (not self.left_map
+                    and self.filter_through / self.seen > self.max_see_through)):
             return np.ones(len(self.hyps), bool)
         d = self.hyps[:, :2] - np.asarray(pose, float)[:2]
         S = np.asarray(P, float)[:2, :2]
