@@ -42,6 +42,30 @@ class CliResult:
 CLI_HANG_GUARD_S = 1800
 
 
+def _private_bytecode_cache() -> None:
+    """Let the suite's subprocesses reuse compiled bytecode where the user turned it off.
+
+    With ``PYTHONDONTWRITEBYTECODE`` set, every CLI subprocess of the suite (hundreds)
+    compiles lfcs and its dependencies from source again: 0.8 s instead of 0.5 s per
+    ``lfcs --version``.  The bytecode then goes to a private temporary folder
+    (``PYTHONPYCACHEPREFIX``), removed at exit: nothing is written beside the sources
+    or in site-packages, as the setting asked; what the tests run is the same code.
+    """
+    if not os.environ.get("PYTHONDONTWRITEBYTECODE") or os.environ.get("PYTHONPYCACHEPREFIX"):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    prefix = tempfile.mkdtemp(prefix="lfcs-tests-pyc-")
+    atexit.register(shutil.rmtree, prefix, ignore_errors=True)
+    os.environ["PYTHONPYCACHEPREFIX"] = prefix
+    del os.environ["PYTHONDONTWRITEBYTECODE"]
+
+
+_private_bytecode_cache()
+
+
 def pytest_configure(config):
     """Compile every numba kernel once, before any test (or xdist worker) needs it.
 

@@ -191,8 +191,19 @@ def test_a_plugin_that_raises_is_named_without_traceback(sim, tmp_path, monkeypa
     assert not (tmp_path / "t.csv").exists()
 
 
+#: what reading a whole log needs of ``run``: on an empty map the trials a scan the map does
+#: not explain gets (alternatives, the sign test, the key scan, recovery) cost 2.6x the reading
+READ_ONLY_RUN = """[monitor]
+realign = false
+sign_test = false
+scan_step = false
+[recovery]
+enabled = false
+"""
+
+
 @pytest.mark.realdata
-@pytest.mark.slow  # each reads and localizes a whole real log: 8-14 s wall, 10-32 s in the suite
+@pytest.mark.slow  # each reads a whole real log and extracts every scan: 4-8 s wall
 @pytest.mark.parametrize("log, scans, odometry", [
     ("logs/intel.clf.gz", 13631, 26915),
     ("logs/aces.clf.gz", 7374, 7375),
@@ -200,8 +211,9 @@ def test_a_plugin_that_raises_is_named_without_traceback(sim, tmp_path, monkeypa
 def test_real_logs_read_every_scan_and_odometry_message(sim, tmp_path, log, scans, odometry):
     d, _, _ = sim
     path = shared_file(log)
-    out = tmp_path / "t.csv"
-    res = run_cli("run", "--map", d / "empty.json", "--log", path, "--out", out)
+    out, cfg = tmp_path / "t.csv", tmp_path / "read.toml"
+    cfg.write_text(READ_ONLY_RUN)
+    res = run_cli("run", "--map", d / "empty.json", "--log", path, "--out", out, "--config", cfg)
     assert res.code == 0, res
     assert f"scans read: {scans}, odometry messages read: {odometry}" in res.out
     assert len(out.read_text().splitlines()) == scans + 1
