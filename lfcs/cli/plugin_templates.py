@@ -205,7 +205,9 @@ KINDS["reader"] = (
     '''class {cls}:
     """Scans of a text log, one a line: ``t r_0 r_1 ... r_n-1`` (seconds, metres).
 
-    Streams the file and raises an InputError naming the line on bad input.
+    Streams the file (plain or gzipped) through lfcs' text helper, which turns a missing
+    file, bytes that are not UTF-8, a damaged gzip stream or an endless line into a
+    one-line InputError naming the file and the line; so does bad content below.
     """
 
     def __init__(self, params: {cls}Params):
@@ -213,17 +215,16 @@ KINDS["reader"] = (
 
     def read(self, path):
         import math
-        from pathlib import Path
 
         from lfcs.errors import InputError
+        from lfcs.io.files.textfile import open_text
         from lfcs.scans.scan import LaserScan, ScanEvent
 
         p = self.params
-        if not Path(path).is_file():
-            raise InputError(path, "no such file")
-        with open(path, encoding="utf-8") as text:
+        with open_text(path) as text:
             last = -math.inf
-            for number, line in enumerate(text, start=1):
+            for line in text:
+                number = text.line
                 fields = line.split()
                 if not fields:
                     continue
@@ -245,6 +246,17 @@ KINDS["reader"] = (
     log.write_text("".join(f"{{0.1 * k:.1f}} " + " ".join(["2.0"] * 181) + "\\n"
                            for k in range(5)))
     assert check_log_reader({cls}({cls}Params()), log)["scans"] == 5
+
+
+def test_bad_bytes_name_the_file_and_line(tmp_path):
+    import pytest
+
+    from lfcs.errors import InputError
+
+    log = tmp_path / "bad.{name}"
+    log.write_bytes(b"0.0 " + b"2.0 " * 181 + b"\\n0.1 2.0 \\xff 2.0\\n")
+    with pytest.raises(InputError, match="line 2: not UTF-8 text"):
+        list({cls}({cls}Params()).read(log))
 
 
 def test_found_by_suffix(lfcs_registries, tmp_path):
