@@ -92,6 +92,17 @@ class Alternatives:
             self._key = KeyScan(np.array(pose, float), np.array(P, float), observed,
                                 np.zeros(3), np.zeros((3, 3)), self._scan_used)
 
+    def _missed(self, nominal, key, rel, rel_cov):
+        """A scan whose lines did not pair with the key scan's: the nominal trial. The key is
+        carried over it (its relative pose predicted by the odometry) unless the key missed the
+        scan before too or the map corrected this one: one scan that does not pair (a person
+        across the corridor, a sharp turn) does not discard the key's anchor, a second in a
+        row makes the scan the next key (:meth:`_remember`)."""
+        if not key.missed and nominal.n_used == 0:
+            key.missed = True
+            self._measured = (rel, rel_cov)
+        return nominal
+
     def _scan_step(self, nominal, observed, scan, t, step, monitor, velocity):
         """The pose measured against the key scan's lines, off the map
         (:mod:`lfcs.localization.scan_step`); the nominal trial unless at least two of the
@@ -116,12 +127,13 @@ class Alternatives:
         oi, mi = self.matcher.call("match", key.prepared, lines, *self._sensor(rel, rel_cov),
                                    t=t)
         if len(oi) < 2:
-            return nominal
+            return self._missed(nominal, key, rel, rel_cov)
         up = update_indexed(rel, rel_cov, lines.rho, lines.alpha, lines.covariance, oi,
                             key.table, mi, offset=self.offset, threshold=threshold,
                             precise_first=True)
         if np.count_nonzero(up.accepted) < 2:
-            return nominal
+            return self._missed(nominal, key, rel, rel_cov)
+        key.missed = False
         alt = self._trial_at("scan-step", observed, scan, t, *absolute_pose(key, up.x, up.P),
                              monitor, velocity)
         if alt.suspect:

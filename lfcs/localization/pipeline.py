@@ -241,7 +241,8 @@ class Pipeline(Alternatives):
         """Let :class:`~lfcs.localization.recovery.recover.Recovery` act on the scan's verdict."""
         recovery.note(monitor.suspect, self._off_map)
         if recovery.mode == "tracking" and not (record.lost or recovery.coasting):
-            return pose, P, record                   # the common case: nothing to do
+            recovery.tracked(pose, P, odom)          # the common case: nothing to do
+            return pose, P, record
         scan, observed = self._seen
         pose, P, lost, reset = recovery.after_scan(pose, P, record.lost, monitor.suspect,
                                                    record.n_used, observed, scan, odom)

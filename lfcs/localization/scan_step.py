@@ -53,6 +53,8 @@ class KeyScan:
         The matcher's prepared form of ``lines``, once needed (``None``: fewer than two).
     table : ndarray or None
         ``lines`` packed for :func:`lfcs.localization.ekf.update_indexed`, once needed.
+    missed : bool
+        The last scan's lines did not pair with it (it was carried over that scan).
     """
 
     pose: np.ndarray
@@ -64,6 +66,7 @@ class KeyScan:
     lines: LineMap | None = None
     prepared: object = None
     table: np.ndarray | None = None
+    missed: bool = False
 
 
 def unexplained(observed, used):

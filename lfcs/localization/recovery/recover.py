@@ -30,7 +30,11 @@
    is dropped.  Once a track was tracked, a jump beyond its uncertainty
    needs it contradicted: while the scans leave the tracked pose
    uncontradicted only hypotheses within its covariance (position,
-   chi-square 0.999) may be accepted.
+   chi-square 0.999) may be accepted, and a hypothesis beyond the
+   odometry's reach from where the track was last tracked (``reach_factor``
+   times the path driven since, :mod:`lfcs.localization.recovery.reach`) needs
+   ``track_margin``'s lead over the next one instead of ``margin``'s: a
+   look-alike 20 m away after 5 m of driving is not taken on a 0.05 lead.
 
 Before 2 and 3, **coasting**: a lost verdict on a scan that does not
 contradict the pose -- at most the monitor's ``max_see_through`` of its
@@ -57,6 +61,7 @@ from lfcs.localization.scan_coverage import FaceField, map_fit, weakest_directio
 from lfcs.localization.ekf import sensor_pose
 from lfcs.localization.motion.diffdrive import apply_motion, relative_motion
 from lfcs.localization.through_walls import see_through
+from lfcs.localization.recovery.reach import OdometricReach
 from lfcs.localization.recovery.relocalize import (MapScorer, RelocalizeParams, neighbour_pairs,
                                                    relocalize)
 from lfcs.localization.se2 import invert
@@ -84,6 +89,12 @@ class RecoveryParams(StrictModel):
     min_score: float = Field(0.6, gt=0, le=1, description="mean fraction of scan points on "
                              "map faces a confirmed hypothesis needs")
     margin: float = Field(0.05, ge=0, description="its lead over the next distinct hypothesis")
+    reach_factor: float = Field(
+        2.0, ge=0, allow_inf_nan=False,
+        description="a hypothesis farther from where the track was last tracked than this "
+        "times the odometry's path since, plus 3 std of that pose, is beyond the odometry's "
+        "reach (a kidnap or a look-alike) and needs track_margin's lead, not margin's "
+        "(lfcs.localization.recovery.reach)")
     min_constraint: float = Field(1.0, ge=0, description="wall length (metres, summed over "
                                   "the confirmation scans) facing a hypothesis' weakest "
                                   "direction before it is accepted: none along a corridor")
@@ -136,6 +147,7 @@ class Recovery:
         self.events = []                # (kind, detail) of every transition, for reports
         self._reset("tracking")
         self.trust_filter = True
+        self.reach = OdometricReach(params.reach_factor)
         self.coasting = False
         self.left_map = False           # the track drove where the map is silent, then lost it
 
@@ -178,6 +190,12 @@ class Recovery:
         if self.mode == "tracking":
             self.left_map = bool(off_map) or (self.left_map and suspect is not False)
 
+    def tracked(self, pose, P, odom) -> None:
+        """A scan the track kept (no verdict for the recovery to act on): where it was, for
+        the reach of a later jump (:class:`~lfcs.localization.recovery.reach.OdometricReach`)."""
+        if self.mode == "tracking" and self.trust_filter:
+            self.reach.anchor(pose, P, odom)
+
     def after_scan(self, pose, P, lost, suspect, n_used, observed, scan, odom):
         """Account for one scan; returns ``(pose, P, lost, reset_monitor)``.
 
@@ -201,11 +219,16 @@ class Recovery:
         """
         if not self.params.enabled:
             return pose, P, lost, False
+        coast = self.mode == "tracking" and lost and self._may_coast(pose, P, scan)
+        if coast or (self.mode == "tracking" and not lost):
+            self.tracked(pose, P, odom)
+        else:
+            self.reach.drive(odom)
         if self.mode == "tracking":
             if not lost:
                 self.coasting = False
                 return pose, P, lost, False
-            if self._may_coast(pose, P, scan):
+            if coast:
                 return self._coast(pose, P)
         elif self.mode != "global" or self.trust_filter:
             accepted = suspect is False and n_used >= self.params.min_lines
@@ -330,7 +353,8 @@ class Recovery:
                                              "hypothesis"))
             self._reset("tracking")
             return pose, P, False, True
-        if mean[best] >= p.min_score and mean[best] - second >= p.margin:
+        lead = p.margin if self.reach.within(self.hyps[best:best + 1, :2])[0] else p.track_margin
+        if mean[best] >= p.min_score and mean[best] - second >= lead:
             if weakest_direction(self.constraint[best])[0] < p.min_constraint:
                 if self.seen >= p.max_confirm_scans:   # ambiguous along one direction: wait
                     self.hyps = np.zeros((0, 3))
