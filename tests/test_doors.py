@@ -148,7 +148,8 @@ def test_apply_doors_leaves_symbols_out_and_closes_on_request():
     opened = apply_doors(plan, group, none)
     assert len(opened) == 6 and set(opened.layer) == {"walls"}
     np.testing.assert_allclose(opened.doors, [[[0.0, 0.2], [0.9, 0.2]]], atol=1e-9)
-    assert opened.counts["doors"] == {"swings": 1, "symbol_segments": 9, "closed": 0}
+    assert opened.counts["doors"] == {"swings": 1, "symbol_segments": 9, "closed": 0,
+                                      "cut_segments": 0, "cut_doorways": 0, "cut_m": 0.0}
     shut = apply_doors(plan, group, none, "closed")
     assert len(shut) == 7 and shut.layer[-1] == "doors"
     np.testing.assert_allclose(shut.segments[-1], [[0.0, 0.2], [0.9, 0.2]], atol=1e-9)

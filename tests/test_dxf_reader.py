@@ -651,7 +651,8 @@ def test_hand_drawn_door_swings_are_left_out(tmp_path):
     msp.add_arc((340, 0), 50, 0.0, 27.6)
     plan = read(save(doc, tmp_path))
     assert MIN_ARC_CHORDS == 2
-    assert plan.counts["doors"] == {"swings": 2, "symbol_segments": 6, "closed": 0}
+    assert plan.counts["doors"] == {"swings": 2, "symbol_segments": 6, "closed": 0,
+                                   "cut_segments": 0, "cut_doorways": 0, "cut_m": 0.0}
     np.testing.assert_allclose(plan.doors, [[[0.0, 0.0], [0.9, 0.0]], [[3.0, 0.0], [3.9, 0.0]]],
                                atol=1e-9)
     # what is left: the walls and the ticks, nothing of the leaves or the swings

@@ -32,6 +32,15 @@ def _per_layer(linemap) -> dict:
     return dict(zip(names.tolist(), counts.tolist()))
 
 
+def _doorway_note(door_counts: dict) -> str:
+    """What became of the doorways: shut, or open (and the wall lines cut through them)."""
+    if door_counts.get("closed"):
+        return f"; {door_counts['closed']} closed leaves added (0-2.1 m)"
+    cut = door_counts.get("cut_segments")
+    return (f"; {cut} wall segment(s) drawn through {door_counts['cut_doorways']} doorway(s) "
+            f"cut there ({door_counts['cut_m']:.2f} m)" if cut else "") + " (doorways open)"
+
+
 def _summary_lines(plan, report, linemap, units_report, height):
     c, o = report.cleanup, report.orientation
     x0, y0, x1, y1 = linemap.extents() if len(linemap) else report.extents
@@ -47,8 +56,7 @@ def _summary_lines(plan, report, linemap, units_report, height):
     if door_counts.get("swings") or door_counts.get("symbol_segments"):
         lines.append(f"doors     {door_counts['swings']} door swing(s); "
                      f"{door_counts['symbol_segments']} segments of door symbols left out"
-                     + (f"; {door_counts['closed']} closed leaves added (0-2.1 m)"
-                        if door_counts.get("closed") else " (doorways open)"))
+                     + _doorway_note(door_counts))
     if plan.counts.get("excluded"):
         lines.append(f"excluded  {_counts_line(plan.counts, 'excluded')} (deselected layers)")
     lines += [

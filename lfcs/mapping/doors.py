@@ -28,6 +28,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from lfcs.mapping.doorways import open_doorways
 from lfcs.mapping.plausibility import arc_runs
 
 __all__ = ["DoorSwings", "door_swings", "door_symbols", "closed_leaves", "apply_doors", "SWEEP",
@@ -349,9 +350,11 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None, code=Non
     Plan
         The kept segments that are not door symbols, then (``closed``) one
         closed leaf per swing whose leaf is kept: its leaf's layer, handle and
-        sigma, over :data:`CLOSED_DOOR_Z`, opaque.  ``doors`` holds every
-        swing's closed leaf (``(D, 2, 2)``, metres); ``counts["doors"]`` the
-        swings, the kept segments left out as symbols and the leaves added.
+        sigma, over :data:`CLOSED_DOOR_Z`, opaque; (``open``) the segments
+        running across a doorway cut over it (:func:`lfcs.mapping.doorways.open_doorways`).
+        ``doors`` holds every swing's closed leaf (``(D, 2, 2)``, metres);
+        ``counts["doors"]`` the swings, the kept segments left out as symbols,
+        the leaves added and (``open``) the segments cut.
     """
     from lfcs.mapping.plan import Plan
 
@@ -360,6 +363,9 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None, code=Non
     leaves = closed_leaves(swings)
     out = plan.select(keep & ~symbol)
     counts = {"swings": len(swings), "symbol_segments": int((keep & symbol).sum()), "closed": 0}
+    if mode != "closed":  # wall lines drawn through a doorway are cut over its opening
+        out, cut = open_doorways(out, leaves)
+        counts.update(cut)
     shut = swings.leaf[keep[swings.leaf]] if mode == "closed" else np.zeros(0, int)
     if len(shut):
         n = len(shut)
