@@ -83,11 +83,13 @@ def test_both_faces_of_a_double_line_wall_drawn_through_are_cut():
 
 
 def test_a_double_door_on_one_line_is_cut_once_over_both_leaves():
+    """Its leaves 1 cm apart: the sliver of wall between them goes too."""
     wall = np.array([[[-3.0, 0.0], [3.0, 0.0]]])
-    leaves = np.array([[[-0.8, 0.0], [0.0, 0.0]], [[0.8, 0.0], [0.0, 0.0]]])
+    leaves = np.array([[[-0.8, 0.0], [-0.005, 0.0]], [[0.8, 0.0], [0.005, 0.0]]])
     seg, door, lo, hi = doorway_cuts(wall, leaves)
     assert door.tolist() == [0, 1]
-    pieces, parent, removed = cut_segments(wall, seg, lo, hi)
+    assert len(cut_segments(wall, seg, lo, hi)[0]) == 3                  # with the sliver
+    pieces, parent, removed = cut_segments(wall, seg, lo, hi, shortest=ON_LINE)
     np.testing.assert_allclose(pieces, [[[-3.0, 0.0], [-0.8, 0.0]], [[0.8, 0.0], [3.0, 0.0]]],
                                atol=1e-12)
     assert removed == pytest.approx(1.6)

@@ -18,7 +18,8 @@ the far jamb each on one of them (within :data:`ON_LINE` metres) or between
 two (a leaf drawn beside a wall it does not pass through is no doorway in
 it).  A wall line split inside the doorway (neither piece covering it) is
 not cut.  Such segments are cut between the points of their line nearest the
-hinge and the far jamb (:func:`doorway_cuts`, :func:`cut_segments`);
+hinge and the far jamb (:func:`doorway_cuts`, :func:`cut_segments`; a piece
+left shorter than :data:`ON_LINE`, between two doorways, goes too);
 :func:`open_doorways` does it to a :class:`~lfcs.mapping.plan.Plan`.  A plan
 whose walls stop at the jambs is returned unchanged.
 
@@ -117,20 +118,21 @@ def doorway_cuts(segments, leaves, *, offset: float = WALL_OFFSET,
     return tuple(x[inside][order] for x in (i, door, lo, hi))
 
 
-def _kept_spans(lo, hi):
-    """``[start, stop)`` parameters of ``[0, 1]`` left when the spans ``lo..hi`` are cut."""
+def _kept_spans(lo, hi, shortest):
+    """``(start, stop)`` parameters of ``[0, 1]`` left when the spans ``lo..hi`` are cut,
+    none shorter than ``shortest`` (a parameter too)."""
     order = np.argsort(lo, kind="stable")
     kept, at = [], 0.0
     for a, b in zip(lo[order], hi[order]):
-        if a > at:
+        if a - at >= shortest and a > at:
             kept.append((at, a))
         at = max(at, b)
-    if at < 1.0:
+    if 1.0 - at >= shortest and at < 1.0:
         kept.append((at, 1.0))
     return kept
 
 
-def cut_segments(segments, seg, lo, hi):
+def cut_segments(segments, seg, lo, hi, shortest: float = 0.0):
     """The segments with the spans ``lo..hi`` of segments ``seg`` cut out.
 
     Parameters
@@ -141,6 +143,9 @@ def cut_segments(segments, seg, lo, hi):
         The segment of each span (as :func:`doorway_cuts` returns).
     lo, hi : array_like, shape (K,)
         Parameters ``0 <= lo <= hi <= 1`` along ``start -> end``.
+    shortest : float
+        Metres: a piece left shorter (a sliver between two doorways cut, the
+        end of a wall drawn past a jamb) is cut out too.
 
     Returns
     -------
@@ -159,11 +164,11 @@ def cut_segments(segments, seg, lo, hi):
     removed = 0.0
     for j in np.unique(seg)[::-1]:  # from the last, so earlier indices stay valid
         a, b = segments[j]
-        spans = _kept_spans(lo[seg == j], hi[seg == j])
+        length = float(np.hypot(*(b - a)))
+        spans = _kept_spans(lo[seg == j], hi[seg == j], shortest / max(length, 1e-300))
         point = {0.0: a, 1.0: b}
         new = [np.stack([point.get(s, a + s * (b - a)), point.get(t, a + t * (b - a))])
                for s, t in spans]
-        length = float(np.hypot(*(b - a)))
         removed += length * (1.0 - sum(t - s for s, t in spans))
         pieces[j:j + 1], parent[j:j + 1] = new, [int(j)] * len(new)
     out = np.stack(pieces).reshape(-1, 2, 2) if pieces else np.zeros((0, 2, 2))
@@ -187,7 +192,8 @@ def open_doorways(plan, leaves, **tolerances):
     plan : Plan
         ``plan`` itself when nothing runs across a doorway; otherwise its
         segments cut, each piece with the attributes (layer, handle, heights,
-        ...) of the segment it comes from.
+        ...) of the segment it comes from; no piece shorter than ``on_line``
+        is left (a sliver between the two leaves of a double door).
     counts : dict
         ``{"cut_segments": int, "cut_doorways": int, "cut_m": float}``: the
         segments cut, the doorways they crossed and the length cut out (metres).
@@ -197,8 +203,9 @@ def open_doorways(plan, leaves, **tolerances):
               "cut_m": 0.0}
     if not len(seg):
         return plan, counts
-    pieces, parent, removed = cut_segments(plan.segments, seg, lo, hi)
+    pieces, parent, removed = cut_segments(plan.segments, seg, lo, hi,
+                                           tolerances.get("on_line", ON_LINE))
     out = plan.select(parent)
     out.segments = pieces
-    counts["cut_m"] = removed
+    counts["cut_m"] = float(removed)
     return out, counts
