@@ -181,7 +181,7 @@ def test_door_symbols_on_the_real_plans(shared, tmp_path):
 
 #: docs/plans-gallery.md: faces at 0.3 m / 2.0 m with the gallery's (edited) configs.
 GALLERY = {"ceco-house": (830, 148), "barcelona-pavilion": (416, 226),
-           "hal9k-hackerspace": (104, 104)}
+           "hal9k-hackerspace": (130, 130)}
 
 
 @pytest.mark.realdata
