@@ -184,7 +184,7 @@ def test_plant_lines_and_segment_counts_of_maps_md():
              for name, layers in (("ceco-house", ["wall*", "doorswindows"]),
                                   ("barcelona-pavilion", ["Walls", "Columns", "Crystal", "Doors"]))}
     # door symbols left out (lfcs.mapping.doors): 87, 57 and 42 segments; lines through a
-    # doorway cut (lfcs.mapping.doorways): the pavilion's 2 floor-tile joints along its two
+    # doorway cut (lfcs.mapping.doors.doorways): the pavilion's 2 floor-tile joints along its two
     # double doors, one piece left of each; hal9k's 8 wall lines through its 14 doorways,
     # 21 pieces left (the north facade's 5 doorways, two of them a double door: 5 pieces)
     assert counts == {"ceco-house": 7799, "barcelona-pavilion": 4123, "hal9k-hackerspace": 98}

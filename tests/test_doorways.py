@@ -7,7 +7,7 @@ import pytest
 
 from conftest import ROOT, run_cli
 from dxf_builders import new_doc, save
-from lfcs.mapping.doorways import ON_LINE, PARALLEL_DEG, WALL_OFFSET, cut_segments, doorway_cuts
+from lfcs.mapping.doors import ON_LINE, PARALLEL_DEG, WALL_OFFSET, cut_segments, doorway_cuts
 
 
 def _door_plan(tmp_path, through=True, name="plan.dxf"):

@@ -28,7 +28,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from lfcs.mapping.doorways import open_doorways
+from lfcs.mapping.doors.doorways import open_doorways
 from lfcs.mapping.plausibility import arc_runs
 
 __all__ = ["DoorSwings", "door_swings", "door_symbols", "closed_leaves", "apply_doors", "SWEEP",
@@ -351,7 +351,7 @@ def apply_doors(plan, group, door_layer, mode: str = "open", keep=None, code=Non
         The kept segments that are not door symbols, then (``closed``) one
         closed leaf per swing whose leaf is kept: its leaf's layer, handle and
         sigma, over :data:`CLOSED_DOOR_Z`, opaque; (``open``) the segments
-        running across a doorway cut over it (:func:`lfcs.mapping.doorways.open_doorways`).
+        running across a doorway cut over it (:func:`lfcs.mapping.doors.doorways.open_doorways`).
         ``doors`` holds every swing's closed leaf (``(D, 2, 2)``, metres);
         ``counts["doors"]`` the swings, the kept segments left out as symbols,
         the leaves added and (``open``) the segments cut.
