@@ -1,6 +1,8 @@
-"""lfcs.io.files.jsonfile: the nesting limit is checked before parsing, exactly."""
+"""lfcs.io.files.jsonfile: the nesting limit is checked before parsing, exactly; written
+text is the encoder's, block arrays included."""
 
 import json
+import weakref
 
 import pytest
 from hypothesis import given, settings
@@ -78,3 +80,69 @@ def test_streamed_json_refuses_non_finite_numbers_and_leaves_no_file(tmp_path):
     with pytest.raises(LfcsError, match="refusing to write a non-finite number"):
         write_json(tmp_path / "out.json", {"x": [1.0] * 100_000 + [float("nan")]})
     assert list(tmp_path.iterdir()) == []
+
+
+class _Block(list):
+    """A list that can be referenced weakly (to see when the writer lets go of it)."""
+
+
+class _Arrays:
+    """Block arrays over whole lists, ``size`` values a block, each block made when asked."""
+
+    def __init__(self, arrays: dict, size: int):
+        self.arrays, self.size = arrays, size
+
+    def array_blocks(self):
+        for name, values in self.arrays.items():
+            yield name, self._blocks(values)
+
+    def _blocks(self, values):
+        for start in range(0, len(values), self.size):
+            yield _Block(values[start:start + self.size])
+
+
+ARRAYS = st.dictionaries(st.text(alphabet="ab\udcbc", max_size=2),
+                         st.lists(JSON_OUT, max_size=9), max_size=3)
+
+
+@settings(max_examples=200, deadline=None)
+@given(ARRAYS, st.integers(1, 4), JSON_OUT, st.booleans())
+def test_block_arrays_are_written_as_their_whole_lists(tmp_path_factory, arrays, size, other,
+                                                       nested):
+    """Block arrays, at the top or inside an object in a list, are the text of the lists."""
+    from lfcs.io.files.jsonfile import write_json
+
+    def doc(cells):
+        inner = {"per_cell": cells, "b": other}
+        return {"a": other, "per_cell": cells, "others": [inner, other] if nested else []}
+
+    path = tmp_path_factory.mktemp("w") / "out.json"
+    write_json(path, doc(_Arrays(arrays, size)))
+    expected = dump_json(doc(arrays))
+    assert dump_json(doc(_Arrays(arrays, size))) == expected
+    assert path.read_bytes() == expected.encode("utf-8")
+
+
+def test_block_arrays_are_written_one_block_at_a_time(tmp_path):
+    """The writer lets go of each block before it takes the one after next: the blocks
+    are never gathered (a report's per-cell arrays are not held whole)."""
+    from lfcs.io.files.jsonfile import write_json
+
+    taken = []
+
+    def blocks():
+        for i in range(50):
+            assert all(ref() is None for ref in taken[:-1]), "an earlier block is still held"
+            block = _Block([float(i), [i, None]] * 500)
+            taken.append(weakref.ref(block))
+            yield block
+            del block
+
+    class Arrays:
+        def array_blocks(self):
+            yield "x", blocks()
+
+    write_json(tmp_path / "out.json", {"per_cell": Arrays()})
+    assert json.loads((tmp_path / "out.json").read_text())["per_cell"]["x"] == \
+        [v for i in range(50) for v in [float(i), [i, None]] * 500]
+    assert len(taken) == 50

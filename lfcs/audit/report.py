@@ -12,16 +12,89 @@ direction** is the major axis of the expected posterior position covariance
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
 from lfcs.audit.observability import CLASSES, HeadingResults
 
-__all__ = ["REPORT_SCHEMA_ID", "cell_summary", "summarize", "zones_geojson", "compare_heights",
-           "audit_report", "plane_faces"]
+__all__ = ["REPORT_SCHEMA_ID", "CELL_BLOCK", "CellColumns", "cell_summary", "summarize",
+           "zones_geojson", "compare_heights", "audit_report", "plane_faces"]
 
 REPORT_SCHEMA_ID = "urn:lfcs:schema:audit-report:3"
+
+
+#: Cells per block of the report's per-cell arrays: the Python values of one
+#: block of one array (a few MB) are all that is made at a time.
+CELL_BLOCK = 16384
+
+#: The report's per-cell arrays, in its order: name -> the JSON values of the
+#: cells ``s`` (a slice) from the cells ``c`` (C, 2) and the summary ``p``.
+_COLUMNS = {
+    "x": lambda c, p, s: _list(c[s, 0]),
+    "y": lambda c, p, s: _list(c[s, 1]),
+    "class": lambda c, p, s: [CLASSES[k] for k in p["klass"][s]],
+    "min_eigenvalue": lambda c, p, s: _list(p["min_eigenvalue"][s], 4),
+    "mean_min_eigenvalue": lambda c, p, s: _list(p["mean_min_eigenvalue"][s], 4),
+    "weak_direction_deg": lambda c, p, s: _list(np.degrees(p["weak_direction"][s]), 4),
+    "weak_std": lambda c, p, s: _list(p["weak_std"][s], 4),
+    "std_x": lambda c, p, s: _list(p["std"][s, 0], 4),
+    "std_y": lambda c, p, s: _list(p["std"][s, 1], 4),
+    "std_theta": lambda c, p, s: _list(p["std"][s, 2], 4),
+    "n_lines": lambda c, p, s: [int(v) for v in p["n_lines"][s]],
+    "eigenvalues": lambda c, p, s: [_list(row, 4) for row in p["eigenvalues"][s]],
+    "weakest_eigenvector": lambda c, p, s: [_list(row, 4) for row in p["weakest_eigenvector"][s]],
+    "observable_headings": lambda c, p, s: _list(p["observable_headings"][s], 4),
+}
+
+
+@dataclass(frozen=True, eq=False)
+class CellColumns:
+    """The report's ``per_cell`` arrays, kept as the audit's numpy arrays.
+
+    The JSON values (numbers rounded to 6 significant digits for ``x``, ``y``,
+    4 for the rest; ``null`` for NaN; class names; ints) are made one block of
+    ``block`` cells of one array at a time (:meth:`array_blocks`), so a report
+    of a million cells never holds them as Python lists for all its cells.
+
+    Attributes
+    ----------
+    cells : ndarray, shape (C, 2)
+        Cell centres, metres.
+    per_cell : dict
+        :func:`cell_summary` of the cells' results, arrays of leading shape (C,).
+    block : int
+        Cells per block.
+    """
+
+    cells: np.ndarray
+    per_cell: dict
+    block: int = CELL_BLOCK
+
+    #: The arrays' names, in the report's order.
+    names = tuple(_COLUMNS)
+
+    def __len__(self) -> int:
+        return len(self.cells)
+
+    def array_blocks(self):
+        """The arrays one after the other, each in blocks made as they are asked for.
+
+        Yields
+        ------
+        name : str
+        blocks : iterator of list
+            The JSON values of cells ``[k * block, (k + 1) * block)`` for k = 0, 1, ...
+            (numbers, ``None``, class names; ``[e0, e1, e2]`` rows for
+            ``eigenvalues`` and ``weakest_eigenvector``).
+        """
+        for name, values in _COLUMNS.items():
+            yield name, self._blocks(values)
+
+    def _blocks(self, values):
+        for start in range(0, len(self), self.block):
+            yield values(self.cells, self.per_cell, slice(start, start + self.block))
 
 
 def cell_summary(results: HeadingResults) -> dict:
@@ -210,28 +283,17 @@ def audit_report(cells, results: HeadingResults, *, meta: dict, worst: int = 10,
     Returns
     -------
     dict
+        Plain data but ``per_cell``: a :class:`CellColumns` of the audit's
+        arrays, which lfcs's JSON writers (:func:`lfcs.io.files.jsonfile.write_json`)
+        turn into the report's per-cell arrays block by block.
     """
     if per_cell is None:
         per_cell = cell_summary(results)
     head = summarize(cells, per_cell, worst=worst)
     head["summary"]["height"] = meta["sensor"]["height"]
     head["summary"]["lines_at_height"] = int(meta["map"].get("lines_at_height", 0))
-    arrays = {
-        "x": _list(cells[:, 0]), "y": _list(cells[:, 1]),
-        "class": [CLASSES[k] for k in per_cell["klass"]],
-        "min_eigenvalue": _list(per_cell["min_eigenvalue"], 4),
-        "mean_min_eigenvalue": _list(per_cell["mean_min_eigenvalue"], 4),
-        "weak_direction_deg": _list(np.degrees(per_cell["weak_direction"]), 4),
-        "weak_std": _list(per_cell["weak_std"], 4),
-        "std_x": _list(per_cell["std"][:, 0], 4), "std_y": _list(per_cell["std"][:, 1], 4),
-        "std_theta": _list(per_cell["std"][:, 2], 4),
-        "n_lines": [int(v) for v in per_cell["n_lines"]],
-        "eigenvalues": [_list(row, 4) for row in per_cell["eigenvalues"]],
-        "weakest_eigenvector": [_list(row, 4) for row in per_cell["weakest_eigenvector"]],
-        "observable_headings": _list(per_cell["observable_headings"], 4),
-    }
     return {"$schema": REPORT_SCHEMA_ID, "format": "lfcs-audit", "version": 3, **meta,
-            **head, "comparison": None, "per_cell": arrays}
+            **head, "comparison": None, "per_cell": CellColumns(cells, per_cell)}
 
 
 def plane_faces(linemap) -> dict:

@@ -138,6 +138,57 @@ def validate_model(model: type[BaseModel], data, path):
         raise InputError(path, format_validation_error(err)) from None
 
 
+def _encoder() -> json.JSONEncoder:
+    """The one encoder of lfcs's JSON outputs: 2-space indent, no NaN, UTF-8 text."""
+    return json.JSONEncoder(indent=2, allow_nan=False, ensure_ascii=False)
+
+
+def _holds_blocks(value) -> bool:
+    """Whether ``value`` is, or holds at any depth, block arrays (an ``array_blocks`` method)."""
+    if hasattr(value, "array_blocks"):
+        return True
+    if isinstance(value, dict):
+        return any(_holds_blocks(v) for v in value.values())
+    return isinstance(value, (list, tuple)) and any(
+        isinstance(v, (dict, list, tuple)) and _holds_blocks(v) for v in value)
+
+
+def _pieces(value, encoder: json.JSONEncoder, pad: str = ""):
+    """The JSON text of ``value`` indented by ``pad``, in pieces (see :func:`dump_json`).
+
+    Plain data is the encoder's own pieces, re-indented (every newline in the
+    encoder's text lies between values: strings escape theirs); dicts and lists
+    holding block arrays are walked here in the encoder's layout.
+    """
+    blocks = hasattr(value, "array_blocks")
+    if not blocks and not _holds_blocks(value):
+        for piece in encoder.iterencode(value):
+            yield piece.replace("\n", "\n" + pad) if pad else piece
+        return
+    keyed = blocks or isinstance(value, dict)
+    items = value.array_blocks() if blocks else value.items() if keyed else ((0, v) for v in value)
+    inner, empty = pad + "  ", True
+    for key, item in items:
+        if keyed and not isinstance(key, str):
+            raise TypeError(f"a JSON object holding block arrays has a key {key!r} that is not text")
+        yield (("{" if keyed else "[") + "\n" if empty else ",\n") + inner + (
+            encoder.encode(key) + ": " if keyed else "")
+        yield from (_block_array if blocks else _pieces)(item, encoder, inner)
+        empty = False
+    yield ("{}" if keyed else "[]") if empty else "\n" + pad + ("}" if keyed else "]")
+
+
+def _block_array(blocks, encoder: json.JSONEncoder, pad: str):
+    """A JSON array given block by block (lists of plain values), as the encoder writes it."""
+    strip, empty = len(pad) + 2, True
+    for block in blocks:
+        if block:
+            text = encoder.encode(block).replace("\n", "\n" + pad)  # "[" NL items NL pad "]"
+            yield ("[" if empty else ",") + text[1:-strip]
+            empty = False
+    yield "[]" if empty else "\n" + pad + "]"
+
+
 def dump_json(data) -> str:
     """Deterministic JSON text: 2-space indent, keys in given order, trailing newline.
 
@@ -146,9 +197,15 @@ def dump_json(data) -> str:
     lone surrogate: a file name's undecodable bytes on the command line, a
     JSON input's ``"\\ud800"``) is written as U+FFFD
     (:func:`~lfcs.io.files.textfile.valid_text`).
+
+    A value with an ``array_blocks()`` method (block arrays, e.g. the audit
+    report's :class:`~lfcs.audit.report.CellColumns`: ``(name, blocks)`` pairs,
+    each block a list of plain JSON values) is written as an object of arrays,
+    ``{"name": [...], ...}``, exactly as the same data held as lists would be,
+    one block at a time.
     """
     try:
-        text = json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+        text = "".join(_pieces(data, _encoder())) + "\n"
     except ValueError as exc:  # never write NaN/inf: a one-line error, not a traceback
         raise LfcsError(f"refusing to write a non-finite number (NaN or infinity) to a JSON "
                         f"output ({exc}); the input's values overflow") from None
@@ -156,6 +213,7 @@ def dump_json(data) -> str:
 
 
 _WRITE_CHUNKS = 1 << 16  # pieces of text joined per write: memory bounded, few writes
+_WRITE_CHARS = 1 << 22  # or characters (a block array's piece is one block's text)
 
 
 class _Surrogates(Exception):
@@ -168,14 +226,13 @@ def write_json(path, data) -> None:
     The same bytes as ``atomic_write_text(path, dump_json(data))``: the
     encoder's pieces are written in batches, so a report of a million cells
     does not hold its text (and the encoder's list of pieces, several times
-    the text) in memory.  Text with a lone surrogate (which
+    the text) in memory; block arrays (see :func:`dump_json`) are taken from
+    their source and written one block at a time.  Text with a lone surrogate (which
     :func:`~lfcs.io.files.textfile.valid_text` treats as a whole) falls back
     to the whole text.  A non-finite number raises the same
     :class:`~lfcs.errors.LfcsError` and leaves no file.
     """
     from lfcs.io.files.atomic import atomic_write, atomic_write_text
-
-    encoder = json.JSONEncoder(indent=2, allow_nan=False, ensure_ascii=False)
 
     def flush(fh, batch):
         text = "".join(batch)
@@ -186,11 +243,13 @@ def write_json(path, data) -> None:
 
     try:
         with atomic_write(path, "w", encoding="utf-8", newline="\n") as fh:
-            batch = []
-            for piece in encoder.iterencode(data):
+            batch, size = [], 0
+            for piece in _pieces(data, _encoder()):
                 batch.append(piece)
-                if len(batch) >= _WRITE_CHUNKS:
+                size += len(piece)
+                if len(batch) >= _WRITE_CHUNKS or size >= _WRITE_CHARS:
                     flush(fh, batch)
+                    size = 0
             batch.append("\n")
             flush(fh, batch)
     except _Surrogates:

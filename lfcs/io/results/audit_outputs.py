@@ -2,20 +2,25 @@
 
 All three are written atomically (:mod:`lfcs.io.files.atomic`).  The report's
 pydantic model :class:`AuditReportModel` is published as a JSON Schema
-(``lfcs schema``) and checked before writing.
+(``lfcs schema``) and checked as the report is written: everything but the
+per-cell arrays before writing, the per-cell arrays (kept as numpy arrays by
+:class:`lfcs.audit.report.CellColumns`) one block at a time as they are
+written, each against its own field's type in :class:`PerCellModel`, and each
+of ``summary.cells`` values (:func:`write_report`).
 """
 
 from __future__ import annotations
 
 from typing import Literal, Optional
 
-from pydantic import ConfigDict, Field
+from pydantic import ConfigDict, Field, TypeAdapter, ValidationError
 
 from lfcs.audit.observability import AuditOptions
 from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
 from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.files.jsonfile import dump_json, write_json
+from lfcs.errors import LfcsError
 from lfcs.io.results.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
 
@@ -166,10 +171,79 @@ class AuditReportModel(_Strict):
     per_cell: PerCellModel
 
 
+#: Each per-cell array's pydantic validator: its :class:`PerCellModel` field's type, strict
+#: as the model is (no NaN or infinity).
+_CELL_ARRAYS = {field.alias or name: TypeAdapter(field.annotation,
+                                                 config=ConfigDict(allow_inf_nan=False))
+                for name, field in PerCellModel.model_fields.items()}
+
+
+class _CheckedColumns:
+    """Block arrays (:class:`~lfcs.audit.report.CellColumns`) that validate each block against
+    its array's :data:`_CELL_ARRAYS` type as it is written, and each array's length.
+
+    A bad block raises :class:`~lfcs.errors.LfcsError` (an lfcs fault, not the input's):
+    the atomic write then leaves no file.
+    """
+
+    def __init__(self, columns, cells: int, where: str):
+        if set(columns.names) != set(_CELL_ARRAYS):
+            raise LfcsError(f"{where}per_cell has the arrays {sorted(columns.names)}, the report "
+                            f"model {sorted(_CELL_ARRAYS)}")
+        self.columns, self.cells, self.where = columns, cells, where
+
+    def array_blocks(self):
+        for name, blocks in self.columns.array_blocks():
+            yield name, self._checked(name, blocks)
+
+    def _checked(self, name, blocks):
+        n = 0
+        for block in blocks:
+            try:
+                _CELL_ARRAYS[name].validate_python(block)
+            except ValidationError as err:  # the first error, at its cell's index
+                first = err.errors()[0]
+                index, *inner = first["loc"]
+                raise LfcsError(f"the audit report is not valid: {self.where}per_cell.{name}"
+                                f"[{n + index}]{''.join(f'[{i}]' for i in inner)}: "
+                                f"{first['msg']} (got {first.get('input')!r})") from None
+            n += len(block)
+            yield block
+        if n != self.cells:
+            raise LfcsError(f"the audit report is not valid: {self.where}per_cell.{name} has {n} "
+                            f"values, {self.where}summary.cells {self.cells}")
+
+
+#: What the model validates in place of block arrays: their arrays, empty.
+_NO_CELLS = {name: [] for name in _CELL_ARRAYS}
+
+
+def _split_cells(part: dict, where: str):
+    """``part`` (the report, or one of its ``other_heights``) with block arrays as ``per_cell``
+    for the model (empty arrays) and for the writer (checked)."""
+    columns = part.get("per_cell")
+    if not hasattr(columns, "array_blocks"):
+        return part, part
+    cells = part["summary"]["cells"]
+    return ({**part, "per_cell": _NO_CELLS},
+            {**part, "per_cell": _CheckedColumns(columns, cells, where)})
+
+
 def write_report(report: dict, path) -> None:
-    """Validate the report against :class:`AuditReportModel` and write it atomically (streamed)."""
-    AuditReportModel.model_validate(report)
-    write_json(path, report)  # streamed: the text of a large audit is never held whole
+    """Validate the report against :class:`AuditReportModel` and write it atomically (streamed).
+
+    Per-cell arrays held as block arrays (:class:`~lfcs.audit.report.CellColumns`: the
+    report of :meth:`lfcs.audit.AuditResult.report`) are validated block by block as they
+    are written (see the module's docstring); plain lists by the model, before writing.
+    """
+    model, written = _split_cells(report, "")
+    others = [_split_cells(o, f"other_heights[{i}].")
+              for i, o in enumerate(report.get("other_heights") or ())]
+    if others:
+        model = {**model, "other_heights": [m for m, _ in others]}
+        written = {**written, "other_heights": [w for _, w in others]}
+    AuditReportModel.model_validate(model)
+    write_json(path, written)  # streamed: the text of a large audit is never held whole
 
 
 def write_geojson(collection: dict, path) -> None:
