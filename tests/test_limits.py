@@ -47,10 +47,15 @@ def test_check_extent(monkeypatch):
 
 
 def test_by_default_no_audit_is_let_past_2_gb(monkeypatch):
-    # issue 24's policy: the cell limit alone would admit ~3.5 GB (2 M cells), so the
-    # memory estimate is capped at 2,000 MB; the whole cell limit is refused up front
+    # issue 24's policy: the memory estimate is capped at 2,000 MB.  With the report's
+    # per-cell arrays written block by block (about 0.77 KB per cell at one heading) the
+    # whole cell limit (2 M cells, ~1.6 GB) fits at one height and heading, so the cell limit
+    # binds there; two heights (--compare-heights) or 8 headings of it are refused up front
     from lfcs.audit.area_coverage import audit_memory_mb
 
     monkeypatch.delenv("LFCS_MAX_AUDIT_MEMORY", raising=False)
     assert limit("audit_memory") == 2_000
-    assert audit_memory_mb(LIMITS["audit_cells"][1], 1) > limit("audit_memory")
+    cells = LIMITS["audit_cells"][1]
+    assert audit_memory_mb(cells, 1) < limit("audit_memory")
+    assert audit_memory_mb(2 * cells, 1) > limit("audit_memory")
+    assert audit_memory_mb(cells, 8) > limit("audit_memory")

@@ -83,7 +83,9 @@ class AuditResult:
         With a free space, the summary states ``audited_area_m2``,
         ``envelope_area_m2``, ``coverage`` and ``outdoor_area_m2``
         (:func:`lfcs.audit.area_coverage.coverage`) and ``warnings`` lists the
-        coverage warning, if any.
+        coverage warning, if any.  ``per_cell`` is a
+        :class:`lfcs.audit.report.CellColumns` of the audit's arrays, written as the
+        per-cell arrays block by block (:func:`lfcs.io.results.audit_outputs.write_report`).
         """
         meta = {"map": {"lines_at_height": len(self.linemap), **(map_info or {})},
                 "sensor": self.sensor.model_dump(mode="json"),

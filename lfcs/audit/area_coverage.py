@@ -25,9 +25,11 @@ __all__ = ["COVERAGE_WARNING", "coverage", "coverage_warning", "unaudited_cells"
            "check_cell_count", "audit_memory_mb", "check_audit_memory"]
 
 COVERAGE_WARNING = 0.8  # below this fraction the report warns
-#: Peak memory of ``lfcs audit`` (measured, docs/bad-input.md): the process, per audited
-#: cell and per heading of a cell, in MB, KB and KB (the report streamed to its file).
-MEMORY_BASE_MB, MEMORY_CELL_KB, MEMORY_HEADING_KB = 100.0, 1.4, 0.3
+#: Peak memory of ``lfcs audit`` (measured, docs/bad-input.md,
+#: ``benchmarks/bench_audit_memory.py``): the process, per audited cell and per heading of
+#: a cell, in MB, KB and KB (the results and per-cell summary as numpy arrays; the report's
+#: per-cell arrays and its text are written to the file block by block).
+MEMORY_BASE_MB, MEMORY_CELL_KB, MEMORY_HEADING_KB = 100.0, 0.45, 0.32
 
 
 def _keys(cells, resolution: float) -> np.ndarray:

@@ -7,6 +7,8 @@ headings.  The heatmap quantity ``min_eigenvalue`` is the smallest eigenvalue
 of the one-scan information matrix of ``(x, y, theta)``; the **weak
 direction** is the major axis of the expected posterior position covariance
 (degrees in ``[0, 180)``, map frame), ``weak_std`` its standard deviation.
+The per-cell arrays stay numpy arrays (:class:`CellColumns`) until they are
+written, one block at a time.
 """
 
 from __future__ import annotations

@@ -18,9 +18,9 @@ from pydantic import ConfigDict, Field, TypeAdapter, ValidationError
 from lfcs.audit.observability import AuditOptions
 from lfcs.audit.report import REPORT_SCHEMA_ID
 from lfcs.audit.sensor import SensorModel
+from lfcs.errors import LfcsError
 from lfcs.io.files.atomic import atomic_write_text
 from lfcs.io.files.jsonfile import dump_json, write_json
-from lfcs.errors import LfcsError
 from lfcs.io.results.reports import CommandLine, LfcsVersion
 from lfcs.models import StrictModel
 
@@ -193,6 +193,7 @@ class _CheckedColumns:
         self.columns, self.cells, self.where = columns, cells, where
 
     def array_blocks(self):
+        """The arrays of the columns, each block checked before it is handed on."""
         for name, blocks in self.columns.array_blocks():
             yield name, self._checked(name, blocks)
 
@@ -203,7 +204,7 @@ class _CheckedColumns:
                 _CELL_ARRAYS[name].validate_python(block)
             except ValidationError as err:  # the first error, at its cell's index
                 first = err.errors()[0]
-                index, *inner = first["loc"]
+                index, *inner = first["loc"] or (0,)
                 raise LfcsError(f"the audit report is not valid: {self.where}per_cell.{name}"
                                 f"[{n + index}]{''.join(f'[{i}]' for i in inner)}: "
                                 f"{first['msg']} (got {first.get('input')!r})") from None
@@ -224,7 +225,7 @@ def _split_cells(part: dict, where: str):
     columns = part.get("per_cell")
     if not hasattr(columns, "array_blocks"):
         return part, part
-    cells = part["summary"]["cells"]
+    cells = (part.get("summary") or {}).get("cells")  # the model refuses a report without
     return ({**part, "per_cell": _NO_CELLS},
             {**part, "per_cell": _CheckedColumns(columns, cells, where)})
 
