@@ -10,7 +10,9 @@ refuses an audit above ``LFCS_MAX_AUDIT_MEMORY``
 ``--fov-deg 270 --headings 8``; ``--resolution 0.09`` (1.65 million cells,
 minutes) with ``--large``.  Then the per-cell cost between the two one-heading cases.
 
-Run: ``python benchmarks/bench_audit_memory.py [--large]`` (MB = 1,000 KB, as the docs).
+Run: ``python benchmarks/bench_audit_memory.py [--large]`` (MB = 1,000 KB, as the docs);
+the children audit with the lfcs this script imports (``PYTHONPATH=. python ...`` for
+a working tree).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import lfcs
 from lfcs.audit.area_coverage import audit_memory_mb
 from lfcs.io.maps.mapjson import write_map
 from lfcs.simulation.floors import multiwing_floor
@@ -35,7 +38,9 @@ def run_case(map_path: Path, out: Path, resolution: str, extra) -> dict:
     """One ``lfcs audit`` in a child process: its cells, peak memory (MB) and CPU (s)."""
     argv = [sys.executable, "-m", "lfcs.cli.main", "audit", str(map_path), "--resolution",
             resolution, *extra, "--json", str(out), "-q"]
-    env = {**os.environ, "LFCS_MAX_AUDIT_MEMORY": "100000"}  # measure, do not refuse
+    tree = str(Path(lfcs.__file__).resolve().parents[1])  # the children run this lfcs
+    env = {**os.environ, "LFCS_MAX_AUDIT_MEMORY": "100000",  # measure, do not refuse
+           "PYTHONPATH": os.pathsep.join(filter(None, [tree, os.environ.get("PYTHONPATH")]))}
     proc = subprocess.Popen(argv, env=env)
     _, status, usage = os.wait4(proc.pid, 0)
     proc.returncode = os.waitstatus_to_exitcode(status)
