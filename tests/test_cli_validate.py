@@ -37,3 +37,19 @@ def test_errors_are_one_line(tmp_path, name, text, needles):
 
 def test_missing_file(tmp_path):
     assert_user_error(run_cli("validate", tmp_path / "nope.json"), "no such file")
+
+
+def test_a_pipeline_config_is_checked_as_lfcs_run_reads_it(tmp_path):
+    ok = run_cli("validate", MAPS / "pipeline.toml")
+    assert ok.code == 0 and ok.out.startswith(f"OK: {MAPS / 'pipeline.toml'}: pipeline config: "
+                                              "extractor split-and-merge, matcher jcbb"), ok
+    json_cfg = tmp_path / "cfg.json"
+    json_cfg.write_text('{"recovery": {"reach_factor": 1.5}}')
+    assert "pipeline config" in run_cli("validate", json_cfg).out
+    for text, needle in (("[recovery]\nreach_factor = -1\n", "recovery.reach_factor"),
+                         ("[recovery]\nreach_factor = nan\n", "finite number"),
+                         ('[extractor]\nname = "nope"\n', "unknown extractor 'nope'"),
+                         ("[monitor]\nbogus = 1\n", "monitor.bogus")):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(text)
+        assert_user_error(run_cli("validate", bad), str(bad), needle)
