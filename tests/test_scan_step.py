@@ -6,9 +6,8 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from lfcs.features import ObservedLines
-from lfcs.localization.scan_step import (KeyScan, absolute_pose, compose_jacobians,
-                                         key_lines_map, predict_relative)
-from lfcs.localization.se2 import compose
+from lfcs.localization.scan_step import KeyScan, absolute_pose, key_lines_map, predict_relative
+from lfcs.localization.se2 import compose, compose_jacobians
 
 poses = st.tuples(st.floats(-50, 50), st.floats(-50, 50), st.floats(-3.1, 3.1))
 steps = st.tuples(st.floats(-0.5, 0.5), st.floats(-0.2, 0.2), st.floats(-0.3, 0.3))

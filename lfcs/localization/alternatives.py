@@ -17,9 +17,9 @@ import numpy as np
 
 from lfcs.localization.ekf import line_table, update_indexed
 from lfcs.localization.realign import realign, sign_check
-from lfcs.localization.scan_step import (KeyScan, absolute_pose, frame_rotation, key_lines_map,
-                                         predict_relative, unexplained)
-from lfcs.localization.se2 import between
+from lfcs.localization.scan_step import (KeyScan, absolute_pose, key_lines_map, predict_relative,
+                                         unexplained)
+from lfcs.localization.se2 import between, frame_rotation
 
 __all__ = ["Alternatives"]
 

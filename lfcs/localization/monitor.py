@@ -68,9 +68,10 @@ class MonitorParams(StrictModel):
         1.2, ge=0, allow_inf_nan=False,
         description="beams through one mapped face only, no longer than this, are no "
                     "contradiction: a door mapped closed, open now, metres (a door's width)")
-    scan_step: bool = Field(True, description="a scan off the map measures its step by its "
-                            "lines against the previous scan's (those the map explained in "
-                            "neither left out) instead of trusting odometry alone")
+    scan_step: bool = Field(True, description="a scan off the map measures its pose by its "
+                            "lines against a key scan's (those the map explained in neither "
+                            "left out) instead of trusting odometry alone "
+                            "(lfcs.localization.scan_step)")
     realign: bool = Field(True, description="a suspect scan tries the motion model's "
                           "alternative predictions (its gross-error component) and keeps the "
                           "one that explains the scan")

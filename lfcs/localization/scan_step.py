@@ -27,10 +27,10 @@ import numpy as np
 
 from lfcs.geometry import lines_from_frame, normals_from_alpha, transform_points
 from lfcs.linemap import LineMap
-from lfcs.localization.se2 import compose
+from lfcs.localization.ekf import symmetrize
+from lfcs.localization.se2 import compose, compose_jacobians
 
-__all__ = ["KeyScan", "absolute_pose", "compose_jacobians", "frame_rotation",
-           "key_lines_map", "predict_relative", "unexplained"]
+__all__ = ["KeyScan", "absolute_pose", "key_lines_map", "predict_relative", "unexplained"]
 
 
 @dataclass
@@ -77,21 +77,6 @@ def unexplained(observed, used):
     keep = np.ones(len(observed), bool)
     keep[used] = False
     return observed.select(keep)
-
-
-def frame_rotation(theta: float) -> np.ndarray:
-    """``R (3, 3)`` taking a robot-frame ``(dx, dy, dtheta)`` to the map frame at heading
-    ``theta`` (radians)."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def compose_jacobians(a, b):
-    """Jacobians ``(J_a, J_b)``, each (3, 3), of ``a (+) b`` with respect to ``a`` and ``b``."""
-    c, s = np.cos(a[2]), np.sin(a[2])
-    J_a = np.array([[1.0, 0.0, -s * b[0] - c * b[1]], [0.0, 1.0, c * b[0] - s * b[1]],
-                    [0.0, 0.0, 1.0]])
-    return J_a, frame_rotation(float(a[2]))
 
 
 def key_lines_map(observed, offset=(0.0, 0.0, 0.0)) -> LineMap:
@@ -141,11 +126,11 @@ def predict_relative(rel, rel_cov, step, step_cov):
     """
     J_r, J_u = compose_jacobians(rel, step)
     cov = J_r @ np.asarray(rel_cov, float) @ J_r.T + J_u @ np.asarray(step_cov, float) @ J_u.T
-    return compose(rel, step), 0.5 * (cov + cov.T)
+    return compose(rel, step), symmetrize(cov)
 
 
 def absolute_pose(key: KeyScan, rel, rel_cov):
     """The map-frame pose (3,) and covariance (3, 3) of ``key.pose (+) rel``."""
     J_k, J_r = compose_jacobians(key.pose, rel)
     P = J_k @ key.P @ J_k.T + J_r @ np.asarray(rel_cov, float) @ J_r.T
-    return compose(key.pose, rel), 0.5 * (P + P.T)
+    return compose(key.pose, rel), symmetrize(P)

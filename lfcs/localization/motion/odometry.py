@@ -32,7 +32,7 @@ import numpy as np
 from pydantic import Field
 
 from lfcs.geometry import wrap_angle
-from lfcs.localization.se2 import between
+from lfcs.localization.se2 import between, compose_jacobians
 from lfcs.localization.se2 import compose_pose as _compose
 from lfcs.models import StrictModel
 
@@ -112,12 +112,9 @@ def noise_bases(u, dt) -> np.ndarray:
 
 
 def step_jacobians(pose, u):
-    """``G = d (pose (+) u) / d pose`` and ``V = d (pose (+) u) / d u``, each (3, 3)."""
-    c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
-    dx, dy = float(u[0]), float(u[1])
-    G = np.array([[1.0, 0.0, -s * dx - c * dy], [0.0, 1.0, c * dx - s * dy], [0.0, 0.0, 1.0]])
-    V = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return G, V
+    """``G = d (pose (+) u) / d pose`` and ``V = d (pose (+) u) / d u``, each (3, 3)
+    (:func:`lfcs.localization.se2.compose_jacobians`)."""
+    return compose_jacobians(pose, u)
 
 
 class OdometryModel:

@@ -69,6 +69,7 @@ class OdometricReach:
     def within(self, positions) -> np.ndarray:
         """Whether each position (N, 2), metres, is within reach (N,) of bool."""
         positions = np.asarray(positions, float).reshape(-1, 2)
-        if math.isinf(self.radius):
+        radius = self.radius
+        if math.isinf(radius):
             return np.ones(len(positions), bool)
-        return np.hypot(*(positions - self.position).T) <= self.radius
+        return np.hypot(*(positions - self.position).T) <= radius

@@ -220,7 +220,7 @@ class Recovery:
         if not self.params.enabled:
             return pose, P, lost, False
         coast = self.mode == "tracking" and lost and self._may_coast(pose, P, scan)
-        if coast or (self.mode == "tracking" and not lost):
+        if self.mode == "tracking" and (coast or not lost):
             self.tracked(pose, P, odom)
         else:
             self.reach.drive(odom)
