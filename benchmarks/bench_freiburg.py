@@ -7,7 +7,7 @@ P. Beeson).  Every step is the command a user would run, in a scratch directory;
 is scored by ``lfcs evaluate --relations`` on the tracked rows (the rows before a
 ``--global`` start is confirmed and the rows while lost are counted apart).
 
-Parts (``--part``, comma separated; ``all`` = loo,split,lying):
+Parts (``--part``, comma separated; ``all`` = loo,split,lying,maps):
 
 ``insample``
     The former README table: ``fit-motion`` on the log's own corrected poses (with the
@@ -28,6 +28,12 @@ Parts (``--part``, comma separated; ``all`` = loo,split,lying):
     odometry made to lie (``lfcs.localization.motion.faults``): reversals read as forward,
     5 % scale, 2 deg/m heading drift, 0.5 m jumps every 200 scans, 10 % of the odometry
     dropped; and the clean log (``clean``: the reference, and the defaults' own row).
+
+``maps``
+    The same building mapped twice: ``build-map`` of the corrected log's even scans and of
+    its odd scans (each refined on the whole raw log), and the lying suite's clean,
+    reversals and jumps runs on each.  Two equally valid maps, a few faces apart: the spread
+    of a figure between them is how much of it is the map's draw, not the localizer's.
 
 ``--config CFG`` adds a candidate configuration to every part but ``insample``: defaults
 are chosen by comparing candidates on loo, split and lying, never on ``insample``.
@@ -58,7 +64,8 @@ INITIAL_COV = {"ekf": {"initial_covariance": [0.0025, 0.0025, 0.0003]}}
 #: early; intel's stamps are arrival times of bursts, so no offset applies there
 TIME_OFFSETS = {"aces": -0.05}
 OTHER = {"intel": "aces", "aces": "intel"}
-PARTS = ("insample", "loo", "split", "lying")
+PARTS = ("insample", "loo", "split", "lying", "maps")
+MAP_VARIANTS = ("clean", "reversals", "jumps")
 LYING = ("clean", "reversals", "scale", "drift", "jumps", "drop")
 
 
@@ -252,6 +259,48 @@ def part_lying(b: Bench, name: str, variants=LYING) -> list:
                 events = events if events is not None else list(iter_carmen(raw))
                 write_jsonl_log(log, lying_functions()(events, v, 0))
         rows.append(("lying", v, b.score(f"{name}-{v}", m, log, cfg, name, "--global")))
+    return rows
+
+
+def _every_other(b: Bench, name: str, parity: int) -> Path:
+    """The corrected log with every other scan (``parity`` 0: the even ones), JSON lines."""
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+    from lfcs.scans.scan import ScanEvent
+
+    _, corr = _paths(name)
+    path = b.out / f"{name}-corrected-{('even', 'odd')[parity]}.jsonl.gz"
+    if not (b.reuse and path.exists()):
+        count = [0]
+
+        def keep(ev) -> bool:
+            if not isinstance(ev, ScanEvent):
+                return True
+            count[0] += 1
+            return (count[0] - 1) % 2 == parity
+
+        write_jsonl_log(path, (e for e in iter_carmen(corr) if keep(e)))
+    return path
+
+
+def part_maps(b: Bench, name: str, variants=MAP_VARIANTS) -> list:
+    from lfcs.io.logs.carmen import iter_carmen
+    from lfcs.io.logs.jsonl_log import write_jsonl_log
+
+    raw, _ = _paths(name)
+    cfg = b.config(f"{name}-defaults")
+    events, rows = None, []
+    for parity, label in enumerate(("even", "odd")):
+        m = b.build(f"{name}-{label}", _every_other(b, name, parity), raw, cfg)
+        for v in variants:
+            log = raw
+            if v != "clean":
+                log = b.out / f"{name}-{v}.jsonl.gz"
+                if not log.exists():
+                    events = events if events is not None else list(iter_carmen(raw))
+                    write_jsonl_log(log, lying_functions()(events, v, 0))
+            rows.append(("maps", f"{label} scans' map: {v}",
+                         b.score(f"{name}-{label}-{v}", m, log, cfg, name, "--global")))
     return rows
 
 
