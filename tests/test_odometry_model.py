@@ -83,6 +83,23 @@ def test_gross_alternatives_widen_the_nominal_step_and_reverse_its_translation()
     assert none.alternatives(pose, P0, o0, o1) == []
 
 
+def test_the_heading_gross_step_widens_the_heading_only_and_drives_nothing():
+    model = OdometryModel(OdometryParams(gross_sigma_xy=0.5, gross_sigma_theta_deg=10.0,
+                                         gross_inflation=10.0, gross_memory_m=0.5))
+    pose, P0 = np.array([1.0, 2.0, 0.5]), np.diag([1e-4, 1e-4, 1e-5])
+    o0, o1 = (0.0, 0.0, 0.0), (0.0, 0.0, 0.3)                   # a turn on the spot
+    x, P = model.heading_gross(pose, P0, o0, o1, dt=0.1)
+    nominal, Pn = model.predict(pose, P0, o0, o1, dt=0.1)
+    np.testing.assert_allclose(x, nominal)
+    np.testing.assert_allclose(P - Pn, np.diag([0.0, 0.0, math.radians(10) ** 2]))
+    model.gross_error("gross")                                  # 0.5 m of distrust left
+    for _ in range(3):
+        model.heading_gross(pose, P0, o0, (0.2, 0.0, 0.0))      # trying is not driving
+    assert model._distrust_m == 0.5
+    still = OdometryModel(OdometryParams(gross_sigma_theta_deg=0.0))
+    assert still.heading_gross(pose, P0, o0, o1) is None
+
+
 def test_noise_inflated_after_a_gross_error_for_the_metres_configured():
     model = OdometryModel(OdometryParams(gross_inflation=10.0, gross_memory_m=0.5))
     step = ((0.0, 0.0, 0.0), (0.2, 0.0, 0.0))

@@ -46,6 +46,42 @@ def test_realign_tries_each_alternative_from_the_step():
     assert seen == [((0.0, 0.0, 0.0), "a", "b")]
 
 
+def test_the_heading_alone_is_tried_first_and_the_rest_must_beat_it():
+    tried = []
+
+    def run_with(heading_trial):
+        def run(name, pose, P):
+            tried.append(name)
+            if name == "gross-heading":
+                return heading_trial
+            return trial(name, 0.62 if name == "gross" else 0.5, False, pose[0])
+        return run
+
+    def alternatives(pose, P, odom_from, odom_to):
+        return [("gross", (1.07, 0.0, 0.0), np.eye(3))]
+
+    step = ((0.0, 0.0, 0.0), np.eye(3), "a", "b")
+    heading = ((0.0, 0.0, -0.09), np.eye(3))
+    suspect = trial("nominal", 0.15, True)
+    # a turn explains the scan (off the map: not judged): the jump must beat it by 0.05
+    turned = trial("gross-heading", 0.59, None)
+    best = realign(suspect, step, alternatives, run_with(turned), 0.2, heading, 0.05)
+    assert best is turned and tried == ["gross-heading", "gross"]
+    turned = trial("gross-heading", 0.55, None)
+    best = realign(suspect, step, alternatives, run_with(turned), 0.2, heading, 0.05)
+    assert best.name == "gross" and best.pose[0] == 1.07
+    # a turn still suspect, or one that used no line, leaves the nominal the reference
+    for other in (trial("gross-heading", 0.6, True),
+                  Trial("gross-heading", np.zeros(3), np.eye(3), 0, 0, 0.0, 0.6, None)):
+        best = realign(suspect, step, alternatives, run_with(other), 0.2, heading, 0.05)
+        assert best.name == "gross"
+    # a scan the nominal does not make suspect (off the map, say) tries no turn first
+    tried.clear()
+    realign(trial("nominal", 0.1, None), step, alternatives, run_with(turned), 0.2, heading,
+            0.05)
+    assert tried == ["gross"]
+
+
 def scored(name, coverage, corr, suspect=False):
     return Trial(name, np.zeros(3), np.eye(3), 3, 3, 1.0, coverage, suspect, None, corr)
 

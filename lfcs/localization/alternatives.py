@@ -62,7 +62,11 @@ class Alternatives:
         def trial(name, pose, P):
             return self._trial_at(name, observed, scan, t, pose, P, monitor, velocity)
 
-        best = realign(nominal, step[:4], alternatives, trial, self.monitor_params.realign_margin)
+        model, p = self.motion, self.monitor_params
+        heading = (model.call("heading_gross", *step[:4], t=t, **extra)
+                   if nominal.suspect and hasattr(model.obj, "heading_gross") else None)
+        best = realign(nominal, step[:4], alternatives, trial, p.realign_margin, heading,
+                       p.sign_margin)
         self._fallback = None if best.name in ("nominal", "undo") else (nominal.pose, nominal.P)
         if best is not nominal:
             self.stats.realigned += 1

@@ -84,7 +84,9 @@ class MonitorParams(StrictModel):
                             "sign), nominal noise, and keeps the one that explains the scan")
     sign_margin: float = Field(
         0.05, ge=0, le=1, allow_inf_nan=False,
-        description="the coverage the reversed step must add to replace the nominal one")
+        description="the coverage the reversed step must add to replace the nominal one "
+                    "(and a position-widened gross alternative to replace an explained "
+                    "heading-only one)")
     sign_evidence: float = Field(
         0.1, ge=0, allow_inf_nan=False,
         description="below realign_margin, the reversed step must also need a correction this "

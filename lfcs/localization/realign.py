@@ -12,7 +12,9 @@ scan the nominal prediction does not explain: when the lost-track monitor judges
 coverage of the scan's points by the map).  Each alternative is matched and updated like the
 nominal prediction -- the matched lines then pull the pose to the one that best explains them
 against the map, a scan-to-map alignment -- and :func:`choose` keeps the alternative whose
-scan is no longer suspect and whose coverage beats the nominal's by ``margin``.  The kept
+scan is no longer suspect and whose coverage beats the nominal's by ``margin`` -- after the
+gross error in heading alone was tried (``heading_gross``): explained, it is the reference
+the position-widened alternatives must beat (:func:`realign`).  The kept
 covariance is the alternative's posterior: wide along any direction the scan's lines do not
 constrain, so a corridor's axis stays honestly uncertain.
 
@@ -100,8 +102,17 @@ def choose(nominal: Trial, alternatives, margin: float) -> Trial:
     return best
 
 
-def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
+def realign(nominal: Trial, step, alternatives, trial, margin: float, heading=None,
+            heading_margin: float = 0.0) -> Trial:
     """Try a step's alternatives against the scan and :func:`choose` among them.
+
+    The gross error is tried in heading alone first (``heading``: the prediction widened in
+    heading only, on a suspect scan): a turn misread moves the scan without moving the
+    robot, and the widened position of the other alternatives lets a corridor's walls pull
+    the pose along the corridor to a look-alike.  When the heading-only trial is not
+    suspect and used a line, it is the reference the other alternatives must beat, by
+    ``heading_margin`` of coverage (the sign test's: predictions of one gross component
+    against each other), instead of the nominal by ``margin``.
 
     Parameters
     ----------
@@ -116,10 +127,20 @@ def realign(nominal: Trial, step, alternatives, trial, margin: float) -> Trial:
         ``trial(name, pose, P) -> Trial``: match, update and judge from a prediction.
     margin : float
         See :func:`choose`.
+    heading : (ndarray (3,), ndarray (3, 3)) or None
+        The prediction widened in heading only (the motion model's ``heading_gross``).
+    heading_margin : float
+        The coverage an alternative must add to an explained heading-only trial.
     """
+    reference = nominal
+    if heading is not None and nominal.suspect:
+        turned = trial("gross-heading", np.asarray(heading[0], float),
+                       np.asarray(heading[1], float))
+        if turned.suspect is not True and turned.n_used > 0:
+            reference, margin = turned, heading_margin
     trials = [trial(name, np.asarray(pose, float), np.asarray(P, float))
               for name, pose, P in alternatives(*step)]
-    return choose(nominal, trials, margin)
+    return choose(reference, trials, margin)
 
 
 def sign_test(nominal: Trial, flipped: Trial, margin: float, decisive: float,

@@ -171,6 +171,23 @@ class OdometryModel:
             out.append(("reversed", flipped[0], flipped[1] + widen))
         return out
 
+    def heading_gross(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
+        """The gross-error component in heading alone: the nominal step, its covariance
+        widened by ``gross_sigma_theta_deg`` in heading only (a turn the wheels or the
+        stamps misread; the position as odometry says).  The pipeline tries it first on a
+        suspect scan (:func:`lfcs.localization.realign.realign`).
+
+        Returns
+        -------
+        (ndarray (3,), ndarray (3, 3)) or None
+            ``None`` with ``gross_sigma_theta_deg`` 0.
+        """
+        sigma = math.radians(self.params.gross_sigma_theta_deg)
+        if sigma == 0.0:
+            return None
+        new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
+        return new, P + np.diag([0.0, 0.0, sigma ** 2])
+
     def flipped(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """The step with its translation negated, nominal noise: the sign-flip hypothesis.
 
