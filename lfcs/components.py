@@ -149,7 +149,11 @@ class ObservationGate(Protocol):
 @runtime_checkable
 class MotionModel(Protocol):
     """Propagates the pose ``(x, y, theta)`` and its (3, 3) covariance from
-    odometry pose ``odom_from`` to ``odom_to`` (odom frame)."""
+    odometry pose ``odom_from`` to ``odom_to`` (odom frame).
+
+    Optional (called when present; docs/plugins.md): ``alternatives``,
+    ``heading_gross``, ``flipped`` (the gross-error component's predictions),
+    ``gross_error(name)`` and ``sign_suspect``."""
 
     def predict(self, pose: np.ndarray, cov: np.ndarray, odom_from: np.ndarray,
                 odom_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
