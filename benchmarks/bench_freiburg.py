@@ -74,6 +74,7 @@ class Bench:
 
     def __init__(self, out: Path, reuse: bool, refine: int, candidate: dict):
         self.out, self.reuse, self.refine, self.candidate = out, reuse, refine, candidate
+        self.written = set()            # the lying logs this run wrote (made once)
 
     def lfcs(self, *args, output: Path | None = None) -> str:
         """Run ``lfcs ARGS`` (skipped with --reuse when ``output`` exists)."""
@@ -243,23 +244,29 @@ def lying_functions():
     return lying_variant
 
 
-def part_lying(b: Bench, name: str, variants=LYING) -> list:
+def _variant_logs(b: Bench, name: str, variants):
+    """``(variant, log)`` of the raw log made to lie (``clean``: the raw log itself), written
+    as JSON lines once per ``--out`` (kept with ``--reuse``, or when this run wrote it)."""
     from lfcs.io.logs.carmen import iter_carmen
     from lfcs.io.logs.jsonl_log import write_jsonl_log
 
+    raw, _ = _paths(name)
+    events = None
+    for v in variants:
+        log = raw if v == "clean" else b.out / f"{name}-{v}.jsonl.gz"
+        if log != raw and not ((b.reuse or log in b.written) and log.exists()):
+            events = events if events is not None else list(iter_carmen(raw))
+            write_jsonl_log(log, lying_functions()(events, v, 0))
+            b.written.add(log)
+        yield v, log
+
+
+def part_lying(b: Bench, name: str, variants=LYING) -> list:
     raw, corr = _paths(name)
     cfg = b.config(f"{name}-defaults")
     m = b.build(f"{name}-defaults", corr, raw, cfg)
-    events, rows = None, []
-    for v in variants:
-        log = raw
-        if v != "clean":
-            log = b.out / f"{name}-{v}.jsonl.gz"
-            if not (b.reuse and log.exists()):
-                events = events if events is not None else list(iter_carmen(raw))
-                write_jsonl_log(log, lying_functions()(events, v, 0))
-        rows.append(("lying", v, b.score(f"{name}-{v}", m, log, cfg, name, "--global")))
-    return rows
+    return [("lying", v, b.score(f"{name}-{v}", m, log, cfg, name, "--global"))
+            for v, log in _variant_logs(b, name, variants)]
 
 
 def _every_other(b: Bench, name: str, parity: int) -> Path:
@@ -268,39 +275,31 @@ def _every_other(b: Bench, name: str, parity: int) -> Path:
     from lfcs.io.logs.jsonl_log import write_jsonl_log
     from lfcs.scans.scan import ScanEvent
 
+    def kept(events):
+        scans = 0
+        for ev in events:
+            if isinstance(ev, ScanEvent):
+                scans += 1
+                if (scans - 1) % 2 != parity:
+                    continue
+            yield ev
+
     _, corr = _paths(name)
     path = b.out / f"{name}-corrected-{('even', 'odd')[parity]}.jsonl.gz"
     if not (b.reuse and path.exists()):
-        count = [0]
-
-        def keep(ev) -> bool:
-            if not isinstance(ev, ScanEvent):
-                return True
-            count[0] += 1
-            return (count[0] - 1) % 2 == parity
-
-        write_jsonl_log(path, (e for e in iter_carmen(corr) if keep(e)))
+        write_jsonl_log(path, kept(iter_carmen(corr)))
     return path
 
 
 def part_maps(b: Bench, name: str, variants=MAP_VARIANTS) -> list:
-    from lfcs.io.logs.carmen import iter_carmen
-    from lfcs.io.logs.jsonl_log import write_jsonl_log
-
     raw, _ = _paths(name)
     cfg = b.config(f"{name}-defaults")
-    events, rows = None, []
+    rows = []
     for parity, label in enumerate(("even", "odd")):
         m = b.build(f"{name}-{label}", _every_other(b, name, parity), raw, cfg)
-        for v in variants:
-            log = raw
-            if v != "clean":
-                log = b.out / f"{name}-{v}.jsonl.gz"
-                if not log.exists():
-                    events = events if events is not None else list(iter_carmen(raw))
-                    write_jsonl_log(log, lying_functions()(events, v, 0))
-            rows.append(("maps", f"{label} scans' map: {v}",
-                         b.score(f"{name}-{label}-{v}", m, log, cfg, name, "--global")))
+        rows += [("maps", f"{label} scans' map: {v}",
+                  b.score(f"{name}-{label}-{v}", m, log, cfg, name, "--global"))
+                 for v, log in _variant_logs(b, name, variants)]
     return rows
 
 

@@ -64,14 +64,14 @@ class Alternatives:
 
         model, p = self.motion, self.monitor_params
         heading = (model.call("heading_gross", *step[:4], t=t, **extra)
-                   if nominal.suspect and hasattr(model.obj, "heading_gross") else None)
+                   if hasattr(model.obj, "heading_gross") else None)   # realign's to try
         best = realign(nominal, step[:4], alternatives, trial, p.realign_margin, heading,
                        p.sign_margin)
         self._fallback = None if best.name in ("nominal", "undo") else (nominal.pose, nominal.P)
         if best is not nominal:
             self.stats.realigned += 1
-            if hasattr(self.motion.obj, "gross_error"):    # it may distrust the odometry
-                self.motion.call("gross_error", best.name, t=t)
+            if hasattr(model.obj, "gross_error"):    # it may distrust the odometry
+                model.call("gross_error", best.name, t=t)
         return best
 
     def _wants_scan_step(self) -> bool:

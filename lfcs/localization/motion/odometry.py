@@ -159,9 +159,7 @@ class OdometryModel:
         -------
         list of (str, ndarray (3,), ndarray (3, 3))
         """
-        p = self.params
-        widen = np.diag([p.gross_sigma_xy ** 2, p.gross_sigma_xy ** 2,
-                         math.radians(p.gross_sigma_theta_deg) ** 2])
+        widen = self._gross_widening()
         out = []
         if widen.any():
             new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
@@ -182,11 +180,18 @@ class OdometryModel:
         (ndarray (3,), ndarray (3, 3)) or None
             ``None`` with ``gross_sigma_theta_deg`` 0.
         """
-        sigma = math.radians(self.params.gross_sigma_theta_deg)
-        if sigma == 0.0:
+        widen = self._gross_widening(heading_only=True)
+        if not widen.any():
             return None
         new, P = self._propagate(pose, cov, odom_from, odom_to, dt)
-        return new, P + np.diag([0.0, 0.0, sigma ** 2])
+        return new, P + widen
+
+    def _gross_widening(self, heading_only: bool = False) -> np.ndarray:
+        """``diag(gross_sigma_xy^2, gross_sigma_xy^2, gross_sigma_theta^2)`` (3, 3), m^2 and
+        rad^2; the position terms 0 with ``heading_only``."""
+        p = self.params
+        xy = 0.0 if heading_only else p.gross_sigma_xy ** 2
+        return np.diag([xy, xy, math.radians(p.gross_sigma_theta_deg) ** 2])
 
     def flipped(self, pose, cov, odom_from, odom_to, dt: float = 0.0):
         """The step with its translation negated, nominal noise: the sign-flip hypothesis.
